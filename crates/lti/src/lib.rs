@@ -1,0 +1,22 @@
+//! # lti — linear time-invariant systems for amb
+//!
+//! State-space systems in continuous and discrete time, interconnection (series, feedback,
+//! LFTs, `augw`), weights, frequency response, discretisation, Lyapunov and Riccati
+//! equations, H2 and H-infinity norms, balanced truncation and simulation.
+//!
+//! Numerical sources are cited per module; the core references are
+//! Laub (1979) and Arnold & Laub (1984) for Riccati equations, Bartels & Stewart (1972)
+//! for Lyapunov equations, Bruinsma & Steinbuch (1990) for the H-infinity norm,
+//! Higham (2005) for the matrix exponential, and Zhou, Doyle & Glover (1996) for
+//! interconnections and balanced truncation.
+
+pub mod error;
+pub mod matrix;
+pub mod lapack;
+pub mod ss;
+pub mod connect;
+
+pub use error::{LtiError, Result};
+pub use faer::Mat;
+pub use num_complex::Complex64;
+pub use ss::{SignalNames, StateSpace, TimeDomain};
