@@ -15,6 +15,15 @@ pub mod matrix;
 pub mod lapack;
 pub mod ss;
 pub mod connect;
+pub mod weights;
+pub mod analysis;
+pub mod freq;
+pub mod discretize;
+pub mod lyap;
+pub mod riccati;
+pub mod norms;
+pub mod balred;
+pub mod sim;
 
 pub use error::{LtiError, Result};
 pub use faer::Mat;

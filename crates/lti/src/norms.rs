@@ -1,0 +1,148 @@
+//! System norms: H2 (via Gramians) and H-infinity / L-infinity by the Bruinsma-Steinbuch
+//! imaginary-axis eigenvalue iteration.
+//!
+//! Bruinsma & Steinbuch, "A fast algorithm to compute the H-infinity norm of a transfer
+//! function matrix", Systems & Control Letters 14 (1990): for `gamma` above `sigma_max(D)`,
+//! `sigma_max(G(jw)) = gamma` exactly at the imaginary eigenvalues `jw` of
+//! `H(gamma) = [[A + B R^-1 D^T C, gamma B R^-1 B^T], [-gamma C^T S^-1 C, -(A + B R^-1 D^T C)^T]]`,
+//! `R = gamma^2 I - D^T D`, `S = gamma^2 I - D D^T`; the lower bound is raised to the largest
+//! singular value at the midpoints of those intervals until none remain (quadratic
+//! convergence). Discrete systems are mapped by the norm-preserving bilinear transform
+//! (`discretize::d2c_bilinear`) and the peak frequency mapped back.
+
+use crate::analysis::{poles, require_stable};
+use crate::discretize::d2c_bilinear;
+use crate::error::{LtiError, Result};
+use crate::freq::FrequencyEvaluator;
+use crate::lapack::eigenvalues;
+use crate::lyap::{dlyap, lyap};
+use crate::matrix::{block, eye, norm_fro, singular_values, solve};
+use crate::ss::{StateSpace, TimeDomain};
+use faer::Scale;
+
+/// A peak gain and where it occurs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakGain {
+    /// The norm.
+    pub norm: f64,
+    /// Angular frequency of the peak (rad/s); `f64::INFINITY` when the peak is at infinite
+    /// frequency (continuous `D` dominates).
+    pub peak_rad_s: f64,
+}
+
+/// Relative tolerance of [`hinf_norm`]: the result `g` satisfies
+/// `g <= ||G||_inf <= g (1 + 2 HINF_TOL)`.
+pub const HINF_TOL: f64 = 1e-9;
+
+/// H-infinity norm of a stable system.
+pub fn hinf_norm(sys: &StateSpace) -> Result<PeakGain> {
+    require_stable(sys, "H-infinity norm")?;
+    linf_norm(sys)
+}
+
+/// L-infinity norm (peak gain over the imaginary axis / unit circle) of a system without
+/// poles on the stability boundary.
+pub fn linf_norm(sys: &StateSpace) -> Result<PeakGain> {
+    match sys.domain() {
+        TimeDomain::Continuous => linf_continuous(sys),
+        TimeDomain::Discrete(t) => {
+            let c = d2c_bilinear(sys)?;
+            let pk = linf_continuous(&c)?;
+            let wd = if pk.peak_rad_s.is_infinite() { std::f64::consts::PI / t } else { 2.0 / t * (pk.peak_rad_s * t / 2.0).atan() };
+            Ok(PeakGain { norm: pk.norm, peak_rad_s: wd })
+        }
+    }
+}
+
+fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
+    let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
+    let sd = singular_values(sys.d().as_ref())?.first().copied().unwrap_or(0.0);
+    if n == 0 || m == 0 || p == 0 {
+        return Ok(PeakGain { norm: sd, peak_rad_s: f64::INFINITY });
+    }
+    let pl = poles(sys)?;
+    let anorm = norm_fro(sys.a().as_ref()).max(1.0);
+    if let Some(z) = pl.iter().find(|z| z.re.abs() <= 1e-12 * anorm.max(z.norm())) {
+        return Err(LtiError::invalid("system for the L-infinity norm", format!("pole {z} on the imaginary axis"), "no poles on the imaginary axis"));
+    }
+    let mut ev = FrequencyEvaluator::new(sys)?;
+    // Initial lower bound: D, DC and every pole's natural frequency (B&S use the most
+    // lightly damped pole only; testing all of them is O(n^3) too and starts higher).
+    let (mut glb, mut wpk) = (sd, f64::INFINITY);
+    let mut cand: Vec<f64> = vec![0.0];
+    cand.extend(pl.iter().filter(|z| z.im >= 0.0).map(|z| z.norm()));
+    for w in cand {
+        let s = ev.sigma_max(w)?;
+        if s > glb {
+            glb = s;
+            wpk = w;
+        }
+    }
+    if glb == 0.0 {
+        return Ok(PeakGain { norm: 0.0, peak_rad_s: 0.0 });
+    }
+    let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
+    for _iter in 0..60 {
+        let g = (1.0 + 2.0 * HINF_TOL) * glb;
+        let r = eye(m) * Scale(g * g) - d.transpose() * d;
+        let s = eye(p) * Scale(g * g) - d * d.transpose();
+        let rinv_bt = solve("gamma^2 I - D^T D", r.as_ref(), b.transpose())?;
+        let rinv_dt_c = solve("gamma^2 I - D^T D", r.as_ref(), (d.transpose() * c).as_ref())?;
+        let sinv_c = solve("gamma^2 I - D D^T", s.as_ref(), c.as_ref())?;
+        let ae = a + b * &rinv_dt_c;
+        let h12 = (b * &rinv_bt) * Scale(g);
+        let h21 = (c.transpose() * &sinv_c) * Scale(-g);
+        let h22 = -ae.transpose().to_owned();
+        let h = block(&[vec![Some(ae.as_ref()), Some(h12.as_ref())], vec![Some(h21.as_ref()), Some(h22.as_ref())]])?;
+        let hn = norm_fro(h.as_ref());
+        let mut ws: Vec<f64> = eigenvalues(h.as_ref())?
+            .into_iter()
+            .filter(|z| z.im > 0.0 && z.re.abs() <= 1e-8 * z.norm() + 1e-13 * hn)
+            .map(|z| z.im)
+            .collect();
+        ws.sort_by(f64::total_cmp);
+        if ws.is_empty() {
+            return Ok(PeakGain { norm: glb, peak_rad_s: wpk });
+        }
+        // Candidate peaks at interval midpoints (geometric, as in Boyd-Balakrishnan, which
+        // is safer on log-spread frequencies), plus the crossings themselves when single.
+        let mut mids: Vec<f64> = ws.windows(2).map(|w| (w[0] * w[1]).sqrt()).collect();
+        if ws.len() == 1 {
+            mids.push(ws[0]);
+        }
+        let prev = glb;
+        for w in mids {
+            let sv = ev.sigma_max(w)?;
+            if sv > glb {
+                glb = sv;
+                wpk = w;
+            }
+        }
+        if glb <= prev * (1.0 + HINF_TOL) {
+            // No progress: the crossings were numerical artefacts of a flat peak.
+            return Ok(PeakGain { norm: glb, peak_rad_s: wpk });
+        }
+    }
+    Err(LtiError::NoConvergence { what: "Bruinsma-Steinbuch H-infinity iteration".into(), iterations: 60 })
+}
+
+/// H2 norm of a stable system (`D` must be zero in continuous time).
+pub fn h2_norm(sys: &StateSpace) -> Result<f64> {
+    require_stable(sys, "H2 norm")?;
+    let bbt = sys.b() * sys.b().transpose();
+    match sys.domain() {
+        TimeDomain::Continuous => {
+            if sys.d().norm_max() != 0.0 {
+                return Err(LtiError::invalid("D for the continuous H2 norm", "nonzero", "D = 0 (otherwise the H2 norm is infinite)"));
+            }
+            let pg = lyap(sys.a().as_ref(), bbt.as_ref())?;
+            let t = (sys.c() * &pg.x * sys.c().transpose()).diagonal().column_vector().sum();
+            Ok(t.max(0.0).sqrt())
+        }
+        TimeDomain::Discrete(_) => {
+            let pg = dlyap(sys.a().as_ref(), bbt.as_ref())?;
+            let t = (sys.c() * &pg.x * sys.c().transpose() + sys.d() * sys.d().transpose()).diagonal().column_vector().sum();
+            Ok(t.max(0.0).sqrt())
+        }
+    }
+}
