@@ -60,6 +60,14 @@ pub fn from_col_major(rows: usize, cols: usize, ld: usize, data: &[f64]) -> Mat<
     Mat::from_fn(rows, cols, |i, j| data[i + j * ld])
 }
 
+/// Scalar factor for `matrix * scale(k)` (re-export of faer's `Scale`).
+pub type ScaleFactor = faer::Scale<f64>;
+
+/// `Scale(k)`, so callers need not depend on faer for scalar products.
+pub fn scale(k: f64) -> ScaleFactor {
+    faer::Scale(k)
+}
+
 /// Identity of order `n`.
 pub fn eye(n: usize) -> Mat<f64> {
     Mat::identity(n, n)
