@@ -1,0 +1,76 @@
+//! Command-line interface definitions (clap).
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// amb: robust control of rotors on active magnetic bearings.
+#[derive(Parser)]
+#[command(name = "amb", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Rotor models.
+    #[command(subcommand)]
+    Model(ModelCommand),
+    /// Linear-systems tools on JSON files.
+    #[command(subcommand)]
+    Lti(LtiCommand),
+    /// Run every stage of the study and write the HTML report.
+    Reproduce {
+        /// Report folder (replaced atomically when the run completes).
+        #[arg(long, default_value = "amb-report")]
+        out: PathBuf,
+        /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Print a JSON summary of what was written.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `amb model ...`.
+#[derive(Subcommand)]
+pub enum ModelCommand {
+    /// The seed's analytic rigid-rotor model (Eq. 2.1-2.2): A, B, C, D and eigenvalues.
+    Analytic {
+        /// Rotor speed in rpm (default: the rig's design speed).
+        #[arg(long, allow_negative_numbers = true)]
+        speed_rpm: Option<f64>,
+        /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// JSON output (keys a, b, c, d, dt, eigenvalues as [re, im]).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `amb lti ...`.
+#[derive(Subcommand)]
+pub enum LtiCommand {
+    /// H-infinity norm of a stable system given as JSON {"a","b","c","d","dt"}.
+    Hinfnorm {
+        /// The system file.
+        #[arg(long)]
+        system: PathBuf,
+        /// JSON output {"norm", "peak_rad_s"}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Continuous algebraic Riccati equation from JSON {"a","b","q","r"}.
+    Care {
+        /// The problem file.
+        #[arg(long)]
+        problem: PathBuf,
+        /// JSON output {"x", "residual", "closed_loop_eigenvalues"}.
+        #[arg(long)]
+        json: bool,
+    },
+}

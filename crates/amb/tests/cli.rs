@@ -1,0 +1,123 @@
+//! End-to-end tests of the `amb` binary: outputs, JSON keys, exit codes, config errors.
+
+use std::process::Command;
+
+fn amb(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_amb")).args(args).output().expect("run amb");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn model_analytic_json_has_matrices_and_eigenvalues() {
+    let (code, out, _) = amb(&["model", "analytic", "--speed-rpm", "6000", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["a", "b", "c", "d", "eigenvalues"] {
+        assert!(v.get(k).is_some(), "missing key {k}");
+    }
+    let ev = v["eigenvalues"].as_array().unwrap();
+    assert_eq!(ev.len(), 8);
+    let max_re = ev.iter().map(|z| z[0].as_f64().unwrap()).fold(f64::NEG_INFINITY, f64::max);
+    assert!((max_re - 464.377).abs() < 0.01, "largest real part {max_re}");
+    assert!(v["dt"].is_null());
+}
+
+#[test]
+fn lti_care_and_hinfnorm_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("care.json");
+    std::fs::write(&p, r#"{"a":[[0,1],[0,0]],"b":[[0],[1]],"q":[[1,0],[0,1]],"r":[[1]]}"#).unwrap();
+    let (code, out, _) = amb(&["lti", "care", "--problem", p.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["x"][0][0].as_f64().unwrap() - 3f64.sqrt()).abs() < 1e-12);
+    assert!(v["residual"].as_f64().unwrap() < 1e-12);
+    let s = dir.path().join("sys.json");
+    // 10/(s^2 + 0.2 s + 1): peak 1/(2 zeta sqrt(1-zeta^2)) * 10 with zeta = 0.1
+    std::fs::write(&s, r#"{"a":[[0,1],[-1,-0.2]],"b":[[0],[1]],"c":[[10,0]],"d":[[0]],"dt":null}"#).unwrap();
+    let (code, out, _) = amb(&["lti", "hinfnorm", "--system", s.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let want = 10.0 / (2.0 * 0.1 * (1.0f64 - 0.01).sqrt());
+    assert!((v["norm"].as_f64().unwrap() - want).abs() < 1e-7 * want, "{v}");
+    assert!((v["peak_rad_s"].as_f64().unwrap() - (1.0f64 - 0.02).sqrt()).abs() < 1e-3);
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("bad.json");
+    std::fs::write(&s, r#"{"a":[[1,2]],"b":[[1]],"c":[[1]],"d":[[0]],"dt":null}"#).unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["lti".into(), "hinfnorm".into(), "--system".into(), s.display().to_string()], "A must be square"),
+        (vec!["lti".into(), "hinfnorm".into(), "--system".into(), "/nonexistent.json".into()], "cannot read"),
+        (vec!["model".into(), "analytic".into(), "--speed-rpm".into(), "-5".into()], "--speed-rpm"),
+    ];
+    for (args, needle) in cases {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, _, err) = amb(&a);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+        assert!(!err.contains("panicked"));
+    }
+    let (code, _, _) = amb(&["no-such-command"]);
+    assert_eq!(code, 2);
+    // Unstable system: typed error, not a number.
+    std::fs::write(&s, r#"{"a":[[1]],"b":[[1]],"c":[[1]],"d":[[0]],"dt":null}"#).unwrap();
+    let (code, _, err) = amb(&["lti", "hinfnorm", "--system", s.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("requires a stable system"), "{err}");
+}
+
+#[test]
+fn config_errors_name_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
+    let p = dir.path().join("rig.toml");
+    std::fs::write(&p, base.replace("mass_kg = 1.54", "mass_kg = -2.0")).unwrap();
+    let (code, _, err) = amb(&["model", "analytic", "--config", p.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("analytic.mass_kg") && err.contains("-2"), "{err}");
+    std::fs::write(&p, base.replace("mass_kg = 1.54", "mass_kg = 1.54\nmass_lb = 3.4")).unwrap();
+    let (code, _, err) = amb(&["model", "analytic", "--config", p.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown field") && err.contains("mass_lb"), "{err}");
+    std::fs::write(&p, base.replace("design_speed_rpm = 6000.0", "design_speed_rpm = 60000.0")).unwrap();
+    let (_, _, err) = amb(&["model", "analytic", "--config", p.to_str().unwrap()]);
+    assert!(err.contains("rig.design_speed_rpm"), "{err}");
+}
+
+#[test]
+fn reproduce_writes_a_complete_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let (code, stdout, err) = amb(&["reproduce", "--out", out.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let m: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(m["complete"], true);
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("Eq. (2.4)") && html.contains("poles_vs_speed.svg"));
+    let svg = std::fs::read_to_string(out.join("analytic/poles_vs_speed.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("rotor speed (rpm)"));
+    let model: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("analytic/model_design_speed.json")).unwrap()).unwrap();
+    assert_eq!(model["a"].as_array().unwrap().len(), 8);
+    // No temporary folders left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
+    assert!(leftovers.is_empty());
+    // A failing run (bad config) leaves the previous complete report untouched.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[rig]\nname = 'x'\n").unwrap();
+    let (code, _, _) = amb(&["reproduce", "--out", out.to_str().unwrap(), "--config", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(out.join("index.html").exists() && out.join("manifest.json").exists());
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for args in [vec!["--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"]] {
+        let (code, out, _) = amb(&args);
+        assert_eq!(code, 0, "{args:?}");
+        assert!(out.contains("Usage"), "{args:?}");
+    }
+}

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs the system packages amb needs on Debian (OpenBLAS provides BLAS + LAPACK for the
+# `lapack` crate and clarabel). Idempotent; uses sudo only when not root.
+set -euo pipefail
+need=()
+for pkg in libopenblas-dev pkg-config; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  echo "installing: ${need[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}" >/dev/null
+fi
+command -v cargo >/dev/null || { echo "cargo not found: install Rust with rustup first" >&2; exit 1; }
