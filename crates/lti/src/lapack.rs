@@ -304,3 +304,46 @@ pub fn balance_scaling(a: MatRef<'_, f64>) -> Result<Vec<f64>> {
     check_info("dgebal", info)?;
     Ok(scale)
 }
+
+/// Eigenvalues and right eigenvectors of a real matrix (`dgeev`); column `k` of the
+/// returned complex matrix (row-major `n x n` in [`crate::matrix::CMatrix`]) belongs to
+/// eigenvalue `k`, normalised to unit 2-norm.
+pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matrix::CMatrix)> {
+    check_square("eigenvector matrix", a)?;
+    check_finite("eigenvector matrix", a)?;
+    let n = a.nrows();
+    let mut out = crate::matrix::CMatrix::zeros(n, n);
+    if n == 0 {
+        return Ok((vec![], out));
+    }
+    let ni = n_i32(n);
+    let mut buf = to_col_major(a);
+    let (mut wr, mut wi) = (vec![0.0; n], vec![0.0; n]);
+    let mut vl = vec![0.0; 1];
+    let mut vr = vec![0.0; n * n];
+    let mut info = 0;
+    let mut q = [0.0];
+    unsafe { lapack::dgeev(b'N', b'V', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, ni, &mut q, -1, &mut info) };
+    let lwork = (q[0] as usize).max(4 * n);
+    let mut work = vec![0.0; lwork];
+    unsafe { lapack::dgeev(b'N', b'V', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, ni, &mut work, n_i32(lwork), &mut info) };
+    check_info("dgeev", info)?;
+    let mut k = 0;
+    while k < n {
+        if wi[k] == 0.0 {
+            for i in 0..n {
+                out.data[i * n + k] = Complex64::new(vr[i + k * n], 0.0);
+            }
+            k += 1;
+        } else {
+            // LAPACK stores the pair as columns k (real part) and k+1 (imaginary part).
+            for i in 0..n {
+                let (re, im) = (vr[i + k * n], vr[i + (k + 1) * n]);
+                out.data[i * n + k] = Complex64::new(re, im);
+                out.data[i * n + k + 1] = Complex64::new(re, -im);
+            }
+            k += 2;
+        }
+    }
+    Ok((wr.iter().zip(&wi).map(|(&r, &i)| Complex64::new(r, i)).collect(), out))
+}

@@ -296,3 +296,30 @@ impl CMatrix {
         m.singular_values().map_err(|_| LtiError::Decomposition { what: "complex SVD".into() })
     }
 }
+
+/// Symmetric-definite generalized eigenproblem `K v = lambda M v` (`M` symmetric positive
+/// definite, `K` symmetric): eigenvalues ascending and `M`-orthonormal eigenvectors
+/// (`V^T M V = I`, `V^T K V = diag(lambda)`), by Cholesky reduction `M = L L^T` to the
+/// standard problem `L^-1 K L^-T` (Golub & Van Loan, 4th ed., Sec. 8.7.2).
+pub fn symmetric_generalized_eigen(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    check_square("K", k)?;
+    check_shape("M", m, k.nrows(), k.nrows())?;
+    let n = k.nrows();
+    if n == 0 {
+        return Ok((vec![], Mat::zeros(0, 0)));
+    }
+    let llt = m.llt(faer::Side::Lower).map_err(|_| LtiError::invalid("mass matrix M", "not positive definite", "a symmetric positive definite matrix"))?;
+    let l = llt.L().to_owned();
+    // S = L^-1 K L^-T
+    let mut y = k.to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l.as_ref(), y.as_mut(), faer::Par::Seq);
+    let mut s = y.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l.as_ref(), s.as_mut(), faer::Par::Seq);
+    let s = symmetrize(s.as_ref());
+    let e = s.as_ref().self_adjoint_eigen(faer::Side::Lower).map_err(|_| LtiError::Decomposition { what: "symmetric eigendecomposition".into() })?;
+    let lam: Vec<f64> = (0..n).map(|i| e.S().column_vector()[i]).collect();
+    // V = L^-T W
+    let mut v = e.U().to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), v.as_mut(), faer::Par::Seq);
+    Ok((lam, v))
+}

@@ -15,6 +15,24 @@ pub enum RotorError {
         /// The allowed range.
         allowed: String,
     },
+    /// A name (material, ...) that is not defined.
+    #[error("{field}: unknown name \"{name}\" (known: {known})")]
+    UnknownName {
+        /// Where the name was used.
+        field: String,
+        /// The name.
+        name: String,
+        /// The defined names.
+        known: String,
+    },
+    /// The request does not fit the model (e.g. supported modes of an unconstrained rotor).
+    #[error("{what}: {reason}")]
+    Unsupported {
+        /// The operation.
+        what: String,
+        /// Why not.
+        reason: String,
+    },
     /// A linear-algebra failure underneath.
     #[error(transparent)]
     Lti(#[from] lti::LtiError),

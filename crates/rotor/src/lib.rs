@@ -6,6 +6,8 @@
 
 pub mod analytic;
 pub mod error;
+pub mod fe;
+pub mod modal;
 
 pub use analytic::{AnalyticModel, AnalyticParams, CouplingSign};
 pub use error::RotorError;

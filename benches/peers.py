@@ -1,0 +1,52 @@
+"""Times the peers of `cargo bench -p lti` on the same kinds of problems, in one run, so the
+closing note can report ratios: scipy solve_continuous_are (n = 50, 200, 400), python-control
+linfnorm via slycot AB13DD (n = 20, 100, 400), scipy dlsim (28 states, 4 inputs, 1e5 steps).
+
+Usage: python3 benches/peers.py   (needs scipy, slycot, control from PyPI)
+"""
+import time
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.signal as sig
+
+
+def stable(rng, n, m, p):
+    a = rng.standard_normal((n, n)) / np.sqrt(n)
+    a -= (np.linalg.eigvals(a).real.max() + 0.1) * np.eye(n)
+    return a, rng.standard_normal((n, m)), rng.standard_normal((p, n))
+
+
+def best(f, reps):
+    ts = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t0)
+    return min(ts)
+
+
+def main():
+    rng = np.random.default_rng(1)
+    for n in (50, 200, 400):
+        a, b, _ = stable(rng, n, 4, 4)
+        t = best(lambda: sla.solve_continuous_are(a, b, np.eye(n), np.eye(4)), 3)
+        print(f"scipy solve_continuous_are n={n}: {t * 1e3:.2f} ms")
+    try:
+        import control
+        for n in (20, 100, 400):
+            a, b, c = stable(rng, n, 4, 4)
+            s = control.ss(a, b, c, np.zeros((4, 4)))
+            t = best(lambda: control.linfnorm(s), 3)
+            print(f"slycot AB13DD (control.linfnorm) n={n}: {t * 1e3:.3f} ms")
+    except ImportError:
+        print("python-control/slycot not installed: AB13DD skipped")
+    a, b, c = stable(rng, 28, 4, 4)
+    ad, bd, cd, dd, _ = sig.cont2discrete((a, b, c, np.zeros((4, 4))), 1e-4)
+    u = np.sin(np.arange(100000 * 4).reshape(100000, 4) * 1e-3)
+    t = best(lambda: sig.dlsim((ad, bd, cd, dd, 1e-4), u), 3)
+    print(f"scipy dlsim 28 states 1e5 steps: {t * 1e3:.1f} ms = {1e5 / t:.3e} steps/s")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,312 @@
+//! The TOML description of a finite-element rotor (section `[fe]` of a rig file): materials,
+//! shaft sections from left to right, disks, added masses (sleeves), bearings, AMB
+//! actuators, sensors and the drive coupling. Positions are axial coordinates in metres
+//! from the left end of the shaft. Validated with errors that name the item.
+
+use super::element::ShearCoefficient;
+use crate::error::{check_range, Result, RotorError};
+use serde::{Deserialize, Serialize};
+
+/// A material by name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Name referenced by shaft sections, disks and sleeves.
+    pub name: String,
+    /// Young's modulus (Pa).
+    pub e_pa: f64,
+    /// Density (kg/m^3).
+    pub rho_kg_m3: f64,
+    /// Poisson ratio; give this or `g_pa`.
+    #[serde(default)]
+    pub nu: Option<f64>,
+    /// Shear modulus (Pa); give this or `nu`.
+    #[serde(default)]
+    pub g_pa: Option<f64>,
+}
+
+impl Material {
+    /// Shear modulus, from `g_pa` or `E / (2 (1 + nu))`.
+    pub fn shear_modulus(&self) -> f64 {
+        self.g_pa.unwrap_or_else(|| self.e_pa / (2.0 * (1.0 + self.nu.unwrap_or(0.3))))
+    }
+}
+
+/// A uniform shaft section (a tube or a solid cylinder).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftSection {
+    /// Length (m).
+    pub length_m: f64,
+    /// Outer diameter (m).
+    pub outer_diameter_m: f64,
+    /// Inner diameter (m), default 0 (solid).
+    #[serde(default)]
+    pub inner_diameter_m: f64,
+    /// Material name.
+    pub material: String,
+}
+
+/// A rigid body given by an annulus geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Annulus {
+    /// Material name.
+    pub material: String,
+    /// Outer diameter (m).
+    pub outer_diameter_m: f64,
+    /// Bore (m).
+    pub inner_diameter_m: f64,
+    /// Axial width (m).
+    pub width_m: f64,
+}
+
+/// A rigid body given by its mass properties.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lumped {
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Diametral moment of inertia (kg m^2).
+    pub id_kg_m2: f64,
+    /// Polar moment of inertia (kg m^2).
+    pub ip_kg_m2: f64,
+}
+
+/// A rigid disk at a node: give exactly one of `annulus` or `lumped`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Disk {
+    /// Name (e.g. "balancing disk 1").
+    pub name: String,
+    /// Axial position of its centre (m).
+    pub position_m: f64,
+    /// Geometry.
+    #[serde(default)]
+    pub annulus: Option<Annulus>,
+    /// Mass properties.
+    #[serde(default)]
+    pub lumped: Option<Lumped>,
+}
+
+/// A sleeve (AMB lamination stack, journal, collar): mass and inertia over `[start, end]`,
+/// no stiffness. Its bore sits on the shaft.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AddedMass {
+    /// Name.
+    pub name: String,
+    /// Start (m).
+    pub start_m: f64,
+    /// End (m).
+    pub end_m: f64,
+    /// Outer diameter (m).
+    pub outer_diameter_m: f64,
+    /// Inner diameter (m), normally the shaft diameter.
+    pub inner_diameter_m: f64,
+    /// Material name.
+    pub material: String,
+}
+
+/// A linear bearing (or spring-damper to ground) at a node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bearing {
+    /// Name.
+    pub name: String,
+    /// Axial position (m).
+    pub position_m: f64,
+    /// Direct stiffness x (N/m).
+    pub kxx: f64,
+    /// Direct stiffness y (N/m).
+    pub kyy: f64,
+    /// Cross stiffness (N/m).
+    #[serde(default)]
+    pub kxy: f64,
+    /// Cross stiffness (N/m).
+    #[serde(default)]
+    pub kyx: f64,
+    /// Direct damping x (N s/m).
+    #[serde(default)]
+    pub cxx: f64,
+    /// Direct damping y (N s/m).
+    #[serde(default)]
+    pub cyy: f64,
+    /// Cross damping (N s/m).
+    #[serde(default)]
+    pub cxy: f64,
+    /// Cross damping (N s/m).
+    #[serde(default)]
+    pub cyx: f64,
+}
+
+/// A radial AMB linearised at the bearing centre: `f = -ks_eff x + ki i` is written
+/// `f = ki i - ks x` with the seed's sign convention `ks < 0` entering the stiffness as `ks`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuator {
+    /// Name ("A", "B").
+    pub name: String,
+    /// Axial position of the actuator centre (m).
+    pub position_m: f64,
+    /// Position stiffness ks (N/m, negative for an AMB; it enters K as ks).
+    pub ks_n_per_m: f64,
+    /// Current gain ki (N/A).
+    pub ki_n_per_a: f64,
+}
+
+/// A displacement sensor pair (x and y) at an axial position.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensor {
+    /// Name.
+    pub name: String,
+    /// Axial position (m).
+    pub position_m: f64,
+}
+
+/// The drive coupling as a lateral spring to ground.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coupling {
+    /// Axial position (m).
+    pub position_m: f64,
+    /// Lateral stiffness (N/m).
+    pub k_n_per_m: f64,
+}
+
+/// `[fe]`: a whole FE rotor description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeRotorConfig {
+    /// Shear coefficient choice for the Timoshenko elements.
+    pub shear: ShearCoefficient,
+    /// Target number of shaft elements (the mesh also has a node at every feature).
+    pub elements: usize,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Shaft sections from left to right.
+    pub shaft: Vec<ShaftSection>,
+    /// Rigid disks.
+    #[serde(default)]
+    pub disks: Vec<Disk>,
+    /// Sleeves.
+    #[serde(default)]
+    pub added_masses: Vec<AddedMass>,
+    /// Linear bearings (for supported modes and Campbell diagrams).
+    #[serde(default)]
+    pub bearings: Vec<Bearing>,
+    /// AMB actuators, in input order (a then b).
+    #[serde(default)]
+    pub actuators: Vec<Actuator>,
+    /// Sensors, in output order.
+    #[serde(default)]
+    pub sensors: Vec<Sensor>,
+    /// Drive coupling.
+    #[serde(default)]
+    pub coupling: Option<Coupling>,
+}
+
+fn bad(field: String, value: impl ToString, allowed: impl Into<String>) -> RotorError {
+    RotorError::InvalidParameter { field, value: value.to_string(), allowed: allowed.into() }
+}
+
+impl FeRotorConfig {
+    /// Total shaft length (m).
+    pub fn length(&self) -> f64 {
+        self.shaft.iter().map(|s| s.length_m).sum()
+    }
+
+    /// Looks a material up by name.
+    pub fn material(&self, field: &str, name: &str) -> Result<&Material> {
+        self.materials.iter().find(|m| m.name == name).ok_or_else(|| RotorError::UnknownName {
+            field: field.to_string(),
+            name: name.to_string(),
+            known: self.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// Validates every item; `section` prefixes field names (e.g. "fe").
+    pub fn validate(&self, section: &str) -> Result<()> {
+        if self.shaft.is_empty() {
+            return Err(bad(format!("{section}.shaft"), "[]", "at least one section"));
+        }
+        if !(1..=5000).contains(&self.elements) {
+            return Err(bad(format!("{section}.elements"), self.elements, "1..=5000"));
+        }
+        for (i, m) in self.materials.iter().enumerate() {
+            let f = |n: &str| format!("{section}.materials[{i}] ({}).{n}", m.name);
+            check_range(&f("e_pa"), m.e_pa, 1.0, 1e15, "0 < E <= 1e15 Pa")?;
+            check_range(&f("rho_kg_m3"), m.rho_kg_m3, 1e-3, 1e6, "0 < rho <= 1e6 kg/m^3")?;
+            match (m.nu, m.g_pa) {
+                (Some(nu), None) => check_range(&f("nu"), nu, -0.99, 0.4999, "-1 < nu < 0.5")?,
+                (None, Some(g)) => check_range(&f("g_pa"), g, 1.0, 1e15, "0 < G <= 1e15 Pa")?,
+                _ => return Err(bad(f("nu / g_pa"), "both or neither", "exactly one of nu and g_pa")),
+            }
+        }
+        for (i, s) in self.shaft.iter().enumerate() {
+            let f = |n: &str| format!("{section}.shaft[{i}].{n}");
+            check_range(&f("length_m"), s.length_m, 1e-9, 1e3, "0 < length <= 1000 m")?;
+            check_range(&f("outer_diameter_m"), s.outer_diameter_m, 1e-9, 1e2, "0 < outer diameter <= 100 m")?;
+            if !(s.inner_diameter_m >= 0.0 && s.inner_diameter_m < s.outer_diameter_m) {
+                return Err(bad(f("inner_diameter_m"), s.inner_diameter_m, format!("0 <= inner < outer diameter {}", s.outer_diameter_m)));
+            }
+            self.material(&f("material"), &s.material)?;
+        }
+        let len = self.length();
+        let pos = |field: String, z: f64| check_range(&field, z, 0.0, len, &format!("0 <= position <= shaft length {len} m"));
+        for (i, d) in self.disks.iter().enumerate() {
+            let f = |n: &str| format!("{section}.disks[{i}] ({}).{n}", d.name);
+            pos(f("position_m"), d.position_m)?;
+            match (&d.annulus, &d.lumped) {
+                (Some(a), None) => {
+                    self.material(&f("annulus.material"), &a.material)?;
+                    check_range(&f("annulus.outer_diameter_m"), a.outer_diameter_m, 1e-9, 1e2, "0 < outer <= 100 m")?;
+                    if !(a.inner_diameter_m >= 0.0 && a.inner_diameter_m < a.outer_diameter_m) {
+                        return Err(bad(f("annulus.inner_diameter_m"), a.inner_diameter_m, "0 <= bore < outer diameter"));
+                    }
+                    check_range(&f("annulus.width_m"), a.width_m, 1e-9, 1e2, "0 < width <= 100 m")?;
+                }
+                (None, Some(l)) => {
+                    check_range(&f("lumped.mass_kg"), l.mass_kg, 0.0, 1e9, "0 <= m <= 1e9 kg")?;
+                    check_range(&f("lumped.id_kg_m2"), l.id_kg_m2, 0.0, 1e9, "0 <= Id")?;
+                    check_range(&f("lumped.ip_kg_m2"), l.ip_kg_m2, 0.0, 1e9, "0 <= Ip")?;
+                }
+                _ => return Err(bad(f("annulus / lumped"), "both or neither", "exactly one of annulus and lumped")),
+            }
+        }
+        for (i, a) in self.added_masses.iter().enumerate() {
+            let f = |n: &str| format!("{section}.added_masses[{i}] ({}).{n}", a.name);
+            pos(f("start_m"), a.start_m)?;
+            pos(f("end_m"), a.end_m)?;
+            if a.end_m <= a.start_m {
+                return Err(bad(f("end_m"), a.end_m, format!("> start_m = {}", a.start_m)));
+            }
+            if !(a.inner_diameter_m >= 0.0 && a.inner_diameter_m < a.outer_diameter_m) {
+                return Err(bad(f("inner_diameter_m"), a.inner_diameter_m, "0 <= inner < outer diameter"));
+            }
+            self.material(&f("material"), &a.material)?;
+        }
+        for (i, b) in self.bearings.iter().enumerate() {
+            let f = |n: &str| format!("{section}.bearings[{i}] ({}).{n}", b.name);
+            pos(f("position_m"), b.position_m)?;
+            for (n, v) in [("kxx", b.kxx), ("kyy", b.kyy), ("kxy", b.kxy), ("kyx", b.kyx), ("cxx", b.cxx), ("cyy", b.cyy), ("cxy", b.cxy), ("cyx", b.cyx)] {
+                check_range(&f(n), v, -1e13, 1e13, "|value| <= 1e13")?;
+            }
+        }
+        for (i, a) in self.actuators.iter().enumerate() {
+            let f = |n: &str| format!("{section}.actuators[{i}] ({}).{n}", a.name);
+            pos(f("position_m"), a.position_m)?;
+            check_range(&f("ks_n_per_m"), a.ks_n_per_m, -1e12, 1e12, "|ks| <= 1e12 N/m")?;
+            check_range(&f("ki_n_per_a"), a.ki_n_per_a, 1e-9, 1e9, "0 < ki <= 1e9 N/A")?;
+        }
+        for (i, s) in self.sensors.iter().enumerate() {
+            pos(format!("{section}.sensors[{i}] ({}).position_m", s.name), s.position_m)?;
+        }
+        if let Some(c) = &self.coupling {
+            pos(format!("{section}.coupling.position_m"), c.position_m)?;
+            check_range(&format!("{section}.coupling.k_n_per_m"), c.k_n_per_m, 0.0, 1e13, "0 <= k <= 1e13 N/m")?;
+        }
+        Ok(())
+    }
+}

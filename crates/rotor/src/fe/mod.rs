@@ -1,0 +1,11 @@
+//! Finite-element flexible rotor: Timoshenko shaft elements, rigid disks, sleeves,
+//! bearings, AMB actuators and sensors (Friswell et al., *Dynamics of Rotating Machines*,
+//! 2010, ch. 5; the seed's Sec. 2.2 used ANSYS solid elements instead).
+
+pub mod assembly;
+pub mod config;
+pub mod element;
+
+pub use assembly::{FeRotor, RigidBody};
+pub use config::FeRotorConfig;
+pub use element::ShearCoefficient;
