@@ -64,6 +64,8 @@ pub struct RigConfig {
     pub rig: RigMeta,
     /// `[analytic]`: seed Eq. (2.1)-(2.2) parameters.
     pub analytic: AnalyticParams,
+    /// `[fe]`: the finite-element rotor (seed Sec. 2.2).
+    pub fe: rotor::fe::FeRotorConfig,
 }
 
 impl RigConfig {
@@ -105,10 +107,12 @@ impl RigConfig {
         if !(r.sample_time_s.is_finite() && r.sample_time_s > 0.0 && r.sample_time_s <= 1.0) {
             return Err(inv("rig.sample_time_s", r.sample_time_s, "0 < Ts <= 1 s".into()));
         }
-        self.analytic.validate("analytic").map_err(|e| match e {
+        let conv = |e: rotor::RotorError| match e {
             rotor::RotorError::InvalidParameter { field, value, allowed } => ConfigError::Invalid { origin: origin.to_string(), field, value, allowed },
             other => ConfigError::Parse { origin: origin.to_string(), message: other.to_string() },
-        })
+        };
+        self.analytic.validate("analytic").map_err(conv)?;
+        self.fe.validate("fe").map_err(conv)
     }
 
     /// Checks a requested speed against the configured range.
