@@ -297,29 +297,59 @@ impl CMatrix {
     }
 }
 
-/// Symmetric-definite generalized eigenproblem `K v = lambda M v` (`M` symmetric positive
-/// definite, `K` symmetric): eigenvalues ascending and `M`-orthonormal eigenvectors
-/// (`V^T M V = I`, `V^T K V = diag(lambda)`), by Cholesky reduction `M = L L^T` to the
-/// standard problem `L^-1 K L^-T` (Golub & Van Loan, 4th ed., Sec. 8.7.2).
+/// Symmetric generalized eigenproblem `K v = lambda M v` (`M` symmetric positive definite,
+/// `K` symmetric, possibly indefinite): eigenvalues ascending and `M`-orthonormal eigenvectors
+/// (`V^T M V = I`, `V^T K V = diag(lambda)`).
+///
+/// Structural problems have spectra spanning many decades, and the plain Cholesky reduction
+/// `L^-1 K L^-T` resolves the low end only to `eps * lambda_max`. This routine uses the
+/// shift-invert reduction instead: with `K + sigma M = R R^T` positive definite, the
+/// eigenvalues `mu` of `R^-1 M R^-T` give `lambda = 1/mu - sigma`, so the low modes (the ones
+/// structural dynamics needs) are resolved to `eps * (lambda + sigma)` and the highest ones
+/// lose accuracy instead (Ericsson & Ruhe, Math. Comp. 35, 1980; Golub & Van Loan, 4th ed.,
+/// Sec. 8.7.2). `sigma` starts at `1e-4 ||K|| / ||M||` and grows until `K + sigma M` factors.
 pub fn symmetric_generalized_eigen(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
     check_square("K", k)?;
     check_shape("M", m, k.nrows(), k.nrows())?;
+    check_finite("K", k)?;
+    check_finite("M", m)?;
     let n = k.nrows();
     if n == 0 {
         return Ok((vec![], Mat::zeros(0, 0)));
     }
-    let llt = m.llt(faer::Side::Lower).map_err(|_| LtiError::invalid("mass matrix M", "not positive definite", "a symmetric positive definite matrix"))?;
-    let l = llt.L().to_owned();
-    // S = L^-1 K L^-T
-    let mut y = k.to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l.as_ref(), y.as_mut(), faer::Par::Seq);
+    m.llt(faer::Side::Lower).map_err(|_| LtiError::invalid("mass matrix M", "not positive definite", "a symmetric positive definite matrix"))?;
+    let mut sigma = 1e-4 * norm_max(k) / norm_max(m);
+    let mut factor = None;
+    for _ in 0..60 {
+        let shifted = symmetrize((k + m * faer::Scale(sigma)).as_ref());
+        if let Ok(llt) = shifted.as_ref().llt(faer::Side::Lower) {
+            factor = Some(llt.L().to_owned());
+            break;
+        }
+        sigma *= 4.0;
+    }
+    let r = factor.ok_or_else(|| LtiError::invalid("K + sigma M", "never positive definite", "a shift making K + sigma M definite"))?;
+    // S = R^-1 M R^-T
+    let mut y = m.to_owned();
+    solve_lower_triangular_in_place(r.as_ref(), y.as_mut(), faer::Par::Seq);
     let mut s = y.transpose().to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l.as_ref(), s.as_mut(), faer::Par::Seq);
+    solve_lower_triangular_in_place(r.as_ref(), s.as_mut(), faer::Par::Seq);
     let s = symmetrize(s.as_ref());
     let e = s.as_ref().self_adjoint_eigen(faer::Side::Lower).map_err(|_| LtiError::Decomposition { what: "symmetric eigendecomposition".into() })?;
-    let lam: Vec<f64> = (0..n).map(|i| e.S().column_vector()[i]).collect();
-    // V = L^-T W
-    let mut v = e.U().to_owned();
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), v.as_mut(), faer::Par::Seq);
-    Ok((lam, v))
+    // mu ascending -> lambda descending: reverse.
+    let mu: Vec<f64> = (0..n).rev().map(|i| e.S().column_vector()[i]).collect();
+    let mut w = Mat::from_fn(n, n, |i, j| e.U()[(i, n - 1 - j)]);
+    // V = R^-T W, then M-normalise (v^T M v = mu before scaling).
+    solve_upper_triangular_in_place(r.transpose(), w.as_mut(), faer::Par::Seq);
+    let mut lam = Vec::with_capacity(n);
+    for j in 0..n {
+        let mj = mu[j].max(f64::MIN_POSITIVE);
+        lam.push(1.0 / mj - sigma);
+        let sc = 1.0 / mj.sqrt();
+        for i in 0..n {
+            w[(i, j)] *= sc;
+        }
+    }
+    Ok((lam, w))
 }

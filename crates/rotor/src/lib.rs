@@ -8,6 +8,7 @@ pub mod analytic;
 pub mod error;
 pub mod fe;
 pub mod modal;
+pub mod reduction;
 
 pub use analytic::{AnalyticModel, AnalyticParams, CouplingSign};
 pub use error::RotorError;

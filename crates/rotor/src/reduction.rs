@@ -1,0 +1,89 @@
+//! Modal reduction of the FE rotor to a state-space model from the AMB coil currents to the
+//! sensor displacements (seed Sec. 2.2, Eq. (2.5)-(2.16)).
+//!
+//! The basis is the lowest `count` mass-normalised modes of the non-rotating open-loop
+//! rotor, `(K_shaft + K_actuators + K_coupling) phi = lambda M phi` — its rigid-body-like
+//! modes come out unstable (`lambda < 0`) because of the AMB negative stiffness. In modal
+//! coordinates `q = Phi eta`:
+//! `eta'' + (Phi^T C Phi + Omega Phi^T G Phi) eta' + diag(lambda) eta = Phi^T B_u i`, `y = C_s Phi eta`,
+//! so `A(Omega) = A0 + Omega A1` with the gyroscopic term projected (`A1`). At standstill the
+//! retained eigenvalues are exactly those of the full model (the basis is invariant); at
+//! speed the truncated modes' gyroscopic coupling makes them approximate (measured in the
+//! tests and the report). The seed's eighth-order choice corresponds to `count = 4` (the
+//! four rigid-body modes of the lateral motion); the default adds the first bending pair.
+//! With `count = 4` and four sensors the state can be expressed in physical coordinates
+//! `[y; y']` (seed Eq. 2.12-2.14) by [`ReducedPlant::physical`].
+
+use crate::error::{Result, RotorError};
+use crate::fe::FeRotor;
+use lti::matrix::{block, diag, eye, symmetric_generalized_eigen, zeros};
+use lti::{Mat, StateSpace};
+
+/// The reduced open-loop plant.
+#[derive(Debug, Clone)]
+pub struct ReducedPlant {
+    /// Standstill system matrix.
+    pub a0: Mat<f64>,
+    /// Gyroscopic part per rad/s.
+    pub a1: Mat<f64>,
+    /// Input matrix (currents).
+    pub b: Mat<f64>,
+    /// Output matrix (sensor displacements).
+    pub c: Mat<f64>,
+    /// Retained modal eigenvalues `lambda = omega^2` (negative: unstable).
+    pub modal_lambda: Vec<f64>,
+}
+
+/// The default number of retained modes: four rigid-body modes plus the first bending pair.
+pub const DEFAULT_MODES: usize = 6;
+/// The seed's eighth-order model: four modes.
+pub const SEED_EIGHTH_ORDER_MODES: usize = 4;
+
+impl ReducedPlant {
+    /// Reduces `rotor` to its lowest `count` open-loop modes.
+    pub fn new(rotor: &FeRotor, count: usize) -> Result<Self> {
+        let n = rotor.ndof();
+        if count == 0 || count > n {
+            return Err(RotorError::InvalidParameter { field: "modes".into(), value: count.to_string(), allowed: format!("1..={n}") });
+        }
+        if rotor.b_current.ncols() == 0 || rotor.c_sensors.nrows() == 0 {
+            return Err(RotorError::Unsupported { what: "modal reduction".into(), reason: "the rotor has no actuators or no sensors".into() });
+        }
+        let k = &rotor.k_shaft + &rotor.k_actuators + &rotor.k_coupling;
+        let (lam, v) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
+        let phi = v.as_ref().subcols(0, count).to_owned();
+        let lam: Vec<f64> = lam[..count].to_vec();
+        let cr = zeros(count, count); // open loop: the AMBs are the only supports, undamped
+        let gr = phi.transpose() * &rotor.g * &phi;
+        let z = zeros(count, count);
+        let a0 = block(&[vec![Some(z.as_ref()), Some(eye(count).as_ref())], vec![Some((-diag(&lam)).as_ref()), Some((-&cr).as_ref())]])?;
+        let a1 = block(&[vec![Some(z.as_ref()), Some(z.as_ref())], vec![Some(z.as_ref()), Some((-gr).as_ref())]])?;
+        let b = lti::matrix::stack_rows(zeros(count, rotor.b_current.ncols()).as_ref(), (phi.transpose() * &rotor.b_current).as_ref());
+        let c = lti::matrix::stack_cols((&rotor.c_sensors * &phi).as_ref(), zeros(rotor.c_sensors.nrows(), count).as_ref());
+        Ok(ReducedPlant { a0, a1, b, c, modal_lambda: lam })
+    }
+
+    /// The continuous model at speed `omega_rad_s`.
+    pub fn state_space(&self, omega_rad_s: f64) -> Result<StateSpace> {
+        let a = &self.a0 + &self.a1 * lti::matrix::scale(omega_rad_s);
+        let (p, m) = (self.c.nrows(), self.b.ncols());
+        Ok(StateSpace::continuous(a, self.b.clone(), self.c.clone(), Mat::zeros(p, m))?)
+    }
+
+    /// The same model with state `[y; y']` in physical sensor coordinates (seed Eq. 2.12-2.14);
+    /// needs as many modes as sensor channels and an invertible `C_s Phi`.
+    pub fn physical(&self, omega_rad_s: f64) -> Result<StateSpace> {
+        let r = self.a0.nrows() / 2;
+        if self.c.nrows() != r {
+            return Err(RotorError::Unsupported {
+                what: "physical coordinates".into(),
+                reason: format!("{} sensor channels but {r} modes: the transformation is square only when they agree (the seed's 8th-order model)", self.c.nrows()),
+            });
+        }
+        let cp = self.c.as_ref().submatrix(0, 0, r, r).to_owned();
+        let t = lti::matrix::block_diag(&[cp.as_ref(), cp.as_ref()]);
+        // x_phys = T x_modal  =>  A_p = T A T^-1
+        let ti = lti::matrix::inverse("sensor mode-shape matrix C_s Phi", t.as_ref())?;
+        Ok(self.state_space(omega_rad_s)?.transform(&ti)?)
+    }
+}
