@@ -21,6 +21,30 @@ pub enum Command {
     /// Linear-systems tools on JSON files.
     #[command(subcommand)]
     Lti(LtiCommand),
+    /// Campbell diagram of the FE rotor on its (PID-equivalent) bearings, with critical speeds.
+    Campbell {
+        /// Rig config TOML with an [fe] section (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        rotor: Option<PathBuf>,
+        /// First speed (rpm).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        from_rpm: f64,
+        /// Last speed (rpm).
+        #[arg(long, default_value_t = 10000.0, allow_negative_numbers = true)]
+        to_rpm: f64,
+        /// Number of speeds.
+        #[arg(long, default_value_t = 21)]
+        steps: usize,
+        /// Number of modes to track.
+        #[arg(long, default_value_t = 8)]
+        modes: usize,
+        /// Write the diagram as SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run every stage of the study and write the HTML report.
     Reproduce {
         /// Report folder (replaced atomically when the run completes).
@@ -47,6 +71,24 @@ pub enum ModelCommand {
         #[arg(long)]
         config: Option<PathBuf>,
         /// JSON output (keys a, b, c, d, dt, eigenvalues as [re, im]).
+        #[arg(long)]
+        json: bool,
+    },
+    /// The finite-element rotor: free-free modes, supported modes at speed, reduced plant.
+    Fe {
+        /// Rig config TOML with an [fe] section (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        rotor: Option<PathBuf>,
+        /// Target number of shaft elements (default: the config's).
+        #[arg(long)]
+        elements: Option<usize>,
+        /// Rotor speed in rpm for the supported modes and the reduced model (default: design speed).
+        #[arg(long, allow_negative_numbers = true)]
+        speed_rpm: Option<f64>,
+        /// Modes kept in the reduced model (4 = the seed's eighth-order model).
+        #[arg(long, default_value_t = 6)]
+        modes: usize,
+        /// JSON output (free_free_hz, modes, a, b, c, d).
         #[arg(long)]
         json: bool,
     },

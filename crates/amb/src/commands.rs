@@ -54,6 +54,7 @@ pub fn model(cmd: &ModelCommand) -> Result<()> {
             }
             say(&text)
         }
+        ModelCommand::Fe { rotor, elements, speed_rpm, modes, json } => crate::fe_commands::model_fe(rotor.as_deref(), *elements, *speed_rpm, *modes, *json),
     }
 }
 

@@ -3,10 +3,12 @@
 mod cli;
 mod commands;
 mod config;
+mod fe_commands;
 mod output;
 mod plot;
 mod report;
 mod reproduce;
+mod reproduce_fe;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -16,6 +18,9 @@ fn main() -> ExitCode {
     let res = match &cli.command {
         cli::Command::Model(m) => commands::model(m),
         cli::Command::Lti(l) => commands::lti_cmd(l),
+        cli::Command::Campbell { rotor, from_rpm, to_rpm, steps, modes, plot, json } => {
+            fe_commands::campbell(rotor.as_deref(), *from_rpm, *to_rpm, *steps, *modes, plot.as_deref(), *json)
+        }
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };
     match res {

@@ -121,3 +121,31 @@ fn every_subcommand_has_help() {
         assert!(out.contains("Usage"), "{args:?}");
     }
 }
+
+#[test]
+fn model_fe_and_campbell_json() {
+    let (code, out, err) = amb(&["model", "fe", "--json", "--modes", "4"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["free_free_hz", "modes", "a", "b", "c", "d"] {
+        assert!(v.get(k).is_some(), "amb model fe --json: missing {k}");
+    }
+    assert_eq!(v["a"].as_array().unwrap().len(), 8, "4 modes -> 8 states");
+    let f1 = v["free_free_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).find(|&x| x > 1.0).unwrap();
+    assert!((f1 - 107.5).abs() < 0.03 * 107.5, "first free-free bending {f1}");
+    let m0 = &v["modes"][0];
+    for k in ["frequency_hz", "damping_ratio", "whirl"] {
+        assert!(m0.get(k).is_some(), "mode key {k}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("c.svg");
+    let (code, out, err) = amb(&["campbell", "--from-rpm", "0", "--to-rpm", "10000", "--steps", "11", "--plot", svg.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let c: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(c["speeds_rpm"].as_array().unwrap().len(), 11);
+    assert!(c["critical_speeds"].as_array().is_some());
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("Campbell diagram"));
+    let (code, _, err) = amb(&["campbell", "--from-rpm", "500", "--to-rpm", "100"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("speed range"), "{err}");
+}

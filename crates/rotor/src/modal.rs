@@ -150,7 +150,12 @@ pub struct Campbell {
     pub critical_speeds: Vec<CriticalSpeed>,
 }
 
-/// A crossing of a mode with the synchronous (1x) excitation line.
+/// Modes damped above this ratio (1/sqrt(2): no resonant peak of a second-order mode) are
+/// not reported as critical speeds.
+pub const CRITICAL_DAMPING_LIMIT: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// A crossing of a mode with the synchronous (1x) excitation line (modes damped below
+/// [`CRITICAL_DAMPING_LIMIT`] only).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CriticalSpeed {
     /// Speed (rpm).
@@ -198,6 +203,10 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
     for k in 0..opt.modes {
         for s in 1..speeds_rpm.len() {
             let (Some(m0), Some(m1)) = (modes[s - 1].get(k), modes[s].get(k)) else { continue };
+            // A mode damped beyond 1/sqrt(2) has no resonance peak: no critical speed.
+            if m0.damping_ratio > CRITICAL_DAMPING_LIMIT || m1.damping_ratio > CRITICAL_DAMPING_LIMIT {
+                continue;
+            }
             let f0 = m0.frequency_hz - speeds_rpm[s - 1] / 60.0;
             let f1 = m1.frequency_hz - speeds_rpm[s] / 60.0;
             if f0 > 0.0 && f1 <= 0.0 || f0 < 0.0 && f1 >= 0.0 {
