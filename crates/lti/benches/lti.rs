@@ -5,30 +5,12 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use lti::{Mat, StateSpace};
 
-struct Rng(u64);
-impl Rng {
-    fn normal(&mut self) -> f64 {
-        let mut u = || {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (a, b) = (u().max(1e-300), u());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
-    fn mat(&mut self, r: usize, c: usize) -> Mat<f64> {
-        Mat::from_fn(r, c, |_, _| self.normal())
-    }
-}
+#[path = "../tests/common.rs"]
+mod common;
+use common::Rng;
 
 fn stable(rng: &mut Rng, n: usize, m: usize, p: usize) -> StateSpace {
-    let mut a = rng.mat(n, n) * faer::Scale(1.0 / (n as f64).sqrt());
-    let alpha = lti::lapack::eigenvalues(a.as_ref()).unwrap().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
-    for i in 0..n {
-        a[(i, i)] -= alpha + 0.1;
-    }
-    StateSpace::continuous(a, rng.mat(n, m), rng.mat(p, n), Mat::zeros(p, m)).unwrap()
+    common::random_stable(rng, n, m, p, false)
 }
 
 fn care(c: &mut Criterion) {

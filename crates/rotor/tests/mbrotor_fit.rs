@@ -7,13 +7,7 @@ use rotor::fe::{FeRotor, FeRotorConfig};
 use rotor::modal::free_free_hz;
 
 fn mbrotor() -> FeRotorConfig {
-    #[derive(serde::Deserialize)]
-    struct File {
-        fe: FeRotorConfig,
-    }
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
-    let f: File = toml::from_str::<toml::Value>(&text).unwrap().try_into().unwrap();
-    f.fe
+    FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap()
 }
 
 #[test]

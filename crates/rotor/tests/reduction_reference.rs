@@ -9,13 +9,7 @@ use rotor::modal::first_order;
 use rotor::reduction::{ReducedPlant, DEFAULT_MODES, SEED_EIGHTH_ORDER_MODES};
 
 fn mbrotor() -> FeRotorConfig {
-    #[derive(serde::Deserialize)]
-    struct File {
-        fe: FeRotorConfig,
-    }
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
-    let f: File = toml::from_str::<toml::Value>(&text).unwrap().try_into().unwrap();
-    f.fe
+    FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap()
 }
 
 fn full_open_loop(r: &FeRotor, omega: f64) -> Vec<Complex64> {

@@ -212,6 +212,19 @@ fn bad(field: String, value: impl ToString, allowed: impl Into<String>) -> Rotor
 }
 
 impl FeRotorConfig {
+    /// Reads the `[fe]` table of a rig file (other tables are ignored) and validates it.
+    pub fn from_rig_toml(text: &str) -> Result<Self> {
+        #[derive(Deserialize)]
+        struct RigFile {
+            fe: FeRotorConfig,
+        }
+        let f: RigFile = toml::from_str::<toml::Table>(text)
+            .and_then(|t| toml::Value::Table(t).try_into())
+            .map_err(|e| RotorError::InvalidParameter { field: "fe".into(), value: e.to_string().split_whitespace().collect::<Vec<_>>().join(" "), allowed: "a valid [fe] table".into() })?;
+        f.fe.validate("fe")?;
+        Ok(f.fe)
+    }
+
     /// Total shaft length (m).
     pub fn length(&self) -> f64 {
         self.shaft.iter().map(|s| s.length_m).sum()
