@@ -10,6 +10,8 @@
 //! Higham (2005) for the matrix exponential, and Zhou, Doyle & Glover (1996) for
 //! interconnections and balanced truncation.
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod matrix;
 pub mod lapack;

@@ -28,6 +28,8 @@ pub struct PeakGain {
     /// Angular frequency of the peak (rad/s); `f64::INFINITY` when the peak is at infinite
     /// frequency (continuous `D` dominates).
     pub peak_rad_s: f64,
+    /// How many Hamiltonian eigenvalue problems (order 2n) the iteration solved.
+    pub hamiltonian_checks: usize,
 }
 
 /// Relative tolerance of [`hinf_norm`]: the result `g` satisfies
@@ -49,7 +51,7 @@ pub fn linf_norm(sys: &StateSpace) -> Result<PeakGain> {
             let c = d2c_bilinear(sys)?;
             let pk = linf_continuous(&c)?;
             let wd = if pk.peak_rad_s.is_infinite() { std::f64::consts::PI / t } else { 2.0 / t * (pk.peak_rad_s * t / 2.0).atan() };
-            Ok(PeakGain { norm: pk.norm, peak_rad_s: wd })
+            Ok(PeakGain { norm: pk.norm, peak_rad_s: wd, hamiltonian_checks: pk.hamiltonian_checks })
         }
     }
 }
@@ -58,7 +60,7 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
     let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
     let sd = singular_values(sys.d().as_ref())?.first().copied().unwrap_or(0.0);
     if n == 0 || m == 0 || p == 0 {
-        return Ok(PeakGain { norm: sd, peak_rad_s: f64::INFINITY });
+        return Ok(PeakGain { norm: sd, peak_rad_s: f64::INFINITY, hamiltonian_checks: 0 });
     }
     let pl = poles(sys)?;
     let anorm = norm_fro(sys.a().as_ref()).max(1.0);
@@ -66,23 +68,12 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
         return Err(LtiError::invalid("system for the L-infinity norm", format!("pole {z} on the imaginary axis"), "no poles on the imaginary axis"));
     }
     let mut ev = FrequencyEvaluator::new(sys)?;
-    // Initial lower bound: D, DC and every pole's natural frequency (B&S use the most
-    // lightly damped pole only; testing all of them is O(n^3) too and starts higher).
-    let (mut glb, mut wpk) = (sd, f64::INFINITY);
-    let mut cand: Vec<f64> = vec![0.0];
-    cand.extend(pl.iter().filter(|z| z.im >= 0.0).map(|z| z.norm()));
-    for w in cand {
-        let s = ev.sigma_max(w)?;
-        if s > glb {
-            glb = s;
-            wpk = w;
-        }
-    }
+    let (mut glb, mut wpk) = initial_lower_bound(&mut ev, &pl, sd)?;
     if glb == 0.0 {
-        return Ok(PeakGain { norm: 0.0, peak_rad_s: 0.0 });
+        return Ok(PeakGain { norm: 0.0, peak_rad_s: 0.0, hamiltonian_checks: 0 });
     }
     let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
-    for _iter in 0..60 {
+    for iter in 0..60 {
         let g = (1.0 + 2.0 * HINF_TOL) * glb;
         let r = eye(m) * Scale(g * g) - d.transpose() * d;
         let s = eye(p) * Scale(g * g) - d * d.transpose();
@@ -102,7 +93,7 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
             .collect();
         ws.sort_by(f64::total_cmp);
         if ws.is_empty() {
-            return Ok(PeakGain { norm: glb, peak_rad_s: wpk });
+            return Ok(PeakGain { norm: glb, peak_rad_s: wpk, hamiltonian_checks: iter + 1 });
         }
         // Candidate peaks at interval midpoints (geometric, as in Boyd-Balakrishnan, which
         // is safer on log-spread frequencies), plus the crossings themselves when single.
@@ -120,10 +111,67 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
         }
         if glb <= prev * (1.0 + HINF_TOL) {
             // No progress: the crossings were numerical artefacts of a flat peak.
-            return Ok(PeakGain { norm: glb, peak_rad_s: wpk });
+            return Ok(PeakGain { norm: glb, peak_rad_s: wpk, hamiltonian_checks: iter + 1 });
         }
     }
     Err(LtiError::NoConvergence { what: "Bruinsma-Steinbuch H-infinity iteration".into(), iterations: 60 })
+}
+
+/// Starting lower bound of the iteration: `sigma_max(D)`, the DC gain, every pole's natural
+/// frequency (B&S use the most lightly damped pole only), and a log grid over the pole
+/// frequencies whose three best points are refined by golden-section search in log w.
+/// A start this close to the peak usually leaves the Hamiltonian test a single check
+/// (one eigenvalue problem of order 2n instead of three or four); the iteration after it
+/// is unchanged, so a missed peak costs only time, never correctness.
+fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64], sd: f64) -> Result<(f64, f64)> {
+    let (mut glb, mut wpk) = (sd, f64::INFINITY);
+    let consider = |w: f64, ev: &mut FrequencyEvaluator, glb: &mut f64, wpk: &mut f64| -> Result<f64> {
+        let s = ev.sigma_max(w)?;
+        if s > *glb {
+            *glb = s;
+            *wpk = w;
+        }
+        Ok(s)
+    };
+    consider(0.0, ev, &mut glb, &mut wpk)?;
+    let mags: Vec<f64> = pl.iter().filter(|z| z.im >= 0.0).map(|z| z.norm()).filter(|&w| w > 0.0).collect();
+    for &w in &mags {
+        consider(w, ev, &mut glb, &mut wpk)?;
+    }
+    let (lo, hi) = mags.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
+    if hi > 0.0 {
+        let (l0, l1) = ((lo / 10.0).ln(), (hi * 10.0).ln());
+        let npts = 80;
+        let grid: Vec<f64> = (0..npts).map(|k| l0 + (l1 - l0) * k as f64 / (npts - 1) as f64).collect();
+        let mut vals = Vec::with_capacity(npts);
+        for &g in &grid {
+            vals.push(consider(g.exp(), ev, &mut glb, &mut wpk)?);
+        }
+        let mut idx: Vec<usize> = (1..npts - 1).filter(|&k| vals[k] >= vals[k - 1] && vals[k] >= vals[k + 1]).collect();
+        idx.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
+        let gr = 0.5 * (5f64.sqrt() - 1.0);
+        for &k in idx.iter().take(3) {
+            let (mut a, mut b) = (grid[k - 1], grid[k + 1]);
+            let (mut c, mut d) = (b - gr * (b - a), a + gr * (b - a));
+            let (mut fc, mut fd) = (consider(c.exp(), ev, &mut glb, &mut wpk)?, consider(d.exp(), ev, &mut glb, &mut wpk)?);
+            for _ in 0..40 {
+                if fc > fd {
+                    b = d;
+                    d = c;
+                    fd = fc;
+                    c = b - gr * (b - a);
+                    fc = consider(c.exp(), ev, &mut glb, &mut wpk)?;
+                } else {
+                    a = c;
+                    c = d;
+                    fc = fd;
+                    d = a + gr * (b - a);
+                    fd = consider(d.exp(), ev, &mut glb, &mut wpk)?;
+                }
+            }
+        }
+    }
+    Ok((glb, wpk))
 }
 
 /// H2 norm of a stable system (`D` must be zero in continuous time).

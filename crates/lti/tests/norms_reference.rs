@@ -38,6 +38,7 @@ fn second_order_resonance_closed_form() {
 #[test]
 fn random_systems_agree_with_dense_sweep() {
     let mut rng = Rng(42);
+    let mut checks = 0;
     for case in 0..30 {
         let n = 1 + case % 12;
         let (m, p) = (1 + case % 3, 1 + case % 4);
@@ -48,7 +49,12 @@ fn random_systems_agree_with_dense_sweep() {
         // Issue 2 asks for agreement to 1e-6 relative.
         assert!((pk.norm - sweep).abs() <= 1e-6 * pk.norm, "case {case} (n={n}): B&S {} vs sweep {} at {wsweep}", pk.norm, sweep);
         assert!(sweep <= pk.norm * (1.0 + 1e-8), "case {case}: sweep above the computed norm");
+        checks += pk.hamiltonian_checks;
     }
+    // The refined start leaves about one Hamiltonian check per system (measured: 30 checks
+    // for 30 systems); more than two on average would mean the start regressed.
+    eprintln!("Hamiltonian checks for 30 systems: {checks}");
+    assert!(checks <= 60, "{checks} Hamiltonian checks for 30 systems");
 }
 
 #[test]

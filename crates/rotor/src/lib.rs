@@ -4,6 +4,8 @@
 //! Eq. (2.1)-(2.4)) as a function of rotor speed, with the speed dependence exposed as
 //! `A(Omega) = A0 + Omega A1` for LPV design.
 
+#![warn(missing_docs)]
+
 pub mod analytic;
 pub mod error;
 pub mod fe;
