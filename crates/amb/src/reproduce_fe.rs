@@ -87,17 +87,30 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
     let wd = rpm_to_rad_s(cfg.rig.design_speed_rpm);
     let mut rows = Vec::new();
     let mut summary = Vec::new();
-    for count in [SEED_EIGHTH_ORDER_MODES, DEFAULT_MODES] {
-        let red = ReducedPlant::new(&rotor, count)?;
+    let models = [
+        (format!("{SEED_EIGHTH_ORDER_MODES} modes"), SEED_EIGHTH_ORDER_MODES, ReducedPlant::new(&rotor, SEED_EIGHTH_ORDER_MODES)?),
+        (format!("{DEFAULT_MODES} modes"), DEFAULT_MODES, ReducedPlant::new(&rotor, DEFAULT_MODES)?),
+        (format!("{SEED_EIGHTH_ORDER_MODES} modes, two-point basis (0 rpm + design speed)"), SEED_EIGHTH_ORDER_MODES, ReducedPlant::two_point(&rotor, SEED_EIGHTH_ORDER_MODES, wd)?),
+    ];
+    for (name, count, red) in &models {
+        let (count, red) = (*count, red);
+        let retained_one = ReducedPlant::new(&rotor, count)?;
         for (label, w) in [("0 rpm", 0.0), ("design speed", wd)] {
             let full = full_poles(w)?;
-            let mut z = lti::analysis::poles(&red.state_space(w)?)?;
+            let zall = lti::analysis::poles(&red.state_space(w)?)?;
+            // The retained modes are those of the fixed-basis model; find each in this model.
+            let mut z: Vec<lti::Complex64> = lti::analysis::poles(&retained_one.state_space(w)?)?
+                .iter()
+                .map(|t| *zall.iter().min_by(|a, b| (*a - t).norm().total_cmp(&(*b - t).norm())).unwrap_or(t))
+                .collect();
             z.sort_by(|a, b| b.re.total_cmp(&a.re).then(a.im.total_cmp(&b.im)));
             let err = z.iter().map(|p| full.iter().map(|q| (p - q).norm() / q.norm()).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max);
             let show: Vec<String> = z.iter().filter(|p| p.im >= 0.0).map(|p| format!("{:.2}{:+.2}i", p.re, p.im)).collect();
-            rows.push(vec![format!("{count} modes ({} states)", 2 * count), label.to_string(), show.join(", "), format!("{err:.2e}")]);
-            summary.push(serde_json::json!({"modes": count, "speed": label, "max_relative_eigenvalue_error": err}));
+            rows.push(vec![format!("{name} ({} states)", red.a0.nrows()), label.to_string(), show.join(", "), format!("{err:.2e}")]);
+            summary.push(serde_json::json!({"model": name, "states": red.a0.nrows(), "speed": label, "max_relative_eigenvalue_error": err}));
         }
+    }
+    for (_, count, red) in models.iter().take(2) {
         let state = red.state_space(wd)?;
         dir.write(&format!("fe/reduced_{count}_modes_design_speed.json"), serde_json::to_string_pretty(&state)?.as_bytes())?;
     }
@@ -106,7 +119,7 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
         &["model", "speed", "eigenvalues (1/s)", "max rel. error vs full"],
         &rows,
     );
-    report.para("The basis is the lowest open-loop modes (AMB negative stiffness and coupling included), so the retained eigenvalues are exact at standstill; at speed the gyroscopic coupling to the truncated modes is lost, which the last column measures. The unstable 'actuator' pair of the FE model lies at about 62 Hz against the analytic model's 56 Hz (seed Table 2.2: analytic 55.9 Hz, FEA 50.6 Hz): the flexible shaft and the coupling at the shaft end change it.");
+    report.para("The basis is the lowest open-loop modes (AMB negative stiffness and coupling included), so the retained eigenvalues are exact at standstill; at speed the gyroscopic coupling to the truncated modes is lost, which the last column measures; the two-point basis adds the design-speed mode shapes and is exact at both speeds, at three times the order. The unstable 'actuator' pair of the FE model lies at about 62 Hz against the analytic model's 56 Hz (seed Table 2.2: analytic 55.9 Hz, FEA 50.6 Hz): the flexible shaft and the coupling at the shaft end change it.");
     // Campbell diagram.
     let c = campbell_of(cfg, 0.0, cfg.rig.max_speed_rpm, 41, 8)?;
     campbell_svg(&c, &dir.file("fe/campbell.svg")?)?;

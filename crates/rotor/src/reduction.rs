@@ -13,10 +13,16 @@
 //! four rigid-body modes of the lateral motion); the default adds the first bending pair.
 //! With `count = 4` and four sensors the state can be expressed in physical coordinates
 //! `[y; y']` (seed Eq. 2.12-2.14) by [`ReducedPlant::physical`].
+//!
+//! [`ReducedPlant::two_point`] adds the displacement shapes (real and imaginary parts) of the
+//! retained modes at a second speed to the basis. By the Galerkin argument (an eigenvector
+//! inside the span of the basis is an eigenvector of the projected problem with the same
+//! eigenvalue) the retained eigenvalues are then exact at both speeds, at the price of a
+//! larger model; A(Omega) = A0 + Omega A1 still holds.
 
 use crate::error::{Result, RotorError};
 use crate::fe::FeRotor;
-use lti::matrix::{block, diag, eye, symmetric_generalized_eigen, zeros};
+use lti::matrix::{block, eye, symmetric_generalized_eigen, zeros};
 use lti::{Mat, StateSpace};
 
 /// The reduced open-loop plant.
@@ -30,7 +36,8 @@ pub struct ReducedPlant {
     pub b: Mat<f64>,
     /// Output matrix (sensor displacements).
     pub c: Mat<f64>,
-    /// Retained modal eigenvalues `lambda = omega^2` (negative: unstable).
+    /// Retained modal eigenvalues `lambda = omega^2` (negative: unstable); for a two-point
+    /// basis, the diagonal of the projected stiffness.
     pub modal_lambda: Vec<f64>,
 }
 
@@ -52,15 +59,75 @@ impl ReducedPlant {
         let k = &rotor.k_shaft + &rotor.k_actuators + &rotor.k_coupling;
         let (lam, v) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
         let phi = v.as_ref().subcols(0, count).to_owned();
-        let lam: Vec<f64> = lam[..count].to_vec();
-        let cr = zeros(count, count); // open loop: the AMBs are the only supports, undamped
-        let gr = phi.transpose() * &rotor.g * &phi;
-        let z = zeros(count, count);
-        let a0 = block(&[vec![Some(z.as_ref()), Some(eye(count).as_ref())], vec![Some((-diag(&lam)).as_ref()), Some((-&cr).as_ref())]])?;
+        // Open loop: the AMBs are the only supports, undamped; the modal stiffness is diag(lambda).
+        let mut plant = Self::project(rotor, &phi, &k)?;
+        plant.modal_lambda = lam[..count].to_vec();
+        Ok(plant)
+    }
+
+    /// Two-point basis: the lowest `count` open-loop modes at standstill plus the displacement
+    /// shapes of the corresponding modes of the full model at `omega1_rad_s`, M-orthonormalised
+    /// (rank-revealing, relative tolerance 1e-9). Exact retained eigenvalues at 0 and `omega1`.
+    pub fn two_point(rotor: &FeRotor, count: usize, omega1_rad_s: f64) -> Result<Self> {
+        let one = Self::new(rotor, count)?;
+        let k = &rotor.k_shaft + &rotor.k_actuators + &rotor.k_coupling;
+        let (_, v0) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
+        let n = rotor.ndof();
+        let a = crate::modal::first_order(&rotor.m, &k, &(&rotor.g * lti::matrix::scale(omega1_rad_s)))?;
+        let (ev, vecs) = lti::lapack::eigen_vectors(a.as_ref())?;
+        // The full-model eigenvalues continuing the retained ones: nearest to the one-point
+        // model's eigenvalues at omega1.
+        let target = lti::analysis::poles(&one.state_space(omega1_rad_s)?)?;
+        let mut cols: Vec<Vec<f64>> = (0..count).map(|j| (0..n).map(|i| v0[(i, j)]).collect()).collect();
+        for t in &target {
+            let j = (0..ev.len()).min_by(|&x, &y| (ev[x] - t).norm().total_cmp(&(ev[y] - t).norm())).unwrap_or(0);
+            cols.push((0..n).map(|i| vecs.get(i, j).re).collect());
+            cols.push((0..n).map(|i| vecs.get(i, j).im).collect());
+        }
+        // M-orthonormal Gram-Schmidt (twice) with rank truncation.
+        let mut basis: Vec<Vec<f64>> = Vec::new();
+        let mdot = |x: &[f64], y: &[f64]| -> f64 {
+            let mut s = 0.0;
+            for i in 0..n {
+                let mut r = 0.0;
+                for j in 0..n {
+                    r += rotor.m[(i, j)] * y[j];
+                }
+                s += x[i] * r;
+            }
+            s
+        };
+        for mut c in cols {
+            let norm0 = mdot(&c, &c).sqrt();
+            for _ in 0..2 {
+                for b in &basis {
+                    let p = mdot(b, &c);
+                    for i in 0..n {
+                        c[i] -= p * b[i];
+                    }
+                }
+            }
+            let nrm = mdot(&c, &c).sqrt();
+            if nrm > 1e-9 * norm0 {
+                basis.push(c.iter().map(|x| x / nrm).collect());
+            }
+        }
+        let r = basis.len();
+        let phi = Mat::from_fn(n, r, |i, j| basis[j][i]);
+        Self::project(rotor, &phi, &k)
+    }
+
+    fn project(rotor: &FeRotor, phi: &Mat<f64>, k: &Mat<f64>) -> Result<Self> {
+        let r = phi.ncols();
+        let kr = phi.transpose() * k * phi;
+        let gr = phi.transpose() * &rotor.g * phi;
+        let z = zeros(r, r);
+        let a0 = block(&[vec![Some(z.as_ref()), Some(eye(r).as_ref())], vec![Some((-&kr).as_ref()), Some(z.as_ref())]])?;
         let a1 = block(&[vec![Some(z.as_ref()), Some(z.as_ref())], vec![Some(z.as_ref()), Some((-gr).as_ref())]])?;
-        let b = lti::matrix::stack_rows(zeros(count, rotor.b_current.ncols()).as_ref(), (phi.transpose() * &rotor.b_current).as_ref());
-        let c = lti::matrix::stack_cols((&rotor.c_sensors * &phi).as_ref(), zeros(rotor.c_sensors.nrows(), count).as_ref());
-        Ok(ReducedPlant { a0, a1, b, c, modal_lambda: lam })
+        let b = lti::matrix::stack_rows(zeros(r, rotor.b_current.ncols()).as_ref(), (phi.transpose() * &rotor.b_current).as_ref());
+        let c = lti::matrix::stack_cols((&rotor.c_sensors * phi).as_ref(), zeros(rotor.c_sensors.nrows(), r).as_ref());
+        let modal_lambda = (0..r).map(|i| kr[(i, i)]).collect();
+        Ok(ReducedPlant { a0, a1, b, c, modal_lambda })
     }
 
     /// The continuous model at speed `omega_rad_s`.

@@ -43,6 +43,31 @@ fn retained_modes_match_the_full_model() {
 }
 
 #[test]
+fn two_point_basis_is_exact_at_both_speeds() {
+    // Issue 3: "the reduced model reproduces the retained modes of the full model at 0 and
+    // 6 krpm to 1e-6 relative". A fixed basis of `count` modes cannot (see above); adding the
+    // 6 krpm mode shapes to the basis makes both exact (Galerkin argument).
+    let r = FeRotor::new(&mbrotor()).unwrap();
+    let w = rotor::rpm_to_rad_s(6000.0);
+    for count in [SEED_EIGHTH_ORDER_MODES, DEFAULT_MODES] {
+        let red = ReducedPlant::two_point(&r, count, w).unwrap();
+        let one = ReducedPlant::new(&r, count).unwrap();
+        for (label, om) in [("0 rpm", 0.0), ("6 krpm", w)] {
+            // The retained modes: the one-point model's eigenvalue set, matched in the two-point model.
+            let retained = lti::analysis::poles(&one.state_space(om).unwrap()).unwrap();
+            let full = full_open_loop(&r, om);
+            let tp = lti::analysis::poles(&red.state_space(om).unwrap()).unwrap();
+            for z in &retained {
+                let f = full.iter().min_by(|a, b| (*a - z).norm().total_cmp(&(*b - z).norm())).unwrap();
+                let t = tp.iter().map(|q| (q - f).norm() / f.norm()).fold(f64::INFINITY, f64::min);
+                assert!(t < 1e-6, "two-point basis ({count} modes) at {label}: retained eigenvalue {f} reproduced to {t:e}");
+            }
+        }
+        eprintln!("two-point basis for {count} modes: {} states", red.a0.nrows());
+    }
+}
+
+#[test]
 fn structure_and_physical_coordinates() {
     let r = FeRotor::new(&mbrotor()).unwrap();
     let red = ReducedPlant::new(&r, SEED_EIGHTH_ORDER_MODES).unwrap();
