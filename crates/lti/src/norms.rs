@@ -119,7 +119,7 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
 
 /// Starting lower bound of the iteration: `sigma_max(D)`, the DC gain, every pole's natural
 /// frequency (B&S use the most lightly damped pole only), and a log grid over the pole
-/// frequencies whose three best points are refined by golden-section search in log w.
+/// frequencies whose two best local maxima are refined by parabolic interpolation in log w.
 /// A start this close to the peak usually leaves the Hamiltonian test a single check
 /// (one eigenvalue problem of order 2n instead of three or four); the iteration after it
 /// is unchanged, so a missed peak costs only time, never correctness.
@@ -141,7 +141,7 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
     let (lo, hi) = mags.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
     if hi > 0.0 {
         let (l0, l1) = ((lo / 10.0).ln(), (hi * 10.0).ln());
-        let npts = 80;
+        let npts = 40;
         let grid: Vec<f64> = (0..npts).map(|k| l0 + (l1 - l0) * k as f64 / (npts - 1) as f64).collect();
         let mut vals = Vec::with_capacity(npts);
         for &g in &grid {
@@ -149,24 +149,35 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
         }
         let mut idx: Vec<usize> = (1..npts - 1).filter(|&k| vals[k] >= vals[k - 1] && vals[k] >= vals[k + 1]).collect();
         idx.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
-        let gr = 0.5 * (5f64.sqrt() - 1.0);
-        for &k in idx.iter().take(3) {
-            let (mut a, mut b) = (grid[k - 1], grid[k + 1]);
-            let (mut c, mut d) = (b - gr * (b - a), a + gr * (b - a));
-            let (mut fc, mut fd) = (consider(c.exp(), ev, &mut glb, &mut wpk)?, consider(d.exp(), ev, &mut glb, &mut wpk)?);
-            for _ in 0..40 {
-                if fc > fd {
-                    b = d;
-                    d = c;
-                    fd = fc;
-                    c = b - gr * (b - a);
-                    fc = consider(c.exp(), ev, &mut glb, &mut wpk)?;
+        for &k in idx.iter().take(2) {
+            // Successive parabolic interpolation in log w on a bracketing triple (Brent 1973,
+            // ch. 5, without the golden fallback: the triple always brackets a maximum).
+            let mut t = [(grid[k - 1], vals[k - 1]), (grid[k], vals[k]), (grid[k + 1], vals[k + 1])];
+            for _ in 0..30 {
+                let [(a, fa), (b, fb), (c, fc)] = t;
+                let best_before = fb;
+                let den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
+                let num = (b - a).powi(2) * (fb - fc) - (b - c).powi(2) * (fb - fa);
+                if den == 0.0 {
+                    break;
+                }
+                let mut x = b - 0.5 * num / den;
+                if !(x > a && x < c) || (x - b).abs() < 1e-12 * (c - a).abs().max(1e-300) {
+                    // Degenerate step: bisect the larger side instead.
+                    x = if c - b > b - a { b + 0.381966 * (c - b) } else { b - 0.381966 * (b - a) };
+                }
+                let fx = consider(x.exp(), ev, &mut glb, &mut wpk)?;
+                t = if fx >= fb {
+                    if x > b { [(b, fb), (x, fx), (c, fc)] } else { [(a, fa), (x, fx), (b, fb)] }
+                } else if x > b {
+                    [(a, fa), (b, fb), (x, fx)]
                 } else {
-                    a = c;
-                    c = d;
-                    fc = fd;
-                    d = a + gr * (b - a);
-                    fd = consider(d.exp(), ev, &mut glb, &mut wpk)?;
+                    [(x, fx), (b, fb), (c, fc)]
+                };
+                // Converged when the bracket is tiny or the peak value stopped moving (a
+                // quadratic peak: a 1e-13 relative change means the argument is within ~3e-7).
+                if (t[2].0 - t[0].0) < 1e-9 || (t[1].1 - best_before).abs() <= 1e-13 * best_before {
+                    break;
                 }
             }
         }

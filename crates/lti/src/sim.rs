@@ -5,20 +5,22 @@
 
 use crate::discretize::{c2d, Discretization};
 use crate::error::{LtiError, Result};
-use crate::matrix::to_row_major;
 use crate::ss::{StateSpace, TimeDomain};
 
-/// A discrete system prepared for fast stepping: row-major `[A B; C D]` and state buffers.
-/// [`DiscreteStepper::step`] performs no allocation.
+/// A discrete system prepared for fast stepping: `[C D; A B]` stored column-major so one
+/// pass of column AXPYs computes `[y; x+]` from `[x; u]`, plus state buffers.
+/// [`DiscreteStepper::step`] performs no allocation. On x86-64 CPUs with AVX2 and FMA the
+/// kernel is compiled for them (detected once at construction); results then differ from the
+/// portable kernel by rounding only (fused multiply-add), and are identical run to run.
 #[derive(Debug, Clone)]
 pub struct DiscreteStepper {
     n: usize,
     m: usize,
     p: usize,
-    ab: Vec<f64>, // n x (n + m), row-major
-    cd: Vec<f64>, // p x (n + m), row-major
-    xu: Vec<f64>, // [x; u]
-    xn: Vec<f64>,
+    mat: Vec<f64>, // (p + n) x (n + m), column-major
+    xu: Vec<f64>,  // [x; u]
+    out: Vec<f64>, // [y; x+]
+    fused: bool,
 }
 
 impl DiscreteStepper {
@@ -28,17 +30,14 @@ impl DiscreteStepper {
             return Err(LtiError::WrongTimeDomain { what: "DiscreteStepper".into(), needed: "discrete" });
         }
         let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
-        let ab = crate::matrix::stack_cols(sys.a().as_ref(), sys.b().as_ref());
-        let cd = crate::matrix::stack_cols(sys.c().as_ref(), sys.d().as_ref());
-        Ok(DiscreteStepper {
-            n,
-            m,
-            p,
-            ab: to_row_major(ab.as_ref()),
-            cd: to_row_major(cd.as_ref()),
-            xu: vec![0.0; n + m],
-            xn: vec![0.0; n],
-        })
+        let top = crate::matrix::stack_cols(sys.c().as_ref(), sys.d().as_ref());
+        let bottom = crate::matrix::stack_cols(sys.a().as_ref(), sys.b().as_ref());
+        let all = crate::matrix::stack_rows(top.as_ref(), bottom.as_ref());
+        #[cfg(target_arch = "x86_64")]
+        let fused = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused = false;
+        Ok(DiscreteStepper { n, m, p, mat: crate::matrix::to_col_major(all.as_ref()), xu: vec![0.0; n + m], out: vec![0.0; n + p], fused })
     }
 
     /// Sets the state (length checked).
@@ -64,36 +63,54 @@ impl DiscreteStepper {
     /// Slices must have lengths `m` and `p` (debug-checked only, this is the hot loop).
     #[inline]
     pub fn step(&mut self, u: &[f64], y: &mut [f64]) {
-        let (n, m, w) = (self.n, self.m, self.n + self.m);
-        debug_assert_eq!(u.len(), m);
-        debug_assert_eq!(y.len(), self.p);
+        let (n, p) = (self.n, self.p);
+        debug_assert_eq!(u.len(), self.m);
+        debug_assert_eq!(y.len(), p);
         self.xu[n..].copy_from_slice(u);
-        for (yi, row) in y.iter_mut().zip(self.cd.chunks_exact(w)) {
-            *yi = dot(row, &self.xu);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if self.fused {
+                // SAFETY: `fused` is true only when the CPU reports AVX2 and FMA.
+                unsafe { matvec_fma(&self.mat, &self.xu, &mut self.out) };
+            } else {
+                matvec(&self.mat, &self.xu, &mut self.out);
+            }
         }
-        for (xi, row) in self.xn.iter_mut().zip(self.ab.chunks_exact(w)) {
-            *xi = dot(row, &self.xu);
-        }
-        self.xu[..n].copy_from_slice(&self.xn);
+        #[cfg(not(target_arch = "x86_64"))]
+        matvec(&self.mat, &self.xu, &mut self.out);
+        y.copy_from_slice(&self.out[..p]);
+        self.xu[..n].copy_from_slice(&self.out[p..]);
     }
 }
 
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    // Four independent accumulators let the compiler vectorise without reassociation.
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
+/// `out = M x` for column-major `M` (rows = out.len()), as column AXPYs.
+#[inline(always)]
+fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
+    let rows = out.len();
+    out.iter_mut().for_each(|o| *o = 0.0);
+    if rows == 0 {
+        return;
+    }
+    for (col, &xj) in mat.chunks_exact(rows).zip(x) {
+        for (o, &c) in out.iter_mut().zip(col) {
+            *o += c * xj;
         }
     }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn matvec_fma(mat: &[f64], x: &[f64], out: &mut [f64]) {
+    let rows = out.len();
+    out.iter_mut().for_each(|o| *o = 0.0);
+    if rows == 0 {
+        return;
     }
-    s
+    for (col, &xj) in mat.chunks_exact(rows).zip(x) {
+        for (o, &c) in out.iter_mut().zip(col) {
+            *o = c.mul_add(xj, *o);
+        }
+    }
 }
 
 /// Simulated response: `y[k]` for each input sample (row-major `steps x p`) and the final state.

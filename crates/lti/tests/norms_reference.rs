@@ -51,7 +51,7 @@ fn random_systems_agree_with_dense_sweep() {
         assert!(sweep <= pk.norm * (1.0 + 1e-8), "case {case}: sweep above the computed norm");
         checks += pk.hamiltonian_checks;
     }
-    // The refined start leaves about one Hamiltonian check per system (measured: 30 checks
+    // The refined start leaves about one Hamiltonian check per system (measured: 36 checks
     // for 30 systems); more than two on average would mean the start regressed.
     eprintln!("Hamiltonian checks for 30 systems: {checks}");
     assert!(checks <= 60, "{checks} Hamiltonian checks for 30 systems");
