@@ -1,0 +1,150 @@
+//! Controllers in the loop: the [`DiscreteController`] trait (allocation-free stepping with a
+//! speed input for scheduled controllers), the seed's decentralised PID, and discrete
+//! state-space controllers (JSON as `lti` serialises them).
+//!
+//! PID sign convention (seed Sec. 2.3: KP = -145, KI = -120, KD = -0.3, total gain 3e-5,
+//! error in micrometres): the error is `e = (y - r) * 1e6` (measured minus reference, in um)
+//! and the command `u = gain (KP e + KI int e dt + KD de/dt)` in amperes. With the seed's
+//! negative gains a positive displacement then gives a negative (restoring) current:
+//! `gain KP 1e6 = -4350 A/m`, beyond the `|ks|/ki = 3227 A/m` needed to levitate, and
+//! `gain KD 1e6 = -9 A s/m` of damping.
+
+use crate::error::{Result, RigError};
+use lti::sim::DiscreteStepper;
+use lti::StateSpace;
+
+/// A sampled controller: `u[k] = K(y[k], ...)`, called once per sample.
+pub trait DiscreteController: Send {
+    /// Number of measurements it reads.
+    fn inputs(&self) -> usize;
+    /// Number of commands it writes.
+    fn outputs(&self) -> usize;
+    /// One sample: reads `y` (m), the rotor speed (rad/s, for scheduled controllers), writes
+    /// `u` (A). Must not allocate.
+    fn step(&mut self, y: &[f64], speed_rad_s: f64, u: &mut [f64]);
+    /// Back to the initial state.
+    fn reset(&mut self);
+}
+
+/// Gains of one PID channel in the seed's units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidGains {
+    /// Proportional gain (A per um, before `total_gain`).
+    pub kp: f64,
+    /// Integral gain (per um s).
+    pub ki: f64,
+    /// Derivative gain (per um/s).
+    pub kd: f64,
+    /// Overall gain multiplying the three terms.
+    pub total_gain: f64,
+    /// Time constant of the derivative filter (s); 0 = plain backward difference.
+    pub derivative_filter_s: f64,
+}
+
+impl PidGains {
+    /// The seed's stabilising gains (Sec. 2.3), with a derivative filter at 2 kHz.
+    pub fn seed() -> Self {
+        PidGains { kp: -145.0, ki: -120.0, kd: -0.3, total_gain: 3e-5, derivative_filter_s: 1.0 / (2.0 * std::f64::consts::PI * 2000.0) }
+    }
+}
+
+/// Decentralised PID: one independent loop per channel (`y_k -> u_k`).
+#[derive(Debug, Clone)]
+pub struct DecentralizedPid {
+    gains: PidGains,
+    dt: f64,
+    integ: Vec<f64>,
+    prev_e: Vec<f64>,
+    deriv: Vec<f64>,
+}
+
+impl DecentralizedPid {
+    /// `channels` loops sampled every `dt` seconds.
+    pub fn new(gains: PidGains, channels: usize, dt: f64) -> Result<Self> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(RigError::InvalidParameter { field: "sample_time_s".into(), value: dt.to_string(), allowed: "> 0 s".into() });
+        }
+        if !(gains.derivative_filter_s >= 0.0) {
+            return Err(RigError::InvalidParameter { field: "derivative_filter_s".into(), value: gains.derivative_filter_s.to_string(), allowed: ">= 0 s".into() });
+        }
+        Ok(DecentralizedPid { gains, dt, integ: vec![0.0; channels], prev_e: vec![0.0; channels], deriv: vec![0.0; channels] })
+    }
+}
+
+impl DiscreteController for DecentralizedPid {
+    fn inputs(&self) -> usize {
+        self.integ.len()
+    }
+    fn outputs(&self) -> usize {
+        self.integ.len()
+    }
+    fn step(&mut self, y: &[f64], _speed_rad_s: f64, u: &mut [f64]) {
+        let g = self.gains;
+        let (dt, tau) = (self.dt, g.derivative_filter_s);
+        for k in 0..self.integ.len() {
+            let e = y[k] * 1e6; // e = (y - r) in um, r = 0
+            self.integ[k] += e * dt; // backward Euler
+            // Filtered derivative, backward Euler of tau d' + d = e'.
+            self.deriv[k] = (tau * self.deriv[k] + (e - self.prev_e[k])) / (tau + dt);
+            self.prev_e[k] = e;
+            u[k] = g.total_gain * (g.kp * e + g.ki * self.integ[k] + g.kd * self.deriv[k]);
+        }
+    }
+    fn reset(&mut self) {
+        for v in [&mut self.integ, &mut self.prev_e, &mut self.deriv] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+}
+
+/// A discrete state-space controller `x+ = A x + B y, u = C x + D y` (sign: `u` is the
+/// current command, `y` the measured displacement).
+#[derive(Debug, Clone)]
+pub struct StateSpaceController {
+    stepper: DiscreteStepper,
+    m: usize,
+    p: usize,
+}
+
+impl StateSpaceController {
+    /// Wraps a discrete system whose sample time must equal the rig's `dt`.
+    pub fn new(k: &StateSpace, dt: f64) -> Result<Self> {
+        match k.domain().sample_time() {
+            Some(t) if (t - dt).abs() <= 1e-12 * dt => {}
+            other => {
+                return Err(RigError::InvalidParameter {
+                    field: "controller dt".into(),
+                    value: format!("{other:?}"),
+                    allowed: format!("a discrete controller with dt = {dt} s"),
+                })
+            }
+        }
+        Ok(StateSpaceController { stepper: DiscreteStepper::new(k)?, m: k.inputs(), p: k.outputs() })
+    }
+
+    /// Checks the controller fits a plant with `sensors` outputs and `actuators` inputs.
+    pub fn check_dims(&self, sensors: usize, actuators: usize) -> Result<()> {
+        if self.m != sensors {
+            return Err(RigError::DimensionMismatch { what: "controller inputs vs rig sensors".into(), expected: sensors, found: self.m });
+        }
+        if self.p != actuators {
+            return Err(RigError::DimensionMismatch { what: "controller outputs vs rig actuators".into(), expected: actuators, found: self.p });
+        }
+        Ok(())
+    }
+}
+
+impl DiscreteController for StateSpaceController {
+    fn inputs(&self) -> usize {
+        self.m
+    }
+    fn outputs(&self) -> usize {
+        self.p
+    }
+    fn step(&mut self, y: &[f64], _speed_rad_s: f64, u: &mut [f64]) {
+        self.stepper.step(y, u);
+    }
+    fn reset(&mut self) {
+        self.stepper.reset();
+    }
+}
