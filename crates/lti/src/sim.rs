@@ -59,6 +59,19 @@ impl DiscreteStepper {
         &self.xu[..self.n]
     }
 
+    /// `y = C x + D u_last` at the present state without advancing (`u_last` is the input of
+    /// the previous step, zero initially). Allocation-free.
+    pub fn peek(&self, y: &mut [f64]) {
+        let rows = self.n + self.p;
+        for (i, yi) in y.iter_mut().enumerate().take(self.p) {
+            let mut acc = 0.0;
+            for (j, &v) in self.xu.iter().enumerate() {
+                acc += self.mat[j * rows + i] * v;
+            }
+            *yi = acc;
+        }
+    }
+
     /// One step: writes `y[k] = C x[k] + D u[k]` and advances `x[k+1] = A x[k] + B u[k]`.
     /// Slices must have lengths `m` and `p` (debug-checked only, this is the hot loop).
     #[inline]
