@@ -96,9 +96,10 @@ impl DiscreteStepper {
     }
 }
 
-/// `out = M x` for column-major `M` (rows = out.len()), as column AXPYs.
+/// `out = M x` for column-major `M` (rows = out.len()), as column AXPYs; `FUSED` selects
+/// `mul_add` (one rounding per term), which is fast only where FMA is enabled.
 #[inline(always)]
-fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
+fn matvec_impl<const FUSED: bool>(mat: &[f64], x: &[f64], out: &mut [f64]) {
     let rows = out.len();
     out.iter_mut().for_each(|o| *o = 0.0);
     if rows == 0 {
@@ -106,24 +107,19 @@ fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
     }
     for (col, &xj) in mat.chunks_exact(rows).zip(x) {
         for (o, &c) in out.iter_mut().zip(col) {
-            *o += c * xj;
+            *o = if FUSED { c.mul_add(xj, *o) } else { *o + c * xj };
         }
     }
+}
+
+fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
+    matvec_impl::<false>(mat, x, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn matvec_fma(mat: &[f64], x: &[f64], out: &mut [f64]) {
-    let rows = out.len();
-    out.iter_mut().for_each(|o| *o = 0.0);
-    if rows == 0 {
-        return;
-    }
-    for (col, &xj) in mat.chunks_exact(rows).zip(x) {
-        for (o, &c) in out.iter_mut().zip(col) {
-            *o = c.mul_add(xj, *o);
-        }
-    }
+    matvec_impl::<true>(mat, x, out)
 }
 
 /// Simulated response: `y[k]` for each input sample (row-major `steps x p`) and the final state.
