@@ -39,12 +39,11 @@ pub fn series(g1: &StateSpace, g2: &StateSpace) -> Result<StateSpace> {
     if g2.inputs() != g1.outputs() {
         return Err(LtiError::dims("series: inputs of G2 vs outputs of G1", g1.outputs(), g2.inputs()));
     }
-    let (n1, n2) = (g1.order(), g2.order());
+    let n1 = g1.order();
     let mut a = block_diag(&[g1.a().as_ref(), g2.a().as_ref()]);
     add_block(&mut a, n1, 0, (g2.b() * g1.c()).as_ref());
     let b = stack_rows(g1.b().as_ref(), (g2.b() * g1.d()).as_ref());
     let c = stack_cols((g2.d() * g1.c()).as_ref(), g2.c().as_ref());
-    let _ = n2;
     ss(a, b, c, g2.d() * g1.d(), g1)
 }
 
@@ -118,7 +117,7 @@ pub fn lft_lower(p: &StateSpace, k: &StateSpace) -> Result<StateSpace> {
             format!("{nu}x{ny}"),
         ));
     }
-    let (nw, nz, np, nk) = (p.inputs() - nu, p.outputs() - ny, p.order(), k.order());
+    let (nw, nz, nk) = (p.inputs() - nu, p.outputs() - ny, k.order());
     let (a, b, c, d) = (p.a().as_ref(), p.b().as_ref(), p.c().as_ref(), p.d().as_ref());
     let b1 = b.subcols(0, nw);
     let b2 = b.subcols(nw, nu);
@@ -139,7 +138,6 @@ pub fn lft_lower(p: &StateSpace, k: &StateSpace) -> Result<StateSpace> {
     let bcl = stack_rows((b1.to_owned() + b2 * &du).as_ref(), (k.b() * &dy).as_ref());
     let ccl = stack_cols(c1, Mat::<f64>::zeros(nz, nk).as_ref()) + d12 * &cu;
     let dcl = d11.to_owned() + d12 * &du;
-    let _ = np;
     ss(acl, bcl, ccl, dcl, p)
 }
 

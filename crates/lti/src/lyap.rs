@@ -31,7 +31,6 @@ fn check(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<()> {
 /// Solves `A X + X A^T + Q = 0`.
 pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapunovSolution> {
     check(a, q)?;
-    let n = a.nrows();
     let sch = ordered_schur(a, |_| true)?;
     for (i, l1) in sch.eigenvalues.iter().enumerate() {
         for l2 in &sch.eigenvalues[i..] {
@@ -50,14 +49,12 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapunovSolution> 
     let x = symmetrize((u * y * u.transpose()).as_ref());
     let res = a * &x + &x * a.transpose() + q;
     let residual = norm_fro(res.as_ref()) / (2.0 * norm_fro(a) * norm_fro(x.as_ref()) + norm_fro(q)).max(f64::MIN_POSITIVE);
-    let _ = n;
     Ok(LyapunovSolution { x, residual })
 }
 
 /// Solves `A X A^T - X + Q = 0`.
 pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapunovSolution> {
     check(a, q)?;
-    let n = a.nrows();
     let sch = ordered_schur(a, |_| true)?;
     for (i, l1) in sch.eigenvalues.iter().enumerate() {
         for l2 in &sch.eigenvalues[i..] {
@@ -75,7 +72,6 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapunovSolution>
     let x = symmetrize((u * y * u.transpose()).as_ref());
     let res = a * &x * a.transpose() - &x + q;
     let residual = norm_fro(res.as_ref()) / (norm_fro(a).powi(2) * norm_fro(x.as_ref()) + norm_fro(x.as_ref()) + norm_fro(q)).max(f64::MIN_POSITIVE);
-    let _ = n;
     Ok(LyapunovSolution { x, residual })
 }
 
