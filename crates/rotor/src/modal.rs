@@ -129,7 +129,8 @@ pub fn first_order(m: &Mat<f64>, k: &Mat<f64>, d: &Mat<f64>) -> Result<Mat<f64>>
     Ok(block(&[vec![Some(zeros(n, n).as_ref()), Some(eye(n).as_ref())], vec![Some((-mk).as_ref()), Some((-md).as_ref())]])?)
 }
 
-/// Options of a Campbell diagram.
+/// Options of a Campbell diagram. Only resonant modes (damping ratio at most
+/// [`CRITICAL_DAMPING_LIMIT`]) are tracked.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CampbellOptions {
     /// Number of modes (by damped frequency) reported per speed.
@@ -195,6 +196,10 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
                 None => supported_modes(rotor, w)?,
                 Some(b) => reduced_modes(rotor, b, w)?,
             };
+            // Modes damped beyond 1/sqrt(2) have no resonance and may be real (overdamped) at
+            // some speeds and barely oscillatory at others, which would shuffle the mode
+            // numbering along the speed axis: the diagram tracks the resonant modes only.
+            ms.retain(|m| m.damping_ratio <= CRITICAL_DAMPING_LIMIT);
             ms.truncate(opt.modes);
             Ok(ms)
         })
@@ -203,10 +208,6 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
     for k in 0..opt.modes {
         for s in 1..speeds_rpm.len() {
             let (Some(m0), Some(m1)) = (modes[s - 1].get(k), modes[s].get(k)) else { continue };
-            // A mode damped beyond 1/sqrt(2) has no resonance peak: no critical speed.
-            if m0.damping_ratio > CRITICAL_DAMPING_LIMIT || m1.damping_ratio > CRITICAL_DAMPING_LIMIT {
-                continue;
-            }
             let f0 = m0.frequency_hz - speeds_rpm[s - 1] / 60.0;
             let f1 = m1.frequency_hz - speeds_rpm[s] / 60.0;
             if f0 > 0.0 && f1 <= 0.0 || f0 < 0.0 && f1 >= 0.0 {
