@@ -21,6 +21,9 @@ pub enum Command {
     /// Linear-systems tools on JSON files.
     #[command(subcommand)]
     Lti(LtiCommand),
+    /// The virtual MBRotor rig (closed-loop simulation).
+    #[command(subcommand)]
+    Rig(RigCommand),
     /// Campbell diagram of the FE rotor on its (PID-equivalent) bearings, with critical speeds.
     Campbell {
         /// Rig config TOML with an [fe] section (default: the embedded rigs/mbrotor.toml).
@@ -112,6 +115,35 @@ pub enum LtiCommand {
         #[arg(long)]
         problem: PathBuf,
         /// JSON output {"x", "residual", "closed_loop_eigenvalues"}.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `amb rig ...`.
+#[derive(Subcommand)]
+pub enum RigCommand {
+    /// One closed-loop run at constant speed: SSE per cycle, peak displacement, touchdown.
+    Run {
+        /// `pid` (the seed's decentralised PID) or a discrete state-space controller JSON file.
+        #[arg(long, default_value = "pid")]
+        controller: String,
+        /// Rotor speed (rpm).
+        #[arg(long, allow_negative_numbers = true)]
+        speed_rpm: f64,
+        /// Simulated time (s).
+        #[arg(long, default_value_t = 1.0)]
+        duration: f64,
+        /// Test mass (g) at 20 mm radius on disk 2 (the seed's robustness test uses 1 g).
+        #[arg(long, default_value_t = 0.0)]
+        imbalance_g: f64,
+        /// Write the log as CSV (t, u1..u4, y1..y4).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// JSON summary.
         #[arg(long)]
         json: bool,
     },

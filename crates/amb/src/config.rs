@@ -66,6 +66,8 @@ pub struct RigConfig {
     pub analytic: AnalyticParams,
     /// `[fe]`: the finite-element rotor (seed Sec. 2.2).
     pub fe: rotor::fe::FeRotorConfig,
+    /// `[virtual_rig]`: the simulated rig's extra physics.
+    pub virtual_rig: rig::VirtualRigConfig,
 }
 
 impl RigConfig {
@@ -112,7 +114,11 @@ impl RigConfig {
             other => ConfigError::Parse { origin: origin.to_string(), message: other.to_string() },
         };
         self.analytic.validate("analytic").map_err(conv)?;
-        self.fe.validate("fe").map_err(conv)
+        self.fe.validate("fe").map_err(conv)?;
+        self.virtual_rig.validate().map_err(|e| match e {
+            rig::RigError::InvalidParameter { field, value, allowed } => ConfigError::Invalid { origin: origin.to_string(), field, value, allowed },
+            other => ConfigError::Parse { origin: origin.to_string(), message: other.to_string() },
+        })
     }
 
     /// Checks a requested speed against the configured range.

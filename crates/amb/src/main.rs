@@ -9,6 +9,7 @@ mod plot;
 mod report;
 mod reproduce;
 mod reproduce_fe;
+mod rig_commands;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -18,6 +19,9 @@ fn main() -> ExitCode {
     let res = match &cli.command {
         cli::Command::Model(m) => commands::model(m),
         cli::Command::Lti(l) => commands::lti_cmd(l),
+        cli::Command::Rig(cli::RigCommand::Run { controller, speed_rpm, duration, imbalance_g, out, config, json }) => {
+            rig_commands::run(controller, *speed_rpm, *duration, *imbalance_g, out.as_deref(), config.as_deref(), *json)
+        }
         cli::Command::Campbell { rotor, from_rpm, to_rpm, steps, modes, plot, json } => {
             fe_commands::campbell(rotor.as_deref(), *from_rpm, *to_rpm, *steps, *modes, plot.as_deref(), *json)
         }

@@ -115,7 +115,7 @@ fn reproduce_writes_a_complete_report() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for args in [vec!["--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"]] {
+    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"]] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
         assert!(out.contains("Usage"), "{args:?}");
@@ -148,4 +148,35 @@ fn model_fe_and_campbell_json() {
     let (code, _, err) = amb(&["campbell", "--from-rpm", "500", "--to-rpm", "100"]);
     assert_eq!(code, 2);
     assert!(err.contains("speed range"), "{err}");
+}
+
+#[test]
+fn rig_run_csv_json_and_bad_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
+    // One sample of delay destabilises the 863 Hz mode with the seed PID (open finding of
+    // issue 4); this test runs without computation delay.
+    let cfg = dir.path().join("rig.toml");
+    let text: String = base.lines().map(|l| if l.starts_with("delay_samples") { "delay_samples = 0".to_string() } else { l.to_string() }).collect::<Vec<_>>().join("\n");
+    std::fs::write(&cfg, text).unwrap();
+    let csv = dir.path().join("run.csv");
+    let (code, out, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--duration", "0.3", "--config", cfg.to_str().unwrap(), "--out", csv.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["touchdown"].is_null(), "{v}");
+    assert!(v["sse_per_cycle_sum_m2"].as_f64().unwrap() > 0.0);
+    let log = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = log.lines();
+    assert!(lines.next().unwrap().contains("config hash"));
+    assert_eq!(lines.next().unwrap(), "t,u1,u2,u3,u4,y1,y2,y3,y4");
+    assert_eq!(lines.count(), 3000);
+    // A 2x2 controller on a 4x4 rig: typed dimension error, exit 2.
+    let k = dir.path().join("k.json");
+    std::fs::write(&k, r#"{"a":[[0.5]],"b":[[1,0]],"c":[[1],[0]],"d":[[0,0],[0,0]],"dt":1e-4}"#).unwrap();
+    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--controller", k.to_str().unwrap(), "--config", cfg.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("controller inputs vs rig sensors: expected 4, found 2"), "{err}");
+    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "20000"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--speed-rpm"), "{err}");
 }
