@@ -75,3 +75,23 @@ fn test_mass_raises_sse() {
     let without = sse(&[]);
     assert!(with > without, "1 g test mass: SSE {with:e} vs {without:e} without");
 }
+
+#[test]
+fn substep_convergence() {
+    // Issue 4: halving the integration substep changes the SSE by less than 1%. The noise is
+    // drawn per control sample, so both runs see the same noise sequence.
+    let fe = FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap();
+    let w = rotor::rpm_to_rad_s(6000.0);
+    let sse = |substeps: usize| {
+        let vr = VirtualRigConfig { fe_elements: 48, delay_samples: 0, substeps, ..VirtualRigConfig::default() };
+        let plant = RigPlant::new(&fe, &vr).unwrap();
+        let mut pid = DecentralizedPid::new(PidGains::seed(), 4, 1e-4).unwrap();
+        let ub = [Unbalance { disk: 1, me_kg_m: 1e-3 * 0.02, phase_rad: 0.0 }];
+        let run = run_constant_speed(&plant, &vr, &mut pid, w, 0.4, 1e-4, &ub).unwrap();
+        sse_per_cycle(&run, 6000.0, 10).unwrap().1
+    };
+    let (s10, s20) = (sse(10), sse(20));
+    let rel = (s10 - s20).abs() / s20;
+    assert!(rel < 0.01, "substeps 10 vs 20: SSE {s10:e} vs {s20:e} ({rel:.2e} relative)");
+    eprintln!("substep convergence: SSE relative change {rel:.2e}");
+}
