@@ -17,7 +17,7 @@ fn care(c: &mut Criterion) {
     let mut g = c.benchmark_group("care");
     g.sample_size(10);
     for n in [50usize, 200, 400] {
-        let mut rng = Rng(n as u64 * 7 + 1);
+        let mut rng = Rng::new(n as u64 * 7 + 1);
         let s = stable(&mut rng, n, 4, 4);
         let q = Mat::<f64>::identity(n, n);
         let r = Mat::<f64>::identity(4, 4);
@@ -32,7 +32,7 @@ fn hinf(c: &mut Criterion) {
     let mut g = c.benchmark_group("hinf_norm");
     g.sample_size(10);
     for n in [20usize, 100, 400] {
-        let mut rng = Rng(n as u64 * 13 + 5);
+        let mut rng = Rng::new(n as u64 * 13 + 5);
         let s = stable(&mut rng, n, 4, 4);
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| lti::norms::hinf_norm(&s).unwrap()));
     }
@@ -42,7 +42,7 @@ fn hinf(c: &mut Criterion) {
 fn lsim(c: &mut Criterion) {
     let mut g = c.benchmark_group("lsim");
     g.sample_size(10);
-    let mut rng = Rng(28);
+    let mut rng = Rng::new(28);
     let s = stable(&mut rng, 28, 4, 4);
     let d = lti::discretize::c2d(&s, 1e-4, lti::discretize::Discretization::Zoh).unwrap();
     let steps = 100_000;

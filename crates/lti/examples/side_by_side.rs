@@ -6,7 +6,7 @@
 mod common;
 use std::time::Instant;
 fn main() {
-    let mut rng = common::Rng(1301);
+    let mut rng = common::Rng::new(1301);
     {
         let s = common::random_stable(&mut rng, 28, 4, 4, false);
         let d = lti::discretize::c2d(&s, 1e-4, lti::discretize::Discretization::Zoh).unwrap();

@@ -130,15 +130,8 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Vec<Complex64>> {
         return square_zeros(sys.a(), sys.b(), sys.c(), sys.d());
     }
     let k = p.min(m);
-    let mut seed = 0x2545F4914F6CDD1Du64;
-    let mut rnd = |r: usize, c: usize| {
-        Mat::from_fn(r, c, |_, _| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        })
-    };
+    let mut rng = crate::rng::Xorshift64::new(0x2545F4914F6CDD1D);
+    let mut rnd = |r: usize, c: usize| Mat::from_fn(r, c, |_, _| rng.uniform() - 0.5);
     let mut sets = Vec::new();
     for _ in 0..2 {
         let (b, c, d) = if p > m {

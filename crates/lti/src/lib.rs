@@ -25,6 +25,7 @@ pub mod lyap;
 pub mod riccati;
 pub mod norms;
 pub mod balred;
+pub mod rng;
 pub mod sim;
 
 pub use error::{LtiError, Result};

@@ -62,7 +62,7 @@ fn minimal_realization_removes_cancellation() {
 
 #[test]
 fn lyapunov_residuals_and_gramian_identity() {
-    let mut rng = Rng(21);
+    let mut rng = Rng::new(21);
     for n in [1usize, 2, 7, 30, 80] {
         let g = random_stable(&mut rng, n, 3, 2, false);
         let q = g.b() * g.b().transpose();
@@ -81,7 +81,7 @@ fn lyapunov_residuals_and_gramian_identity() {
 
 #[test]
 fn balanced_truncation_obeys_error_bound() {
-    let mut rng = Rng(77);
+    let mut rng = Rng::new(77);
     let g = random_stable(&mut rng, 12, 2, 2, true);
     for r in [2usize, 6, 10] {
         let bt = balanced_truncation(&g, r).unwrap();
@@ -115,7 +115,7 @@ fn makeweight_meets_its_specification() {
 
 #[test]
 fn serde_round_trip_and_bad_json() {
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     let g = random_stable(&mut rng, 3, 2, 2, true);
     let gd = lti::discretize::c2d(&g, 1e-4, lti::discretize::Discretization::Zoh).unwrap();
     for s in [&g, &gd] {

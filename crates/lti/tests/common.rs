@@ -4,18 +4,17 @@
 use lti::freq::FrequencyEvaluator;
 use lti::{Mat, StateSpace};
 
-/// xorshift64* generator: deterministic per seed.
-pub struct Rng(pub u64);
+/// Seeded generator for test problems (lti's xorshift64*).
+pub struct Rng(lti::rng::Xorshift64);
 impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        Rng(lti::rng::Xorshift64::new(seed))
+    }
     pub fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform()
     }
     pub fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform().max(1e-300), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        self.0.normal()
     }
     pub fn mat(&mut self, r: usize, c: usize) -> Mat<f64> {
         Mat::from_fn(r, c, |_, _| self.normal())

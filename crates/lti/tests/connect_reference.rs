@@ -29,7 +29,7 @@ fn assert_close(a: &Mat<faer::c64>, b: &Mat<faer::c64>, tol: f64, what: &str) {
 
 #[test]
 fn feedback_and_series_identities() {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let g = random_stable(&mut rng, 5, 2, 2, true);
     let k = random_stable(&mut rng, 3, 2, 2, true);
     let cl = feedback(&g, &k, FeedbackSign::Negative).unwrap();
@@ -51,7 +51,7 @@ fn feedback_and_series_identities() {
 
 #[test]
 fn lft_of_augw_gives_mixed_sensitivity_blocks() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let g = random_stable(&mut rng, 4, 2, 2, false);
     let k = random_stable(&mut rng, 3, 2, 2, true);
     let w1 = diagonal_weight(&tf(&[1.0, 10.0], &[1.0, 0.1], TimeDomain::Continuous).unwrap(), 2).unwrap();
@@ -125,7 +125,7 @@ fn augw_matches_python_control_p1() {
 
 #[test]
 fn dimension_errors_name_the_operands() {
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     let g = random_stable(&mut rng, 2, 2, 3, false);
     let k = random_stable(&mut rng, 2, 2, 2, false);
     let e = feedback(&g, &k, FeedbackSign::Negative).unwrap_err().to_string();

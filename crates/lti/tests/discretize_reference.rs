@@ -44,7 +44,7 @@ fn close(a: Complex64, b: Complex64, tol: f64) -> bool {
 
 #[test]
 fn tustin_frequency_warping_and_prewarp() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let g = random_stable(&mut rng, 4, 2, 2, true);
     let t = 0.02;
     let gd = c2d(&g, t, Discretization::Tustin { prewarp_rad_s: None }).unwrap();

@@ -37,7 +37,7 @@ fn second_order_resonance_closed_form() {
 
 #[test]
 fn random_systems_agree_with_dense_sweep() {
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     let mut checks = 0;
     for case in 0..30 {
         let n = 1 + case % 12;
@@ -59,7 +59,7 @@ fn random_systems_agree_with_dense_sweep() {
 
 #[test]
 fn discrete_norm_matches_sweep_and_continuous_limit() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for case in 0..10 {
         let g = random_stable(&mut rng, 2 + case % 5, 2, 2, true);
         let t = 0.05;
@@ -74,7 +74,7 @@ fn discrete_norm_matches_sweep_and_continuous_limit() {
 
 #[test]
 fn h2_discrete_matches_impulse_response_energy() {
-    let mut rng = Rng(9);
+    let mut rng = Rng::new(9);
     let g = random_stable(&mut rng, 4, 2, 3, true);
     let gd = c2d(&g, 0.1, Discretization::Zoh).unwrap();
     let h2 = h2_norm(&gd).unwrap();

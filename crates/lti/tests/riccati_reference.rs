@@ -73,7 +73,7 @@ fn bad_input_named() {
 /// (Random unstable `A` with few inputs is nearly unstabilisable for large n: ||X|| ~ 1e13
 /// was seen at n = 31, m = 1, which no method solves to 1e-10.)
 fn random_problem(seed: u64, n: usize, m: usize, full_b: bool) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
-    let mut rng = Rng(seed | 1);
+    let mut rng = Rng::new(seed | 1);
     let mut a = rng.mat(n, n) * faer::Scale(1.0 / (n as f64).sqrt());
     let m = if full_b { n } else { m };
     if !full_b {

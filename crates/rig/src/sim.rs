@@ -53,20 +53,6 @@ pub struct RunResult {
     pub touchdown: Option<Touchdown>,
 }
 
-struct Noise(u64);
-impl Noise {
-    fn normal(&mut self) -> f64 {
-        let mut u = || {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            ((self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
-        let (a, b) = (u(), u());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
-}
-
 /// Runs the closed loop at constant speed for `duration_s`, sampling at `dt`.
 pub fn run_constant_speed(
     plant: &RigPlant,
@@ -99,7 +85,7 @@ pub fn run_constant_speed(
     let (mut pos, mut dummy) = (vec![0.0; nout], vec![0.0; nout]);
     let mut q = vec![0.0; r];
     let mut amps: Vec<crate::actuator::Amplifier> = (0..2 * na).map(|_| crate::actuator::Amplifier::new(vr.amplifier_bandwidth_hz, vr.amplifier_limit_a, h)).collect::<Result<_>>()?;
-    let mut noise = Noise(vr.seed.max(1));
+    let mut noise = lti::rng::Xorshift64::new(vr.seed);
     let delay = vr.delay_samples;
     let mut queue = vec![vec![0.0; 2 * na]; delay + 1];
     let (mut ymeas, mut ucmd) = (vec![0.0; 2 * ns], vec![0.0; 2 * na]);
