@@ -7,8 +7,8 @@
 
 use crate::error::{LtiError, Result};
 use crate::lapack;
-use crate::matrix::{norm_fro, rank};
-use crate::ss::{StateSpace, TimeDomain};
+use crate::matrix::norm_fro;
+use crate::ss::StateSpace;
 use faer::Mat;
 use num_complex::Complex64;
 
@@ -172,17 +172,4 @@ fn square_zeros(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>) -> Resul
         .filter(|(al, be)| be.abs() > 0.0 && al.norm() <= big * be.abs())
         .map(|(al, be)| al / be)
         .collect())
-}
-
-/// Normal rank test helper: the numerical rank of `D` (used by assumption checks).
-pub fn feedthrough_rank(sys: &StateSpace, tol: f64) -> Result<usize> {
-    rank(sys.d().as_ref(), tol)
-}
-
-/// Maps a continuous-time stability test onto the domain of `sys`.
-pub fn is_stable_eigenvalue(domain: TimeDomain, z: Complex64) -> bool {
-    match domain {
-        TimeDomain::Continuous => z.re < 0.0,
-        TimeDomain::Discrete(_) => z.norm() < 1.0,
-    }
 }

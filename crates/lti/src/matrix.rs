@@ -25,12 +25,6 @@ pub fn to_rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
     (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
 }
 
-/// Builds a matrix from a row-major slice (`data.len() == rows * cols`, checked).
-pub fn from_row_slice(rows: usize, cols: usize, data: &[f64]) -> Mat<f64> {
-    assert_eq!(data.len(), rows * cols, "from_row_slice: length mismatch");
-    Mat::from_fn(rows, cols, |i, j| data[i * cols + j])
-}
-
 /// Column-major copy with leading dimension `nrows` (for LAPACK).
 pub fn to_col_major(m: MatRef<'_, f64>) -> Vec<f64> {
     let (r, c) = (m.nrows(), m.ncols());
