@@ -123,27 +123,73 @@ pub enum LtiCommand {
 /// `amb rig ...`.
 #[derive(Subcommand)]
 pub enum RigCommand {
-    /// One closed-loop run at constant speed: SSE per cycle, peak displacement, touchdown.
+    /// One closed-loop run (constant speed or a ramp): SSE per cycle, peak displacement and
+    /// ISO 14839-2 zone, RMS current, touchdowns; optional CSV log and orbit plot. With
+    /// --excitation-a this is the seed's identification experiment (Sec. 2.3).
     Run {
         /// `pid` (the seed's decentralised PID) or a discrete state-space controller JSON file.
         #[arg(long, default_value = "pid")]
         controller: String,
-        /// Rotor speed (rpm).
+        /// Rotor speed (rpm); the start speed of a ramp.
         #[arg(long, allow_negative_numbers = true)]
         speed_rpm: f64,
+        /// Ramp linearly from --speed-rpm to this speed over the run (rpm).
+        #[arg(long, allow_negative_numbers = true)]
+        ramp_to_rpm: Option<f64>,
         /// Simulated time (s).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         duration: f64,
-        /// Test mass (g) at 20 mm radius on disk 2 (the seed's robustness test uses 1 g).
-        #[arg(long, default_value_t = 0.0)]
+        /// Test mass (g) on the balancing disk at its radius ([virtual_rig]; the seed's robustness test uses 1 g).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         imbalance_g: f64,
-        /// Write the log as CSV (t, u1..u4, y1..y4).
+        /// Amplitude (A) of uniform random noise added to every control current (identification excitation).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        excitation_a: f64,
+        /// Write the log as CSV (t, u1..u4, y1..y4 [, r1..r4]; header with units and config hash).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write the orbit of the last cycles as SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
         /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
         #[arg(long)]
         config: Option<PathBuf>,
         /// JSON summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Speed sweep (seed Sec. 3.3): SSE per cycle per bearing at each speed (Table 3.1),
+    /// peak displacement, ISO zone, RMS current, touchdowns; speeds run in parallel and the
+    /// result does not depend on the thread count.
+    Sweep {
+        /// `pid` or a discrete state-space controller JSON file.
+        #[arg(long, default_value = "pid")]
+        controller: String,
+        /// First speed (rpm).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        from_rpm: f64,
+        /// Last speed (rpm).
+        #[arg(long, default_value_t = 10000.0, allow_negative_numbers = true)]
+        to_rpm: f64,
+        /// Speed step (rpm).
+        #[arg(long, default_value_t = 500.0, allow_negative_numbers = true)]
+        step_rpm: f64,
+        /// Test mass (g) on the balancing disk.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        imbalance_g: f64,
+        /// Settling time at each speed before recording (s).
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        settle_s: f64,
+        /// Rotor cycles recorded per speed.
+        #[arg(long, default_value_t = 20)]
+        cycles: usize,
+        /// Folder for plots (SSE vs speed, orbits, 3-D orbit vs speed).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// JSON output (one object per speed).
         #[arg(long)]
         json: bool,
     },

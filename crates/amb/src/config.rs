@@ -68,15 +68,21 @@ pub struct RigConfig {
     pub fe: rotor::fe::FeRotorConfig,
     /// `[virtual_rig]`: the simulated rig's extra physics.
     pub virtual_rig: rig::VirtualRigConfig,
+    /// `[as_built]`: how the simulated rig deviates from the nominal `[fe]` description.
+    pub as_built: rig::AsBuilt,
+    /// The TOML text this config was read from (its hash labels data logs).
+    #[serde(skip)]
+    pub source_text: String,
 }
 
 impl RigConfig {
     /// Parses and validates TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let cfg: RigConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+        let mut cfg: RigConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
             origin: origin.to_string(),
             message: e.to_string().split_whitespace().collect::<Vec<_>>().join(" "),
         })?;
+        cfg.source_text = text.to_string();
         cfg.validate(origin)?;
         Ok(cfg)
     }
@@ -115,10 +121,21 @@ impl RigConfig {
         };
         self.analytic.validate("analytic").map_err(conv)?;
         self.fe.validate("fe").map_err(conv)?;
-        self.virtual_rig.validate().map_err(|e| match e {
+        let conv_rig = |e: rig::RigError| match e {
             rig::RigError::InvalidParameter { field, value, allowed } => ConfigError::Invalid { origin: origin.to_string(), field, value, allowed },
             other => ConfigError::Parse { origin: origin.to_string(), message: other.to_string() },
-        })
+        };
+        self.virtual_rig.validate().map_err(conv_rig)?;
+        self.as_built.validate(self.fe.actuators.len(), self.fe.sensors.len(), self.fe.disks.len()).map_err(conv_rig)?;
+        if !self.fe.disks.iter().any(|d| d.name == self.virtual_rig.balancing_disk) {
+            return Err(ConfigError::Invalid {
+                origin: origin.to_string(),
+                field: "virtual_rig.balancing_disk".into(),
+                value: self.virtual_rig.balancing_disk.clone(),
+                allowed: format!("one of the [[fe.disks]] names {:?}", self.fe.disks.iter().map(|d| d.name.as_str()).collect::<Vec<_>>()),
+            });
+        }
+        Ok(())
     }
 
     /// Checks a requested speed against the configured range.

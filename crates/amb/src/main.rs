@@ -9,6 +9,7 @@ mod plot;
 mod report;
 mod reproduce;
 mod reproduce_fe;
+mod reproduce_rig;
 mod rig_commands;
 
 use clap::Parser;
@@ -19,9 +20,30 @@ fn main() -> ExitCode {
     let res = match &cli.command {
         cli::Command::Model(m) => commands::model(m),
         cli::Command::Lti(l) => commands::lti_cmd(l),
-        cli::Command::Rig(cli::RigCommand::Run { controller, speed_rpm, duration, imbalance_g, out, config, json }) => {
-            rig_commands::run(controller, *speed_rpm, *duration, *imbalance_g, out.as_deref(), config.as_deref(), *json)
-        }
+        cli::Command::Rig(cli::RigCommand::Run { controller, speed_rpm, ramp_to_rpm, duration, imbalance_g, excitation_a, out, plot, config, json }) => rig_commands::run(&rig_commands::RunArgs {
+            controller,
+            speed_rpm: *speed_rpm,
+            ramp_to_rpm: *ramp_to_rpm,
+            duration: *duration,
+            imbalance_g: *imbalance_g,
+            excitation_a: *excitation_a,
+            out: out.as_deref(),
+            plot: plot.as_deref(),
+            config: config.as_deref(),
+            json: *json,
+        }),
+        cli::Command::Rig(cli::RigCommand::Sweep { controller, from_rpm, to_rpm, step_rpm, imbalance_g, settle_s, cycles, plot, config, json }) => rig_commands::sweep_cmd(&rig_commands::SweepArgs {
+            controller,
+            from_rpm: *from_rpm,
+            to_rpm: *to_rpm,
+            step_rpm: *step_rpm,
+            imbalance_g: *imbalance_g,
+            settle_s: *settle_s,
+            cycles: *cycles,
+            plot: plot.as_deref(),
+            config: config.as_deref(),
+            json: *json,
+        }),
         cli::Command::Campbell { rotor, from_rpm, to_rpm, steps, modes, plot, json } => {
             fe_commands::campbell(rotor.as_deref(), *from_rpm, *to_rpm, *steps, *modes, plot.as_deref(), *json)
         }

@@ -102,3 +102,51 @@ pub fn line_panels_svg(path: &Path, panels: &[Panel], width: u32, height: u32) -
     }
     crate::output::write_atomic(path, svg.as_bytes())
 }
+
+/// One orbit of a 3-D "orbit versus speed" plot: speed (rpm) and `(x, y)` points (um).
+pub struct SpeedOrbit {
+    /// Rotor speed (rpm).
+    pub rpm: f64,
+    /// Orbit points (um).
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Writes the seed's Figs. 3.6-3.11 kind of plot: orbits stacked along a speed axis, in 3-D
+/// (speed in krpm, x and y in um), to an SVG file (atomically).
+pub fn orbit_3d_svg(path: &Path, title: &str, orbits: &[SpeedOrbit], width: u32, height: u32) -> Result<()> {
+    ensure_font()?;
+    let lim = orbits.iter().flat_map(|o| o.points.iter()).fold(1e-3f64, |m, &(x, y)| m.max(x.abs()).max(y.abs())) * 1.1;
+    let (s0, s1) = orbits.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), o| (a.min(o.rpm / 1e3), b.max(o.rpm / 1e3)));
+    let (s0, s1) = if s0.is_finite() && s1 > s0 { (s0, s1) } else { (0.0, 1.0) };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(20)
+            .build_cartesian_3d(s0..s1, -lim..lim, -lim..lim)
+            .map_err(|e| anyhow!("plot: {e}"))?;
+        chart.with_projection(|mut p| {
+            p.pitch = 0.35;
+            p.yaw = 0.6;
+            p.scale = 0.85;
+            p.into_matrix()
+        });
+        chart
+            .configure_axes()
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(|e| anyhow!("plot: {e}"))?;
+        for (k, o) in orbits.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            chart
+                .draw_series(LineSeries::new(o.points.iter().map(|&(x, y)| (o.rpm / 1e3, x, y)), color.stroke_width(1)))
+                .map_err(|e| anyhow!("plot: {e}"))?;
+        }
+        root.draw(&Text::new("axes: speed (krpm), x (um), y (um)", (20, (height - 24) as i32), ("sans-serif", 12)))
+            .map_err(|e| anyhow!("plot: {e}"))?;
+        root.present().map_err(|e| anyhow!("plot: {e}"))?;
+    }
+    crate::output::write_atomic(path, svg.as_bytes())
+}

@@ -102,6 +102,14 @@ fn reproduce_writes_a_complete_report() {
     assert!(svg.starts_with("<svg") && svg.contains("rotor speed (rpm)"));
     let model: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("analytic/model_design_speed.json")).unwrap()).unwrap();
     assert_eq!(model["a"].as_array().unwrap().len(), 8);
+    // The rig stage: the seed PID levitates at every speed of the sweep, the loop is stable,
+    // and the identification data set has the rig's log header and 3 s at 10 kHz.
+    let rig = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "rig").unwrap();
+    assert_eq!(rig["figures"]["pid_all_speeds_levitated"], true, "{rig}");
+    assert!(rig["figures"]["pid_max_closed_loop_spectral_radius"].as_f64().unwrap() < 1.0);
+    let id = std::fs::read_to_string(out.join("rig/identification_6krpm.csv")).unwrap();
+    assert_eq!(id.lines().filter(|l| !l.starts_with('#')).count(), 1 + 30_000);
+    assert!(html.contains("Table 3.1 layout") && out.join("rig/sse.svg").exists());
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
     assert!(leftovers.is_empty());
@@ -115,7 +123,7 @@ fn reproduce_writes_a_complete_report() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"]] {
+    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"]] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
         assert!(out.contains("Usage"), "{args:?}");
@@ -153,30 +161,52 @@ fn model_fe_and_campbell_json() {
 #[test]
 fn rig_run_csv_json_and_bad_controller() {
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
-    // One sample of delay destabilises the 863 Hz mode with the seed PID (open finding of
-    // issue 4); this test runs without computation delay.
-    let cfg = dir.path().join("rig.toml");
-    let text: String = base.lines().map(|l| if l.starts_with("delay_samples") { "delay_samples = 0".to_string() } else { l.to_string() }).collect::<Vec<_>>().join("\n");
-    std::fs::write(&cfg, text).unwrap();
     let csv = dir.path().join("run.csv");
-    let (code, out, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--duration", "0.3", "--config", cfg.to_str().unwrap(), "--out", csv.to_str().unwrap(), "--json"]);
+    let svg = dir.path().join("orbit.svg");
+    let (code, out, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--duration", "0.3", "--excitation-a", "0.02", "--out", csv.to_str().unwrap(), "--plot", svg.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!(v["touchdown"].is_null(), "{v}");
+    assert_eq!(v["touchdowns"].as_array().unwrap().len(), 0, "{v}");
+    assert!(v["stopped"].is_null(), "{v}");
     assert!(v["sse_per_cycle_sum_m2"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["iso_14839_2_zone"], "A");
     let log = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = log.lines();
-    assert!(lines.next().unwrap().contains("config hash"));
-    assert_eq!(lines.next().unwrap(), "t,u1,u2,u3,u4,y1,y2,y3,y4");
+    let mut lines = log.lines().skip_while(|l| l.starts_with('#'));
+    assert!(log.lines().next().unwrap().contains("config hash"));
+    assert_eq!(lines.next().unwrap(), "t,u1,u2,u3,u4,y1,y2,y3,y4,r1,r2,r3,r4");
     assert_eq!(lines.count(), 3000);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
     // A 2x2 controller on a 4x4 rig: typed dimension error, exit 2.
     let k = dir.path().join("k.json");
     std::fs::write(&k, r#"{"a":[[0.5]],"b":[[1,0]],"c":[[1],[0]],"d":[[0,0],[0,0]],"dt":1e-4}"#).unwrap();
-    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--controller", k.to_str().unwrap(), "--config", cfg.to_str().unwrap()]);
+    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--controller", k.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("controller inputs vs rig sensors: expected 4, found 2"), "{err}");
     let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "20000"]);
     assert_eq!(code, 2);
     assert!(err.contains("--speed-rpm"), "{err}");
+    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--excitation-a", "50"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("excitation_a"), "{err}");
+}
+
+#[test]
+fn rig_sweep_json_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let plots = dir.path().join("plots");
+    let (code, out, err) = amb(&["rig", "sweep", "--from-rpm", "2000", "--to-rpm", "8000", "--step-rpm", "3000", "--settle-s", "0.2", "--cycles", "5", "--imbalance-g", "1", "--plot", plots.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let speeds: Vec<f64> = v.as_array().unwrap().iter().map(|p| p["rpm"].as_f64().unwrap()).collect();
+    assert_eq!(speeds, vec![2000.0, 5000.0, 8000.0]);
+    for p in v.as_array().unwrap() {
+        assert_eq!(p["touchdowns"], 0, "{p}");
+        assert_eq!(p["sse_per_bearing_m2"].as_array().unwrap().len(), 2);
+    }
+    for f in ["sse.svg", "orbits_pid.svg", "orbit3d_pid_A.svg", "orbit3d_pid_B.svg"] {
+        assert!(plots.join(f).exists(), "{f}");
+    }
+    let (code, _, err) = amb(&["rig", "sweep", "--step-rpm", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("step"), "{err}");
 }

@@ -152,3 +152,48 @@ pub fn d2c_bilinear(sys: &StateSpace) -> Result<StateSpace> {
     let d = sys.d() - sys.c() * &f * sys.b();
     StateSpace::new(a, b, c, d, TimeDomain::Continuous)?.with_names(sys.names().clone())
 }
+
+/// A discrete system with every input delayed by `samples` samples: `y[k] = G(u[k - d])`.
+/// The delay line is appended to the state (`d m` extra states, the newest sample first),
+/// as a computation delay is modelled in sampled-data control (Franklin, Powell & Workman,
+/// *Digital Control of Dynamic Systems*, 3rd ed., Sec. 4.3.4).
+pub fn input_delay(sys: &StateSpace, samples: usize) -> Result<StateSpace> {
+    let ts = match sys.domain() {
+        TimeDomain::Discrete(ts) => ts,
+        TimeDomain::Continuous => return Err(LtiError::WrongTimeDomain { what: "input_delay".into(), needed: "discrete" }),
+    };
+    if samples == 0 {
+        return Ok(sys.clone());
+    }
+    let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
+    let nd = samples * m;
+    let mut a = Mat::<f64>::zeros(n + nd, n + nd);
+    let mut b = Mat::<f64>::zeros(n + nd, m);
+    let mut c = Mat::<f64>::zeros(p, n + nd);
+    let oldest = n + (samples - 1) * m;
+    for i in 0..n {
+        for j in 0..n {
+            a[(i, j)] = sys.a()[(i, j)];
+        }
+        for j in 0..m {
+            a[(i, oldest + j)] = sys.b()[(i, j)];
+        }
+    }
+    for i in 0..p {
+        for j in 0..n {
+            c[(i, j)] = sys.c()[(i, j)];
+        }
+        for j in 0..m {
+            c[(i, oldest + j)] = sys.d()[(i, j)];
+        }
+    }
+    for j in 0..m {
+        b[(n + j, j)] = 1.0; // newest slot takes u[k]
+    }
+    for s in 1..samples {
+        for j in 0..m {
+            a[(n + s * m + j, n + (s - 1) * m + j)] = 1.0; // shift toward the oldest slot
+        }
+    }
+    StateSpace::new(a, b, c, Mat::zeros(p, m), TimeDomain::Discrete(ts))
+}

@@ -3,6 +3,9 @@
 //! `A` is first reduced to upper Hessenberg form `H = Q^T A Q` (once); each frequency then
 //! needs one complex Hessenberg solve, O(n^2 m) instead of O(n^3)
 //! (Laub, "Efficient multivariable frequency response computations", IEEE TAC 26, 1981).
+//! Before the reduction the state is scaled by `dgebal`'s diagonal balancing (powers of two,
+//! so exact): modal structural models carry entries from 1 to `w_max^2` in one matrix, and
+//! without balancing the Hessenberg solve loses `eps ||A||` relative accuracy.
 
 use crate::error::{LtiError, Result};
 use crate::lapack::hessenberg;
@@ -29,9 +32,13 @@ impl FrequencyEvaluator {
     /// Reduces `sys` to Hessenberg form.
     pub fn new(sys: &StateSpace) -> Result<Self> {
         let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
-        let (h, q) = hessenberg(sys.a().as_ref())?;
-        let bt = q.transpose() * sys.b();
-        let ct = sys.c() * &q;
+        let dsc = crate::lapack::balance_scaling(sys.a().as_ref())?;
+        let a = faer::Mat::from_fn(n, n, |i, j| sys.a()[(i, j)] * dsc[j] / dsc[i]);
+        let b = faer::Mat::from_fn(n, m, |i, j| sys.b()[(i, j)] / dsc[i]);
+        let c = faer::Mat::from_fn(p, n, |i, j| sys.c()[(i, j)] * dsc[j]);
+        let (h, q) = hessenberg(a.as_ref())?;
+        let bt = q.transpose() * &b;
+        let ct = &c * &q;
         Ok(FrequencyEvaluator {
             n,
             m,

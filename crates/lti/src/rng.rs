@@ -36,3 +36,15 @@ impl Xorshift64 {
         (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
     }
 }
+
+impl Xorshift64 {
+    /// An independent generator for stream `stream` of `seed` (splitmix64 mixing, Steele,
+    /// Lea & Flood, OOPSLA 2014), so that e.g. the speeds of a sweep draw unrelated noise
+    /// that depends only on the seed and the speed's index, never on thread scheduling.
+    pub fn stream(seed: u64, stream: u64) -> Self {
+        let mut z = seed.wrapping_add(stream.wrapping_add(1).wrapping_mul(0x9E3779B97F4A7C15));
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        Xorshift64::new(z ^ (z >> 31))
+    }
+}

@@ -84,3 +84,22 @@ fn zoh_matches_step_response_samples() {
         assert!((r.y[k] - exact).abs() < 1e-12, "step response sample {k}: {} vs {exact}", r.y[k]);
     }
 }
+
+#[test]
+fn input_delay_shifts_the_response_by_whole_samples() {
+    // Franklin, Powell & Workman, Sec. 4.3.4: y[k] of G with a d-sample input delay equals
+    // y[k - d] of G (zero initial state). Exact: only copies are added.
+    let g = lti::weights::second_order_lowpass(1.0, 20.0, 0.3).unwrap();
+    let gd = lti::discretize::c2d(&g, 1e-3, lti::discretize::Discretization::Zoh).unwrap();
+    let u: Vec<f64> = (0..200).map(|k| ((k * 7919) % 13) as f64 - 6.0).collect();
+    let base = lti::sim::lsim_discrete(&gd, &u, None).unwrap();
+    for d in [1usize, 3] {
+        let delayed = lti::discretize::input_delay(&gd, d).unwrap();
+        assert_eq!(delayed.order(), gd.order() + d, "d extra states for one input");
+        let r = lti::sim::lsim_discrete(&delayed, &u, None).unwrap();
+        for k in 0..200 {
+            let want = if k >= d { base.y[k - d] } else { 0.0 };
+            assert!((r.y[k] - want).abs() <= 1e-15 * want.abs().max(1.0), "delay {d}, sample {k}: {} vs {want}", r.y[k]);
+        }
+    }
+}

@@ -1,4 +1,5 @@
-//! Differential bias-current radial AMB actuator (one axis) and its current amplifier.
+//! Differential bias-current radial AMB actuator (one axis). The current amplifier (first-order
+//! lag with saturation) is part of the rig's linear part, [`crate::plant::RigPlant::linear_part`].
 //!
 //! Force law of a pair of opposing electromagnets with bias current `i0`, control current
 //! `i`, nominal gap `g0` and rotor displacement `x` toward magnet 1 (Schweitzer & Maslen,
@@ -66,42 +67,5 @@ impl Electromagnet {
         let ki = 4.0 * self.k * self.bias_a / (self.gap_m * self.gap_m);
         let ks = -4.0 * self.k * self.bias_a * self.bias_a / self.gap_m.powi(3);
         (ks, ki)
-    }
-}
-
-/// A current amplifier: first-order lag of bandwidth `bandwidth_hz` on the control-current
-/// command, saturated at `+-limit_a`, stepped exactly (zero-order hold on the command).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Amplifier {
-    alpha: f64,
-    limit: f64,
-    state: f64,
-}
-
-impl Amplifier {
-    /// An amplifier stepped every `dt` seconds.
-    pub fn new(bandwidth_hz: f64, limit_a: f64, dt: f64) -> Result<Self> {
-        if !(bandwidth_hz > 0.0 && bandwidth_hz.is_finite()) {
-            return Err(RigError::InvalidParameter { field: "amplifier.bandwidth_hz".into(), value: bandwidth_hz.to_string(), allowed: "> 0 Hz".into() });
-        }
-        if !(limit_a > 0.0 && limit_a.is_finite()) {
-            return Err(RigError::InvalidParameter { field: "amplifier.limit_a".into(), value: limit_a.to_string(), allowed: "> 0 A".into() });
-        }
-        // Exact discretisation of i' = w (u - i): i+ = e^{-w dt} i + (1 - e^{-w dt}) u.
-        let alpha = (-2.0 * std::f64::consts::PI * bandwidth_hz * dt).exp();
-        Ok(Amplifier { alpha, limit: limit_a, state: 0.0 })
-    }
-
-    /// Advances one step with command `u` (A) and returns the new output current.
-    #[inline]
-    pub fn step(&mut self, u: f64) -> f64 {
-        let u = u.clamp(-self.limit, self.limit);
-        self.state = self.alpha * self.state + (1.0 - self.alpha) * u;
-        self.state
-    }
-
-    /// The present output current.
-    pub fn current(&self) -> f64 {
-        self.state
     }
 }

@@ -71,6 +71,35 @@ impl DecentralizedPid {
     }
 }
 
+impl DecentralizedPid {
+    /// The same controller as a discrete state space (per channel, states
+    /// `[int e (k-1), e(k-1), d(k-1)]`, input y in m, output u in A), for linear loop analysis;
+    /// [`DiscreteController::step`] and this realisation give the same sequence.
+    pub fn state_space(&self) -> Result<StateSpace> {
+        let g = self.gains;
+        let (n, dt, tau) = (self.integ.len(), self.dt, g.derivative_filter_s);
+        let (a_d, b_d) = (tau / (tau + dt), 1.0 / (tau + dt));
+        let mut a = lti::Mat::<f64>::zeros(3 * n, 3 * n);
+        let mut b = lti::Mat::<f64>::zeros(3 * n, n);
+        let mut c = lti::Mat::<f64>::zeros(n, 3 * n);
+        let mut d = lti::Mat::<f64>::zeros(n, n);
+        for k in 0..n {
+            let (i, e, dv) = (3 * k, 3 * k + 1, 3 * k + 2);
+            a[(i, i)] = 1.0;
+            a[(dv, e)] = -b_d;
+            a[(dv, dv)] = a_d;
+            b[(i, k)] = 1e6 * dt;
+            b[(e, k)] = 1e6;
+            b[(dv, k)] = 1e6 * b_d;
+            c[(k, i)] = g.total_gain * g.ki;
+            c[(k, e)] = -g.total_gain * g.kd * b_d;
+            c[(k, dv)] = g.total_gain * g.kd * a_d;
+            d[(k, k)] = 1e6 * g.total_gain * (g.kp + g.ki * dt + g.kd * b_d);
+        }
+        Ok(StateSpace::new(a, b, c, d, lti::TimeDomain::Discrete(dt))?)
+    }
+}
+
 impl DiscreteController for DecentralizedPid {
     fn inputs(&self) -> usize {
         self.integ.len()

@@ -1,42 +1,104 @@
-//! The closed-loop rig simulation at constant speed: exact ZOH discretisation of the linear
-//! modal dynamics over each substep (forces held over the substep), nonlinear AMB forces from
-//! the coil currents and the actuator displacements, current amplifiers, gravity, unbalance
-//! (phase = integral of Omega), sensor noise and ADC quantisation, a sampled controller with
-//! computation delay, and touchdown detection that stops the run with a report.
+//! The closed-loop rig simulation.
 //!
-//! Not yet here (issue 4, open): speed ramps, sensor anti-alias filter and runout, contact
-//! dynamics after touchdown, the `[as_built]` deviations.
+//! Integration (issue 4): the linear part of the rig ([`RigPlant::linear_part`]) is
+//! discretised exactly (zero-order hold) over each substep `h = dt / substeps`; what is not
+//! linear is evaluated once per substep and held over it: the remainder of the nonlinear AMB
+//! force law beyond its linearisation at centre, touchdown contact (stiff spring-damper with
+//! Coulomb friction), unbalance forces (evaluated at the substep's midpoint phase) and, on
+//! speed ramps, the gyroscopic remainder `-(Omega - Omega_bin) G eta'` with the linear part
+//! discretised at the centre of the current speed bin. The stepper's output matrix is
+//! `C A_d` (`D = C B_d`), so one matrix-vector product per substep advances the state and
+//! gives the outputs at the new state.
+//!
+//! Per control period: sample the sensors (anti-alias filtered, as-built gain, 1x runout,
+//! Gaussian noise, ADC quantisation), run the controller, add the optional excitation
+//! (uniform noise on the control currents: the identification experiment), queue the
+//! command behind the computation delay, add the gravity feed-forward and the amplifier
+//! saturation. The loop allocates nothing; logs are reserved up front.
 
 use crate::config::VirtualRigConfig;
 use crate::controller::DiscreteController;
 use crate::error::{Result, RigError};
 use crate::plant::RigPlant;
+use crate::profile::{SpeedProfile, Unbalance};
 use lti::discretize::{c2d, Discretization};
+use lti::rng::Xorshift64;
 use lti::sim::DiscreteStepper;
+use lti::{StateSpace, TimeDomain};
+use std::f64::consts::PI;
 
-/// An unbalance: mass times eccentricity (kg m) on a disk, with an angular position.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Unbalance {
-    /// Index into [[fe.disks]].
-    pub disk: usize,
-    /// m e (kg m).
-    pub me_kg_m: f64,
-    /// Angle at t = 0 (rad).
-    pub phase_rad: f64,
+/// What a controller factory returns (sweeps build one controller per speed).
+pub type ControllerResult = Result<Box<dyn DiscreteController>>;
+
+/// What one run does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSpec {
+    /// Rotor speed over time.
+    pub profile: SpeedProfile,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Unbalances (residual and test masses).
+    pub unbalance: Vec<Unbalance>,
+    /// Amplitude (A) of uniform noise in `[-a, a]` added to every control current (the
+    /// seed's identification excitation, Sec. 2.3); 0 = none.
+    pub excitation_a: f64,
+    /// Noise stream: runs with different streams of the same seed draw independent noise.
+    pub stream: u64,
 }
 
-/// A touchdown: the rotor reached the touchdown clearance at an actuator.
+impl RunSpec {
+    /// A run at constant speed without unbalance or excitation.
+    pub fn constant(rpm: f64, duration_s: f64) -> Self {
+        RunSpec { profile: SpeedProfile::Constant(rpm), duration_s, unbalance: Vec::new(), excitation_a: 0.0, stream: 0 }
+    }
+}
+
+/// The rotor entered a touchdown bearing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Touchdown {
-    /// Time (s).
+    /// Time of first contact (s).
     pub t_s: f64,
-    /// Actuator index.
+    /// Actuator (touchdown bearing) index.
     pub actuator: usize,
-    /// Radial displacement reached (m).
-    pub radius_m: f64,
+    /// Largest radial displacement during this contact (m).
+    pub peak_radius_m: f64,
 }
 
-/// Logged result of a run: control-rate samples up to the end or the touchdown.
+/// Why a run ended before its duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    /// The rotor left the air gap or the state became non-finite.
+    Diverged {
+        /// Time (s).
+        t_s: f64,
+        /// Actuator index.
+        actuator: usize,
+        /// Radial displacement reached (m), possibly non-finite.
+        radius_m: f64,
+    },
+    /// The controller wrote a non-finite command.
+    ControllerOutput {
+        /// Time (s).
+        t_s: f64,
+        /// Command channel.
+        channel: usize,
+    },
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Stop::Diverged { t_s, actuator, radius_m } => write!(f, "diverged at t = {t_s:.4} s: radial displacement {radius_m:.3e} m at actuator {actuator} left the air gap"),
+            Stop::ControllerOutput { t_s, channel } => write!(f, "controller wrote a non-finite command on channel {channel} at t = {t_s:.4} s"),
+        }
+    }
+}
+
+/// Most touchdown events kept per run (a rotor resting on its touchdown bearings bounces
+/// indefinitely; the count goes on in [`RunResult::contact_samples`]).
+pub const MAX_TOUCHDOWN_EVENTS: usize = 1000;
+
+/// Logged result of a run: control-rate samples up to the end or the stop.
 #[derive(Debug, Clone)]
 pub struct RunResult {
     /// Sample time (s).
@@ -47,119 +109,289 @@ pub struct RunResult {
     pub actuators: usize,
     /// Sensor readings, sample-major `[s1 x, s2 x, .., s1 y, ..]` per sample (m).
     pub y: Vec<f64>,
-    /// Commands, sample-major (A).
+    /// Control currents sent to the amplifiers (controller output plus excitation, before
+    /// the delay and the gravity feed-forward), sample-major (A).
     pub u: Vec<f64>,
-    /// The touchdown that stopped the run, if any.
-    pub touchdown: Option<Touchdown>,
+    /// The excitation part of `u` (empty without excitation).
+    pub excitation: Vec<f64>,
+    /// Speed at each sample (rpm).
+    pub rpm: Vec<f64>,
+    /// Touchdown events (first [`MAX_TOUCHDOWN_EVENTS`]).
+    pub touchdowns: Vec<Touchdown>,
+    /// Control periods during which some journal touched its touchdown bearing.
+    pub contact_samples: usize,
+    /// Why the run ended early, if it did (the data up to then are kept).
+    pub stop: Option<Stop>,
 }
 
-/// Runs the closed loop at constant speed for `duration_s`, sampling at `dt`.
-pub fn run_constant_speed(
-    plant: &RigPlant,
-    vr: &VirtualRigConfig,
-    controller: &mut dyn DiscreteController,
-    omega_rad_s: f64,
-    duration_s: f64,
+impl RunResult {
+    /// Number of logged samples.
+    pub fn samples(&self) -> usize {
+        self.y.len() / self.sensors.max(1)
+    }
+    /// Whether the run completed without contact.
+    pub fn levitated(&self) -> bool {
+        self.stop.is_none() && self.touchdowns.is_empty()
+    }
+}
+
+/// The linear part discretised at one speed, with the normal and (built on first contact in
+/// this bin) the contact substep; each stepper advances `[x; y]` together.
+struct Bin {
+    omega: f64,
+    modal: bool,
+    steppers: [Option<DiscreteStepper>; 2],
+}
+
+impl Bin {
+    fn get(&mut self, fine: usize) -> &mut DiscreteStepper {
+        self.steppers[fine].as_mut().expect("stepper built before use")
+    }
+}
+
+fn stepper(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, h: f64, modal: bool) -> Result<DiscreteStepper> {
+    let d = c2d(&plant.linear_part(omega, vr.gravity_m_s2, modal)?, h, Discretization::Zoh)?;
+    // Outputs at the next state: y[k+1] = C (A x + B u) (see the module docs).
+    let (a, b, c, _) = d.into_parts();
+    let (cn, dn) = (&c * &a, &c * &b);
+    Ok(DiscreteStepper::new(&StateSpace::new(a, b, cn, dn, TimeDomain::Discrete(h))?)?)
+}
+
+fn bin(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, dt: f64, modal: bool) -> Result<Bin> {
+    Ok(Bin { omega, modal, steppers: [Some(stepper(plant, vr, omega, dt / vr.substeps as f64, modal)?), None] })
+}
+
+/// Makes sure bin `b` has the stepper `which` (0 normal, 1 contact). Builds it on first use:
+/// the one allocation outside set-up, once per bin and run, on the first touchdown.
+fn ensure(bins: &mut [Bin], b: usize, which: usize, plant: &RigPlant, vr: &VirtualRigConfig, dt: f64) -> Result<()> {
+    if bins[b].steppers[which].is_none() {
+        let subs = if which == 1 { vr.contact_substeps } else { vr.substeps };
+        bins[b].steppers[which] = Some(stepper(plant, vr, bins[b].omega, dt / subs as f64, bins[b].modal)?);
+    }
+    Ok(())
+}
+
+/// Journals closer to their touchdown bearing than this fraction of the clearance are
+/// integrated with the contact substep.
+const NEAR_CONTACT: f64 = 0.8;
+
+/// A rig ready to run experiments: the plant, its physics parameters, the sample time.
+#[derive(Debug, Clone)]
+pub struct Simulator<'a> {
+    plant: &'a RigPlant,
+    vr: &'a VirtualRigConfig,
     dt: f64,
-    unbalance: &[Unbalance],
-) -> Result<RunResult> {
-    let (na, ns, r) = (plant.magnets.len(), plant.phi_sens.nrows() / 2, plant.modes());
-    if controller.inputs() != 2 * ns {
-        return Err(RigError::DimensionMismatch { what: "controller inputs vs rig sensor channels".into(), expected: 2 * ns, found: controller.inputs() });
-    }
-    if controller.outputs() != 2 * na {
-        return Err(RigError::DimensionMismatch { what: "controller outputs vs rig actuator channels".into(), expected: 2 * na, found: controller.outputs() });
-    }
-    if !(duration_s > 0.0 && duration_s.is_finite() && dt > 0.0) {
-        return Err(RigError::InvalidParameter { field: "duration_s".into(), value: duration_s.to_string(), allowed: "> 0 s".into() });
-    }
-    for u in unbalance {
-        if u.disk >= plant.phi_disks.nrows() / 2 {
-            return Err(RigError::InvalidParameter { field: "unbalance.disk".into(), value: u.disk.to_string(), allowed: format!("< {}", plant.phi_disks.nrows() / 2) });
-        }
-    }
-    let h = dt / vr.substeps as f64;
-    let lin = c2d(&plant.linear_model(omega_rad_s)?, h, Discretization::Zoh)?;
-    let mut st = DiscreteStepper::new(&lin)?;
-    let nout = lin.outputs();
-    let (mut pos, mut dummy) = (vec![0.0; nout], vec![0.0; nout]);
-    let mut q = vec![0.0; r];
-    let mut amps: Vec<crate::actuator::Amplifier> = (0..2 * na).map(|_| crate::actuator::Amplifier::new(vr.amplifier_bandwidth_hz, vr.amplifier_limit_a, h)).collect::<Result<_>>()?;
-    let mut noise = lti::rng::Xorshift64::new(vr.seed);
-    let delay = vr.delay_samples;
-    let mut queue = vec![vec![0.0; 2 * na]; delay + 1];
-    let (mut ymeas, mut ucmd) = (vec![0.0; 2 * ns], vec![0.0; 2 * na]);
-    let steps = (duration_s / dt).round() as usize;
-    // Logs are reserved up front so the loop below does not allocate.
-    let mut out = RunResult { dt, sensors: 2 * ns, actuators: 2 * na, y: Vec::with_capacity(steps * 2 * ns), u: Vec::with_capacity(steps * 2 * na), touchdown: None };
-    let mut t = 0.0;
-    for k in 0..steps {
-        // Sample the sensors (noise, quantisation), run the controller, queue its command.
-        st.peek(&mut pos);
-        for i in 0..2 * ns {
-            let mut v = pos[2 * na + i] + vr.sensor_noise_m * noise.normal();
-            if vr.adc_resolution_m > 0.0 {
-                v = (v / vr.adc_resolution_m).round() * vr.adc_resolution_m;
-            }
-            ymeas[i] = v;
-        }
-        controller.step(&ymeas, omega_rad_s, &mut ucmd);
-        if ucmd.iter().any(|v| !v.is_finite()) {
-            return Err(RigError::InvalidParameter { field: "controller output".into(), value: format!("non-finite at sample {k}"), allowed: "finite currents".into() });
-        }
-        queue[k % (delay + 1)].copy_from_slice(&ucmd);
-        let applied = &queue[(k + 1) % (delay + 1)]; // the command from `delay` samples ago
-        out.y.extend_from_slice(&ymeas);
-        out.u.extend_from_slice(&ucmd);
-        for _ in 0..vr.substeps {
-            st.peek(&mut pos);
-            q.iter_mut().zip(&plant.gravity).for_each(|(qi, g)| *qi = -vr.gravity_m_s2 * g);
-            for a in 0..na {
-                let (x, y) = (pos[a], pos[na + a]);
-                let rad = (x * x + y * y).sqrt();
-                if rad >= vr.touchdown_clearance_m || !rad.is_finite() {
-                    out.touchdown = Some(Touchdown { t_s: t, actuator: a, radius_m: rad });
-                    return Ok(out);
-                }
-                let m = &plant.magnets[a];
-                let fx = m.force(x, amps[a].step(applied[a]));
-                let fy = m.force(y, amps[na + a].step(applied[na + a] + plant.gravity_current_a[a]));
-                for j in 0..r {
-                    q[j] += plant.phi_act[(a, j)] * fx + plant.phi_act[(na + a, j)] * fy;
-                }
-            }
-            let nd = plant.phi_disks.nrows() / 2;
-            for ub in unbalance {
-                let th = omega_rad_s * t + ub.phase_rad;
-                let f = ub.me_kg_m * omega_rad_s * omega_rad_s;
-                let (fx, fy) = (f * th.cos(), f * th.sin());
-                for j in 0..r {
-                    q[j] += plant.phi_disks[(ub.disk, j)] * fx + plant.phi_disks[(nd + ub.disk, j)] * fy;
-                }
-            }
-            st.step(&q, &mut dummy);
-            t += h;
-        }
-    }
-    Ok(out)
+    max_rpm: f64,
 }
 
-/// SSE per rotor cycle, seed Eq. (3.3): `SSE = sum_{k=1..N} (r_d - r_m(kT))^2` with
-/// `r_d = 0`, `r_m` the radial distance from the bearing centre at each sensor and `N` the
-/// samples of one cycle; averaged over the complete cycles of the last `cycles` cycles.
-/// Returns one value per sensor (bearing) plus their sum (m^2).
-pub fn sse_per_cycle(run: &RunResult, rpm: f64, cycles: usize) -> Option<(Vec<f64>, f64)> {
-    let n = (60.0 / (rpm.max(1e-9) * run.dt)).round() as usize;
-    let total = n * cycles;
-    let samples = run.y.len() / run.sensors.max(1);
-    if n == 0 || samples < total || run.touchdown.is_some() {
-        return None;
+impl<'a> Simulator<'a> {
+    /// A simulator sampling the controller every `dt` s, accepting speeds up to `max_rpm`.
+    pub fn new(plant: &'a RigPlant, vr: &'a VirtualRigConfig, dt: f64, max_rpm: f64) -> Result<Self> {
+        vr.validate()?;
+        if !(dt > 0.0 && dt <= 1.0) {
+            return Err(RigError::InvalidParameter { field: "sample_time_s".into(), value: dt.to_string(), allowed: "0 < dt <= 1 s".into() });
+        }
+        Ok(Simulator { plant, vr, dt, max_rpm })
     }
-    let ns = run.sensors / 2;
-    let tail = &run.y[(samples - total) * run.sensors..];
-    let per: Vec<f64> = (0..ns)
-        .map(|s| tail.chunks_exact(run.sensors).map(|y| y[s] * y[s] + y[ns + s] * y[ns + s]).sum::<f64>() / cycles as f64)
-        .collect();
-    let sum = per.iter().sum();
-    Some((per, sum))
+
+    /// The plant.
+    pub fn plant(&self) -> &RigPlant {
+        self.plant
+    }
+
+    /// Sample time (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Touchdown clearance (m), the `C_min` of ISO 14839-2.
+    pub fn touchdown_clearance_m(&self) -> f64 {
+        self.vr.touchdown_clearance_m
+    }
+
+    /// Runs the closed loop. Errors for bad input (dimensions, speeds, durations); a run that
+    /// diverges or whose controller fails returns `Ok` with [`RunResult::stop`] set and the
+    /// data up to that moment.
+    pub fn run(&self, controller: &mut dyn DiscreteController, spec: &RunSpec) -> Result<RunResult> {
+        let (plant, vr, dt) = (self.plant, self.vr, self.dt);
+        let lay = plant.layout(!spec.profile.is_constant());
+        let (na, ns, r) = (lay.act, lay.sens, lay.modes);
+        if controller.inputs() != ns {
+            return Err(RigError::DimensionMismatch { what: "controller inputs vs rig sensor channels".into(), expected: ns, found: controller.inputs() });
+        }
+        if controller.outputs() != na {
+            return Err(RigError::DimensionMismatch { what: "controller outputs vs rig actuator channels".into(), expected: na, found: controller.outputs() });
+        }
+        if !(spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
+            return Err(RigError::InvalidParameter { field: "duration_s".into(), value: spec.duration_s.to_string(), allowed: "0 < duration <= 3600 s".into() });
+        }
+        if !(spec.excitation_a >= 0.0 && spec.excitation_a <= vr.amplifier_limit_a) {
+            return Err(RigError::InvalidParameter { field: "excitation_a".into(), value: spec.excitation_a.to_string(), allowed: format!("0 to the amplifier limit {} A", vr.amplifier_limit_a) });
+        }
+        spec.profile.validate(self.max_rpm)?;
+        for u in &spec.unbalance {
+            if u.disk >= lay.disks || !u.me_kg_m.is_finite() {
+                return Err(RigError::InvalidParameter { field: "unbalance.disk".into(), value: u.disk.to_string(), allowed: format!("< {} disks, finite m e", lay.disks) });
+            }
+        }
+        // Speed bins: one exact discretisation for a constant speed; on ramps one per bin.
+        let (lo, hi) = spec.profile.range();
+        let width = rotor::rpm_to_rad_s(vr.speed_bin_rpm);
+        let mut bins: Vec<Bin> = if lay.modal_inputs {
+            let (b0, b1) = ((rotor::rpm_to_rad_s(lo) / width).round() as i64, (rotor::rpm_to_rad_s(hi) / width).round() as i64);
+            (b0..=b1).map(|k| bin(plant, vr, k as f64 * width, dt, true)).collect::<Result<_>>()?
+        } else {
+            vec![bin(plant, vr, rotor::rpm_to_rad_s(lo), dt, false)?]
+        };
+        let bin0 = (rotor::rpm_to_rad_s(lo) / width).round() as i64;
+        let steps = (spec.duration_s / dt).round() as usize;
+        let mut out = RunResult {
+            dt,
+            sensors: ns,
+            actuators: na,
+            y: Vec::with_capacity(steps * ns),
+            u: Vec::with_capacity(steps * na),
+            excitation: Vec::with_capacity(if spec.excitation_a > 0.0 { steps * na } else { 0 }),
+            rpm: Vec::with_capacity(steps),
+            touchdowns: Vec::with_capacity(16),
+            contact_samples: 0,
+            stop: None,
+        };
+        let mut noise = Xorshift64::stream(vr.seed, 2 * spec.stream);
+        let mut excite = Xorshift64::stream(vr.seed, 2 * spec.stream + 1);
+        let mut phase_rng = Xorshift64::new(vr.seed);
+        let runout_phase: Vec<f64> = (0..ns / 2).map(|_| 2.0 * PI * phase_rng.uniform()).collect();
+        let mut ys = vec![0.0; lay.outputs()]; // outputs at the present state (zero state)
+        let mut v = vec![0.0; lay.inputs()];
+        let mut queue = vec![vec![0.0; na]; vr.delay_samples + 1];
+        let (mut ymeas, mut ucmd) = (vec![0.0; ns], vec![0.0; na]);
+        let mut in_contact = vec![None::<usize>; na / 2];
+        let consts: Vec<(f64, f64)> = (0..na).map(|a| plant.axis_constants(a)).collect();
+        let (mut t, mut theta) = (0.0f64, 0.0f64);
+        let (mut cur, mut fine) = (0usize, 0usize);
+        let mut scratch = vec![0.0; lay.states()];
+        let nax = na / 2;
+        for k in 0..steps {
+            let rpm_now = spec.profile.rpm(t);
+            let omega_now = rotor::rpm_to_rad_s(rpm_now);
+            // Sample the sensors.
+            for s in 0..ns {
+                let (p, axis_y) = (s % (ns / 2), s >= ns / 2);
+                let ro = if axis_y { (theta + runout_phase[p]).sin() } else { (theta + runout_phase[p]).cos() };
+                let mut val = plant.sensor_gain[s] * ys[lay.output_sensor() + s] + vr.runout_m * ro + vr.sensor_noise_m * noise.normal();
+                if vr.adc_resolution_m > 0.0 {
+                    val = (val / vr.adc_resolution_m).round() * vr.adc_resolution_m;
+                }
+                ymeas[s] = val;
+            }
+            controller.step(&ymeas, omega_now, &mut ucmd);
+            if let Some(ch) = ucmd.iter().position(|x| !x.is_finite()) {
+                out.stop = Some(Stop::ControllerOutput { t_s: t, channel: ch });
+                return Ok(out);
+            }
+            if spec.excitation_a > 0.0 {
+                for u in ucmd.iter_mut() {
+                    let e = spec.excitation_a * (2.0 * excite.uniform() - 1.0);
+                    *u += e;
+                    out.excitation.push(e);
+                }
+            }
+            out.y.extend_from_slice(&ymeas);
+            out.u.extend_from_slice(&ucmd);
+            out.rpm.push(rpm_now);
+            let slot = k % queue.len();
+            queue[slot].copy_from_slice(&ucmd);
+            let applied = (k + 1) % queue.len(); // the command from `delay` samples ago
+            for a in 0..na {
+                let ff = if a >= nax { plant.gravity_current_a[a - nax] } else { 0.0 };
+                v[a] = (queue[applied][a] + ff).clamp(-vr.amplifier_limit_a, vr.amplifier_limit_a);
+            }
+            v[lay.input_gravity()] = 1.0;
+            let mut touched = false;
+            let near = (0..nax).any(|p| (ys[p] * ys[p] + ys[nax + p] * ys[nax + p]).sqrt() > NEAR_CONTACT * vr.touchdown_clearance_m);
+            if near as usize != fine {
+                scratch.copy_from_slice(bins[cur].get(fine).state());
+                fine = near as usize;
+                ensure(&mut bins, cur, fine, plant, vr, dt)?;
+                bins[cur].get(fine).set_state(&scratch)?;
+            }
+            let (nsub, h) = if near { (vr.contact_substeps, dt / vr.contact_substeps as f64) } else { (vr.substeps, dt / vr.substeps as f64) };
+            for _ in 0..nsub {
+                let omega = rotor::rpm_to_rad_s(spec.profile.rpm(t + 0.5 * h));
+                let alpha = rotor::rpm_to_rad_s(spec.profile.rpm(t + h) - spec.profile.rpm(t)) / h;
+                // Nonlinear remainder of the force law beyond f = ki i - ks x.
+                for a in 0..na {
+                    let (x, i) = (ys[a], ys[2 * na + a]);
+                    let (ks, ki) = consts[a];
+                    v[lay.input_force() + a] = plant.magnets[a % nax].force(x, i) - (ki * i - ks * x);
+                }
+                // Touchdown bearings at the actuators.
+                for p in 0..nax {
+                    let (x, y) = (ys[p], ys[nax + p]);
+                    let rad = (x * x + y * y).sqrt();
+                    if !(rad < vr.air_gap_m) {
+                        out.stop = Some(Stop::Diverged { t_s: t, actuator: p, radius_m: rad });
+                        return Ok(out);
+                    }
+                    if rad > vr.touchdown_clearance_m {
+                        touched = true;
+                        let (nx, ny) = (x / rad, y / rad);
+                        let (vx, vy) = (ys[na + p], ys[na + nax + p]);
+                        let vn = vx * nx + vy * ny;
+                        let fn_ = (vr.contact_stiffness_n_per_m * (rad - vr.touchdown_clearance_m) + vr.contact_damping_n_s_per_m * vn).max(0.0);
+                        // Surface speed of the journal against the bearing, along t = (-ny, nx).
+                        let vt = omega * vr.journal_radius_m + (-vx * ny + vy * nx);
+                        let ft = -vr.contact_friction * fn_ * (vt / 1e-3).tanh(); // regularised Coulomb
+                        v[lay.input_force() + p] += -fn_ * nx - ft * ny;
+                        v[lay.input_force() + nax + p] += -fn_ * ny + ft * nx;
+                        match in_contact[p] {
+                            Some(e) => out.touchdowns[e].peak_radius_m = out.touchdowns[e].peak_radius_m.max(rad),
+                            None => {
+                                if out.touchdowns.len() < MAX_TOUCHDOWN_EVENTS {
+                                    out.touchdowns.push(Touchdown { t_s: t, actuator: p, peak_radius_m: rad });
+                                    in_contact[p] = Some(out.touchdowns.len() - 1);
+                                }
+                            }
+                        }
+                    } else {
+                        in_contact[p] = None;
+                    }
+                }
+                let th_mid = theta + 0.5 * h * omega;
+                for d in 0..2 * lay.disks {
+                    v[lay.input_disk() + d] = 0.0;
+                }
+                for ub in &spec.unbalance {
+                    let (fx, fy) = ub.force(th_mid, omega, alpha);
+                    v[lay.input_disk() + ub.disk] += fx;
+                    v[lay.input_disk() + lay.disks + ub.disk] += fy;
+                }
+                if lay.modal_inputs {
+                    let want = ((omega / width).round() as i64 - bin0).clamp(0, bins.len() as i64 - 1) as usize;
+                    if want != cur {
+                        ensure(&mut bins, want, fine, plant, vr, dt)?;
+                        scratch.copy_from_slice(bins[cur].get(fine).state());
+                        bins[want].get(fine).set_state(&scratch)?;
+                        cur = want;
+                    }
+                    let dw = omega - bins[cur].omega;
+                    let x = bins[cur].get(fine).state();
+                    for i in 0..r {
+                        let mut acc = 0.0;
+                        for j in 0..r {
+                            acc += plant.g[(i, j)] * x[r + j];
+                        }
+                        v[lay.input_modal() + i] = -dw * acc;
+                    }
+                }
+                bins[cur].get(fine).step(&v, &mut ys);
+                theta += h * omega;
+                t += h;
+            }
+            if touched {
+                out.contact_samples += 1;
+            }
+        }
+        Ok(out)
+    }
 }

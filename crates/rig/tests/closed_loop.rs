@@ -1,27 +1,33 @@
-//! Closed-loop runs of the virtual rig at constant speed (issue 4): the seed's PID levitates
-//! the rig at 6.0 krpm with a bounded orbit; a zero-gain controller touches down and the run
-//! says so; SSE per cycle (seed Eq. 3.3) is finite and grows with a 1 g test mass.
-//!
-//! Open finding (issue 4 not resolved): with the default one sample of computation delay and
-//! the 1 kHz amplifier, the seed's PID destabilises the rig's fourth bending pair (863 Hz,
-//! 0.5% modal damping; the oscillation before touchdown is at about 840 Hz). These tests
-//! therefore run with `delay_samples = 0`, where the same PID levitates at 0, 6 and 10 krpm.
+//! Closed-loop runs of the virtual rig (issue 4): the seed's PID levitates the rig as built
+//! (default config: one sample of computation delay, 2% modal damping) at 6.0 krpm with a
+//! bounded orbit, and across 0-10 krpm; a zero-gain controller drops onto the touchdown
+//! bearings and the run reports it (no NaN); SSE per cycle (seed Eq. 3.3) grows with a 1 g
+//! test mass; halving the substep changes the SSE by < 1%; ramps run through the speed
+//! bins; sweeps are deterministic for any thread count; bad input gives typed errors.
 
-use rig::controller::{DecentralizedPid, DiscreteController, PidGains};
+use rig::controller::{DecentralizedPid, DiscreteController, PidGains, StateSpaceController};
+use rig::metrics::{peak_radius, sse_per_cycle, IsoZone};
 use rig::plant::RigPlant;
-use rig::sim::{run_constant_speed, sse_per_cycle, Unbalance};
-use rig::VirtualRigConfig;
+use rig::profile::{SpeedProfile, Unbalance};
+use rig::sim::{RunSpec, Simulator, Stop};
+use rig::sweep::{sweep, SweepSpec};
+use rig::{AsBuilt, RigError, VirtualRigConfig};
 use rotor::fe::FeRotorConfig;
 
-fn setup() -> (RigPlant, VirtualRigConfig) {
+const DT: f64 = 1e-4;
+
+fn plant(vr: &VirtualRigConfig) -> RigPlant {
     let fe = FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap();
-    // No computation delay: see the module note.
-    let vr = VirtualRigConfig { fe_elements: 48, delay_samples: 0, ..VirtualRigConfig::default() };
-    (RigPlant::new(&fe, &vr).unwrap(), vr)
+    RigPlant::new(&fe, vr, &AsBuilt::default()).unwrap()
 }
 
-struct Zero;
-impl DiscreteController for Zero {
+fn pid() -> DecentralizedPid {
+    DecentralizedPid::new(PidGains::seed(), 4, DT).unwrap()
+}
+
+/// A controller writing a constant command (zero: no control at all; NaN: a broken one).
+struct Constant(f64);
+impl DiscreteController for Constant {
     fn inputs(&self) -> usize {
         4
     }
@@ -29,69 +35,183 @@ impl DiscreteController for Zero {
         4
     }
     fn step(&mut self, _y: &[f64], _w: f64, u: &mut [f64]) {
-        u.iter_mut().for_each(|v| *v = 0.0);
+        u.iter_mut().for_each(|v| *v = self.0);
     }
     fn reset(&mut self) {}
 }
 
 #[test]
-fn seed_pid_levitates_at_6krpm() {
-    let (plant, vr) = setup();
-    let mut pid = DecentralizedPid::new(PidGains::seed(), 4, 1e-4).unwrap();
-    let w = rotor::rpm_to_rad_s(6000.0);
-    let run = run_constant_speed(&plant, &vr, &mut pid, w, 0.5, 1e-4, &[]).unwrap();
-    assert!(run.touchdown.is_none(), "seed PID touched down: {:?}", run.touchdown);
-    // After the gravity transient (integral action), the orbit stays within 20 um (the
-    // touchdown clearance is 250 um; the noise floor is 0.1 um).
-    let samples = run.y.len() / run.sensors;
-    let late = &run.y[(samples - 1000) * run.sensors..];
-    let peak = late.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    assert!(peak < 2e-5, "seed PID at 6 krpm: late peak displacement {peak:e} m");
-    let (per, sum) = sse_per_cycle(&run, 6000.0, 10).unwrap();
+fn seed_pid_levitates_at_6krpm_with_delay() {
+    let vr = VirtualRigConfig::default();
+    assert_eq!(vr.delay_samples, 1, "the default rig has one sample of computation delay");
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    let run = sim.run(&mut pid(), &RunSpec::constant(6000.0, 0.6)).unwrap();
+    assert!(run.levitated(), "seed PID: touchdowns {:?}, stop {:?}", run.touchdowns.first(), run.stop);
+    // After the start transient the orbit stays within 10 um (touchdown clearance 250 um;
+    // noise 0.1 um, runout 1 um, G2.5 unbalance not applied here).
+    let peak = peak_radius(&run, run.samples() - 2000);
+    assert!(peak < 1e-5, "seed PID at 6 krpm: late peak radius {peak:e} m");
+    assert_eq!(IsoZone::of(peak, vr.touchdown_clearance_m), IsoZone::A);
+    let (per, sum) = sse_per_cycle(&run, 6000.0, 20).unwrap();
     assert!(sum.is_finite() && per.len() == 2 && sum > 0.0);
 }
 
 #[test]
 fn zero_gain_touches_down_and_reports_it() {
-    let (plant, vr) = setup();
-    let run = run_constant_speed(&plant, &vr, &mut Zero, rotor::rpm_to_rad_s(3000.0), 1.0, 1e-4, &[]).unwrap();
-    let td = run.touchdown.expect("an uncontrolled AMB rotor must touch down");
-    assert!(td.t_s < 0.2 && td.radius_m >= vr.touchdown_clearance_m, "{td:?}");
-    assert!(run.y.iter().all(|v| v.is_finite()), "data up to the touchdown kept, no NaN");
-    assert!(sse_per_cycle(&run, 3000.0, 1).is_none(), "no SSE for a run that touched down");
+    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    let run = sim.run(&mut Constant(0.0), &RunSpec::constant(3000.0, 0.5)).unwrap();
+    let td = run.touchdowns.first().expect("an uncontrolled AMB rotor must touch down");
+    assert!(td.t_s < 0.2 && td.peak_radius_m >= vr.touchdown_clearance_m, "{td:?}");
+    assert!(run.stop.is_none(), "it rests on the touchdown bearings: {:?}", run.stop);
+    assert!(run.contact_samples > 1000, "in contact most of the time ({} samples)", run.contact_samples);
+    assert!(run.y.iter().all(|v| v.is_finite()), "no NaN");
+    // Contact is stiff: the deepest penetration at a touchdown bearing stays far below the
+    // remaining 250 um gap to the magnet poles (2e7 N/m: 100 um would take 2000 N; measured
+    // 42 um in the bounces).
+    let deepest = run.touchdowns.iter().map(|t| t.peak_radius_m).fold(0.0f64, f64::max) - vr.touchdown_clearance_m;
+    assert!(deepest < 1e-4, "penetration {deepest:e} m");
+    eprintln!("zero gain: {} touchdowns, deepest penetration {deepest:.2e} m", run.touchdowns.len());
+}
+
+#[test]
+fn non_finite_controller_output_stops_the_run_and_keeps_the_data() {
+    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    // The seed's PID for ten samples, then a NaN on channel 2.
+    struct Breaks(DecentralizedPid, usize);
+    impl DiscreteController for Breaks {
+        fn inputs(&self) -> usize {
+            4
+        }
+        fn outputs(&self) -> usize {
+            4
+        }
+        fn step(&mut self, y: &[f64], w: f64, u: &mut [f64]) {
+            self.0.step(y, w, u);
+            self.1 += 1;
+            if self.1 > 10 {
+                u[2] = f64::NAN;
+            }
+        }
+        fn reset(&mut self) {}
+    }
+    let run = sim.run(&mut Breaks(pid(), 0), &RunSpec::constant(3000.0, 0.1)).unwrap();
+    assert!(matches!(run.stop, Some(Stop::ControllerOutput { channel: 2, .. })), "{:?}", run.stop);
+    assert_eq!(run.samples(), 10, "the samples before the failure are kept");
+    assert!(run.y.iter().chain(&run.u).all(|v| v.is_finite()));
+}
+
+#[test]
+fn bad_input_gives_typed_errors() {
+    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    let k3 = lti::StateSpace::new(lti::Mat::zeros(1, 1), lti::Mat::zeros(1, 3), lti::Mat::zeros(4, 1), lti::Mat::zeros(4, 3), lti::TimeDomain::Discrete(DT)).unwrap();
+    let mut k3 = StateSpaceController::new(&k3, DT).unwrap();
+    assert!(matches!(sim.run(&mut k3, &RunSpec::constant(1000.0, 0.1)), Err(RigError::DimensionMismatch { expected: 4, found: 3, .. })));
+    assert!(matches!(sim.run(&mut pid(), &RunSpec::constant(12000.0, 0.1)), Err(RigError::InvalidParameter { .. })), "speed above the range");
+    assert!(matches!(sim.run(&mut pid(), &RunSpec::constant(1000.0, -1.0)), Err(RigError::InvalidParameter { .. })), "negative duration");
+    let bad_disk = RunSpec { unbalance: vec![Unbalance::test_mass(5, 1.0, 0.02, 0.0)], ..RunSpec::constant(1000.0, 0.1) };
+    assert!(matches!(sim.run(&mut pid(), &bad_disk), Err(RigError::InvalidParameter { .. })), "unbalance on a missing disk");
+    let bad_vr = VirtualRigConfig { touchdown_clearance_m: 1e-3, ..VirtualRigConfig::default() };
+    match bad_vr.validate() {
+        Err(RigError::InvalidParameter { field, .. }) => assert_eq!(field, "virtual_rig.touchdown_clearance_m"),
+        other => panic!("{other:?}"),
+    }
+    let ab = AsBuilt { ks_factor: vec![1.0], ..AsBuilt::default() };
+    match ab.validate(2, 2, 2) {
+        Err(RigError::InvalidParameter { field, .. }) => assert_eq!(field, "as_built.ks_factor"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
 fn test_mass_raises_sse() {
-    let (plant, vr) = setup();
-    let w = rotor::rpm_to_rad_s(6000.0);
-    let sse = |ub: &[Unbalance]| {
-        let mut pid = DecentralizedPid::new(PidGains::seed(), 4, 1e-4).unwrap();
-        let run = run_constant_speed(&plant, &vr, &mut pid, w, 0.4, 1e-4, ub).unwrap();
+    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    let sse = |ub: Vec<Unbalance>| {
+        let run = sim.run(&mut pid(), &RunSpec { unbalance: ub, ..RunSpec::constant(6000.0, 0.4) }).unwrap();
         sse_per_cycle(&run, 6000.0, 10).unwrap().1
     };
     // 1 g at 20 mm radius on disk 2 (the seed's robustness test mass).
-    let with = sse(&[Unbalance { disk: 1, me_kg_m: 1e-3 * 0.02, phase_rad: 0.0 }]);
-    let without = sse(&[]);
-    assert!(with > without, "1 g test mass: SSE {with:e} vs {without:e} without");
+    let with = sse(vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)]);
+    let without = sse(vec![]);
+    assert!(with > 1.5 * without, "1 g test mass: SSE {with:e} vs {without:e} without");
 }
 
 #[test]
 fn substep_convergence() {
     // Issue 4: halving the integration substep changes the SSE by less than 1%. The noise is
     // drawn per control sample, so both runs see the same noise sequence.
-    let fe = FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap();
-    let w = rotor::rpm_to_rad_s(6000.0);
     let sse = |substeps: usize| {
-        let vr = VirtualRigConfig { fe_elements: 48, delay_samples: 0, substeps, ..VirtualRigConfig::default() };
-        let plant = RigPlant::new(&fe, &vr).unwrap();
-        let mut pid = DecentralizedPid::new(PidGains::seed(), 4, 1e-4).unwrap();
-        let ub = [Unbalance { disk: 1, me_kg_m: 1e-3 * 0.02, phase_rad: 0.0 }];
-        let run = run_constant_speed(&plant, &vr, &mut pid, w, 0.4, 1e-4, &ub).unwrap();
+        let vr = VirtualRigConfig { fe_elements: 48, substeps, ..VirtualRigConfig::default() };
+        let p = plant(&vr);
+        let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+        let ub = vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)];
+        let run = sim.run(&mut pid(), &RunSpec { unbalance: ub, ..RunSpec::constant(6000.0, 0.4) }).unwrap();
         sse_per_cycle(&run, 6000.0, 10).unwrap().1
     };
-    let (s10, s20) = (sse(10), sse(20));
-    let rel = (s10 - s20).abs() / s20;
-    assert!(rel < 0.01, "substeps 10 vs 20: SSE {s10:e} vs {s20:e} ({rel:.2e} relative)");
+    let (s2, s4) = (sse(2), sse(4));
+    let rel = (s2 - s4).abs() / s4;
+    assert!(rel < 0.01, "substeps 2 vs 4: SSE {s2:e} vs {s4:e} ({rel:.2e} relative)");
     eprintln!("substep convergence: SSE relative change {rel:.2e}");
+}
+
+#[test]
+fn ramp_through_the_speed_range_stays_levitated() {
+    // 0 -> 10 krpm in 1 s through 21 speed bins; the gyroscopic remainder is stepped.
+    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    let spec = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 1.0).unwrap(), unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)], ..RunSpec::constant(0.0, 1.2) };
+    let run = sim.run(&mut pid(), &spec).unwrap();
+    assert!(run.levitated(), "ramp: {:?} {:?}", run.touchdowns.first(), run.stop);
+    assert!((run.rpm[5000] - 5000.0).abs() < 1.0 && *run.rpm.last().unwrap() == 10000.0);
+    // Bin width matters little: 500 rpm (default) vs 50 rpm bins give the same orbit to 1% of
+    // its peak.
+    let vr50 = VirtualRigConfig { speed_bin_rpm: 50.0, ..vr.clone() };
+    let sim50 = Simulator::new(&p, &vr50, DT, 10000.0).unwrap();
+    let run50 = sim50.run(&mut pid(), &spec).unwrap();
+    let peak = peak_radius(&run, 0);
+    let diff = run.y.iter().zip(&run50.y).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 0.01 * peak, "bins 500 vs 50 rpm: max difference {diff:e} m of peak {peak:e} m");
+}
+
+#[test]
+fn sweep_is_deterministic_for_any_thread_count() {
+    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    let spec = SweepSpec { speeds_rpm: SweepSpec::speeds(0.0, 10000.0, 2500.0).unwrap(), settle_s: 0.2, cycles: 5, unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)] };
+    let make = || -> Result<Box<dyn DiscreteController>, RigError> { Ok(Box::new(pid())) };
+    let go = |threads: usize| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| sweep(&sim, &make, &spec, &|| {}).unwrap());
+    let (a, b) = (go(1), go(3));
+    assert_eq!(a.len(), 5);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.sse_sum, y.sse_sum, "at {} rpm", x.rpm);
+        assert_eq!(x.orbit, y.orbit);
+        assert!(x.stop.is_none() && x.touchdowns == 0, "seed PID at {} rpm: {:?}", x.rpm, x.stop);
+    }
+    assert!(a[0].sse_sum.is_none() && a[1].sse_sum.is_some(), "no SSE per cycle at standstill");
+    assert_ne!(a[1].orbit, a[2].orbit);
+}
+
+#[test]
+fn seed_pid_loop_is_stable_over_the_speed_range() {
+    // Linear check behind the sweeps: the sampled loop (ZOH, one-sample delay) of the rig's
+    // linearisation with the seed's PID has all poles inside the unit circle, 0-10 krpm.
+    let vr = VirtualRigConfig::default();
+    let p = plant(&vr);
+    let k = pid().state_space().unwrap();
+    for rpm in [0.0, 2500.0, 6000.0, 8000.0, 10000.0] {
+        let g = p.sampled_linearisation(rotor::rpm_to_rad_s(rpm), DT, vr.delay_samples).unwrap();
+        let cl = lti::connect::feedback(&g, &k, lti::connect::FeedbackSign::Positive).unwrap();
+        let rho = lti::analysis::spectral_abscissa(&cl).unwrap().unwrap();
+        assert!(rho < 1.0, "seed PID on the rig at {rpm} rpm: spectral radius {rho}");
+    }
 }

@@ -1,10 +1,12 @@
 //! Actuator, amplifier and PID checks (issue 4 tests that do not need the simulator):
 //! linearisation reproduces the seed's ks = -96.5e3 N/m and ki = 29.9 N/A; force symmetry;
-//! coil currents never negative; amplifier step response; PID sign convention; and the seed's
-//! PID stabilises the (linear, discretised) analytic plant at 6 krpm.
+//! coil currents never negative; unbalance force m e Omega^2; ISO 21940 residual unbalance;
+//! speed profiles; PID sign convention and state-space form; and the seed's PID stabilises
+//! the (linear, discretised) analytic plant at 6 krpm.
 
 use proptest::prelude::*;
-use rig::actuator::{Amplifier, Electromagnet};
+use rig::actuator::Electromagnet;
+use rig::profile::{residual_unbalance, SpeedProfile, Unbalance};
 use rig::controller::{DecentralizedPid, DiscreteController, PidGains};
 
 fn seed_magnet() -> Electromagnet {
@@ -38,21 +40,58 @@ proptest! {
 }
 
 #[test]
-fn amplifier_first_order_step() {
-    let dt = 1e-5;
-    let mut a = Amplifier::new(1000.0, 5.0, dt).unwrap();
-    let mut t = 0.0;
-    for _ in 0..100 {
-        a.step(1.0);
-        t += dt;
+fn pid_state_space_equals_its_stepping() {
+    // The linear loop analysis uses DecentralizedPid::state_space; it must be the same
+    // controller as the stepped one (same sequence to rounding).
+    let mut pid = DecentralizedPid::new(PidGains::seed(), 4, 1e-4).unwrap();
+    let k = pid.state_space().unwrap();
+    let mut st = lti::sim::DiscreteStepper::new(&k).unwrap();
+    let mut rng = lti::rng::Xorshift64::new(3);
+    let (mut u1, mut u2) = ([0.0; 4], [0.0; 4]);
+    for _ in 0..500 {
+        let y: Vec<f64> = (0..4).map(|_| 1e-5 * rng.normal()).collect();
+        pid.step(&y, 0.0, &mut u1);
+        st.step(&y, &mut u2);
+        for c in 0..4 {
+            assert!((u1[c] - u2[c]).abs() <= 1e-12 * u1[c].abs().max(1e-3), "PID channel {c}: {} vs {}", u1[c], u2[c]);
+        }
     }
-    let exact = 1.0 - (-2.0 * std::f64::consts::PI * 1000.0 * t).exp();
-    assert!((a.current() - exact).abs() < 1e-12, "amplifier step: {} vs {exact}", a.current());
-    let mut s = Amplifier::new(1000.0, 2.0, dt).unwrap();
-    for _ in 0..100_000 {
-        s.step(50.0);
+}
+
+#[test]
+fn unbalance_force_is_m_e_omega_squared() {
+    // Constant speed: |f| = m e Omega^2 along the mass's angle; with angular acceleration the
+    // tangential term m e alpha is added at right angles.
+    let ub = Unbalance::test_mass(1, 1.0, 0.02, 0.3);
+    let w = rotor::rpm_to_rad_s(6000.0);
+    let (fx, fy) = ub.force(1.1, w, 0.0);
+    let me = 1e-3 * 0.02;
+    assert!(((fx * fx + fy * fy).sqrt() - me * w * w).abs() < 1e-12 * me * w * w, "|f| = m e Omega^2");
+    assert!((fy.atan2(fx) - 1.4).abs() < 1e-12, "direction = rotor angle + mass angle");
+    let (gx, gy) = ub.force(1.1, 0.0, 50.0);
+    assert!(((gx * gx + gy * gy).sqrt() - me * 50.0).abs() < 1e-15 && (gx * fx + gy * fy).abs() < 1e-12, "tangential term m e alpha, perpendicular");
+}
+
+#[test]
+fn residual_unbalance_follows_iso_21940_grade() {
+    // ISO 21940-11: U = m G / Omega; G2.5 for 1.5455 kg at 10 krpm is 3.69 g mm in total.
+    let ub = residual_unbalance(1.5455, 2.5, 10000.0, 2, 1);
+    let total: f64 = ub.iter().map(|u| u.me_kg_m).sum();
+    let want = 1.5455 * 2.5e-3 / rotor::rpm_to_rad_s(10000.0);
+    assert!((total - want).abs() < 1e-15 && (want * 1e6 - 3.69).abs() < 0.01, "U = {total:e} kg m");
+    assert_eq!(ub, residual_unbalance(1.5455, 2.5, 10000.0, 2, 1), "same seed, same phases");
+}
+
+#[test]
+fn speed_profile_interpolates_and_validates() {
+    let p = SpeedProfile::Table(vec![(0.0, 0.0), (1.0, 6000.0), (2.0, 6000.0), (3.0, 3000.0)]);
+    assert!(p.validate(10000.0).is_ok());
+    for (t, want) in [(-1.0, 0.0), (0.5, 3000.0), (1.5, 6000.0), (2.5, 4500.0), (9.0, 3000.0)] {
+        assert!((p.rpm(t) - want).abs() < 1e-9, "rpm({t}) = {} vs {want}", p.rpm(t));
     }
-    assert!((s.current() - 2.0).abs() < 1e-9, "saturation at the limit");
+    assert_eq!(p.range(), (0.0, 6000.0));
+    assert!(matches!(p.validate(5000.0), Err(rig::RigError::InvalidParameter { .. })), "speed above the range is a typed error");
+    assert!(SpeedProfile::Table(vec![(0.0, 1.0), (0.0, 2.0)]).validate(1e4).is_err(), "times must increase");
 }
 
 #[test]
