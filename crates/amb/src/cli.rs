@@ -131,11 +131,15 @@ pub enum RigCommand {
         #[arg(long, default_value = "pid")]
         controller: String,
         /// Rotor speed (rpm); the start speed of a ramp.
-        #[arg(long, allow_negative_numbers = true)]
-        speed_rpm: f64,
+        #[arg(long, allow_negative_numbers = true, required_unless_present = "speed_table")]
+        speed_rpm: Option<f64>,
         /// Ramp linearly from --speed-rpm to this speed over the run (rpm).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_table")]
         ramp_to_rpm: Option<f64>,
+        /// Speed profile as CSV lines `t_s,rpm` (piecewise linear; `#` comments and a header
+        /// line allowed); replaces --speed-rpm.
+        #[arg(long)]
+        speed_table: Option<PathBuf>,
         /// Simulated time (s).
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         duration: f64,

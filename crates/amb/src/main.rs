@@ -20,10 +20,11 @@ fn main() -> ExitCode {
     let res = match &cli.command {
         cli::Command::Model(m) => commands::model(m),
         cli::Command::Lti(l) => commands::lti_cmd(l),
-        cli::Command::Rig(cli::RigCommand::Run { controller, speed_rpm, ramp_to_rpm, duration, imbalance_g, excitation_a, out, plot, config, json }) => rig_commands::run(&rig_commands::RunArgs {
+        cli::Command::Rig(cli::RigCommand::Run { controller, speed_rpm, ramp_to_rpm, speed_table, duration, imbalance_g, excitation_a, out, plot, config, json }) => rig_commands::run(&rig_commands::RunArgs {
             controller,
             speed_rpm: *speed_rpm,
             ramp_to_rpm: *ramp_to_rpm,
+            speed_table: speed_table.as_deref(),
             duration: *duration,
             imbalance_g: *imbalance_g,
             excitation_a: *excitation_a,

@@ -67,10 +67,12 @@ struct RunSummary {
 pub struct RunArgs<'a> {
     /// `pid` or a controller file.
     pub controller: &'a str,
-    /// Speed (rpm), or the ramp's start.
-    pub speed_rpm: f64,
+    /// Speed (rpm), or the ramp's start (None with a speed table).
+    pub speed_rpm: Option<f64>,
     /// Ramp end (rpm), if a ramp.
     pub ramp_to_rpm: Option<f64>,
+    /// Speed table file, if any.
+    pub speed_table: Option<&'a Path>,
     /// Simulated time (s).
     pub duration: f64,
     /// Test mass (g).
@@ -90,10 +92,18 @@ pub struct RunArgs<'a> {
 /// Runs `amb rig run`.
 pub fn run(a: &RunArgs<'_>) -> Result<()> {
     let cfg = RigConfig::load(a.config)?;
-    cfg.check_speed(a.speed_rpm)?;
-    if let Some(to) = a.ramp_to_rpm {
-        cfg.check_speed(to).context("--ramp-to-rpm")?;
-    }
+    let profile = match (a.speed_table, a.speed_rpm, a.ramp_to_rpm) {
+        (Some(path), _, _) => read_speed_table(path)?,
+        (None, Some(rpm), None) => SpeedProfile::Constant(rpm),
+        (None, Some(rpm), Some(to)) => {
+            cfg.check_speed(to).context("--ramp-to-rpm")?;
+            SpeedProfile::ramp(rpm, to, a.duration)?
+        }
+        (None, None, _) => bail!("give --speed-rpm or --speed-table"),
+    };
+    let (lo, hi) = profile.range();
+    cfg.check_speed(lo)?;
+    cfg.check_speed(hi)?;
     if !(a.duration > 0.0 && a.duration <= 600.0) {
         bail!("invalid --duration {}: allowed 0 < duration <= 600 s", a.duration);
     }
@@ -101,10 +111,8 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
     let plant = plant(&cfg)?;
     let make = controller_factory(a.controller, &cfg)?;
     let sim = Simulator::new(&plant, &cfg.virtual_rig, cfg.rig.sample_time_s, cfg.rig.max_speed_rpm)?;
-    let profile = match a.ramp_to_rpm {
-        Some(to) => SpeedProfile::ramp(a.speed_rpm, to, a.duration)?,
-        None => SpeedProfile::Constant(a.speed_rpm),
-    };
+    let start_rpm = profile.rpm(0.0);
+    let end_rpm = profile.rpm(a.duration);
     let spec = RunSpec { profile, duration_s: a.duration, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)?, excitation_a: a.excitation_a, stream: 0 };
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message(format!("simulating {} s on the virtual rig", a.duration));
@@ -115,12 +123,11 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
     let dt = run.dt;
     // Metrics over the second half of the run (after the start transient).
     let from = samples / 2;
-    let end_rpm = a.ramp_to_rpm.unwrap_or(a.speed_rpm);
     let cycles = ((samples - from) as f64 * dt * end_rpm / 60.0).floor() as usize;
-    let sse = if a.ramp_to_rpm.is_none() && cycles > 0 { sse_per_cycle(&run, end_rpm, cycles) } else { None };
+    let sse = if spec.profile.is_constant() && cycles > 0 { sse_per_cycle(&run, end_rpm, cycles) } else { None };
     let peak = peak_radius(&run, from);
     if let Some(path) = a.out {
-        let comment = vec![format!("speed {} rpm{}; duration {} s; test mass {} g; excitation {} A", a.speed_rpm, a.ramp_to_rpm.map_or(String::new(), |t| format!(" ramped to {t} rpm")), a.duration, a.imbalance_g, a.excitation_a)];
+        let comment = vec![format!("speed {start_rpm} rpm at t = 0, {end_rpm} rpm at the end; duration {} s; test mass {} g; excitation {} A", a.duration, a.imbalance_g, a.excitation_a)];
         write_atomic(path, rig::log::to_csv(&run, &hash, &comment).as_bytes())?;
     }
     if let Some(path) = a.plot {
@@ -135,7 +142,7 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
         line_panels_svg(path, &panels, 500 * panels.len() as u32, 480)?;
     }
     let summary = RunSummary {
-        from_rpm: a.speed_rpm,
+        from_rpm: start_rpm,
         to_rpm: end_rpm,
         duration_s: a.duration,
         samples,
@@ -169,6 +176,31 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
         t += &format!("\nSTOPPED: {s}; the data up to then are kept");
     }
     say(&t)
+}
+
+/// Reads a speed table: lines `t_s,rpm`, `#` comments, an optional header line.
+fn read_speed_table(path: &Path) -> Result<SpeedProfile> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut pts = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+        let parsed: Option<(f64, f64)> = match cells.as_slice() {
+            [t, r] => t.parse().ok().zip(r.parse().ok()),
+            _ => None,
+        };
+        match parsed {
+            Some(p) => pts.push(p),
+            None if pts.is_empty() && i == text.lines().position(|l| !l.trim().is_empty() && !l.trim().starts_with('#')).unwrap_or(0) => {} // header
+            None => bail!("{} line {}: expected `t_s,rpm` (two numbers), found {l:?}", path.display(), i + 1),
+        }
+    }
+    let p = SpeedProfile::Table(pts);
+    p.validate(f64::INFINITY).with_context(|| format!("speed table {}", path.display()))?;
+    Ok(p)
 }
 
 /// Options of `amb rig sweep`.
