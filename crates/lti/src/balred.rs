@@ -75,3 +75,43 @@ pub fn balanced_truncation(sys: &StateSpace, order: usize) -> Result<BalancedTru
     let error_bound = 2.0 * s[order..].iter().sum::<f64>();
     Ok(BalancedTruncation { reduced, hankel_singular_values: s, error_bound })
 }
+
+/// Additive stable/unstable decomposition `G = G_u + G_s` (`G_u`: poles with `Re s >= 0`,
+/// or `|z| >= 1`; `D` goes to `G_s`), by an ordered Schur form and the Sylvester equation
+/// that block-diagonalises it (Safonov, Jonckheere, Verma & Limebeer, IJC 46, 1987).
+pub fn stable_unstable_split(sys: &StateSpace) -> Result<(StateSpace, StateSpace)> {
+    let continuous = sys.domain().is_continuous();
+    let unstable = |z: crate::Complex64| if continuous { z.re >= 0.0 } else { z.norm() >= 1.0 };
+    let sch = crate::lapack::ordered_schur(sys.a().as_ref(), unstable)?;
+    let (n, nu) = (sys.order(), sch.n_selected);
+    let t = &sch.t;
+    let t11 = t.as_ref().submatrix(0, 0, nu, nu);
+    let t22 = t.as_ref().submatrix(nu, nu, n - nu, n - nu);
+    let t12 = t.as_ref().submatrix(0, nu, nu, n - nu);
+    // T11 X - X T22 = -T12 makes [[I, X], [0, I]] block-diagonalise T.
+    let x = crate::lapack::sylvester_quasi_triangular(t11, false, t22, false, -1, (t12.to_owned() * faer::Scale(-1.0)).as_ref())?;
+    let ub = sch.u.transpose() * sys.b();
+    let cu = sys.c() * &sch.u;
+    let b1 = ub.as_ref().subrows(0, nu).to_owned() - &x * ub.as_ref().subrows(nu, n - nu);
+    let b2 = ub.as_ref().subrows(nu, n - nu).to_owned();
+    let c1 = cu.as_ref().subcols(0, nu).to_owned();
+    let c2 = cu.as_ref().subcols(nu, n - nu).to_owned() + cu.as_ref().subcols(0, nu) * &x;
+    let p = sys.outputs();
+    let gu = StateSpace::new(t11.to_owned(), b1, c1, Mat::zeros(p, sys.inputs()), sys.domain())?;
+    let gs = StateSpace::new(t22.to_owned(), b2, c2, sys.d().clone(), sys.domain())?;
+    Ok((gu, gs))
+}
+
+/// Balanced truncation of a possibly unstable system: the unstable part is kept exactly and
+/// the stable part is truncated to `order - n_unstable` states (the usual treatment, e.g.
+/// MATLAB's `balred`). Errors if `order` is below the number of unstable poles.
+pub fn balanced_truncation_unstable(sys: &StateSpace, order: usize) -> Result<BalancedTruncation> {
+    let (gu, gs) = stable_unstable_split(sys)?;
+    let nu = gu.order();
+    if order < nu {
+        return Err(LtiError::invalid("reduced order", order, format!(">= the {nu} unstable poles, which are kept")));
+    }
+    let bt = balanced_truncation(&gs, order - nu)?;
+    let reduced = crate::connect::parallel(&gu, &bt.reduced)?;
+    Ok(BalancedTruncation { reduced, hankel_singular_values: bt.hankel_singular_values, error_bound: bt.error_bound })
+}

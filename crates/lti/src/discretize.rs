@@ -197,3 +197,75 @@ pub fn input_delay(sys: &StateSpace, samples: usize) -> Result<StateSpace> {
     }
     StateSpace::new(a, b, c, Mat::zeros(p, m), TimeDomain::Discrete(ts))
 }
+
+/// Principal matrix logarithm by inverse scaling and squaring (Higham, *Functions of
+/// Matrices*, SIAM 2008, Sec. 11.5): square roots by the Denman-Beavers iteration until
+/// `||M^(1/2^s) - I||_1 <= 0.05`, then the Gregory series of `log(I + X)` (truncated at
+/// `X^30`, below `1e-18` relative there), times `2^s`. Errors when `M` has eigenvalues on the
+/// closed negative real axis (no real logarithm) or the iteration does not converge.
+pub fn logm(m: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    crate::matrix::check_square("logm", m)?;
+    crate::matrix::check_finite("logm", m)?;
+    let n = m.nrows();
+    if let Some(z) = crate::lapack::eigenvalues(m)?.into_iter().find(|z| z.re <= 0.0 && z.im.abs() <= 1e-12 * z.norm().max(1e-300)) {
+        return Err(LtiError::invalid("matrix logarithm argument", format!("eigenvalue {z}"), "no eigenvalues on the closed negative real axis"));
+    }
+    let id = eye(n);
+    let mut y = m.to_owned();
+    let mut s = 0u32;
+    while norm_1((&y - &id).as_ref()) > 0.05 {
+        if s >= 60 {
+            return Err(LtiError::NoConvergence { what: "logm square roots".into(), iterations: 60 });
+        }
+        // Denman-Beavers: Y -> sqrt(M), Z -> sqrt(M)^-1.
+        let (mut yk, mut zk) = (y.clone(), id.clone());
+        let mut converged = false;
+        for _ in 0..100 {
+            let yi = crate::matrix::inverse("Denman-Beavers Y", yk.as_ref())?;
+            let zi = crate::matrix::inverse("Denman-Beavers Z", zk.as_ref())?;
+            let yn = (&yk + &zi) * Scale(0.5);
+            let zn = (&zk + &yi) * Scale(0.5);
+            let change = norm_1((&yn - &yk).as_ref()) / norm_1(yn.as_ref()).max(1e-300);
+            yk = yn;
+            zk = zn;
+            if change < 1e-15 {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return Err(LtiError::NoConvergence { what: "Denman-Beavers square root".into(), iterations: 100 });
+        }
+        y = yk;
+        s += 1;
+    }
+    let x = &y - &id;
+    let mut term = x.clone();
+    let mut sum = x.clone();
+    for k in 2..=30 {
+        term = &term * &x;
+        let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
+        sum += &term * Scale(sign / k as f64);
+    }
+    Ok(sum * Scale(2f64.powi(s as i32)))
+}
+
+/// Inverse of the zero-order-hold discretisation: the continuous system whose ZOH sampling
+/// at the system's sample time is `sys`, from `log([[A, B], [0, I]]) / T` (the inverse of the
+/// Van Loan construction in [`c2d`]). Errors when `A` has eigenvalues on the closed negative
+/// real axis (such a discrete system is no sampled continuous one).
+pub fn d2c_zoh(sys: &StateSpace) -> Result<StateSpace> {
+    let ts = match sys.domain() {
+        TimeDomain::Discrete(ts) => ts,
+        TimeDomain::Continuous => return Err(LtiError::WrongTimeDomain { what: "d2c_zoh".into(), needed: "discrete" }),
+    };
+    let (n, m) = (sys.order(), sys.inputs());
+    let mut big = Mat::<f64>::zeros(n + m, n + m);
+    add_block(&mut big, 0, 0, sys.a().as_ref());
+    add_block(&mut big, 0, n, sys.b().as_ref());
+    for i in 0..m {
+        big[(n + i, n + i)] = 1.0;
+    }
+    let l = logm(big.as_ref())? * Scale(1.0 / ts);
+    StateSpace::continuous(l.as_ref().submatrix(0, 0, n, n).to_owned(), l.as_ref().submatrix(0, n, n, m).to_owned(), sys.c().clone(), sys.d().clone())
+}

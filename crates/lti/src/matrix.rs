@@ -238,6 +238,35 @@ pub fn solve(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f
     Ok(x)
 }
 
+/// Least-squares solution of `A X ~ B` (`A` tall, full column rank) by Householder QR
+/// (Golub & Van Loan, 4th ed., Sec. 5.3.3; never the normal equations). Errors when
+/// `min |R_ii| / max |R_ii|` is below `1e-12`, a cheap indicator of rank deficiency.
+pub fn least_squares(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    use faer::linalg::solvers::SolveLstsq;
+    if a.nrows() != b.nrows() {
+        return Err(LtiError::dims(format!("{what} right-hand side rows"), a.nrows(), b.nrows()));
+    }
+    if a.nrows() < a.ncols() {
+        return Err(LtiError::invalid(what, format!("{} x {}", a.nrows(), a.ncols()), "at least as many rows as columns"));
+    }
+    check_finite(what, a)?;
+    check_finite(what, b)?;
+    let qr = a.qr();
+    let r = qr.R();
+    let n = a.ncols();
+    let (mut rmin, mut rmax) = (f64::INFINITY, 0.0f64);
+    for i in 0..n {
+        let v = r[(i, i)].abs();
+        rmin = rmin.min(v);
+        rmax = rmax.max(v);
+    }
+    let rcond = if rmax > 0.0 { rmin / rmax } else { 0.0 };
+    if !(rcond > 1e-12) {
+        return Err(LtiError::Singular { what: what.to_string(), rcond });
+    }
+    Ok(qr.solve_lstsq(b))
+}
+
 /// Inverse of a square matrix (errors when singular).
 pub fn inverse(what: &str, a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     solve(what, a, eye(a.nrows()).as_ref())

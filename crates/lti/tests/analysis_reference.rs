@@ -155,3 +155,38 @@ fn lsim_matches_closed_form_and_stepper_is_consistent() {
     let e = lti::sim::lsim(&g, &[1.0, f64::NAN], dt, None).unwrap_err().to_string();
     assert!(e.contains("lsim input sample 1"), "{e}");
 }
+
+#[test]
+fn stable_unstable_split_adds_up_and_truncation_keeps_unstable_poles() {
+    // Safonov et al. 1987: G = G_u + G_s exactly (frequency response to rounding), G_u holds
+    // exactly the unstable poles, G_s the stable ones; the reduced model keeps every
+    // unstable pole of G.
+    let mut rng = Rng::new(91);
+    let mut g = random_stable(&mut rng, 10, 2, 3, true);
+    let (mut a, b, c, d) = g.clone().into_parts();
+    for i in 0..3 {
+        a[(i, i)] += 6.0; // push some poles into the right half plane
+    }
+    g = StateSpace::continuous(a, b, c, d).unwrap();
+    let nu = poles(&g).unwrap().iter().filter(|z| z.re >= 0.0).count();
+    assert!(nu > 0);
+    let (gu, gs) = lti::balred::stable_unstable_split(&g).unwrap();
+    assert_eq!(gu.order(), nu);
+    assert!(poles(&gu).unwrap().iter().all(|z| z.re >= 0.0) && is_stable(&gs).unwrap());
+    let sum = lti::connect::parallel(&gu, &gs).unwrap();
+    for w in [0.1, 1.0, 7.0, 50.0] {
+        let (h1, h2) = (lti::freq::freqresp(&g, &[w]).unwrap(), lti::freq::freqresp(&sum, &[w]).unwrap());
+        for i in 0..3 {
+            for j in 0..2 {
+                let (x, y) = (h1[0].get(i, j), h2[0].get(i, j));
+                assert!((x - y).norm() <= 1e-9 * (1.0 + x.norm()), "G vs G_u + G_s at {w} rad/s: {x} vs {y}");
+            }
+        }
+    }
+    let r = lti::balred::balanced_truncation_unstable(&g, nu + 3).unwrap();
+    assert_eq!(r.reduced.order(), nu + 3);
+    let pu = poles(&gu).unwrap();
+    let pr = poles(&r.reduced).unwrap();
+    assert!(pu.iter().all(|z| has(&pr, *z, 1e-10)), "unstable poles kept exactly: {pu:?} in {pr:?}");
+    assert!(lti::balred::balanced_truncation_unstable(&g, nu - 1).is_err(), "order below the unstable count");
+}

@@ -103,3 +103,26 @@ fn input_delay_shifts_the_response_by_whole_samples() {
         }
     }
 }
+
+#[test]
+fn d2c_zoh_inverts_c2d_zoh() {
+    // log([[Ad, Bd], [0, I]]) / T = [[A, B], [0, 0]] (Van Loan 1978 read backwards; Higham
+    // 2008, Sec. 11.5 for the logarithm): c2d then d2c_zoh returns the system to rounding,
+    // here 1e-9 relative to ||A|| for a stable and an unstable lightly damped system.
+    let g = lti::weights::second_order_lowpass(1.0, 300.0, 0.05).unwrap();
+    let (a, b, c, d) = g.into_parts();
+    let mut a2 = a.clone();
+    a2[(0, 0)] += 400.0; // make it unstable
+    for a in [a, a2] {
+        let sys = lti::StateSpace::continuous(a.clone(), b.clone(), c.clone(), d.clone()).unwrap();
+        let sd = lti::discretize::c2d(&sys, 1e-3, lti::discretize::Discretization::Zoh).unwrap();
+        let back = lti::discretize::d2c_zoh(&sd).unwrap();
+        let scale = lti::matrix::norm_max(a.as_ref());
+        let ea = lti::matrix::norm_max((back.a() - &a).as_ref());
+        let eb = lti::matrix::norm_max((back.b() - &b).as_ref());
+        assert!(ea <= 1e-9 * scale && eb <= 1e-9 * lti::matrix::norm_max(b.as_ref()).max(1.0), "d2c_zoh(c2d(G)): A error {ea:e}, B error {eb:e}");
+    }
+    // A discrete pole on the negative real axis has no continuous ZOH origin.
+    let neg = lti::StateSpace::new(Mat::from_fn(1, 1, |_, _| -0.5), Mat::from_fn(1, 1, |_, _| 1.0), Mat::from_fn(1, 1, |_, _| 1.0), Mat::zeros(1, 1), lti::TimeDomain::Discrete(1e-3)).unwrap();
+    assert!(lti::discretize::d2c_zoh(&neg).is_err());
+}

@@ -1,0 +1,146 @@
+//! Input/output records and their CSV form.
+//!
+//! The rig's log format (`crates/rig/src/log.rs`): `#` comment lines, then a header
+//! `t,u1..,y1..[,r1..]` and one row per sample. Any CSV with a header of named columns
+//! works: the caller names the input and output columns (default: every `u<k>` and `y<k>`).
+//! Problems are typed errors naming the line and the column: missing columns, cells that are
+//! not numbers, NaN or infinite values, and a sample time that is not uniform.
+
+use crate::error::{IdentError, Result};
+
+/// Sampled input/output data, sample-major (`u[k * nu + i]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IoData {
+    /// Sample time (s).
+    pub dt: f64,
+    /// Number of inputs.
+    pub nu: usize,
+    /// Number of outputs.
+    pub ny: usize,
+    /// Inputs.
+    pub u: Vec<f64>,
+    /// Outputs.
+    pub y: Vec<f64>,
+    /// The injected excitation, one value per input per sample (empty if not logged); the
+    /// instruments of [`crate::arx::Method::InstrumentalVariables`].
+    pub r: Vec<f64>,
+}
+
+impl IoData {
+    /// Checks the shapes.
+    pub fn new(dt: f64, nu: usize, ny: usize, u: Vec<f64>, y: Vec<f64>) -> Result<Self> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(IdentError::InvalidParameter { field: "sample time".into(), value: dt.to_string(), allowed: "> 0 s".into() });
+        }
+        if nu == 0 || ny == 0 {
+            return Err(IdentError::InvalidParameter { field: "signals".into(), value: format!("{nu} inputs, {ny} outputs"), allowed: "at least one of each".into() });
+        }
+        let n = y.len() / ny;
+        if y.len() != n * ny || u.len() != n * nu {
+            return Err(IdentError::DimensionMismatch { what: "input samples vs output samples".into(), expected: n * nu, found: u.len() });
+        }
+        Ok(IoData { dt, nu, ny, u, y, r: Vec::new() })
+    }
+
+    /// Adds the logged excitation (same layout as `u`).
+    pub fn with_excitation(mut self, r: Vec<f64>) -> Result<Self> {
+        if r.len() != self.u.len() {
+            return Err(IdentError::DimensionMismatch { what: "excitation samples vs input samples".into(), expected: self.u.len(), found: r.len() });
+        }
+        self.r = r;
+        Ok(self)
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.y.len() / self.ny
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+
+    /// Samples `from..to` as a new record.
+    pub fn slice(&self, from: usize, to: usize) -> IoData {
+        let to = to.min(self.len());
+        let from = from.min(to);
+        let r = if self.r.is_empty() { Vec::new() } else { self.r[from * self.nu..to * self.nu].to_vec() };
+        IoData { dt: self.dt, nu: self.nu, ny: self.ny, u: self.u[from * self.nu..to * self.nu].to_vec(), y: self.y[from * self.ny..to * self.ny].to_vec(), r }
+    }
+}
+
+/// Which columns to read; empty lists mean "every `u<k>`" and "every `y<k>`", in k order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    /// Input column names.
+    pub inputs: Vec<String>,
+    /// Output column names.
+    pub outputs: Vec<String>,
+    /// Time column name (default `t`).
+    pub time: Option<String>,
+    /// Excitation column names (default: every `r<k>` if there are as many as inputs).
+    pub excitation: Vec<String>,
+}
+
+fn numbered(header: &[String], prefix: char) -> Vec<String> {
+    let mut v: Vec<(usize, String)> = header.iter().filter_map(|h| h.strip_prefix(prefix).and_then(|k| k.parse::<usize>().ok()).map(|k| (k, h.clone()))).collect();
+    v.sort();
+    v.into_iter().map(|x| x.1).collect()
+}
+
+/// Parses CSV text into [`IoData`].
+pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (hline, header) = lines.next().ok_or(IdentError::Csv { line: 1, column: "-".into(), reason: "no header line".into() })?;
+    let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+    let find = |name: &str| header.iter().position(|h| h == name).ok_or_else(|| IdentError::Csv { line: hline + 1, column: name.into(), reason: format!("missing column (header has {})", header.join(",")) });
+    let inputs = if cols.inputs.is_empty() { numbered(&header, 'u') } else { cols.inputs.clone() };
+    let outputs = if cols.outputs.is_empty() { numbered(&header, 'y') } else { cols.outputs.clone() };
+    if inputs.is_empty() || outputs.is_empty() {
+        return Err(IdentError::Csv { line: hline + 1, column: "u1 / y1".into(), reason: "no input or output columns (name them, or use u1.., y1..)".into() });
+    }
+    let ti = find(cols.time.as_deref().unwrap_or("t"))?;
+    let ui: Vec<usize> = inputs.iter().map(|c| find(c)).collect::<Result<_>>()?;
+    let yi: Vec<usize> = outputs.iter().map(|c| find(c)).collect::<Result<_>>()?;
+    let exc = if cols.excitation.is_empty() { numbered(&header, 'r') } else { cols.excitation.clone() };
+    let ri: Vec<usize> = if exc.len() == inputs.len() { exc.iter().map(|c| find(c)).collect::<Result<_>>()? } else { Vec::new() };
+    let (mut t, mut u, mut y, mut r) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (ln, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != header.len() {
+            return Err(IdentError::Csv { line: ln + 1, column: "-".into(), reason: format!("{} cells, the header has {}", cells.len(), header.len()) });
+        }
+        let cell = |j: usize| -> Result<f64> {
+            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("not a number: {:?}", cells[j]) })?;
+            if !v.is_finite() {
+                return Err(IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("non-finite value {v}") });
+            }
+            Ok(v)
+        };
+        t.push((ln + 1, cell(ti)?));
+        for &j in &ui {
+            u.push(cell(j)?);
+        }
+        for &j in &yi {
+            y.push(cell(j)?);
+        }
+        for &j in &ri {
+            r.push(cell(j)?);
+        }
+    }
+    if t.len() < 2 {
+        return Err(IdentError::NotEnoughData { what: "CSV data rows".into(), needed: 2, have: t.len() });
+    }
+    let dt = (t[t.len() - 1].1 - t[0].1) / (t.len() - 1) as f64;
+    for w in t.windows(2) {
+        let step = w[1].1 - w[0].1;
+        if (step - dt).abs() > 1e-3 * dt.abs() {
+            // 0.1%: logs print t with a few digits (the rig: 7 decimals, 5e-8 s of rounding).
+            
+            return Err(IdentError::Csv { line: w[1].0, column: header[ti].clone(), reason: format!("non-uniform sample time: step {step:e} s, mean {dt:e} s") });
+        }
+    }
+    let d = IoData::new(dt, inputs.len(), outputs.len(), u, y)?;
+    if ri.is_empty() { Ok(d) } else { d.with_excitation(r) }
+}
