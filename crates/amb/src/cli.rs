@@ -48,6 +48,67 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Identify a state-space model from a CSV log (seed Sec. 2.3: MIMO ARX, realisation,
+    /// balanced truncation with the unstable poles kept).
+    Identify {
+        /// CSV log: the rig's format (t,u1..,y1..[,r1..]) or any CSV with named columns.
+        #[arg(long)]
+        data: PathBuf,
+        /// Input columns, comma separated (default: every u<k>).
+        #[arg(long, value_delimiter = ',')]
+        inputs: Vec<String>,
+        /// Output columns, comma separated (default: every y<k>).
+        #[arg(long, value_delimiter = ',')]
+        outputs: Vec<String>,
+        /// Order of the reduced model (the seed's: 8).
+        #[arg(long, default_value_t = 8)]
+        order: usize,
+        /// ARX output lags p.
+        #[arg(long, default_value_t = 12)]
+        ar: usize,
+        /// ARX input lags q.
+        #[arg(long, default_value_t = 12)]
+        x: usize,
+        /// Estimator.
+        #[arg(long, value_enum, default_value = "batch")]
+        method: crate::ident_commands::MethodArg,
+        /// Decimation before estimation (anti-alias filtered; 1 = none).
+        #[arg(long, default_value_t = 5)]
+        decimation: usize,
+        /// Rotor speed (rpm) of the log: adds once-per-revolution disturbance terms.
+        #[arg(long, allow_negative_numbers = true)]
+        speed_rpm: Option<f64>,
+        /// Write the model (discrete, the data's sample time) as JSON.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+    /// k-step-ahead validation of a model on a CSV log (seed Figs. 3.1-3.2).
+    Validate {
+        /// Model JSON {"a","b","c","d","dt"} (continuous models are sampled at the data's rate).
+        #[arg(long)]
+        model: PathBuf,
+        /// CSV log.
+        #[arg(long)]
+        data: PathBuf,
+        /// Horizons, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "10,20")]
+        k: Vec<usize>,
+        /// Low-pass both signals at this frequency first (Hz), to validate in the model's band.
+        #[arg(long)]
+        lowpass_hz: Option<f64>,
+        /// Rotor speed (rpm) of the log: the predictor estimates 1x disturbances.
+        #[arg(long, allow_negative_numbers = true)]
+        speed_rpm: Option<f64>,
+        /// Folder for the orbit plot (measured vs predicted).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run every stage of the study and write the HTML report.
     Reproduce {
         /// Report folder (replaced atomically when the run completes).

@@ -4,11 +4,13 @@ mod cli;
 mod commands;
 mod config;
 mod fe_commands;
+mod ident_commands;
 mod output;
 mod plot;
 mod report;
 mod reproduce;
 mod reproduce_fe;
+mod reproduce_ident;
 mod reproduce_rig;
 mod rig_commands;
 
@@ -48,6 +50,28 @@ fn main() -> ExitCode {
         cli::Command::Campbell { rotor, from_rpm, to_rpm, steps, modes, plot, json } => {
             fe_commands::campbell(rotor.as_deref(), *from_rpm, *to_rpm, *steps, *modes, plot.as_deref(), *json)
         }
+        cli::Command::Identify { data, inputs, outputs, order, ar, x, method, decimation, speed_rpm, out, json } => ident_commands::identify_cmd(&ident_commands::IdentifyArgs {
+            data,
+            inputs: inputs.clone(),
+            outputs: outputs.clone(),
+            order: *order,
+            ar: *ar,
+            x: *x,
+            method: *method,
+            decimation: *decimation,
+            sync_hz: speed_rpm.map(|r| r / 60.0),
+            out: out.as_deref(),
+            json: *json,
+        }),
+        cli::Command::Validate { model, data, k, lowpass_hz, speed_rpm, plot, json } => ident_commands::validate_cmd(&ident_commands::ValidateArgs {
+            model,
+            data,
+            k: k.clone(),
+            lowpass_hz: *lowpass_hz,
+            sync_hz: speed_rpm.map(|r| r / 60.0),
+            plot: plot.as_deref(),
+            json: *json,
+        }),
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };
     match res {

@@ -13,6 +13,7 @@ use anyhow::Result;
 use rig::controller::{DecentralizedPid, PidGains};
 use rig::profile::rig_unbalance;
 use rig::sim::{RunSpec, Simulator};
+
 use rig::sweep::SweepSpec;
 
 /// Identification experiment: excitation amplitude (A) and length (s). 0.05 A of uniform
@@ -21,6 +22,19 @@ use rig::sweep::SweepSpec;
 pub const ID_EXCITATION_A: f64 = 0.05;
 /// Length of the identification record (s).
 pub const ID_DURATION_S: f64 = 3.0;
+
+/// The identification experiment on the rig (the same run, bit for bit, every time).
+pub fn identification_run(cfg: &RigConfig, plant: &rig::plant::RigPlant) -> Result<rig::sim::RunResult> {
+    let vr = &cfg.virtual_rig;
+    let sim = Simulator::new(plant, vr, cfg.rig.sample_time_s, cfg.rig.max_speed_rpm)?;
+    let spec = RunSpec { profile: rig::profile::SpeedProfile::Constant(cfg.rig.design_speed_rpm), duration_s: ID_DURATION_S, unbalance: rig_unbalance(&cfg.fe, vr, plant.mass_kg, 0.0)?, excitation_a: ID_EXCITATION_A, stream: 1000 };
+    let mut k = controller_factory("pid", cfg)?()?;
+    let run = sim.run(k.as_mut(), &spec)?;
+    if !run.levitated() {
+        anyhow::bail!("the identification experiment touched down or stopped: {:?} {:?}", run.touchdowns.first(), run.stop);
+    }
+    Ok(run)
+}
 
 /// Runs the stage.
 pub fn rig_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result<StageSummary> {
@@ -82,14 +96,8 @@ pub fn rig_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Resul
     files.extend(["rig/sweep_pid.json".to_string(), "rig/sweep_pid_1g.json".to_string()]);
     let all_levitated = nominal.iter().chain(&with_mass).all(|p| p.stop.is_none() && p.touchdowns == 0);
     // Identification data set and the rig's true linearisation at 6 krpm.
-    let sim = Simulator::new(&plant, vr, cfg.rig.sample_time_s, cfg.rig.max_speed_rpm)?;
     let design = cfg.rig.design_speed_rpm;
-    let spec = RunSpec { profile: rig::profile::SpeedProfile::Constant(design), duration_s: ID_DURATION_S, unbalance: rig_unbalance(&cfg.fe, vr, plant.mass_kg, 0.0)?, excitation_a: ID_EXCITATION_A, stream: 1000 };
-    let mut k = make()?;
-    let run = sim.run(k.as_mut(), &spec)?;
-    if !run.levitated() {
-        anyhow::bail!("the identification experiment touched down or stopped: {:?} {:?}", run.touchdowns.first(), run.stop);
-    }
+    let run = identification_run(cfg, &plant)?;
     let hash = rig::log::config_hash(&cfg.source_text);
     let comment = vec![format!("identification experiment: seed PID at {design} rpm, uniform excitation +-{ID_EXCITATION_A} A on every control current, {ID_DURATION_S} s")];
     dir.write("rig/identification_6krpm.csv", rig::log::to_csv(&run, &hash, &comment).as_bytes())?;

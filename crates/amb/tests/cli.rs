@@ -110,6 +110,10 @@ fn reproduce_writes_a_complete_report() {
     let id = std::fs::read_to_string(out.join("rig/identification_6krpm.csv")).unwrap();
     assert_eq!(id.lines().filter(|l| !l.starts_with('#')).count(), 1 + 30_000);
     assert!(html.contains("Table 3.1 layout") && out.join("rig/sse.svg").exists());
+    // The identification stage: Table 2.2, four unstable poles, the model file.
+    let id = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "ident").unwrap();
+    assert_eq!(id["figures"]["sysid_unstable_poles_hz"].as_array().unwrap().len(), 4, "{id}");
+    assert!(html.contains("Table 2.2 on the rig") && out.join("ident/sysid_model.json").exists());
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
     assert!(leftovers.is_empty());
@@ -123,7 +127,7 @@ fn reproduce_writes_a_complete_report() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"]] {
+    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"], vec!["identify", "--help"], vec!["validate", "--help"]] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
         assert!(out.contains("Usage"), "{args:?}");
@@ -209,4 +213,29 @@ fn rig_sweep_json_and_plots() {
     let (code, _, err) = amb(&["rig", "sweep", "--step-rpm", "0"]);
     assert_eq!(code, 2);
     assert!(err.contains("step"), "{err}");
+}
+
+#[test]
+fn identify_and_validate_on_a_rig_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("id.csv");
+    let model = dir.path().join("m.json");
+    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--duration", "2", "--excitation-a", "0.05", "--out", csv.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = amb(&["identify", "--data", csv.to_str().unwrap(), "--speed-rpm", "6000", "--out", model.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["order"], 8);
+    assert_eq!(v["unstable_poles_hz"].as_array().unwrap().len(), 4, "{v}");
+    let (code, out, err) = amb(&["validate", "--model", model.to_str().unwrap(), "--data", csv.to_str().unwrap(), "--k", "10,20", "--lowpass-hz", "400", "--speed-rpm", "6000", "--plot", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 2);
+    assert!(dir.path().join("prediction_orbits.svg").exists());
+    // A broken CSV: the error names the line and the column.
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "t,u1,y1\n0,1,2\n0.0001,x,2\n").unwrap();
+    let (code, _, err) = amb(&["identify", "--data", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("line 3") && err.contains("u1"), "{err}");
 }

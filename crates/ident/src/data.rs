@@ -132,7 +132,8 @@ pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
     if t.len() < 2 {
         return Err(IdentError::NotEnoughData { what: "CSV data rows".into(), needed: 2, have: t.len() });
     }
-    let dt = (t[t.len() - 1].1 - t[0].1) / (t.len() - 1) as f64;
+    // Mean step, snapped to a multiple of 1e-12 s (printed times carry rounding).
+    let dt = ((t[t.len() - 1].1 - t[0].1) / (t.len() - 1) as f64 * 1e12).round() / 1e12;
     for w in t.windows(2) {
         let step = w[1].1 - w[0].1;
         if (step - dt).abs() > 1e-3 * dt.abs() {
