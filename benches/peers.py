@@ -46,6 +46,16 @@ def main():
     u = np.sin(np.arange(100000 * 4).reshape(100000, 4) * 1e-3)
     t = best(lambda: sig.dlsim((ad, bd, cd, dd, 1e-4), u), 3)
     print(f"scipy dlsim 28 states 1e5 steps: {t * 1e3:.1f} ms = {1e5 / t:.3e} steps/s")
+    try:
+        from sklearn.ensemble import GradientBoostingRegressor
+
+        g = np.random.default_rng(1)
+        x = g.uniform(0, 10, 5000)
+        y = np.sin(x) + (0.1 + 0.1 * x) * g.standard_normal(5000)
+        t = best(lambda: GradientBoostingRegressor(loss="quantile", alpha=0.999).fit(x[:, None], y), 3)
+        print(f"sklearn GradientBoostingRegressor quantile 0.999, 5000 points: {t * 1e3:.1f} ms (compare: cargo bench -p uncertainty)")
+    except ImportError:
+        print("scikit-learn not installed: quantile GBR skipped")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,210 @@
+//! Confidence Interval Networks (seed Ch. 4): a pair of RBF networks trained with the
+//! asymmetric bilinear cost for the lower and upper quantiles of a confidence interval, or
+//! one network for a one-sided bound (e.g. the 99.9% bound of the model error, Fig. 4.5).
+//!
+//! Beyond the seed, the bound can be calibrated by split conformal prediction
+//! (conformalized quantile regression, Romano, Patterson & Candes, NeurIPS 2019): a held-out
+//! calibration set gives scores `E_i = y_i - hi(x_i)` (upper bound), `lo(x_i) - y_i` (lower)
+//! or their maximum (interval); the bound moves by the `ceil((n + 1) q)`-th smallest score.
+//! Under exchangeability the calibrated bound covers a fresh point with probability at least
+//! `q`, whatever the network and however few neurons it has (Romano et al., Theorem 1).
+//! Scores can be normalised by the network's own spread (`hi - median`), which keeps the
+//! bound's shape where the noise is heteroscedastic (Lei, G'Sell, Rinaldo, Tibshirani &
+//! Wasserman, JASA 113, 2018, Sec. 5.2).
+
+use crate::error::{Result, UncertaintyError};
+use crate::rbf::{RbfNetwork, Placement};
+use crate::train::{train_batch, train_online, Cost, Online};
+use serde::{Deserialize, Serialize};
+
+/// How the weights are trained.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Training {
+    /// Exact empirical minimiser (LP for quantiles).
+    Batch,
+    /// Online gradient descent (the seed's form).
+    Online(Online),
+}
+
+/// What to build.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CinSpec {
+    /// Lower quantile (None = no lower bound).
+    pub lower_q: Option<f64>,
+    /// Upper quantile (None = no upper bound).
+    pub upper_q: Option<f64>,
+    /// Basis functions.
+    pub placement: Placement,
+    /// Training.
+    pub training: Training,
+    /// Fraction of the data held out for conformal calibration (0 = none).
+    pub calibrate: f64,
+    /// Normalise conformal scores by the network spread (needs a one-sided bound).
+    pub normalised: bool,
+    /// Coverage the calibration targets (default: what the quantiles imply). A one-sided
+    /// bound can be trained at a less extreme quantile (e.g. 0.99, estimated from many more
+    /// exceedances) and calibrated to the target (e.g. 0.999) with normalised scores.
+    pub target: Option<f64>,
+    /// Seed of the split.
+    pub seed: u64,
+}
+
+/// The conformal correction applied to the raw networks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// Calibration samples.
+    pub samples: usize,
+    /// Target coverage.
+    pub coverage: f64,
+    /// The score quantile added to the upper bound (subtracted from the lower).
+    pub correction: f64,
+    /// Whether the correction multiplies the spread network's width.
+    pub normalised: bool,
+}
+
+/// A trained CIN.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cin {
+    /// Lower-quantile network.
+    pub lower: Option<RbfNetwork>,
+    /// Upper-quantile network.
+    pub upper: Option<RbfNetwork>,
+    /// Median network (scale for normalised scores).
+    pub median: Option<RbfNetwork>,
+    /// Quantiles the networks were trained for.
+    pub quantiles: (Option<f64>, Option<f64>),
+    /// The calibration, if any.
+    pub calibration: Option<Calibration>,
+    /// Smallest spread used to normalise scores: a quarter of the median spread over the
+    /// training inputs, so a region where the networks cross cannot blow the bound up.
+    pub spread_floor: f64,
+}
+
+fn fit(x: &[Vec<f64>], y: &[f64], q: f64, spec: &CinSpec) -> Result<RbfNetwork> {
+    let mut net = RbfNetwork::place(x, y, &spec.placement)?;
+    let cost = Cost::quantile(q)?;
+    match spec.training {
+        Training::Batch => train_batch(&mut net, x, y, cost, 0.0)?,
+        Training::Online(s) => train_online(&mut net, x, y, cost, &s, |_, _| {})?,
+    }
+    Ok(net)
+}
+
+/// The `ceil((n + 1) level)`-th smallest score (split conformal; Romano et al. 2019, Eq. 7).
+pub fn conformal_quantile(scores: &mut [f64], level: f64) -> Result<f64> {
+    let n = scores.len();
+    let k = ((n as f64 + 1.0) * level).ceil() as usize;
+    if k > n || k == 0 {
+        let needed = (level / (1.0 - level)).ceil() as usize;
+        return Err(UncertaintyError::NotEnoughData { what: format!("conformal calibration at level {level}"), needed, have: n });
+    }
+    scores.sort_by(f64::total_cmp);
+    Ok(scores[k - 1])
+}
+
+impl Cin {
+    /// Trains (and optionally calibrates) a CIN on inputs `x` (rows) and targets `y`.
+    pub fn train(x: &[Vec<f64>], y: &[f64], spec: &CinSpec) -> Result<Self> {
+        for q in [spec.lower_q, spec.upper_q].into_iter().flatten() {
+            Cost::quantile(q)?;
+        }
+        if spec.lower_q.is_none() && spec.upper_q.is_none() {
+            return Err(UncertaintyError::InvalidParameter { field: "quantiles".into(), value: "none".into(), allowed: "a lower and/or an upper quantile".into() });
+        }
+        if let (Some(l), Some(u)) = (spec.lower_q, spec.upper_q) {
+            if l >= u {
+                return Err(UncertaintyError::InvalidParameter { field: "quantiles".into(), value: format!("{l} / {u}"), allowed: "lower < upper".into() });
+            }
+        }
+        if !(0.0..0.9).contains(&spec.calibrate) {
+            return Err(UncertaintyError::InvalidParameter { field: "calibrate".into(), value: spec.calibrate.to_string(), allowed: "0 <= fraction < 0.9".into() });
+        }
+        crate::rbf::check_data(x, y, spec.placement.neurons)?;
+        // Seeded split into training and calibration.
+        let mut idx: Vec<usize> = (0..x.len()).collect();
+        let mut rng = lti::rng::Xorshift64::new(spec.seed ^ 0xC0FFEE);
+        for i in (1..idx.len()).rev() {
+            idx.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+        }
+        let n_cal = (spec.calibrate * x.len() as f64).round() as usize;
+        let (cal, tr) = idx.split_at(n_cal);
+        let xt: Vec<Vec<f64>> = tr.iter().map(|&i| x[i].clone()).collect();
+        let yt: Vec<f64> = tr.iter().map(|&i| y[i]).collect();
+        let lower = spec.lower_q.map(|q| fit(&xt, &yt, q, spec)).transpose()?;
+        let upper = spec.upper_q.map(|q| fit(&xt, &yt, q, spec)).transpose()?;
+        let one_sided = lower.is_none() || upper.is_none();
+        if spec.normalised && !one_sided {
+            return Err(UncertaintyError::InvalidParameter { field: "normalised".into(), value: "true".into(), allowed: "a one-sided bound (the interval width is its own scale)".into() });
+        }
+        let median = if spec.normalised { Some(fit(&xt, &yt, 0.5, spec)?) } else { None };
+        let mut cin = Cin { lower, upper, median, quantiles: (spec.lower_q, spec.upper_q), calibration: None, spread_floor: 1e-12 };
+        if cin.median.is_some() {
+            let mut sp: Vec<f64> = xt.iter().map(|r| cin.spread(r)).collect();
+            sp.sort_by(f64::total_cmp);
+            cin.spread_floor = (0.25 * sp[sp.len() / 2]).max(1e-12);
+        }
+        if n_cal > 0 {
+            let implied = match (spec.lower_q, spec.upper_q) {
+                (Some(l), Some(u)) => u - l,
+                (None, Some(u)) => u,
+                (Some(l), None) => 1.0 - l,
+                (None, None) => unreachable!("checked above"),
+            };
+            let coverage = spec.target.unwrap_or(implied);
+            if !(coverage > 0.0 && coverage < 1.0) {
+                return Err(UncertaintyError::InvalidParameter { field: "target coverage".into(), value: coverage.to_string(), allowed: "0 < coverage < 1".into() });
+            }
+            let mut scores: Vec<f64> = cal.iter().map(|&i| cin.score(&x[i], y[i])).collect();
+            let correction = conformal_quantile(&mut scores, coverage)?;
+            cin.calibration = Some(Calibration { samples: n_cal, coverage, correction, normalised: spec.normalised });
+        }
+        Ok(cin)
+    }
+
+    /// Spread of the one-sided bound at `x` (distance from the median network), floored.
+    fn spread(&self, x: &[f64]) -> f64 {
+        let m = self.median.as_ref().map_or(0.0, |n| n.predict(x));
+        let b = match (&self.upper, &self.lower) {
+            (Some(u), _) => u.predict(x) - m,
+            (None, Some(l)) => m - l.predict(x),
+            _ => 1.0,
+        };
+        b.max(self.spread_floor)
+    }
+
+    /// Conformity score of a sample (positive = outside the raw bound).
+    fn score(&self, x: &[f64], y: f64) -> f64 {
+        let s = if self.median.is_some() { self.spread(x) } else { 1.0 };
+        let up = self.upper.as_ref().map(|u| y - u.predict(x));
+        let lo = self.lower.as_ref().map(|l| l.predict(x) - y);
+        match (lo, up) {
+            (Some(a), Some(b)) => a.max(b) / s,
+            (Some(a), None) => a / s,
+            (None, Some(b)) => b / s,
+            (None, None) => 0.0,
+        }
+    }
+
+    /// The (calibrated) bounds `(lower, upper)` at `x` (`-inf` / `+inf` where absent).
+    pub fn bounds(&self, x: &[f64]) -> (f64, f64) {
+        let c = self.calibration.map_or(0.0, |c| c.correction);
+        let s = if self.median.is_some() { self.spread(x) } else { 1.0 };
+        let lo = self.lower.as_ref().map_or(f64::NEG_INFINITY, |l| l.predict(x) - c * s);
+        let hi = self.upper.as_ref().map_or(f64::INFINITY, |u| u.predict(x) + c * s);
+        (lo, hi)
+    }
+
+    /// The raw network bounds (no calibration).
+    pub fn raw_bounds(&self, x: &[f64]) -> (f64, f64) {
+        (self.lower.as_ref().map_or(f64::NEG_INFINITY, |l| l.predict(x)), self.upper.as_ref().map_or(f64::INFINITY, |u| u.predict(x)))
+    }
+
+    /// Fraction of `(x, y)` inside the calibrated bounds.
+    pub fn coverage(&self, x: &[Vec<f64>], y: &[f64]) -> f64 {
+        let inside = x.iter().zip(y).filter(|(r, t)| {
+            let (lo, hi) = self.bounds(r);
+            **t >= lo && **t <= hi
+        });
+        inside.count() as f64 / x.len().max(1) as f64
+    }
+}
