@@ -109,6 +109,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Confidence Interval Networks (seed Ch. 4): quantile bounds learned from data.
+    #[command(subcommand)]
+    Cin(CinCommand),
     /// Run every stage of the study and write the HTML report.
     Reproduce {
         /// Report folder (replaced atomically when the run completes).
@@ -255,6 +258,59 @@ pub enum RigCommand {
         #[arg(long)]
         config: Option<PathBuf>,
         /// JSON output (one object per speed).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `amb cin ...`.
+#[derive(Subcommand)]
+pub enum CinCommand {
+    /// Train a CIN bound on CSV columns (RBF network, bilinear cost, optional conformal calibration).
+    Train {
+        /// CSV file with a header.
+        #[arg(long)]
+        data: PathBuf,
+        /// Input columns, comma separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        x: Vec<String>,
+        /// Target column.
+        #[arg(long)]
+        y: String,
+        /// Quantile of the bound (above 0.5: upper bound; below: lower bound).
+        #[arg(long)]
+        quantile: f64,
+        /// Train the network at this quantile and calibrate to --quantile (e.g. 0.95 for a 0.999 bound).
+        #[arg(long)]
+        train_quantile: Option<f64>,
+        /// Number of RBF neurons.
+        #[arg(long, default_value_t = 12)]
+        neurons: usize,
+        /// Training method.
+        #[arg(long, value_enum, default_value = "batch")]
+        method: crate::cin_commands::CinMethod,
+        /// Fraction of the data held out for split-conformal calibration (0 = none).
+        #[arg(long, default_value_t = 0.0)]
+        calibrate: f64,
+        /// Seed (centres, split, sample order).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output model file (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate a CIN on the rows of a CSV file: one `lower,upper` line per row.
+    Predict {
+        /// CIN model file.
+        #[arg(long)]
+        model: PathBuf,
+        /// CSV file with the model's input columns.
+        #[arg(long)]
+        data: PathBuf,
+        /// JSON output.
         #[arg(long)]
         json: bool,
     },

@@ -1,5 +1,6 @@
 //! `amb` — the command-line program of the amb toolkit. See `amb --help`.
 
+mod cin_commands;
 mod cli;
 mod commands;
 mod config;
@@ -72,6 +73,20 @@ fn main() -> ExitCode {
             plot: plot.as_deref(),
             json: *json,
         }),
+        cli::Command::Cin(cli::CinCommand::Train { data, x, y, quantile, train_quantile, neurons, method, calibrate, seed, out, json }) => cin_commands::train(&cin_commands::TrainArgs {
+            data,
+            x: x.clone(),
+            y: y.clone(),
+            quantile: *quantile,
+            train_quantile: *train_quantile,
+            neurons: *neurons,
+            method: *method,
+            calibrate: *calibrate,
+            seed: *seed,
+            out,
+            json: *json,
+        }),
+        cli::Command::Cin(cli::CinCommand::Predict { model, data, json }) => cin_commands::predict(model, data, *json),
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };
     match res {

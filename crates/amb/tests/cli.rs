@@ -127,7 +127,7 @@ fn reproduce_writes_a_complete_report() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"], vec!["identify", "--help"], vec!["validate", "--help"]] {
+    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"], vec!["identify", "--help"], vec!["validate", "--help"], vec!["cin", "train", "--help"], vec!["cin", "predict", "--help"]] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
         assert!(out.contains("Usage"), "{args:?}");
@@ -238,4 +238,31 @@ fn identify_and_validate_on_a_rig_log() {
     let (code, _, err) = amb(&["identify", "--data", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("line 3") && err.contains("u1"), "{err}");
+}
+
+#[test]
+fn cin_train_and_predict() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("d.csv");
+    let mut rng = lti::rng::Xorshift64::new(4);
+    let mut text = String::from("x,y\n");
+    for _ in 0..3000 {
+        let x = 10.0 * rng.uniform();
+        text += &format!("{x},{}\n", x.sin() + (0.1 + 0.1 * x) * rng.normal());
+    }
+    std::fs::write(&csv, text).unwrap();
+    let model = dir.path().join("cin.json");
+    let (code, out, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "x", "--y", "y", "--quantile", "0.99", "--train-quantile", "0.9", "--calibrate", "0.3", "--out", model.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["coverage_on_data"].as_f64().unwrap() > 0.97, "{v}");
+    let (code, out, err) = amb(&["cin", "predict", "--model", model.to_str().unwrap(), "--data", csv.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 3001, "one line per row plus the header");
+    let (code, _, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "x", "--y", "y", "--quantile", "1.5", "--out", model.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("quantile"), "{err}");
+    let (code, _, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "nope", "--y", "y", "--quantile", "0.9", "--out", model.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("nope"), "{err}");
 }

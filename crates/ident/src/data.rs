@@ -145,3 +145,30 @@ pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
     let d = IoData::new(dt, inputs.len(), outputs.len(), u, y)?;
     if ri.is_empty() { Ok(d) } else { d.with_excitation(r) }
 }
+
+/// Reads the named columns of a CSV text with a header (`#` comment lines skipped) into one
+/// vector per name. Errors name the line and the column.
+pub fn read_columns(text: &str, names: &[String]) -> Result<Vec<Vec<f64>>> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (hline, header) = lines.next().ok_or(IdentError::Csv { line: 1, column: "-".into(), reason: "no header line".into() })?;
+    let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| header.iter().position(|h| h == n).ok_or_else(|| IdentError::Csv { line: hline + 1, column: n.clone(), reason: format!("missing column (header has {})", header.join(",")) }))
+        .collect::<Result<_>>()?;
+    let mut cols = vec![Vec::new(); names.len()];
+    for (ln, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != header.len() {
+            return Err(IdentError::Csv { line: ln + 1, column: "-".into(), reason: format!("{} cells, the header has {}", cells.len(), header.len()) });
+        }
+        for (c, &j) in idx.iter().enumerate() {
+            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("not a number: {:?}", cells[j]) })?;
+            if !v.is_finite() {
+                return Err(IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("non-finite value {v}") });
+            }
+            cols[c].push(v);
+        }
+    }
+    Ok(cols)
+}
