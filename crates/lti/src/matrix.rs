@@ -307,6 +307,21 @@ impl CMatrix {
     pub fn get(&self, i: usize, j: usize) -> Complex64 {
         self.data[i * self.cols + j]
     }
+
+    /// Sets entry `(i, j)`.
+    pub fn set(&mut self, i: usize, j: usize, v: Complex64) {
+        self.data[i * self.cols + j] = v;
+    }
+
+    /// Rows.
+    pub fn nrows(&self) -> usize {
+        self.rows
+    }
+
+    /// Columns.
+    pub fn ncols(&self) -> usize {
+        self.cols
+    }
     /// Singular values (non-increasing) via faer's complex SVD.
     pub fn singular_values(&self) -> Result<Vec<f64>> {
         if self.rows == 0 || self.cols == 0 {

@@ -1,0 +1,123 @@
+//! Frequency response of a plant in closed loop from one experiment, unbiased by the
+//! feedback: with the excitation `r` injected at the plant input (uncorrelated with the
+//! noise), `G(jw) = S_yr(w) S_ur(w)^-1`, the cross spectra from `r` to the plant output and
+//! to the plant input (Ljung 1999, Sec. 13.5, the indirect/joint input-output view; Pintelon
+//! & Schoukens, *System Identification: A Frequency Domain Approach*, 2012, Sec. 2.6).
+//! Welch averaging: Hann-windowed segments with 50% overlap; the DFT is evaluated directly at
+//! the requested frequencies (a log grid for uncertainty weights), one complex sum per
+//! segment, channel and frequency.
+
+use crate::error::{Result, UncertaintyError};
+use lti::matrix::CMatrix;
+use lti::Complex64;
+
+/// Signals of one experiment, sample-major (`u[k * nu + i]`).
+#[derive(Debug, Clone, Copy)]
+pub struct Record<'a> {
+    /// Sample time (s).
+    pub dt: f64,
+    /// Plant inputs (the commands), `nu` per sample.
+    pub u: &'a [f64],
+    /// Plant outputs, `ny` per sample.
+    pub y: &'a [f64],
+    /// Excitation, `nu` per sample.
+    pub r: &'a [f64],
+    /// Inputs per sample.
+    pub nu: usize,
+    /// Outputs per sample.
+    pub ny: usize,
+}
+
+/// Windowed DFT of channel `c` of `x` (stride `ch`) over samples `from..from + len` at `f`.
+fn dft(x: &[f64], ch: usize, c: usize, from: usize, len: usize, f: f64, dt: f64, window: &[f64]) -> Complex64 {
+    let w = -2.0 * std::f64::consts::PI * f * dt;
+    let step = Complex64::from_polar(1.0, w);
+    let mut rot = Complex64::new(1.0, 0.0);
+    let mut acc = Complex64::new(0.0, 0.0);
+    for k in 0..len {
+        acc += rot * (window[k] * x[(from + k) * ch + c]);
+        rot *= step;
+        if k % 256 == 255 {
+            rot = Complex64::from_polar(1.0, w * (k + 1) as f64); // re-anchor against drift
+        }
+    }
+    acc
+}
+
+/// `G(jw)` (ny x nu) at each frequency (Hz) from a closed-loop record, Welch segments of
+/// `segment` samples.
+pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Result<Vec<CMatrix>> {
+    let (nu, ny) = (rec.nu, rec.ny);
+    let n = rec.y.len() / ny.max(1);
+    if rec.u.len() != n * nu || rec.r.len() != n * nu {
+        return Err(UncertaintyError::BadData { what: "u, y, r lengths disagree".into() });
+    }
+    if segment < 16 || segment > n {
+        return Err(UncertaintyError::NotEnoughData { what: format!("Welch segments of {segment} samples"), needed: segment.max(16), have: n });
+    }
+    for &f in freqs_hz {
+        if !(f > 0.0 && f < 0.5 / rec.dt) || f * segment as f64 * rec.dt < 2.0 {
+            return Err(UncertaintyError::InvalidParameter { field: "frequency".into(), value: f.to_string(), allowed: format!("{} Hz (two periods per segment) to Nyquist {} Hz", 2.0 / (segment as f64 * rec.dt), 0.5 / rec.dt) });
+        }
+    }
+    let window: Vec<f64> = (0..segment).map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / segment as f64).cos()).collect();
+    let starts: Vec<usize> = (0..).map(|s| s * segment / 2).take_while(|&s| s + segment <= n).collect();
+    let mut out = Vec::with_capacity(freqs_hz.len());
+    for &f in freqs_hz {
+        // S_xr = sum over segments of X R^H.
+        let mut syr = vec![Complex64::new(0.0, 0.0); ny * nu];
+        let mut sur = vec![Complex64::new(0.0, 0.0); nu * nu];
+        for &s in &starts {
+            let rs: Vec<Complex64> = (0..nu).map(|c| dft(rec.r, nu, c, s, segment, f, rec.dt, &window)).collect();
+            let ys: Vec<Complex64> = (0..ny).map(|c| dft(rec.y, ny, c, s, segment, f, rec.dt, &window)).collect();
+            let us: Vec<Complex64> = (0..nu).map(|c| dft(rec.u, nu, c, s, segment, f, rec.dt, &window)).collect();
+            for i in 0..ny {
+                for j in 0..nu {
+                    syr[i * nu + j] += ys[i] * rs[j].conj();
+                }
+            }
+            for i in 0..nu {
+                for j in 0..nu {
+                    sur[i * nu + j] += us[i] * rs[j].conj();
+                }
+            }
+        }
+        // G = S_yr S_ur^-1: solve S_ur^T G^T = S_yr^T as a real 2nu system per output.
+        let g = complex_right_divide(&syr, &sur, ny, nu)?;
+        let mut m = CMatrix::zeros(ny, nu);
+        for i in 0..ny {
+            for j in 0..nu {
+                m.set(i, j, g[i * nu + j]);
+            }
+        }
+        out.push(m);
+    }
+    Ok(out)
+}
+
+/// `X = A B^-1` for row-major complex `A` (p x n) and `B` (n x n), via the real form.
+fn complex_right_divide(a: &[Complex64], b: &[Complex64], p: usize, n: usize) -> Result<Vec<Complex64>> {
+    // X B = A  <=>  B^T X^T = A^T. Real form of M z = w: [[Re M, -Im M], [Im M, Re M]].
+    let bt = |i: usize, j: usize| b[j * n + i];
+    let big = lti::Mat::from_fn(2 * n, 2 * n, |i, j| {
+        let (bi, bj) = (i % n, j % n);
+        let v = bt(bi, bj);
+        match (i < n, j < n) {
+            (true, true) | (false, false) => v.re,
+            (true, false) => -v.im,
+            (false, true) => v.im,
+        }
+    });
+    let rhs = lti::Mat::from_fn(2 * n, p, |i, k| {
+        let v = a[k * n + (i % n)];
+        if i < n { v.re } else { v.im }
+    });
+    let sol = lti::matrix::solve("excitation cross-spectrum S_ur", big.as_ref(), rhs.as_ref())?;
+    let mut x = vec![Complex64::new(0.0, 0.0); p * n];
+    for k in 0..p {
+        for j in 0..n {
+            x[k * n + j] = Complex64::new(sol[(j, k)], sol[(n + j, k)]);
+        }
+    }
+    Ok(x)
+}

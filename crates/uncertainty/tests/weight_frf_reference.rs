@@ -1,0 +1,79 @@
+//! Uncertainty-weight fitting and closed-loop frequency-response estimation (issue 7):
+//! the fitted W_delta is stable, minimum phase and overbounds the bound on the whole grid;
+//! the cross-spectral estimate recovers a known plant in closed loop (Pintelon & Schoukens
+//! 2012, Sec. 2.6) where the direct ratio S_yu / S_uu would be biased by the feedback.
+
+use lti::Complex64;
+use uncertainty::frf::{closed_loop_frf, Record};
+use uncertainty::weight::fit_overbound;
+
+#[test]
+fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
+    let freqs = lti::freq::logspace(0.0, 3.5, 70);
+    // A high-pass model-error bound with a resonant bump near 90 Hz (the kind the rig gives).
+    let bound: Vec<f64> = freqs
+        .iter()
+        .map(|f| {
+            let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
+            let hp = 1e-6 * (s / 60.0 + 1.0) / (s / 6000.0 + 1.0);
+            let bump = 1.0 + 2.0 * (-((f / 90.0f64).ln() / 0.15).powi(2)).exp();
+            hp.norm() * bump
+        })
+        .collect();
+    for order in [1usize, 2, 3, 4] {
+        let fit = fit_overbound(&freqs, &bound, order).unwrap();
+        let w = &fit.weight;
+        assert_eq!(w.order(), order);
+        assert!(lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0), "order {order}: stable");
+        let z = lti::analysis::transmission_zeros(w).unwrap();
+        assert!(z.iter().all(|z| z.re < 0.0), "order {order}: minimum phase, zeros {z:?}");
+        let omegas: Vec<f64> = freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+        let h = lti::freq::freqresp(w, &omegas).unwrap();
+        for (i, hi) in h.iter().enumerate() {
+            assert!(hi.get(0, 0).norm() >= bound[i] * (1.0 - 1e-12), "order {order}: underbound at {} Hz", freqs[i]);
+        }
+        // Measured mean excess 4.7 / 3.9 / 3.2 / 2.7 dB for orders 1-4 (the 9.5 dB bump makes
+        // the max ~9 dB); 6 dB leaves room without accepting a loose fit.
+        assert!(fit.min_excess_db >= -1e-9 && fit.mean_excess_db < 6.0, "order {order}: excess mean {:.2} dB, max {:.2} dB", fit.mean_excess_db, fit.max_excess_db);
+        eprintln!("order {order}: mean excess {:.2} dB, max {:.2} dB", fit.mean_excess_db, fit.max_excess_db);
+    }
+    assert!(fit_overbound(&freqs, &bound, 0).is_err() && fit_overbound(&freqs[..3], &bound[..3], 4).is_err());
+}
+
+#[test]
+fn cross_spectral_estimate_recovers_the_plant_in_closed_loop() {
+    // Plant G(z): a lightly damped second-order system at 50 Hz sampled at 1 kHz, under a
+    // proportional controller u = -0.5 y + r (r uniform, variance 1/12), with white output
+    // noise of sd 0.01. The Welch estimate's relative standard error at f is about
+    // sqrt(S_nn / (|G|^2 S_rr)) / sqrt(K) with K ~ 55 independent Hann segments; the test
+    // allows four of those plus 1% for leakage (at 20 Hz: 2%; at 200 Hz, where |G| = 0.06,
+    // 33%). A biased estimator (the direct S_yu / S_uu, pulled toward -1/0.5 by the feedback
+    // of the noise) fails this at the low frequencies.
+    let dt = 1e-3;
+    let g = lti::weights::second_order_lowpass(1.0, 2.0 * std::f64::consts::PI * 50.0, 0.2).unwrap();
+    let gd = lti::discretize::c2d(&g, dt, lti::discretize::Discretization::Zoh).unwrap();
+    let mut st = lti::sim::DiscreteStepper::new(&gd).unwrap();
+    let mut rng = lti::rng::Xorshift64::new(5);
+    let n = 40_000;
+    let (mut u, mut y, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut yk = [0.0];
+    let mut x_out = 0.0;
+    for k in 0..n {
+        let meas = x_out + 0.01 * rng.normal();
+        r[k] = rng.uniform() - 0.5;
+        u[k] = -0.5 * meas + r[k];
+        y[k] = meas;
+        st.step(&[u[k]], &mut yk);
+        let mut next = [0.0];
+        st.peek(&mut next);
+        x_out = next[0];
+    }
+    let freqs = [5.0, 20.0, 80.0, 200.0];
+    let est = closed_loop_frf(&Record { dt, u: &u, y: &y, r: &r, nu: 1, ny: 1 }, &freqs, 1000).unwrap();
+    for (f, e) in freqs.iter().zip(&est) {
+        let want = lti::freq::freqresp(&gd, &[2.0 * std::f64::consts::PI * f]).unwrap()[0].get(0, 0);
+        let rel = (e.get(0, 0) - want).norm() / want.norm();
+        let se = (0.01f64.powi(2) / (want.norm().powi(2) / 12.0)).sqrt() / 55f64.sqrt();
+        assert!(rel < 4.0 * se + 0.01, "G at {f} Hz: estimate {} vs {want} ({rel:.3} relative)", e.get(0, 0));
+    }
+}
