@@ -109,6 +109,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Uncertainty identification on the rig (seed Ch. 4).
+    #[command(subcommand)]
+    Uncertainty(UncertaintyCommand),
     /// Confidence Interval Networks (seed Ch. 4): quantile bounds learned from data.
     #[command(subcommand)]
     Cin(CinCommand),
@@ -310,6 +313,42 @@ pub enum CinCommand {
         /// CSV file with the model's input columns.
         #[arg(long)]
         data: PathBuf,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `amb uncertainty ...`.
+#[derive(Subcommand)]
+pub enum UncertaintyCommand {
+    /// Repeat the identification experiment, estimate the model error over frequency against a
+    /// design model, bound it with a CIN (99.9% by default) and fit W_delta.
+    Identify {
+        /// Design model the error is measured against.
+        #[arg(long, value_enum, default_value = "analytic")]
+        model: crate::uncertainty_study::DesignModel,
+        /// Identification runs (a quarter is held out to check coverage).
+        #[arg(long, default_value_t = 40)]
+        runs: usize,
+        /// Quantile of the bound.
+        #[arg(long, default_value_t = 0.999)]
+        quantile: f64,
+        /// Order of the fitted W_delta.
+        #[arg(long, default_value_t = 3)]
+        order: usize,
+        /// Error form written to --out.
+        #[arg(long, value_enum, default_value = "additive")]
+        form: crate::uncertainty_commands::Form,
+        /// Write W_delta (SISO state space JSON).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Folder for the plots (seed Figs. 4.3, 4.5, 5.1).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
         /// JSON output.
         #[arg(long)]
         json: bool,

@@ -14,6 +14,8 @@ mod reproduce_fe;
 mod reproduce_ident;
 mod reproduce_rig;
 mod rig_commands;
+mod uncertainty_commands;
+mod uncertainty_study;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -87,6 +89,9 @@ fn main() -> ExitCode {
             json: *json,
         }),
         cli::Command::Cin(cli::CinCommand::Predict { model, data, json }) => cin_commands::predict(model, data, *json),
+        cli::Command::Uncertainty(cli::UncertaintyCommand::Identify { model, runs, quantile, order, form, out, plot, config, json }) => {
+            uncertainty_commands::identify(*model, *runs, *quantile, *order, *form, out.as_deref(), plot.as_deref(), config.as_deref(), *json)
+        }
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };
     match res {

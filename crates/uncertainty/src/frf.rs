@@ -96,7 +96,7 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
 }
 
 /// `X = A B^-1` for row-major complex `A` (p x n) and `B` (n x n), via the real form.
-fn complex_right_divide(a: &[Complex64], b: &[Complex64], p: usize, n: usize) -> Result<Vec<Complex64>> {
+pub fn complex_right_divide(a: &[Complex64], b: &[Complex64], p: usize, n: usize) -> Result<Vec<Complex64>> {
     // X B = A  <=>  B^T X^T = A^T. Real form of M z = w: [[Re M, -Im M], [Im M, Re M]].
     let bt = |i: usize, j: usize| b[j * n + i];
     let big = lti::Mat::from_fn(2 * n, 2 * n, |i, j| {

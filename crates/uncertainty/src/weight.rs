@@ -2,11 +2,13 @@
 //! overbounds a given bound `b(w)` at every grid frequency, as tightly as a convex program
 //! allows (seed Sec. 3.1: `|W_delta(jw)| >= |G(jw) - G0(jw)|`).
 //!
-//! Method: with `x = w^2` and poles `p_j` fixed on a log grid over the band, the squared
-//! magnitude is written `|W|^2 = c_0 + sum_j c_j / (x + p_j^2)`, linear in `c`. The linear
-//! program `min sum_i |W(jw_i)|^2 / b_i^2  s.t.  |W(jw_i)|^2 >= b_i^2` (plus `c_0 >= 0` and
-//! positivity at `w = 0`) gives the tightest such overbound in the mean ratio sense;
-//! clarabel solves it. The spectral factor `W(s)` takes the left-half-plane roots of
+//! Method: with `x = w^2` and denominator sections `d_j(x)` fixed in advance (`order` real
+//! poles `x + p_j^2` on a log grid, and a resonant pair at each peak of the bound), the
+//! squared magnitude is written `|W|^2 = c_0 + sum_j sum_m c_jm x^m / d_j(x)` with all
+//! `c >= 0`: linear in `c`, and positive for every `x >= 0` by construction. The linear
+//! program `min sum_i |W(jw_i)|^2 / b_i^2  s.t.  |W(jw_i)|^2 >= b_i^2, c >= 0` gives the
+//! tightest such overbound in the mean ratio sense; clarabel solves it. The weight's order
+//! is `order` plus two per resonant section the LP uses. The spectral factor `W(s)` takes the left-half-plane roots of
 //! `N(-s^2)` where `|W|^2 = N(x) / D(x)` (Youla's spectral factorisation; Zhou, Doyle &
 //! Glover 1996, Sec. 13.4), so `W` is stable and minimum phase by construction, proper
 //! since `deg N <= deg D`. Frequencies are scaled by their geometric mean first.
@@ -29,12 +31,13 @@ pub struct WeightFit {
     pub min_excess_db: f64,
 }
 
-/// Polynomial (ascending coefficients) times `(x + a)`.
-fn mul_linear(p: &[f64], a: f64) -> Vec<f64> {
-    let mut out = vec![0.0; p.len() + 1];
-    for (k, c) in p.iter().enumerate() {
-        out[k] += a * c;
-        out[k + 1] += c;
+/// Product of ascending-coefficient polynomials.
+fn mul_poly(p: &[f64], q: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; p.len() + q.len() - 1];
+    for (i, a) in p.iter().enumerate() {
+        for (j, b) in q.iter().enumerate() {
+            out[i + j] += a * b;
+        }
     }
     out
 }
@@ -93,15 +96,35 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     let w0 = (w.iter().map(|v| v.ln()).sum::<f64>() / w.len() as f64).exp(); // geometric mean
     let wn: Vec<f64> = w.iter().map(|v| v / w0).collect();
     let (lo, hi) = wn.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-    // Poles log-spaced (normalised frequency), one per order.
+    // Denominator sections d_j(x), ascending polynomials in x = w^2: `order` real poles
+    // log-spaced over the (shifted) band, and a resonant pair (x - w^2)^2 + 4 z^2 w^2 x
+    // (z = 0.1; three dampings per peak gained < 0.5 dB on the rig and made the
+    // factorisation fail for some placements) at every peak of the bound standing 6 dB above
+    // the valleys on both sides.
     let (plo, phi) = (lo * lo_factor, hi * hi_factor);
-    let poles: Vec<f64> = (0..order).map(|j| if order == 1 { (plo * phi).sqrt() } else { plo * (phi / plo).powf(j as f64 / (order - 1) as f64) }).collect();
-    let basis = |x: f64| -> Vec<f64> { std::iter::once(1.0).chain(poles.iter().map(|p| 1.0 / (x + p * p))).collect() };
-    let nv = order + 1;
+    let mut sections: Vec<Vec<f64>> = (0..order)
+        .map(|j| if order == 1 { (plo * phi).sqrt() } else { plo * (phi / plo).powf(j as f64 / (order - 1) as f64) })
+        .map(|p| vec![p * p, 1.0])
+        .collect();
+    for i in 1..wn.len().saturating_sub(1) {
+        let left = bound[i.saturating_sub(8)..i].iter().cloned().fold(f64::INFINITY, f64::min);
+        let right = bound[i + 1..(i + 9).min(wn.len())].iter().cloned().fold(f64::INFINITY, f64::min);
+        if bound[i] > bound[i - 1] && bound[i] >= bound[i + 1] && bound[i] >= 2.0 * left.max(right) {
+            let w2 = wn[i] * wn[i];
+            sections.push(vec![w2 * w2, 0.04 * w2 - 2.0 * w2, 1.0]);
+        }
+    }
+    // Basis of |W|^2: 1 and x^m / d_j(x) for m = 0..deg d_j, all with nonnegative
+    // coefficients, so |W|^2 > 0 for every x >= 0 by construction (no zero can reach the
+    // imaginary axis) and deg N <= deg D (proper).
+    let terms: Vec<(usize, i32)> = sections.iter().enumerate().flat_map(|(j, d)| (0..d.len() as i32).map(move |m| (j, m))).collect();
+    let eval = |p: &[f64], x: f64| p.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    let basis = |x: f64| -> Vec<f64> { std::iter::once(1.0).chain(terms.iter().map(|&(j, m)| x.powi(m) / eval(&sections[j], x))).collect() };
+    let nv = terms.len() + 1;
     let n = wn.len();
-    // Objective: sum_i basis(x_i) . c / b_i^2.
+    // Objective: sum_i basis(x_i) . c / b_i^2; constraints basis . c >= b_i^2, c >= 0.
     let mut q = vec![0.0; nv];
-    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(n + 2);
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(n + nv);
     for (i, &v) in wn.iter().enumerate() {
         let phi = basis(v * v);
         let b2 = bound[i] * bound[i];
@@ -111,18 +134,11 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
         rows.push(phi.iter().map(|p| -p / b2).collect()); // -phi.c / b^2 <= -1
     }
     let mut rhs = vec![-1.0; n];
-    let mut c0 = vec![0.0; nv];
-    c0[0] = -1.0;
-    rows.push(c0); // c0 >= 0
-    rhs.push(0.0);
-    // |W|^2 >= floor on a dense grid from w = 0 to a decade beyond the band, so N(x) has no
-    // root on x >= 0 and the spectral factor has no zero on the imaginary axis; the floor is
-    // 30 dB below the smallest bound.
-    let floor = 1e-3 * bound.iter().fold(f64::INFINITY, |m, b| m.min(b * b));
-    let dense = std::iter::once(0.0).chain((0..=200).map(|k| lo / 10.0 * (100.0 * hi / lo).powf(k as f64 / 200.0)));
-    for v in dense {
-        rows.push(basis(v * v).iter().map(|p| -p / floor).collect());
-        rhs.push(-1.0);
+    for k in 0..nv {
+        let mut r = vec![0.0; nv];
+        r[k] = -1.0;
+        rows.push(r); // c_k >= 0
+        rhs.push(0.0);
     }
     let m = rows.len();
     let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
@@ -144,22 +160,32 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
         SolverStatus::Solved | SolverStatus::AlmostSolved => {}
         s => return Err(UncertaintyError::Solver { what: "weight LP".into(), status: format!("{s:?}") }),
     }
-    let c = solver.solution.x.clone();
-    // |W|^2 = N(x) / D(x), D = prod (x + p_j^2), N = c0 D + sum_j c_j prod_{k != j} (x + p_k^2).
+    let c: Vec<f64> = solver.solution.x.iter().map(|v| v.max(0.0)).collect();
+    // Keep the sections the LP uses (the others would cancel in N / D).
+    let cmax = c.iter().fold(0.0f64, |mm, v| mm.max(*v));
+    let used = |j: usize| terms.iter().enumerate().any(|(t, &(jj, _))| jj == j && c[t + 1] > 1e-10 * cmax);
+    let active: Vec<usize> = (0..sections.len()).filter(|&j| used(j)).collect();
+    // |W|^2 = N(x) / D(x), D = prod d_j, N = c0 D + sum_j (sum_m c_jm x^m) prod_{k != j} d_k.
     let mut d = vec![1.0];
-    for pj in &poles {
-        d = mul_linear(&d, pj * pj);
+    for &j in &active {
+        d = mul_poly(&d, &sections[j]);
     }
-    let mut num = d.iter().map(|v| c[0] * v).collect::<Vec<_>>();
-    for j in 0..order {
-        let mut t = vec![1.0];
-        for (k, pk) in poles.iter().enumerate() {
+    let mut num: Vec<f64> = d.iter().map(|v| c[0] * v).collect();
+    for &j in &active {
+        let mut rest = vec![1.0];
+        for &k in &active {
             if k != j {
-                t = mul_linear(&t, pk * pk);
+                rest = mul_poly(&rest, &sections[k]);
             }
         }
-        for (k, v) in t.iter().enumerate() {
-            num[k] += c[j + 1] * v;
+        let mut sec_num = vec![0.0; sections[j].len()];
+        for (t, &(jj, mm)) in terms.iter().enumerate() {
+            if jj == j {
+                sec_num[mm as usize] += c[t + 1];
+            }
+        }
+        for (k, v) in mul_poly(&rest, &sec_num).iter().enumerate() {
+            num[k] += v;
         }
     }
     // Spectral factor: each root x_r of N gives s = -sqrt(-x_r) (left half plane).
@@ -187,7 +213,7 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
         acc.iter().map(|v| v.re).collect() // ascending, real (conjugate pairs)
     };
     let nz = poly(&zeros);
-    let pz: Vec<Complex64> = poles.iter().map(|p| Complex64::new(-p, 0.0)).collect();
+    let pz: Vec<Complex64> = roots(&d)?.iter().map(|x| { let s = (-x).sqrt(); if s.re > 0.0 { -s } else { s } }).collect();
     let dz = poly(&pz);
     // Substitute s_n = s / w0: coefficient k scales by w0^-k.
     let scale = |v: &[f64]| -> Vec<f64> { v.iter().enumerate().map(|(k, c)| c / w0.powi(k as i32)).rev().collect() };
@@ -201,6 +227,12 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     if deficit > 1.0 {
         let (a, b, cc, dd) = weight.into_parts();
         weight = StateSpace::continuous(a, b, cc * lti::matrix::scale(deficit), dd * lti::matrix::scale(deficit))?;
+    }
+    // Rounding in the factorisation could in principle move a root across the axis: check
+    // the result, and let the caller's scan skip this pole placement if it happened.
+    let ok = lti::analysis::poles(&weight)?.iter().all(|p| p.re < 0.0) && lti::analysis::transmission_zeros(&weight)?.iter().all(|z| z.re < 0.0);
+    if !ok {
+        return Err(UncertaintyError::Solver { what: "weight spectral factor".into(), status: "a pole or zero ended on the wrong side of the axis".into() });
     }
     let excess: Vec<f64> = mag.iter().zip(bound).map(|(m, b)| 20.0 * (m * deficit.max(1.0) / b).log10()).collect();
     Ok(WeightFit {

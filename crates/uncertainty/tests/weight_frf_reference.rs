@@ -23,7 +23,8 @@ fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
     for order in [1usize, 2, 3, 4] {
         let fit = fit_overbound(&freqs, &bound, order).unwrap();
         let w = &fit.weight;
-        assert_eq!(w.order(), order);
+        // `order` real poles, plus a resonant pair for each peak section the LP uses.
+        assert!(w.order() >= order && (w.order() - order) % 2 == 0, "order {order}: W has {} states", w.order());
         assert!(lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0), "order {order}: stable");
         let z = lti::analysis::transmission_zeros(w).unwrap();
         assert!(z.iter().all(|z| z.re < 0.0), "order {order}: minimum phase, zeros {z:?}");
@@ -32,8 +33,8 @@ fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
         for (i, hi) in h.iter().enumerate() {
             assert!(hi.get(0, 0).norm() >= bound[i] * (1.0 - 1e-12), "order {order}: underbound at {} Hz", freqs[i]);
         }
-        // Measured mean excess 4.7 / 3.9 / 3.2 / 2.7 dB for orders 1-4 (the 9.5 dB bump makes
-        // the max ~9 dB); 6 dB leaves room without accepting a loose fit.
+        // Measured mean excess 2.4 / 0.5 / 0.5 / 0.5 dB for orders 1-4 (max ~5-6 dB, at the
+        // bump's flanks); 6 dB leaves room without accepting a loose fit.
         assert!(fit.min_excess_db >= -1e-9 && fit.mean_excess_db < 6.0, "order {order}: excess mean {:.2} dB, max {:.2} dB", fit.mean_excess_db, fit.max_excess_db);
         eprintln!("order {order}: mean excess {:.2} dB, max {:.2} dB", fit.mean_excess_db, fit.max_excess_db);
     }
