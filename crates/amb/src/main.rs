@@ -13,6 +13,7 @@ mod reproduce;
 mod reproduce_fe;
 mod reproduce_ident;
 mod reproduce_rig;
+mod reproduce_uncertainty;
 mod rig_commands;
 mod uncertainty_commands;
 mod uncertainty_study;

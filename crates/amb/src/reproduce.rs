@@ -3,8 +3,8 @@
 //! whole run succeeded (see [`crate::output::ReportDir`]).
 //!
 //! Stages now: the analytic rigid-rotor model (seed Sec. 2.1), the FE rotor (Sec. 2.2) and
-//! the virtual rig (Sec. 2.3, 3.3) and system identification (Sec. 2.3, Table 2.2, Figs.
-//! 3.1-3.2). Later issues add theirs.
+//! the virtual rig (Sec. 2.3, 3.3), system identification (Sec. 2.3, Table 2.2, Figs.
+//! 3.1-3.2) and intelligent uncertainty identification (Ch. 4). Later issues add theirs.
 
 use crate::config::RigConfig;
 use crate::output::ReportDir;
@@ -61,11 +61,12 @@ pub fn run(out: &Path, config: Option<&Path>, json: bool) -> Result<()> {
         cfg.rig.max_speed_rpm,
         cfg.rig.sample_time_s
     ));
-    let stages: [(&str, StageFn); 4] = [
+    let stages: [(&str, StageFn); 5] = [
         ("analytic rigid-rotor model", analytic_stage),
         ("finite-element rotor", crate::reproduce_fe::fe_stage),
         ("virtual rig", crate::reproduce_rig::rig_stage),
         ("system identification", crate::reproduce_ident::ident_stage),
+        ("uncertainty identification", crate::reproduce_uncertainty::uncertainty_stage),
     ];
     let bar = ProgressBar::new(stages.len() as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));

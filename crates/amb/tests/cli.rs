@@ -114,6 +114,10 @@ fn reproduce_writes_a_complete_report() {
     let id = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "ident").unwrap();
     assert_eq!(id["figures"]["sysid_unstable_poles_hz"].as_array().unwrap().len(), 4, "{id}");
     assert!(html.contains("Table 2.2 on the rig") && out.join("ident/sysid_model.json").exists());
+    // The uncertainty stage: a calibrated 99.9% bound, Table 4.1, both weights.
+    let un = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "uncertainty").unwrap();
+    assert_eq!(un["figures"]["calibrated"], true, "{un}");
+    assert!(html.contains("Table 4.1 on the rig") && out.join("uncertainty/wdelta_additive.json").exists());
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
     assert!(leftovers.is_empty());
@@ -127,7 +131,7 @@ fn reproduce_writes_a_complete_report() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"], vec!["identify", "--help"], vec!["validate", "--help"], vec!["cin", "train", "--help"], vec!["cin", "predict", "--help"]] {
+    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"], vec!["identify", "--help"], vec!["validate", "--help"], vec!["cin", "train", "--help"], vec!["cin", "predict", "--help"], vec!["uncertainty", "identify", "--help"]] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
         assert!(out.contains("Usage"), "{args:?}");
@@ -265,4 +269,25 @@ fn cin_train_and_predict() {
     let (code, _, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "nope", "--y", "y", "--quantile", "0.9", "--out", model.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("nope"), "{err}");
+}
+
+#[test]
+fn uncertainty_identify_writes_a_weight_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("wd.json");
+    let plots = dir.path().join("plots");
+    // 8 runs: too few samples to calibrate 0.999, so the result must say it is uncalibrated.
+    let (code, stdout, err) = amb(&["uncertainty", "identify", "--runs", "8", "--order", "2", "--out", out.to_str().unwrap(), "--plot", plots.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["calibrated"], false, "{v}");
+    assert!(v["additive"]["mean_excess_db"].as_f64().unwrap() >= 0.0);
+    let w: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(w["a"].as_array().unwrap().len() >= 2, "a SISO weight of order >= 2");
+    for f in ["additive_samples.svg", "additive_wdelta.svg", "multiplicative_wdelta.svg"] {
+        assert!(plots.join(f).exists(), "{f}");
+    }
+    let (code, _, err) = amb(&["uncertainty", "identify", "--runs", "2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--runs"), "{err}");
 }
