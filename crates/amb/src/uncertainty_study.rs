@@ -146,27 +146,29 @@ fn bound_for(samples: &[Vec<f64>], freqs: &[f64], train_runs: usize, opt: &Study
     Ok((ErrorBound { samples: samples.to_vec(), cin, bound, raw_coverage, coverage, fit }, calibrated))
 }
 
-/// Runs the study.
-pub fn run_study(cfg: &RigConfig, opt: &StudyOptions, progress: &(dyn Fn() + Sync)) -> Result<StudyResult> {
-    if opt.runs < 4 || opt.runs > 1000 {
-        bail!("invalid --runs {}: allowed 4..=1000 (a quarter is held out)", opt.runs);
-    }
-    if !(opt.quantile > 0.5 && opt.quantile < 1.0) {
-        bail!("invalid --quantile {}: allowed 0.5 < q < 1 (an upper bound)", opt.quantile);
+/// The measured frequency responses of the repeated identification experiment.
+pub struct Measurements {
+    /// Frequency grid (Hz).
+    pub freqs: Vec<f64>,
+    /// `G(jw)` per run, per frequency.
+    pub frfs: Vec<Vec<lti::matrix::CMatrix>>,
+}
+
+/// Runs the identification experiment `runs` times (in parallel; stream 2000 + k, so the
+/// result does not depend on the thread count) and estimates `G(jw)` from each run.
+pub fn measure(cfg: &RigConfig, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<Measurements> {
+    if !(4..=1000).contains(&runs) {
+        bail!("invalid --runs {runs}: allowed 4..=1000 (a quarter is held out)");
     }
     let dt = cfg.rig.sample_time_s;
     let p = plant(cfg)?;
-    let g0 = design_model(cfg, opt.model)?;
-    let g0d = lti::discretize::input_delay(&lti::discretize::c2d(&g0, dt, lti::discretize::Discretization::Zoh)?, cfg.virtual_rig.delay_samples)?;
     let freqs = grid(cfg.rig.design_speed_rpm);
-    let h0 = lti::freq::freqresp(&g0d, &freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect::<Vec<_>>())?;
-    let n = g0d.outputs();
     let sim = Simulator::new(&p, &cfg.virtual_rig, dt, cfg.rig.max_speed_rpm)?;
     let make = controller_factory("pid", cfg)?;
     let unbalance = rig_unbalance(&cfg.fe, &cfg.virtual_rig, p.mass_kg, 0.0)?;
-    let per_run: Vec<(Vec<f64>, Vec<f64>)> = (0..opt.runs)
+    let frfs = (0..runs)
         .into_par_iter()
-        .map(|k| -> Result<(Vec<f64>, Vec<f64>)> {
+        .map(|k| -> Result<Vec<lti::matrix::CMatrix>> {
             let spec = RunSpec { profile: SpeedProfile::Constant(cfg.rig.design_speed_rpm), duration_s: ID_DURATION_S, unbalance: unbalance.clone(), excitation_a: ID_EXCITATION_A, stream: 2000 + k as u64 };
             let mut c = make()?;
             let run = sim.run(c.as_mut(), &spec)?;
@@ -174,23 +176,46 @@ pub fn run_study(cfg: &RigConfig, opt: &StudyOptions, progress: &(dyn Fn() + Syn
                 bail!("uncertainty run {k} touched down or stopped");
             }
             let g = closed_loop_frf(&Record { dt, u: &run.u, y: &run.y, r: &run.excitation, nu: run.actuators, ny: run.sensors }, &freqs, 4096)?;
-            let mut add = Vec::with_capacity(freqs.len());
-            let mut mul = Vec::with_capacity(freqs.len());
-            for (gi, h) in g.iter().zip(&h0) {
-                let diff: Vec<Complex64> = (0..n * n).map(|t| gi.get(t / n, t % n) - h.get(t / n, t % n)).collect();
-                add.push(sigma_max(&diff, n)?);
-                let g0m: Vec<Complex64> = (0..n * n).map(|t| h.get(t / n, t % n)).collect();
-                let rel = uncertainty::frf::complex_right_divide(&diff, &g0m, n, n)?; // (G - G0) G0^-1
-                mul.push(sigma_max(&rel, n)?);
-            }
             progress();
-            Ok((add, mul))
+            Ok(g)
         })
         .collect::<Result<_>>()?;
-    let train_runs = opt.runs - opt.runs / 4;
-    let add: Vec<Vec<f64>> = per_run.iter().map(|r| r.0.clone()).collect();
-    let mul: Vec<Vec<f64>> = per_run.iter().map(|r| r.1.clone()).collect();
+    Ok(Measurements { freqs, frfs })
+}
+
+/// Error samples, CIN bounds and weights of the measurements against one design model.
+pub fn analyse(cfg: &RigConfig, m: &Measurements, opt: &StudyOptions) -> Result<StudyResult> {
+    if !(opt.quantile > 0.5 && opt.quantile < 1.0) {
+        bail!("invalid --quantile {}: allowed 0.5 < q < 1 (an upper bound)", opt.quantile);
+    }
+    let dt = cfg.rig.sample_time_s;
+    let g0 = design_model(cfg, opt.model)?;
+    let g0d = lti::discretize::input_delay(&lti::discretize::c2d(&g0, dt, lti::discretize::Discretization::Zoh)?, cfg.virtual_rig.delay_samples)?;
+    let freqs = m.freqs.clone();
+    let h0 = lti::freq::freqresp(&g0d, &freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect::<Vec<_>>())?;
+    let n = g0d.outputs();
+    let mut add = Vec::with_capacity(m.frfs.len());
+    let mut mul = Vec::with_capacity(m.frfs.len());
+    for g in &m.frfs {
+        let (mut a, mut u) = (Vec::with_capacity(freqs.len()), Vec::with_capacity(freqs.len()));
+        for (gi, h) in g.iter().zip(&h0) {
+            let diff: Vec<Complex64> = (0..n * n).map(|t| gi.get(t / n, t % n) - h.get(t / n, t % n)).collect();
+            a.push(sigma_max(&diff, n)?);
+            let g0m: Vec<Complex64> = (0..n * n).map(|t| h.get(t / n, t % n)).collect();
+            let rel = uncertainty::frf::complex_right_divide(&diff, &g0m, n, n)?; // (G - G0) G0^-1
+            u.push(sigma_max(&rel, n)?);
+        }
+        add.push(a);
+        mul.push(u);
+    }
+    let train_runs = m.frfs.len() - m.frfs.len() / 4;
     let (additive, calibrated) = bound_for(&add, &freqs, train_runs, opt)?;
     let (multiplicative, _) = bound_for(&mul, &freqs, train_runs, opt)?;
     Ok(StudyResult { freqs, train_runs, additive, multiplicative, calibrated })
+}
+
+/// Measures and analyses against `opt.model`.
+pub fn run_study(cfg: &RigConfig, opt: &StudyOptions, progress: &(dyn Fn() + Sync)) -> Result<StudyResult> {
+    let m = measure(cfg, opt.runs, progress)?;
+    analyse(cfg, &m, opt)
 }
