@@ -167,3 +167,36 @@ fn bad_input_gives_typed_errors() {
     let mut s = vec![3.0, 1.0, 2.0];
     assert_eq!(conformal_quantile(&mut s, 0.5).unwrap(), 2.0, "ceil(4 * 0.5) = 2nd smallest");
 }
+
+#[test]
+fn skewed_noise_quantiles_and_mean_are_recovered() {
+    // y = sin x + (0.1 + 0.1 x) (E - 1), E ~ Exp(1): skewed, zero mean; the true q-quantile
+    // is sin x + (0.1 + 0.1 x) (-ln(1 - q) - 1). Measured (5000 points, 20 neurons): MAE
+    // 0.025 for the mean, 0.072 for q = 0.9; tolerances twice that. The quadratic cost finds
+    // the mean (not the median, which differs by (ln 2 - 1) s(x)), the bilinear cost the
+    // quantile, not mean + z_q sd as a Gaussian reading would (checked at q = 0.1, where
+    // they differ by 0.39 s(x)).
+    let gen = |n: usize, seed: u64| {
+        let mut r = lti::rng::Xorshift64::new(seed);
+        let x: Vec<Vec<f64>> = (0..n).map(|_| vec![10.0 * r.uniform()]).collect();
+        let y: Vec<f64> = x.iter().map(|v| v[0].sin() + (0.1 + 0.1 * v[0]) * (-(r.uniform()).ln() - 1.0)).collect();
+        (x, y)
+    };
+    let (x, y) = gen(5000, 11);
+    let (xf, _) = gen(20_000, 12);
+    let err = |net: &RbfNetwork, shift: f64| xf.iter().map(|v| (net.predict(v) - (v[0].sin() + (0.1 + 0.1 * v[0]) * shift)).abs()).sum::<f64>() / xf.len() as f64;
+    let mut mean_net = RbfNetwork::place(&x, &y, &placement(20)).unwrap();
+    train_batch(&mut mean_net, &x, &y, Cost::Quadratic, 1e-8).unwrap();
+    let mut q_net = RbfNetwork::place(&x, &y, &placement(20)).unwrap();
+    train_batch(&mut q_net, &x, &y, Cost::quantile(0.9).unwrap(), 0.0).unwrap();
+    let (em, eq) = (err(&mean_net, 0.0), err(&q_net, -(0.1f64).ln() - 1.0));
+    eprintln!("skewed noise: mean MAE {em:.4}, q = 0.9 MAE {eq:.4}");
+    assert!(em < 0.05, "quadratic cost vs the true mean under skewed noise: MAE {em:.4}");
+    assert!(eq < 0.15, "bilinear cost vs the true 0.9 quantile under skewed noise: MAE {eq:.4}");
+    let mut lo_net = RbfNetwork::place(&x, &y, &placement(20)).unwrap();
+    train_batch(&mut lo_net, &x, &y, Cost::quantile(0.1).unwrap(), 0.0).unwrap();
+    let elo = err(&lo_net, -(0.9f64).ln() - 1.0);
+    let gaussian_gap = xf.iter().map(|v| ((0.1 + 0.1 * v[0]) * (-1.281_551_565_544_600_5 - (-(0.9f64).ln() - 1.0))).abs()).sum::<f64>() / xf.len() as f64;
+    eprintln!("q = 0.1: MAE {elo:.4}, Gaussian reading off by {gaussian_gap:.4}");
+    assert!(elo < 0.5 * gaussian_gap, "q = 0.1 network MAE {elo:.4} vs the Gaussian reading's error {gaussian_gap:.4}");
+}
