@@ -25,6 +25,7 @@ use lti::discretize::{c2d, Discretization};
 use lti::rng::Xorshift64;
 use lti::sim::DiscreteStepper;
 use lti::{StateSpace, TimeDomain};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// What a controller factory returns (sweeps build one controller per speed).
@@ -239,7 +240,8 @@ impl<'a> Simulator<'a> {
         let width = rotor::rpm_to_rad_s(vr.speed_bin_rpm);
         let mut bins: Vec<Bin> = if lay.modal_inputs {
             let (b0, b1) = ((rotor::rpm_to_rad_s(lo) / width).round() as i64, (rotor::rpm_to_rad_s(hi) / width).round() as i64);
-            (b0..=b1).map(|k| bin(plant, vr, k as f64 * width, dt, true)).collect::<Result<_>>()?
+            // The bins are independent: discretise them in parallel (the set-up dominates short ramps).
+            (b0..=b1).into_par_iter().map(|k| bin(plant, vr, k as f64 * width, dt, true)).collect::<Result<_>>()?
         } else {
             vec![bin(plant, vr, rotor::rpm_to_rad_s(lo), dt, false)?]
         };
