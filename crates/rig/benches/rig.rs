@@ -2,8 +2,8 @@
 //! (96-element mesh, modes to 5 kHz, nonlinear AMBs, amplifiers, anti-alias filters, 2
 //! substeps per 0.1 ms, contact checks) in closed loop with the seed's PID and with a
 //! 30-state discrete controller, at constant speed and on a 0 -> 10 krpm ramp. criterion
-//! reports the time for 0.2 s simulated: real-time factor = 0.2 s / that time. The
-//! discretisation at each speed (bin) is part of the measured time.
+//! reports the time for 0.2 s simulated: real-time factor = 0.2 s / that time, and for a 2 s
+//! run-up 0 -> 10 krpm. The discretisation at each speed (bin) is part of the measured time.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rig::controller::{DecentralizedPid, DiscreteController, PidGains, StateSpaceController};
@@ -57,6 +57,19 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+    // A run-up as a rig would do it: 0 -> 10 krpm in 2 s (the bins' set-up is amortised).
+    let runup = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 2.0).unwrap(), ..RunSpec::constant(0.0, 2.0) };
+    let mut g = c.benchmark_group("rig_2s_simulated");
+    g.sample_size(10);
+    g.bench_function("pid_runup_0_10krpm", |b| {
+        b.iter(|| {
+            let mut k = DecentralizedPid::new(PidGains::seed(), 4, DT).unwrap();
+            let r = sim.run(&mut k, &runup).unwrap();
+            assert!(r.levitated());
+            r
+        })
+    });
     g.finish();
 }
 
