@@ -59,6 +59,11 @@ impl DiscreteStepper {
         &self.xu[..self.n]
     }
 
+    /// The current state, mutable (for corrections applied between steps).
+    pub fn state_mut(&mut self) -> &mut [f64] {
+        &mut self.xu[..self.n]
+    }
+
     /// `y = C x + D u_last` at the present state without advancing (`u_last` is the input of
     /// the previous step, zero initially). Allocation-free.
     pub fn peek(&self, y: &mut [f64]) {

@@ -10,7 +10,8 @@
 //! AMB forces linearised at the bearing centre (`f = ki i - ks x`, Schweitzer & Maslen 2009,
 //! Eq. 2.30), the current amplifiers (first-order lag) and the sensors' anti-alias filters.
 //! The simulator discretises it exactly and adds the nonlinear remainder of the force law,
-//! contact, unbalance and the gyroscopic remainder on speed ramps as inputs.
+//! contact and unbalance as inputs (and, on speed ramps, a gyroscopic correction of the
+//! modal velocities).
 
 use crate::actuator::Electromagnet;
 use crate::config::{AsBuilt, VirtualRigConfig};
@@ -67,8 +68,6 @@ pub struct Layout {
     pub sens: usize,
     /// Disks.
     pub disks: usize,
-    /// Whether modal force inputs (the gyroscopic remainder) are present.
-    pub modal_inputs: bool,
 }
 
 impl Layout {
@@ -85,7 +84,7 @@ impl Layout {
         2 * self.modes + self.act + 2 * self.sens
     }
     /// Inputs: current commands `0..act`, nonlinear force remainder `act..2 act`, disk forces
-    /// (x then y per disk), gravity (one input, value 1 = standard weight), modal forces.
+    /// (x then y per disk), gravity (one input, value 1 = standard weight).
     pub fn input_force(&self) -> usize {
         self.act
     }
@@ -97,13 +96,9 @@ impl Layout {
     pub fn input_gravity(&self) -> usize {
         2 * self.act + 2 * self.disks
     }
-    /// First modal-force input (if present).
-    pub fn input_modal(&self) -> usize {
-        self.input_gravity() + 1
-    }
     /// Number of inputs.
     pub fn inputs(&self) -> usize {
-        self.input_modal() + if self.modal_inputs { self.modes } else { 0 }
+        self.input_gravity() + 1
     }
     /// Outputs: actuator displacements `0..act`, actuator velocities `act..2 act`, amplifier
     /// currents `2 act..3 act`, filtered sensor displacements `3 act..3 act + sens`.
@@ -208,8 +203,8 @@ impl RigPlant {
     }
 
     /// The signal layout of [`RigPlant::linear_part`].
-    pub fn layout(&self, modal_inputs: bool) -> Layout {
-        Layout { modes: self.modes(), act: self.phi_act.nrows(), sens: self.phi_sens.nrows(), disks: self.phi_disks.nrows() / 2, modal_inputs }
+    pub fn layout(&self) -> Layout {
+        Layout { modes: self.modes(), act: self.phi_act.nrows(), sens: self.phi_sens.nrows(), disks: self.phi_disks.nrows() / 2 }
     }
 
     /// `(ks, ki)` of actuator axis `a` (x axes first, then y).
@@ -222,8 +217,8 @@ impl RigPlant {
     /// `i' = w_a (u - i)`, and per sensor channel the Butterworth filter
     /// `w'' + sqrt 2 w_f w' + w_f^2 w = w_f^2 (Phi_s eta)`. Gravity enters as
     /// `-g Phi^T M 1_y` per unit input.
-    pub fn linear_part(&self, omega: f64, gravity_m_s2: f64, modal_inputs: bool) -> Result<StateSpace> {
-        let l = self.layout(modal_inputs);
+    pub fn linear_part(&self, omega: f64, gravity_m_s2: f64) -> Result<StateSpace> {
+        let l = self.layout();
         let (r, na, ns) = (l.modes, l.act, l.sens);
         let (n, m, p) = (l.states(), l.inputs(), l.outputs());
         let (wa, wf) = (2.0 * PI * self.amplifier_bandwidth_hz, 2.0 * PI * self.anti_alias_hz);
@@ -239,9 +234,6 @@ impl RigPlant {
                 a[(r + i, r + j)] -= omega * self.g[(i, j)];
             }
             b[(r + i, l.input_gravity())] = -gravity_m_s2 * self.gravity[i];
-            if modal_inputs {
-                b[(r + i, l.input_modal() + i)] = 1.0;
-            }
         }
         for ax in 0..na {
             let (ks, ki) = self.axis_constants(ax);
@@ -282,8 +274,8 @@ impl RigPlant {
     /// the actuators linearised at centre; continuous time, without the controller's sampling
     /// and computation delay. This is what identification should recover.
     pub fn linearisation(&self, omega: f64) -> Result<StateSpace> {
-        let full = self.linear_part(omega, 0.0, false)?;
-        let l = self.layout(false);
+        let full = self.linear_part(omega, 0.0)?;
+        let l = self.layout();
         let gains = lti::matrix::diag(&self.sensor_gain);
         let c = &gains * full.c().subrows(l.output_sensor(), l.sens);
         Ok(StateSpace::continuous(full.a().to_owned(), full.b().subcols(0, l.act).to_owned(), c, Mat::zeros(l.sens, l.act))?)

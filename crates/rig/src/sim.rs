@@ -6,7 +6,10 @@
 //! force law beyond its linearisation at centre, touchdown contact (stiff spring-damper with
 //! Coulomb friction), unbalance forces (evaluated at the substep's midpoint phase) and, on
 //! speed ramps, the gyroscopic remainder `-(Omega - Omega_bin) G eta'` with the linear part
-//! discretised at the centre of the current speed bin. The stepper's output matrix is
+//! discretised at the centre of the current speed bin; that remainder (at most half a bin,
+//! 26 rad/s by default) is applied to the modal velocities as an explicit Euler kick after
+//! each substep, `eta' += h (-(Omega - Omega_bin) G eta')`, so the ramp path steps the same
+//! matrices as the constant-speed one. The stepper's output matrix is
 //! `C A_d` (`D = C B_d`), so one matrix-vector product per substep advances the state and
 //! gives the outputs at the new state.
 //!
@@ -140,7 +143,6 @@ impl RunResult {
 /// this bin) the contact substep; each stepper advances `[x; y]` together.
 struct Bin {
     omega: f64,
-    modal: bool,
     steppers: [Option<DiscreteStepper>; 2],
 }
 
@@ -150,16 +152,16 @@ impl Bin {
     }
 }
 
-fn stepper(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, h: f64, modal: bool) -> Result<DiscreteStepper> {
-    let d = c2d(&plant.linear_part(omega, vr.gravity_m_s2, modal)?, h, Discretization::Zoh)?;
+fn stepper(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, h: f64) -> Result<DiscreteStepper> {
+    let d = c2d(&plant.linear_part(omega, vr.gravity_m_s2)?, h, Discretization::Zoh)?;
     // Outputs at the next state: y[k+1] = C (A x + B u) (see the module docs).
     let (a, b, c, _) = d.into_parts();
     let (cn, dn) = (&c * &a, &c * &b);
     Ok(DiscreteStepper::new(&StateSpace::new(a, b, cn, dn, TimeDomain::Discrete(h))?)?)
 }
 
-fn bin(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, dt: f64, modal: bool) -> Result<Bin> {
-    Ok(Bin { omega, modal, steppers: [Some(stepper(plant, vr, omega, dt / vr.substeps as f64, modal)?), None] })
+fn bin(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, dt: f64) -> Result<Bin> {
+    Ok(Bin { omega, steppers: [Some(stepper(plant, vr, omega, dt / vr.substeps as f64)?), None] })
 }
 
 /// Makes sure bin `b` has the stepper `which` (0 normal, 1 contact). Builds it on first use:
@@ -167,7 +169,7 @@ fn bin(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, dt: f64, modal: bool
 fn ensure(bins: &mut [Bin], b: usize, which: usize, plant: &RigPlant, vr: &VirtualRigConfig, dt: f64) -> Result<()> {
     if bins[b].steppers[which].is_none() {
         let subs = if which == 1 { vr.contact_substeps } else { vr.substeps };
-        bins[b].steppers[which] = Some(stepper(plant, vr, bins[b].omega, dt / subs as f64, bins[b].modal)?);
+        bins[b].steppers[which] = Some(stepper(plant, vr, bins[b].omega, dt / subs as f64)?);
     }
     Ok(())
 }
@@ -215,7 +217,8 @@ impl<'a> Simulator<'a> {
     /// data up to that moment.
     pub fn run(&self, controller: &mut dyn DiscreteController, spec: &RunSpec) -> Result<RunResult> {
         let (plant, vr, dt) = (self.plant, self.vr, self.dt);
-        let lay = plant.layout(!spec.profile.is_constant());
+        let ramp = !spec.profile.is_constant();
+        let lay = plant.layout();
         let (na, ns, r) = (lay.act, lay.sens, lay.modes);
         if controller.inputs() != ns {
             return Err(RigError::DimensionMismatch { what: "controller inputs vs rig sensor channels".into(), expected: ns, found: controller.inputs() });
@@ -238,12 +241,12 @@ impl<'a> Simulator<'a> {
         // Speed bins: one exact discretisation for a constant speed; on ramps one per bin.
         let (lo, hi) = spec.profile.range();
         let width = rotor::rpm_to_rad_s(vr.speed_bin_rpm);
-        let mut bins: Vec<Bin> = if lay.modal_inputs {
+        let mut bins: Vec<Bin> = if ramp {
             let (b0, b1) = ((rotor::rpm_to_rad_s(lo) / width).round() as i64, (rotor::rpm_to_rad_s(hi) / width).round() as i64);
             // The bins are independent: discretise them in parallel (the set-up dominates short ramps).
-            (b0..=b1).into_par_iter().map(|k| bin(plant, vr, k as f64 * width, dt, true)).collect::<Result<_>>()?
+            (b0..=b1).into_par_iter().map(|k| bin(plant, vr, k as f64 * width, dt)).collect::<Result<_>>()?
         } else {
-            vec![bin(plant, vr, rotor::rpm_to_rad_s(lo), dt, false)?]
+            vec![bin(plant, vr, rotor::rpm_to_rad_s(lo), dt)?]
         };
         let bin0 = (rotor::rpm_to_rad_s(lo) / width).round() as i64;
         let steps = (spec.duration_s / dt).round() as usize;
@@ -272,6 +275,7 @@ impl<'a> Simulator<'a> {
         let (mut t, mut theta) = (0.0f64, 0.0f64);
         let (mut cur, mut fine) = (0usize, 0usize);
         let mut scratch = vec![0.0; lay.states()];
+        let mut kick = vec![0.0; r];
         let nax = na / 2;
         for k in 0..steps {
             let rpm_now = spec.profile.rpm(t);
@@ -368,7 +372,7 @@ impl<'a> Simulator<'a> {
                     v[lay.input_disk() + ub.disk] += fx;
                     v[lay.input_disk() + lay.disks + ub.disk] += fy;
                 }
-                if lay.modal_inputs {
+                if ramp {
                     let want = ((omega / width).round() as i64 - bin0).clamp(0, bins.len() as i64 - 1) as usize;
                     if want != cur {
                         ensure(&mut bins, want, fine, plant, vr, dt)?;
@@ -376,6 +380,7 @@ impl<'a> Simulator<'a> {
                         bins[want].get(fine).set_state(&scratch)?;
                         cur = want;
                     }
+                    // Gyroscopic remainder from the velocities at the start of the substep.
                     let dw = omega - bins[cur].omega;
                     let x = bins[cur].get(fine).state();
                     for i in 0..r {
@@ -383,10 +388,20 @@ impl<'a> Simulator<'a> {
                         for j in 0..r {
                             acc += plant.g[(i, j)] * x[r + j];
                         }
-                        v[lay.input_modal() + i] = -dw * acc;
+                        kick[i] = -dw * h * acc;
                     }
                 }
                 bins[cur].get(fine).step(&v, &mut ys);
+                if ramp {
+                    let x = bins[cur].get(fine).state_mut();
+                    for i in 0..r {
+                        x[r + i] += kick[i];
+                    }
+                    // The velocity outputs follow the kicked state.
+                    for a in 0..na {
+                        ys[na + a] += (0..r).map(|i| plant.phi_act[(a, i)] * kick[i]).sum::<f64>();
+                    }
+                }
                 theta += h * omega;
                 t += h;
             }

@@ -169,17 +169,20 @@ fn ramp_through_the_speed_range_stays_levitated() {
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
     let spec = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 1.0).unwrap(), unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)], ..RunSpec::constant(0.0, 1.2) };
+    let vr2k = VirtualRigConfig { speed_bin_rpm: 2000.0, ..vr.clone() };
+    let sim = Simulator::new(&p, &vr2k, DT, 10000.0).unwrap();
     let run = sim.run(&mut pid(), &spec).unwrap();
     assert!(run.levitated(), "ramp: {:?} {:?}", run.touchdowns.first(), run.stop);
     assert!((run.rpm[5000] - 5000.0).abs() < 1.0 && *run.rpm.last().unwrap() == 10000.0);
-    // Bin width matters little: 500 rpm (default) vs 50 rpm bins give the same orbit to 1% of
-    // its peak.
+    // The gyroscopic remainder is handled: 2000 rpm bins (remainder up to 105 rad/s) and
+    // 50 rpm bins give the same orbit to 0.2% of its peak (measured 3.2e-4; without the
+    // remainder's correction the difference is 5.9e-3 and this fails).
     let vr50 = VirtualRigConfig { speed_bin_rpm: 50.0, ..vr.clone() };
     let sim50 = Simulator::new(&p, &vr50, DT, 10000.0).unwrap();
     let run50 = sim50.run(&mut pid(), &spec).unwrap();
     let peak = peak_radius(&run, 0);
     let diff = run.y.iter().zip(&run50.y).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(diff < 0.01 * peak, "bins 500 vs 50 rpm: max difference {diff:e} m of peak {peak:e} m");
+    assert!(diff < 2e-3 * peak, "bins 2000 vs 50 rpm: max difference {diff:e} m of peak {peak:e} m");
 }
 
 #[test]

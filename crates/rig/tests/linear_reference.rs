@@ -29,8 +29,8 @@ fn linear_part_equals_fe_frequency_response_with_all_modes() {
     let rotor = FeRotor::with_elements(&fe, elements).unwrap();
     assert_eq!(plant.modes(), rotor.ndof(), "every mode kept");
     let omega = rotor::rpm_to_rad_s(6000.0);
-    let lin = plant.linear_part(omega, 0.0, false).unwrap();
-    let lay = plant.layout(false);
+    let lin = plant.linear_part(omega, 0.0).unwrap();
+    let lay = plant.layout();
     let k = &(&rotor.k_shaft + &rotor.k_coupling) + &rotor.k_actuators;
     let n = rotor.ndof();
     let act_nodes: Vec<usize> = fe.actuators.iter().map(|a| rotor.node_at(a.position_m).unwrap()).collect();
