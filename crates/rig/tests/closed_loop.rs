@@ -164,13 +164,12 @@ fn substep_convergence() {
 
 #[test]
 fn ramp_through_the_speed_range_stays_levitated() {
-    // 0 -> 10 krpm in 1 s through 21 speed bins; the gyroscopic remainder is stepped.
-    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    // 0 -> 10 krpm in 1 s through 6 speed bins of 2000 rpm; the gyroscopic remainder is
+    // applied as a velocity kick.
+    let vr = VirtualRigConfig { fe_elements: 48, speed_bin_rpm: 2000.0, ..VirtualRigConfig::default() };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
     let spec = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 1.0).unwrap(), unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)], ..RunSpec::constant(0.0, 1.2) };
-    let vr2k = VirtualRigConfig { speed_bin_rpm: 2000.0, ..vr.clone() };
-    let sim = Simulator::new(&p, &vr2k, DT, 10000.0).unwrap();
     let run = sim.run(&mut pid(), &spec).unwrap();
     assert!(run.levitated(), "ramp: {:?} {:?}", run.touchdowns.first(), run.stop);
     assert!((run.rpm[5000] - 5000.0).abs() < 1.0 && *run.rpm.last().unwrap() == 10000.0);
