@@ -89,46 +89,67 @@ fn numbered(header: &[String], prefix: char) -> Vec<String> {
     v.into_iter().map(|x| x.1).collect()
 }
 
-/// Parses CSV text into [`IoData`].
-pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
+/// The header (line number, names) and the data lines of a CSV text (`#` comments and
+/// blank lines skipped).
+fn header_and_lines(text: &str) -> Result<(usize, Vec<String>, Vec<(usize, &str)>)> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (hline, header) = lines.next().ok_or(IdentError::Csv { line: 1, column: "-".into(), reason: "no header line".into() })?;
-    let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-    let find = |name: &str| header.iter().position(|h| h == name).ok_or_else(|| IdentError::Csv { line: hline + 1, column: name.into(), reason: format!("missing column (header has {})", header.join(",")) });
+    Ok((hline + 1, header.split(',').map(|s| s.trim().to_string()).collect(), lines.map(|(i, l)| (i + 1, l)).collect()))
+}
+
+/// The index of column `name`, or a typed error naming it.
+fn find(header: &[String], hline: usize, name: &str) -> Result<usize> {
+    header.iter().position(|h| h == name).ok_or_else(|| IdentError::Csv { line: hline, column: name.into(), reason: format!("missing column (header has {})", header.join(",")) })
+}
+
+/// The values of columns `idx` of every data line (one vector per index) and the lines'
+/// numbers; ragged rows, non-numbers and non-finite values are errors naming line and column.
+fn read_rows(header: &[String], lines: &[(usize, &str)], idx: &[usize]) -> Result<(Vec<usize>, Vec<Vec<f64>>)> {
+    let mut cols = vec![Vec::with_capacity(lines.len()); idx.len()];
+    let mut numbers = Vec::with_capacity(lines.len());
+    for &(ln, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != header.len() {
+            return Err(IdentError::Csv { line: ln, column: "-".into(), reason: format!("{} cells, the header has {}", cells.len(), header.len()) });
+        }
+        for (c, &j) in idx.iter().enumerate() {
+            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv { line: ln, column: header[j].clone(), reason: format!("not a number: {:?}", cells[j]) })?;
+            if !v.is_finite() {
+                return Err(IdentError::Csv { line: ln, column: header[j].clone(), reason: format!("non-finite value {v}") });
+            }
+            cols[c].push(v);
+        }
+        numbers.push(ln);
+    }
+    Ok((numbers, cols))
+}
+
+/// Interleaves columns into sample-major order.
+fn interleave(cols: &[Vec<f64>]) -> Vec<f64> {
+    let n = cols.first().map_or(0, |c| c.len());
+    (0..n).flat_map(|k| cols.iter().map(move |c| c[k])).collect()
+}
+
+/// Parses CSV text into [`IoData`].
+pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
+    let (hline, header, lines) = header_and_lines(text)?;
     let inputs = if cols.inputs.is_empty() { numbered(&header, 'u') } else { cols.inputs.clone() };
     let outputs = if cols.outputs.is_empty() { numbered(&header, 'y') } else { cols.outputs.clone() };
     if inputs.is_empty() || outputs.is_empty() {
-        return Err(IdentError::Csv { line: hline + 1, column: "u1 / y1".into(), reason: "no input or output columns (name them, or use u1.., y1..)".into() });
+        return Err(IdentError::Csv { line: hline, column: "u1 / y1".into(), reason: "no input or output columns (name them, or use u1.., y1..)".into() });
     }
-    let ti = find(cols.time.as_deref().unwrap_or("t"))?;
-    let ui: Vec<usize> = inputs.iter().map(|c| find(c)).collect::<Result<_>>()?;
-    let yi: Vec<usize> = outputs.iter().map(|c| find(c)).collect::<Result<_>>()?;
     let exc = if cols.excitation.is_empty() { numbered(&header, 'r') } else { cols.excitation.clone() };
-    let ri: Vec<usize> = if exc.len() == inputs.len() { exc.iter().map(|c| find(c)).collect::<Result<_>>()? } else { Vec::new() };
-    let (mut t, mut u, mut y, mut r) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != header.len() {
-            return Err(IdentError::Csv { line: ln + 1, column: "-".into(), reason: format!("{} cells, the header has {}", cells.len(), header.len()) });
-        }
-        let cell = |j: usize| -> Result<f64> {
-            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("not a number: {:?}", cells[j]) })?;
-            if !v.is_finite() {
-                return Err(IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("non-finite value {v}") });
-            }
-            Ok(v)
-        };
-        t.push((ln + 1, cell(ti)?));
-        for &j in &ui {
-            u.push(cell(j)?);
-        }
-        for &j in &yi {
-            y.push(cell(j)?);
-        }
-        for &j in &ri {
-            r.push(cell(j)?);
-        }
+    let exc = if exc.len() == inputs.len() { exc } else { Vec::new() };
+    let mut idx = vec![find(&header, hline, cols.time.as_deref().unwrap_or("t"))?];
+    for name in inputs.iter().chain(&outputs).chain(&exc) {
+        idx.push(find(&header, hline, name)?);
     }
+    let (numbers, values) = read_rows(&header, &lines, &idx)?;
+    let (nu, ny) = (inputs.len(), outputs.len());
+    let t: Vec<(usize, f64)> = numbers.into_iter().zip(values[0].iter().copied()).collect();
+    let u = interleave(&values[1..1 + nu]);
+    let y = interleave(&values[1 + nu..1 + nu + ny]);
+    let r = interleave(&values[1 + nu + ny..]);
     if t.len() < 2 {
         return Err(IdentError::NotEnoughData { what: "CSV data rows".into(), needed: 2, have: t.len() });
     }
@@ -138,37 +159,17 @@ pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
         let step = w[1].1 - w[0].1;
         if (step - dt).abs() > 1e-3 * dt.abs() {
             // 0.1%: logs print t with a few digits (the rig: 7 decimals, 5e-8 s of rounding).
-            
-            return Err(IdentError::Csv { line: w[1].0, column: header[ti].clone(), reason: format!("non-uniform sample time: step {step:e} s, mean {dt:e} s") });
+            return Err(IdentError::Csv { line: w[1].0, column: header[idx[0]].clone(), reason: format!("non-uniform sample time: step {step:e} s, mean {dt:e} s") });
         }
     }
-    let d = IoData::new(dt, inputs.len(), outputs.len(), u, y)?;
-    if ri.is_empty() { Ok(d) } else { d.with_excitation(r) }
+    let d = IoData::new(dt, nu, ny, u, y)?;
+    if exc.is_empty() { Ok(d) } else { d.with_excitation(r) }
 }
 
 /// Reads the named columns of a CSV text with a header (`#` comment lines skipped) into one
 /// vector per name. Errors name the line and the column.
 pub fn read_columns(text: &str, names: &[String]) -> Result<Vec<Vec<f64>>> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) = lines.next().ok_or(IdentError::Csv { line: 1, column: "-".into(), reason: "no header line".into() })?;
-    let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| header.iter().position(|h| h == n).ok_or_else(|| IdentError::Csv { line: hline + 1, column: n.clone(), reason: format!("missing column (header has {})", header.join(",")) }))
-        .collect::<Result<_>>()?;
-    let mut cols = vec![Vec::new(); names.len()];
-    for (ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != header.len() {
-            return Err(IdentError::Csv { line: ln + 1, column: "-".into(), reason: format!("{} cells, the header has {}", cells.len(), header.len()) });
-        }
-        for (c, &j) in idx.iter().enumerate() {
-            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("not a number: {:?}", cells[j]) })?;
-            if !v.is_finite() {
-                return Err(IdentError::Csv { line: ln + 1, column: header[j].clone(), reason: format!("non-finite value {v}") });
-            }
-            cols[c].push(v);
-        }
-    }
-    Ok(cols)
+    let (hline, header, lines) = header_and_lines(text)?;
+    let idx: Vec<usize> = names.iter().map(|n| find(&header, hline, n)).collect::<Result<_>>()?;
+    Ok(read_rows(&header, &lines, &idx)?.1)
 }
