@@ -176,6 +176,67 @@ impl StateSpace {
         Ok(())
     }
 
+    /// Diagonal state scaling `x = diag(d) z` (powers of two, so exact) that balances the row
+    /// and column norms of `[A, B; C, 0]` over the states, as SLICOT `TB01ID` does: Parlett &
+    /// Reinsch's iteration (Numer. Math. 13, 1969) restricted to the state indices. Returns the
+    /// scaled system and `d`. Transfer function and eigenvalues are unchanged; Riccati and
+    /// LMI solvers see entries of comparable size.
+    pub fn balance_states(&self) -> Result<(StateSpace, Vec<f64>)> {
+        let n = self.order();
+        let (mut a, mut b, mut c) = (self.a.clone(), self.b.clone(), self.c.clone());
+        let mut d = vec![1.0; n];
+        for _sweep in 0..100 {
+            let mut changed = false;
+            for i in 0..n {
+                let mut col = 0.0;
+                let mut row = 0.0;
+                for j in 0..n {
+                    if j != i {
+                        col += a[(j, i)].abs();
+                        row += a[(i, j)].abs();
+                    }
+                }
+                for j in 0..c.nrows() {
+                    col += c[(j, i)].abs();
+                }
+                for j in 0..b.ncols() {
+                    row += b[(i, j)].abs();
+                }
+                if col == 0.0 || row == 0.0 {
+                    continue;
+                }
+                // f = 2^k closest to sqrt(row / col): column i times f, row i divided by f.
+                let k = (0.5 * (row / col).log2()).round();
+                if k.abs() < 1.0 {
+                    continue;
+                }
+                let f = 2f64.powi(k as i32);
+                // Only accept steps that reduce row + col noticeably (Parlett-Reinsch 0.95 rule).
+                if col * f + row / f >= 0.95 * (col + row) {
+                    continue;
+                }
+                changed = true;
+                d[i] *= f;
+                for j in 0..n {
+                    a[(j, i)] *= f;
+                    a[(i, j)] /= f;
+                }
+                for j in 0..c.nrows() {
+                    c[(j, i)] *= f;
+                }
+                for j in 0..b.ncols() {
+                    b[(i, j)] /= f;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut sys = Self::new(a, b, c, self.d.clone(), self.domain)?;
+        sys.names = self.names.clone();
+        Ok((sys, d))
+    }
+
     /// State transformation `x = T z`: `(T^-1 A T, T^-1 B, C T, D)`.
     pub fn transform(&self, t: &Mat<f64>) -> Result<StateSpace> {
         check_shape("state transformation T", t.as_ref(), self.order(), self.order())?;

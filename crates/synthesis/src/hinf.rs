@@ -1,0 +1,224 @@
+//! H-infinity output-feedback synthesis: options, the gamma iteration, and the certified
+//! result. The Riccati method is [`crate::riccati`] on the normalised plant of
+//! [`crate::normalize`]; the LMI method is [`crate::lmi`].
+//!
+//! Gamma iteration (bisection in log gamma, as in ZDG 1996 Sec. 16.9, with a bracket that is
+//! sound at both ends): the lower end is the `D11` bound (condition i of ZDG Thm 17.1), or,
+//! when that is zero, found by decades below the upper end; the upper end is the closed-loop
+//! norm achieved by the H2 (LQG) controller, a gamma some controller provably reaches. Each
+//! step solves the two Riccati equations at the geometric midpoint. The controller is then
+//! built at `gamma_opt (1 + suboptimality)` (default 1 %), where `Z = (I - gamma^-2 Y X)^-1`
+//! is well conditioned, and certified on the original plant.
+
+use crate::certificate::{certify, Certificate, CERTIFICATE_TOL};
+use crate::error::{Result, SynthesisError};
+use crate::normalize::{normalize, Normalized};
+use crate::plant::GeneralizedPlant;
+use crate::riccati::{central_controller, d11_bound, h2_controller, test_gamma, GammaTest, RiccatiPair};
+use lti::connect::{feedback, FeedbackSign};
+use lti::norms::hinf_norm;
+use lti::StateSpace;
+use serde::{Deserialize, Serialize};
+
+/// Synthesis method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Glover-Doyle two-Riccati formulas with gamma bisection.
+    Riccati,
+    /// Linear matrix inequalities (Gahinet & Apkarian 1994) solved by clarabel.
+    Lmi,
+}
+
+/// Options of [`hinfsyn`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HinfOptions {
+    /// Method.
+    pub method: Method,
+    /// Relative width of the final gamma bracket (default 1e-4).
+    pub gamma_tol: f64,
+    /// The controller is designed at `gamma_opt (1 + suboptimality)` (default 0.01).
+    pub suboptimality: f64,
+    /// Design at exactly this gamma instead of the optimum (error with the bracket when it
+    /// is not achievable).
+    pub target_gamma: Option<f64>,
+    /// Relative tolerance of the certificate (default [`CERTIFICATE_TOL`]).
+    pub certificate_tol: f64,
+}
+
+impl Default for HinfOptions {
+    fn default() -> Self {
+        HinfOptions { method: Method::Riccati, gamma_tol: 1e-4, suboptimality: 0.01, target_gamma: None, certificate_tol: CERTIFICATE_TOL }
+    }
+}
+
+impl HinfOptions {
+    fn validate(&self) -> Result<()> {
+        if !(self.gamma_tol > 0.0 && self.gamma_tol <= 0.5) {
+            return Err(SynthesisError::invalid("gamma_tol", self.gamma_tol, "(0, 0.5]"));
+        }
+        if !(self.suboptimality >= 0.0 && self.suboptimality <= 10.0) {
+            return Err(SynthesisError::invalid("suboptimality", self.suboptimality, "[0, 10]"));
+        }
+        if let Some(g) = self.target_gamma {
+            if !(g > 0.0 && g.is_finite()) {
+                return Err(SynthesisError::invalid("target_gamma", g, "a positive finite number"));
+            }
+        }
+        if !(self.certificate_tol >= 0.0 && self.certificate_tol < 1.0) {
+            return Err(SynthesisError::invalid("certificate_tol", self.certificate_tol, "[0, 1)"));
+        }
+        Ok(())
+    }
+}
+
+/// A certified H-infinity controller.
+#[derive(Debug, Clone)]
+pub struct HinfSynthesis {
+    /// The controller, `u = K y`.
+    pub controller: StateSpace,
+    /// Smallest gamma proven achievable (upper end of the final bracket).
+    pub gamma_opt: f64,
+    /// Largest gamma proven not achievable (lower end of the final bracket).
+    pub gamma_lower: f64,
+    /// The gamma the controller was designed for.
+    pub gamma: f64,
+    /// The independent check.
+    pub certificate: Certificate,
+    /// Existence tests (Riccati pairs or SDP solves) performed.
+    pub iterations: usize,
+    /// The method used.
+    pub method: Method,
+}
+
+/// Designs a certified H-infinity controller for `plant`.
+pub fn hinfsyn(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<HinfSynthesis> {
+    opts.validate()?;
+    match opts.method {
+        Method::Riccati => riccati_synthesis(plant, opts),
+        Method::Lmi => crate::lmi::lmi_synthesis(plant, opts),
+    }
+}
+
+/// A bracket `[lower, upper]` of the optimal gamma with the feasible pair at `upper`.
+struct Bracket {
+    lower: f64,
+    upper: f64,
+    at_upper: Option<RiccatiPair>,
+    tests: usize,
+}
+
+fn bisect(nz: &Normalized, tol: f64) -> Result<Bracket> {
+    let b = &nz.blocks;
+    let d11 = d11_bound(b)?;
+    let mut tests = 0;
+    // Upper end: the closed-loop norm of the H2 controller (any stabilising controller
+    // bounds the optimum from above).
+    let k2 = h2_controller(b)?;
+    let cl2 = lti::connect::lft_lower(&normalized_system(nz)?, &k2)?;
+    let mut upper = hinf_norm(&cl2)?.norm.max(d11) * (1.0 + 1e-6) + f64::MIN_POSITIVE;
+    let mut at_upper = None;
+    for _ in 0..20 {
+        tests += 1;
+        let (t, pair) = test_gamma(b, upper, d11)?;
+        if t == GammaTest::Feasible {
+            at_upper = pair;
+            break;
+        }
+        upper *= 2.0;
+    }
+    if at_upper.is_none() {
+        return Err(SynthesisError::InfeasibleGamma { requested: upper, lower: 0.0, upper: f64::INFINITY });
+    }
+    let mut lower = d11;
+    if lower == 0.0 {
+        // Decades below the upper end until a test fails.
+        let mut g = upper / 10.0;
+        loop {
+            tests += 1;
+            let (t, pair) = test_gamma(b, g, d11)?;
+            if t != GammaTest::Feasible || g < 1e-12 * upper {
+                lower = if t == GammaTest::Feasible { 0.0 } else { g };
+                if t == GammaTest::Feasible {
+                    upper = g;
+                    at_upper = pair;
+                }
+                break;
+            }
+            upper = g;
+            at_upper = pair;
+            g /= 10.0;
+        }
+    }
+    while upper > lower * (1.0 + tol) && lower > 0.0 {
+        let mid = (upper * lower).sqrt();
+        tests += 1;
+        let (t, pair) = test_gamma(b, mid, d11)?;
+        if t == GammaTest::Feasible {
+            upper = mid;
+            at_upper = pair;
+        } else {
+            lower = mid;
+        }
+    }
+    Ok(Bracket { lower, upper, at_upper, tests })
+}
+
+/// The normalised plant as one system (for the H2 controller's norm).
+fn normalized_system(nz: &Normalized) -> Result<StateSpace> {
+    let b = nz.blocks.clone();
+    Ok(GeneralizedPlant::from_blocks(b, lti::TimeDomain::Continuous)?.system().clone())
+}
+
+/// Undoes the normalisation: the loop shift for `D22` (`K = K0 (I + D22 K0)^-1`, `K0` with
+/// `D22` in negative feedback) and the control / measurement scalings.
+fn denormalize(nz: &Normalized, k0: &StateSpace) -> Result<StateSpace> {
+    let k_shift = if nz.d22.norm_max() == 0.0 {
+        k0.clone()
+    } else {
+        // K = K0 (I + D22 K0)^-1: K0 in the forward path, D22 fed back negatively.
+        let d22 = StateSpace::gain(nz.d22.clone(), k0.domain())?;
+        feedback(k0, &d22, FeedbackSign::Negative)?
+    };
+    let (a, b, c, d) = k_shift.into_parts();
+    Ok(StateSpace::continuous(a, &b * &nz.y_map, &nz.u_map * &c, &nz.u_map * &d * &nz.y_map)?)
+}
+
+fn riccati_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<HinfSynthesis> {
+    let nz = normalize(plant)?;
+    let d11 = d11_bound(&nz.blocks)?;
+    let (lower, upper, design, tests) = match opts.target_gamma {
+        Some(g) => {
+            let (t, pair) = test_gamma(&nz.blocks, g, d11)?;
+            match pair {
+                Some(p) if t == GammaTest::Feasible => (0.0, g, p, 1),
+                _ => {
+                    let br = bisect(&nz, opts.gamma_tol)?;
+                    return Err(SynthesisError::InfeasibleGamma { requested: g, lower: br.lower, upper: br.upper });
+                }
+            }
+        }
+        None => {
+            let br = bisect(&nz, opts.gamma_tol)?;
+            let g = br.upper * (1.0 + opts.suboptimality);
+            let mut tests = br.tests;
+            let pair = if opts.suboptimality == 0.0 {
+                br.at_upper.expect("bracket holds the feasible pair")
+            } else {
+                tests += 1;
+                match test_gamma(&nz.blocks, g, d11)? {
+                    (GammaTest::Feasible, Some(p)) => p,
+                    // Feasibility is monotone in gamma; a failure above a feasible gamma is
+                    // numerical. Fall back to the pair at the bracket's upper end.
+                    _ => br.at_upper.expect("bracket holds the feasible pair"),
+                }
+            };
+            (br.lower, br.upper, pair, tests)
+        }
+    };
+    let k0 = central_controller(&nz.blocks, &design)?;
+    let k = denormalize(&nz, &k0)?;
+    let certificate = certify(plant, &k, design.gamma, opts.certificate_tol)?;
+    Ok(HinfSynthesis { controller: k, gamma_opt: upper, gamma_lower: lower, gamma: design.gamma, certificate, iterations: tests, method: Method::Riccati })
+}
+

@@ -1,0 +1,23 @@
+//! # synthesis — robust controller synthesis for amb
+//!
+//! Seed Sec. 3.1-3.3 (the dissertation designs its "nominal" H-infinity controllers with the
+//! MATLAB LMI toolbox): generalized plants ([`plant`]), H-infinity output-feedback synthesis
+//! by the Glover-Doyle Riccati formulas for general `D11` ([`riccati`], with the normalisation
+//! of [`normalize`]) and by LMIs ([`lmi`], Gahinet & Apkarian 1994 / Scherer, Gahinet &
+//! Chilali 1997, solved by clarabel), and independent certificates ([`certificate`]).
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod plant;
+mod normalize;
+pub mod riccati;
+mod sdp;
+pub mod lmi;
+pub mod certificate;
+pub mod hinf;
+
+pub use certificate::{certify, Certificate};
+pub use error::{Assumption, Result, SynthesisError};
+pub use hinf::{hinfsyn, HinfOptions, HinfSynthesis, Method};
+pub use plant::{GeneralizedPlant, PlantFile};
