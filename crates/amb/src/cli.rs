@@ -24,6 +24,25 @@ pub enum Command {
     /// The virtual MBRotor rig (closed-loop simulation).
     #[command(subcommand)]
     Rig(RigCommand),
+    /// Robust controller synthesis (seed Sec. 3.1-3.3).
+    #[command(subcommand)]
+    Synth(SynthCommand),
+    /// Independent check of a controller on a generalized plant: closed-loop poles and
+    /// ||F_l(P, K)||_inf <= gamma (1 + 1e-6). Exits with status 2 when it fails.
+    Certify {
+        /// Controller file from `amb synth hinf --out`, or a state-space JSON (then --gamma).
+        #[arg(long)]
+        controller: PathBuf,
+        /// Generalized plant JSON {"A","B1","B2","C1","C2","D11","D12","D21","D22","nmeas","ncon"}.
+        #[arg(long)]
+        plant: PathBuf,
+        /// The bound to check (default: the controller file's design gamma).
+        #[arg(long)]
+        gamma: Option<f64>,
+        /// JSON output (gamma, norm, peak_rad_s, spectral_abscissa, order).
+        #[arg(long)]
+        json: bool,
+    },
     /// Campbell diagram of the FE rotor on its (PID-equivalent) bearings, with critical speeds.
     Campbell {
         /// Rig config TOML with an [fe] section (default: the embedded rigs/mbrotor.toml).
@@ -159,6 +178,37 @@ pub enum ModelCommand {
         #[arg(long, default_value_t = 6)]
         modes: usize,
         /// JSON output (free_free_hz, modes, a, b, c, d).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `amb synth ...`.
+#[derive(Subcommand)]
+pub enum SynthCommand {
+    /// H-infinity output-feedback synthesis on a generalized plant JSON
+    /// {"A","B1","B2","C1","C2","D11","D12","D21","D22","nmeas","ncon"} (inputs [w; u],
+    /// outputs [z; y], u = K y). The controller is always certified before it is written.
+    Hinf {
+        /// The generalized plant file (e.g. ../shared/problems/p1-amb-mixsyn.json).
+        #[arg(long)]
+        plant: PathBuf,
+        /// Method.
+        #[arg(long, value_enum, default_value = "riccati")]
+        method: crate::synth_commands::MethodArg,
+        /// Relative width of the final gamma bracket.
+        #[arg(long, default_value_t = 1e-4)]
+        gamma_tol: f64,
+        /// Design the controller at gamma_opt (1 + this) (well-conditioned; 0 = at the optimum).
+        #[arg(long, default_value_t = 0.01)]
+        suboptimality: f64,
+        /// Design at this gamma instead (error with the optimum's bracket if not achievable).
+        #[arg(long)]
+        gamma: Option<f64>,
+        /// Write the controller (JSON with its certificate).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// JSON output (gamma, gamma_opt, certified_norm, elapsed_s, controller_order, ...).
         #[arg(long)]
         json: bool,
     },

@@ -15,6 +15,7 @@ mod reproduce_ident;
 mod reproduce_rig;
 mod reproduce_uncertainty;
 mod rig_commands;
+mod synth_commands;
 mod uncertainty_commands;
 mod uncertainty_study;
 
@@ -93,6 +94,16 @@ fn main() -> ExitCode {
         cli::Command::Uncertainty(cli::UncertaintyCommand::Identify { model, runs, quantile, order, form, out, plot, config, json }) => {
             uncertainty_commands::identify(*model, *runs, *quantile, *order, *form, out.as_deref(), plot.as_deref(), config.as_deref(), *json)
         }
+        cli::Command::Synth(cli::SynthCommand::Hinf { plant, method, gamma_tol, suboptimality, gamma, out, json }) => synth_commands::hinf(&synth_commands::HinfArgs {
+            plant,
+            method: *method,
+            gamma_tol: *gamma_tol,
+            suboptimality: *suboptimality,
+            gamma: *gamma,
+            out: out.as_deref(),
+            json: *json,
+        }),
+        cli::Command::Certify { controller, plant, gamma, json } => synth_commands::certify_cmd(controller, plant, *gamma, *json),
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };
     match res {

@@ -291,3 +291,32 @@ fn uncertainty_identify_writes_a_weight_and_plots() {
     assert_eq!(code, 2);
     assert!(err.contains("--runs"), "{err}");
 }
+
+#[test]
+fn synth_hinf_certify_and_infeasible_gamma() {
+    let dir = tempfile::tempdir().unwrap();
+    let plant = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");
+    let k = dir.path().join("k.json");
+    let (code, out, err) = amb(&["synth", "hinf", "--plant", plant, "--out", k.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let g = v["gamma_opt"].as_f64().unwrap();
+    // python-control / SB10AD: 2.399819 on this plant.
+    assert!((g / 2.399819 - 1.0).abs() < 2e-4, "gamma_opt {g}");
+    for key in ["gamma", "certified_norm", "elapsed_s", "controller_order"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!(v["certified_norm"].as_f64().unwrap() <= v["gamma"].as_f64().unwrap() * (1.0 + 1e-6));
+    let (code, out, err) = amb(&["certify", "--controller", k.to_str().unwrap(), "--plant", plant, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let c: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(c["spectral_abscissa"].as_f64().unwrap() < 0.0);
+    // Below the achieved norm the certificate fails with exit code 2 and says why.
+    let (code, _, err) = amb(&["certify", "--controller", k.to_str().unwrap(), "--plant", plant, "--gamma", "2.0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("exceeds gamma"), "{err}");
+    let (code, _, err) = amb(&["synth", "hinf", "--plant", plant, "--gamma", "1.5"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("not achievable") && err.contains("2.3997"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

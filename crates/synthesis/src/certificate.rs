@@ -9,18 +9,20 @@ use crate::plant::GeneralizedPlant;
 use lti::analysis::poles;
 use lti::norms::linf_norm;
 use lti::StateSpace;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The evidence that a controller achieves its gamma.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
     /// The bound the controller was designed for.
     pub gamma: f64,
     /// `||F_l(P, K)||_inf`, computed independently.
     pub norm: f64,
-    /// Frequency of the peak (rad/s; infinite when at infinite frequency).
-    pub peak_rad_s: f64,
-    /// Largest real part of the closed-loop poles (must be negative).
+    /// Frequency of the peak (rad/s); `None` when the peak is at infinite frequency or the
+    /// norm could not be evaluated.
+    pub peak_rad_s: Option<f64>,
+    /// Largest real part of the closed-loop poles (must be negative; `-f64::MAX` for a
+    /// static loop).
     pub spectral_abscissa: f64,
     /// Closed-loop order.
     pub order: usize,
@@ -51,8 +53,8 @@ pub fn evaluate(plant: &GeneralizedPlant, k: &StateSpace, gamma: f64) -> Result<
     let pl = poles(&cl)?;
     let spectral_abscissa = pl.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     let (norm, peak_rad_s) = match linf_norm(&cl) {
-        Ok(p) => (p.norm, p.peak_rad_s),
-        Err(_) => (f64::INFINITY, f64::NAN),
+        Ok(p) => (p.norm, p.peak_rad_s.is_finite().then_some(p.peak_rad_s)),
+        Err(_) => (f64::INFINITY, None),
     };
-    Ok(Certificate { gamma, norm, peak_rad_s, spectral_abscissa: if pl.is_empty() { f64::NEG_INFINITY } else { spectral_abscissa }, order: cl.order() })
+    Ok(Certificate { gamma, norm, peak_rad_s, spectral_abscissa: if pl.is_empty() { -f64::MAX } else { spectral_abscissa }, order: cl.order() })
 }

@@ -114,11 +114,18 @@ fn bisect(nz: &Normalized, tol: f64) -> Result<Bracket> {
     let mut tests = 0;
     // Upper end: the closed-loop norm of the H2 controller (any stabilising controller
     // bounds the optimum from above).
-    let k2 = h2_controller(b)?;
-    let cl2 = lti::connect::lft_lower(&normalized_system(nz)?, &k2)?;
-    let mut upper = hinf_norm(&cl2)?.norm.max(d11) * (1.0 + 1e-6) + f64::MIN_POSITIVE;
+    // If the H2 design fails numerically (it needs the same assumptions, already checked),
+    // start from max(10 D11 bound, 1) and double.
+    let h2_bound = h2_controller(b).and_then(|k2| {
+        let cl2 = lti::connect::lft_lower(&normalized_system(nz)?, &k2)?;
+        Ok(hinf_norm(&cl2)?.norm)
+    });
+    let mut upper = match h2_bound {
+        Ok(g) => g.max(d11) * (1.0 + 1e-6) + f64::MIN_POSITIVE,
+        Err(_) => (10.0 * d11).max(1.0),
+    };
     let mut at_upper = None;
-    for _ in 0..20 {
+    for _ in 0..60 {
         tests += 1;
         let (t, pair) = test_gamma(b, upper, d11)?;
         if t == GammaTest::Feasible {
@@ -150,15 +157,49 @@ fn bisect(nz: &Normalized, tol: f64) -> Result<Bracket> {
             g /= 10.0;
         }
     }
+    // Safeguarded regula falsi (Illinois variant, Dowell & Jarratt 1971) on the coupling
+    // condition f(gamma) = rho(X Y) / gamma^2 - 1, which is smooth near the optimum when (iv)
+    // is the active condition (the usual case: p1, mixed sensitivity); geometric bisection
+    // whenever an end failed on (i)-(iii) and so has no value of f.
+    let mut f_hi = at_upper.as_ref().map(|p| p.coupling - 1.0);
+    let mut f_lo: Option<f64> = None;
+    let mut side = 0i8;
     while upper > lower * (1.0 + tol) && lower > 0.0 {
-        let mid = (upper * lower).sqrt();
+        let geo = (upper * lower).sqrt();
+        let mid = match (f_lo, f_hi) {
+            (Some(fl), Some(fh)) if fl > 0.0 && fh < 0.0 => {
+                let g = (lower * fh - upper * fl) / (fh - fl);
+                // Keep the step inside the bracket by a quarter of the tolerance.
+                let margin = 0.25 * tol * lower;
+                g.clamp(lower + margin, upper - margin)
+            }
+            _ => geo,
+        };
         tests += 1;
         let (t, pair) = test_gamma(b, mid, d11)?;
-        if t == GammaTest::Feasible {
-            upper = mid;
-            at_upper = pair;
-        } else {
-            lower = mid;
+        match (t, pair) {
+            (GammaTest::Feasible, Some(p)) => {
+                upper = mid;
+                f_hi = Some(p.coupling - 1.0);
+                at_upper = Some(p);
+                if side == 1 {
+                    f_lo = f_lo.map(|v| 0.5 * v);
+                }
+                side = 1;
+            }
+            (GammaTest::Coupling(r), _) => {
+                lower = mid;
+                f_lo = Some(r - 1.0);
+                if side == -1 {
+                    f_hi = f_hi.map(|v| 0.5 * v);
+                }
+                side = -1;
+            }
+            _ => {
+                lower = mid;
+                f_lo = None;
+                side = 0;
+            }
         }
     }
     Ok(Bracket { lower, upper, at_upper, tests })

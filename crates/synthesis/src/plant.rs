@@ -218,3 +218,49 @@ impl PlantFile {
         GeneralizedPlant::from_blocks(b, TimeDomain::Continuous)
     }
 }
+
+/// A seeded random test plant with `n` states and `(m1, m2, p1, p2) = (3, 2, 3, 2)`, shaped
+/// like a flexible structure: `A` block diagonal in real modal form, modes
+/// `[[s, w], [-w, s]]` with `w` log-uniform in 1..1000 rad/s and damping `zeta = -s / w`
+/// uniform in -0.05..0.3 (about one mode in seven unstable; a real pole when `n` is odd);
+/// `B`, `C` uniform in +-1; `D12 = [0; R12]`, `D21 = [0, R21]` with `R = 2 I + U(-1, 1)`
+/// (invertible); `D11`, `D22` uniform in +-0.3. All assumptions hold generically. For property
+/// tests and benchmarks.
+pub fn random_plant(seed: u64, n: usize) -> Result<GeneralizedPlant> {
+    let mut r = lti::rng::Xorshift64::new(seed);
+    let mut u = move || r.uniform();
+    let g = |rows: usize, cols: usize, s: f64, u: &mut dyn FnMut() -> f64| Mat::from_fn(rows, cols, |_, _| s * (u() - 0.5) * 2.0);
+    let (m1, m2, p1, p2) = (3, 2, 3, 2);
+    let mut a = Mat::<f64>::zeros(n, n);
+    let mut k = 0;
+    while k < n {
+        let w = 10f64.powf(3.0 * u());
+        let zeta = -0.05 + 0.35 * u();
+        if k + 1 < n {
+            a[(k, k)] = -zeta * w;
+            a[(k + 1, k + 1)] = -zeta * w;
+            a[(k, k + 1)] = w;
+            a[(k + 1, k)] = -w;
+            k += 2;
+        } else {
+            a[(k, k)] = -zeta * w;
+            k += 1;
+        }
+    }
+    let r12 = g(m2, m2, 1.0, &mut u) + lti::matrix::eye(m2) * faer::Scale(2.0);
+    let r21 = g(p2, p2, 1.0, &mut u) + lti::matrix::eye(p2) * faer::Scale(2.0);
+    let d12 = block(&[vec![Some(Mat::<f64>::zeros(p1 - m2, m2).as_ref())], vec![Some(r12.as_ref())]])?;
+    let d21 = block(&[vec![Some(Mat::<f64>::zeros(p2, m1 - p2).as_ref()), Some(r21.as_ref())]])?;
+    let b = Blocks {
+        a,
+        b1: g(n, m1, 1.0, &mut u),
+        b2: g(n, m2, 1.0, &mut u),
+        c1: g(p1, n, 1.0, &mut u),
+        c2: g(p2, n, 1.0, &mut u),
+        d11: g(p1, m1, 0.3, &mut u),
+        d12,
+        d21,
+        d22: g(p2, m2, 0.3, &mut u),
+    };
+    GeneralizedPlant::from_blocks(b, TimeDomain::Continuous)
+}

@@ -42,6 +42,8 @@ pub enum GammaTest {
 #[derive(Debug, Clone)]
 pub(crate) struct RiccatiPair {
     pub gamma: f64,
+    /// `rho(X Y) / gamma^2` (below one).
+    pub coupling: f64,
     pub x: Mat<f64>,
     pub y: Mat<f64>,
     pub f: Mat<f64>,
@@ -66,6 +68,22 @@ pub(crate) fn d11_bound(b: &Blocks) -> Result<f64> {
 /// `||C1||^2 / ||A||`, not of `X`, which can itself be zero (a measurement without noise
 /// makes `Y = 0` exact).
 const PSD_TOL: f64 = 1e-9;
+
+/// Residual of `A^T X + X A - X G X + Q = 0` relative to the size of its terms,
+/// `2 ||A|| ||X|| + ||G|| ||X||^2 + ||Q|| + gross`, where `gross` (`||C1||^2` or `||B1||^2`)
+/// stands for the terms whose difference `Q` is: when `X` and `Q` vanish by cancellation
+/// (a noise-free measurement makes `Y = 0`), the residual is measured against the data, not
+/// against rounding noise.
+fn residual(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, x: &Mat<f64>, gross: f64) -> f64 {
+    let res = a.transpose() * x + x * a - x * g * x + q;
+    let nx = norm_fro(x.as_ref());
+    let denom = 2.0 * norm_fro(a.as_ref()) * nx + norm_fro(g.as_ref()) * nx * nx + norm_fro(q.as_ref()) + gross;
+    norm_fro(res.as_ref()) / denom.max(f64::MIN_POSITIVE)
+}
+
+/// A Riccati solution whose relative residual (see `residual`) exceeds this is not trusted: the gamma counts as failed, which can only
+/// make the result conservative (the certificate is checked anyway).
+const RESIDUAL_TOL: f64 = 1e-6;
 
 fn min_sym_eig(x: &Mat<f64>) -> Result<f64> {
     if x.nrows() == 0 {
@@ -95,7 +113,10 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
     let gx = symmetrize((&bb * &rinv_bt).as_ref());
     let qx = symmetrize((b.c1.transpose() * &b.c1 - b.c1.transpose() * &d1 * &rinv_d1t_c1).as_ref());
     let x = match care_g(ax.as_ref(), gx.as_ref(), qx.as_ref()) {
-        Ok(s) => s.x,
+        Ok(s) => match residual(&ax, &gx, &qx, &s.x, norm_fro(b.c1.as_ref()).powi(2)) {
+            r if r <= RESIDUAL_TOL => s.x,
+            r => return Ok((GammaTest::X(format!("relative residual {r:.2e} of the X equation above {RESIDUAL_TOL:.0e}")), None)),
+        },
         Err(e) => return Ok((GammaTest::X(e.to_string()), None)),
     };
     let xmin = min_sym_eig(&x)?;
@@ -116,7 +137,10 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
     let gy = symmetrize((cc.transpose() * &rtinv_c).as_ref());
     let qy = symmetrize((&b.b1 * b.b1.transpose() - &b.b1 * dd1.transpose() * &rtinv_dd1_b1t).as_ref());
     let y = match care_g(ay.transpose(), gy.as_ref(), qy.as_ref()) {
-        Ok(s) => s.x,
+        Ok(s) => match residual(&ay.transpose().to_owned(), &gy, &qy, &s.x, norm_fro(b.b1.as_ref()).powi(2)) {
+            r if r <= RESIDUAL_TOL => s.x,
+            r => return Ok((GammaTest::Y(format!("relative residual {r:.2e} of the Y equation above {RESIDUAL_TOL:.0e}")), None)),
+        },
         Err(e) => return Ok((GammaTest::Y(e.to_string()), None)),
     };
     let ymin = min_sym_eig(&y)?;
@@ -131,7 +155,7 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
     let f = -(rinv_d1t_c1 + &rinv_bt * &x);
     let lt = solve("R~", rt.as_ref(), (&dd1 * b.b1.transpose() + &cc * &y).as_ref())?;
     let l = -lt.transpose().to_owned();
-    Ok((GammaTest::Feasible, Some(RiccatiPair { gamma, x, y, f, l })))
+    Ok((GammaTest::Feasible, Some(RiccatiPair { gamma, coupling: rho / g2, x, y, f, l })))
 }
 
 /// The central controller of ZDG Sec. 17.2 for the normalised plant at the pair's gamma.
