@@ -212,6 +212,31 @@ pub enum SynthCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The seed's nominal H-infinity controller (Sec. 3.2, Fig. 3.3) on one design model at
+    /// the design speed: synthesis, Tustin discretisation at the rig's sample time, and the
+    /// check of the sampled loop on the rig's linearisation (with its computation delay).
+    Nominal {
+        /// Design model.
+        #[arg(long, value_enum, default_value = "analytic")]
+        model: crate::uncertainty_study::DesignModel,
+        /// Weights TOML: wp, win, wdelta as {num = [...], den = [...]} and form =
+        /// "additive" | "multiplicative" (default: the documented nominal weights).
+        #[arg(long)]
+        weights: Option<PathBuf>,
+        /// Reduce the controller to this order by balanced truncation (unstable part kept).
+        #[arg(long)]
+        order: Option<usize>,
+        /// Write the rig-ready discrete controller (state-space JSON, u = K y) for
+        /// `amb rig run --controller` / `amb rig sweep --controller`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// `amb lti ...`.

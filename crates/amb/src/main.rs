@@ -6,6 +6,7 @@ mod commands;
 mod config;
 mod fe_commands;
 mod ident_commands;
+mod nominal_commands;
 mod output;
 mod plot;
 mod report;
@@ -103,6 +104,7 @@ fn main() -> ExitCode {
             out: out.as_deref(),
             json: *json,
         }),
+        cli::Command::Synth(cli::SynthCommand::Nominal { model, weights, order, out, config, json }) => nominal_commands::nominal_cmd(*model, weights.as_deref(), *order, out.as_deref(), config.as_deref(), *json),
         cli::Command::Certify { controller, plant, gamma, json } => synth_commands::certify_cmd(controller, plant, *gamma, *json),
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };

@@ -63,8 +63,13 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
         return Ok(PeakGain { norm: sd, peak_rad_s: f64::INFINITY, hamiltonian_checks: 0 });
     }
     let pl = poles(sys)?;
-    let anorm = norm_fro(sys.a().as_ref()).max(1.0);
-    if let Some(z) = pl.iter().find(|z| z.re.abs() <= 1e-12 * anorm.max(z.norm())) {
+    // On the axis: a real part at the rounding level of the eigenvalue computation, 1e-12
+    // relative to the pole plus 10 eps ||A_bal|| with A_bal the dgebal-balanced A (what the
+    // eigenvalue routine sees). A fixed 1e-12 ||A|| flagged a pole at -1.26 of an AMB closed
+    // loop (||A|| ~ 1e15 unbalanced, anti-alias filters at 3e4 rad/s) as on the axis.
+    let dbal = crate::lapack::balance_scaling(sys.a().as_ref())?;
+    let anorm = norm_fro(faer::Mat::from_fn(sys.order(), sys.order(), |i, j| sys.a()[(i, j)] * dbal[j] / dbal[i]).as_ref()).max(1.0);
+    if let Some(z) = pl.iter().find(|z| z.re.abs() <= 1e-12 * z.norm() + 10.0 * f64::EPSILON * anorm) {
         return Err(LtiError::invalid("system for the L-infinity norm", format!("pole {z} on the imaginary axis"), "no poles on the imaginary axis"));
     }
     let mut ev = FrequencyEvaluator::new(sys)?;

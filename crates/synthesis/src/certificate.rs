@@ -37,6 +37,11 @@ pub const CERTIFICATE_TOL: f64 = 1e-6;
 /// gamma (1 + tol)`. Errors with [`SynthesisError::CertificateFailed`] otherwise.
 pub fn certify(plant: &GeneralizedPlant, k: &StateSpace, gamma: f64, tol: f64) -> Result<Certificate> {
     let cert = evaluate(plant, k, gamma)?;
+    if cert.norm.is_infinite() && cert.spectral_abscissa < 0.0 {
+        let cl = plant.closed_loop(k)?;
+        let e = linf_norm(&cl).err().map(|e| e.to_string()).unwrap_or_default();
+        return Err(SynthesisError::CertificateFailed { reason: format!("the closed-loop norm could not be evaluated: {e}") });
+    }
     if !(cert.spectral_abscissa < 0.0) {
         return Err(SynthesisError::CertificateFailed { reason: format!("closed loop unstable: spectral abscissa {:.6e}", cert.spectral_abscissa) });
     }

@@ -4,7 +4,9 @@
 //! MATLAB LMI toolbox): generalized plants ([`plant`]), H-infinity output-feedback synthesis
 //! by the Glover-Doyle Riccati formulas for general `D11` ([`riccati`], with the normalisation
 //! of [`normalize`]) and by LMIs ([`lmi`], Gahinet & Apkarian 1994 / Scherer, Gahinet &
-//! Chilali 1997, solved by clarabel), and independent certificates ([`certificate`]).
+//! Chilali 1997, solved by clarabel), independent certificates ([`certificate`]), the seed's Fig. 3.3 interconnection with its
+//! nominal weights ([`mixsyn`]), and controllers realised and checked for the sampled rig
+//! ([`realize`]).
 
 #![warn(missing_docs)]
 
@@ -16,6 +18,8 @@ mod sdp;
 pub mod lmi;
 pub mod certificate;
 pub mod hinf;
+pub mod mixsyn;
+pub mod realize;
 
 pub use certificate::{certify, Certificate};
 pub use error::{Assumption, Result, SynthesisError};

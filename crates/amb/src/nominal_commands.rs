@@ -1,0 +1,172 @@
+//! The seed's nominal H-infinity controllers (Sec. 3.2): one per design model at the design
+//! speed with the same weights, realised for the rig and checked on its sampled
+//! linearisation; `amb synth nominal`.
+
+use crate::config::RigConfig;
+use crate::output::{print_json, say, write_atomic};
+use crate::uncertainty_study::{design_model, DesignModel};
+use anyhow::{bail, Context, Result};
+use rig::plant::RigPlant;
+use serde::Serialize;
+use std::path::Path;
+use synthesis::mixsyn::NominalWeights;
+use synthesis::realize::{check_loop, realize, LoopCheck, Realized};
+use synthesis::{hinfsyn, HinfOptions, HinfSynthesis};
+
+/// One nominal design and its checks.
+pub struct NominalDesign {
+    /// The design model.
+    pub model: DesignModel,
+    /// Synthesis result (continuous controller, gammas, certificate).
+    pub hinf: HinfSynthesis,
+    /// The rig-ready discrete controller.
+    pub realized: Realized,
+    /// The sampled loop on the rig's linearisation at the design speed (with its delay).
+    pub design_loop: LoopCheck,
+}
+
+/// Loads `--weights FILE` (TOML with `wp`, `win`, `wdelta` as `{num, den}` and `form`) or the
+/// defaults of `synthesis::mixsyn`.
+pub fn load_weights(path: Option<&Path>) -> Result<NominalWeights> {
+    let w = match path {
+        None => NominalWeights::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+            toml::from_str(&text).with_context(|| format!("weights file {}", p.display()))?
+        }
+    };
+    w.validate().context("weights")?;
+    Ok(w)
+}
+
+/// Structural damping assumed for the FE design model's flexible modes (the FE model itself
+/// is undamped, which puts its bending modes on the imaginary axis, where H-infinity theory
+/// has no solution). 1 %: a conservative figure for a rotor with shrink-fitted laminations,
+/// deliberately below the virtual rig's 2 %.
+pub const FE_DESIGN_DAMPING: f64 = 0.01;
+
+/// The design plant: the chosen model (FE: with [`FE_DESIGN_DAMPING`] on its stable modes)
+/// with the loop's known electronics at their nominal (data-sheet) values: on each control
+/// input a first-order Pade approximation of the digital lag, `(1 - s tau / 2) / (1 + s tau / 2)`
+/// with `tau = (delay + 1/2) T` (computation delay plus the half sample of the zero-order
+/// hold; Franklin, Powell & Workman, Sec. 4.3.2), and the first-order current amplifier; on
+/// each measurement the second-order Butterworth anti-alias filter. The rotor models of the
+/// seed describe currents to displacements only; designed on them alone, the controllers
+/// destabilise the sampled rig (spectral radius 1.013 / 1.020 / 1.010 for the analytic / SysId /
+/// FE models, unstable poles at 90-320 Hz: 20-40 degrees of unmodelled lag at crossover).
+/// The identified model already contains amplifier and filter (it maps commanded currents
+/// to sensor readings); only the lag is added to it.
+pub fn design_plant(cfg: &RigConfig, model: DesignModel) -> Result<lti::StateSpace> {
+    let mut g0 = design_model(cfg, model)?;
+    if model == DesignModel::Fe {
+        // State [eta; eta'] with A21 = -diag(lambda) (mass-normalised modes, rotor::reduction).
+        let (mut a, b, c, d) = g0.into_parts();
+        let r = a.nrows() / 2;
+        for i in 0..r {
+            let lambda = -a[(r + i, i)];
+            if lambda > 0.0 {
+                a[(r + i, r + i)] -= 2.0 * FE_DESIGN_DAMPING * lambda.sqrt();
+            }
+        }
+        g0 = lti::StateSpace::continuous(a, b, c, d)?;
+    }
+    let tau = (cfg.virtual_rig.delay_samples as f64 + 0.5) * cfg.rig.sample_time_s;
+    let pade = lti::weights::tf(&[-tau / 2.0, 1.0], &[tau / 2.0, 1.0], lti::TimeDomain::Continuous)?;
+    let mut input = lti::weights::diagonal_weight(&pade, g0.inputs())?;
+    let vr = &cfg.virtual_rig;
+    if model != DesignModel::Sysid {
+        let wa = 2.0 * std::f64::consts::PI * vr.amplifier_bandwidth_hz;
+        let amp = lti::weights::tf(&[1.0], &[1.0 / wa, 1.0], lti::TimeDomain::Continuous)?;
+        input = lti::connect::series(&input, &lti::weights::diagonal_weight(&amp, g0.inputs())?)?;
+        let wf = 2.0 * std::f64::consts::PI * vr.anti_alias_hz;
+        let aa = lti::weights::second_order_lowpass(1.0, wf, std::f64::consts::FRAC_1_SQRT_2)?;
+        let out = lti::weights::diagonal_weight(&aa, g0.outputs())?;
+        g0 = lti::connect::series(&g0, &out)?;
+    }
+    Ok(lti::connect::series(&input, &g0)?)
+}
+
+/// Designs, realises and checks one nominal controller.
+pub fn nominal_design(cfg: &RigConfig, plant: &RigPlant, model: DesignModel, weights: &NominalWeights, order: Option<usize>) -> Result<NominalDesign> {
+    let g0 = design_plant(cfg, model)?;
+    let gp = weights.generalized_plant(&g0).with_context(|| format!("generalized plant around the {model:?} model"))?;
+    let hinf = hinfsyn(&gp, &HinfOptions::default()).with_context(|| format!("H-infinity synthesis on the {model:?} model"))?;
+    let dt = cfg.rig.sample_time_s;
+    let realized = realize(&hinf.controller, dt, order, hinf.certificate.peak_rad_s)?;
+    let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), dt, cfg.virtual_rig.delay_samples)?;
+    let design_loop = check_loop(&g, &realized.discrete)?;
+    Ok(NominalDesign { model, hinf, realized, design_loop })
+}
+
+#[derive(Serialize)]
+struct NominalOutput<'a> {
+    model: DesignModel,
+    gamma_opt: f64,
+    gamma: f64,
+    certified_norm: f64,
+    controller_order: usize,
+    reduction_loss: f64,
+    prewarp_rad_s: Option<f64>,
+    rig_loop_at_design_speed: &'a LoopCheck,
+    out: Option<&'a Path>,
+}
+
+/// Runs `amb synth nominal`.
+pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usize>, out: Option<&Path>, config: Option<&Path>, json: bool) -> Result<()> {
+    let cfg = RigConfig::load(config)?;
+    let w = load_weights(weights)?;
+    let plant = crate::rig_commands::plant(&cfg)?;
+    let d = nominal_design(&cfg, &plant, model, &w, order)?;
+    if d.design_loop.spectral_radius >= 1.0 {
+        let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), cfg.rig.sample_time_s, cfg.virtual_rig.delay_samples)?;
+        let cl = lti::connect::feedback(&g, &d.realized.discrete, lti::connect::FeedbackSign::Positive)?;
+        let bad: Vec<String> = lti::analysis::poles(&cl)?.iter().filter(|z| z.norm() >= 1.0 && z.im >= 0.0).map(|z| format!("|z| {:.5} at {:.1} Hz", z.norm(), z.arg() / (2.0 * std::f64::consts::PI * cfg.rig.sample_time_s))).collect();
+        bail!(
+            "unstable closed-loop poles: {}; {}",
+            bad.join(", "),
+            format!(
+            "the {model:?}-model controller is certified on its design plant (norm {:.4} <= gamma {:.4}) but destabilises the rig's sampled linearisation at {} rpm (spectral radius {:.6}); not written",
+            d.hinf.certificate.norm,
+            d.hinf.gamma,
+            cfg.rig.design_speed_rpm,
+            d.design_loop.spectral_radius
+        ));
+    }
+    if let Some(p) = out {
+        write_atomic(p, serde_json::to_string_pretty(&d.realized.discrete)?.as_bytes())?;
+    }
+    let o = NominalOutput {
+        model,
+        gamma_opt: d.hinf.gamma_opt,
+        gamma: d.hinf.gamma,
+        certified_norm: d.hinf.certificate.norm,
+        controller_order: d.realized.orders.1,
+        reduction_loss: d.realized.reduction_loss,
+        prewarp_rad_s: d.realized.prewarp_rad_s,
+        rig_loop_at_design_speed: &d.design_loop,
+        out,
+    };
+    if json {
+        return print_json(&o);
+    }
+    let l = &d.design_loop;
+    say(&format!(
+        "nominal H-infinity controller on the {model:?} model at {} rpm: gamma_opt {:.4}, designed at {:.4}, certified norm {:.4}; order {} (reduction loss {:.2e}), Tustin at {} s{}\nrig's sampled loop at {} rpm: spectral radius {:.6}, output sensitivity peak {:.2} dB at {:.1} Hz (ISO 14839-3 zone {}), gain margin >= {:.1} dB, phase margin >= {:.1} deg{}",
+        cfg.rig.design_speed_rpm,
+        d.hinf.gamma_opt,
+        d.hinf.gamma,
+        d.hinf.certificate.norm,
+        d.realized.orders.1,
+        d.realized.reduction_loss,
+        cfg.rig.sample_time_s,
+        d.realized.prewarp_rad_s.map(|w| format!(" prewarped at {:.1} Hz", w / (2.0 * std::f64::consts::PI))).unwrap_or_default(),
+        cfg.rig.design_speed_rpm,
+        l.spectral_radius,
+        l.sensitivity_peak_db,
+        l.peak_hz.unwrap_or(f64::NAN),
+        l.zone,
+        l.gain_margin_db,
+        l.phase_margin_deg,
+        out.map(|p| format!("\nrig-ready discrete controller (u = K y) written to {}", p.display())).unwrap_or_default()
+    ))
+}

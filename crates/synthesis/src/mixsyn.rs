@@ -1,0 +1,119 @@
+//! The seed's H-infinity interconnection (Fig. 3.3) and its nominal weights (Fig. 3.4).
+//!
+//! Error `e = r - y`, control `u = K e`; performance weight `Wp` (low-pass) on `e`, control
+//! weight `Win` (high-pass) on `u`, uncertainty weight `W_delta` (high-pass) either on `u`
+//! (additive uncertainty, seed Eq. 3.1: `G = G0 + W_delta Delta`, `z3 = W_delta K S r`) or on
+//! `G0 u` (multiplicative, Eq. 3.2: `G = G0 (I + W_delta Delta)`, `z3 = W_delta T r`). The
+//! generalized plant is `lti::connect::augw` (as MATLAB / python-control `augw`) with
+//! the additive weight stacked under `Win`. The same scalar weight is used on every channel.
+//!
+//! Nominal weights (the seed's Fig. 3.4 gives only their shapes; these are the weights of
+//! `../shared/problems/p1-amb-mixsyn.json`, on which the Riccati and LMI methods are checked):
+//! - `Wp(s) = (s / 2 + wb) / (s + wb 1e-2)`, `wb = 2 pi 20 rad/s`: DC gain 100 (1 % tracking
+//!   error at low frequency), high-frequency gain 0.5 (sensitivity peak allowed up to 6 dB),
+//!   crossover near 20 Hz — below the rigid-body "actuator frequency" (50-56 Hz, Table 2.2).
+//! - `Win(s) = 1e-4 (s / (2 pi 500) + 1) / (s / (2 pi 5e4) + 1)`: 1e-4 per ampere-per-metre,
+//!   rising above 500 Hz so the controller rolls off before the 10 kHz sampling and the bending
+//!   modes; the 50 kHz pole keeps it proper.
+//! - `W_delta(s) = (tau s + 0.05) / ((tau / 2) s + 1)`, `tau = 1 / (2 pi 300)`: 5 % model error at
+//!   low frequency rising to 200 % above 600 Hz (multiplicative), where the rigid models miss
+//!   the bending modes (first free-free bending near 840 Hz on the rig).
+
+use crate::error::{Result, SynthesisError};
+use crate::plant::GeneralizedPlant;
+use lti::connect::{append, augw, series};
+use lti::weights::{diagonal_weight, tf};
+use lti::{Mat, StateSpace, TimeDomain};
+use serde::{Deserialize, Serialize};
+
+/// A scalar rational weight `num(s) / den(s)` (coefficients highest power first).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weight {
+    /// Numerator coefficients.
+    pub num: Vec<f64>,
+    /// Denominator coefficients.
+    pub den: Vec<f64>,
+}
+
+/// Where the uncertainty weight acts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UncertaintyForm {
+    /// `G = G0 + W_delta Delta` (seed Eq. 3.1): `W_delta` weights `u`.
+    Additive,
+    /// `G = G0 (I + W_delta Delta)` (seed Eq. 3.2): `W_delta` weights `G0 u`.
+    Multiplicative,
+}
+
+/// The three weights of Fig. 3.3 and the uncertainty form.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalWeights {
+    /// Performance weight on `e` (low-pass).
+    pub wp: Weight,
+    /// Control weight on `u` (high-pass).
+    pub win: Weight,
+    /// Uncertainty weight (high-pass).
+    pub wdelta: Weight,
+    /// Additive or multiplicative.
+    pub form: UncertaintyForm,
+}
+
+impl Default for NominalWeights {
+    /// The nominal weights of the module documentation (p1-amb-mixsyn.json).
+    fn default() -> Self {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let wb = two_pi * 20.0;
+        let tau = 1.0 / (two_pi * 300.0);
+        NominalWeights {
+            wp: Weight { num: vec![0.5, wb], den: vec![1.0, wb * 1e-2] },
+            win: Weight { num: vec![1e-4 / (two_pi * 500.0), 1e-4], den: vec![1.0 / (two_pi * 5e4), 1.0] },
+            wdelta: Weight { num: vec![tau, 0.05], den: vec![tau / 2.0, 1.0] },
+            form: UncertaintyForm::Multiplicative,
+        }
+    }
+}
+
+impl NominalWeights {
+    /// Checks every weight is proper, stable and finite (errors name the weight).
+    pub fn validate(&self) -> Result<()> {
+        for (name, w) in [("wp", &self.wp), ("win", &self.win), ("wdelta", &self.wdelta)] {
+            let sys = self.scalar(name, w)?;
+            if let Some(z) = lti::analysis::poles(&sys)?.into_iter().find(|z| z.re >= 0.0) {
+                return Err(SynthesisError::invalid(format!("weights.{name}"), format!("pole at {z:.4e}"), "a stable weight (all poles in the open left half-plane)"));
+            }
+        }
+        Ok(())
+    }
+
+    fn scalar(&self, name: &str, w: &Weight) -> Result<StateSpace> {
+        if w.den.is_empty() || w.num.len() > w.den.len() || w.num.iter().chain(&w.den).any(|v| !v.is_finite()) || w.den[0] == 0.0 {
+            return Err(SynthesisError::invalid(format!("weights.{name}"), format!("num {:?} den {:?}", w.num, w.den), "finite coefficients of a proper transfer function (len(num) <= len(den), den[0] != 0)"));
+        }
+        Ok(tf(&w.num, &w.den, TimeDomain::Continuous)?)
+    }
+
+    /// The generalized plant of Fig. 3.3 around `g0` (`ny` outputs, `nu` inputs): inputs
+    /// `[r; u]`, outputs `[Wp e; Win u; W_delta (u or G0 u); e]`.
+    pub fn generalized_plant(&self, g0: &StateSpace) -> Result<GeneralizedPlant> {
+        self.validate()?;
+        let (ny, nu) = (g0.outputs(), g0.inputs());
+        let wp = diagonal_weight(&self.scalar("wp", &self.wp)?, ny)?;
+        let win = diagonal_weight(&self.scalar("win", &self.win)?, nu)?;
+        let p = match self.form {
+            UncertaintyForm::Multiplicative => {
+                let wd = diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, ny)?;
+                augw(g0, Some(&wp), Some(&win), Some(&wd))?
+            }
+            UncertaintyForm::Additive => {
+                let wd = diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, nu)?;
+                // [Win; W_delta] u: both weights driven by the same u.
+                let split = StateSpace::gain(lti::matrix::stack_rows(Mat::<f64>::identity(nu, nu).as_ref(), Mat::<f64>::identity(nu, nu).as_ref()), TimeDomain::Continuous)?;
+                let w2 = series(&split, &append(&[&win, &wd])?)?;
+                augw(g0, Some(&wp), Some(&w2), None)?
+            }
+        };
+        GeneralizedPlant::new(p, ny, nu)
+    }
+}
