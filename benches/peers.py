@@ -58,5 +58,26 @@ def main():
         print("scikit-learn not installed: quantile GBR skipped")
 
 
+def hinfsyn_p1():
+    """python-control hinfsyn (slycot SB10AD) on reference/p1-amb-mixsyn.json (compare:
+    cargo bench -p synthesis)."""
+    import json
+    import os
+
+    try:
+        import control
+    except ImportError:
+        print("python-control not installed: hinfsyn skipped")
+        return
+    path = os.path.join(os.path.dirname(__file__), "..", "reference", "p1-amb-mixsyn.json")
+    d = json.load(open(path))
+    m = {k: np.array(d[k]) for k in ["A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22"]}
+    plant = control.ss(m["A"], np.hstack([m["B1"], m["B2"]]), np.vstack([m["C1"], m["C2"]]), np.block([[m["D11"], m["D12"]], [m["D21"], m["D22"]]]))
+    out = {}
+    t = best(lambda: out.update(r=control.hinfsyn(plant, d["nmeas"], d["ncon"])), 3)
+    print(f"python-control hinfsyn (SB10AD) p1-amb-mixsyn, 20 states: {t * 1e3:.1f} ms, gamma {out['r'][2]:.6f}")
+
+
 if __name__ == "__main__":
+    hinfsyn_p1()
     main()

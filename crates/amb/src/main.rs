@@ -13,6 +13,7 @@ mod report;
 mod reproduce;
 mod reproduce_fe;
 mod reproduce_ident;
+mod reproduce_nominal;
 mod reproduce_rig;
 mod reproduce_uncertainty;
 mod rig_commands;

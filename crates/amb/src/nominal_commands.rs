@@ -15,8 +15,6 @@ use synthesis::{hinfsyn, HinfOptions, HinfSynthesis};
 
 /// One nominal design and its checks.
 pub struct NominalDesign {
-    /// The design model.
-    pub model: DesignModel,
     /// Synthesis result (continuous controller, gammas, certificate).
     pub hinf: HinfSynthesis,
     /// The rig-ready discrete controller.
@@ -50,10 +48,12 @@ pub const FE_DESIGN_DAMPING: f64 = 0.01;
 /// input a first-order Pade approximation of the digital lag, `(1 - s tau / 2) / (1 + s tau / 2)`
 /// with `tau = (delay + 1/2) T` (computation delay plus the half sample of the zero-order
 /// hold; Franklin, Powell & Workman, Sec. 4.3.2), and the first-order current amplifier; on
-/// each measurement the second-order Butterworth anti-alias filter. The rotor models of the
-/// seed describe currents to displacements only; designed on them alone, the controllers
-/// destabilise the sampled rig (spectral radius 1.013 / 1.020 / 1.010 for the analytic / SysId /
-/// FE models, unstable poles at 90-320 Hz: 20-40 degrees of unmodelled lag at crossover).
+/// each measurement the second-order Butterworth anti-alias filter (standard practice for a
+/// sampled AMB loop). Measured on the rig at 6 krpm: the nominal controllers destabilise the
+/// sampled loop with these electronics (spectral radius 1.0158 / 1.0111 / 1.0188 for the
+/// analytic / FE / SysId models) as without them (1.013 / 1.010 / 1.020): the unstable poles
+/// at 90-330 Hz sit at the rig's flexible modes, not at a lag mismatch (see the reproduce
+/// report, stage 6).
 /// The identified model already contains amplifier and filter (it maps commanded currents
 /// to sensor readings); only the lag is added to it.
 pub fn design_plant(cfg: &RigConfig, model: DesignModel) -> Result<lti::StateSpace> {
@@ -95,7 +95,7 @@ pub fn nominal_design(cfg: &RigConfig, plant: &RigPlant, model: DesignModel, wei
     let realized = realize(&hinf.controller, dt, order, hinf.certificate.peak_rad_s)?;
     let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), dt, cfg.virtual_rig.delay_samples)?;
     let design_loop = check_loop(&g, &realized.discrete)?;
-    Ok(NominalDesign { model, hinf, realized, design_loop })
+    Ok(NominalDesign { hinf, realized, design_loop })
 }
 
 #[derive(Serialize)]

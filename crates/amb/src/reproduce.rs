@@ -61,12 +61,13 @@ pub fn run(out: &Path, config: Option<&Path>, json: bool) -> Result<()> {
         cfg.rig.max_speed_rpm,
         cfg.rig.sample_time_s
     ));
-    let stages: [(&str, StageFn); 5] = [
+    let stages: [(&str, StageFn); 6] = [
         ("analytic rigid-rotor model", analytic_stage),
         ("finite-element rotor", crate::reproduce_fe::fe_stage),
         ("virtual rig", crate::reproduce_rig::rig_stage),
         ("system identification", crate::reproduce_ident::ident_stage),
         ("uncertainty identification", crate::reproduce_uncertainty::uncertainty_stage),
+        ("nominal H-infinity control", crate::reproduce_nominal::nominal_stage),
     ];
     let bar = ProgressBar::new(stages.len() as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));

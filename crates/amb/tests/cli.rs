@@ -320,3 +320,24 @@ fn synth_hinf_certify_and_infeasible_gamma() {
     assert!(err.contains("not achievable") && err.contains("2.3997"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+#[test]
+fn synth_nominal_never_writes_a_controller_that_destabilises_the_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("k.json");
+    let (code, out, err) = amb(&["synth", "nominal", "--model", "analytic", "--out", k.to_str().unwrap(), "--json"]);
+    if code == 0 {
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(v["rig_loop_at_design_speed"]["spectral_radius"].as_f64().unwrap() < 1.0, "{out}");
+        assert!(k.exists());
+    } else {
+        assert_eq!(code, 2);
+        assert!(err.contains("destabilises the rig's sampled linearisation") && err.contains("not written"), "{err}");
+        assert!(!k.exists(), "an unstable controller was written");
+    }
+    let bad = dir.path().join("w.toml");
+    std::fs::write(&bad, "form = \"multiplicative\"\nextra = 1\n").unwrap();
+    let (code, _, err) = amb(&["synth", "nominal", "--weights", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("weights file"), "{err}");
+}
