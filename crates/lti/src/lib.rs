@@ -17,6 +17,7 @@ pub mod matrix;
 pub mod lapack;
 pub mod ss;
 pub mod connect;
+pub mod interconnect;
 pub mod weights;
 pub mod analysis;
 pub mod freq;

@@ -134,3 +134,49 @@ fn dimension_errors_name_the_operands() {
     let e = series(&k, &gd).unwrap_err().to_string();
     assert!(e.contains("sample times do not match in series"), "{e}");
 }
+
+/// The named-block builder rebuilds python-control's augw plant of p1 (same weights, same
+/// analytic plant): transfer functions agree to 1e-9.
+#[test]
+fn interconnect_by_names_rebuilds_p1() {
+    use lti::interconnect::{signals, Interconnection};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let pl = &j["plant"];
+    let g = StateSpace::continuous(json_mat(&pl["A"]), json_mat(&pl["B"]), json_mat(&pl["C"]), json_mat(&pl["D"])).unwrap();
+    let w = |k: &str| {
+        let num: Vec<f64> = serde_json::from_value(j["weights"][k]["num"].clone()).unwrap();
+        let den: Vec<f64> = serde_json::from_value(j["weights"][k]["den"].clone()).unwrap();
+        diagonal_weight(&tf(&num, &den, TimeDomain::Continuous).unwrap(), 4).unwrap()
+    };
+    let s = signals;
+    let ic = Interconnection::new()
+        .block("G", &g, &s("u", 4), &s("y", 4))
+        .unwrap()
+        .sum("e", 4, &[("w", 1.0), ("y", -1.0)])
+        .unwrap()
+        .block("W1", &w("W1"), &s("e", 4), &s("z1", 4))
+        .unwrap()
+        .block("W2", &w("W2"), &s("u", 4), &s("z2", 4))
+        .unwrap()
+        .block("W3", &w("W3"), &s("y", 4), &s("z3", 4))
+        .unwrap();
+    let ins: Vec<String> = [s("w", 4), s("u", 4)].concat();
+    let outs: Vec<String> = [s("z1", 4), s("z2", 4), s("z3", 4), s("e", 4)].concat();
+    let p = ic.build(&ins, &outs).unwrap();
+    let pa = augw(&g, Some(&w("W1")), Some(&w("W2")), Some(&w("W3"))).unwrap();
+    for &wf in &[0.0, 1.0, 100.0, 1e3, 1e4, 1e6] {
+        let (x, y) = (freqresp(&p, &[wf]).unwrap(), freqresp(&pa, &[wf]).unwrap());
+        for (k, (u, v)) in x[0].data.iter().zip(&y[0].data).enumerate() {
+            assert!((u - v).norm() <= 1e-9 * (1.0 + v.norm()), "p1 interconnect entry {k} at w={wf}: {u} vs {v}");
+        }
+    }
+    // Errors name the signal: an undeclared input, a doubly produced output, an algebraic loop.
+    let e = Interconnection::new().block("G", &g, &s("u", 4), &s("y", 4)).unwrap().build(&s("v", 4), &s("y", 4)).unwrap_err().to_string();
+    assert!(e.contains("input signal u[1] of block G"), "{e}");
+    let e = Interconnection::new().block("G", &g, &s("u", 4), &s("y", 4)).unwrap().block("H", &g, &s("u", 4), &s("y", 4)).err().unwrap().to_string();
+    assert!(e.contains("already produced by block G"), "{e}");
+    let one = StateSpace::gain(Mat::from_fn(1, 1, |_, _| 1.0), TimeDomain::Continuous).unwrap();
+    let e = Interconnection::new().block("K", &one, &["a".to_string()], &["b".to_string()]).unwrap().block("L", &one, &["b".to_string()], &["a".to_string()]).unwrap().build(&[], &["a".to_string()]).unwrap_err().to_string();
+    assert!(e.contains("not well posed"), "{e}");
+}

@@ -4,8 +4,8 @@
 //! weight `Win` (high-pass) on `u`, uncertainty weight `W_delta` (high-pass) either on `u`
 //! (additive uncertainty, seed Eq. 3.1: `G = G0 + W_delta Delta`, `z3 = W_delta K S r`) or on
 //! `G0 u` (multiplicative, Eq. 3.2: `G = G0 (I + W_delta Delta)`, `z3 = W_delta T r`). The
-//! generalized plant is `lti::connect::augw` (as MATLAB / python-control `augw`) with
-//! the additive weight stacked under `Win`. The same scalar weight is used on every channel.
+//! generalized plant is wired by signal names (`lti::interconnect`, as MATLAB's `connect`);
+//! in the multiplicative form it equals `augw(G0, Wp, Win, W_delta)`. The same scalar weight is used on every channel.
 //!
 //! Nominal weights (the seed's Fig. 3.4 gives only their shapes; these are the weights of
 //! `../shared/problems/p1-amb-mixsyn.json`, on which the Riccati and LMI methods are checked):
@@ -21,9 +21,9 @@
 
 use crate::error::{Result, SynthesisError};
 use crate::plant::GeneralizedPlant;
-use lti::connect::{append, augw, series};
+use lti::interconnect::{signals, Interconnection};
 use lti::weights::{diagonal_weight, tf};
-use lti::{Mat, StateSpace, TimeDomain};
+use lti::{StateSpace, TimeDomain};
 use serde::{Deserialize, Serialize};
 
 /// A scalar rational weight `num(s) / den(s)` (coefficients highest power first).
@@ -94,26 +94,28 @@ impl NominalWeights {
         Ok(tf(&w.num, &w.den, TimeDomain::Continuous)?)
     }
 
-    /// The generalized plant of Fig. 3.3 around `g0` (`ny` outputs, `nu` inputs): inputs
-    /// `[r; u]`, outputs `[Wp e; Win u; W_delta (u or G0 u); e]`.
+    /// The generalized plant of Fig. 3.3 around `g0` (`ny` outputs, `nu` inputs), wired by
+    /// signal names (`lti::interconnect`): inputs `[r; u]`, outputs
+    /// `[Wp e; Win u; W_delta (u or G0 u); e]` with `e = r - y`, `y = G0 u`.
     pub fn generalized_plant(&self, g0: &StateSpace) -> Result<GeneralizedPlant> {
         self.validate()?;
         let (ny, nu) = (g0.outputs(), g0.inputs());
+        let s = signals;
         let wp = diagonal_weight(&self.scalar("wp", &self.wp)?, ny)?;
         let win = diagonal_weight(&self.scalar("win", &self.win)?, nu)?;
-        let p = match self.form {
-            UncertaintyForm::Multiplicative => {
-                let wd = diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, ny)?;
-                augw(g0, Some(&wp), Some(&win), Some(&wd))?
-            }
-            UncertaintyForm::Additive => {
-                let wd = diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, nu)?;
-                // [Win; W_delta] u: both weights driven by the same u.
-                let split = StateSpace::gain(lti::matrix::stack_rows(Mat::<f64>::identity(nu, nu).as_ref(), Mat::<f64>::identity(nu, nu).as_ref()), TimeDomain::Continuous)?;
-                let w2 = series(&split, &append(&[&win, &wd])?)?;
-                augw(g0, Some(&wp), Some(&w2), None)?
-            }
+        let (wd_in, wd) = match self.form {
+            UncertaintyForm::Multiplicative => (s("y", ny), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, ny)?),
+            UncertaintyForm::Additive => (s("u", nu), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, nu)?),
         };
-        GeneralizedPlant::new(p, ny, nu)
+        let nz3 = wd.outputs();
+        let ic = Interconnection::new()
+            .block("G0", g0, &s("u", nu), &s("y", ny))?
+            .sum("e", ny, &[("r", 1.0), ("y", -1.0)])?
+            .block("Wp", &wp, &s("e", ny), &s("z1", ny))?
+            .block("Win", &win, &s("u", nu), &s("z2", nu))?
+            .block("W_delta", &wd, &wd_in, &s("z3", nz3))?;
+        let inputs = [s("r", ny), s("u", nu)].concat();
+        let outputs = [s("z1", ny), s("z2", nu), s("z3", nz3), s("e", ny)].concat();
+        GeneralizedPlant::new(ic.build(&inputs, &outputs)?, ny, nu)
     }
 }
