@@ -87,7 +87,18 @@ pub fn hinf(a: &HinfArgs) -> Result<()> {
     let plant = load_plant(a.plant)?;
     let opts = HinfOptions { method: a.method.into(), gamma_tol: a.gamma_tol, suboptimality: a.suboptimality, target_gamma: a.gamma, ..Default::default() };
     let t0 = std::time::Instant::now();
-    let r = hinfsyn(&plant, &opts).with_context(|| format!("H-infinity synthesis on {}", a.plant.display()))?;
+    // The LMI method takes seconds to minutes (interior-point SDPs): show that it works.
+    let spinner = matches!(a.method, MethodArg::Lmi).then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message("solving the H-infinity SDPs (clarabel)");
+        pb.enable_steady_tick(std::time::Duration::from_millis(200));
+        pb
+    });
+    let r = hinfsyn(&plant, &opts).with_context(|| format!("H-infinity synthesis on {}", a.plant.display()));
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
+    let r = r?;
     let elapsed_s = t0.elapsed().as_secs_f64();
     if let Some(out) = a.out {
         let file = ControllerFile { kind: "amb H-infinity controller".into(), controller: r.controller.clone(), gamma: r.gamma, gamma_opt: r.gamma_opt, method: r.method, certificate: r.certificate };
