@@ -68,7 +68,7 @@ pub enum Command {
         json: bool,
     },
     /// Identify a state-space model from a CSV log (seed Sec. 2.3: MIMO ARX, realisation,
-    /// balanced truncation with the unstable poles kept).
+    /// reduction with the unstable poles kept, input delay).
     Identify {
         /// CSV log: the rig's format (t,u1..,y1..[,r1..]) or any CSV with named columns.
         #[arg(long)]
@@ -94,10 +94,18 @@ pub enum Command {
         /// Decimation before estimation (anti-alias filtered; 1 = none).
         #[arg(long, default_value_t = 5)]
         decimation: usize,
+        /// Reduction of the ARX realisation: the lowest-frequency modes (modal truncation) or
+        /// balanced truncation; unstable poles are kept either way.
+        #[arg(long, value_enum, default_value = "modal")]
+        reduction: crate::ident_commands::ReductionArg,
+        /// Largest input delay tried (samples at the data's rate; 0 = none), chosen by the
+        /// 10-step prediction error on the data.
+        #[arg(long, default_value_t = 5)]
+        max_delay: usize,
         /// Rotor speed (rpm) of the log: adds once-per-revolution disturbance terms.
         #[arg(long, allow_negative_numbers = true)]
         speed_rpm: Option<f64>,
-        /// Write the model (discrete, the data's sample time) as JSON.
+        /// Write the model (discrete, the data's sample time, with its input delay) as JSON.
         #[arg(long)]
         out: Option<PathBuf>,
         /// JSON output.

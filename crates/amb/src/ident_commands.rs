@@ -6,7 +6,7 @@ use crate::plot::{line_panels_svg, Panel, Series};
 use anyhow::{bail, Context, Result};
 use ident::arx::{ArxOrders, Disturbances, Method};
 use ident::data::{parse_csv, Columns, IoData};
-use ident::realize::{continuous_poles, identify, lowpass, IdentOptions};
+use ident::realize::{continuous_poles, identify, lowpass, IdentOptions, ModelReduction};
 use ident::validate::{predict, PredictorNoise, Prediction};
 use lti::StateSpace;
 use serde::Serialize;
@@ -21,6 +21,15 @@ pub enum MethodArg {
     Rls,
     /// Extended instrumental variables on the logged excitation (r columns).
     Iv,
+}
+
+/// Reduction choice on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReductionArg {
+    /// Unstable modes plus the lowest-frequency stable modes.
+    Modal,
+    /// Balanced truncation of the stable part.
+    Balanced,
 }
 
 /// Reads a CSV log.
@@ -47,6 +56,10 @@ pub struct IdentifyArgs<'a> {
     pub method: MethodArg,
     /// Decimation factor.
     pub decimation: usize,
+    /// Reduction of the ARX realisation.
+    pub reduction: ReductionArg,
+    /// Largest input delay tried (samples).
+    pub max_delay: usize,
     /// 1x frequency (Hz) of the deterministic disturbance.
     pub sync_hz: Option<f64>,
     /// Output model file.
@@ -60,6 +73,7 @@ struct IdentifyOut {
     samples: usize,
     sample_time_s: f64,
     order: usize,
+    input_delay_samples: usize,
     arx_orders: ArxOrders,
     poles_continuous: Vec<[f64; 2]>,
     unstable_poles_hz: Vec<f64>,
@@ -75,7 +89,13 @@ pub fn identify_cmd(a: &IdentifyArgs<'_>) -> Result<()> {
         MethodArg::Rls => Method::Rls { forgetting: 1.0 },
         MethodArg::Iv => Method::InstrumentalVariables { instrument_lags: 2 * (a.ar + a.x) },
     };
-    let opt = IdentOptions { orders: ArxOrders { p: a.ar, q: a.x }, method, order: a.order, disturbances: Disturbances { offset: true, sync_hz: a.sync_hz }, decimation: a.decimation };
+    let opt = IdentOptions { orders: ArxOrders { p: a.ar, q: a.x }, method, order: a.order, disturbances: Disturbances { offset: true, sync_hz: a.sync_hz }, decimation: a.decimation,
+        reduction: match a.reduction {
+            ReductionArg::Modal => ModelReduction::LowFrequencyModes,
+            ReductionArg::Balanced => ModelReduction::Balanced,
+        },
+        max_delay: a.max_delay,
+    };
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message(format!("identifying from {} samples", data.len()));
     let id = identify(&data, &opt)?;
@@ -83,11 +103,12 @@ pub fn identify_cmd(a: &IdentifyArgs<'_>) -> Result<()> {
     if let Some(p) = a.out {
         write_atomic(p, serde_json::to_string_pretty(&id.reduced)?.as_bytes())?;
     }
-    let poles = continuous_poles(&id.reduced)?;
+    let poles = continuous_poles(&id)?;
     let out = IdentifyOut {
         samples: data.len(),
         sample_time_s: data.dt,
-        order: id.reduced.order(),
+        order: id.continuous.order(),
+        input_delay_samples: id.input_delay_samples,
         arx_orders: opt.orders,
         poles_continuous: poles.iter().map(|z| [z.re, z.im]).collect(),
         unstable_poles_hz: poles.iter().filter(|z| z.re > 0.0).map(|z| z.norm() / (2.0 * std::f64::consts::PI)).collect(),
@@ -97,7 +118,10 @@ pub fn identify_cmd(a: &IdentifyArgs<'_>) -> Result<()> {
     if a.json {
         return print_json(&out);
     }
-    let mut t = format!("identified an order-{} model from {} samples at {} s (ARX p = {}, q = {}, decimation {}); eigenvalues (s-plane, rad/s, like seed Eq. 2.22):", out.order, out.samples, data.dt, a.ar, a.x, a.decimation);
+    let mut t = format!(
+        "identified an order-{} model with an input delay of {} samples from {} samples at {} s (ARX p = {}, q = {}, decimation {}); eigenvalues (s-plane, rad/s, like seed Eq. 2.22):",
+        out.order, out.input_delay_samples, out.samples, data.dt, a.ar, a.x, a.decimation
+    );
     for z in &poles {
         t += &format!("\n  {:>10.2} {:+10.2}i", z.re, z.im);
     }
@@ -140,12 +164,6 @@ struct ValidateOut {
     nrmse: Vec<f64>,
 }
 
-/// The predictor's noise assumptions for a data set: input variance from the data.
-pub fn noise_for(data: &IoData, sync_hz: Option<f64>) -> PredictorNoise {
-    let var = data.u.iter().map(|v| v * v).sum::<f64>() / data.u.len().max(1) as f64;
-    PredictorNoise { input_variance: var, sensor_variance: 1e-14, offset: true, sync_hz }
-}
-
 /// Orbit panel of measured vs predicted outputs (channels `x`, `y`) over the last samples.
 pub fn orbit_panel(title: &str, data: &IoData, preds: &[&Prediction], x: usize, y: usize, samples: usize) -> Panel {
     let ny = data.ny;
@@ -170,7 +188,7 @@ pub fn validate_cmd(a: &ValidateArgs<'_>) -> Result<()> {
     if a.k.is_empty() {
         bail!("--k needs at least one horizon, e.g. --k 10,20");
     }
-    let noise = noise_for(&data, a.sync_hz);
+    let noise = PredictorNoise::for_data(&data, a.sync_hz);
     let preds: Vec<Prediction> = a.k.iter().map(|&k| predict(&model, &data, k, &noise)).collect::<std::result::Result<_, _>>()?;
     if let Some(dir) = a.plot {
         std::fs::create_dir_all(dir)?;

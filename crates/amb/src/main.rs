@@ -57,7 +57,7 @@ fn main() -> ExitCode {
         cli::Command::Campbell { rotor, from_rpm, to_rpm, steps, modes, plot, json } => {
             fe_commands::campbell(rotor.as_deref(), *from_rpm, *to_rpm, *steps, *modes, plot.as_deref(), *json)
         }
-        cli::Command::Identify { data, inputs, outputs, order, ar, x, method, decimation, speed_rpm, out, json } => ident_commands::identify_cmd(&ident_commands::IdentifyArgs {
+        cli::Command::Identify { data, inputs, outputs, order, ar, x, method, decimation, reduction, max_delay, speed_rpm, out, json } => ident_commands::identify_cmd(&ident_commands::IdentifyArgs {
             data,
             inputs: inputs.clone(),
             outputs: outputs.clone(),
@@ -66,6 +66,8 @@ fn main() -> ExitCode {
             x: *x,
             method: *method,
             decimation: *decimation,
+            reduction: *reduction,
+            max_delay: *max_delay,
             sync_hz: speed_rpm.map(|r| r / 60.0),
             out: out.as_deref(),
             json: *json,

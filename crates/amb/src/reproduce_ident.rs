@@ -5,7 +5,7 @@
 //! singular-value overlay of the three models and the rig.
 
 use crate::config::RigConfig;
-use crate::ident_commands::{noise_for, orbit_panel};
+use crate::ident_commands::orbit_panel;
 use crate::output::ReportDir;
 use crate::plot::{line_panels_svg, Panel, Series};
 use crate::report::Report;
@@ -57,14 +57,14 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     let mut files = vec!["ident/sysid_model.json".to_string()];
     report.heading("4. System identification (seed Sec. 2.3, Eq. 2.17-2.23, Table 2.2, Figs. 3.1-3.2)");
     report.para(&format!(
-        "Data: the rig stage's identification experiment ({} samples; the first {TRAIN} estimate, the rest validate). Method: both signals through the same 4th-order Butterworth anti-alias filter and decimated by {}, MIMO ARX p = q = {} by batch least squares (QR) with an offset and once-per-revolution ({:.0} Hz) terms in the regression, realised in observable canonical form, balanced truncation to order {} with the unstable poles kept, inverse-ZOH to continuous time, sampled again at {dt} s. Why: at 10 kHz the regressors are nearly collinear and 0.1 um of sensor noise biases the unstable poles by up to 40%; the deterministic terms absorb the gravity offset, unbalance response and runout exactly.",
-        data.len(), opt.decimation, opt.orders.p, sync.unwrap_or(0.0), opt.order
+        "Data: the rig stage's identification experiment ({} samples; the first {TRAIN} estimate, the rest validate). Method: both signals through the same 4th-order Butterworth anti-alias filter and decimated by {}, MIMO ARX p = q = {} by batch least squares (QR) with an offset and once-per-revolution ({:.0} Hz) terms in the regression, realised in observable canonical form, modal truncation to the {} lowest-frequency modes with the unstable poles kept, inverse-ZOH to continuous time, sampled again at {dt} s with an input delay of {} samples chosen by the 10-step prediction error on the estimation data. Why: at 10 kHz the regressors are nearly collinear and 0.1 um of sensor noise biases the unstable poles by up to 40%; the deterministic terms absorb the gravity offset, unbalance response and runout exactly; balanced truncation would keep the lightly damped 92-100 Hz bending pair instead of the stable rigid-body poles (crates/ident/src/realize.rs); the delay restores the lag of the discarded fast dynamics (amplifier, sensor, computation delay).",
+        data.len(), opt.decimation, opt.orders.p, sync.unwrap_or(0.0), opt.order, id.input_delay_samples
     ));
     let truth = plant.linearisation(w)?;
     let fe_rotor = rotor::fe::FeRotor::new(&cfg.fe)?;
     let fe_model = rotor::reduction::ReducedPlant::new(&fe_rotor, rotor::reduction::DEFAULT_MODES)?.state_space(w)?;
     let analytic = rotor::AnalyticModel::new(&cfg.analytic)?.state_space(w)?;
-    let sys_poles = continuous_poles(&id.reduced)?;
+    let sys_poles = continuous_poles(&id)?;
     let rows: Vec<Vec<String>> = sys_poles.iter().map(|z| vec![format!("{:.1}", z.re), format!("{:+.1}", z.im)]).collect();
     report.table("Eigenvalues of the identified eighth-order model (s-plane, rad/s; compare seed Eq. 2.22: -30.8 +- 670i, -315, -317, -325, 323, 324, 332)", &["Re", "Im"], &rows);
     // Table 2.2.
@@ -89,24 +89,38 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     report.para("The seed's Table 2.2 printed the actuator frequency as 55.9 (analytic), 50.6 (FEA), 52.8 (SysId) Hz; its bending row is cut off. Here the rig is built from the FE description, so FE and rig agree closely by construction (the as-built deviations are the difference), and the analytic rigid-body model shares the rig's mass and inertia.");
     // k-step validation.
     let test_f = lowpass(&test, VALIDATION_LOWPASS_HZ, 1)?;
-    let noise = noise_for(&test_f, sync);
+    let noise = ident::validate::PredictorNoise::for_data(&test_f, sync);
     let zoh = |m: &StateSpace| lti::discretize::c2d(m, dt, lti::discretize::Discretization::Zoh);
-    let models: [(&str, StateSpace); 4] = [("analytic", zoh(&analytic)?), ("FE (12 states)", zoh(&fe_model)?), ("SysId (8 states)", id.reduced.clone()), ("rig linearisation (true)", plant.sampled_linearisation(w, dt, cfg.virtual_rig.delay_samples)?)];
+    let rig_delay = cfg.virtual_rig.delay_samples;
+    let sysid_name = format!("SysId (8 states, {}-sample input delay)", id.input_delay_samples);
+    let models: Vec<(String, StateSpace)> = vec![
+        ("analytic".into(), zoh(&analytic)?),
+        (format!("analytic + the rig's {rig_delay}-sample computation delay"), lti::discretize::input_delay(&zoh(&analytic)?, rig_delay)?),
+        ("FE (12 states)".into(), zoh(&fe_model)?),
+        (sysid_name.clone(), id.reduced.clone()),
+        ("rig linearisation (true)".into(), plant.sampled_linearisation(w, dt, rig_delay)?),
+    ];
     let mut rows = Vec::new();
     let mut json_fit = serde_json::Map::new();
     let mut sysid_preds = Vec::new();
+    let mut k10 = Vec::new();
     for (name, m) in &models {
         let p10 = predict(m, &test_f, 10, &noise)?;
         let p20 = predict(m, &test_f, 20, &noise)?;
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         rows.push(vec![name.to_string(), p10.nrmse.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" "), format!("{:.3}", mean(&p10.nrmse)), p20.nrmse.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" "), format!("{:.3}", mean(&p20.nrmse))]);
         json_fit.insert(name.to_string(), serde_json::json!({"k10": mean(&p10.nrmse), "k20": mean(&p20.nrmse)}));
+        k10.push(mean(&p10.nrmse));
         if name.starts_with("SysId") || *name == "analytic" {
             sysid_preds.push((name.to_string(), p10, p20));
         }
     }
     report.table(&format!("k-step-ahead prediction on held-out data (NRMSE per output A x, B x, A y, B y and mean; both signals low-passed at {VALIDATION_LOWPASS_HZ} Hz; Kalman predictor with the same noise and 1x-disturbance assumptions for every model)"), &["model", "k = 10", "mean", "k = 20", "mean"], &rows);
-    report.para("Finding: the seed reports that the identified models track better than the analytic one. On this rig they do not: the analytic model predicts 10 and 20 steps ahead better than the identified eighth-order model, and nearly as well as the rig's own linearisation. The rig's rigid-body behaviour is the analytic model's (same mass and inertia) with actuator constants only 5-7% off, while the eighth-order ARX-derived model spends its states on the 92-100 Hz modes and is inaccurate above its 400 Hz identification band. The unstable poles, which matter for control, are identified within 10%.");
+    let (an, an_d, fe, sy, tr) = (k10[0], k10[1], k10[2], k10[3], k10[4]);
+    let verdict = if sy < an && sy < fe { "holds on this rig" } else { "does not hold on this rig" };
+    report.para(&format!(
+        "Finding: the seed reports that the identified model tracks better than the analytic one; this {verdict}. Mean k = 10 NRMSE: SysId {sy:.3}, analytic {an:.3}, FE {fe:.3}, rig linearisation {tr:.3}. Part of the gain is the lag the identified model carries and the analytic one does not: with the rig's computation delay added the analytic model reaches {an_d:.3}. The unstable poles, which matter for control, are compared in Table 2.2 above."
+    ));
     for (name, p10, p20) in &sysid_preds {
         let tag = if name == "analytic" { "analytic" } else { "sysid" };
         let panels = vec![orbit_panel(&format!("{name}, sensor A"), &test_f, &[p10, p20], 0, 2, 600), orbit_panel(&format!("{name}, sensor B"), &test_f, &[p10, p20], 1, 3, 600)];
@@ -136,6 +150,7 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
             "analytic_unstable_poles_hz": a_un,
             "fe_unstable_poles_hz": f_un,
             "k_step_mean_nrmse": json_fit,
+            "sysid_input_delay_samples": id.input_delay_samples,
         }),
     })
 }

@@ -1,8 +1,28 @@
 //! From data to a low-order state-space model, the seed's route for its eighth-order model
 //! (Sec. 2.3, Eq. 2.22-2.23): a MIMO ARX model (of higher order than wanted, so that it
-//! absorbs the noise model), its observable-canonical realisation, then balanced
-//! truncation with the unstable part kept exactly (the rig is open-loop unstable; the
-//! unstable poles carry the "actuator frequency" of seed Table 2.2).
+//! absorbs the noise model), its observable-canonical realisation, then a reduction that
+//! keeps the unstable part exactly (the rig is open-loop unstable; the unstable poles carry
+//! the "actuator frequency" of seed Table 2.2), then an input delay.
+//!
+//! Reduction ([`ModelReduction`]): by default modal truncation to the lowest-frequency modes
+//! ([`lti::balred::modal_truncation`]). Balanced truncation, the textbook choice, is
+//! available but fails on this rig: the first bending pair (92/100 Hz, lightly damped) has
+//! Hankel singular values above the stable rigid-body poles' (62-74 Hz), so the eighth-order
+//! balanced model holds the unstable rigid poles and the bending pair, and predicts the
+//! rig's orbit worse than the analytic model (k = 10 NRMSE 0.67 against 0.27; the rig's own
+//! linearisation reduced the same way: 0.69). The modal truncation keeps the eight
+//! rigid-body poles (0.26; the linearisation so reduced: 0.25).
+//!
+//! Input delay: the modes dropped by the reduction (amplifier, sensor filters, the
+//! computation delay of the digital controller, absorbed by the ARX model as fast dynamics)
+//! leave a phase lag the eight rigid-body states cannot hold. It is restored as a delay of
+//! `d` samples at the data's rate on every input (as MATLAB's `InputDelay`), `d` in
+//! `0..=max_delay` minimising the k-step prediction error on the estimation data (never the
+//! validation data). The lag matters for the short-horizon response, not for the phase in
+//! the rigid-body band (one sample is 2.5 degrees at 70 Hz), so a frequency-response match
+//! does not find it (tried: it picks 0). The
+//! sampled model carries the delay as `4 d` shift states ([`lti::discretize::input_delay`]);
+//! its order as the seed counts it stays `order`.
 //!
 //! Decimation first: at 10 kHz the rig's signals are heavily oversampled for the dynamics an
 //! eighth-order model can hold (below ~500 Hz), the lagged regressors are nearly collinear
@@ -21,7 +41,18 @@
 use crate::arx::{ArxModel, ArxOrders, Disturbances, Method};
 use crate::data::IoData;
 use crate::error::{IdentError, Result};
+use crate::validate::{predict, PredictorNoise};
 use lti::{Complex64, StateSpace};
+
+/// How the high-order ARX realisation is reduced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ModelReduction {
+    /// Unstable modes plus the lowest-frequency stable modes.
+    #[default]
+    LowFrequencyModes,
+    /// Balanced truncation of the stable part.
+    Balanced,
+}
 
 /// What to identify.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,11 +67,15 @@ pub struct IdentOptions {
     pub disturbances: Disturbances,
     /// Decimation factor (1 = none).
     pub decimation: usize,
+    /// Reduction of the ARX realisation.
+    pub reduction: ModelReduction,
+    /// Largest input delay tried, in samples at the data's rate (0 = no delay).
+    pub max_delay: usize,
 }
 
 impl Default for IdentOptions {
     fn default() -> Self {
-        IdentOptions { orders: ArxOrders { p: 12, q: 12 }, method: Method::Batch, order: 8, disturbances: Disturbances { offset: true, sync_hz: None }, decimation: 5 }
+        IdentOptions { orders: ArxOrders { p: 12, q: 12 }, method: Method::Batch, order: 8, disturbances: Disturbances { offset: true, sync_hz: None }, decimation: 5, reduction: ModelReduction::default(), max_delay: 5 }
     }
 }
 
@@ -53,8 +88,11 @@ pub struct Identified {
     pub full: StateSpace,
     /// The reduced model in continuous time (`order` states).
     pub continuous: StateSpace,
-    /// The reduced model sampled (ZOH) at the data's sample time.
+    /// The reduced model sampled (ZOH) at the data's sample time, with the input delay
+    /// (`order + inputs * input_delay_samples` states).
     pub reduced: StateSpace,
+    /// The estimated input delay in samples at the data's rate.
+    pub input_delay_samples: usize,
     /// Hankel singular values of the stable part of the full realisation.
     pub hankel_singular_values: Vec<f64>,
 }
@@ -85,14 +123,15 @@ pub fn lowpass(data: &IoData, fc_hz: f64, factor: usize) -> Result<IoData> {
         }
         Ok(out)
     };
-    IoData::new(data.dt * factor as f64, data.nu, data.ny, filt(&data.u, data.nu)?, filt(&data.y, data.ny)?)
+    let out = IoData::new(data.dt * factor as f64, data.nu, data.ny, filt(&data.u, data.nu)?, filt(&data.y, data.ny)?)?;
+    // The logged excitation (the instruments) goes through the same filter.
+    if data.r.is_empty() { Ok(out) } else { out.with_excitation(filt(&data.r, data.nu)?) }
 }
 
-/// Continuous-time equivalents `ln(z) / dt` of a discrete system's poles (the seed quotes
-/// its Eq. 2.22 eigenvalues in the s-plane), sorted by real part.
-pub fn continuous_poles(sys: &StateSpace) -> Result<Vec<Complex64>> {
-    let dt = sys.domain().sample_time().ok_or(IdentError::InvalidParameter { field: "model".into(), value: "continuous".into(), allowed: "a discrete model".into() })?;
-    let mut p: Vec<Complex64> = lti::analysis::poles(sys)?.iter().map(|z| z.ln() / dt).collect();
+/// The identified model's poles in the s-plane (the seed quotes its Eq. 2.22 eigenvalues
+/// so), sorted by real part; the delay states are not poles of the model.
+pub fn continuous_poles(id: &Identified) -> Result<Vec<Complex64>> {
+    let mut p = lti::analysis::poles(&id.continuous)?;
     p.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     Ok(p)
 }
@@ -105,11 +144,46 @@ pub fn identify(data: &IoData, opt: &IdentOptions) -> Result<Identified> {
     if opt.order == 0 || opt.order > full.order() {
         return Err(IdentError::InvalidParameter { field: "order".into(), value: opt.order.to_string(), allowed: format!("1..={} (the ARX realisation's order)", full.order()) });
     }
-    let bt = lti::balred::balanced_truncation_unstable(&full, opt.order).map_err(|e| match e {
+    if opt.max_delay > 1000 {
+        return Err(IdentError::InvalidParameter { field: "max_delay".into(), value: opt.max_delay.to_string(), allowed: "0..=1000 samples".into() });
+    }
+    let order_error = |e: lti::LtiError| match e {
         lti::LtiError::InvalidArgument { allowed, .. } => IdentError::InvalidParameter { field: "order".into(), value: opt.order.to_string(), allowed },
         other => IdentError::Lti(other),
-    })?;
-    let continuous = lti::discretize::d2c_zoh(&bt.reduced)?;
-    let reduced = lti::discretize::c2d(&continuous, data.dt, lti::discretize::Discretization::Zoh)?;
-    Ok(Identified { arx, full, continuous, reduced, hankel_singular_values: bt.hankel_singular_values })
+    };
+    let hankel_singular_values = lti::balred::hankel_singular_values(&lti::balred::stable_unstable_split(&full)?.1)?;
+    let low_order = match opt.reduction {
+        ModelReduction::LowFrequencyModes => lti::balred::modal_truncation(&full, opt.order).map_err(order_error)?,
+        ModelReduction::Balanced => lti::balred::balanced_truncation_unstable(&full, opt.order).map_err(order_error)?.reduced,
+    };
+    let continuous = lti::discretize::d2c_zoh(&low_order)?;
+    let sampled = lti::discretize::c2d(&continuous, data.dt, lti::discretize::Discretization::Zoh)?;
+    let input_delay_samples = estimate_delay(data, &sampled, opt)?;
+    let reduced = lti::discretize::input_delay(&sampled, input_delay_samples)?;
+    Ok(Identified { arx, full, continuous, reduced, input_delay_samples, hankel_singular_values })
+}
+
+/// Horizon of the k-step prediction that selects the input delay (the seed's shorter
+/// validation horizon, Fig. 3.1).
+pub const DELAY_HORIZON: usize = 10;
+
+/// The input delay (samples of `data.dt`, `0..=max_delay`) of the sampled reduced model
+/// that predicts the estimation data best: the minimiser of the mean
+/// [`DELAY_HORIZON`]-step NRMSE on `data` through the model band's low-pass (the same
+/// predictor and noise assumptions as the validation, [`PredictorNoise::for_data`]).
+fn estimate_delay(data: &IoData, sampled: &StateSpace, opt: &IdentOptions) -> Result<usize> {
+    if opt.max_delay == 0 {
+        return Ok(0);
+    }
+    let band = lowpass(data, 0.2 / (data.dt * opt.decimation as f64), 1)?;
+    let noise = PredictorNoise { offset: opt.disturbances.offset, ..PredictorNoise::for_data(&band, opt.disturbances.sync_hz) };
+    let mut best = (f64::INFINITY, 0);
+    for d in 0..=opt.max_delay {
+        let fit = predict(&lti::discretize::input_delay(sampled, d)?, &band, DELAY_HORIZON, &noise)?.nrmse;
+        let cost = fit.iter().sum::<f64>() / fit.len() as f64;
+        if cost < best.0 {
+            best = (cost, d);
+        }
+    }
+    Ok(best.1)
 }

@@ -36,6 +36,14 @@ pub struct PredictorNoise {
 }
 
 impl PredictorNoise {
+    /// The assumptions used for a record: input variance the mean square of its inputs,
+    /// sensor noise 0.1 um rms (the rig's displacement sensors, `1e-14` m^2), offset states,
+    /// and 1x oscillators at `sync_hz` if given.
+    pub fn for_data(data: &IoData, sync_hz: Option<f64>) -> Self {
+        let var = data.u.iter().map(|v| v * v).sum::<f64>() / data.u.len().max(1) as f64;
+        PredictorNoise { input_variance: var, sensor_variance: 1e-14, offset: true, sync_hz }
+    }
+
     /// White input-like noise and sensor noise only, no disturbance states.
     pub fn white(input_variance: f64, sensor_variance: f64) -> Self {
         PredictorNoise { input_variance, sensor_variance, offset: false, sync_hz: None }

@@ -1,17 +1,15 @@
 //! Identification on the virtual rig (issue 5): the seed's experiment (PID at 6 krpm plus
 //! uniform noise on the control currents) on the rig as built. Checked: the eighth-order
-//! model's unstable poles are within 10% of the rig's true linearisation; the k-step
-//! predictor is sound (the true linearisation predicts better than the analytic model) and
-//! predictions degrade with k (seed Figs. 3.1-3.2).
-//!
-//! Not asserted, because it does not hold on this rig (see the issue-5 note): the seed's
-//! finding that the identified model predicts better than the analytic one. Measured here
-//! (k = 10, NRMSE per output): analytic 0.21-0.32, identified (8 states) 0.59-0.74, true
-//! linearisation 0.18-0.20. The test prints the numbers.
+//! model's unstable poles are within 10% of the rig's true linearisation; its k = 10
+//! prediction beats the analytic model's (the seed's finding that identified models track
+//! better); the k-step predictor is sound (the true linearisation predicts better than the
+//! analytic model) and predictions degrade with k (seed Figs. 3.1-3.2); the default modal
+//! reduction is what makes the difference (balanced truncation to the same order predicts
+//! worse than the analytic model on this rig). The test prints the numbers.
 
 use ident::arx::Disturbances;
 use ident::data::IoData;
-use ident::realize::{continuous_poles, identify, lowpass, IdentOptions};
+use ident::realize::{continuous_poles, identify, lowpass, IdentOptions, ModelReduction};
 use ident::validate::{predict, PredictorNoise};
 use rig::controller::{DecentralizedPid, PidGains};
 use rig::plant::RigPlant;
@@ -52,8 +50,9 @@ fn eighth_order_model_finds_the_rigs_unstable_poles() {
     let true_unstable = unstable(&lti::analysis::poles(&truth).unwrap());
     let opt = IdentOptions { disturbances: Disturbances { offset: true, sync_hz: Some(100.0) }, ..IdentOptions::default() };
     let id = identify(&train, &opt).unwrap();
-    assert_eq!(id.reduced.order(), 8);
-    let found = unstable(&continuous_poles(&id.reduced).unwrap());
+    assert_eq!(id.continuous.order(), 8);
+    assert_eq!(id.reduced.order(), 8 + 4 * id.input_delay_samples, "the sampled model carries the input delay as shift states");
+    let found = unstable(&continuous_poles(&id).unwrap());
     assert_eq!(found.len(), true_unstable.len(), "number of unstable poles: {found:?} vs {true_unstable:?}");
     for (f, t) in found.iter().zip(&true_unstable) {
         assert!((f - t).abs() <= 0.10 * t, "unstable pole {f:.1} vs the rig's {t:.1} rad/s (issue 5: within 10%)");
@@ -72,6 +71,12 @@ fn eighth_order_model_finds_the_rigs_unstable_poles() {
     let (tr10, tr20) = (fit(&truth_d, 10), fit(&truth_d, 20));
     eprintln!("mean NRMSE k=10 / k=20: analytic {an10:.3} / {an20:.3}, identified {id10:.3} / {id20:.3}, true linearisation {tr10:.3} / {tr20:.3}");
     assert!(tr10 < an10 && tr20 < an20, "the predictor ranks the true model first");
+    // Seed Sec. 3.1 (Figs. 3.1-3.2): the identified model tracks better than the analytic one.
+    assert!(id10 < an10, "issue 5: identified k = 10 NRMSE {id10:.3} must beat the analytic model's {an10:.3}");
+    let balanced = identify(&train, &IdentOptions { reduction: ModelReduction::Balanced, ..opt }).unwrap();
+    let bt10 = fit(&balanced.reduced, 10);
+    eprintln!("balanced truncation instead of modal: k=10 {bt10:.3} (delay {} samples); modal: delay {} samples", balanced.input_delay_samples, id.input_delay_samples);
+    assert!(bt10 > id10, "the modal reduction is the better eighth-order model on this rig: balanced {bt10:.3} vs modal {id10:.3}");
     for (name, a, b) in [("analytic", an10, an20), ("identified", id10, id20), ("true", tr10, tr20)] {
         assert!(b > a, "{name}: prediction degrades with k (seed Figs. 3.1-3.2): k=10 {a}, k=20 {b}");
     }

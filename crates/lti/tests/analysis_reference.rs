@@ -4,7 +4,7 @@
 mod common;
 use common::{random_stable, Rng};
 use lti::analysis::{controllability_rank, is_stable, minimal_realization, observability_rank, poles, transmission_zeros, DEFAULT_RANK_TOL};
-use lti::balred::balanced_truncation;
+use lti::balred::{balanced_reduction, balanced_truncation, modal_truncation, Reduction};
 use lti::connect::{append, series};
 use lti::lyap::{dlyap, lyap};
 use lti::norms::hinf_norm;
@@ -95,6 +95,68 @@ fn balanced_truncation_obeys_error_bound() {
     }
     let hsv = balanced_truncation(&g, 12).unwrap().hankel_singular_values;
     assert!(hsv.windows(2).all(|w| w[0] >= w[1]));
+}
+
+#[test]
+fn singular_perturbation_matches_dc_and_obeys_the_bound() {
+    // Liu & Anderson 1989: same bound 2 sum sigma_k as truncation, and G_r(0) = G(0).
+    let mut rng = Rng::new(78);
+    let g = random_stable(&mut rng, 12, 2, 2, true);
+    let dc = |s: &StateSpace| lti::freq::freqresp(s, &[0.0]).unwrap()[0].clone();
+    for r in [2usize, 6, 10] {
+        let sp = balanced_reduction(&g, r, Reduction::SingularPerturbation).unwrap();
+        assert_eq!(sp.reduced.order(), r);
+        assert!(is_stable(&sp.reduced).unwrap(), "Liu & Anderson 1989: SPA preserves stability (r = {r})");
+        let err = hinf_norm(&lti::connect::parallel(&g, &scale(&sp.reduced, -1.0)).unwrap()).unwrap().norm;
+        assert!(err <= sp.error_bound * (1.0 + 1e-8), "Liu & Anderson 1989 bound, r={r}: error {err} > {}", sp.error_bound);
+        let (a, b) = (dc(&g), dc(&sp.reduced));
+        let gap = a.data.iter().zip(&b.data).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+        // Exact in exact arithmetic; 1e-9 of the DC gain covers the balancing's rounding.
+        let size = a.data.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        assert!(gap <= 1e-9 * size, "Liu & Anderson 1989: DC gain kept, r={r}: gap {gap:e} of {size:e}");
+    }
+    // The discrete form: steady state (z = 1) kept.
+    let gd = lti::discretize::c2d(&g, 0.05, lti::discretize::Discretization::Zoh).unwrap();
+    let sp = balanced_reduction(&gd, 4, Reduction::SingularPerturbation).unwrap().reduced;
+    let (a, b) = (dc(&gd), dc(&sp));
+    let gap = a.data.iter().zip(&b.data).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+    assert!(gap <= 1e-9 * a.data.iter().map(|x| x.norm()).fold(0.0, f64::max), "discrete SPA keeps G(1): gap {gap:e}");
+}
+
+#[test]
+fn modal_truncation_keeps_unstable_and_slowest_modes() {
+    // Block-diagonal: unstable 3, stable -1, pair -0.5 +- 20i, -10, -50 (1 input, 1 output).
+    let a = Mat::from_fn(6, 6, |i, j| match (i, j) {
+        (0, 0) => 3.0,
+        (1, 1) => -50.0,
+        (2, 2) | (3, 3) => -0.5,
+        (2, 3) => 20.0,
+        (3, 2) => -20.0,
+        (4, 4) => -1.0,
+        (5, 5) => -10.0,
+        _ => 0.0,
+    });
+    let g = StateSpace::continuous(a, Mat::from_fn(6, 1, |_, _| 1.0), Mat::from_fn(1, 6, |_, _| 1.0), Mat::zeros(1, 1)).unwrap();
+    let sorted = |s: &StateSpace| {
+        let mut p = poles(s).unwrap();
+        p.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+        p
+    };
+    // Order 3: the unstable pole, -1, then -10 (|s| = 10 < 20); order 5 adds the pair.
+    let r3 = sorted(&modal_truncation(&g, 3).unwrap());
+    for z in [Complex64::new(3.0, 0.0), Complex64::new(-1.0, 0.0), Complex64::new(-10.0, 0.0)] {
+        assert!(has(&r3, z, 1e-12), "order 3 keeps {z}: {r3:?}");
+    }
+    let r5 = sorted(&modal_truncation(&g, 5).unwrap());
+    assert!(has(&r5, Complex64::new(-0.5, 20.0), 1e-12) && !has(&r5, Complex64::new(-50.0, 0.0), 1e-12), "order 5: {r5:?}");
+    // Order 4: after 3, -1, -10 the pair does not fit; -50 is taken instead.
+    let r4 = sorted(&modal_truncation(&g, 4).unwrap());
+    assert!(has(&r4, Complex64::new(-50.0, 0.0), 1e-12), "order 4 skips the pair: {r4:?}");
+    // The kept part is the exact modal component: its residue at 3 is the original's (1).
+    let kept = modal_truncation(&g, 1).unwrap();
+    let residue = kept.c()[(0, 0)] * kept.b()[(0, 0)];
+    assert!((residue - 1.0).abs() < 1e-12 && (kept.a()[(0, 0)] - 3.0).abs() < 1e-12, "modal component of the pole at 3: residue {residue}");
+    assert!(matches!(modal_truncation(&g, 0), Err(LtiError::InvalidArgument { .. })), "below the unstable count");
 }
 
 fn scale(g: &StateSpace, k: f64) -> StateSpace {
