@@ -9,6 +9,7 @@ use crate::config::RigConfig;
 use crate::nominal_commands::{load_weights, nominal_design, NominalDesign, FE_DESIGN_DAMPING};
 use crate::output::ReportDir;
 use crate::report::Report;
+use crate::plot::{line_panels_svg, Panel, Series};
 use crate::reproduce::StageSummary;
 use crate::rig_commands::{plant, rows, run_sweep, sweep_plots, sweep_table};
 use crate::uncertainty_study::DesignModel;
@@ -74,24 +75,48 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     let mut stable_everywhere = vec![true; designs.len()];
     let mut pid_stable = true;
     let mut rows_tab = Vec::new();
+    // Per controller (PID first): (rpm, max |z|) and, where stable, (rpm, sensitivity dB).
+    let labels: Vec<String> = std::iter::once("seed PID".to_string()).chain(designs.iter().map(|(n, _)| format!("H-inf ({n})"))).collect();
+    let mut radius: Vec<Vec<(f64, f64)>> = vec![Vec::new(); labels.len()];
+    let mut peak: Vec<Vec<(f64, f64)>> = vec![Vec::new(); labels.len()];
     for &rpm in &CHECK_RPM {
         let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(rpm), dt, delay)?;
         let mut row = vec![format!("{rpm}")];
-        let c = check_loop(&g, &pid)?;
-        pid_stable &= c.spectral_radius < 1.0;
-        row.push(cell(&c));
-        for (i, (_, d)) in designs.iter().enumerate() {
-            let c = check_loop(&g, &d.realized.discrete)?;
-            stable_everywhere[i] &= c.spectral_radius < 1.0;
+        let controllers = std::iter::once(&pid).chain(designs.iter().map(|(_, d)| &d.realized.discrete));
+        for (i, k) in controllers.enumerate() {
+            let c = check_loop(&g, k)?;
+            let stable = c.spectral_radius < 1.0;
+            if i == 0 {
+                pid_stable &= stable;
+            } else {
+                stable_everywhere[i - 1] &= stable;
+            }
+            radius[i].push((rpm, c.spectral_radius));
+            if stable {
+                peak[i].push((rpm, c.sensitivity_peak_db));
+            }
             row.push(cell(&c));
         }
         rows_tab.push(row);
     }
+    let series = |v: &[Vec<(f64, f64)>]| labels.iter().zip(v).filter(|(_, p)| !p.is_empty()).map(|(l, p)| Series { label: l.clone(), points: p.clone() }).collect::<Vec<_>>();
+    let f = "nominal/loop_vs_speed.svg";
+    line_panels_svg(
+        &dir.file(f)?,
+        &[
+            Panel { title: "Sampled rig loop: largest closed-loop |z| (stable below 1)".into(), x_label: "speed (rpm)".into(), y_label: "max |z|".into(), series: series(&radius) },
+            Panel { title: "Output-sensitivity peak where stable (zones: 9.5 / 12 / 14 dB)".into(), x_label: "speed (rpm)".into(), y_label: "dB".into(), series: series(&peak) },
+        ],
+        1100,
+        480,
+    )?;
+    files.push(f.to_string());
     report.table(
         "Output-sensitivity peak on the rig's sampled linearisation (ISO 14839-3 zone: A < 9.5 dB < B < 12 dB < C < 14 dB < D)",
         &["speed (rpm)", "seed PID", "H-inf (analytic)", "H-inf (FE)", "H-inf (SysId)"],
         &rows_tab,
     );
+    report.figure("nominal/loop_vs_speed.svg", "Closed-loop spectral radius and output-sensitivity peak versus speed on the rig's sampled linearisation, the seed PID and the three nominal H-infinity controllers.");
     // Sweeps of the controllers that are stable at every test speed.
     let speeds = SweepSpec::speeds(0.0, cfg.rig.max_speed_rpm, 500.0)?;
     let spec = SweepSpec { speeds_rpm: speeds, settle_s: 0.5, cycles: 20, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, 0.0)? };
@@ -127,7 +152,7 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         if unstable.is_empty() {
             "The SSE comparisons are in the tables above.".to_string()
         } else {
-            "The unstable closed-loop poles (90-330 Hz at 6 krpm) sit at the rig's lightly damped flexible modes of the coupled rotor (92/100 Hz and 279/299 Hz, 2 % damping): the rigid analytic model has none of them, the eighth-order identified model only the lower pair, and the FE design model has both but not where the as-built rig has them (coupling 1.3 times stiffer). The nominal weights cannot cover them: the optimal gammas are above 2, so the weighted complementary sensitivity is not bounded by one and no robustness is guaranteed; the nominal W_delta admits a multiplicative error of 0.33 at 100 Hz and 0.9 at 300 Hz, while the rig's diagonal response is twice the analytic model's at 150 Hz and up to 13 times it at 300 Hz. This is the gap the seed closes in Ch. 5 with the CIN-estimated W_delta; the sweeps (Table 3.1, Fig. 3.5, orbits) and the remaining findings (best near 6 krpm, worse near 2.5 and 8 krpm, FE/SysId better than analytic) cannot be evaluated for unstable controllers and are not reported.".to_string()
+            "The unstable closed-loop poles (90-330 Hz at 6 krpm) sit at the rig's lightly damped flexible modes of the coupled rotor (92/100 Hz and 279/299 Hz, 2 % damping): the rigid analytic model and the eighth-order identified model (its states are the rigid-body modes) have none of them, and the FE design model has both but not where the as-built rig has them (coupling 1.3 times stiffer). The nominal weights cannot cover them: the optimal gammas are above 2, so the weighted complementary sensitivity is not bounded by one and no robustness is guaranteed; the nominal W_delta admits a multiplicative error of 0.33 at 100 Hz and 0.9 at 300 Hz, while the rig's diagonal response is twice the analytic model's at 150 Hz and up to 13 times it at 300 Hz. This is the gap the seed closes in Ch. 5 with the CIN-estimated W_delta; the sweeps (Table 3.1, Fig. 3.5, orbits) and the remaining findings (best near 6 krpm, worse near 2.5 and 8 krpm, FE/SysId better than analytic) cannot be evaluated for unstable controllers and are not reported.".to_string()
         }
     ));
     Ok(StageSummary {
