@@ -71,6 +71,26 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             })
             .collect::<Vec<_>>(),
     );
+    // Order reduction of the controllers (issue 6, item 3): loss and the rig loop.
+    let g_design = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), dt, delay)?;
+    let mut red_rows = Vec::new();
+    for (name, d) in &designs {
+        let n = d.hinf.controller.order();
+        for order in [n * 3 / 4, n / 2] {
+            match synthesis::realize::realize(&d.hinf.controller, dt, Some(order), d.hinf.certificate.peak_rad_s) {
+                Ok(r) => {
+                    let c = check_loop(&g_design, &r.discrete)?;
+                    red_rows.push(vec![name.to_string(), format!("{n} -> {order}"), format!("{:.2e}", r.reduction_loss), format!("{:.5}", c.spectral_radius)]);
+                }
+                Err(e) => red_rows.push(vec![name.to_string(), format!("{n} -> {order}"), format!("not reducible: {e}"), "-".into()]),
+            }
+        }
+    }
+    report.table(
+        "Controller order reduction by balanced truncation (unstable part kept): relative L-infinity loss ||K - Kr|| / ||K|| and the rig loop at the design speed",
+        &["design model", "order", "relative loss", "rig loop max |z|"],
+        &red_rows,
+    );
     // Linear checks over speed.
     let mut stable_everywhere = vec![true; designs.len()];
     let mut pid_stable = true;
