@@ -167,8 +167,13 @@ fn interconnect_by_names_rebuilds_p1() {
     let pa = augw(&g, Some(&w("W1")), Some(&w("W2")), Some(&w("W3"))).unwrap();
     for &wf in &[0.0, 1.0, 100.0, 1e3, 1e4, 1e6] {
         let (x, y) = (freqresp(&p, &[wf]).unwrap(), freqresp(&pa, &[wf]).unwrap());
+        // Relative to the largest entry of the response: the two realisations differ, and an
+        // entry that is structurally zero in augw (e.g. z1[3] from w[2]) comes out of the
+        // interconnection as a cancellation residue (1.1e-9 measured at w = 0 on one
+        // fresh clone, where the largest entry, the weighted DC gain, is 100).
+        let scale = 1.0 + y[0].data.iter().map(|v| v.norm()).fold(0.0, f64::max);
         for (k, (u, v)) in x[0].data.iter().zip(&y[0].data).enumerate() {
-            assert!((u - v).norm() <= 1e-9 * (1.0 + v.norm()), "p1 interconnect entry {k} at w={wf}: {u} vs {v}");
+            assert!((u - v).norm() <= 1e-9 * scale, "p1 interconnect entry {k} at w={wf}: {u} vs {v} (scale {scale:e})");
         }
     }
     // Errors name the signal: an undeclared input, a doubly produced output, an algebraic loop.
