@@ -70,9 +70,7 @@ pub fn design_plant(cfg: &RigConfig, model: DesignModel) -> Result<lti::StateSpa
         }
         g0 = lti::StateSpace::continuous(a, b, c, d)?;
     }
-    let tau = (cfg.virtual_rig.delay_samples as f64 + 0.5) * cfg.rig.sample_time_s;
-    let pade = lti::weights::tf(&[-tau / 2.0, 1.0], &[tau / 2.0, 1.0], lti::TimeDomain::Continuous)?;
-    let mut input = lti::weights::diagonal_weight(&pade, g0.inputs())?;
+    let mut input = sampling_lag(cfg, g0.inputs())?;
     let vr = &cfg.virtual_rig;
     if model != DesignModel::Sysid {
         let wa = 2.0 * std::f64::consts::PI * vr.amplifier_bandwidth_hz;
@@ -86,11 +84,25 @@ pub fn design_plant(cfg: &RigConfig, model: DesignModel) -> Result<lti::StateSpa
     Ok(lti::connect::series(&input, &g0)?)
 }
 
+/// The computation delay plus the ZOH's half sample as a first-order Pade lag per input:
+/// `(1 - s tau / 2) / (1 + s tau / 2)`, `tau = (delay + 1/2) T`.
+pub fn sampling_lag(cfg: &RigConfig, inputs: usize) -> Result<lti::StateSpace> {
+    let tau = (cfg.virtual_rig.delay_samples as f64 + 0.5) * cfg.rig.sample_time_s;
+    let pade = lti::weights::tf(&[-tau / 2.0, 1.0], &[tau / 2.0, 1.0], lti::TimeDomain::Continuous)?;
+    Ok(lti::weights::diagonal_weight(&pade, inputs)?)
+}
+
 /// Designs, realises and checks one nominal controller.
 pub fn nominal_design(cfg: &RigConfig, plant: &RigPlant, model: DesignModel, weights: &NominalWeights, order: Option<usize>) -> Result<NominalDesign> {
     let g0 = design_plant(cfg, model)?;
-    let gp = weights.generalized_plant(&g0).with_context(|| format!("generalized plant around the {model:?} model"))?;
-    let hinf = hinfsyn(&gp, &HinfOptions::default()).with_context(|| format!("H-infinity synthesis on the {model:?} model"))?;
+    design_on(cfg, plant, &g0, weights, order, &format!("the {model:?} model"))
+}
+
+/// Designs on the continuous design plant `g0` (electronics included), realises the
+/// controller at the rig's rate and checks it on the rig's sampled linearisation.
+pub fn design_on(cfg: &RigConfig, plant: &RigPlant, g0: &lti::StateSpace, weights: &NominalWeights, order: Option<usize>, what: &str) -> Result<NominalDesign> {
+    let gp = weights.generalized_plant(g0).with_context(|| format!("generalized plant around {what}"))?;
+    let hinf = hinfsyn(&gp, &HinfOptions::default()).with_context(|| format!("H-infinity synthesis on {what}"))?;
     let dt = cfg.rig.sample_time_s;
     let realized = realize(&hinf.controller, dt, order, hinf.certificate.peak_rad_s)?;
     let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), dt, cfg.virtual_rig.delay_samples)?;

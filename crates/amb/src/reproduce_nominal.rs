@@ -6,7 +6,7 @@
 //! Fig. 3.5, orbits) next to the seed's PID.
 
 use crate::config::RigConfig;
-use crate::nominal_commands::{load_weights, nominal_design, NominalDesign, FE_DESIGN_DAMPING};
+use crate::nominal_commands::{design_on, load_weights, nominal_design, sampling_lag, NominalDesign, FE_DESIGN_DAMPING};
 use crate::output::ReportDir;
 use crate::report::Report;
 use crate::plot::{line_panels_svg, Panel, Series};
@@ -18,6 +18,15 @@ use rig::controller::{DecentralizedPid, DiscreteController, PidGains, StateSpace
 use rig::profile::rig_unbalance;
 use rig::sweep::SweepSpec;
 use synthesis::realize::{check_loop, LoopCheck};
+
+/// States of the rig's linearisation kept for the diagnostic design.
+const ORACLE_STATES: usize = 28;
+
+/// Name of the diagnostic design on the rig's own model.
+const ORACLE: &str = "rig model (diagnostic)";
+
+/// Number of the seed's nominal designs (analytic, FE, SysId), listed first.
+const NOMINAL: usize = 3;
 
 /// Test speeds of the linear checks (rpm).
 const CHECK_RPM: [f64; 11] = [0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0, 9000.0, 10000.0];
@@ -40,6 +49,30 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         .into_iter()
         .map(|(name, m)| Ok((name, nominal_design(cfg, &plant, m, &weights, None)?)))
         .collect::<Result<_>>()?;
+    // Diagnostic: the same weights on the rig's own linearisation (what no designer has).
+    // Modal truncation to the lowest-frequency states (rigid body, bending modes to 900 Hz,
+    // the current amplifiers); the full 60 states fail the detectability test's tolerance
+    // (the stiff high modes dominate ||A||).
+    let w_design = rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm);
+    let truth = lti::balred::modal_truncation(&plant.linearisation(w_design)?, ORACLE_STATES)?;
+    let oracle_plant = lti::connect::series(&sampling_lag(cfg, truth.inputs())?, &truth)?;
+    let mut designs = designs;
+    designs.push((ORACLE, design_on(cfg, &plant, &oracle_plant, &weights, None, "the rig's linearisation")?));
+    let oracle = &designs[NOMINAL].1;
+    let (oracle_gamma, oracle_radius) = (oracle.hinf.gamma_opt, oracle.design_loop.spectral_radius);
+    let oracle_text = format!(
+        "Diagnostic (last row, not one of the seed's designs): the same weights and pipeline on the rig's own linearisation at the design speed (its {} lowest-frequency states: rigid body, bending modes to 900 Hz, amplifiers; plus the sampling lag): gamma_opt {:.4}, controller order {}, rig loop max |z| {:.5} at the design speed ({}). {}",
+        truth.order(),
+        oracle.hinf.gamma_opt,
+        oracle.realized.orders.1,
+        oracle.design_loop.spectral_radius,
+        if oracle.design_loop.spectral_radius < 1.0 { "stable" } else { "UNSTABLE" },
+        if oracle.design_loop.spectral_radius < 1.0 {
+            "So synthesis, discretisation and the loop check are sound; the nominal controllers fail on model error, not on the pipeline."
+        } else {
+            "Even a design on the rig's own model is unstable on the sampled rig: the weights ask for more than sampling at this rate allows."
+        }
+    );
     let pid = DecentralizedPid::new(PidGains::seed(), 2 * cfg.fe.sensors.len(), dt)?.state_space()?;
     let mut files = Vec::new();
     report.heading("6. Nominal H-infinity controllers (seed Sec. 3.1-3.3, Fig. 3.3, Table 3.1)");
@@ -71,6 +104,7 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             })
             .collect::<Vec<_>>(),
     );
+    report.para(&oracle_text);
     // Order reduction of the controllers (issue 6, item 3): loss and the rig loop.
     let g_design = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), dt, delay)?;
     let mut red_rows = Vec::new();
@@ -133,10 +167,10 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     files.push(f.to_string());
     report.table(
         "Output-sensitivity peak on the rig's sampled linearisation (ISO 14839-3 zone: A < 9.5 dB < B < 12 dB < C < 14 dB < D)",
-        &["speed (rpm)", "seed PID", "H-inf (analytic)", "H-inf (FE)", "H-inf (SysId)"],
+        &std::iter::once("speed (rpm)").chain(labels.iter().map(String::as_str)).collect::<Vec<_>>(),
         &rows_tab,
     );
-    report.figure("nominal/loop_vs_speed.svg", "Closed-loop spectral radius and output-sensitivity peak versus speed on the rig's sampled linearisation, the seed PID and the three nominal H-infinity controllers.");
+    report.figure("nominal/loop_vs_speed.svg", "Closed-loop spectral radius and output-sensitivity peak versus speed on the rig's sampled linearisation, the seed PID, the three nominal H-infinity controllers and the diagnostic design on the rig's model.");
     // Sweeps of the controllers that are stable at every test speed.
     let speeds = SweepSpec::speeds(0.0, cfg.rig.max_speed_rpm, 500.0)?;
     let spec = SweepSpec { speeds_rpm: speeds, settle_s: 0.5, cycles: 20, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, 0.0)? };
@@ -150,8 +184,9 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         let pts = run_sweep(cfg, &plant, &make, &spec, &format!("H-infinity ({name}) sweep"))?;
         let (header, table) = sweep_table(&pts);
         report.table(&format!("H-infinity ({name} model) swept 0-10 krpm (Table 3.1 layout)"), &header, &table);
-        dir.write(&format!("nominal/sweep_{name}.json"), serde_json::to_string_pretty(&rows(&pts))?.as_bytes())?;
-        files.push(format!("nominal/sweep_{name}.json"));
+        let slug: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+        dir.write(&format!("nominal/sweep_{slug}.json"), serde_json::to_string_pretty(&rows(&pts))?.as_bytes())?;
+        files.push(format!("nominal/sweep_{slug}.json"));
         swept.push((format!("H-inf ({name})"), pts));
     }
     if !swept.is_empty() {
@@ -160,9 +195,22 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         for f in sweep_plots(&folder, "", cfg, &curves)? {
             files.push(format!("nominal/{f}"));
         }
-        report.figure("nominal/sse.svg", "SSE per cycle versus speed of the nominal H-infinity controllers that are stable on the rig (seed Fig. 3.5 format).");
+        report.figure("nominal/sse.svg", "SSE per cycle versus speed of the H-infinity controllers that are stable on the rig at every test speed (seed Fig. 3.5 format).");
     }
-    let unstable: Vec<&str> = designs.iter().zip(&stable_everywhere).filter(|(_, s)| !**s).map(|((n, _), _)| *n).collect();
+    let unstable: Vec<&str> = designs.iter().zip(&stable_everywhere).take(NOMINAL).filter(|(_, s)| !**s).map(|((n, _), _)| *n).collect();
+    let oracle_stable_rpm: Vec<String> = radius[NOMINAL + 1].iter().filter(|(_, r)| *r < 1.0).map(|(rpm, _)| format!("{rpm:.0}")).collect();
+    let oracle_worst = radius[NOMINAL + 1].iter().map(|(_, r)| *r).fold(0.0, f64::max);
+    report.para(&format!(
+        "The diagnostic design on the rig's own model is stable on the rig at {} of the {} test speeds ({} rpm; largest |z| elsewhere {oracle_worst:.4}). {}",
+        oracle_stable_rpm.len(),
+        CHECK_RPM.len(),
+        if oracle_stable_rpm.is_empty() { "none".to_string() } else { oracle_stable_rpm.join(", ") },
+        if oracle_stable_rpm.len() < CHECK_RPM.len() {
+            "With these weights even exact knowledge of the rig at the design speed leaves no margin for the speed dependence of the bending modes (gyroscopics): the nominal designs' instability is a robustness problem, the one that the uncertainty weight and the gain-scheduled (LPV) design address, not a defect of one design model."
+        } else {
+            "Model error, not the weights, is what destabilises the nominal designs."
+        }
+    ));
     report.para(&format!(
         "Findings against the seed (Sec. 3.3): \"all stable 0-10 krpm\" {} on the virtual rig: the seed's PID is {} at every test speed, and of the three nominal H-infinity controllers {} {} unstable at some test speed. {}",
         if unstable.is_empty() { "holds" } else { "does NOT hold" },
@@ -183,6 +231,7 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             "rig_spectral_radius_at_design_speed": designs.iter().map(|(n, d)| (n.to_string(), d.design_loop.spectral_radius)).collect::<std::collections::BTreeMap<_, _>>(),
             "stable_at_all_test_speeds": designs.iter().zip(&stable_everywhere).map(|((n, _), s)| (n.to_string(), *s)).collect::<std::collections::BTreeMap<_, _>>(),
             "pid_stable_at_all_test_speeds": pid_stable,
+            "diagnostic_design_on_rig_model": { "states": truth.order(), "gamma_opt": oracle_gamma, "rig_spectral_radius_at_design_speed": oracle_radius, "stable_at_all_test_speeds": stable_everywhere[NOMINAL] },
         }),
     })
 }
