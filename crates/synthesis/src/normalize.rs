@@ -86,12 +86,24 @@ pub(crate) fn normalize(plant: &GeneralizedPlant) -> Result<Normalized> {
 
 /// PBH test `rank [A - lambda I, B] = n` at every eigenvalue with `Re lambda >= 0`
 /// (Zhou, Doyle & Glover 1996, Thm 3.2). `which` names the assumption (the detectability
-/// test is called on the transposes).
+/// test is called on the transposes). Only the unstable modes matter, so the test runs on
+/// the unstable part of `(A, B)` (the additive split of `lti::balred::spectral_split`),
+/// with the tolerance scaled to that part: on a stiff plant (an FE rotor with modes to
+/// 30 kHz) the norm of the whole `A` would set a tolerance that rejects well-observable
+/// unstable rigid-body modes.
 fn check_stabilisable(a: &Mat<f64>, b: &Mat<f64>, which: Assumption) -> Result<()> {
+    let full_scale = norm_fro(a.as_ref()).max(1.0);
+    let sys = lti::StateSpace::continuous(a.clone(), b.clone(), Mat::zeros(1, a.nrows()), Mat::zeros(1, b.ncols()))?;
+    let (unstable, _) = lti::balred::spectral_split(&sys, |z| z.re >= -1e-12 * full_scale)?;
+    let (a, b) = (unstable.a(), unstable.b());
     let n = a.nrows();
     let scale = norm_fro(a.as_ref()).max(norm_fro(b.as_ref())).max(1.0);
+    let missing = match which {
+        Assumption::Detectable => "not observable from the measurements",
+        _ => "not reachable from the controls",
+    };
     for lam in lti::lapack::eigenvalues(a.as_ref())? {
-        if lam.re < -1e-12 * scale || lam.im < 0.0 {
+        if lam.im < 0.0 {
             continue;
         }
         let mut m = CMatrix::zeros(n, n + b.ncols());
@@ -106,7 +118,7 @@ fn check_stabilisable(a: &Mat<f64>, b: &Mat<f64>, which: Assumption) -> Result<(
         let s = m.singular_values()?;
         let smin = s.get(n - 1).copied().unwrap_or(0.0);
         if smin <= 1e-10 * scale {
-            return Err(SynthesisError::assumption(which, format!("the mode at {lam:.6e} is not reachable (smallest singular value of the PBH matrix {smin:.3e})")));
+            return Err(SynthesisError::assumption(which, format!("the mode at {lam:.6e} is {missing} (smallest singular value of the PBH matrix {smin:.3e})")));
         }
     }
     Ok(())

@@ -130,3 +130,29 @@ fn random_plants_mostly_meet_the_assumptions() {
     let ok = (1..=20u64).filter(|&s| hinfsyn(&random_plant(s * 7919, 2 + (s as usize % 7)).unwrap(), &HinfOptions::default()).is_ok()).count();
     assert!(ok >= 18, "only {ok} of 20 random plants synthesised");
 }
+
+/// Detectability is judged on the unstable part at its own scale: a plant measured in metres
+/// (sensor gain 1e-5) with a stiff stable mode (1e6 rad/s, as an FE rotor's high modes) is
+/// detectable. With the tolerance scaled to the whole A (||A|| ~ 1e6) the PBH test rejected
+/// it (smallest singular value ~1e-5 against a threshold ~1e-4).
+#[test]
+fn stiff_plant_with_small_sensor_gain_is_detectable() {
+    let m = |r: &[&[f64]]| Mat::from_fn(r.len(), r[0].len(), |i, j| r[i][j]);
+    let (w, zeta, k) = (1e6, 0.02, 1e-5);
+    let b = Blocks {
+        a: m(&[&[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0], &[0.0, -w * w, -2.0 * zeta * w]]),
+        b1: m(&[&[1.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]]),
+        b2: m(&[&[1.0], &[0.0], &[1.0]]),
+        c1: m(&[&[1.0, 0.0, 0.0], &[0.0, 0.0, 0.0]]),
+        c2: m(&[&[k, k, 0.0]]),
+        d11: m(&[&[0.0, 0.0], &[0.0, 0.0]]),
+        d12: m(&[&[0.0], &[1.0]]),
+        d21: m(&[&[0.0, k]]),
+        d22: m(&[&[0.0]]),
+    };
+    match hinfsyn(&plant(b), &HinfOptions::default()) {
+        Err(SynthesisError::AssumptionViolated { assumption, detail }) => panic!("ZDG 1996 Thm 3.2: the stiff plant is stabilisable and detectable, got {assumption:?}: {detail}"),
+        Err(e) => panic!("stiff plant: synthesis failed: {e}"),
+        Ok(r) => assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "stiff plant certificate {:?}", r.certificate),
+    }
+}
