@@ -51,9 +51,9 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         .collect::<Result<_>>()?;
     // Diagnostic: the same weights on the rig's own linearisation (what no designer has).
     // Modal truncation to the lowest-frequency states (rigid body, bending modes to 900 Hz,
-    // the current amplifiers). On the full 60 states (modes to 27 kHz) the central
-    // controller at 1.01 gamma_opt misses its certificate (norm 2.6638 > gamma 2.6610) and is
-    // rightly refused.
+    // the current amplifiers). On the full 60 states (modes to 27 kHz) the controller
+    // certifies only at 2 % suboptimality and has poles far above the Nyquist frequency that
+    // Tustin cannot map.
     let w_design = rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm);
     let truth = lti::balred::modal_truncation(&plant.linearisation(w_design)?, ORACLE_STATES)?;
     let oracle_plant = lti::connect::series(&sampling_lag(cfg, truth.inputs())?, &truth)?;

@@ -37,7 +37,10 @@ pub struct HinfOptions {
     pub method: Method,
     /// Relative width of the final gamma bracket (default 1e-4).
     pub gamma_tol: f64,
-    /// The controller is designed at `gamma_opt (1 + suboptimality)` (default 0.01).
+    /// The controller is designed at `gamma_opt (1 + suboptimality)` (default 0.01); with the
+    /// Riccati method, a controller that misses its certificate is redesigned at twice the
+    /// suboptimality, up to [`CERTIFICATE_RETRIES`] times (the returned `gamma` is the one
+    /// certified).
     pub suboptimality: f64,
     /// Design at exactly this gamma instead of the optimum (error with the bracket when it
     /// is not achievable).
@@ -225,41 +228,53 @@ fn denormalize(nz: &Normalized, k0: &StateSpace) -> Result<StateSpace> {
     Ok(StateSpace::continuous(a, &b * &nz.y_map, &nz.u_map * &c, &nz.u_map * &d * &nz.y_map)?)
 }
 
+/// Retries at twice the suboptimality when the central controller misses its certificate
+/// (default 1 %: 2, 4, 8 %). Near the optimum the central controller's formulas invert
+/// `I - gamma^-2 Y X`, which is badly conditioned on stiff plants (measured: the rig's
+/// 60-state linearisation misses its gamma by 1e-3 at 1 %).
+pub const CERTIFICATE_RETRIES: usize = 3;
+
 fn riccati_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<HinfSynthesis> {
     let nz = normalize(plant)?;
     let d11 = d11_bound(&nz.blocks)?;
-    let (lower, upper, design, tests) = match opts.target_gamma {
-        Some(g) => {
-            let (t, pair) = test_gamma(&nz.blocks, g, d11)?;
-            match pair {
-                Some(p) if t == GammaTest::Feasible => (0.0, g, p, 1),
-                _ => {
-                    let br = bisect(&nz, opts.gamma_tol)?;
-                    return Err(SynthesisError::InfeasibleGamma { requested: g, lower: br.lower, upper: br.upper });
-                }
-            }
-        }
-        None => {
-            let br = bisect(&nz, opts.gamma_tol)?;
-            let g = br.upper * (1.0 + opts.suboptimality);
-            let mut tests = br.tests;
-            let pair = if opts.suboptimality == 0.0 {
-                br.at_upper.expect("bracket holds the feasible pair")
-            } else {
-                tests += 1;
-                match test_gamma(&nz.blocks, g, d11)? {
-                    (GammaTest::Feasible, Some(p)) => p,
-                    // Feasibility is monotone in gamma; a failure above a feasible gamma is
-                    // numerical. Fall back to the pair at the bracket's upper end.
-                    _ => br.at_upper.expect("bracket holds the feasible pair"),
-                }
-            };
-            (br.lower, br.upper, pair, tests)
-        }
+    let finish = |design: &RiccatiPair, lower: f64, upper: f64, tests: usize| -> Result<HinfSynthesis> {
+        let k0 = central_controller(&nz.blocks, design)?;
+        let k = denormalize(&nz, &k0)?;
+        let certificate = certify(plant, &k, design.gamma, opts.certificate_tol)?;
+        Ok(HinfSynthesis { controller: k, gamma_opt: upper, gamma_lower: lower, gamma: design.gamma, certificate, iterations: tests, method: Method::Riccati })
     };
-    let k0 = central_controller(&nz.blocks, &design)?;
-    let k = denormalize(&nz, &k0)?;
-    let certificate = certify(plant, &k, design.gamma, opts.certificate_tol)?;
-    Ok(HinfSynthesis { controller: k, gamma_opt: upper, gamma_lower: lower, gamma: design.gamma, certificate, iterations: tests, method: Method::Riccati })
+    if let Some(g) = opts.target_gamma {
+        let (t, pair) = test_gamma(&nz.blocks, g, d11)?;
+        return match pair {
+            Some(p) if t == GammaTest::Feasible => finish(&p, 0.0, g, 1),
+            _ => {
+                let br = bisect(&nz, opts.gamma_tol)?;
+                Err(SynthesisError::InfeasibleGamma { requested: g, lower: br.lower, upper: br.upper })
+            }
+        };
+    }
+    let br = bisect(&nz, opts.gamma_tol)?;
+    let mut tests = br.tests;
+    let mut sub = opts.suboptimality;
+    let mut attempt = 0;
+    loop {
+        let pair = if sub == 0.0 {
+            br.at_upper.clone().expect("bracket holds the feasible pair")
+        } else {
+            tests += 1;
+            match test_gamma(&nz.blocks, br.upper * (1.0 + sub), d11)? {
+                (GammaTest::Feasible, Some(p)) => p,
+                // Feasibility is monotone in gamma; a failure above a feasible gamma is
+                // numerical. Fall back to the pair at the bracket's upper end.
+                _ => br.at_upper.clone().expect("bracket holds the feasible pair"),
+            }
+        };
+        match finish(&pair, br.lower, br.upper, tests) {
+            Err(SynthesisError::CertificateFailed { .. }) if sub > 0.0 && attempt < CERTIFICATE_RETRIES => {
+                attempt += 1;
+                sub *= 2.0;
+            }
+            other => return other,
+        }
+    }
 }
-

@@ -69,3 +69,23 @@ fn realize_and_check_a_scalar_loop() {
     let c = check_loop(&g, &unstable).unwrap();
     assert!(c.spectral_radius > 1.0 && c.zone == SensitivityZone::D);
 }
+
+/// A stiff plant (the virtual rig's 60-state linearisation at 6 krpm: FE modes to 27 kHz,
+/// amplifiers, sensor filters, with the 150 us sampling lag as a Pade section): at the
+/// default 1 % suboptimality the central controller misses its gamma by about 1e-3; the
+/// Riccati method redesigns at 2 % and certifies (hinf::CERTIFICATE_RETRIES).
+#[test]
+fn stiff_rig_plant_certifies_after_a_retry() {
+    let fe = rotor::fe::FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap();
+    let vr = rig::VirtualRigConfig { fe_elements: 48, ..rig::VirtualRigConfig::default() };
+    let plant = rig::plant::RigPlant::new(&fe, &vr, &rig::AsBuilt::default()).unwrap();
+    let truth = plant.linearisation(rotor::rpm_to_rad_s(6000.0)).unwrap();
+    let tau = 1.5e-4;
+    let pade = lti::weights::tf(&[-tau / 2.0, 1.0], &[tau / 2.0, 1.0], TimeDomain::Continuous).unwrap();
+    let g0 = lti::connect::series(&lti::weights::diagonal_weight(&pade, 4).unwrap(), &truth).unwrap();
+    let p = NominalWeights::default().generalized_plant(&g0).unwrap();
+    let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
+    assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "stiff rig plant: certificate {:?}", r.certificate);
+    eprintln!("stiff rig plant: gamma_opt {:.5}, design gamma {:.5} ({:.1} % above), certified norm {:.5}", r.gamma_opt, r.gamma, 100.0 * (r.gamma / r.gamma_opt - 1.0), r.certificate.norm);
+    assert!(r.gamma > r.gamma_opt * 1.015, "the retry path ran: design gamma {} vs gamma_opt {}", r.gamma, r.gamma_opt);
+}
