@@ -231,6 +231,11 @@ fn identify_and_validate_on_a_rig_log() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["order"], 8);
     assert_eq!(v["unstable_poles_hz"].as_array().unwrap().len(), 4, "{v}");
+    assert!(v["input_delay_samples"].as_u64().is_some_and(|d| d <= 5), "delay within --max-delay's default 5: {v}");
+    let (code, out, err) = amb(&["identify", "--data", csv.to_str().unwrap(), "--speed-rpm", "6000", "--reduction", "balanced", "--max-delay", "0", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let b: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((b["order"].as_u64(), b["input_delay_samples"].as_u64()), (Some(8), Some(0)), "balanced, no delay: {b}");
     let (code, out, err) = amb(&["validate", "--model", model.to_str().unwrap(), "--data", csv.to_str().unwrap(), "--k", "10,20", "--lowpass-hz", "400", "--speed-rpm", "6000", "--plot", dir.path().to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
