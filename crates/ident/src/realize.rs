@@ -151,10 +151,15 @@ pub fn identify(data: &IoData, opt: &IdentOptions) -> Result<Identified> {
         lti::LtiError::InvalidArgument { allowed, .. } => IdentError::InvalidParameter { field: "order".into(), value: opt.order.to_string(), allowed },
         other => IdentError::Lti(other),
     };
-    let hankel_singular_values = lti::balred::hankel_singular_values(&lti::balred::stable_unstable_split(&full)?.1)?;
-    let low_order = match opt.reduction {
-        ModelReduction::LowFrequencyModes => lti::balred::modal_truncation(&full, opt.order).map_err(order_error)?,
-        ModelReduction::Balanced => lti::balred::balanced_truncation_unstable(&full, opt.order).map_err(order_error)?.reduced,
+    let (low_order, hankel_singular_values) = match opt.reduction {
+        ModelReduction::LowFrequencyModes => {
+            let hsv = lti::balred::hankel_singular_values(&lti::balred::stable_unstable_split(&full)?.1)?;
+            (lti::balred::modal_truncation(&full, opt.order).map_err(order_error)?, hsv)
+        }
+        ModelReduction::Balanced => {
+            let bt = lti::balred::balanced_truncation_unstable(&full, opt.order).map_err(order_error)?;
+            (bt.reduced, bt.hankel_singular_values)
+        }
     };
     let continuous = lti::discretize::d2c_zoh(&low_order)?;
     let sampled = lti::discretize::c2d(&continuous, data.dt, lti::discretize::Discretization::Zoh)?;
