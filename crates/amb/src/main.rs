@@ -7,6 +7,7 @@ mod config;
 mod fe_commands;
 mod ident_commands;
 mod nominal_commands;
+mod nominal_findings;
 mod output;
 mod plot;
 mod report;

@@ -37,39 +37,32 @@ pub fn load_weights(path: Option<&Path>) -> Result<NominalWeights> {
     Ok(w)
 }
 
-/// Structural damping assumed for the FE design model's flexible modes (the FE model itself
-/// is undamped, which puts its bending modes on the imaginary axis, where H-infinity theory
-/// has no solution). 1 %: a conservative figure for a rotor with shrink-fitted laminations,
-/// deliberately below the virtual rig's 2 %.
-pub const FE_DESIGN_DAMPING: f64 = 0.01;
-
-/// The design plant: the chosen model (FE: with [`FE_DESIGN_DAMPING`] on its stable modes)
-/// with the loop's known electronics at their nominal (data-sheet) values: on each control
-/// input a first-order Pade approximation of the digital lag, `(1 - s tau / 2) / (1 + s tau / 2)`
-/// with `tau = (delay + 1/2) T` (computation delay plus the half sample of the zero-order
-/// hold; Franklin, Powell & Workman, Sec. 4.3.2), and the first-order current amplifier; on
-/// each measurement the second-order Butterworth anti-alias filter (standard practice for a
-/// sampled AMB loop). Measured on the rig at 6 krpm: the nominal controllers destabilise the
-/// sampled loop with these electronics (spectral radius 1.0158 / 1.0111 / 1.0188 for the
-/// analytic / FE / SysId models) as without them (1.013 / 1.010 / 1.020): the unstable poles
-/// at 90-330 Hz sit at the rig's flexible modes, not at a lag mismatch (see the reproduce
-/// report, stage 6).
+/// The design plant: the chosen model (FE: the seed's eighth-order reduction, Eq. 2.16, four
+/// modes: the rigid-body modes on the bearings) with the loop's known electronics at their
+/// nominal (data-sheet) values: on each control input a first-order Pade approximation of the
+/// digital lag, `(1 - s tau / 2) / (1 + s tau / 2)` with `tau = (delay + 1/2) T` (computation
+/// delay plus the half sample of the zero-order hold; Franklin, Powell & Workman, Sec. 4.3.2),
+/// and the first-order current amplifier; on each measurement the second-order Butterworth
+/// anti-alias filter (standard practice for a sampled AMB loop).
 /// The identified model already contains amplifier and filter (it maps commanded currents
 /// to sensor readings); only the lag is added to it.
+///
+/// Why the FE model enters with four modes, not the six of `rotor::reduction::DEFAULT_MODES`:
+/// measured on the rig's sampled linearisation at 0, 1, ..., 10 krpm with the nominal weights,
+/// the six-mode model's lightly damped 93/101 Hz bending pair (1 % design damping) makes the
+/// H-infinity controller place zeros on it (the pole-zero cancellation of mixed-sensitivity
+/// designs); the rig's pair is at 92/100 Hz at 6 krpm and moves with speed (gyroscopics), and
+/// the loop goes unstable away from the design speed (max |z| 1.0036; 1.0035 with eight
+/// modes; 1.0008 and 1.0020 even at 10 % design damping). With the seed's eighth-order model
+/// the controller has no notch there and is stable at every test speed: max |z| 0.9994.
 pub fn design_plant(cfg: &RigConfig, model: DesignModel) -> Result<lti::StateSpace> {
-    let mut g0 = design_model(cfg, model)?;
-    if model == DesignModel::Fe {
-        // State [eta; eta'] with A21 = -diag(lambda) (mass-normalised modes, rotor::reduction).
-        let (mut a, b, c, d) = g0.into_parts();
-        let r = a.nrows() / 2;
-        for i in 0..r {
-            let lambda = -a[(r + i, i)];
-            if lambda > 0.0 {
-                a[(r + i, r + i)] -= 2.0 * FE_DESIGN_DAMPING * lambda.sqrt();
-            }
+    let mut g0 = match model {
+        DesignModel::Fe => {
+            let w = rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm);
+            rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&cfg.fe)?, rotor::reduction::SEED_EIGHTH_ORDER_MODES)?.state_space(w)?
         }
-        g0 = lti::StateSpace::continuous(a, b, c, d)?;
-    }
+        _ => design_model(cfg, model)?,
+    };
     let mut input = sampling_lag(cfg, g0.inputs())?;
     let vr = &cfg.virtual_rig;
     if model != DesignModel::Sysid {
@@ -110,6 +103,36 @@ pub fn design_on(cfg: &RigConfig, plant: &RigPlant, g0: &lti::StateSpace, weight
     Ok(NominalDesign { hinf, realized, design_loop })
 }
 
+/// The rig loop at one test speed.
+#[derive(Serialize)]
+pub struct SpeedCheck {
+    /// Rotor speed (rpm).
+    pub rpm: f64,
+    /// The sampled loop there.
+    #[serde(flatten)]
+    pub check: LoopCheck,
+}
+
+/// Test speeds of the linear checks: 0 to the rig's maximum speed in 1000 rpm steps (and the
+/// maximum itself).
+pub fn check_speeds(cfg: &RigConfig) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..).map(|k| 1000.0 * k as f64).take_while(|r| *r < cfg.rig.max_speed_rpm).collect();
+    v.push(cfg.rig.max_speed_rpm);
+    v
+}
+
+/// The rig-convention controller `k` closed around the rig's sampled linearisation (with its
+/// computation delay) at every [`check_speeds`] speed.
+pub fn loop_over_speed(cfg: &RigConfig, plant: &RigPlant, k: &lti::StateSpace) -> Result<Vec<SpeedCheck>> {
+    check_speeds(cfg)
+        .into_iter()
+        .map(|rpm| {
+            let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(rpm), cfg.rig.sample_time_s, cfg.virtual_rig.delay_samples)?;
+            Ok(SpeedCheck { rpm, check: check_loop(&g, k)? })
+        })
+        .collect()
+}
+
 #[derive(Serialize)]
 struct NominalOutput<'a> {
     model: DesignModel,
@@ -120,6 +143,7 @@ struct NominalOutput<'a> {
     reduction_loss: f64,
     prewarp_rad_s: Option<f64>,
     rig_loop_at_design_speed: &'a LoopCheck,
+    rig_loop_over_speed: &'a [SpeedCheck],
     out: Option<&'a Path>,
 }
 
@@ -147,6 +171,7 @@ pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usi
     if let Some(p) = out {
         write_atomic(p, serde_json::to_string_pretty(&d.realized.discrete)?.as_bytes())?;
     }
+    let over_speed = loop_over_speed(&cfg, &plant, &d.realized.discrete)?;
     let o = NominalOutput {
         model,
         gamma_opt: d.hinf.gamma_opt,
@@ -156,13 +181,21 @@ pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usi
         reduction_loss: d.realized.reduction_loss,
         prewarp_rad_s: d.realized.prewarp_rad_s,
         rig_loop_at_design_speed: &d.design_loop,
+        rig_loop_over_speed: &over_speed,
         out,
     };
     if json {
         return print_json(&o);
     }
     let l = &d.design_loop;
-    say(&format!(
+    let worst = over_speed.iter().max_by(|a, b| a.check.spectral_radius.total_cmp(&b.check.spectral_radius));
+    let unstable: Vec<String> = over_speed.iter().filter(|c| c.check.spectral_radius >= 1.0).map(|c| format!("{:.0}", c.rpm)).collect();
+    let speed_line = match worst {
+        Some(w) if unstable.is_empty() => format!("\nstable at all {} test speeds 0-{:.0} rpm (largest |z| {:.6} at {:.0} rpm); sensitivity peaks {}", over_speed.len(), cfg.rig.max_speed_rpm, w.check.spectral_radius, w.rpm, over_speed.iter().map(|c| format!("{:.0}: {:.1} dB ({})", c.rpm, c.check.sensitivity_peak_db, c.check.zone)).collect::<Vec<_>>().join(", ")),
+        Some(w) => format!("\nUNSTABLE on the rig at {} rpm (largest |z| {:.6} at {:.0} rpm)", unstable.join(", "), w.check.spectral_radius, w.rpm),
+        None => String::new(),
+    };
+    say(&(format!(
         "nominal H-infinity controller on the {model:?} model at {} rpm: gamma_opt {:.4}, designed at {:.4}, certified norm {:.4}; order {} (reduction loss {:.2e}), Tustin at {} s{}\nrig's sampled loop at {} rpm: spectral radius {:.6}, output sensitivity peak {:.2} dB at {:.1} Hz (ISO 14839-3 zone {}), gain margin >= {:.1} dB, phase margin >= {:.1} deg{}",
         cfg.rig.design_speed_rpm,
         d.hinf.gamma_opt,
@@ -180,5 +213,5 @@ pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usi
         l.gain_margin_db,
         l.phase_margin_deg,
         out.map(|p| format!("\nrig-ready discrete controller (u = K y) written to {}", p.display())).unwrap_or_default()
-    ))
+    ) + &speed_line))
 }

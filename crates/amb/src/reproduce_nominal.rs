@@ -6,8 +6,9 @@
 //! Fig. 3.5, orbits) next to the seed's PID.
 
 use crate::config::RigConfig;
-use crate::nominal_commands::{design_on, load_weights, nominal_design, sampling_lag, NominalDesign, FE_DESIGN_DAMPING};
+use crate::nominal_commands::{check_speeds, design_on, load_weights, loop_over_speed, nominal_design, sampling_lag, NominalDesign, SpeedCheck};
 use crate::output::ReportDir;
+use crate::nominal_findings::{findings, Swept, FINDINGS_HEADER};
 use crate::report::Report;
 use crate::plot::{line_panels_svg, Panel, Series};
 use crate::reproduce::StageSummary;
@@ -28,8 +29,15 @@ const ORACLE: &str = "rig model (diagnostic)";
 /// Number of the seed's nominal designs (analytic, FE, SysId), listed first.
 const NOMINAL: usize = 3;
 
-/// Test speeds of the linear checks (rpm).
-const CHECK_RPM: [f64; 11] = [0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0, 9000.0, 10000.0];
+
+/// `(n1 s + n0) / (d1 s + d0)` with four significant digits.
+fn tf_text(w: &synthesis::mixsyn::Weight) -> String {
+    let poly = |c: &[f64]| {
+        let n = c.len();
+        c.iter().enumerate().map(|(i, v)| match n - 1 - i { 0 => format!("{v:.4e}"), 1 => format!("{v:.4e} s"), p => format!("{v:.4e} s^{p}") }).collect::<Vec<_>>().join(" + ")
+    };
+    format!("({}) / ({})", poly(&w.num), poly(&w.den))
+}
 
 fn cell(c: &LoopCheck) -> String {
     if c.spectral_radius < 1.0 {
@@ -69,7 +77,7 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         oracle.design_loop.spectral_radius,
         if oracle.design_loop.spectral_radius < 1.0 { "stable" } else { "UNSTABLE" },
         if oracle.design_loop.spectral_radius < 1.0 {
-            "So synthesis, discretisation and the loop check are sound; the nominal controllers fail on model error, not on the pipeline."
+            "Synthesis, discretisation and the loop check agree with the rig at the design speed."
         } else {
             "Even a design on the rig's own model is unstable on the sampled rig: the weights ask for more than sampling at this rate allows."
         }
@@ -78,12 +86,14 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     let mut files = Vec::new();
     report.heading("6. Nominal H-infinity controllers (seed Sec. 3.1-3.3, Fig. 3.3, Table 3.1)");
     report.para(&format!(
-        "Interconnection of Fig. 3.3 (e = r - y, Wp on e, Win on u, W_delta multiplicative on G0 u), the nominal weights of synthesis::mixsyn (those of p1-amb-mixsyn.json: Wp = (s/2 + wb)/(s + 0.01 wb), wb = 2 pi 20; Win = 1e-4 (s/(2 pi 500) + 1)/(s/(2 pi 5e4) + 1); W_delta = (tau s + 0.05)/((tau/2) s + 1), tau = 1/(2 pi 300)), one controller per design model at {} rpm by the Riccati method (designed 1 % above the optimal gamma, certified on the design plant). The design plant adds the known electronics at nominal values to the rotor model: a first-order Pade lag of (delay + 1/2) T = {:.0} us, the {} Hz current amplifier and the {} Hz anti-alias filter (the SysId model contains amplifier and filter already and gets the lag only); the FE model gets {} % modal damping. Controllers are discretised by Tustin (prewarped at the closed-loop peak) at {} s and closed around the rig's sampled linearisation with {} sample(s) of delay.",
+        "Interconnection of Fig. 3.3 (e = r - y, Wp on e, Win on u, W_delta multiplicative on G0 u) with the nominal weights of synthesis::mixsyn: Wp = {}, Win = {}, W_delta = {} (why these numbers: the module documentation; p1-amb-mixsyn.json's Win = 1e-4 forces gamma above 2 on this bearing). One controller per design model at {} rpm by the Riccati method (designed 1 % above the optimal gamma, certified on the design plant). The design plant adds the known electronics at nominal values to the rotor model: a first-order Pade lag of (delay + 1/2) T = {:.0} us, the {} Hz current amplifier and the {} Hz anti-alias filter (the SysId model contains amplifier and filter already and gets the lag only); the FE model is the seed's eighth-order reduction (Eq. 2.16, rigid-body modes). Controllers are discretised by Tustin (prewarped at the closed-loop peak) at {} s and closed around the rig's sampled linearisation with {} sample(s) of delay.",
+        tf_text(&weights.wp),
+        tf_text(&weights.win),
+        tf_text(&weights.wdelta),
         cfg.rig.design_speed_rpm,
         (delay as f64 + 0.5) * dt * 1e6,
         cfg.virtual_rig.amplifier_bandwidth_hz,
         cfg.virtual_rig.anti_alias_hz,
-        100.0 * FE_DESIGN_DAMPING,
         dt,
         delay
     ));
@@ -134,23 +144,24 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     let labels: Vec<String> = std::iter::once("seed PID".to_string()).chain(designs.iter().map(|(n, _)| format!("H-inf ({n})"))).collect();
     let mut radius: Vec<Vec<(f64, f64)>> = vec![Vec::new(); labels.len()];
     let mut peak: Vec<Vec<(f64, f64)>> = vec![Vec::new(); labels.len()];
-    for &rpm in &CHECK_RPM {
-        let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(rpm), dt, delay)?;
+    let controllers: Vec<&lti::StateSpace> = std::iter::once(&pid).chain(designs.iter().map(|(_, d)| &d.realized.discrete)).collect();
+    let checks: Vec<Vec<SpeedCheck>> = controllers.iter().map(|k| loop_over_speed(cfg, &plant, k)).collect::<Result<_>>()?;
+    let test_speeds = check_speeds(cfg);
+    for (j, rpm) in test_speeds.iter().enumerate() {
         let mut row = vec![format!("{rpm}")];
-        let controllers = std::iter::once(&pid).chain(designs.iter().map(|(_, d)| &d.realized.discrete));
-        for (i, k) in controllers.enumerate() {
-            let c = check_loop(&g, k)?;
+        for (i, per_speed) in checks.iter().enumerate() {
+            let c = &per_speed[j].check;
             let stable = c.spectral_radius < 1.0;
             if i == 0 {
                 pid_stable &= stable;
             } else {
                 stable_everywhere[i - 1] &= stable;
             }
-            radius[i].push((rpm, c.spectral_radius));
+            radius[i].push((*rpm, c.spectral_radius));
             if stable {
-                peak[i].push((rpm, c.sensitivity_peak_db));
+                peak[i].push((*rpm, c.sensitivity_peak_db));
             }
-            row.push(cell(&c));
+            row.push(cell(c));
         }
         rows_tab.push(row);
     }
@@ -172,10 +183,13 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         &rows_tab,
     );
     report.figure("nominal/loop_vs_speed.svg", "Closed-loop spectral radius and output-sensitivity peak versus speed on the rig's sampled linearisation, the seed PID, the three nominal H-infinity controllers and the diagnostic design on the rig's model.");
-    // Sweeps of the controllers that are stable at every test speed.
+    // Sweeps (seed Table 3.1, Fig. 3.5, orbits): the seed PID and every controller that is
+    // stable on the rig's linearisation at every test speed.
     let speeds = SweepSpec::speeds(0.0, cfg.rig.max_speed_rpm, 500.0)?;
     let spec = SweepSpec { speeds_rpm: speeds, settle_s: 0.5, cycles: 20, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, 0.0)? };
-    let mut swept = Vec::new();
+    let pid_make = crate::rig_commands::controller_factory("pid", cfg)?;
+    let mut swept = vec![Swept { label: "seed PID".into(), points: run_sweep(cfg, &plant, &pid_make, &spec, "PID sweep")? }];
+    let mut nominal_index = [None; NOMINAL];
     for (i, (name, d)) in designs.iter().enumerate() {
         if !stable_everywhere[i] {
             continue;
@@ -188,42 +202,63 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         let slug: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
         dir.write(&format!("nominal/sweep_{slug}.json"), serde_json::to_string_pretty(&rows(&pts))?.as_bytes())?;
         files.push(format!("nominal/sweep_{slug}.json"));
-        swept.push((format!("H-inf ({name})"), pts));
-    }
-    if !swept.is_empty() {
-        let folder = dir.file("nominal/.keep")?.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-        let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> = swept.iter().map(|(n, p)| (n.as_str(), p.as_slice())).collect();
-        for f in sweep_plots(&folder, "", cfg, &curves)? {
-            files.push(format!("nominal/{f}"));
+        if i < NOMINAL {
+            nominal_index[i] = Some(swept.len());
         }
-        report.figure("nominal/sse.svg", "SSE per cycle versus speed of the H-infinity controllers that are stable on the rig at every test speed (seed Fig. 3.5 format).");
+        swept.push(Swept { label: format!("H-inf ({name})"), points: pts });
     }
-    let unstable: Vec<&str> = designs.iter().zip(&stable_everywhere).take(NOMINAL).filter(|(_, s)| !**s).map(|((n, _), _)| *n).collect();
+    // Table 3.1 proper: SSE sum per speed, one column per controller.
+    let header: Vec<&str> = std::iter::once("speed (rpm)").chain(swept.iter().map(|s| s.label.as_str())).collect();
+    let table: Vec<Vec<String>> = spec
+        .speeds_rpm
+        .iter()
+        .enumerate()
+        .map(|(j, rpm)| std::iter::once(format!("{rpm}")).chain(swept.iter().map(|s| s.points.get(j).and_then(|p| p.sse_sum).map_or("n/a".into(), |v| format!("{:.4}", v * 1e12)))).collect())
+        .collect();
+    report.table("Table 3.1: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3), per speed and controller, on the virtual rig", &header, &table);
+    let folder = dir.file("nominal/.keep")?.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> = swept.iter().map(|s| (s.label.as_str(), s.points.as_slice())).collect();
+    for f in sweep_plots(&folder, "", cfg, &curves)? {
+        files.push(format!("nominal/{f}"));
+    }
+    report.figure("nominal/sse.svg", "Seed Fig. 3.5: SSE per cycle versus speed, the seed PID and the H-infinity controllers that are stable on the rig at every test speed.");
+    for s in &swept[1..] {
+        let tag = s.label.replace(|c: char| !c.is_ascii_alphanumeric(), "_");
+        report.figure(&format!("nominal/orbits_{tag}.svg"), &format!("Orbits at the two sensors at four speeds, {} (seed Figs. 3.6-3.11).", s.label));
+    }
+    let unstable: Vec<String> = designs
+        .iter()
+        .zip(&stable_everywhere)
+        .zip(&radius[1..])
+        .take(NOMINAL)
+        .filter(|((_, s), _)| !**s)
+        .map(|(((n, _), _), r)| format!("{n} (max |z| {:.5})", r.iter().map(|(_, v)| *v).fold(0.0, f64::max)))
+        .collect();
     let oracle_stable_rpm: Vec<String> = radius[NOMINAL + 1].iter().filter(|(_, r)| *r < 1.0).map(|(rpm, _)| format!("{rpm:.0}")).collect();
     let oracle_worst = radius[NOMINAL + 1].iter().map(|(_, r)| *r).fold(0.0, f64::max);
     report.para(&format!(
-        "The diagnostic design on the rig's own model is stable on the rig at {} of the {} test speeds ({} rpm; largest |z| elsewhere {oracle_worst:.4}). {}",
+        "The diagnostic design on the rig's own model is stable on the rig's linearisation at {} of the {} test speeds ({} rpm; largest |z| {oracle_worst:.5}).{}",
         oracle_stable_rpm.len(),
-        CHECK_RPM.len(),
+        test_speeds.len(),
         if oracle_stable_rpm.is_empty() { "none".to_string() } else { oracle_stable_rpm.join(", ") },
-        if oracle_stable_rpm.len() < CHECK_RPM.len() {
-            "With these weights even exact knowledge of the rig at the design speed leaves no margin for the speed dependence of the bending modes (gyroscopics): the nominal designs' instability is a robustness problem, the one that the uncertainty weight and the gain-scheduled (LPV) design address, not a defect of one design model."
+        if oracle_stable_rpm.len() < test_speeds.len() && unstable.is_empty() {
+            " A controller designed on the exact 28-state model at the design speed relies on where the bending modes are at that speed and loses them when gyroscopics move them; the eighth-order nominal models have no bending modes to rely on, and their controllers are stable at every test speed."
         } else {
-            "Model error, not the weights, is what destabilises the nominal designs."
+            ""
         }
     ));
     report.para(&format!(
-        "Findings against the seed (Sec. 3.3): \"all stable 0-10 krpm\" {} on the virtual rig: the seed's PID is {} at every test speed, and of the three nominal H-infinity controllers {} {} unstable at some test speed. {}",
-        if unstable.is_empty() { "holds" } else { "does NOT hold" },
-        if pid_stable { "stable" } else { "not stable" },
-        if unstable.is_empty() { "none".to_string() } else { unstable.join(", ") },
-        if unstable.len() == 1 { "is" } else { "are" },
+        "Linear check over speed: the seed's PID is {} at every test speed; of the three nominal H-infinity controllers {}.",
+        if pid_stable { "stable" } else { "NOT stable" },
         if unstable.is_empty() {
-            "The SSE comparisons are in the tables above.".to_string()
+            "none is unstable at any test speed".to_string()
         } else {
-            "The unstable closed-loop poles (90-330 Hz at 6 krpm) sit at the rig's lightly damped flexible modes of the coupled rotor (92/100 Hz and 279/299 Hz, 2 % damping): the rigid analytic model and the eighth-order identified model (its states are the rigid-body modes) have none of them, and the FE design model has both but not where the as-built rig has them (coupling 1.3 times stiffer). The nominal weights cannot cover them: the optimal gammas are above 2, so the weighted complementary sensitivity is not bounded by one and no robustness is guaranteed; the nominal W_delta admits a multiplicative error of 0.33 at 100 Hz and 0.9 at 300 Hz, while the rig's diagonal response is twice the analytic model's at 150 Hz and up to 13 times it at 300 Hz. This is the gap the seed closes in Ch. 5 with the CIN-estimated W_delta; the sweeps (Table 3.1, Fig. 3.5, orbits) and the remaining findings (best near 6 krpm, worse near 2.5 and 8 krpm, FE/SysId better than analytic) cannot be evaluated for unstable controllers and are not reported.".to_string()
-        }
+            format!("{} {} unstable at some test speed and not swept", unstable.join(", "), if unstable.len() == 1 { "is" } else { "are" })
+        },
     ));
+    let (finding_rows, finding_text) = findings(&swept, nominal_index, cfg.rig.design_speed_rpm, dt);
+    report.table("The seed's findings (Sec. 3.3) evaluated on the sweeps; SSE/N is the mean square radius per sample", &FINDINGS_HEADER, &finding_rows);
+    report.para(&format!("Findings against the seed: {finding_text}"));
     Ok(StageSummary {
         name: "nominal".into(),
         files,
@@ -231,6 +266,7 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             "gamma_opt": designs.iter().map(|(n, d)| (n.to_string(), d.hinf.gamma_opt)).collect::<std::collections::BTreeMap<_, _>>(),
             "rig_spectral_radius_at_design_speed": designs.iter().map(|(n, d)| (n.to_string(), d.design_loop.spectral_radius)).collect::<std::collections::BTreeMap<_, _>>(),
             "stable_at_all_test_speeds": designs.iter().zip(&stable_everywhere).map(|((n, _), s)| (n.to_string(), *s)).collect::<std::collections::BTreeMap<_, _>>(),
+            "mean_sse_um2": swept.iter().map(|s| (s.label.clone(), s.points.iter().filter(|p| p.rpm > 0.0).filter_map(|p| p.sse_sum).sum::<f64>() * 1e12 / (s.points.len().max(2) - 1) as f64)).collect::<std::collections::BTreeMap<_, _>>(),
             "pid_stable_at_all_test_speeds": pid_stable,
             "diagnostic_design_on_rig_model": { "states": truth.order(), "gamma_opt": oracle_gamma, "rig_spectral_radius_at_design_speed": oracle_radius, "stable_at_all_test_speeds": stable_everywhere[NOMINAL] },
         }),

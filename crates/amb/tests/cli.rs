@@ -329,17 +329,40 @@ fn synth_hinf_certify_and_infeasible_gamma() {
 #[test]
 fn synth_nominal_never_writes_a_controller_that_destabilises_the_rig() {
     let dir = tempfile::tempdir().unwrap();
+    // The nominal weights (synthesis::mixsyn): the analytic-model controller is stable on the
+    // rig's sampled linearisation at every test speed 0-10 krpm, and is written.
     let k = dir.path().join("k.json");
     let (code, out, err) = amb(&["synth", "nominal", "--model", "analytic", "--out", k.to_str().unwrap(), "--json"]);
-    if code == 0 {
-        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-        assert!(v["rig_loop_at_design_speed"]["spectral_radius"].as_f64().unwrap() < 1.0, "{out}");
-        assert!(k.exists());
-    } else {
-        assert_eq!(code, 2);
-        assert!(err.contains("destabilises the rig's sampled linearisation") && err.contains("not written"), "{err}");
-        assert!(!k.exists(), "an unstable controller was written");
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["gamma_opt"].as_f64().unwrap() < 1.0, "nominal weights give gamma < 1: {out}");
+    let speeds = v["rig_loop_over_speed"].as_array().unwrap();
+    assert_eq!(speeds.len(), 11, "0, 1000, ..., 10000 rpm");
+    for c in speeds {
+        assert!(c["spectral_radius"].as_f64().unwrap() < 1.0, "unstable at {} rpm: {out}", c["rpm"]);
     }
+    assert!(k.exists());
+    // p1-amb-mixsyn.json's weights (Win = 1e-4 rising from 500 Hz, Wp corner 20 Hz): gamma
+    // above 2 and a controller that destabilises the rig at the design speed: refused.
+    let p1 = dir.path().join("p1.toml");
+    let tp = 2.0 * std::f64::consts::PI;
+    let (wb, tau) = (tp * 20.0, 1.0 / (tp * 300.0));
+    std::fs::write(
+        &p1,
+        format!(
+            "form = \"multiplicative\"\n[wp]\nnum = [0.5, {wb}]\nden = [1.0, {}]\n[win]\nnum = [{}, 1e-4]\nden = [{}, 1.0]\n[wdelta]\nnum = [{tau}, 0.05]\nden = [{}, 1.0]\n",
+            wb * 1e-2,
+            1e-4 / (tp * 500.0),
+            1.0 / (tp * 5e4),
+            tau / 2.0
+        ),
+    )
+    .unwrap();
+    let k1 = dir.path().join("k1.json");
+    let (code, _, err) = amb(&["synth", "nominal", "--model", "analytic", "--weights", p1.to_str().unwrap(), "--out", k1.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("destabilises the rig's sampled linearisation") && err.contains("not written"), "{err}");
+    assert!(!k1.exists(), "an unstable controller was written");
     let bad = dir.path().join("w.toml");
     std::fs::write(&bad, "form = \"multiplicative\"\nextra = 1\n").unwrap();
     let (code, _, err) = amb(&["synth", "nominal", "--weights", bad.to_str().unwrap()]);

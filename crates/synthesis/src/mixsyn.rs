@@ -7,17 +7,30 @@
 //! generalized plant is wired by signal names (`lti::interconnect`, as MATLAB's `connect`);
 //! in the multiplicative form it equals `augw(G0, Wp, Win, W_delta)`. The same scalar weight is used on every channel.
 //!
-//! Nominal weights (the seed's Fig. 3.4 gives only their shapes; these are the weights of
-//! `../shared/problems/p1-amb-mixsyn.json`, on which the Riccati and LMI methods are checked):
-//! - `Wp(s) = (s / 2 + wb) / (s + wb 1e-2)`, `wb = 2 pi 20 rad/s`: DC gain 100 (1 % tracking
-//!   error at low frequency), high-frequency gain 0.5 (sensitivity peak allowed up to 6 dB),
-//!   crossover near 20 Hz — below the rigid-body "actuator frequency" (50-56 Hz, Table 2.2).
-//! - `Win(s) = 1e-4 (s / (2 pi 500) + 1) / (s / (2 pi 5e4) + 1)`: 1e-4 per ampere-per-metre,
-//!   rising above 500 Hz so the controller rolls off before the 10 kHz sampling and the bending
-//!   modes; the 50 kHz pole keeps it proper.
+//! Nominal weights (the seed's Fig. 3.4 gives only their shapes; `NominalWeights::default()`):
+//! - `Wp(s) = (s / 2 + wb) / (s + wb 1e-2)`, `wb = 2 pi 3 rad/s`: DC gain 100 (1 % tracking
+//!   error at low frequency), high-frequency gain 0.5 (sensitivity peak allowed up to 6 dB
+//!   times gamma), corner near 3 Hz, far below the rigid-body "actuator frequency" (50-56 Hz,
+//!   Table 2.2).
+//! - `Win(s) = 1e-5 (s / (2 pi 1e4) + 1) / (s / (2 pi 1e6) + 1)`: 1e-5 per ampere-per-metre, flat
+//!   to 10 kHz (the sampling rate), proper through the 1 MHz pole.
 //! - `W_delta(s) = (tau s + 0.05) / ((tau / 2) s + 1)`, `tau = 1 / (2 pi 300)`: 5 % model error at
 //!   low frequency rising to 200 % above 600 Hz (multiplicative), where the rigid models miss
-//!   the bending modes (first free-free bending near 840 Hz on the rig).
+//!   the bending modes.
+//!
+//! Why these numbers (measured on the virtual rig, sampled loop 0-10 krpm, all three design
+//! models): the open-loop unstable bearing needs `||K S||_inf >= 4 k_s / k_i` (about 1.3e4 A/m per
+//! axis of the rigid rotor `k_i / (m s^2 - k_s)`: the inverse of the Hankel singular value of the
+//! mirrored unstable part, Glover 1986), so a control weight of 1e-4 at the rigid-body
+//! frequencies (p1's) alone forces gamma above 1.2 (2.6-2.9 measured with all three terms) and
+//! leaves no robustness; at 1e-5 gamma is 0.91-0.95. Rolling `Win` off anywhere below
+//! 10 kHz (zeros tried at 0.1, 0.5, 1, 2, 5 kHz, shelves at 0.2-2 kHz) takes phase lead away
+//! at the rig's 280-300, 500 and 830 Hz bending modes, which the seed's PID stabilises by its
+//! lead, and destabilises them (max |z| 1.002-1.02); a 20 Hz `Wp` corner (p1's) asks for more
+//! bandwidth than the analytic model's controller can deliver robustly (max |z| 1.0047).
+//! `NominalWeights::p1()` keeps the weights of `../shared/problems/p1-amb-mixsyn.json`
+//! (`wb = 2 pi 20`, `Win = 1e-4 (s / (2 pi 500) + 1) / (s / (2 pi 5e4) + 1)`), on which the
+//! Riccati and LMI methods are checked.
 
 use crate::error::{Result, SynthesisError};
 use crate::plant::GeneralizedPlant;
@@ -61,21 +74,32 @@ pub struct NominalWeights {
 }
 
 impl Default for NominalWeights {
-    /// The nominal weights of the module documentation (p1-amb-mixsyn.json).
+    /// The nominal weights of the module documentation.
     fn default() -> Self {
         let two_pi = 2.0 * std::f64::consts::PI;
-        let wb = two_pi * 20.0;
-        let tau = 1.0 / (two_pi * 300.0);
-        NominalWeights {
-            wp: Weight { num: vec![0.5, wb], den: vec![1.0, wb * 1e-2] },
-            win: Weight { num: vec![1e-4 / (two_pi * 500.0), 1e-4], den: vec![1.0 / (two_pi * 5e4), 1.0] },
-            wdelta: Weight { num: vec![tau, 0.05], den: vec![tau / 2.0, 1.0] },
-            form: UncertaintyForm::Multiplicative,
-        }
+        Self::with(two_pi * 3.0, 1e-5, two_pi * 1e4, two_pi * 1e6)
     }
 }
 
 impl NominalWeights {
+    /// The weights of `../shared/problems/p1-amb-mixsyn.json` (module documentation).
+    pub fn p1() -> Self {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        Self::with(two_pi * 20.0, 1e-4, two_pi * 500.0, two_pi * 5e4)
+    }
+
+    /// `Wp` with corner `wb` (rad/s), `Win = win0 (s / wz + 1) / (s / wp + 1)`, the nominal
+    /// `W_delta`, multiplicative form.
+    fn with(wb: f64, win0: f64, wz: f64, wp: f64) -> Self {
+        let tau = 1.0 / (2.0 * std::f64::consts::PI * 300.0);
+        NominalWeights {
+            wp: Weight { num: vec![0.5, wb], den: vec![1.0, wb * 1e-2] },
+            win: Weight { num: vec![win0 / wz, win0], den: vec![1.0 / wp, 1.0] },
+            wdelta: Weight { num: vec![tau, 0.05], den: vec![tau / 2.0, 1.0] },
+            form: UncertaintyForm::Multiplicative,
+        }
+    }
+
     /// Checks every weight is proper, stable and finite (errors name the weight).
     pub fn validate(&self) -> Result<()> {
         for (name, w) in [("wp", &self.wp), ("win", &self.win), ("wdelta", &self.wdelta)] {

@@ -18,22 +18,36 @@ fn p1_g() -> StateSpace {
 fn nominal_weights_rebuild_p1() {
     // Same plant, same weights (multiplicative form) => the same optimal gamma as the file's
     // generalized plant (SB10AD 2.399819).
-    let p = NominalWeights::default().generalized_plant(&p1_g()).unwrap();
+    let p = NominalWeights::p1().generalized_plant(&p1_g()).unwrap();
     assert_eq!(p.dims(), (20, 4, 4, 12, 4), "p1 dimensions");
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
     assert!((r.gamma_opt / 2.399819 - 1.0).abs() < 2e-4, "nominal weights on the p1 plant: gamma_opt {}", r.gamma_opt);
 }
 
 #[test]
+fn nominal_weights_leave_robustness_on_the_p1_plant() {
+    // synthesis::mixsyn: with the default weights (Win = 1e-5) the analytic bearing admits
+    // gamma < 1, i.e. the weighted S, KS, T are all below one; p1's Win = 1e-4 cannot, since
+    // ||K S|| >= 4 k_s / k_i (Glover 1986) puts ||Win K S|| above one on its own. Measured:
+    // 0.783 with the defaults, 1.511 for p1's Win alone (Wp and W_delta set to 1e-6).
+    let p = NominalWeights::default().generalized_plant(&p1_g()).unwrap();
+    let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
+    assert!(r.gamma_opt < 1.0 && r.certificate.norm <= r.gamma * (1.0 + 1e-6), "default weights on the p1 plant: gamma_opt {}", r.gamma_opt);
+    let win_only = NominalWeights { wp: synthesis::mixsyn::Weight { num: vec![1e-6], den: vec![1.0] }, wdelta: synthesis::mixsyn::Weight { num: vec![1e-6], den: vec![1.0] }, ..NominalWeights::p1() };
+    let r = hinfsyn(&win_only.generalized_plant(&p1_g()).unwrap(), &HinfOptions::default()).unwrap();
+    assert!(r.gamma_opt > 1.0, "p1's Win alone: gamma_opt {} should exceed 1 (Hankel bound)", r.gamma_opt);
+}
+
+#[test]
 fn additive_form_weights_the_control() {
-    let w = NominalWeights { form: UncertaintyForm::Additive, ..NominalWeights::default() };
+    let w = NominalWeights { form: UncertaintyForm::Additive, ..NominalWeights::p1() };
     let p = w.generalized_plant(&p1_g()).unwrap();
     // z = [Wp e (4); Win u (4); W_delta u (4)]; states: Wp 4, Win 4, W_delta 4, G 8.
     assert_eq!(p.dims(), (20, 4, 4, 12, 4));
     // z3 = W_delta u: D12 rows 8..12 equal W_delta's high-frequency gain (tau / (tau / 2) = 2).
     let d12 = p.blocks().d12;
     assert!((d12[(8, 0)] - 2.0).abs() < 1e-12 && d12[(4, 0)] > 0.0, "D12 = {d12:?}");
-    let bad = NominalWeights { wp: synthesis::mixsyn::Weight { num: vec![1.0], den: vec![1.0, -1.0] }, ..NominalWeights::default() };
+    let bad = NominalWeights { wp: synthesis::mixsyn::Weight { num: vec![1.0], den: vec![1.0, -1.0] }, ..NominalWeights::p1() };
     let e = bad.generalized_plant(&p1_g()).unwrap_err().to_string();
     assert!(e.contains("weights.wp") && e.contains("stable weight"), "{e}");
 }
@@ -83,7 +97,7 @@ fn stiff_rig_plant_certifies_after_a_retry() {
     let tau = 1.5e-4;
     let pade = lti::weights::tf(&[-tau / 2.0, 1.0], &[tau / 2.0, 1.0], TimeDomain::Continuous).unwrap();
     let g0 = lti::connect::series(&lti::weights::diagonal_weight(&pade, 4).unwrap(), &truth).unwrap();
-    let p = NominalWeights::default().generalized_plant(&g0).unwrap();
+    let p = NominalWeights::p1().generalized_plant(&g0).unwrap();
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
     assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "stiff rig plant: certificate {:?}", r.certificate);
     eprintln!("stiff rig plant: gamma_opt {:.5}, design gamma {:.5} ({:.1} % above), certified norm {:.5}", r.gamma_opt, r.gamma, 100.0 * (r.gamma / r.gamma_opt - 1.0), r.certificate.norm);
