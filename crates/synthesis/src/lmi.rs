@@ -19,7 +19,8 @@
 //! `A' = A / omega0`, `B' = B / sqrt(omega0)`, `C' = C / sqrt(omega0)`, norm unchanged), and
 //! the states are balanced (`lti::StateSpace::balance_states`). The optimal gamma is found
 //! first by the projected LMIs (minimise gamma), re-solved in coordinates that balance the
-//! previous round's `R` and `S` against each other (`optimal_gamma`); the controller is then computed at `gamma_opt (1 + suboptimality)`
+//! previous round's `R` and `S` against each other (`optimal_gamma`; clarabel's own
+//! equilibration is off for these SDPs, as it would rescale `R` and `S` again); the controller is then computed at `gamma_opt (1 + suboptimality)`
 //! maximising the margin `t` in `[[Y, I], [I, X]] >= t I` under `X, Y <= kappa I`, which keeps
 //! `I - X Y` well conditioned. Every controller is certified on the original plant.
 
@@ -174,6 +175,10 @@ fn null_basis(m: &Mat<f64>) -> Result<Mat<f64>> {
 fn projected_gamma(b: &Blocks) -> Result<(crate::sdp::SdpSolution, Mat<f64>, Mat<f64>)> {
     let (n, m1, _, p1, _) = b.dims();
     let mut sdp = Sdp::new();
+    // The coordinates are chosen by `optimal_gamma` (contragredient balancing of R and S);
+    // clarabel's equilibration rescales R and S unevenly again. Measured on p1: 2.40082 without
+    // it, 2.40223 with it (Riccati 2.39982).
+    sdp.equilibrate = false;
     let r = sdp.sym(n);
     let s = sdp.sym(n);
     let g = sdp.scalar();

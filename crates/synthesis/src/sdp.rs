@@ -157,6 +157,10 @@ pub(crate) struct Sdp {
     pub c: Vec<f64>,
     lmis: Vec<Lmi>,
     linear: Vec<(Vec<(usize, f64)>, f64)>,
+    /// Clarabel's Ruiz equilibration of the constraint matrix (on by default). Off where the
+    /// caller has already chosen well-conditioned coordinates for the variables: the
+    /// equilibration scales the variables unevenly and undoes that choice.
+    pub equilibrate: bool,
 }
 
 /// A solved SDP.
@@ -173,7 +177,7 @@ pub(crate) struct SdpSolution {
 impl Sdp {
     /// An empty program.
     pub fn new() -> Self {
-        Sdp { nvars: 0, c: Vec::new(), lmis: Vec::new(), linear: Vec::new() }
+        Sdp { nvars: 0, c: Vec::new(), lmis: Vec::new(), linear: Vec::new(), equilibrate: true }
     }
 
     /// Declares a symmetric `n x n` variable.
@@ -280,6 +284,7 @@ impl Sdp {
             .tol_gap_abs(1e-10)
             .tol_gap_rel(1e-10)
             .tol_feas(1e-10)
+            .equilibrate_enable(self.equilibrate)
             .build()
             .map_err(|e| SynthesisError::Solver { what: what.into(), status: format!("settings: {e:?}") })?;
         let mut solver = DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings).map_err(|e| SynthesisError::Solver { what: what.into(), status: format!("set-up: {e:?}") })?;

@@ -71,21 +71,18 @@ fn p1_riccati_matches_sb10ad() {
     assert_eq!(r.controller.order(), 20, "p1: full-order controller");
 }
 
-/// Ignored in the default run: the SDPs on the 20-state plant take 30-50 s in release and
-/// about 4 minutes in a debug build. Measured (2026-12-16, 2 cores): LMI 2.402229 vs Riccati
-/// 2.399819 (1.004e-3 relative) with OpenBLAS on 2 threads, 2.407269 (3.1e-3) with
-/// OPENBLAS_NUM_THREADS=1: clarabel ends "AlmostSolved" on every round and the last digits
-/// follow the BLAS summation order. Riccati controllers certified at gamma = 2.4005 show that
-/// the LMI value, not the Riccati one, is off. The issue's 1e-3 agreement is NOT reached
-/// robustly; the tolerance is 4e-3 so that the test checks the LMI route end to end on
-/// either thread count rather than the solver's last digits.
+/// The issue's check: both methods' optimal gammas on p1 agree to 1e-3 relative. Measured
+/// (2026-12-16, 2 cores): LMI 2.400821 vs Riccati 2.399819 (4.2e-4) with OpenBLAS on 2
+/// threads, 2.401111 (5.4e-4) with OPENBLAS_NUM_THREADS=1 (clarabel ends "AlmostSolved" and the
+/// last digits follow the BLAS summation order). Before clarabel's equilibration was turned
+/// off for the projected LMIs (`sdp::Sdp::equilibrate`) this was 1.0e-3 / 3.1e-3. About 45 s
+/// in release, 90 s in the test profile: the one slow test of the default run.
 #[test]
-#[ignore]
 fn p1_riccati_and_lmi_agree() {
     let p = p1();
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
     let l = hinfsyn(&p, &HinfOptions { method: Method::Lmi, ..Default::default() }).unwrap();
     assert!(l.gamma_opt >= r.gamma_lower * (1.0 - 1e-6), "p1: LMI {} below the Riccati lower bound {}", l.gamma_opt, r.gamma_lower);
-    assert!((r.gamma_opt / l.gamma_opt - 1.0).abs() < 4e-3, "p1: Riccati {} vs LMI {}", r.gamma_opt, l.gamma_opt);
+    assert!((r.gamma_opt / l.gamma_opt - 1.0).abs() < 1e-3, "p1: Riccati {} vs LMI {} (issue 6: 1e-3 relative)", r.gamma_opt, l.gamma_opt);
     assert!(l.certificate.norm <= l.gamma * (1.0 + 1e-6));
 }
