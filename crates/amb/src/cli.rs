@@ -222,7 +222,9 @@ pub enum SynthCommand {
     },
     /// The seed's nominal H-infinity controller (Sec. 3.2, Fig. 3.3) on one design model at
     /// the design speed: synthesis, Tustin discretisation at the rig's sample time, and the
-    /// check of the sampled loop on the rig's linearisation (with its computation delay).
+    /// check of the sampled loop on the rig's linearisation (with its computation delay) at
+    /// the design speed and at 0, 1000, ..., 10000 rpm (spectral radius, ISO 14839-3 zone).
+    /// A controller that destabilises the rig at the design speed is not written.
     Nominal {
         /// Design model.
         #[arg(long, value_enum, default_value = "analytic")]
