@@ -247,14 +247,25 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             ""
         }
     ));
+    // Worst output-sensitivity peak over the test speeds, per controller (stable speeds only).
+    let worst_peaks: Vec<String> = labels
+        .iter()
+        .zip(&peak)
+        .filter(|(_, p)| !p.is_empty())
+        .map(|(l, p)| {
+            let (rpm, db) = p.iter().copied().fold((0.0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            format!("{l} {db:.1} dB at {rpm:.0} rpm (zone {})", synthesis::realize::SensitivityZone::of(10f64.powf(db / 20.0)))
+        })
+        .collect();
     report.para(&format!(
-        "Linear check over speed: the seed's PID is {} at every test speed; of the three nominal H-infinity controllers {}.",
+        "Linear check over speed: the seed's PID is {} at every test speed; of the three nominal H-infinity controllers {}. Worst output-sensitivity peak over the stable test speeds (ISO 14839-3: a new machine should be in zone A or B): {}.",
         if pid_stable { "stable" } else { "NOT stable" },
         if unstable.is_empty() {
             "none is unstable at any test speed".to_string()
         } else {
             format!("{} {} unstable at some test speed and not swept", unstable.join(", "), if unstable.len() == 1 { "is" } else { "are" })
         },
+        worst_peaks.join("; "),
     ));
     let (finding_rows, finding_text) = findings(&swept, nominal_index, cfg.rig.design_speed_rpm, dt);
     report.table("The seed's findings (Sec. 3.3) evaluated on the sweeps; SSE/N is the mean square radius per sample", &FINDINGS_HEADER, &finding_rows);
