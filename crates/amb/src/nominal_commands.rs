@@ -158,15 +158,13 @@ pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usi
         let cl = lti::connect::feedback(&g, &d.realized.discrete, lti::connect::FeedbackSign::Positive)?;
         let bad: Vec<String> = lti::analysis::poles(&cl)?.iter().filter(|z| z.norm() >= 1.0 && z.im >= 0.0).map(|z| format!("|z| {:.5} at {:.1} Hz", z.norm(), z.arg() / (2.0 * std::f64::consts::PI * cfg.rig.sample_time_s))).collect();
         bail!(
-            "unstable closed-loop poles: {}; {}",
+            "unstable closed-loop poles: {}; the {model:?}-model controller is certified on its design plant (norm {:.4} <= gamma {:.4}) but destabilises the rig's sampled linearisation at {} rpm (spectral radius {:.6}); not written",
             bad.join(", "),
-            format!(
-            "the {model:?}-model controller is certified on its design plant (norm {:.4} <= gamma {:.4}) but destabilises the rig's sampled linearisation at {} rpm (spectral radius {:.6}); not written",
             d.hinf.certificate.norm,
             d.hinf.gamma,
             cfg.rig.design_speed_rpm,
             d.design_loop.spectral_radius
-        ));
+        );
     }
     if let Some(p) = out {
         write_atomic(p, serde_json::to_string_pretty(&d.realized.discrete)?.as_bytes())?;
