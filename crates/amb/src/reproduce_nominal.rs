@@ -29,7 +29,6 @@ const ORACLE: &str = "rig model (diagnostic)";
 /// Number of the seed's nominal designs (analytic, FE, SysId), listed first.
 const NOMINAL: usize = 3;
 
-
 /// `(n1 s + n0) / (d1 s + d0)` with four significant digits.
 fn tf_text(w: &synthesis::mixsyn::Weight) -> String {
     let poly = |c: &[f64]| {
@@ -218,14 +217,12 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     report.table("Table 3.1: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3), per speed and controller, on the virtual rig", &header, &table);
     let folder = dir.file("nominal/.keep")?.parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> = swept.iter().map(|s| (s.label.as_str(), s.points.as_slice())).collect();
-    for f in sweep_plots(&folder, "", cfg, &curves)? {
-        files.push(format!("nominal/{f}"));
-    }
+    let plots = sweep_plots(&folder, "", cfg, &curves)?;
     report.figure("nominal/sse.svg", "Seed Fig. 3.5: SSE per cycle versus speed, the seed PID and the H-infinity controllers that are stable on the rig at every test speed.");
-    for s in &swept[1..] {
-        let tag = s.label.replace(|c: char| !c.is_ascii_alphanumeric(), "_");
-        report.figure(&format!("nominal/orbits_{tag}.svg"), &format!("Orbits at the two sensors at four speeds, {} (seed Figs. 3.6-3.11).", s.label));
+    for f in plots.iter().filter(|f| f.starts_with("orbits_")) {
+        report.figure(&format!("nominal/{f}"), "Orbits at the two sensors at four speeds (seed Figs. 3.6-3.11); the controller is named in the panel titles.");
     }
+    files.extend(plots.into_iter().map(|f| format!("nominal/{f}")));
     let unstable: Vec<String> = designs
         .iter()
         .zip(&stable_everywhere)
