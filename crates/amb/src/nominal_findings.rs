@@ -56,7 +56,8 @@ fn local(s: &Swept, rpm: f64, f: &impl Fn(&SpeedPoint) -> Option<f64>) -> Option
     Some((at.rpm, v, around))
 }
 
-fn mean_sse(s: &Swept) -> Option<f64> {
+/// Mean SSE per cycle over the running speeds (m^2); `None` when no speed has one.
+pub fn mean_sse(s: &Swept) -> Option<f64> {
     let v: Vec<f64> = s.points.iter().filter(|p| p.rpm > 0.0).filter_map(|p| p.sse_sum).collect();
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
@@ -118,3 +119,39 @@ pub fn findings(swept: &[Swept], nominal: [Option<usize>; 3], design_rpm: f64, d
 
 /// Header of the findings table.
 pub const FINDINGS_HEADER: [&str; 7] = ["controller", "levitated 0-10 krpm", "mean SSE (um^2)", "speed of min SSE (rpm)", "speed of min SSE/N (rpm)", "SSE/N near 2.5 krpm (um^2)", "SSE/N near 8 krpm (um^2)"];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rig::metrics::IsoZone;
+
+    fn point(rpm: f64, sse: f64) -> SpeedPoint {
+        SpeedPoint { rpm, sse_per_bearing: None, sse_sum: (rpm > 0.0).then_some(sse), peak_radius_m: 0.0, zone: IsoZone::A, rms_current_a: 0.0, touchdowns: 0, stop: None, orbit: Vec::new() }
+    }
+
+    fn swept(label: &str, sse: impl Fn(f64) -> f64) -> Swept {
+        Swept { label: label.into(), points: (0..=20).map(|k| 500.0 * k as f64).map(|r| point(r, sse(r))).collect() }
+    }
+
+    #[test]
+    fn findings_follow_the_numbers() {
+        // PID flat; "analytic" has its minimum at 6 krpm and a peak at 8 krpm; "FE" is half
+        // of it everywhere (better), "SysId" twice (worse).
+        let base = |r: f64| 1e-9 * (1.0 + ((r - 6000.0) / 4000.0).powi(2) + if r == 8000.0 { 3.0 } else { 0.0 });
+        let all = vec![swept("PID", |_| 1e-9), swept("analytic", base), swept("FE", move |r| 0.5 * base(r)), swept("SysId", move |r| 2.0 * base(r))];
+        let (rows, text) = findings(&all, [Some(1), Some(2), Some(3)], 6000.0, 1e-4);
+        assert_eq!(rows.len(), 4);
+        assert_eq!(rows[1][3], "6000", "speed of min SSE: {:?}", rows[1]);
+        assert!(rows[1][6].ends_with(": worse"), "8 krpm peak in SSE/N: {:?}", rows[1]);
+        assert!(text.contains("\"Stable at all speeds\": holds"), "{text}");
+        assert!(text.contains("smallest SSE lies within 1000 rpm of it for 3 of the 3"), "{text}");
+        assert!(text.contains("FE better") && text.contains("SysId NOT better"), "{text}");
+        assert!((mean_sse(&all[2]).unwrap() / mean_sse(&all[1]).unwrap() - 0.5).abs() < 1e-12);
+        // A touchdown anywhere breaks "stable at all speeds".
+        let mut bad = all;
+        bad[3].points[4].touchdowns = 1;
+        let (rows, text) = findings(&bad, [Some(1), Some(2), Some(3)], 6000.0, 1e-4);
+        assert_eq!(rows[3][1], "NO");
+        assert!(text.contains("does NOT hold") && text.contains("SysId: 1 touchdown(s)"), "{text}");
+    }
+}

@@ -8,7 +8,7 @@
 use crate::config::RigConfig;
 use crate::nominal_commands::{check_speeds, design_on, load_weights, loop_over_speed, nominal_design, sampling_lag, NominalDesign, SpeedCheck};
 use crate::output::ReportDir;
-use crate::nominal_findings::{findings, Swept, FINDINGS_HEADER};
+use crate::nominal_findings::{findings, mean_sse, Swept, FINDINGS_HEADER};
 use crate::report::Report;
 use crate::plot::{line_panels_svg, Panel, Series};
 use crate::reproduce::StageSummary;
@@ -274,7 +274,7 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             "gamma_opt": designs.iter().map(|(n, d)| (n.to_string(), d.hinf.gamma_opt)).collect::<std::collections::BTreeMap<_, _>>(),
             "rig_spectral_radius_at_design_speed": designs.iter().map(|(n, d)| (n.to_string(), d.design_loop.spectral_radius)).collect::<std::collections::BTreeMap<_, _>>(),
             "stable_at_all_test_speeds": designs.iter().zip(&stable_everywhere).map(|((n, _), s)| (n.to_string(), *s)).collect::<std::collections::BTreeMap<_, _>>(),
-            "mean_sse_um2": swept.iter().map(|s| (s.label.clone(), s.points.iter().filter(|p| p.rpm > 0.0).filter_map(|p| p.sse_sum).sum::<f64>() * 1e12 / (s.points.len().max(2) - 1) as f64)).collect::<std::collections::BTreeMap<_, _>>(),
+            "mean_sse_um2": swept.iter().map(|s| (s.label.clone(), mean_sse(s).map(|v| v * 1e12))).collect::<std::collections::BTreeMap<_, _>>(),
             "pid_stable_at_all_test_speeds": pid_stable,
             "diagnostic_design_on_rig_model": { "states": truth.order(), "gamma_opt": oracle_gamma, "rig_spectral_radius_at_design_speed": oracle_radius, "stable_at_all_test_speeds": stable_everywhere[NOMINAL] },
         }),
