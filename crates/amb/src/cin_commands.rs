@@ -76,12 +76,21 @@ pub fn train(a: &TrainArgs<'_>) -> Result<()> {
     let upper = a.quantile > 0.5;
     let training = match a.method {
         CinMethod::Batch => Training::Batch,
-        CinMethod::Online => Training::Online(Online { eta0: 0.05, tau: 10.0 * x.len() as f64, epochs: 20, seed: a.seed }),
+        CinMethod::Online => Training::Online(Online {
+            eta0: 0.05,
+            tau: 10.0 * x.len() as f64,
+            epochs: 20,
+            seed: a.seed,
+        }),
     };
     let spec = CinSpec {
         lower_q: (!upper).then_some(tq),
         upper_q: upper.then_some(tq),
-        placement: Placement { neurons: a.neurons, overlap: 1.0, seed: a.seed },
+        placement: Placement {
+            neurons: a.neurons,
+            overlap: 1.0,
+            seed: a.seed,
+        },
         training,
         calibrate: a.calibrate,
         normalised: a.calibrate > 0.0 && tq != a.quantile,
@@ -92,11 +101,17 @@ pub fn train(a: &TrainArgs<'_>) -> Result<()> {
     bar.set_message(format!("training a CIN on {} samples", x.len()));
     let cin = Cin::train(&x, &y, &spec)?;
     bar.finish_and_clear();
-    let file = CinFile { x: a.x.clone(), y: a.y.clone(), cin };
+    let file = CinFile {
+        x: a.x.clone(),
+        y: a.y.clone(),
+        cin,
+    };
     write_atomic(a.out, serde_json::to_string_pretty(&file)?.as_bytes())?;
     let cov = file.cin.coverage(&x, &y);
     if a.json {
-        return print_json(&serde_json::json!({"samples": x.len(), "quantile": a.quantile, "trained_at": tq, "calibration": file.cin.calibration, "coverage_on_data": cov, "model": a.out.display().to_string()}));
+        return print_json(
+            &serde_json::json!({"samples": x.len(), "quantile": a.quantile, "trained_at": tq, "calibration": file.cin.calibration, "coverage_on_data": cov, "model": a.out.display().to_string()}),
+        );
     }
     say(&format!(
         "CIN for the {} bound at {} ({} neurons, trained at {tq}, {}) on {} samples; coverage on the data {cov:.4}; written to {}",

@@ -31,21 +31,38 @@ pub fn analytic_output(cfg: &RigConfig, speed_rpm: f64) -> Result<AnalyticOutput
     let ss = model.state_space(w)?;
     let mut ev = lti::analysis::poles(&ss)?;
     ev.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-    Ok(AnalyticOutput { speed_rpm, speed_rad_s: w, model: ss, eigenvalues: ev.iter().map(|z| [z.re, z.im]).collect() })
+    Ok(AnalyticOutput {
+        speed_rpm,
+        speed_rad_s: w,
+        model: ss,
+        eigenvalues: ev.iter().map(|z| [z.re, z.im]).collect(),
+    })
 }
 
 /// Runs `amb model ...`.
 pub fn model(cmd: &ModelCommand) -> Result<()> {
     match cmd {
-        ModelCommand::Analytic { speed_rpm, config, json } => {
+        ModelCommand::Analytic {
+            speed_rpm,
+            config,
+            json,
+        } => {
             let cfg = RigConfig::load(config.as_deref())?;
             let rpm = speed_rpm.unwrap_or(cfg.rig.design_speed_rpm);
             let out = analytic_output(&cfg, rpm)?;
             if *json {
                 return print_json(&out);
             }
-            let mut text = format!("Analytic rigid-rotor model (seed Eq. 2.1-2.2) at {rpm} rpm = {:.3} rad/s\n", out.speed_rad_s);
-            for (name, m) in [("A", out.model.a()), ("B", out.model.b()), ("C", out.model.c()), ("D", out.model.d())] {
+            let mut text = format!(
+                "Analytic rigid-rotor model (seed Eq. 2.1-2.2) at {rpm} rpm = {:.3} rad/s\n",
+                out.speed_rad_s
+            );
+            for (name, m) in [
+                ("A", out.model.a()),
+                ("B", out.model.b()),
+                ("C", out.model.c()),
+                ("D", out.model.d()),
+            ] {
                 text += &format!("{name} =\n{}", crate::report::matrix_text(m));
             }
             text += "eigenvalues:";
@@ -54,7 +71,13 @@ pub fn model(cmd: &ModelCommand) -> Result<()> {
             }
             say(&text)
         }
-        ModelCommand::Fe { rotor, elements, speed_rpm, modes, json } => crate::fe_commands::model_fe(rotor.as_deref(), *elements, *speed_rpm, *modes, *json),
+        ModelCommand::Fe {
+            rotor,
+            elements,
+            speed_rpm,
+            modes,
+            json,
+        } => crate::fe_commands::model_fe(rotor.as_deref(), *elements, *speed_rpm, *modes, *json),
     }
 }
 
@@ -88,7 +111,10 @@ pub fn lti_cmd(cmd: &LtiCommand) -> Result<()> {
             let sys: StateSpace = read_json(system, "state-space system")?;
             let pk = lti::norms::hinf_norm(&sys).with_context(|| format!("H-infinity norm of {}", system.display()))?;
             // JSON has no infinity: a peak at infinite frequency is reported as null.
-            let out = NormOutput { norm: pk.norm, peak_rad_s: pk.peak_rad_s.is_finite().then_some(pk.peak_rad_s) };
+            let out = NormOutput {
+                norm: pk.norm,
+                peak_rad_s: pk.peak_rad_s.is_finite().then_some(pk.peak_rad_s),
+            };
             if *json {
                 return print_json(&out);
             }
@@ -99,9 +125,12 @@ pub fn lti_cmd(cmd: &LtiCommand) -> Result<()> {
         }
         LtiCommand::Care { problem, json } => {
             let p: CareProblem = read_json(problem, "CARE problem")?;
-            let m = |name: &str, rows: &[Vec<f64>]| from_rows(name, rows).with_context(|| format!("CARE problem {}", problem.display()));
+            let m = |name: &str, rows: &[Vec<f64>]| {
+                from_rows(name, rows).with_context(|| format!("CARE problem {}", problem.display()))
+            };
             let (a, b, q, r) = (m("a", &p.a)?, m("b", &p.b)?, m("q", &p.q)?, m("r", &p.r)?);
-            let s = lti::riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).with_context(|| format!("CARE of {}", problem.display()))?;
+            let s = lti::riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                .with_context(|| format!("CARE of {}", problem.display()))?;
             let out = CareOutput {
                 x: to_rows(s.x.as_ref()),
                 residual: s.residual,
@@ -110,7 +139,11 @@ pub fn lti_cmd(cmd: &LtiCommand) -> Result<()> {
             if *json {
                 return print_json(&out);
             }
-            say(&format!("X =\n{}relative residual {:.3e}", crate::report::matrix_text(&s.x), s.residual))
+            say(&format!(
+                "X =\n{}relative residual {:.3e}",
+                crate::report::matrix_text(&s.x),
+                s.residual
+            ))
         }
     }
 }

@@ -92,7 +92,10 @@ impl RigConfig {
         match path {
             None => Self::from_toml(DEFAULT_RIG_TOML, "embedded default (rigs/mbrotor.toml)"),
             Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|source| ConfigError::Read { path: p.to_path_buf(), source })?;
+                let text = std::fs::read_to_string(p).map_err(|source| ConfigError::Read {
+                    path: p.to_path_buf(),
+                    source,
+                })?;
                 Self::from_toml(&text, &p.display().to_string())
             }
         }
@@ -107,32 +110,61 @@ impl RigConfig {
         };
         let r = &self.rig;
         if !(r.max_speed_rpm.is_finite() && r.max_speed_rpm > 0.0 && r.max_speed_rpm <= 2e5) {
-            return Err(inv("rig.max_speed_rpm", r.max_speed_rpm, "0 < max <= 200000 rpm".into()));
+            return Err(inv(
+                "rig.max_speed_rpm",
+                r.max_speed_rpm,
+                "0 < max <= 200000 rpm".into(),
+            ));
         }
         if !(r.design_speed_rpm.is_finite() && r.design_speed_rpm >= 0.0 && r.design_speed_rpm <= r.max_speed_rpm) {
-            return Err(inv("rig.design_speed_rpm", r.design_speed_rpm, format!("0 <= design <= rig.max_speed_rpm = {}", r.max_speed_rpm)));
+            return Err(inv(
+                "rig.design_speed_rpm",
+                r.design_speed_rpm,
+                format!("0 <= design <= rig.max_speed_rpm = {}", r.max_speed_rpm),
+            ));
         }
         if !(r.sample_time_s.is_finite() && r.sample_time_s > 0.0 && r.sample_time_s <= 1.0) {
             return Err(inv("rig.sample_time_s", r.sample_time_s, "0 < Ts <= 1 s".into()));
         }
         let conv = |e: rotor::RotorError| match e {
-            rotor::RotorError::InvalidParameter { field, value, allowed } => ConfigError::Invalid { origin: origin.to_string(), field, value, allowed },
-            other => ConfigError::Parse { origin: origin.to_string(), message: other.to_string() },
+            rotor::RotorError::InvalidParameter { field, value, allowed } => ConfigError::Invalid {
+                origin: origin.to_string(),
+                field,
+                value,
+                allowed,
+            },
+            other => ConfigError::Parse {
+                origin: origin.to_string(),
+                message: other.to_string(),
+            },
         };
         self.analytic.validate("analytic").map_err(conv)?;
         self.fe.validate("fe").map_err(conv)?;
         let conv_rig = |e: rig::RigError| match e {
-            rig::RigError::InvalidParameter { field, value, allowed } => ConfigError::Invalid { origin: origin.to_string(), field, value, allowed },
-            other => ConfigError::Parse { origin: origin.to_string(), message: other.to_string() },
+            rig::RigError::InvalidParameter { field, value, allowed } => ConfigError::Invalid {
+                origin: origin.to_string(),
+                field,
+                value,
+                allowed,
+            },
+            other => ConfigError::Parse {
+                origin: origin.to_string(),
+                message: other.to_string(),
+            },
         };
         self.virtual_rig.validate().map_err(conv_rig)?;
-        self.as_built.validate(self.fe.actuators.len(), self.fe.sensors.len(), self.fe.disks.len()).map_err(conv_rig)?;
+        self.as_built
+            .validate(self.fe.actuators.len(), self.fe.sensors.len(), self.fe.disks.len())
+            .map_err(conv_rig)?;
         if !self.fe.disks.iter().any(|d| d.name == self.virtual_rig.balancing_disk) {
             return Err(ConfigError::Invalid {
                 origin: origin.to_string(),
                 field: "virtual_rig.balancing_disk".into(),
                 value: self.virtual_rig.balancing_disk.clone(),
-                allowed: format!("one of the [[fe.disks]] names {:?}", self.fe.disks.iter().map(|d| d.name.as_str()).collect::<Vec<_>>()),
+                allowed: format!(
+                    "one of the [[fe.disks]] names {:?}",
+                    self.fe.disks.iter().map(|d| d.name.as_str()).collect::<Vec<_>>()
+                ),
             });
         }
         Ok(())
@@ -141,7 +173,10 @@ impl RigConfig {
     /// Checks a requested speed against the configured range.
     pub fn check_speed(&self, rpm: f64) -> anyhow::Result<()> {
         if !(rpm.is_finite() && rpm >= 0.0 && rpm <= self.rig.max_speed_rpm) {
-            anyhow::bail!("invalid --speed-rpm {rpm}: allowed 0 to rig.max_speed_rpm = {} rpm", self.rig.max_speed_rpm);
+            anyhow::bail!(
+                "invalid --speed-rpm {rpm}: allowed 0 to rig.max_speed_rpm = {} rpm",
+                self.rig.max_speed_rpm
+            );
         }
         Ok(())
     }

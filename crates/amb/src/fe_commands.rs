@@ -39,14 +39,23 @@ struct RigidBodyOut {
 }
 
 /// Runs `amb model fe`.
-pub fn model_fe(config: Option<&Path>, elements: Option<usize>, speed_rpm: Option<f64>, modes: usize, json: bool) -> Result<()> {
+pub fn model_fe(
+    config: Option<&Path>,
+    elements: Option<usize>,
+    speed_rpm: Option<f64>,
+    modes: usize,
+    json: bool,
+) -> Result<()> {
     let cfg = RigConfig::load(config)?;
     let rpm = speed_rpm.unwrap_or(cfg.rig.design_speed_rpm);
     cfg.check_speed(rpm)?;
     let rotor = FeRotor::with_elements(&cfg.fe, elements.unwrap_or(cfg.fe.elements))?;
     let rb = rotor.rigid_body();
     let ff: Vec<f64> = free_free_hz(&rotor)?.into_iter().take(12).collect();
-    let sm: Vec<Mode> = supported_modes(&rotor, rpm_to_rad_s(rpm))?.into_iter().take(12).collect();
+    let sm: Vec<Mode> = supported_modes(&rotor, rpm_to_rad_s(rpm))?
+        .into_iter()
+        .take(12)
+        .collect();
     let red = ReducedPlant::new(&rotor, modes)?;
     let ss = red.state_space(rpm_to_rad_s(rpm))?;
     let mut ev = lti::analysis::poles(&ss)?;
@@ -55,7 +64,12 @@ pub fn model_fe(config: Option<&Path>, elements: Option<usize>, speed_rpm: Optio
         elements: rotor.nodes.len() - 1,
         nodes: rotor.nodes.len(),
         speed_rpm: rpm,
-        rigid_body: RigidBodyOut { mass_kg: rb.mass, z_cm_m: rb.z_cm, transverse_inertia_kg_m2: rb.transverse_inertia, polar_inertia_kg_m2: rb.polar_inertia },
+        rigid_body: RigidBodyOut {
+            mass_kg: rb.mass,
+            z_cm_m: rb.z_cm,
+            transverse_inertia_kg_m2: rb.transverse_inertia,
+            polar_inertia_kg_m2: rb.polar_inertia,
+        },
         free_free_hz: ff,
         modes: sm,
         reduced_modes: modes,
@@ -79,7 +93,10 @@ pub fn model_fe(config: Option<&Path>, elements: Option<usize>, speed_rpm: Optio
     }
     t += &format!("\nsupported modes at {rpm} rpm (Hz, damping, whirl):");
     for m in &out.modes {
-        t += &format!("\n  {:>9.3} Hz  zeta {:>7.4}  {:?}", m.frequency_hz, m.damping_ratio, m.whirl);
+        t += &format!(
+            "\n  {:>9.3} Hz  zeta {:>7.4}  {:?}",
+            m.frequency_hz, m.damping_ratio, m.whirl
+        );
     }
     t += &format!("\nreduced plant ({modes} modes, {} states) eigenvalues:", 2 * modes);
     for [re, im] in &out.reduced_eigenvalues {
@@ -100,8 +117,17 @@ pub fn campbell_of(cfg: &RigConfig, from: f64, to: f64, steps: usize, modes: usi
         bail!("invalid --modes {modes}: allowed 1..=200");
     }
     let rotor = FeRotor::new(&cfg.fe)?;
-    let speeds: Vec<f64> = (0..steps).map(|k| from + (to - from) * k as f64 / (steps - 1) as f64).collect();
-    Ok(campbell_diagram(&rotor, &speeds, CampbellOptions { modes, basis_modes: Some(CAMPBELL_BASIS_MODES.max(4 * modes)) })?)
+    let speeds: Vec<f64> = (0..steps)
+        .map(|k| from + (to - from) * k as f64 / (steps - 1) as f64)
+        .collect();
+    Ok(campbell_diagram(
+        &rotor,
+        &speeds,
+        CampbellOptions {
+            modes,
+            basis_modes: Some(CAMPBELL_BASIS_MODES.max(4 * modes)),
+        },
+    )?)
 }
 
 /// Plots a Campbell diagram (damped frequencies and the 1x line) as SVG.
@@ -109,17 +135,46 @@ pub fn campbell_svg(c: &Campbell, path: &Path) -> Result<()> {
     let nm = c.modes.first().map_or(0, |m| m.len());
     let mut series: Vec<Series> = (0..nm)
         .map(|k| Series {
-            label: format!("mode {} ({:?})", k + 1, c.modes.last().and_then(|m| m.get(k)).map(|m| m.whirl).unwrap_or(rotor::modal::Whirl::Mixed)),
-            points: c.speeds_rpm.iter().zip(&c.modes).filter_map(|(&s, m)| m.get(k).map(|m| (s, m.frequency_hz))).collect(),
+            label: format!(
+                "mode {} ({:?})",
+                k + 1,
+                c.modes
+                    .last()
+                    .and_then(|m| m.get(k))
+                    .map(|m| m.whirl)
+                    .unwrap_or(rotor::modal::Whirl::Mixed)
+            ),
+            points: c
+                .speeds_rpm
+                .iter()
+                .zip(&c.modes)
+                .filter_map(|(&s, m)| m.get(k).map(|m| (s, m.frequency_hz)))
+                .collect(),
         })
         .collect();
-    series.push(Series { label: "1x".into(), points: c.speeds_rpm.iter().map(|&s| (s, s / 60.0)).collect() });
-    let panel = Panel { title: "Campbell diagram".into(), x_label: "rotor speed (rpm)".into(), y_label: "damped natural frequency (Hz)".into(), series };
+    series.push(Series {
+        label: "1x".into(),
+        points: c.speeds_rpm.iter().map(|&s| (s, s / 60.0)).collect(),
+    });
+    let panel = Panel {
+        title: "Campbell diagram".into(),
+        x_label: "rotor speed (rpm)".into(),
+        y_label: "damped natural frequency (Hz)".into(),
+        series,
+    };
     line_panels_svg(path, &[panel], 900, 600)
 }
 
 /// Runs `amb campbell`.
-pub fn campbell(config: Option<&Path>, from: f64, to: f64, steps: usize, modes: usize, plot: Option<&Path>, json: bool) -> Result<()> {
+pub fn campbell(
+    config: Option<&Path>,
+    from: f64,
+    to: f64,
+    steps: usize,
+    modes: usize,
+    plot: Option<&Path>,
+    json: bool,
+) -> Result<()> {
     let cfg = RigConfig::load(config)?;
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("Campbell diagram");

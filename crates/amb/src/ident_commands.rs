@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use ident::arx::{ArxOrders, Disturbances, Method};
 use ident::data::{parse_csv, Columns, IoData};
 use ident::realize::{continuous_poles, identify, lowpass, IdentOptions, ModelReduction};
-use ident::validate::{predict, PredictorNoise, Prediction};
+use ident::validate::{predict, Prediction, PredictorNoise};
 use lti::StateSpace;
 use serde::Serialize;
 use std::path::Path;
@@ -35,7 +35,15 @@ pub enum ReductionArg {
 /// Reads a CSV log.
 pub fn read_data(path: &Path, inputs: &[String], outputs: &[String]) -> Result<IoData> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(parse_csv(&text, &Columns { inputs: inputs.to_vec(), outputs: outputs.to_vec(), ..Columns::default() }).with_context(|| format!("data {}", path.display()))?)
+    Ok(parse_csv(
+        &text,
+        &Columns {
+            inputs: inputs.to_vec(),
+            outputs: outputs.to_vec(),
+            ..Columns::default()
+        },
+    )
+    .with_context(|| format!("data {}", path.display()))?)
 }
 
 /// Options of `amb identify`.
@@ -87,9 +95,19 @@ pub fn identify_cmd(a: &IdentifyArgs<'_>) -> Result<()> {
     let method = match a.method {
         MethodArg::Batch => Method::Batch,
         MethodArg::Rls => Method::Rls { forgetting: 1.0 },
-        MethodArg::Iv => Method::InstrumentalVariables { instrument_lags: 2 * (a.ar + a.x) },
+        MethodArg::Iv => Method::InstrumentalVariables {
+            instrument_lags: 2 * (a.ar + a.x),
+        },
     };
-    let opt = IdentOptions { orders: ArxOrders { p: a.ar, q: a.x }, method, order: a.order, disturbances: Disturbances { offset: true, sync_hz: a.sync_hz }, decimation: a.decimation,
+    let opt = IdentOptions {
+        orders: ArxOrders { p: a.ar, q: a.x },
+        method,
+        order: a.order,
+        disturbances: Disturbances {
+            offset: true,
+            sync_hz: a.sync_hz,
+        },
+        decimation: a.decimation,
         reduction: match a.reduction {
             ReductionArg::Modal => ModelReduction::LowFrequencyModes,
             ReductionArg::Balanced => ModelReduction::Balanced,
@@ -111,7 +129,11 @@ pub fn identify_cmd(a: &IdentifyArgs<'_>) -> Result<()> {
         input_delay_samples: id.input_delay_samples,
         arx_orders: opt.orders,
         poles_continuous: poles.iter().map(|z| [z.re, z.im]).collect(),
-        unstable_poles_hz: poles.iter().filter(|z| z.re > 0.0).map(|z| z.norm() / (2.0 * std::f64::consts::PI)).collect(),
+        unstable_poles_hz: poles
+            .iter()
+            .filter(|z| z.re > 0.0)
+            .map(|z| z.norm() / (2.0 * std::f64::consts::PI))
+            .collect(),
         hankel_singular_values: id.hankel_singular_values.clone(),
         model_file: a.out.map(|p| p.display().to_string()),
     };
@@ -169,12 +191,27 @@ pub fn orbit_panel(title: &str, data: &IoData, preds: &[&Prediction], x: usize, 
     let ny = data.ny;
     let n = data.len();
     let from = n.saturating_sub(samples);
-    let mut series = vec![Series { label: "measured".into(), points: (from..n).map(|t| (data.y[t * ny + x] * 1e6, data.y[t * ny + y] * 1e6)).collect() }];
+    let mut series = vec![Series {
+        label: "measured".into(),
+        points: (from..n)
+            .map(|t| (data.y[t * ny + x] * 1e6, data.y[t * ny + y] * 1e6))
+            .collect(),
+    }];
     for p in preds {
-        let pts = (from.max(p.from)..n).map(|t| (p.y[(t - p.from) * ny + x] * 1e6, p.y[(t - p.from) * ny + y] * 1e6)).collect();
-        series.push(Series { label: format!("{}-step prediction", p.k), points: pts });
+        let pts = (from.max(p.from)..n)
+            .map(|t| (p.y[(t - p.from) * ny + x] * 1e6, p.y[(t - p.from) * ny + y] * 1e6))
+            .collect();
+        series.push(Series {
+            label: format!("{}-step prediction", p.k),
+            points: pts,
+        });
     }
-    Panel { title: title.into(), x_label: "x (um)".into(), y_label: "y (um)".into(), series }
+    Panel {
+        title: title.into(),
+        x_label: "x (um)".into(),
+        y_label: "y (um)".into(),
+        series,
+    }
 }
 
 /// Runs `amb validate`.
@@ -189,22 +226,38 @@ pub fn validate_cmd(a: &ValidateArgs<'_>) -> Result<()> {
         bail!("--k needs at least one horizon, e.g. --k 10,20");
     }
     let noise = PredictorNoise::for_data(&data, a.sync_hz);
-    let preds: Vec<Prediction> = a.k.iter().map(|&k| predict(&model, &data, k, &noise)).collect::<std::result::Result<_, _>>()?;
+    let preds: Vec<Prediction> =
+        a.k.iter()
+            .map(|&k| predict(&model, &data, k, &noise))
+            .collect::<std::result::Result<_, _>>()?;
     if let Some(dir) = a.plot {
         std::fs::create_dir_all(dir)?;
         if data.ny >= 4 {
             let refs: Vec<&Prediction> = preds.iter().collect();
-            let panels = vec![orbit_panel("sensor A: measured vs predicted", &data, &refs, 0, 2, 2000), orbit_panel("sensor B: measured vs predicted", &data, &refs, 1, 3, 2000)];
+            let panels = vec![
+                orbit_panel("sensor A: measured vs predicted", &data, &refs, 0, 2, 2000),
+                orbit_panel("sensor B: measured vs predicted", &data, &refs, 1, 3, 2000),
+            ];
             line_panels_svg(&dir.join("prediction_orbits.svg"), &panels, 1100, 520)?;
         }
     }
-    let out: Vec<ValidateOut> = preds.iter().map(|p| ValidateOut { k: p.k, nrmse: p.nrmse.clone() }).collect();
+    let out: Vec<ValidateOut> = preds
+        .iter()
+        .map(|p| ValidateOut {
+            k: p.k,
+            nrmse: p.nrmse.clone(),
+        })
+        .collect();
     if a.json {
         return print_json(&out);
     }
     let mut t = String::from("k-step-ahead prediction, NRMSE per output (0 = perfect, 1 = no better than the mean):");
     for o in &out {
-        t += &format!("\n  k = {:>3}: {}", o.k, o.nrmse.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join("  "));
+        t += &format!(
+            "\n  k = {:>3}: {}",
+            o.k,
+            o.nrmse.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join("  ")
+        );
     }
     say(&t)
 }

@@ -30,7 +30,19 @@ fn main() -> ExitCode {
     let res = match &cli.command {
         cli::Command::Model(m) => commands::model(m),
         cli::Command::Lti(l) => commands::lti_cmd(l),
-        cli::Command::Rig(cli::RigCommand::Run { controller, speed_rpm, ramp_to_rpm, speed_table, duration, imbalance_g, excitation_a, out, plot, config, json }) => rig_commands::run(&rig_commands::RunArgs {
+        cli::Command::Rig(cli::RigCommand::Run {
+            controller,
+            speed_rpm,
+            ramp_to_rpm,
+            speed_table,
+            duration,
+            imbalance_g,
+            excitation_a,
+            out,
+            plot,
+            config,
+            json,
+        }) => rig_commands::run(&rig_commands::RunArgs {
             controller,
             speed_rpm: *speed_rpm,
             ramp_to_rpm: *ramp_to_rpm,
@@ -43,7 +55,18 @@ fn main() -> ExitCode {
             config: config.as_deref(),
             json: *json,
         }),
-        cli::Command::Rig(cli::RigCommand::Sweep { controller, from_rpm, to_rpm, step_rpm, imbalance_g, settle_s, cycles, plot, config, json }) => rig_commands::sweep_cmd(&rig_commands::SweepArgs {
+        cli::Command::Rig(cli::RigCommand::Sweep {
+            controller,
+            from_rpm,
+            to_rpm,
+            step_rpm,
+            imbalance_g,
+            settle_s,
+            cycles,
+            plot,
+            config,
+            json,
+        }) => rig_commands::sweep_cmd(&rig_commands::SweepArgs {
             controller,
             from_rpm: *from_rpm,
             to_rpm: *to_rpm,
@@ -55,10 +78,38 @@ fn main() -> ExitCode {
             config: config.as_deref(),
             json: *json,
         }),
-        cli::Command::Campbell { rotor, from_rpm, to_rpm, steps, modes, plot, json } => {
-            fe_commands::campbell(rotor.as_deref(), *from_rpm, *to_rpm, *steps, *modes, plot.as_deref(), *json)
-        }
-        cli::Command::Identify { data, inputs, outputs, order, ar, x, method, decimation, reduction, max_delay, speed_rpm, out, json } => ident_commands::identify_cmd(&ident_commands::IdentifyArgs {
+        cli::Command::Campbell {
+            rotor,
+            from_rpm,
+            to_rpm,
+            steps,
+            modes,
+            plot,
+            json,
+        } => fe_commands::campbell(
+            rotor.as_deref(),
+            *from_rpm,
+            *to_rpm,
+            *steps,
+            *modes,
+            plot.as_deref(),
+            *json,
+        ),
+        cli::Command::Identify {
+            data,
+            inputs,
+            outputs,
+            order,
+            ar,
+            x,
+            method,
+            decimation,
+            reduction,
+            max_delay,
+            speed_rpm,
+            out,
+            json,
+        } => ident_commands::identify_cmd(&ident_commands::IdentifyArgs {
             data,
             inputs: inputs.clone(),
             outputs: outputs.clone(),
@@ -73,7 +124,15 @@ fn main() -> ExitCode {
             out: out.as_deref(),
             json: *json,
         }),
-        cli::Command::Validate { model, data, k, lowpass_hz, speed_rpm, plot, json } => ident_commands::validate_cmd(&ident_commands::ValidateArgs {
+        cli::Command::Validate {
+            model,
+            data,
+            k,
+            lowpass_hz,
+            speed_rpm,
+            plot,
+            json,
+        } => ident_commands::validate_cmd(&ident_commands::ValidateArgs {
             model,
             data,
             k: k.clone(),
@@ -82,7 +141,19 @@ fn main() -> ExitCode {
             plot: plot.as_deref(),
             json: *json,
         }),
-        cli::Command::Cin(cli::CinCommand::Train { data, x, y, quantile, train_quantile, neurons, method, calibrate, seed, out, json }) => cin_commands::train(&cin_commands::TrainArgs {
+        cli::Command::Cin(cli::CinCommand::Train {
+            data,
+            x,
+            y,
+            quantile,
+            train_quantile,
+            neurons,
+            method,
+            calibrate,
+            seed,
+            out,
+            json,
+        }) => cin_commands::train(&cin_commands::TrainArgs {
             data,
             x: x.clone(),
             y: y.clone(),
@@ -96,10 +167,36 @@ fn main() -> ExitCode {
             json: *json,
         }),
         cli::Command::Cin(cli::CinCommand::Predict { model, data, json }) => cin_commands::predict(model, data, *json),
-        cli::Command::Uncertainty(cli::UncertaintyCommand::Identify { model, runs, quantile, order, form, out, plot, config, json }) => {
-            uncertainty_commands::identify(*model, *runs, *quantile, *order, *form, out.as_deref(), plot.as_deref(), config.as_deref(), *json)
-        }
-        cli::Command::Synth(cli::SynthCommand::Hinf { plant, method, gamma_tol, suboptimality, gamma, out, json }) => synth_commands::hinf(&synth_commands::HinfArgs {
+        cli::Command::Uncertainty(cli::UncertaintyCommand::Identify {
+            model,
+            runs,
+            quantile,
+            order,
+            form,
+            out,
+            plot,
+            config,
+            json,
+        }) => uncertainty_commands::identify(
+            *model,
+            *runs,
+            *quantile,
+            *order,
+            *form,
+            out.as_deref(),
+            plot.as_deref(),
+            config.as_deref(),
+            *json,
+        ),
+        cli::Command::Synth(cli::SynthCommand::Hinf {
+            plant,
+            method,
+            gamma_tol,
+            suboptimality,
+            gamma,
+            out,
+            json,
+        }) => synth_commands::hinf(&synth_commands::HinfArgs {
             plant,
             method: *method,
             gamma_tol: *gamma_tol,
@@ -108,8 +205,27 @@ fn main() -> ExitCode {
             out: out.as_deref(),
             json: *json,
         }),
-        cli::Command::Synth(cli::SynthCommand::Nominal { model, weights, order, out, config, json }) => nominal_commands::nominal_cmd(*model, weights.as_deref(), *order, out.as_deref(), config.as_deref(), *json),
-        cli::Command::Certify { controller, plant, gamma, json } => synth_commands::certify_cmd(controller, plant, *gamma, *json),
+        cli::Command::Synth(cli::SynthCommand::Nominal {
+            model,
+            weights,
+            order,
+            out,
+            config,
+            json,
+        }) => nominal_commands::nominal_cmd(
+            *model,
+            weights.as_deref(),
+            *order,
+            out.as_deref(),
+            config.as_deref(),
+            *json,
+        ),
+        cli::Command::Certify {
+            controller,
+            plant,
+            gamma,
+            json,
+        } => synth_commands::certify_cmd(controller, plant, *gamma, *json),
         cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
     };
     match res {

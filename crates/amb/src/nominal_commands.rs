@@ -59,7 +59,11 @@ pub fn design_plant(cfg: &RigConfig, model: DesignModel) -> Result<lti::StateSpa
     let mut g0 = match model {
         DesignModel::Fe => {
             let w = rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm);
-            rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&cfg.fe)?, rotor::reduction::SEED_EIGHTH_ORDER_MODES)?.state_space(w)?
+            rotor::reduction::ReducedPlant::new(
+                &rotor::fe::FeRotor::new(&cfg.fe)?,
+                rotor::reduction::SEED_EIGHTH_ORDER_MODES,
+            )?
+            .state_space(w)?
         }
         _ => design_model(cfg, model)?,
     };
@@ -86,21 +90,44 @@ pub fn sampling_lag(cfg: &RigConfig, inputs: usize) -> Result<lti::StateSpace> {
 }
 
 /// Designs, realises and checks one nominal controller.
-pub fn nominal_design(cfg: &RigConfig, plant: &RigPlant, model: DesignModel, weights: &NominalWeights, order: Option<usize>) -> Result<NominalDesign> {
+pub fn nominal_design(
+    cfg: &RigConfig,
+    plant: &RigPlant,
+    model: DesignModel,
+    weights: &NominalWeights,
+    order: Option<usize>,
+) -> Result<NominalDesign> {
     let g0 = design_plant(cfg, model)?;
     design_on(cfg, plant, &g0, weights, order, &format!("the {model:?} model"))
 }
 
 /// Designs on the continuous design plant `g0` (electronics included), realises the
 /// controller at the rig's rate and checks it on the rig's sampled linearisation.
-pub fn design_on(cfg: &RigConfig, plant: &RigPlant, g0: &lti::StateSpace, weights: &NominalWeights, order: Option<usize>, what: &str) -> Result<NominalDesign> {
-    let gp = weights.generalized_plant(g0).with_context(|| format!("generalized plant around {what}"))?;
+pub fn design_on(
+    cfg: &RigConfig,
+    plant: &RigPlant,
+    g0: &lti::StateSpace,
+    weights: &NominalWeights,
+    order: Option<usize>,
+    what: &str,
+) -> Result<NominalDesign> {
+    let gp = weights
+        .generalized_plant(g0)
+        .with_context(|| format!("generalized plant around {what}"))?;
     let hinf = hinfsyn(&gp, &HinfOptions::default()).with_context(|| format!("H-infinity synthesis on {what}"))?;
     let dt = cfg.rig.sample_time_s;
     let realized = realize(&hinf.controller, dt, order, hinf.certificate.peak_rad_s)?;
-    let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), dt, cfg.virtual_rig.delay_samples)?;
+    let g = plant.sampled_linearisation(
+        rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm),
+        dt,
+        cfg.virtual_rig.delay_samples,
+    )?;
     let design_loop = check_loop(&g, &realized.discrete)?;
-    Ok(NominalDesign { hinf, realized, design_loop })
+    Ok(NominalDesign {
+        hinf,
+        realized,
+        design_loop,
+    })
 }
 
 /// The rig loop at one test speed.
@@ -116,7 +143,10 @@ pub struct SpeedCheck {
 /// Test speeds of the linear checks: 0 to the rig's maximum speed in 1000 rpm steps (and the
 /// maximum itself).
 pub fn check_speeds(cfg: &RigConfig) -> Vec<f64> {
-    let mut v: Vec<f64> = (0..).map(|k| 1000.0 * k as f64).take_while(|r| *r < cfg.rig.max_speed_rpm).collect();
+    let mut v: Vec<f64> = (0..)
+        .map(|k| 1000.0 * k as f64)
+        .take_while(|r| *r < cfg.rig.max_speed_rpm)
+        .collect();
     v.push(cfg.rig.max_speed_rpm);
     v
 }
@@ -127,8 +157,15 @@ pub fn loop_over_speed(cfg: &RigConfig, plant: &RigPlant, k: &lti::StateSpace) -
     check_speeds(cfg)
         .into_iter()
         .map(|rpm| {
-            let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(rpm), cfg.rig.sample_time_s, cfg.virtual_rig.delay_samples)?;
-            Ok(SpeedCheck { rpm, check: check_loop(&g, k)? })
+            let g = plant.sampled_linearisation(
+                rotor::rpm_to_rad_s(rpm),
+                cfg.rig.sample_time_s,
+                cfg.virtual_rig.delay_samples,
+            )?;
+            Ok(SpeedCheck {
+                rpm,
+                check: check_loop(&g, k)?,
+            })
         })
         .collect()
 }
@@ -148,15 +185,36 @@ struct NominalOutput<'a> {
 }
 
 /// Runs `amb synth nominal`.
-pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usize>, out: Option<&Path>, config: Option<&Path>, json: bool) -> Result<()> {
+pub fn nominal_cmd(
+    model: DesignModel,
+    weights: Option<&Path>,
+    order: Option<usize>,
+    out: Option<&Path>,
+    config: Option<&Path>,
+    json: bool,
+) -> Result<()> {
     let cfg = RigConfig::load(config)?;
     let w = load_weights(weights)?;
     let plant = crate::rig_commands::plant(&cfg)?;
     let d = nominal_design(&cfg, &plant, model, &w, order)?;
     if d.design_loop.spectral_radius >= 1.0 {
-        let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm), cfg.rig.sample_time_s, cfg.virtual_rig.delay_samples)?;
+        let g = plant.sampled_linearisation(
+            rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm),
+            cfg.rig.sample_time_s,
+            cfg.virtual_rig.delay_samples,
+        )?;
         let cl = lti::connect::feedback(&g, &d.realized.discrete, lti::connect::FeedbackSign::Positive)?;
-        let bad: Vec<String> = lti::analysis::poles(&cl)?.iter().filter(|z| z.norm() >= 1.0 && z.im >= 0.0).map(|z| format!("|z| {:.5} at {:.1} Hz", z.norm(), z.arg() / (2.0 * std::f64::consts::PI * cfg.rig.sample_time_s))).collect();
+        let bad: Vec<String> = lti::analysis::poles(&cl)?
+            .iter()
+            .filter(|z| z.norm() >= 1.0 && z.im >= 0.0)
+            .map(|z| {
+                format!(
+                    "|z| {:.5} at {:.1} Hz",
+                    z.norm(),
+                    z.arg() / (2.0 * std::f64::consts::PI * cfg.rig.sample_time_s)
+                )
+            })
+            .collect();
         bail!(
             "unstable closed-loop poles: {}; the {model:?}-model controller is certified on its design plant (norm {:.4} <= gamma {:.4}) but destabilises the rig's sampled linearisation at {} rpm (spectral radius {:.6}); not written",
             bad.join(", "),
@@ -186,11 +244,33 @@ pub fn nominal_cmd(model: DesignModel, weights: Option<&Path>, order: Option<usi
         return print_json(&o);
     }
     let l = &d.design_loop;
-    let worst = over_speed.iter().max_by(|a, b| a.check.spectral_radius.total_cmp(&b.check.spectral_radius));
-    let unstable: Vec<String> = over_speed.iter().filter(|c| c.check.spectral_radius >= 1.0).map(|c| format!("{:.0}", c.rpm)).collect();
+    let worst = over_speed
+        .iter()
+        .max_by(|a, b| a.check.spectral_radius.total_cmp(&b.check.spectral_radius));
+    let unstable: Vec<String> = over_speed
+        .iter()
+        .filter(|c| c.check.spectral_radius >= 1.0)
+        .map(|c| format!("{:.0}", c.rpm))
+        .collect();
     let speed_line = match worst {
-        Some(w) if unstable.is_empty() => format!("\nstable at all {} test speeds 0-{:.0} rpm (largest |z| {:.6} at {:.0} rpm); sensitivity peaks {}", over_speed.len(), cfg.rig.max_speed_rpm, w.check.spectral_radius, w.rpm, over_speed.iter().map(|c| format!("{:.0}: {:.1} dB ({})", c.rpm, c.check.sensitivity_peak_db, c.check.zone)).collect::<Vec<_>>().join(", ")),
-        Some(w) => format!("\nUNSTABLE on the rig at {} rpm (largest |z| {:.6} at {:.0} rpm)", unstable.join(", "), w.check.spectral_radius, w.rpm),
+        Some(w) if unstable.is_empty() => format!(
+            "\nstable at all {} test speeds 0-{:.0} rpm (largest |z| {:.6} at {:.0} rpm); sensitivity peaks {}",
+            over_speed.len(),
+            cfg.rig.max_speed_rpm,
+            w.check.spectral_radius,
+            w.rpm,
+            over_speed
+                .iter()
+                .map(|c| format!("{:.0}: {:.1} dB ({})", c.rpm, c.check.sensitivity_peak_db, c.check.zone))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Some(w) => format!(
+            "\nUNSTABLE on the rig at {} rpm (largest |z| {:.6} at {:.0} rpm)",
+            unstable.join(", "),
+            w.check.spectral_radius,
+            w.rpm
+        ),
         None => String::new(),
     };
     say(&(format!(

@@ -38,27 +38,49 @@ fn status(s: &Swept) -> String {
     if levitated(s) {
         return format!("{}: levitated throughout", s.label);
     }
-    let events: usize = s.points.iter().map(|p| p.touchdowns + usize::from(p.stop.is_some())).sum();
+    let events: usize = s
+        .points
+        .iter()
+        .map(|p| p.touchdowns + usize::from(p.stop.is_some()))
+        .sum();
     format!("{}: {events} touchdown(s) or early stop(s)", s.label)
 }
 
 /// `(rpm, value)` of the smallest value over the running speeds.
 fn argmin(s: &Swept, f: impl Fn(&SpeedPoint) -> Option<f64>) -> Option<(f64, f64)> {
-    s.points.iter().filter(|p| p.rpm > 0.0).filter_map(|p| f(p).map(|v| (p.rpm, v))).min_by(|a, b| a.1.total_cmp(&b.1))
+    s.points
+        .iter()
+        .filter(|p| p.rpm > 0.0)
+        .filter_map(|p| f(p).map(|v| (p.rpm, v)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// Value at the sweep speed nearest `rpm` and the largest value in its neighbourhood
 /// (excluding that speed).
 fn local(s: &Swept, rpm: f64, f: &impl Fn(&SpeedPoint) -> Option<f64>) -> Option<(f64, f64, f64)> {
-    let at = s.points.iter().filter(|p| p.rpm > 0.0).min_by(|a, b| (a.rpm - rpm).abs().total_cmp(&(b.rpm - rpm).abs()))?;
+    let at = s
+        .points
+        .iter()
+        .filter(|p| p.rpm > 0.0)
+        .min_by(|a, b| (a.rpm - rpm).abs().total_cmp(&(b.rpm - rpm).abs()))?;
     let v = f(at)?;
-    let around = s.points.iter().filter(|p| p.rpm > 0.0 && p.rpm != at.rpm && (p.rpm - at.rpm).abs() <= NEIGHBOURHOOD_RPM).filter_map(f).fold(f64::NAN, f64::max);
+    let around = s
+        .points
+        .iter()
+        .filter(|p| p.rpm > 0.0 && p.rpm != at.rpm && (p.rpm - at.rpm).abs() <= NEIGHBOURHOOD_RPM)
+        .filter_map(f)
+        .fold(f64::NAN, f64::max);
     Some((at.rpm, v, around))
 }
 
 /// Mean SSE per cycle over the running speeds (m^2); `None` when no speed has one.
 pub fn mean_sse(s: &Swept) -> Option<f64> {
-    let v: Vec<f64> = s.points.iter().filter(|p| p.rpm > 0.0).filter_map(|p| p.sse_sum).collect();
+    let v: Vec<f64> = s
+        .points
+        .iter()
+        .filter(|p| p.rpm > 0.0)
+        .filter_map(|p| p.sse_sum)
+        .collect();
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
@@ -72,7 +94,16 @@ pub fn findings(swept: &[Swept], nominal: [Option<usize>; 3], design_rpm: f64, d
     let rows = swept
         .iter()
         .map(|s| {
-            let worse = |rpm| local(s, rpm, &ms).map_or("n/a".to_string(), |(at, v, around)| format!("{} at {at:.0} vs <= {} within {NEIGHBOURHOOD_RPM:.0} rpm: {}", um2(v), um2(around), if v > around { "worse" } else { "not worse" }));
+            let worse = |rpm| {
+                local(s, rpm, &ms).map_or("n/a".to_string(), |(at, v, around)| {
+                    format!(
+                        "{} at {at:.0} vs <= {} within {NEIGHBOURHOOD_RPM:.0} rpm: {}",
+                        um2(v),
+                        um2(around),
+                        if v > around { "worse" } else { "not worse" }
+                    )
+                })
+            };
             vec![
                 s.label.clone(),
                 if levitated(s) { "yes".into() } else { "NO".into() },
@@ -92,14 +123,22 @@ pub fn findings(swept: &[Swept], nominal: [Option<usize>; 3], design_rpm: f64, d
         swept.iter().map(status).collect::<Vec<_>>().join("; ")
     ));
     let hinf: Vec<&Swept> = nominal.iter().flatten().map(|&i| &swept[i]).collect();
-    let near = |f: &dyn Fn(&SpeedPoint) -> Option<f64>| hinf.iter().filter(|s| argmin(s, f).is_some_and(|(r, _)| (r - design_rpm).abs() <= NEAR_DESIGN_RPM)).count();
+    let near = |f: &dyn Fn(&SpeedPoint) -> Option<f64>| {
+        hinf.iter()
+            .filter(|s| argmin(s, f).is_some_and(|(r, _)| (r - design_rpm).abs() <= NEAR_DESIGN_RPM))
+            .count()
+    };
     text.push(format!(
         "\"Best near the design speed ({design_rpm:.0} rpm)\": the smallest SSE lies within {NEAR_DESIGN_RPM:.0} rpm of it for {} of the {} H-infinity controllers, the smallest mean square radius per sample (SSE / N) for {} (speeds in the table).",
         near(&sse),
         hinf.len(),
         near(&ms)
     ));
-    let worse_at = |rpm| hinf.iter().filter(|s| local(s, rpm, &ms).is_some_and(|(_, v, around)| v > around)).count();
+    let worse_at = |rpm| {
+        hinf.iter()
+            .filter(|s| local(s, rpm, &ms).is_some_and(|(_, v, around)| v > around))
+            .count()
+    };
     text.push(format!(
         "\"Worse near {ACTUATOR_RPM:.0} rpm (actuator frequency) and {BENDING_RPM:.0} rpm (first bending mode)\": the mean square radius there is a local maximum (above every other speed within {NEIGHBOURHOOD_RPM:.0} rpm) for {} and {} of the {} H-infinity controllers.",
         worse_at(ACTUATOR_RPM),
@@ -118,7 +157,15 @@ pub fn findings(swept: &[Swept], nominal: [Option<usize>; 3], design_rpm: f64, d
 }
 
 /// Header of the findings table.
-pub const FINDINGS_HEADER: [&str; 7] = ["controller", "levitated 0-10 krpm", "mean SSE (um^2)", "speed of min SSE (rpm)", "speed of min SSE/N (rpm)", "SSE/N near 2.5 krpm (um^2)", "SSE/N near 8 krpm (um^2)"];
+pub const FINDINGS_HEADER: [&str; 7] = [
+    "controller",
+    "levitated 0-10 krpm",
+    "mean SSE (um^2)",
+    "speed of min SSE (rpm)",
+    "speed of min SSE/N (rpm)",
+    "SSE/N near 2.5 krpm (um^2)",
+    "SSE/N near 8 krpm (um^2)",
+];
 
 #[cfg(test)]
 mod tests {
@@ -126,11 +173,24 @@ mod tests {
     use rig::metrics::IsoZone;
 
     fn point(rpm: f64, sse: f64) -> SpeedPoint {
-        SpeedPoint { rpm, sse_per_bearing: None, sse_sum: (rpm > 0.0).then_some(sse), peak_radius_m: 0.0, zone: IsoZone::A, rms_current_a: 0.0, touchdowns: 0, stop: None, orbit: Vec::new() }
+        SpeedPoint {
+            rpm,
+            sse_per_bearing: None,
+            sse_sum: (rpm > 0.0).then_some(sse),
+            peak_radius_m: 0.0,
+            zone: IsoZone::A,
+            rms_current_a: 0.0,
+            touchdowns: 0,
+            stop: None,
+            orbit: Vec::new(),
+        }
     }
 
     fn swept(label: &str, sse: impl Fn(f64) -> f64) -> Swept {
-        Swept { label: label.into(), points: (0..=20).map(|k| 500.0 * k as f64).map(|r| point(r, sse(r))).collect() }
+        Swept {
+            label: label.into(),
+            points: (0..=20).map(|k| 500.0 * k as f64).map(|r| point(r, sse(r))).collect(),
+        }
     }
 
     #[test]
@@ -138,20 +198,34 @@ mod tests {
         // PID flat; "analytic" has its minimum at 6 krpm and a peak at 8 krpm; "FE" is half
         // of it everywhere (better), "SysId" twice (worse).
         let base = |r: f64| 1e-9 * (1.0 + ((r - 6000.0) / 4000.0).powi(2) + if r == 8000.0 { 3.0 } else { 0.0 });
-        let all = vec![swept("PID", |_| 1e-9), swept("analytic", base), swept("FE", move |r| 0.5 * base(r)), swept("SysId", move |r| 2.0 * base(r))];
+        let all = vec![
+            swept("PID", |_| 1e-9),
+            swept("analytic", base),
+            swept("FE", move |r| 0.5 * base(r)),
+            swept("SysId", move |r| 2.0 * base(r)),
+        ];
         let (rows, text) = findings(&all, [Some(1), Some(2), Some(3)], 6000.0, 1e-4);
         assert_eq!(rows.len(), 4);
         assert_eq!(rows[1][3], "6000", "speed of min SSE: {:?}", rows[1]);
         assert!(rows[1][6].ends_with(": worse"), "8 krpm peak in SSE/N: {:?}", rows[1]);
         assert!(text.contains("\"Stable at all speeds\": holds"), "{text}");
-        assert!(text.contains("smallest SSE lies within 1000 rpm of it for 3 of the 3"), "{text}");
-        assert!(text.contains("FE better") && text.contains("SysId NOT better"), "{text}");
+        assert!(
+            text.contains("smallest SSE lies within 1000 rpm of it for 3 of the 3"),
+            "{text}"
+        );
+        assert!(
+            text.contains("FE better") && text.contains("SysId NOT better"),
+            "{text}"
+        );
         assert!((mean_sse(&all[2]).unwrap() / mean_sse(&all[1]).unwrap() - 0.5).abs() < 1e-12);
         // A touchdown anywhere breaks "stable at all speeds".
         let mut bad = all;
         bad[3].points[4].touchdowns = 1;
         let (rows, text) = findings(&bad, [Some(1), Some(2), Some(3)], 6000.0, 1e-4);
         assert_eq!(rows[3][1], "NO");
-        assert!(text.contains("does NOT hold") && text.contains("SysId: 1 touchdown(s)"), "{text}");
+        assert!(
+            text.contains("does NOT hold") && text.contains("SysId: 1 touchdown(s)"),
+            "{text}"
+        );
     }
 }

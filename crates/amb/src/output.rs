@@ -8,8 +8,15 @@ use std::path::{Path, PathBuf};
 /// Writes `bytes` to `path` atomically: a temp file in the same folder, flushed and synced,
 /// then renamed over `path`. A crash leaves either the old file or the new one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().context("output path has no file name")?.to_string_lossy().to_string();
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy()
+        .to_string();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let res = (|| -> Result<()> {
         let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
@@ -36,15 +43,26 @@ pub struct ReportDir {
 impl ReportDir {
     /// Starts a report destined for `path`.
     pub fn create(path: &Path) -> Result<Self> {
-        let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-        let name = path.file_name().context("report path has no folder name")?.to_string_lossy().to_string();
+        let name = path
+            .file_name()
+            .context("report path has no folder name")?
+            .to_string_lossy()
+            .to_string();
         let work = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if work.exists() {
             std::fs::remove_dir_all(&work)?;
         }
         std::fs::create_dir_all(&work).with_context(|| format!("cannot create {}", work.display()))?;
-        Ok(ReportDir { final_path: path.to_path_buf(), work, finished: false })
+        Ok(ReportDir {
+            final_path: path.to_path_buf(),
+            work,
+            finished: false,
+        })
     }
 
     /// Path of a file inside the (temporary) report folder; creates sub-folders.
@@ -69,7 +87,8 @@ impl ReportDir {
                 self.final_path.file_name().unwrap_or_default().to_string_lossy(),
                 std::process::id()
             ));
-            std::fs::rename(&self.final_path, &old).with_context(|| format!("cannot move the old {} aside", self.final_path.display()))?;
+            std::fs::rename(&self.final_path, &old)
+                .with_context(|| format!("cannot move the old {} aside", self.final_path.display()))?;
             std::fs::rename(&self.work, &self.final_path)?;
             let _ = std::fs::remove_dir_all(&old);
         } else {

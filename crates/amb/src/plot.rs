@@ -115,9 +115,19 @@ pub struct SpeedOrbit {
 /// (speed in krpm, x and y in um), to an SVG file (atomically).
 pub fn orbit_3d_svg(path: &Path, title: &str, orbits: &[SpeedOrbit], width: u32, height: u32) -> Result<()> {
     ensure_font()?;
-    let lim = orbits.iter().flat_map(|o| o.points.iter()).fold(1e-3f64, |m, &(x, y)| m.max(x.abs()).max(y.abs())) * 1.1;
-    let (s0, s1) = orbits.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), o| (a.min(o.rpm / 1e3), b.max(o.rpm / 1e3)));
-    let (s0, s1) = if s0.is_finite() && s1 > s0 { (s0, s1) } else { (0.0, 1.0) };
+    let lim = orbits
+        .iter()
+        .flat_map(|o| o.points.iter())
+        .fold(1e-3f64, |m, &(x, y)| m.max(x.abs()).max(y.abs()))
+        * 1.1;
+    let (s0, s1) = orbits.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), o| {
+        (a.min(o.rpm / 1e3), b.max(o.rpm / 1e3))
+    });
+    let (s0, s1) = if s0.is_finite() && s1 > s0 {
+        (s0, s1)
+    } else {
+        (0.0, 1.0)
+    };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
@@ -141,11 +151,18 @@ pub fn orbit_3d_svg(path: &Path, title: &str, orbits: &[SpeedOrbit], width: u32,
         for (k, o) in orbits.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             chart
-                .draw_series(LineSeries::new(o.points.iter().map(|&(x, y)| (o.rpm / 1e3, x, y)), color.stroke_width(1)))
+                .draw_series(LineSeries::new(
+                    o.points.iter().map(|&(x, y)| (o.rpm / 1e3, x, y)),
+                    color.stroke_width(1),
+                ))
                 .map_err(|e| anyhow!("plot: {e}"))?;
         }
-        root.draw(&Text::new("axes: speed (krpm), x (um), y (um)", (20, (height - 24) as i32), ("sans-serif", 12)))
-            .map_err(|e| anyhow!("plot: {e}"))?;
+        root.draw(&Text::new(
+            "axes: speed (krpm), x (um), y (um)",
+            (20, (height - 24) as i32),
+            ("sans-serif", 12),
+        ))
+        .map_err(|e| anyhow!("plot: {e}"))?;
         root.present().map_err(|e| anyhow!("plot: {e}"))?;
     }
     crate::output::write_atomic(path, svg.as_bytes())

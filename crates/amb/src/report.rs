@@ -3,7 +3,10 @@
 
 /// Escapes text for HTML.
 pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// An HTML report under construction.
@@ -16,7 +19,10 @@ pub struct Report {
 impl Report {
     /// New report with a title.
     pub fn new(title: &str) -> Self {
-        Report { title: title.to_string(), body: String::new() }
+        Report {
+            title: title.to_string(),
+            body: String::new(),
+        }
     }
     /// Section heading.
     pub fn heading(&mut self, text: &str) {
@@ -48,7 +54,12 @@ impl Report {
     }
     /// A figure referencing a file relative to the report folder.
     pub fn figure(&mut self, src: &str, caption: &str) {
-        self.body += &format!("<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n", esc(src), esc(caption), esc(caption));
+        self.body += &format!(
+            "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n",
+            esc(src),
+            esc(caption),
+            esc(caption)
+        );
     }
     /// Preformatted text.
     pub fn pre(&mut self, text: &str) {

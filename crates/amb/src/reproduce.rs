@@ -56,7 +56,9 @@ pub fn run(out: &Path, config: Option<&Path>, json: bool) -> Result<()> {
     let mut report = Report::new(&format!("amb reproduce — {}", cfg.rig.name));
     report.para(&format!(
         "Rig config: {}. Design speed {} rpm, speed range 0-{} rpm, controller sample time {} s.",
-        config.map_or("embedded default rigs/mbrotor.toml".to_string(), |p| p.display().to_string()),
+        config.map_or("embedded default rigs/mbrotor.toml".to_string(), |p| p
+            .display()
+            .to_string()),
         cfg.rig.design_speed_rpm,
         cfg.rig.max_speed_rpm,
         cfg.rig.sample_time_s
@@ -66,11 +68,16 @@ pub fn run(out: &Path, config: Option<&Path>, json: bool) -> Result<()> {
         ("finite-element rotor", crate::reproduce_fe::fe_stage),
         ("virtual rig", crate::reproduce_rig::rig_stage),
         ("system identification", crate::reproduce_ident::ident_stage),
-        ("uncertainty identification", crate::reproduce_uncertainty::uncertainty_stage),
+        (
+            "uncertainty identification",
+            crate::reproduce_uncertainty::uncertainty_stage,
+        ),
         ("nominal H-infinity control", crate::reproduce_nominal::nominal_stage),
     ];
     let bar = ProgressBar::new(stages.len() as u64);
-    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let mut summaries = Vec::new();
     for (name, f) in stages {
         bar.set_message(name);
@@ -79,7 +86,12 @@ pub fn run(out: &Path, config: Option<&Path>, json: bool) -> Result<()> {
     }
     bar.finish_and_clear();
     dir.write("index.html", report.html().as_bytes())?;
-    let manifest = Manifest { amb_version: env!("CARGO_PKG_VERSION"), rig: &cfg.rig.name, stages: &summaries, complete: true };
+    let manifest = Manifest {
+        amb_version: env!("CARGO_PKG_VERSION"),
+        rig: &cfg.rig.name,
+        stages: &summaries,
+        complete: true,
+    };
     dir.write("manifest.json", serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     let path = dir.finish()?;
     if json {
@@ -123,7 +135,13 @@ fn analytic_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Resu
     for (z, (sr, si)) in p.iter().zip(SEED_EQ_2_4) {
         let rel = (z.re - sr).abs() / sr.abs();
         worst = worst.max(rel);
-        rows.push(vec![format!("{:.3}", z.re), format!("{:+.4}", z.im), format!("{sr}"), format!("{si:+}"), format!("{:.2}%", 100.0 * rel)]);
+        rows.push(vec![
+            format!("{:.3}", z.re),
+            format!("{:+.4}", z.im),
+            format!("{sr}"),
+            format!("{si:+}"),
+            format!("{:.2}%", 100.0 * rel),
+        ]);
     }
     report.table(
         &format!("Eigenvalues at Omega = {SEED_OMEGA} rad/s (the seed's 6.0 krpm) vs the seed's rounded Eq. (2.4)"),
@@ -143,14 +161,29 @@ fn analytic_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Resu
     report.para("Seed Eq. (2.3) prints the stiffness block as about [[1.7e5, -5.0e4], [-5.0e4, 1.8e5]] per plane and the input block as about [[49, -15], [-15, 55]]; the exact evaluation above gives [[1.57e5, -4.35e4], [-4.24e4, 1.84e5]] and [[48.7, -13.1], [-13.1, 55.6]].");
     // Model at the design speed.
     let design = model.state_space(rpm_to_rad_s(cfg.rig.design_speed_rpm))?;
-    dir.write("analytic/model_design_speed.json", serde_json::to_string_pretty(&design)?.as_bytes())?;
+    dir.write(
+        "analytic/model_design_speed.json",
+        serde_json::to_string_pretty(&design)?.as_bytes(),
+    )?;
     files.push("analytic/model_design_speed.json".to_string());
     // Poles versus speed.
     let n = 41;
-    let speeds: Vec<f64> = (0..n).map(|k| cfg.rig.max_speed_rpm * k as f64 / (n - 1) as f64).collect();
+    let speeds: Vec<f64> = (0..n)
+        .map(|k| cfg.rig.max_speed_rpm * k as f64 / (n - 1) as f64)
+        .collect();
     let mut csv = String::from("speed_rpm,pole,re,im\n");
-    let mut re_series: Vec<Series> = (0..8).map(|k| Series { label: format!("pole {}", k + 1), points: vec![] }).collect();
-    let mut im_series: Vec<Series> = (0..8).map(|k| Series { label: format!("pole {}", k + 1), points: vec![] }).collect();
+    let mut re_series: Vec<Series> = (0..8)
+        .map(|k| Series {
+            label: format!("pole {}", k + 1),
+            points: vec![],
+        })
+        .collect();
+    let mut im_series: Vec<Series> = (0..8)
+        .map(|k| Series {
+            label: format!("pole {}", k + 1),
+            points: vec![],
+        })
+        .collect();
     for &rpm in &speeds {
         for (k, z) in sorted_poles(&model, rpm_to_rad_s(rpm))?.iter().enumerate() {
             csv += &format!("{rpm},{k},{},{}\n", z.re, z.im);
@@ -161,8 +194,18 @@ fn analytic_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Resu
     dir.write("analytic/poles_vs_speed.csv", csv.as_bytes())?;
     files.push("analytic/poles_vs_speed.csv".to_string());
     let panels = [
-        Panel { title: "Real part of the poles".into(), x_label: "rotor speed (rpm)".into(), y_label: "Re (rad/s)".into(), series: re_series },
-        Panel { title: "Imaginary part (gyroscopic split)".into(), x_label: "rotor speed (rpm)".into(), y_label: "Im (rad/s)".into(), series: im_series },
+        Panel {
+            title: "Real part of the poles".into(),
+            x_label: "rotor speed (rpm)".into(),
+            y_label: "Re (rad/s)".into(),
+            series: re_series,
+        },
+        Panel {
+            title: "Imaginary part (gyroscopic split)".into(),
+            x_label: "rotor speed (rpm)".into(),
+            y_label: "Im (rad/s)".into(),
+            series: im_series,
+        },
     ];
     line_panels_svg(&dir.file("analytic/poles_vs_speed.svg")?, &panels, 1100, 450)?;
     files.push("analytic/poles_vs_speed.svg".to_string());

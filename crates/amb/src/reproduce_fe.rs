@@ -37,16 +37,68 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
     ));
     let a = &cfg.analytic;
     let rows = vec![
-        vec!["mass (kg)".into(), format!("{:.4}", rb.mass), "1.54-1.549".into(), pct(rb.mass, 1.545), "3%".into()],
-        vec!["transverse inertia about CoM (kg m^2)".into(), format!("{:.4e}", rb.transverse_inertia), format!("{:.3e}", a.iy_kg_m2), pct(rb.transverse_inertia, a.iy_kg_m2), "3%".into()],
-        vec!["polar inertia (kg m^2)".into(), format!("{:.4e}", rb.polar_inertia), format!("{:.3e}", a.iz_kg_m2), pct(rb.polar_inertia, a.iz_kg_m2), "3%".into()],
-        vec!["la (m)".into(), format!("{:.4}", rb.z_cm - za), format!("{}", a.la_m), pct(rb.z_cm - za, a.la_m), "3%".into()],
-        vec!["lb (m)".into(), format!("{:.4}", zb - rb.z_cm), format!("{}", a.lb_m), pct(zb - rb.z_cm, a.lb_m), "3%".into()],
-        vec!["1st free-free bending (Hz)".into(), format!("{:.2}", bend[0]), "107.5".into(), pct(bend[0], 107.5), "3%".into()],
-        vec!["2nd free-free bending (Hz)".into(), format!("{:.2}", bend[1]), "293.0".into(), pct(bend[1], 293.0), "8%".into()],
-        vec!["3rd free-free bending (Hz)".into(), format!("{:.2}", bend[2]), "527.5".into(), pct(bend[2], 527.5), "15%".into()],
+        vec![
+            "mass (kg)".into(),
+            format!("{:.4}", rb.mass),
+            "1.54-1.549".into(),
+            pct(rb.mass, 1.545),
+            "3%".into(),
+        ],
+        vec![
+            "transverse inertia about CoM (kg m^2)".into(),
+            format!("{:.4e}", rb.transverse_inertia),
+            format!("{:.3e}", a.iy_kg_m2),
+            pct(rb.transverse_inertia, a.iy_kg_m2),
+            "3%".into(),
+        ],
+        vec![
+            "polar inertia (kg m^2)".into(),
+            format!("{:.4e}", rb.polar_inertia),
+            format!("{:.3e}", a.iz_kg_m2),
+            pct(rb.polar_inertia, a.iz_kg_m2),
+            "3%".into(),
+        ],
+        vec![
+            "la (m)".into(),
+            format!("{:.4}", rb.z_cm - za),
+            format!("{}", a.la_m),
+            pct(rb.z_cm - za, a.la_m),
+            "3%".into(),
+        ],
+        vec![
+            "lb (m)".into(),
+            format!("{:.4}", zb - rb.z_cm),
+            format!("{}", a.lb_m),
+            pct(zb - rb.z_cm, a.lb_m),
+            "3%".into(),
+        ],
+        vec![
+            "1st free-free bending (Hz)".into(),
+            format!("{:.2}", bend[0]),
+            "107.5".into(),
+            pct(bend[0], 107.5),
+            "3%".into(),
+        ],
+        vec![
+            "2nd free-free bending (Hz)".into(),
+            format!("{:.2}", bend[1]),
+            "293.0".into(),
+            pct(bend[1], 293.0),
+            "8%".into(),
+        ],
+        vec![
+            "3rd free-free bending (Hz)".into(),
+            format!("{:.2}", bend[2]),
+            "527.5".into(),
+            pct(bend[2], 527.5),
+            "15%".into(),
+        ],
     ];
-    report.table("Geometry fit: FE model vs targets (analytic parameters, seed Sec. 2.1; impact test, Table 2.1)", &["quantity", "FE model", "target", "difference", "tolerance"], &rows);
+    report.table(
+        "Geometry fit: FE model vs targets (analytic parameters, seed Sec. 2.1; impact test, Table 2.1)",
+        &["quantity", "FE model", "target", "difference", "tolerance"],
+        &rows,
+    );
     report.para("The fitted layout is asymmetric (bearing A 103 mm from the left end, B 31 mm from the driven end): with symmetric hardware the third free-free mode comes out 15-25% high while the other targets hold (SEED-DIGEST feasibility note). The 4th and 5th impact-test modes were not fitted; the beam model puts them where the mesh study shows.");
     // Mesh study.
     let meshes = [6usize, 12, 24, 48, 96];
@@ -75,7 +127,11 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
     let mut header = vec!["mode".to_string(), "impact test (Hz)".to_string()];
     header.extend(meshes.iter().map(|n| format!("~{n} elements")));
     let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
-    report.table("Mesh study (the analogue of Table 2.1): free-free frequencies vs target element count", &hdr, &rows);
+    report.table(
+        "Mesh study (the analogue of Table 2.1): free-free frequencies vs target element count",
+        &hdr,
+        &rows,
+    );
     dir.write("fe/mesh_study.csv", csv.as_bytes())?;
     report.para("Unlike the seed's ANSYS solid meshes (Table 2.1: 439 Hz at 187 nodes down to 114 Hz at 2496 nodes), beam elements converge from above within a few elements; the mesh also has a node at every disk, journal edge, actuator, sensor and the coupling, so the actual element count is a little above the target.");
     // Reduced model vs full model.
@@ -88,9 +144,21 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
     let mut rows = Vec::new();
     let mut summary = Vec::new();
     let models = [
-        (format!("{SEED_EIGHTH_ORDER_MODES} modes"), SEED_EIGHTH_ORDER_MODES, ReducedPlant::new(&rotor, SEED_EIGHTH_ORDER_MODES)?),
-        (format!("{DEFAULT_MODES} modes"), DEFAULT_MODES, ReducedPlant::new(&rotor, DEFAULT_MODES)?),
-        (format!("{SEED_EIGHTH_ORDER_MODES} modes, two-point basis (0 rpm + design speed)"), SEED_EIGHTH_ORDER_MODES, ReducedPlant::two_point(&rotor, SEED_EIGHTH_ORDER_MODES, wd)?),
+        (
+            format!("{SEED_EIGHTH_ORDER_MODES} modes"),
+            SEED_EIGHTH_ORDER_MODES,
+            ReducedPlant::new(&rotor, SEED_EIGHTH_ORDER_MODES)?,
+        ),
+        (
+            format!("{DEFAULT_MODES} modes"),
+            DEFAULT_MODES,
+            ReducedPlant::new(&rotor, DEFAULT_MODES)?,
+        ),
+        (
+            format!("{SEED_EIGHTH_ORDER_MODES} modes, two-point basis (0 rpm + design speed)"),
+            SEED_EIGHTH_ORDER_MODES,
+            ReducedPlant::two_point(&rotor, SEED_EIGHTH_ORDER_MODES, wd)?,
+        ),
     ];
     for (name, count, red) in &models {
         let (count, red) = (*count, red);
@@ -101,18 +169,42 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
             // The retained modes are those of the fixed-basis model; find each in this model.
             let mut z: Vec<lti::Complex64> = lti::analysis::poles(&retained_one.state_space(w)?)?
                 .iter()
-                .map(|t| *zall.iter().min_by(|a, b| (*a - t).norm().total_cmp(&(*b - t).norm())).unwrap_or(t))
+                .map(|t| {
+                    *zall
+                        .iter()
+                        .min_by(|a, b| (*a - t).norm().total_cmp(&(*b - t).norm()))
+                        .unwrap_or(t)
+                })
                 .collect();
             z.sort_by(|a, b| b.re.total_cmp(&a.re).then(a.im.total_cmp(&b.im)));
-            let err = z.iter().map(|p| full.iter().map(|q| (p - q).norm() / q.norm()).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max);
-            let show: Vec<String> = z.iter().filter(|p| p.im >= 0.0).map(|p| format!("{:.2}{:+.2}i", p.re, p.im)).collect();
-            rows.push(vec![format!("{name} ({} states)", red.a0.nrows()), label.to_string(), show.join(", "), format!("{err:.2e}")]);
+            let err = z
+                .iter()
+                .map(|p| {
+                    full.iter()
+                        .map(|q| (p - q).norm() / q.norm())
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+            let show: Vec<String> = z
+                .iter()
+                .filter(|p| p.im >= 0.0)
+                .map(|p| format!("{:.2}{:+.2}i", p.re, p.im))
+                .collect();
+            rows.push(vec![
+                format!("{name} ({} states)", red.a0.nrows()),
+                label.to_string(),
+                show.join(", "),
+                format!("{err:.2e}"),
+            ]);
             summary.push(serde_json::json!({"model": name, "states": red.a0.nrows(), "speed": label, "max_relative_eigenvalue_error": err}));
         }
     }
     for (_, count, red) in models.iter().take(2) {
         let state = red.state_space(wd)?;
-        dir.write(&format!("fe/reduced_{count}_modes_design_speed.json"), serde_json::to_string_pretty(&state)?.as_bytes())?;
+        dir.write(
+            &format!("fe/reduced_{count}_modes_design_speed.json"),
+            serde_json::to_string_pretty(&state)?.as_bytes(),
+        )?;
     }
     report.table(
         "Modal reduction (seed Eq. 2.12-2.16): reduced-model eigenvalues (upper half plane) and their largest relative distance to the full FE model",
@@ -125,8 +217,22 @@ pub fn fe_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Result
     campbell_svg(&c, &dir.file("fe/campbell.svg")?)?;
     dir.write("fe/campbell.json", serde_json::to_string_pretty(&c)?.as_bytes())?;
     report.figure("fe/campbell.svg", "Campbell diagram of the FE rotor on the PID-equivalent bearings (rigs/mbrotor.toml [[fe.bearings]]), 0 to max speed, with the 1x line.");
-    let rows: Vec<Vec<String>> = c.critical_speeds.iter().map(|cs| vec![format!("{:.0}", cs.speed_rpm), format!("{}", cs.mode + 1), format!("{:?}", cs.whirl)]).collect();
-    report.table("Critical speeds (crossings of the damped natural frequency with 1x)", &["speed (rpm)", "mode", "whirl"], &rows);
+    let rows: Vec<Vec<String>> = c
+        .critical_speeds
+        .iter()
+        .map(|cs| {
+            vec![
+                format!("{:.0}", cs.speed_rpm),
+                format!("{}", cs.mode + 1),
+                format!("{:?}", cs.whirl),
+            ]
+        })
+        .collect();
+    report.table(
+        "Critical speeds (crossings of the damped natural frequency with 1x)",
+        &["speed (rpm)", "mode", "whirl"],
+        &rows,
+    );
     Ok(StageSummary {
         name: "fe".into(),
         files: vec![

@@ -38,7 +38,11 @@ fn signature(poles: &[Complex64]) -> (Vec<f64>, Option<f64>) {
     let tol = |z: &Complex64| 1e-6 * z.norm();
     let mut un: Vec<f64> = poles.iter().filter(|z| z.re > tol(z)).map(hz).collect();
     un.sort_by(f64::total_cmp);
-    let bend = poles.iter().filter(|z| z.im > 0.0 && z.re <= tol(z) && z.re.abs() < 0.2 * z.norm()).map(hz).fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))));
+    let bend = poles
+        .iter()
+        .filter(|z| z.im > 0.0 && z.re <= tol(z) && z.re.abs() < 0.2 * z.norm())
+        .map(hz)
+        .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))));
     (un, bend)
 }
 
@@ -51,9 +55,18 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     let run = identification_run(cfg, &plant)?;
     let data = IoData::new(dt, run.actuators, run.sensors, run.u, run.y)?;
     let (train, test) = (data.slice(0, TRAIN), data.slice(TRAIN, data.len()));
-    let opt = IdentOptions { disturbances: Disturbances { offset: true, sync_hz: sync }, ..IdentOptions::default() };
+    let opt = IdentOptions {
+        disturbances: Disturbances {
+            offset: true,
+            sync_hz: sync,
+        },
+        ..IdentOptions::default()
+    };
     let id = identify(&train, &opt)?;
-    dir.write("ident/sysid_model.json", serde_json::to_string_pretty(&id.reduced)?.as_bytes())?;
+    dir.write(
+        "ident/sysid_model.json",
+        serde_json::to_string_pretty(&id.reduced)?.as_bytes(),
+    )?;
     let mut files = vec!["ident/sysid_model.json".to_string()];
     report.heading("4. System identification (seed Sec. 2.3, Eq. 2.17-2.23, Table 2.2, Figs. 3.1-3.2)");
     report.para(&format!(
@@ -65,7 +78,10 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     let fe_model = rotor::reduction::ReducedPlant::new(&fe_rotor, rotor::reduction::DEFAULT_MODES)?.state_space(w)?;
     let analytic = rotor::AnalyticModel::new(&cfg.analytic)?.state_space(w)?;
     let sys_poles = continuous_poles(&id)?;
-    let rows: Vec<Vec<String>> = sys_poles.iter().map(|z| vec![format!("{:.1}", z.re), format!("{:+.1}", z.im)]).collect();
+    let rows: Vec<Vec<String>> = sys_poles
+        .iter()
+        .map(|z| vec![format!("{:.1}", z.re), format!("{:+.1}", z.im)])
+        .collect();
     report.table("Eigenvalues of the identified eighth-order model (s-plane, rad/s; compare seed Eq. 2.22: -30.8 +- 670i, -315, -317, -325, 323, 324, 332)", &["Re", "Im"], &rows);
     // Table 2.2.
     let sig = |p: &[Complex64]| signature(p);
@@ -95,10 +111,16 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     let sysid_name = format!("SysId (8 states, {}-sample input delay)", id.input_delay_samples);
     let models: Vec<(String, StateSpace)> = vec![
         ("analytic".into(), zoh(&analytic)?),
-        (format!("analytic + the rig's {rig_delay}-sample computation delay"), lti::discretize::input_delay(&zoh(&analytic)?, rig_delay)?),
+        (
+            format!("analytic + the rig's {rig_delay}-sample computation delay"),
+            lti::discretize::input_delay(&zoh(&analytic)?, rig_delay)?,
+        ),
         ("FE (12 states)".into(), zoh(&fe_model)?),
         (sysid_name.clone(), id.reduced.clone()),
-        ("rig linearisation (true)".into(), plant.sampled_linearisation(w, dt, rig_delay)?),
+        (
+            "rig linearisation (true)".into(),
+            plant.sampled_linearisation(w, dt, rig_delay)?,
+        ),
     ];
     let mut rows = Vec::new();
     let mut json_fit = serde_json::Map::new();
@@ -108,8 +130,25 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
         let p10 = predict(m, &test_f, 10, &noise)?;
         let p20 = predict(m, &test_f, 20, &noise)?;
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        rows.push(vec![name.to_string(), p10.nrmse.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" "), format!("{:.3}", mean(&p10.nrmse)), p20.nrmse.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" "), format!("{:.3}", mean(&p20.nrmse))]);
-        json_fit.insert(name.to_string(), serde_json::json!({"k10": mean(&p10.nrmse), "k20": mean(&p20.nrmse)}));
+        rows.push(vec![
+            name.to_string(),
+            p10.nrmse
+                .iter()
+                .map(|v| format!("{v:.3}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            format!("{:.3}", mean(&p10.nrmse)),
+            p20.nrmse
+                .iter()
+                .map(|v| format!("{v:.3}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            format!("{:.3}", mean(&p20.nrmse)),
+        ]);
+        json_fit.insert(
+            name.to_string(),
+            serde_json::json!({"k10": mean(&p10.nrmse), "k20": mean(&p20.nrmse)}),
+        );
         k10.push(mean(&p10.nrmse));
         if name.starts_with("SysId") || *name == "analytic" {
             sysid_preds.push((name.to_string(), p10, p20));
@@ -117,13 +156,20 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     }
     report.table(&format!("k-step-ahead prediction on held-out data (NRMSE per output A x, B x, A y, B y and mean; both signals low-passed at {VALIDATION_LOWPASS_HZ} Hz; Kalman predictor with the same noise and 1x-disturbance assumptions for every model)"), &["model", "k = 10", "mean", "k = 20", "mean"], &rows);
     let (an, an_d, fe, sy, tr) = (k10[0], k10[1], k10[2], k10[3], k10[4]);
-    let verdict = if sy < an && sy < fe { "holds on this rig" } else { "does not hold on this rig" };
+    let verdict = if sy < an && sy < fe {
+        "holds on this rig"
+    } else {
+        "does not hold on this rig"
+    };
     report.para(&format!(
         "Finding: the seed reports that the identified model tracks better than the analytic one; this {verdict}. Mean k = 10 NRMSE: SysId {sy:.3}, analytic {an:.3}, FE {fe:.3}, rig linearisation {tr:.3}. Part of the gain is the lag the identified model carries and the analytic one does not: with the rig's computation delay added the analytic model reaches {an_d:.3}. The unstable poles, which matter for control, are compared in Table 2.2 above."
     ));
     for (name, p10, p20) in &sysid_preds {
         let tag = if name == "analytic" { "analytic" } else { "sysid" };
-        let panels = vec![orbit_panel(&format!("{name}, sensor A"), &test_f, &[p10, p20], 0, 2, 600), orbit_panel(&format!("{name}, sensor B"), &test_f, &[p10, p20], 1, 3, 600)];
+        let panels = vec![
+            orbit_panel(&format!("{name}, sensor A"), &test_f, &[p10, p20], 0, 2, 600),
+            orbit_panel(&format!("{name}, sensor B"), &test_f, &[p10, p20], 1, 3, 600),
+        ];
         let f = format!("ident/prediction_orbits_{tag}.svg");
         line_panels_svg(&dir.file(&f)?, &panels, 1100, 520)?;
         report.figure(&f, &format!("Measured orbit vs 10- and 20-step-ahead predictions, {name} model (seed Figs. 3.1-3.2), last 0.06 s of the validation data."));
@@ -133,12 +179,34 @@ pub fn ident_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> Res
     let freqs = lti::freq::logspace(0.0, 3.0, 200);
     let omegas: Vec<f64> = freqs.iter().map(|f| 2.0 * PI * f).collect();
     let mut series = Vec::new();
-    for (name, m) in [("analytic", &analytic), ("FE", &fe_model), ("SysId", &id.continuous), ("rig (true)", &truth)] {
+    for (name, m) in [
+        ("analytic", &analytic),
+        ("FE", &fe_model),
+        ("SysId", &id.continuous),
+        ("rig (true)", &truth),
+    ] {
         let s = lti::freq::sigma(m, &omegas)?;
-        series.push(Series { label: name.to_string(), points: freqs.iter().zip(&s).map(|(f, sv)| (f.log10(), 20.0 * sv[0].log10())).collect() });
+        series.push(Series {
+            label: name.to_string(),
+            points: freqs
+                .iter()
+                .zip(&s)
+                .map(|(f, sv)| (f.log10(), 20.0 * sv[0].log10()))
+                .collect(),
+        });
     }
     let f = "ident/sigma_overlay.svg";
-    line_panels_svg(&dir.file(f)?, &[Panel { title: "Largest singular value, currents to displacements".into(), x_label: "log10 frequency (Hz)".into(), y_label: "dB (m/A)".into(), series }], 900, 500)?;
+    line_panels_svg(
+        &dir.file(f)?,
+        &[Panel {
+            title: "Largest singular value, currents to displacements".into(),
+            x_label: "log10 frequency (Hz)".into(),
+            y_label: "dB (m/A)".into(),
+            series,
+        }],
+        900,
+        500,
+    )?;
     report.figure(f, "Largest singular value of the analytic, FE and identified models and of the rig's true linearisation at the design speed.");
     files.push(f.to_string());
     Ok(StageSummary {

@@ -6,11 +6,13 @@
 //! Fig. 3.5, orbits) next to the seed's PID.
 
 use crate::config::RigConfig;
-use crate::nominal_commands::{check_speeds, design_on, load_weights, loop_over_speed, nominal_design, sampling_lag, NominalDesign, SpeedCheck};
-use crate::output::ReportDir;
+use crate::nominal_commands::{
+    check_speeds, design_on, load_weights, loop_over_speed, nominal_design, sampling_lag, NominalDesign, SpeedCheck,
+};
 use crate::nominal_findings::{findings, mean_sse, Swept, FINDINGS_HEADER};
-use crate::report::Report;
+use crate::output::ReportDir;
 use crate::plot::{line_panels_svg, Panel, Series};
+use crate::report::Report;
 use crate::reproduce::StageSummary;
 use crate::rig_commands::{plant, rows, run_sweep, sweep_plots, sweep_table};
 use crate::uncertainty_study::DesignModel;
@@ -33,7 +35,15 @@ const NOMINAL: usize = 3;
 fn tf_text(w: &synthesis::mixsyn::Weight) -> String {
     let poly = |c: &[f64]| {
         let n = c.len();
-        c.iter().enumerate().map(|(i, v)| match n - 1 - i { 0 => format!("{v:.4e}"), 1 => format!("{v:.4e} s"), p => format!("{v:.4e} s^{p}") }).collect::<Vec<_>>().join(" + ")
+        c.iter()
+            .enumerate()
+            .map(|(i, v)| match n - 1 - i {
+                0 => format!("{v:.4e}"),
+                1 => format!("{v:.4e} s"),
+                p => format!("{v:.4e} s^{p}"),
+            })
+            .collect::<Vec<_>>()
+            .join(" + ")
     };
     format!("({}) / ({})", poly(&w.num), poly(&w.den))
 }
@@ -52,10 +62,14 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     let weights = load_weights(None)?;
     let dt = cfg.rig.sample_time_s;
     let delay = cfg.virtual_rig.delay_samples;
-    let designs: Vec<(&str, NominalDesign)> = [("analytic", DesignModel::Analytic), ("FE", DesignModel::Fe), ("SysId", DesignModel::Sysid)]
-        .into_iter()
-        .map(|(name, m)| Ok((name, nominal_design(cfg, &plant, m, &weights, None)?)))
-        .collect::<Result<_>>()?;
+    let designs: Vec<(&str, NominalDesign)> = [
+        ("analytic", DesignModel::Analytic),
+        ("FE", DesignModel::Fe),
+        ("SysId", DesignModel::Sysid),
+    ]
+    .into_iter()
+    .map(|(name, m)| Ok((name, nominal_design(cfg, &plant, m, &weights, None)?)))
+    .collect::<Result<_>>()?;
     // Diagnostic: the same weights on the rig's own linearisation (what no designer has).
     // Modal truncation to the lowest-frequency states (rigid body, bending modes to 900 Hz,
     // the current amplifiers). On the full 60 states (modes to 27 kHz) the controller
@@ -65,7 +79,10 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     let truth = lti::balred::modal_truncation(&plant.linearisation(w_design)?, ORACLE_STATES)?;
     let oracle_plant = lti::connect::series(&sampling_lag(cfg, truth.inputs())?, &truth)?;
     let mut designs = designs;
-    designs.push((ORACLE, design_on(cfg, &plant, &oracle_plant, &weights, None, "the rig's linearisation")?));
+    designs.push((
+        ORACLE,
+        design_on(cfg, &plant, &oracle_plant, &weights, None, "the rig's linearisation")?,
+    ));
     let oracle = &designs[NOMINAL].1;
     let (oracle_gamma, oracle_radius) = (oracle.hinf.gamma_opt, oracle.design_loop.spectral_radius);
     let oracle_text = format!(
@@ -98,7 +115,15 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     ));
     report.table(
         "Nominal designs: gammas, certificate, and the sampled rig loop at the design speed",
-        &["design model", "controller order", "gamma_opt", "design gamma", "certified ||F_l(P,K)||", "rig loop max |z| at design speed", "verdict"],
+        &[
+            "design model",
+            "controller order",
+            "gamma_opt",
+            "design gamma",
+            "certified ||F_l(P,K)||",
+            "rig loop max |z| at design speed",
+            "verdict",
+        ],
         &designs
             .iter()
             .map(|(name, d)| {
@@ -109,7 +134,11 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
                     format!("{:.4}", d.hinf.gamma),
                     format!("{:.4}", d.hinf.certificate.norm),
                     format!("{:.5}", d.design_loop.spectral_radius),
-                    if d.design_loop.spectral_radius < 1.0 { "stable".into() } else { "UNSTABLE".into() },
+                    if d.design_loop.spectral_radius < 1.0 {
+                        "stable".into()
+                    } else {
+                        "UNSTABLE".into()
+                    },
                 ]
             })
             .collect::<Vec<_>>(),
@@ -124,9 +153,19 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
             match synthesis::realize::realize(&d.hinf.controller, dt, Some(order), d.hinf.certificate.peak_rad_s) {
                 Ok(r) => {
                     let c = check_loop(&g_design, &r.discrete)?;
-                    red_rows.push(vec![name.to_string(), format!("{n} -> {order}"), format!("{:.2e}", r.reduction_loss), format!("{:.5}", c.spectral_radius)]);
+                    red_rows.push(vec![
+                        name.to_string(),
+                        format!("{n} -> {order}"),
+                        format!("{:.2e}", r.reduction_loss),
+                        format!("{:.5}", c.spectral_radius),
+                    ]);
                 }
-                Err(e) => red_rows.push(vec![name.to_string(), format!("{n} -> {order}"), format!("not reducible: {e}"), "-".into()]),
+                Err(e) => red_rows.push(vec![
+                    name.to_string(),
+                    format!("{n} -> {order}"),
+                    format!("not reducible: {e}"),
+                    "-".into(),
+                ]),
             }
         }
     }
@@ -140,11 +179,18 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     let mut pid_stable = true;
     let mut rows_tab = Vec::new();
     // Per controller (PID first): (rpm, max |z|) and, where stable, (rpm, sensitivity dB).
-    let labels: Vec<String> = std::iter::once("seed PID".to_string()).chain(designs.iter().map(|(n, _)| format!("H-inf ({n})"))).collect();
+    let labels: Vec<String> = std::iter::once("seed PID".to_string())
+        .chain(designs.iter().map(|(n, _)| format!("H-inf ({n})")))
+        .collect();
     let mut radius: Vec<Vec<(f64, f64)>> = vec![Vec::new(); labels.len()];
     let mut peak: Vec<Vec<(f64, f64)>> = vec![Vec::new(); labels.len()];
-    let controllers: Vec<&lti::StateSpace> = std::iter::once(&pid).chain(designs.iter().map(|(_, d)| &d.realized.discrete)).collect();
-    let checks: Vec<Vec<SpeedCheck>> = controllers.iter().map(|k| loop_over_speed(cfg, &plant, k)).collect::<Result<_>>()?;
+    let controllers: Vec<&lti::StateSpace> = std::iter::once(&pid)
+        .chain(designs.iter().map(|(_, d)| &d.realized.discrete))
+        .collect();
+    let checks: Vec<Vec<SpeedCheck>> = controllers
+        .iter()
+        .map(|k| loop_over_speed(cfg, &plant, k))
+        .collect::<Result<_>>()?;
     let test_speeds = check_speeds(cfg);
     for (j, rpm) in test_speeds.iter().enumerate() {
         let mut row = vec![format!("{rpm}")];
@@ -164,13 +210,33 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         }
         rows_tab.push(row);
     }
-    let series = |v: &[Vec<(f64, f64)>]| labels.iter().zip(v).filter(|(_, p)| !p.is_empty()).map(|(l, p)| Series { label: l.clone(), points: p.clone() }).collect::<Vec<_>>();
+    let series = |v: &[Vec<(f64, f64)>]| {
+        labels
+            .iter()
+            .zip(v)
+            .filter(|(_, p)| !p.is_empty())
+            .map(|(l, p)| Series {
+                label: l.clone(),
+                points: p.clone(),
+            })
+            .collect::<Vec<_>>()
+    };
     let f = "nominal/loop_vs_speed.svg";
     line_panels_svg(
         &dir.file(f)?,
         &[
-            Panel { title: "Sampled rig loop: largest closed-loop |z| (stable below 1)".into(), x_label: "speed (rpm)".into(), y_label: "max |z|".into(), series: series(&radius) },
-            Panel { title: "Output-sensitivity peak where stable (zones: 9.5 / 12 / 14 dB)".into(), x_label: "speed (rpm)".into(), y_label: "dB".into(), series: series(&peak) },
+            Panel {
+                title: "Sampled rig loop: largest closed-loop |z| (stable below 1)".into(),
+                x_label: "speed (rpm)".into(),
+                y_label: "max |z|".into(),
+                series: series(&radius),
+            },
+            Panel {
+                title: "Output-sensitivity peak where stable (zones: 9.5 / 12 / 14 dB)".into(),
+                x_label: "speed (rpm)".into(),
+                y_label: "dB".into(),
+                series: series(&peak),
+            },
         ],
         1100,
         480,
@@ -185,38 +251,82 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
     // Sweeps (seed Table 3.1, Fig. 3.5, orbits): the seed PID and every controller that is
     // stable on the rig's linearisation at every test speed.
     let speeds = SweepSpec::speeds(0.0, cfg.rig.max_speed_rpm, 500.0)?;
-    let spec = SweepSpec { speeds_rpm: speeds, settle_s: 0.5, cycles: 20, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, 0.0)? };
+    let spec = SweepSpec {
+        speeds_rpm: speeds,
+        settle_s: 0.5,
+        cycles: 20,
+        unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, 0.0)?,
+    };
     let pid_make = crate::rig_commands::controller_factory("pid", cfg)?;
-    let mut swept = vec![Swept { label: "seed PID".into(), points: run_sweep(cfg, &plant, &pid_make, &spec, "PID sweep")? }];
+    let mut swept = vec![Swept {
+        label: "seed PID".into(),
+        points: run_sweep(cfg, &plant, &pid_make, &spec, "PID sweep")?,
+    }];
     let mut nominal_index = [None; NOMINAL];
     for (i, (name, d)) in designs.iter().enumerate() {
         if !stable_everywhere[i] {
             continue;
         }
         let k = d.realized.discrete.clone();
-        let make: crate::rig_commands::ControllerFactory = Box::new(move || Ok(Box::new(StateSpaceController::new(&k, dt)?) as Box<dyn DiscreteController>));
+        let make: crate::rig_commands::ControllerFactory =
+            Box::new(move || Ok(Box::new(StateSpaceController::new(&k, dt)?) as Box<dyn DiscreteController>));
         let pts = run_sweep(cfg, &plant, &make, &spec, &format!("H-infinity ({name}) sweep"))?;
         let (header, table) = sweep_table(&pts);
-        report.table(&format!("H-infinity ({name} model) swept 0-10 krpm (Table 3.1 layout)"), &header, &table);
-        let slug: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
-        dir.write(&format!("nominal/sweep_{slug}.json"), serde_json::to_string_pretty(&rows(&pts))?.as_bytes())?;
+        report.table(
+            &format!("H-infinity ({name} model) swept 0-10 krpm (Table 3.1 layout)"),
+            &header,
+            &table,
+        );
+        let slug: String = name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        dir.write(
+            &format!("nominal/sweep_{slug}.json"),
+            serde_json::to_string_pretty(&rows(&pts))?.as_bytes(),
+        )?;
         files.push(format!("nominal/sweep_{slug}.json"));
         if i < NOMINAL {
             nominal_index[i] = Some(swept.len());
         }
-        swept.push(Swept { label: format!("H-inf ({name})"), points: pts });
+        swept.push(Swept {
+            label: format!("H-inf ({name})"),
+            points: pts,
+        });
     }
     // Table 3.1 proper: SSE sum per speed, one column per controller.
-    let header: Vec<&str> = std::iter::once("speed (rpm)").chain(swept.iter().map(|s| s.label.as_str())).collect();
+    let header: Vec<&str> = std::iter::once("speed (rpm)")
+        .chain(swept.iter().map(|s| s.label.as_str()))
+        .collect();
     let table: Vec<Vec<String>> = spec
         .speeds_rpm
         .iter()
         .enumerate()
-        .map(|(j, rpm)| std::iter::once(format!("{rpm}")).chain(swept.iter().map(|s| s.points.get(j).and_then(|p| p.sse_sum).map_or("n/a".into(), |v| format!("{:.4}", v * 1e12)))).collect())
+        .map(|(j, rpm)| {
+            std::iter::once(format!("{rpm}"))
+                .chain(swept.iter().map(|s| {
+                    s.points
+                        .get(j)
+                        .and_then(|p| p.sse_sum)
+                        .map_or("n/a".into(), |v| format!("{:.4}", v * 1e12))
+                }))
+                .collect()
+        })
         .collect();
     report.table("Table 3.1: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3), per speed and controller, on the virtual rig", &header, &table);
-    let folder = dir.file("nominal/.keep")?.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> = swept.iter().map(|s| (s.label.as_str(), s.points.as_slice())).collect();
+    let folder = dir
+        .file("nominal/.keep")?
+        .parent()
+        .map(|p| p.to_path_buf())
+        .unwrap_or_default();
+    let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> =
+        swept.iter().map(|s| (s.label.as_str(), s.points.as_slice())).collect();
     let plots = sweep_plots(&folder, "", cfg, &curves)?;
     report.figure("nominal/sse.svg", "Seed Fig. 3.5: SSE per cycle versus speed, the seed PID and the H-infinity controllers that are stable on the rig at every test speed.");
     for f in plots.iter().filter(|f| f.starts_with("orbits_")) {
@@ -231,7 +341,11 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         .filter(|((_, s), _)| !**s)
         .map(|(((n, _), _), r)| format!("{n} (max |z| {:.5})", r.iter().map(|(_, v)| *v).fold(0.0, f64::max)))
         .collect();
-    let oracle_stable_rpm: Vec<String> = radius[NOMINAL + 1].iter().filter(|(_, r)| *r < 1.0).map(|(rpm, _)| format!("{rpm:.0}")).collect();
+    let oracle_stable_rpm: Vec<String> = radius[NOMINAL + 1]
+        .iter()
+        .filter(|(_, r)| *r < 1.0)
+        .map(|(rpm, _)| format!("{rpm:.0}"))
+        .collect();
     let oracle_worst = radius[NOMINAL + 1].iter().map(|(_, r)| *r).fold(0.0, f64::max);
     report.para(&format!(
         "The diagnostic design on the rig's own model is stable on the rig's linearisation at {} of the {} test speeds ({} rpm; largest |z| {oracle_worst:.5}).{}",
@@ -250,8 +364,14 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         .zip(&peak)
         .filter(|(_, p)| !p.is_empty())
         .map(|(l, p)| {
-            let (rpm, db) = p.iter().copied().fold((0.0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
-            format!("{l} {db:.1} dB at {rpm:.0} rpm (zone {})", synthesis::realize::SensitivityZone::of(10f64.powf(db / 20.0)))
+            let (rpm, db) = p
+                .iter()
+                .copied()
+                .fold((0.0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            format!(
+                "{l} {db:.1} dB at {rpm:.0} rpm (zone {})",
+                synthesis::realize::SensitivityZone::of(10f64.powf(db / 20.0))
+            )
         })
         .collect();
     report.para(&format!(
@@ -265,7 +385,11 @@ pub fn nominal_stage(cfg: &RigConfig, dir: &ReportDir, report: &mut Report) -> R
         worst_peaks.join("; "),
     ));
     let (finding_rows, finding_text) = findings(&swept, nominal_index, cfg.rig.design_speed_rpm, dt);
-    report.table("The seed's findings (Sec. 3.3) evaluated on the sweeps; SSE/N is the mean square radius per sample", &FINDINGS_HEADER, &finding_rows);
+    report.table(
+        "The seed's findings (Sec. 3.3) evaluated on the sweeps; SSE/N is the mean square radius per sample",
+        &FINDINGS_HEADER,
+        &finding_rows,
+    );
     report.para(&format!("Findings against the seed: {finding_text}"));
     Ok(StageSummary {
         name: "nominal".into(),

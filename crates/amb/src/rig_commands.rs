@@ -26,12 +26,16 @@ pub fn controller_factory(spec: &str, cfg: &RigConfig) -> Result<ControllerFacto
             bail!("the decentralised PID needs as many sensor as actuator channels ({ns} vs {na})");
         }
         DecentralizedPid::new(PidGains::seed(), ns, dt)?;
-        return Ok(Box::new(move || Ok(Box::new(DecentralizedPid::new(PidGains::seed(), ns, dt)?) as Box<dyn DiscreteController>)));
+        return Ok(Box::new(move || {
+            Ok(Box::new(DecentralizedPid::new(PidGains::seed(), ns, dt)?) as Box<dyn DiscreteController>)
+        }));
     }
     let sys: lti::StateSpace = read_json(Path::new(spec), "controller")?;
     let c = StateSpaceController::new(&sys, dt).with_context(|| format!("controller {spec}"))?;
     c.check_dims(ns, na).with_context(|| format!("controller {spec}"))?;
-    Ok(Box::new(move || Ok(Box::new(StateSpaceController::new(&sys, dt)?) as Box<dyn DiscreteController>)))
+    Ok(Box::new(move || {
+        Ok(Box::new(StateSpaceController::new(&sys, dt)?) as Box<dyn DiscreteController>)
+    }))
 }
 
 /// The rig as built from a config.
@@ -113,7 +117,13 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
     let sim = Simulator::new(&plant, &cfg.virtual_rig, cfg.rig.sample_time_s, cfg.rig.max_speed_rpm)?;
     let start_rpm = profile.rpm(0.0);
     let end_rpm = profile.rpm(a.duration);
-    let spec = RunSpec { profile, duration_s: a.duration, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)?, excitation_a: a.excitation_a, stream: 0 };
+    let spec = RunSpec {
+        profile,
+        duration_s: a.duration,
+        unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)?,
+        excitation_a: a.excitation_a,
+        stream: 0,
+    };
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message(format!("simulating {} s on the virtual rig", a.duration));
     let mut k = make()?;
@@ -124,10 +134,17 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
     // Metrics over the second half of the run (after the start transient).
     let from = samples / 2;
     let cycles = ((samples - from) as f64 * dt * end_rpm / 60.0).floor() as usize;
-    let sse = if spec.profile.is_constant() && cycles > 0 { sse_per_cycle(&run, end_rpm, cycles) } else { None };
+    let sse = if spec.profile.is_constant() && cycles > 0 {
+        sse_per_cycle(&run, end_rpm, cycles)
+    } else {
+        None
+    };
     let peak = peak_radius(&run, from);
     if let Some(path) = a.out {
-        let comment = vec![format!("speed {start_rpm} rpm at t = 0, {end_rpm} rpm at the end; duration {} s; test mass {} g; excitation {} A", a.duration, a.imbalance_g, a.excitation_a)];
+        let comment = vec![format!(
+            "speed {start_rpm} rpm at t = 0, {end_rpm} rpm at the end; duration {} s; test mass {} g; excitation {} A",
+            a.duration, a.imbalance_g, a.excitation_a
+        )];
         write_atomic(path, rig::log::to_csv(&run, &hash, &comment).as_bytes())?;
     }
     if let Some(path) = a.plot {
@@ -137,7 +154,15 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
         let panels: Vec<Panel> = orbits
             .iter()
             .zip(&names)
-            .map(|(o, name)| Panel { title: format!("orbit at sensor {name}"), x_label: "x (um)".into(), y_label: "y (um)".into(), series: vec![Series { label: format!("{end_rpm} rpm"), points: o.iter().map(|&(x, y)| (x * 1e6, y * 1e6)).collect() }] })
+            .map(|(o, name)| Panel {
+                title: format!("orbit at sensor {name}"),
+                x_label: "x (um)".into(),
+                y_label: "y (um)".into(),
+                series: vec![Series {
+                    label: format!("{end_rpm} rpm"),
+                    points: o.iter().map(|&(x, y)| (x * 1e6, y * 1e6)).collect(),
+                }],
+            })
             .collect();
         line_panels_svg(path, &panels, 500 * panels.len() as u32, 480)?;
     }
@@ -146,13 +171,25 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
         to_rpm: end_rpm,
         duration_s: a.duration,
         samples,
-        touchdowns: run.touchdowns.iter().map(|t| TouchdownOut { t_s: t.t_s, actuator: t.actuator, peak_radius_m: t.peak_radius_m }).collect(),
+        touchdowns: run
+            .touchdowns
+            .iter()
+            .map(|t| TouchdownOut {
+                t_s: t.t_s,
+                actuator: t.actuator,
+                peak_radius_m: t.peak_radius_m,
+            })
+            .collect(),
         contact_samples: run.contact_samples,
         stopped: run.stop.map(|s| s.to_string()),
         sse_per_cycle_m2: sse.as_ref().map(|s| s.0.clone()),
         sse_per_cycle_sum_m2: sse.as_ref().map(|s| s.1),
         peak_radius_m: peak,
-        iso_14839_2_zone: if run.stop.is_some() { IsoZone::D } else { IsoZone::of(peak, cfg.virtual_rig.touchdown_clearance_m) },
+        iso_14839_2_zone: if run.stop.is_some() {
+            IsoZone::D
+        } else {
+            IsoZone::of(peak, cfg.virtual_rig.touchdown_clearance_m)
+        },
         rms_current_a: rms_current(&run, from),
         config_hash: hash,
     };
@@ -167,7 +204,10 @@ pub fn run(a: &RunArgs<'_>) -> Result<()> {
     );
     if let Some((per, sum)) = &sse {
         let per: Vec<String> = per.iter().map(|v| format!("{v:.3e}")).collect();
-        t += &format!("\nSSE per cycle (seed Eq. 3.3): [{}] m^2 per bearing, {sum:.3e} m^2 total", per.join(", "));
+        t += &format!(
+            "\nSSE per cycle (seed Eq. 3.3): [{}] m^2 per bearing, {sum:.3e} m^2 total",
+            per.join(", ")
+        );
     }
     if let Some(td) = run.touchdowns.first() {
         t += &format!("\nTOUCHDOWN: {} contact events, first at t = {:.4} s at bearing {} (radius {:.3e} m); in contact during {} samples", run.touchdowns.len(), td.t_s, td.actuator, td.peak_radius_m, run.contact_samples);
@@ -194,12 +234,21 @@ fn read_speed_table(path: &Path) -> Result<SpeedProfile> {
         };
         match parsed {
             Some(p) => pts.push(p),
-            None if pts.is_empty() && i == text.lines().position(|l| !l.trim().is_empty() && !l.trim().starts_with('#')).unwrap_or(0) => {} // header
-            None => bail!("{} line {}: expected `t_s,rpm` (two numbers), found {l:?}", path.display(), i + 1),
+            None if pts.is_empty()
+                && i == text
+                    .lines()
+                    .position(|l| !l.trim().is_empty() && !l.trim().starts_with('#'))
+                    .unwrap_or(0) => {} // header
+            None => bail!(
+                "{} line {}: expected `t_s,rpm` (two numbers), found {l:?}",
+                path.display(),
+                i + 1
+            ),
         }
     }
     let p = SpeedProfile::Table(pts);
-    p.validate(f64::INFINITY).with_context(|| format!("speed table {}", path.display()))?;
+    p.validate(f64::INFINITY)
+        .with_context(|| format!("speed table {}", path.display()))?;
     Ok(p)
 }
 
@@ -252,15 +301,33 @@ pub struct SpeedRow {
 pub fn rows(points: &[SpeedPoint]) -> Vec<SpeedRow> {
     points
         .iter()
-        .map(|p| SpeedRow { rpm: p.rpm, sse_per_bearing_m2: p.sse_per_bearing.clone(), sse_sum_m2: p.sse_sum, peak_radius_m: p.peak_radius_m, iso_14839_2_zone: p.zone, rms_current_a: p.rms_current_a, touchdowns: p.touchdowns, stopped: p.stop.map(|s| s.to_string()) })
+        .map(|p| SpeedRow {
+            rpm: p.rpm,
+            sse_per_bearing_m2: p.sse_per_bearing.clone(),
+            sse_sum_m2: p.sse_sum,
+            peak_radius_m: p.peak_radius_m,
+            iso_14839_2_zone: p.zone,
+            rms_current_a: p.rms_current_a,
+            touchdowns: p.touchdowns,
+            stopped: p.stop.map(|s| s.to_string()),
+        })
         .collect()
 }
 
 /// Runs a sweep with a progress bar.
-pub fn run_sweep(cfg: &RigConfig, plant: &RigPlant, make: &ControllerFactory, spec: &SweepSpec, label: &str) -> Result<Vec<SpeedPoint>> {
+pub fn run_sweep(
+    cfg: &RigConfig,
+    plant: &RigPlant,
+    make: &ControllerFactory,
+    spec: &SweepSpec,
+    label: &str,
+) -> Result<Vec<SpeedPoint>> {
     let sim = Simulator::new(plant, &cfg.virtual_rig, cfg.rig.sample_time_s, cfg.rig.max_speed_rpm)?;
     let bar = indicatif::ProgressBar::new(spec.speeds_rpm.len() as u64);
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} speeds {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} speeds {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
     bar.set_message(label.to_string());
     let points = sweep(&sim, make.as_ref(), spec, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -273,28 +340,72 @@ pub fn run_sweep(cfg: &RigConfig, plant: &RigPlant, make: &ControllerFactory, sp
 pub fn sweep_plots(dir: &Path, prefix: &str, cfg: &RigConfig, curves: &[(&str, &[SpeedPoint])]) -> Result<Vec<String>> {
     let mut files = Vec::new();
     let names: Vec<String> = cfg.fe.sensors.iter().map(|s| s.name.clone()).collect();
-    let sse_series: Vec<Series> = curves.iter().map(|(label, pts)| Series { label: label.to_string(), points: pts.iter().filter_map(|p| p.sse_sum.map(|s| (p.rpm, s * 1e12))).collect() }).collect();
+    let sse_series: Vec<Series> = curves
+        .iter()
+        .map(|(label, pts)| Series {
+            label: label.to_string(),
+            points: pts
+                .iter()
+                .filter_map(|p| p.sse_sum.map(|s| (p.rpm, s * 1e12)))
+                .collect(),
+        })
+        .collect();
     let f = format!("{prefix}sse.svg");
-    line_panels_svg(&dir.join(&f), &[Panel { title: "SSE per rotor cycle, both bearings (seed Eq. 3.3)".into(), x_label: "rotor speed (rpm)".into(), y_label: "SSE (um^2)".into(), series: sse_series }], 800, 480)?;
+    line_panels_svg(
+        &dir.join(&f),
+        &[Panel {
+            title: "SSE per rotor cycle, both bearings (seed Eq. 3.3)".into(),
+            x_label: "rotor speed (rpm)".into(),
+            y_label: "SSE (um^2)".into(),
+            series: sse_series,
+        }],
+        800,
+        480,
+    )?;
     files.push(f);
     for (label, pts) in curves {
         let tag = label.replace(|c: char| !c.is_ascii_alphanumeric(), "_");
-        let pick: Vec<&SpeedPoint> = pts.iter().filter(|p| p.rpm > 0.0).step_by((pts.len() / 4).max(1)).collect();
+        let pick: Vec<&SpeedPoint> = pts
+            .iter()
+            .filter(|p| p.rpm > 0.0)
+            .step_by((pts.len() / 4).max(1))
+            .collect();
         let panels: Vec<Panel> = (0..names.len())
             .map(|s| Panel {
                 title: format!("{label}: orbit at sensor {}", names[s]),
                 x_label: "x (um)".into(),
                 y_label: "y (um)".into(),
-                series: pick.iter().map(|p| Series { label: format!("{} rpm", p.rpm), points: p.orbit[s].iter().map(|&(x, y)| (x * 1e6, y * 1e6)).collect() }).collect(),
+                series: pick
+                    .iter()
+                    .map(|p| Series {
+                        label: format!("{} rpm", p.rpm),
+                        points: p.orbit[s].iter().map(|&(x, y)| (x * 1e6, y * 1e6)).collect(),
+                    })
+                    .collect(),
             })
             .collect();
         let f = format!("{prefix}orbits_{tag}.svg");
         line_panels_svg(&dir.join(&f), &panels, 520 * panels.len() as u32, 500)?;
         files.push(f);
         for (s, name) in names.iter().enumerate() {
-            let orbits: Vec<SpeedOrbit> = pts.iter().map(|p| SpeedOrbit { rpm: p.rpm, points: p.orbit[s].iter().map(|&(x, y)| (x * 1e6, y * 1e6)).collect() }).collect();
-            let f = format!("{prefix}orbit3d_{tag}_{}.svg", name.replace(|c: char| !c.is_ascii_alphanumeric(), "_"));
-            orbit_3d_svg(&dir.join(&f), &format!("{label}: orbit versus rotor speed, sensor {name}"), &orbits, 800, 600)?;
+            let orbits: Vec<SpeedOrbit> = pts
+                .iter()
+                .map(|p| SpeedOrbit {
+                    rpm: p.rpm,
+                    points: p.orbit[s].iter().map(|&(x, y)| (x * 1e6, y * 1e6)).collect(),
+                })
+                .collect();
+            let f = format!(
+                "{prefix}orbit3d_{tag}_{}.svg",
+                name.replace(|c: char| !c.is_ascii_alphanumeric(), "_")
+            );
+            orbit_3d_svg(
+                &dir.join(&f),
+                &format!("{label}: orbit versus rotor speed, sensor {name}"),
+                &orbits,
+                800,
+                600,
+            )?;
             files.push(f);
         }
     }
@@ -303,7 +414,16 @@ pub fn sweep_plots(dir: &Path, prefix: &str, cfg: &RigConfig, curves: &[(&str, &
 
 /// Text table of a sweep (the seed's Table 3.1 layout, plus zone, current and touchdowns).
 pub fn sweep_table(points: &[SpeedPoint]) -> (Vec<&'static str>, Vec<Vec<String>>) {
-    let header = vec!["speed (rpm)", "SSE A (um^2)", "SSE B (um^2)", "SSE sum (um^2)", "peak (um)", "ISO zone", "RMS current (A)", "touchdowns"];
+    let header = vec![
+        "speed (rpm)",
+        "SSE A (um^2)",
+        "SSE B (um^2)",
+        "SSE sum (um^2)",
+        "peak (um)",
+        "ISO zone",
+        "RMS current (A)",
+        "touchdowns",
+    ];
     let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{:.4}", x * 1e12));
     let rows = points
         .iter()
@@ -334,7 +454,12 @@ pub fn sweep_cmd(a: &SweepArgs<'_>) -> Result<()> {
     cfg.check_speed(a.to_rpm).context("--to-rpm")?;
     let plant = plant(&cfg)?;
     let make = controller_factory(a.controller, &cfg)?;
-    let spec = SweepSpec { speeds_rpm: SweepSpec::speeds(a.from_rpm, a.to_rpm, a.step_rpm)?, settle_s: a.settle_s, cycles: a.cycles, unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)? };
+    let spec = SweepSpec {
+        speeds_rpm: SweepSpec::speeds(a.from_rpm, a.to_rpm, a.step_rpm)?,
+        settle_s: a.settle_s,
+        cycles: a.cycles,
+        unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)?,
+    };
     let points = run_sweep(&cfg, &plant, &make, &spec, a.controller)?;
     if let Some(dir) = a.plot {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

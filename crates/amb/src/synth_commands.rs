@@ -78,14 +78,24 @@ pub struct HinfArgs<'a> {
 }
 
 fn load_plant(path: &Path) -> Result<GeneralizedPlant> {
-    let f: PlantFile = read_json(path, "generalized plant {A, B1, B2, C1, C2, D11, D12, D21, D22, nmeas, ncon}")?;
-    f.to_plant().with_context(|| format!("generalized plant {}", path.display()))
+    let f: PlantFile = read_json(
+        path,
+        "generalized plant {A, B1, B2, C1, C2, D11, D12, D21, D22, nmeas, ncon}",
+    )?;
+    f.to_plant()
+        .with_context(|| format!("generalized plant {}", path.display()))
 }
 
 /// Runs `amb synth hinf`.
 pub fn hinf(a: &HinfArgs) -> Result<()> {
     let plant = load_plant(a.plant)?;
-    let opts = HinfOptions { method: a.method.into(), gamma_tol: a.gamma_tol, suboptimality: a.suboptimality, target_gamma: a.gamma, ..Default::default() };
+    let opts = HinfOptions {
+        method: a.method.into(),
+        gamma_tol: a.gamma_tol,
+        suboptimality: a.suboptimality,
+        target_gamma: a.gamma,
+        ..Default::default()
+    };
     let t0 = std::time::Instant::now();
     // The LMI method takes seconds to minutes (interior-point SDPs): show that it works.
     let spinner = matches!(a.method, MethodArg::Lmi).then(|| {
@@ -101,7 +111,14 @@ pub fn hinf(a: &HinfArgs) -> Result<()> {
     let r = r?;
     let elapsed_s = t0.elapsed().as_secs_f64();
     if let Some(out) = a.out {
-        let file = ControllerFile { kind: "amb H-infinity controller".into(), controller: r.controller.clone(), gamma: r.gamma, gamma_opt: r.gamma_opt, method: r.method, certificate: r.certificate };
+        let file = ControllerFile {
+            kind: "amb H-infinity controller".into(),
+            controller: r.controller.clone(),
+            gamma: r.gamma,
+            gamma_opt: r.gamma_opt,
+            method: r.method,
+            certificate: r.certificate,
+        };
         write_atomic(out, serde_json::to_string_pretty(&file)?.as_bytes())?;
     }
     let o = SynthOutput {
@@ -143,16 +160,25 @@ pub fn certify_cmd(controller: &Path, plant: &Path, gamma: Option<f64>, json: bo
     let (k, g) = match serde_json::from_str::<ControllerFile>(&text) {
         Ok(f) => (f.controller, gamma.unwrap_or(f.gamma)),
         Err(_) => {
-            let k: StateSpace = serde_json::from_str(&text).with_context(|| format!("{}: neither an amb controller file nor a state-space JSON", controller.display()))?;
+            let k: StateSpace = serde_json::from_str(&text).with_context(|| {
+                format!(
+                    "{}: neither an amb controller file nor a state-space JSON",
+                    controller.display()
+                )
+            })?;
             match gamma {
                 Some(g) => (k, g),
                 None => bail!("{}: a bare state-space controller needs --gamma", controller.display()),
             }
         }
     };
-    let c = certify(&p, &k, g, synthesis::certificate::CERTIFICATE_TOL).with_context(|| format!("certificate of {} on {}", controller.display(), plant.display()))?;
+    let c = certify(&p, &k, g, synthesis::certificate::CERTIFICATE_TOL)
+        .with_context(|| format!("certificate of {} on {}", controller.display(), plant.display()))?;
     if json {
         return print_json(&c);
     }
-    say(&format!("certified: closed loop stable (spectral abscissa {:.4e}), ||F_l(P, K)||_inf = {:.6} <= gamma = {:.6}", c.spectral_abscissa, c.norm, c.gamma))
+    say(&format!(
+        "certified: closed loop stable (spectral abscissa {:.4e}), ||F_l(P, K)||_inf = {:.6} <= gamma = {:.6}",
+        c.spectral_abscissa, c.norm, c.gamma
+    ))
 }

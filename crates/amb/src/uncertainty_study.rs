@@ -87,7 +87,10 @@ pub struct StudyResult {
 /// bins within 5 Hz of the first three rotor harmonics (deterministic 1x components).
 pub fn grid(rpm: f64) -> Vec<f64> {
     let h = rpm / 60.0;
-    lti::freq::logspace(5f64.log10(), 3.0, 64).into_iter().filter(|f| (1..=3).all(|k| (f - k as f64 * h).abs() > 5.0)).collect()
+    lti::freq::logspace(5f64.log10(), 3.0, 64)
+        .into_iter()
+        .filter(|f| (1..=3).all(|k| (f - k as f64 * h).abs() > 5.0))
+        .collect()
 }
 
 /// The design model, continuous, at the design speed.
@@ -95,12 +98,21 @@ pub fn design_model(cfg: &RigConfig, which: DesignModel) -> Result<StateSpace> {
     let w = rotor::rpm_to_rad_s(cfg.rig.design_speed_rpm);
     Ok(match which {
         DesignModel::Analytic => rotor::AnalyticModel::new(&cfg.analytic)?.state_space(w)?,
-        DesignModel::Fe => rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&cfg.fe)?, rotor::reduction::DEFAULT_MODES)?.state_space(w)?,
+        DesignModel::Fe => {
+            rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&cfg.fe)?, rotor::reduction::DEFAULT_MODES)?
+                .state_space(w)?
+        }
         DesignModel::Sysid => {
             let p = plant(cfg)?;
             let run = crate::reproduce_rig::identification_run(cfg, &p)?;
             let data = ident::data::IoData::new(cfg.rig.sample_time_s, run.actuators, run.sensors, run.u, run.y)?;
-            let opt = ident::realize::IdentOptions { disturbances: ident::arx::Disturbances { offset: true, sync_hz: Some(cfg.rig.design_speed_rpm / 60.0) }, ..Default::default() };
+            let opt = ident::realize::IdentOptions {
+                disturbances: ident::arx::Disturbances {
+                    offset: true,
+                    sync_hz: Some(cfg.rig.design_speed_rpm / 60.0),
+                },
+                ..Default::default()
+            };
             ident::realize::identify(&data, &opt)?.continuous
         }
     })
@@ -134,16 +146,53 @@ fn bound_for(samples: &[Vec<f64>], freqs: &[f64], train_runs: usize, opt: &Study
     let fraction = (needed + 1.0) / x.len() as f64;
     let calibrated = fraction <= 0.7;
     let spec = if calibrated {
-        CinSpec { lower_q: None, upper_q: Some(0.95_f64.min(opt.quantile)), placement: Placement { neurons: opt.neurons, overlap: 1.0, seed: 1 }, training: Training::Batch, calibrate: fraction.max(0.3), normalised: opt.quantile > 0.95, target: Some(opt.quantile), seed: 2 }
+        CinSpec {
+            lower_q: None,
+            upper_q: Some(0.95_f64.min(opt.quantile)),
+            placement: Placement {
+                neurons: opt.neurons,
+                overlap: 1.0,
+                seed: 1,
+            },
+            training: Training::Batch,
+            calibrate: fraction.max(0.3),
+            normalised: opt.quantile > 0.95,
+            target: Some(opt.quantile),
+            seed: 2,
+        }
     } else {
-        CinSpec { lower_q: None, upper_q: Some(opt.quantile), placement: Placement { neurons: opt.neurons, overlap: 1.0, seed: 1 }, training: Training::Batch, calibrate: 0.0, normalised: false, target: None, seed: 2 }
+        CinSpec {
+            lower_q: None,
+            upper_q: Some(opt.quantile),
+            placement: Placement {
+                neurons: opt.neurons,
+                overlap: 1.0,
+                seed: 1,
+            },
+            training: Training::Batch,
+            calibrate: 0.0,
+            normalised: false,
+            target: None,
+            seed: 2,
+        }
     };
     let cin = Cin::train(&x, &y, &spec)?;
     let bound: Vec<f64> = freqs.iter().map(|f| 10f64.powf(cin.bounds(&[f.log10()]).1)).collect();
-    let raw_coverage = xh.iter().zip(&yh).filter(|(v, t)| **t <= cin.raw_bounds(v).1).count() as f64 / xh.len().max(1) as f64;
+    let raw_coverage =
+        xh.iter().zip(&yh).filter(|(v, t)| **t <= cin.raw_bounds(v).1).count() as f64 / xh.len().max(1) as f64;
     let coverage = cin.coverage(&xh, &yh);
     let fit = fit_overbound(freqs, &bound, opt.order)?;
-    Ok((ErrorBound { samples: samples.to_vec(), cin, bound, raw_coverage, coverage, fit }, calibrated))
+    Ok((
+        ErrorBound {
+            samples: samples.to_vec(),
+            cin,
+            bound,
+            raw_coverage,
+            coverage,
+            fit,
+        },
+        calibrated,
+    ))
 }
 
 /// The measured frequency responses of the repeated identification experiment.
@@ -169,13 +218,30 @@ pub fn measure(cfg: &RigConfig, runs: usize, progress: &(dyn Fn() + Sync)) -> Re
     let frfs = (0..runs)
         .into_par_iter()
         .map(|k| -> Result<Vec<lti::matrix::CMatrix>> {
-            let spec = RunSpec { profile: SpeedProfile::Constant(cfg.rig.design_speed_rpm), duration_s: ID_DURATION_S, unbalance: unbalance.clone(), excitation_a: ID_EXCITATION_A, stream: 2000 + k as u64 };
+            let spec = RunSpec {
+                profile: SpeedProfile::Constant(cfg.rig.design_speed_rpm),
+                duration_s: ID_DURATION_S,
+                unbalance: unbalance.clone(),
+                excitation_a: ID_EXCITATION_A,
+                stream: 2000 + k as u64,
+            };
             let mut c = make()?;
             let run = sim.run(c.as_mut(), &spec)?;
             if !run.levitated() {
                 bail!("uncertainty run {k} touched down or stopped");
             }
-            let g = closed_loop_frf(&Record { dt, u: &run.u, y: &run.y, r: &run.excitation, nu: run.actuators, ny: run.sensors }, &freqs, 4096)?;
+            let g = closed_loop_frf(
+                &Record {
+                    dt,
+                    u: &run.u,
+                    y: &run.y,
+                    r: &run.excitation,
+                    nu: run.actuators,
+                    ny: run.sensors,
+                },
+                &freqs,
+                4096,
+            )?;
             progress();
             Ok(g)
         })
@@ -186,13 +252,22 @@ pub fn measure(cfg: &RigConfig, runs: usize, progress: &(dyn Fn() + Sync)) -> Re
 /// Error samples, CIN bounds and weights of the measurements against one design model.
 pub fn analyse(cfg: &RigConfig, m: &Measurements, opt: &StudyOptions) -> Result<StudyResult> {
     if !(opt.quantile > 0.5 && opt.quantile < 1.0) {
-        bail!("invalid --quantile {}: allowed 0.5 < q < 1 (an upper bound)", opt.quantile);
+        bail!(
+            "invalid --quantile {}: allowed 0.5 < q < 1 (an upper bound)",
+            opt.quantile
+        );
     }
     let dt = cfg.rig.sample_time_s;
     let g0 = design_model(cfg, opt.model)?;
-    let g0d = lti::discretize::input_delay(&lti::discretize::c2d(&g0, dt, lti::discretize::Discretization::Zoh)?, cfg.virtual_rig.delay_samples)?;
+    let g0d = lti::discretize::input_delay(
+        &lti::discretize::c2d(&g0, dt, lti::discretize::Discretization::Zoh)?,
+        cfg.virtual_rig.delay_samples,
+    )?;
     let freqs = m.freqs.clone();
-    let h0 = lti::freq::freqresp(&g0d, &freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect::<Vec<_>>())?;
+    let h0 = lti::freq::freqresp(
+        &g0d,
+        &freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect::<Vec<_>>(),
+    )?;
     let n = g0d.outputs();
     let mut add = Vec::with_capacity(m.frfs.len());
     let mut mul = Vec::with_capacity(m.frfs.len());
@@ -211,7 +286,13 @@ pub fn analyse(cfg: &RigConfig, m: &Measurements, opt: &StudyOptions) -> Result<
     let train_runs = m.frfs.len() - m.frfs.len() / 4;
     let (additive, calibrated) = bound_for(&add, &freqs, train_runs, opt)?;
     let (multiplicative, _) = bound_for(&mul, &freqs, train_runs, opt)?;
-    Ok(StudyResult { freqs, train_runs, additive, multiplicative, calibrated })
+    Ok(StudyResult {
+        freqs,
+        train_runs,
+        additive,
+        multiplicative,
+        calibrated,
+    })
 }
 
 /// Measures and analyses against `opt.model`.

@@ -3,8 +3,15 @@
 use std::process::Command;
 
 fn amb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_amb")).args(args).output().expect("run amb");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_amb"))
+        .args(args)
+        .output()
+        .expect("run amb");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 #[test]
@@ -17,7 +24,10 @@ fn model_analytic_json_has_matrices_and_eigenvalues() {
     }
     let ev = v["eigenvalues"].as_array().unwrap();
     assert_eq!(ev.len(), 8);
-    let max_re = ev.iter().map(|z| z[0].as_f64().unwrap()).fold(f64::NEG_INFINITY, f64::max);
+    let max_re = ev
+        .iter()
+        .map(|z| z[0].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
     assert!((max_re - 464.377).abs() < 0.01, "largest real part {max_re}");
     assert!(v["dt"].is_null());
 }
@@ -34,7 +44,11 @@ fn lti_care_and_hinfnorm_json() {
     assert!(v["residual"].as_f64().unwrap() < 1e-12);
     let s = dir.path().join("sys.json");
     // 10/(s^2 + 0.2 s + 1): peak 1/(2 zeta sqrt(1-zeta^2)) * 10 with zeta = 0.1
-    std::fs::write(&s, r#"{"a":[[0,1],[-1,-0.2]],"b":[[0],[1]],"c":[[10,0]],"d":[[0]],"dt":null}"#).unwrap();
+    std::fs::write(
+        &s,
+        r#"{"a":[[0,1],[-1,-0.2]],"b":[[0],[1]],"c":[[10,0]],"d":[[0]],"dt":null}"#,
+    )
+    .unwrap();
     let (code, out, _) = amb(&["lti", "hinfnorm", "--system", s.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -49,9 +63,28 @@ fn bad_input_is_one_line_exit_2() {
     let s = dir.path().join("bad.json");
     std::fs::write(&s, r#"{"a":[[1,2]],"b":[[1]],"c":[[1]],"d":[[0]],"dt":null}"#).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["lti".into(), "hinfnorm".into(), "--system".into(), s.display().to_string()], "A must be square"),
-        (vec!["lti".into(), "hinfnorm".into(), "--system".into(), "/nonexistent.json".into()], "cannot read"),
-        (vec!["model".into(), "analytic".into(), "--speed-rpm".into(), "-5".into()], "--speed-rpm"),
+        (
+            vec![
+                "lti".into(),
+                "hinfnorm".into(),
+                "--system".into(),
+                s.display().to_string(),
+            ],
+            "A must be square",
+        ),
+        (
+            vec![
+                "lti".into(),
+                "hinfnorm".into(),
+                "--system".into(),
+                "/nonexistent.json".into(),
+            ],
+            "cannot read",
+        ),
+        (
+            vec!["model".into(), "analytic".into(), "--speed-rpm".into(), "-5".into()],
+            "--speed-rpm",
+        ),
     ];
     for (args, needle) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -83,7 +116,11 @@ fn config_errors_name_the_field() {
     let (code, _, err) = amb(&["model", "analytic", "--config", p.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("unknown field") && err.contains("mass_lb"), "{err}");
-    std::fs::write(&p, base.replace("design_speed_rpm = 6000.0", "design_speed_rpm = 60000.0")).unwrap();
+    std::fs::write(
+        &p,
+        base.replace("design_speed_rpm = 6000.0", "design_speed_rpm = 60000.0"),
+    )
+    .unwrap();
     let (_, _, err) = amb(&["model", "analytic", "--config", p.to_str().unwrap()]);
     assert!(err.contains("rig.design_speed_rpm"), "{err}");
 }
@@ -100,38 +137,85 @@ fn reproduce_writes_a_complete_report() {
     assert!(html.contains("Eq. (2.4)") && html.contains("poles_vs_speed.svg"));
     let svg = std::fs::read_to_string(out.join("analytic/poles_vs_speed.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("rotor speed (rpm)"));
-    let model: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("analytic/model_design_speed.json")).unwrap()).unwrap();
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("analytic/model_design_speed.json")).unwrap()).unwrap();
     assert_eq!(model["a"].as_array().unwrap().len(), 8);
     // The rig stage: the seed PID levitates at every speed of the sweep, the loop is stable,
     // and the identification data set has the rig's log header and 3 s at 10 kHz.
-    let rig = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "rig").unwrap();
+    let rig = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "rig")
+        .unwrap();
     assert_eq!(rig["figures"]["pid_all_speeds_levitated"], true, "{rig}");
     assert!(rig["figures"]["pid_max_closed_loop_spectral_radius"].as_f64().unwrap() < 1.0);
     let id = std::fs::read_to_string(out.join("rig/identification_6krpm.csv")).unwrap();
     assert_eq!(id.lines().filter(|l| !l.starts_with('#')).count(), 1 + 30_000);
     assert!(html.contains("Table 3.1 layout") && out.join("rig/sse.svg").exists());
     // The identification stage: Table 2.2, four unstable poles, the model file.
-    let id = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "ident").unwrap();
-    assert_eq!(id["figures"]["sysid_unstable_poles_hz"].as_array().unwrap().len(), 4, "{id}");
+    let id = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "ident")
+        .unwrap();
+    assert_eq!(
+        id["figures"]["sysid_unstable_poles_hz"].as_array().unwrap().len(),
+        4,
+        "{id}"
+    );
     assert!(html.contains("Table 2.2 on the rig") && out.join("ident/sysid_model.json").exists());
     // The uncertainty stage: a calibrated 99.9% bound, Table 4.1, both weights.
-    let un = m["stages"].as_array().unwrap().iter().find(|s| s["name"] == "uncertainty").unwrap();
+    let un = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "uncertainty")
+        .unwrap();
     assert_eq!(un["figures"]["calibrated"], true, "{un}");
     assert!(html.contains("Table 4.1 on the rig") && out.join("uncertainty/wdelta_additive.json").exists());
     // No temporary folders left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
     assert!(leftovers.is_empty());
     // A failing run (bad config) leaves the previous complete report untouched.
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "[rig]\nname = 'x'\n").unwrap();
-    let (code, _, _) = amb(&["reproduce", "--out", out.to_str().unwrap(), "--config", bad.to_str().unwrap()]);
+    let (code, _, _) = amb(&[
+        "reproduce",
+        "--out",
+        out.to_str().unwrap(),
+        "--config",
+        bad.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(out.join("index.html").exists() && out.join("manifest.json").exists());
 }
 
 #[test]
 fn every_subcommand_has_help() {
-    for args in [vec!["--help"], vec!["rig", "run", "--help"], vec!["rig", "sweep", "--help"], vec!["rig", "--help"], vec!["campbell", "--help"], vec!["model", "fe", "--help"], vec!["model", "--help"], vec!["model", "analytic", "--help"], vec!["lti", "hinfnorm", "--help"], vec!["lti", "care", "--help"], vec!["reproduce", "--help"], vec!["identify", "--help"], vec!["validate", "--help"], vec!["cin", "train", "--help"], vec!["cin", "predict", "--help"], vec!["uncertainty", "identify", "--help"]] {
+    for args in [
+        vec!["--help"],
+        vec!["rig", "run", "--help"],
+        vec!["rig", "sweep", "--help"],
+        vec!["rig", "--help"],
+        vec!["campbell", "--help"],
+        vec!["model", "fe", "--help"],
+        vec!["model", "--help"],
+        vec!["model", "analytic", "--help"],
+        vec!["lti", "hinfnorm", "--help"],
+        vec!["lti", "care", "--help"],
+        vec!["reproduce", "--help"],
+        vec!["identify", "--help"],
+        vec!["validate", "--help"],
+        vec!["cin", "train", "--help"],
+        vec!["cin", "predict", "--help"],
+        vec!["uncertainty", "identify", "--help"],
+    ] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
         assert!(out.contains("Usage"), "{args:?}");
@@ -147,7 +231,13 @@ fn model_fe_and_campbell_json() {
         assert!(v.get(k).is_some(), "amb model fe --json: missing {k}");
     }
     assert_eq!(v["a"].as_array().unwrap().len(), 8, "4 modes -> 8 states");
-    let f1 = v["free_free_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).find(|&x| x > 1.0).unwrap();
+    let f1 = v["free_free_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .find(|&x| x > 1.0)
+        .unwrap();
     assert!((f1 - 107.5).abs() < 0.03 * 107.5, "first free-free bending {f1}");
     let m0 = &v["modes"][0];
     for k in ["frequency_hz", "damping_ratio", "whirl"] {
@@ -155,7 +245,18 @@ fn model_fe_and_campbell_json() {
     }
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("c.svg");
-    let (code, out, err) = amb(&["campbell", "--from-rpm", "0", "--to-rpm", "10000", "--steps", "11", "--plot", svg.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "campbell",
+        "--from-rpm",
+        "0",
+        "--to-rpm",
+        "10000",
+        "--steps",
+        "11",
+        "--plot",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let c: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(c["speeds_rpm"].as_array().unwrap().len(), 11);
@@ -171,7 +272,21 @@ fn rig_run_csv_json_and_bad_controller() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("run.csv");
     let svg = dir.path().join("orbit.svg");
-    let (code, out, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--duration", "0.3", "--excitation-a", "0.02", "--out", csv.to_str().unwrap(), "--plot", svg.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "rig",
+        "run",
+        "--speed-rpm",
+        "6000",
+        "--duration",
+        "0.3",
+        "--excitation-a",
+        "0.02",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["touchdowns"].as_array().unwrap().len(), 0, "{v}");
@@ -186,10 +301,17 @@ fn rig_run_csv_json_and_bad_controller() {
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
     // A 2x2 controller on a 4x4 rig: typed dimension error, exit 2.
     let k = dir.path().join("k.json");
-    std::fs::write(&k, r#"{"a":[[0.5]],"b":[[1,0]],"c":[[1],[0]],"d":[[0,0],[0,0]],"dt":1e-4}"#).unwrap();
+    std::fs::write(
+        &k,
+        r#"{"a":[[0.5]],"b":[[1,0]],"c":[[1],[0]],"d":[[0,0],[0,0]],"dt":1e-4}"#,
+    )
+    .unwrap();
     let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--controller", k.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("controller inputs vs rig sensors: expected 4, found 2"), "{err}");
+    assert!(
+        err.contains("controller inputs vs rig sensors: expected 4, found 2"),
+        "{err}"
+    );
     let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "20000"]);
     assert_eq!(code, 2);
     assert!(err.contains("--speed-rpm"), "{err}");
@@ -202,10 +324,33 @@ fn rig_run_csv_json_and_bad_controller() {
 fn rig_sweep_json_and_plots() {
     let dir = tempfile::tempdir().unwrap();
     let plots = dir.path().join("plots");
-    let (code, out, err) = amb(&["rig", "sweep", "--from-rpm", "2000", "--to-rpm", "8000", "--step-rpm", "3000", "--settle-s", "0.2", "--cycles", "5", "--imbalance-g", "1", "--plot", plots.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "rig",
+        "sweep",
+        "--from-rpm",
+        "2000",
+        "--to-rpm",
+        "8000",
+        "--step-rpm",
+        "3000",
+        "--settle-s",
+        "0.2",
+        "--cycles",
+        "5",
+        "--imbalance-g",
+        "1",
+        "--plot",
+        plots.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let speeds: Vec<f64> = v.as_array().unwrap().iter().map(|p| p["rpm"].as_f64().unwrap()).collect();
+    let speeds: Vec<f64> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["rpm"].as_f64().unwrap())
+        .collect();
     assert_eq!(speeds, vec![2000.0, 5000.0, 8000.0]);
     for p in v.as_array().unwrap() {
         assert_eq!(p["touchdowns"], 0, "{p}");
@@ -224,19 +369,72 @@ fn identify_and_validate_on_a_rig_log() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("id.csv");
     let model = dir.path().join("m.json");
-    let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--duration", "2", "--excitation-a", "0.05", "--out", csv.to_str().unwrap()]);
+    let (code, _, err) = amb(&[
+        "rig",
+        "run",
+        "--speed-rpm",
+        "6000",
+        "--duration",
+        "2",
+        "--excitation-a",
+        "0.05",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
-    let (code, out, err) = amb(&["identify", "--data", csv.to_str().unwrap(), "--speed-rpm", "6000", "--out", model.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "identify",
+        "--data",
+        csv.to_str().unwrap(),
+        "--speed-rpm",
+        "6000",
+        "--out",
+        model.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["order"], 8);
     assert_eq!(v["unstable_poles_hz"].as_array().unwrap().len(), 4, "{v}");
-    assert!(v["input_delay_samples"].as_u64().is_some_and(|d| d <= 5), "delay within --max-delay's default 5: {v}");
-    let (code, out, err) = amb(&["identify", "--data", csv.to_str().unwrap(), "--speed-rpm", "6000", "--reduction", "balanced", "--max-delay", "0", "--json"]);
+    assert!(
+        v["input_delay_samples"].as_u64().is_some_and(|d| d <= 5),
+        "delay within --max-delay's default 5: {v}"
+    );
+    let (code, out, err) = amb(&[
+        "identify",
+        "--data",
+        csv.to_str().unwrap(),
+        "--speed-rpm",
+        "6000",
+        "--reduction",
+        "balanced",
+        "--max-delay",
+        "0",
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let b: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!((b["order"].as_u64(), b["input_delay_samples"].as_u64()), (Some(8), Some(0)), "balanced, no delay: {b}");
-    let (code, out, err) = amb(&["validate", "--model", model.to_str().unwrap(), "--data", csv.to_str().unwrap(), "--k", "10,20", "--lowpass-hz", "400", "--speed-rpm", "6000", "--plot", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(
+        (b["order"].as_u64(), b["input_delay_samples"].as_u64()),
+        (Some(8), Some(0)),
+        "balanced, no delay: {b}"
+    );
+    let (code, out, err) = amb(&[
+        "validate",
+        "--model",
+        model.to_str().unwrap(),
+        "--data",
+        csv.to_str().unwrap(),
+        "--k",
+        "10,20",
+        "--lowpass-hz",
+        "400",
+        "--speed-rpm",
+        "6000",
+        "--plot",
+        dir.path().to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v.as_array().unwrap().len(), 2);
@@ -261,17 +459,68 @@ fn cin_train_and_predict() {
     }
     std::fs::write(&csv, text).unwrap();
     let model = dir.path().join("cin.json");
-    let (code, out, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "x", "--y", "y", "--quantile", "0.99", "--train-quantile", "0.9", "--calibrate", "0.3", "--out", model.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "cin",
+        "train",
+        "--data",
+        csv.to_str().unwrap(),
+        "--x",
+        "x",
+        "--y",
+        "y",
+        "--quantile",
+        "0.99",
+        "--train-quantile",
+        "0.9",
+        "--calibrate",
+        "0.3",
+        "--out",
+        model.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["coverage_on_data"].as_f64().unwrap() > 0.97, "{v}");
-    let (code, out, err) = amb(&["cin", "predict", "--model", model.to_str().unwrap(), "--data", csv.to_str().unwrap()]);
+    let (code, out, err) = amb(&[
+        "cin",
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--data",
+        csv.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(out.lines().count(), 3001, "one line per row plus the header");
-    let (code, _, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "x", "--y", "y", "--quantile", "1.5", "--out", model.to_str().unwrap()]);
+    let (code, _, err) = amb(&[
+        "cin",
+        "train",
+        "--data",
+        csv.to_str().unwrap(),
+        "--x",
+        "x",
+        "--y",
+        "y",
+        "--quantile",
+        "1.5",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("quantile"), "{err}");
-    let (code, _, err) = amb(&["cin", "train", "--data", csv.to_str().unwrap(), "--x", "nope", "--y", "y", "--quantile", "0.9", "--out", model.to_str().unwrap()]);
+    let (code, _, err) = amb(&[
+        "cin",
+        "train",
+        "--data",
+        csv.to_str().unwrap(),
+        "--x",
+        "nope",
+        "--y",
+        "y",
+        "--quantile",
+        "0.9",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("nope"), "{err}");
 }
@@ -282,14 +531,30 @@ fn uncertainty_identify_writes_a_weight_and_plots() {
     let out = dir.path().join("wd.json");
     let plots = dir.path().join("plots");
     // 8 runs: too few samples to calibrate 0.999, so the result must say it is uncalibrated.
-    let (code, stdout, err) = amb(&["uncertainty", "identify", "--runs", "8", "--order", "2", "--out", out.to_str().unwrap(), "--plot", plots.to_str().unwrap(), "--json"]);
+    let (code, stdout, err) = amb(&[
+        "uncertainty",
+        "identify",
+        "--runs",
+        "8",
+        "--order",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["calibrated"], false, "{v}");
     assert!(v["additive"]["mean_excess_db"].as_f64().unwrap() >= 0.0);
     let w: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert!(w["a"].as_array().unwrap().len() >= 2, "a SISO weight of order >= 2");
-    for f in ["additive_samples.svg", "additive_wdelta.svg", "multiplicative_wdelta.svg"] {
+    for f in [
+        "additive_samples.svg",
+        "additive_wdelta.svg",
+        "multiplicative_wdelta.svg",
+    ] {
         assert!(plots.join(f).exists(), "{f}");
     }
     let (code, _, err) = amb(&["uncertainty", "identify", "--runs", "2"]);
@@ -302,7 +567,15 @@ fn synth_hinf_certify_and_infeasible_gamma() {
     let dir = tempfile::tempdir().unwrap();
     let plant = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");
     let k = dir.path().join("k.json");
-    let (code, out, err) = amb(&["synth", "hinf", "--plant", plant, "--out", k.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "synth",
+        "hinf",
+        "--plant",
+        plant,
+        "--out",
+        k.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let g = v["gamma_opt"].as_f64().unwrap();
@@ -312,12 +585,27 @@ fn synth_hinf_certify_and_infeasible_gamma() {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert!(v["certified_norm"].as_f64().unwrap() <= v["gamma"].as_f64().unwrap() * (1.0 + 1e-6));
-    let (code, out, err) = amb(&["certify", "--controller", k.to_str().unwrap(), "--plant", plant, "--json"]);
+    let (code, out, err) = amb(&[
+        "certify",
+        "--controller",
+        k.to_str().unwrap(),
+        "--plant",
+        plant,
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let c: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(c["spectral_abscissa"].as_f64().unwrap() < 0.0);
     // Below the achieved norm the certificate fails with exit code 2 and says why.
-    let (code, _, err) = amb(&["certify", "--controller", k.to_str().unwrap(), "--plant", plant, "--gamma", "2.0"]);
+    let (code, _, err) = amb(&[
+        "certify",
+        "--controller",
+        k.to_str().unwrap(),
+        "--plant",
+        plant,
+        "--gamma",
+        "2.0",
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("exceeds gamma"), "{err}");
     let (code, _, err) = amb(&["synth", "hinf", "--plant", plant, "--gamma", "1.5"]);
@@ -332,14 +620,29 @@ fn synth_nominal_never_writes_a_controller_that_destabilises_the_rig() {
     // The nominal weights (synthesis::mixsyn): the analytic-model controller is stable on the
     // rig's sampled linearisation at every test speed 0-10 krpm, and is written.
     let k = dir.path().join("k.json");
-    let (code, out, err) = amb(&["synth", "nominal", "--model", "analytic", "--out", k.to_str().unwrap(), "--json"]);
+    let (code, out, err) = amb(&[
+        "synth",
+        "nominal",
+        "--model",
+        "analytic",
+        "--out",
+        k.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!(v["gamma_opt"].as_f64().unwrap() < 1.0, "nominal weights give gamma < 1: {out}");
+    assert!(
+        v["gamma_opt"].as_f64().unwrap() < 1.0,
+        "nominal weights give gamma < 1: {out}"
+    );
     let speeds = v["rig_loop_over_speed"].as_array().unwrap();
     assert_eq!(speeds.len(), 11, "0, 1000, ..., 10000 rpm");
     for c in speeds {
-        assert!(c["spectral_radius"].as_f64().unwrap() < 1.0, "unstable at {} rpm: {out}", c["rpm"]);
+        assert!(
+            c["spectral_radius"].as_f64().unwrap() < 1.0,
+            "unstable at {} rpm: {out}",
+            c["rpm"]
+        );
     }
     assert!(k.exists());
     // p1-amb-mixsyn.json's weights (Win = 1e-4 rising from 500 Hz, Wp corner 20 Hz): gamma
@@ -359,9 +662,21 @@ fn synth_nominal_never_writes_a_controller_that_destabilises_the_rig() {
     )
     .unwrap();
     let k1 = dir.path().join("k1.json");
-    let (code, _, err) = amb(&["synth", "nominal", "--model", "analytic", "--weights", p1.to_str().unwrap(), "--out", k1.to_str().unwrap()]);
+    let (code, _, err) = amb(&[
+        "synth",
+        "nominal",
+        "--model",
+        "analytic",
+        "--weights",
+        p1.to_str().unwrap(),
+        "--out",
+        k1.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("destabilises the rig's sampled linearisation") && err.contains("not written"), "{err}");
+    assert!(
+        err.contains("destabilises the rig's sampled linearisation") && err.contains("not written"),
+        "{err}"
+    );
     assert!(!k1.exists(), "an unstable controller was written");
     let bad = dir.path().join("w.toml");
     std::fs::write(&bad, "form = \"multiplicative\"\nextra = 1\n").unwrap();

@@ -28,7 +28,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("arx_1e5_samples_4x4_p4_q4");
     g.sample_size(10);
     g.bench_function("batch_qr", |b| b.iter(|| ArxModel::fit(&d, o, Method::Batch).unwrap()));
-    g.bench_function("rls", |b| b.iter(|| ArxModel::fit(&d, o, Method::Rls { forgetting: 1.0 }).unwrap()));
+    g.bench_function("rls", |b| {
+        b.iter(|| ArxModel::fit(&d, o, Method::Rls { forgetting: 1.0 }).unwrap())
+    });
     g.finish();
 }
 

@@ -92,7 +92,11 @@ fn rms(v: &[f64], n: usize, ch: usize) -> Vec<f64> {
     (0..ch)
         .map(|i| {
             let s = (v.iter().skip(i).step_by(ch).map(|x| x * x).sum::<f64>() / n as f64).sqrt();
-            if s > 0.0 { s } else { 1.0 }
+            if s > 0.0 {
+                s
+            } else {
+                1.0
+            }
         })
         .collect()
 }
@@ -109,7 +113,11 @@ struct Regression {
 
 fn regression(d: &IoData, o: ArxOrders, dist: &Disturbances, instrument_lags: usize) -> Result<Regression> {
     if o.p == 0 && o.q == 0 || o.p > 100 || o.q > 100 {
-        return Err(IdentError::InvalidParameter { field: "ARX orders".into(), value: format!("p = {}, q = {}", o.p, o.q), allowed: "0..=100 each, not both 0".into() });
+        return Err(IdentError::InvalidParameter {
+            field: "ARX orders".into(),
+            value: format!("p = {}, q = {}", o.p, o.q),
+            allowed: "0..=100 each, not both 0".into(),
+        });
     }
     let (n, ny, nu) = (d.len(), d.ny, d.nu);
     let lag = o.p.max(o.q).max(instrument_lags);
@@ -117,7 +125,11 @@ fn regression(d: &IoData, o: ArxOrders, dist: &Disturbances, instrument_lags: us
     let dim = core + dist.count();
     let rows = n.saturating_sub(lag);
     if rows < 2 * dim {
-        return Err(IdentError::NotEnoughData { what: format!("ARX with {dim} parameters per output"), needed: lag + 2 * dim, have: n });
+        return Err(IdentError::NotEnoughData {
+            what: format!("ARX with {dim} parameters per output"),
+            needed: lag + 2 * dim,
+            have: n,
+        });
     }
     let (sy, su) = (rms(&d.y, n, ny), rms(&d.u, n, nu));
     let w = 2.0 * std::f64::consts::PI * dist.sync_hz.unwrap_or(0.0) * d.dt;
@@ -162,8 +174,12 @@ fn regression(d: &IoData, o: ArxOrders, dist: &Disturbances, instrument_lags: us
 fn model_from_theta(theta: &Mat<f64>, o: ArxOrders, ny: usize, nu: usize, sy: &[f64], su: &[f64], dt: f64) -> ArxModel {
     // Scaled: y_s(t) = sum -A'_k y_s(t-k) + sum B'_k u_s(t-k), y_s = Sy^-1 y, u_s = Su^-1 u;
     // so A_k = Sy A'_k Sy^-1 and B_k = Sy B'_k Su^-1, with A'_k[i][j] = Theta[(k-1) ny + j][i].
-    let a = (0..o.p).map(|k| Mat::from_fn(ny, ny, |i, j| sy[i] * theta[(k * ny + j, i)] / sy[j])).collect();
-    let b = (0..o.q).map(|k| Mat::from_fn(ny, nu, |i, j| sy[i] * theta[(ny * o.p + k * nu + j, i)] / su[j])).collect();
+    let a = (0..o.p)
+        .map(|k| Mat::from_fn(ny, ny, |i, j| sy[i] * theta[(k * ny + j, i)] / sy[j]))
+        .collect();
+    let b = (0..o.q)
+        .map(|k| Mat::from_fn(ny, nu, |i, j| sy[i] * theta[(ny * o.p + k * nu + j, i)] / su[j]))
+        .collect();
     ArxModel { orders: o, a, b, dt }
 }
 
@@ -177,16 +193,28 @@ impl ArxModel {
     pub fn fit_with(data: &IoData, orders: ArxOrders, method: Method, dist: &Disturbances) -> Result<Self> {
         if let Some(f) = dist.sync_hz {
             if !(f > 0.0 && f < 0.5 / data.dt) {
-                return Err(IdentError::InvalidParameter { field: "sync_hz".into(), value: f.to_string(), allowed: format!("0 < f < Nyquist {} Hz", 0.5 / data.dt) });
+                return Err(IdentError::InvalidParameter {
+                    field: "sync_hz".into(),
+                    value: f.to_string(),
+                    allowed: format!("0 < f < Nyquist {} Hz", 0.5 / data.dt),
+                });
             }
         }
         let iv_lags = match method {
             Method::InstrumentalVariables { instrument_lags } => {
                 if data.r.is_empty() {
-                    return Err(IdentError::InvalidParameter { field: "method".into(), value: "instrumental variables".into(), allowed: "data with the logged excitation (r columns)".into() });
+                    return Err(IdentError::InvalidParameter {
+                        field: "method".into(),
+                        value: "instrumental variables".into(),
+                        allowed: "data with the logged excitation (r columns)".into(),
+                    });
                 }
                 if instrument_lags < orders.p + orders.q || instrument_lags > 1000 {
-                    return Err(IdentError::InvalidParameter { field: "instrument_lags".into(), value: instrument_lags.to_string(), allowed: format!("p + q = {} ..= 1000", orders.p + orders.q) });
+                    return Err(IdentError::InvalidParameter {
+                        field: "instrument_lags".into(),
+                        value: instrument_lags.to_string(),
+                        allowed: format!("p + q = {} ..= 1000", orders.p + orders.q),
+                    });
                 }
                 instrument_lags
             }
@@ -194,16 +222,24 @@ impl ArxModel {
         };
         let reg = regression(data, orders, dist, iv_lags)?;
         let theta = match method {
-            Method::Batch => match lti::matrix::least_squares("ARX regression", reg.phi.as_ref(), reg.target.as_ref()) {
-                Err(lti::LtiError::Singular { rcond, .. }) => {
-                    return Err(IdentError::RankDeficient { what: format!("ARX regressors, R diagonal ratio {rcond:e} (is the data exciting?)") });
+            Method::Batch => {
+                match lti::matrix::least_squares("ARX regression", reg.phi.as_ref(), reg.target.as_ref()) {
+                    Err(lti::LtiError::Singular { rcond, .. }) => {
+                        return Err(IdentError::RankDeficient {
+                            what: format!("ARX regressors, R diagonal ratio {rcond:e} (is the data exciting?)"),
+                        });
+                    }
+                    other => other?,
                 }
-                other => other?,
-            },
+            }
             Method::InstrumentalVariables { .. } => {
                 // Extended IV: Theta = argmin || Z^T (Y - Phi Theta) ||, a small LS problem.
                 let zt = reg.z.transpose();
-                match lti::matrix::least_squares("IV normal matrix Z^T Phi", (zt * &reg.phi).as_ref(), (zt * &reg.target).as_ref()) {
+                match lti::matrix::least_squares(
+                    "IV normal matrix Z^T Phi",
+                    (zt * &reg.phi).as_ref(),
+                    (zt * &reg.target).as_ref(),
+                ) {
                     Err(lti::LtiError::Singular { rcond, .. }) => {
                         return Err(IdentError::RankDeficient { what: format!("IV matrix Z^T Phi, R diagonal ratio {rcond:e} (is the excitation logged and exciting?)") });
                     }
@@ -221,12 +257,18 @@ impl ArxModel {
                 rls.theta()
             }
         };
-        Ok(model_from_theta(&theta, orders, data.ny, data.nu, &reg.sy, &reg.su, data.dt))
+        Ok(model_from_theta(
+            &theta, orders, data.ny, data.nu, &reg.sy, &reg.su, data.dt,
+        ))
     }
 
     /// Number of outputs.
     pub fn outputs(&self) -> usize {
-        self.a.first().map(|m| m.nrows()).or_else(|| self.b.first().map(|m| m.nrows())).unwrap_or(0)
+        self.a
+            .first()
+            .map(|m| m.nrows())
+            .or_else(|| self.b.first().map(|m| m.nrows()))
+            .unwrap_or(0)
     }
 
     /// Number of inputs.
@@ -261,7 +303,13 @@ impl ArxModel {
             }
         }
         let c = Mat::from_fn(ny, n * ny, |i, j| if i == j { 1.0 } else { 0.0 });
-        Ok(StateSpace::new(a, b, c, Mat::zeros(ny, nu), TimeDomain::Discrete(self.dt))?)
+        Ok(StateSpace::new(
+            a,
+            b,
+            c,
+            Mat::zeros(ny, nu),
+            TimeDomain::Discrete(self.dt),
+        )?)
     }
 }
 
@@ -283,16 +331,32 @@ impl Rls {
     /// covariance `p0 I` (large: little trust in the zero start).
     pub fn new(d: usize, ny: usize, lambda: f64, p0: f64) -> Result<Self> {
         if !(lambda > 0.0 && lambda <= 1.0) {
-            return Err(IdentError::InvalidParameter { field: "forgetting factor".into(), value: lambda.to_string(), allowed: "0 < lambda <= 1".into() });
+            return Err(IdentError::InvalidParameter {
+                field: "forgetting factor".into(),
+                value: lambda.to_string(),
+                allowed: "0 < lambda <= 1".into(),
+            });
         }
         if !(p0 > 0.0 && p0.is_finite()) {
-            return Err(IdentError::InvalidParameter { field: "initial covariance".into(), value: p0.to_string(), allowed: "> 0".into() });
+            return Err(IdentError::InvalidParameter {
+                field: "initial covariance".into(),
+                value: p0.to_string(),
+                allowed: "> 0".into(),
+            });
         }
         let mut p = vec![0.0; d * d];
         for i in 0..d {
             p[i * d + i] = p0;
         }
-        Ok(Rls { p, theta: vec![0.0; d * ny], k: vec![0.0; d], pphi: vec![0.0; d], d, ny, lambda })
+        Ok(Rls {
+            p,
+            theta: vec![0.0; d * ny],
+            k: vec![0.0; d],
+            pphi: vec![0.0; d],
+            d,
+            ny,
+            lambda,
+        })
     }
 
     /// One sample: regressor `phi` (length d), target `y` (length ny); writes the a-priori

@@ -30,22 +30,45 @@ impl IoData {
     /// Checks the shapes.
     pub fn new(dt: f64, nu: usize, ny: usize, u: Vec<f64>, y: Vec<f64>) -> Result<Self> {
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(IdentError::InvalidParameter { field: "sample time".into(), value: dt.to_string(), allowed: "> 0 s".into() });
+            return Err(IdentError::InvalidParameter {
+                field: "sample time".into(),
+                value: dt.to_string(),
+                allowed: "> 0 s".into(),
+            });
         }
         if nu == 0 || ny == 0 {
-            return Err(IdentError::InvalidParameter { field: "signals".into(), value: format!("{nu} inputs, {ny} outputs"), allowed: "at least one of each".into() });
+            return Err(IdentError::InvalidParameter {
+                field: "signals".into(),
+                value: format!("{nu} inputs, {ny} outputs"),
+                allowed: "at least one of each".into(),
+            });
         }
         let n = y.len() / ny;
         if y.len() != n * ny || u.len() != n * nu {
-            return Err(IdentError::DimensionMismatch { what: "input samples vs output samples".into(), expected: n * nu, found: u.len() });
+            return Err(IdentError::DimensionMismatch {
+                what: "input samples vs output samples".into(),
+                expected: n * nu,
+                found: u.len(),
+            });
         }
-        Ok(IoData { dt, nu, ny, u, y, r: Vec::new() })
+        Ok(IoData {
+            dt,
+            nu,
+            ny,
+            u,
+            y,
+            r: Vec::new(),
+        })
     }
 
     /// Adds the logged excitation (same layout as `u`).
     pub fn with_excitation(mut self, r: Vec<f64>) -> Result<Self> {
         if r.len() != self.u.len() {
-            return Err(IdentError::DimensionMismatch { what: "excitation samples vs input samples".into(), expected: self.u.len(), found: r.len() });
+            return Err(IdentError::DimensionMismatch {
+                what: "excitation samples vs input samples".into(),
+                expected: self.u.len(),
+                found: r.len(),
+            });
         }
         self.r = r;
         Ok(self)
@@ -65,8 +88,19 @@ impl IoData {
     pub fn slice(&self, from: usize, to: usize) -> IoData {
         let to = to.min(self.len());
         let from = from.min(to);
-        let r = if self.r.is_empty() { Vec::new() } else { self.r[from * self.nu..to * self.nu].to_vec() };
-        IoData { dt: self.dt, nu: self.nu, ny: self.ny, u: self.u[from * self.nu..to * self.nu].to_vec(), y: self.y[from * self.ny..to * self.ny].to_vec(), r }
+        let r = if self.r.is_empty() {
+            Vec::new()
+        } else {
+            self.r[from * self.nu..to * self.nu].to_vec()
+        };
+        IoData {
+            dt: self.dt,
+            nu: self.nu,
+            ny: self.ny,
+            u: self.u[from * self.nu..to * self.nu].to_vec(),
+            y: self.y[from * self.ny..to * self.ny].to_vec(),
+            r,
+        }
     }
 }
 
@@ -84,7 +118,14 @@ pub struct Columns {
 }
 
 fn numbered(header: &[String], prefix: char) -> Vec<String> {
-    let mut v: Vec<(usize, String)> = header.iter().filter_map(|h| h.strip_prefix(prefix).and_then(|k| k.parse::<usize>().ok()).map(|k| (k, h.clone()))).collect();
+    let mut v: Vec<(usize, String)> = header
+        .iter()
+        .filter_map(|h| {
+            h.strip_prefix(prefix)
+                .and_then(|k| k.parse::<usize>().ok())
+                .map(|k| (k, h.clone()))
+        })
+        .collect();
     v.sort();
     v.into_iter().map(|x| x.1).collect()
 }
@@ -92,14 +133,29 @@ fn numbered(header: &[String], prefix: char) -> Vec<String> {
 /// The header (line number, names) and the data lines of a CSV text (`#` comments and
 /// blank lines skipped).
 fn header_and_lines(text: &str) -> Result<(usize, Vec<String>, Vec<(usize, &str)>)> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) = lines.next().ok_or(IdentError::Csv { line: 1, column: "-".into(), reason: "no header line".into() })?;
-    Ok((hline + 1, header.split(',').map(|s| s.trim().to_string()).collect(), lines.map(|(i, l)| (i + 1, l)).collect()))
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (hline, header) = lines.next().ok_or(IdentError::Csv {
+        line: 1,
+        column: "-".into(),
+        reason: "no header line".into(),
+    })?;
+    Ok((
+        hline + 1,
+        header.split(',').map(|s| s.trim().to_string()).collect(),
+        lines.map(|(i, l)| (i + 1, l)).collect(),
+    ))
 }
 
 /// The index of column `name`, or a typed error naming it.
 fn find(header: &[String], hline: usize, name: &str) -> Result<usize> {
-    header.iter().position(|h| h == name).ok_or_else(|| IdentError::Csv { line: hline, column: name.into(), reason: format!("missing column (header has {})", header.join(",")) })
+    header.iter().position(|h| h == name).ok_or_else(|| IdentError::Csv {
+        line: hline,
+        column: name.into(),
+        reason: format!("missing column (header has {})", header.join(",")),
+    })
 }
 
 /// The values of columns `idx` of every data line (one vector per index) and the lines'
@@ -110,12 +166,24 @@ fn read_rows(header: &[String], lines: &[(usize, &str)], idx: &[usize]) -> Resul
     for &(ln, line) in lines {
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if cells.len() != header.len() {
-            return Err(IdentError::Csv { line: ln, column: "-".into(), reason: format!("{} cells, the header has {}", cells.len(), header.len()) });
+            return Err(IdentError::Csv {
+                line: ln,
+                column: "-".into(),
+                reason: format!("{} cells, the header has {}", cells.len(), header.len()),
+            });
         }
         for (c, &j) in idx.iter().enumerate() {
-            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv { line: ln, column: header[j].clone(), reason: format!("not a number: {:?}", cells[j]) })?;
+            let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv {
+                line: ln,
+                column: header[j].clone(),
+                reason: format!("not a number: {:?}", cells[j]),
+            })?;
             if !v.is_finite() {
-                return Err(IdentError::Csv { line: ln, column: header[j].clone(), reason: format!("non-finite value {v}") });
+                return Err(IdentError::Csv {
+                    line: ln,
+                    column: header[j].clone(),
+                    reason: format!("non-finite value {v}"),
+                });
             }
             cols[c].push(v);
         }
@@ -133,12 +201,28 @@ fn interleave(cols: &[Vec<f64>]) -> Vec<f64> {
 /// Parses CSV text into [`IoData`].
 pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
     let (hline, header, lines) = header_and_lines(text)?;
-    let inputs = if cols.inputs.is_empty() { numbered(&header, 'u') } else { cols.inputs.clone() };
-    let outputs = if cols.outputs.is_empty() { numbered(&header, 'y') } else { cols.outputs.clone() };
+    let inputs = if cols.inputs.is_empty() {
+        numbered(&header, 'u')
+    } else {
+        cols.inputs.clone()
+    };
+    let outputs = if cols.outputs.is_empty() {
+        numbered(&header, 'y')
+    } else {
+        cols.outputs.clone()
+    };
     if inputs.is_empty() || outputs.is_empty() {
-        return Err(IdentError::Csv { line: hline, column: "u1 / y1".into(), reason: "no input or output columns (name them, or use u1.., y1..)".into() });
+        return Err(IdentError::Csv {
+            line: hline,
+            column: "u1 / y1".into(),
+            reason: "no input or output columns (name them, or use u1.., y1..)".into(),
+        });
     }
-    let exc = if cols.excitation.is_empty() { numbered(&header, 'r') } else { cols.excitation.clone() };
+    let exc = if cols.excitation.is_empty() {
+        numbered(&header, 'r')
+    } else {
+        cols.excitation.clone()
+    };
     let exc = if exc.len() == inputs.len() { exc } else { Vec::new() };
     let mut idx = vec![find(&header, hline, cols.time.as_deref().unwrap_or("t"))?];
     for name in inputs.iter().chain(&outputs).chain(&exc) {
@@ -151,7 +235,11 @@ pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
     let y = interleave(&values[1 + nu..1 + nu + ny]);
     let r = interleave(&values[1 + nu + ny..]);
     if t.len() < 2 {
-        return Err(IdentError::NotEnoughData { what: "CSV data rows".into(), needed: 2, have: t.len() });
+        return Err(IdentError::NotEnoughData {
+            what: "CSV data rows".into(),
+            needed: 2,
+            have: t.len(),
+        });
     }
     // Mean step, snapped to a multiple of 1e-12 s (printed times carry rounding).
     let dt = ((t[t.len() - 1].1 - t[0].1) / (t.len() - 1) as f64 * 1e12).round() / 1e12;
@@ -159,11 +247,19 @@ pub fn parse_csv(text: &str, cols: &Columns) -> Result<IoData> {
         let step = w[1].1 - w[0].1;
         if (step - dt).abs() > 1e-3 * dt.abs() {
             // 0.1%: logs print t with a few digits (the rig: 7 decimals, 5e-8 s of rounding).
-            return Err(IdentError::Csv { line: w[1].0, column: header[idx[0]].clone(), reason: format!("non-uniform sample time: step {step:e} s, mean {dt:e} s") });
+            return Err(IdentError::Csv {
+                line: w[1].0,
+                column: header[idx[0]].clone(),
+                reason: format!("non-uniform sample time: step {step:e} s, mean {dt:e} s"),
+            });
         }
     }
     let d = IoData::new(dt, nu, ny, u, y)?;
-    if exc.is_empty() { Ok(d) } else { d.with_excitation(r) }
+    if exc.is_empty() {
+        Ok(d)
+    } else {
+        d.with_excitation(r)
+    }
 }
 
 /// Reads the named columns of a CSV text with a header (`#` comment lines skipped) into one

@@ -75,7 +75,18 @@ pub struct IdentOptions {
 
 impl Default for IdentOptions {
     fn default() -> Self {
-        IdentOptions { orders: ArxOrders { p: 12, q: 12 }, method: Method::Batch, order: 8, disturbances: Disturbances { offset: true, sync_hz: None }, decimation: 5, reduction: ModelReduction::default(), max_delay: 5 }
+        IdentOptions {
+            orders: ArxOrders { p: 12, q: 12 },
+            method: Method::Batch,
+            order: 8,
+            disturbances: Disturbances {
+                offset: true,
+                sync_hz: None,
+            },
+            decimation: 5,
+            reduction: ModelReduction::default(),
+            max_delay: 5,
+        }
     }
 }
 
@@ -102,15 +113,27 @@ pub struct Identified {
 /// The plant between the filtered signals is the plant between the raw ones.
 pub fn lowpass(data: &IoData, fc_hz: f64, factor: usize) -> Result<IoData> {
     if factor == 0 || factor > 1000 {
-        return Err(IdentError::InvalidParameter { field: "decimation".into(), value: factor.to_string(), allowed: "1..=1000".into() });
+        return Err(IdentError::InvalidParameter {
+            field: "decimation".into(),
+            value: factor.to_string(),
+            allowed: "1..=1000".into(),
+        });
     }
     if !(fc_hz > 0.0 && fc_hz < 0.5 / data.dt) {
-        return Err(IdentError::InvalidParameter { field: "low-pass cut-off".into(), value: fc_hz.to_string(), allowed: format!("0 < fc < {} Hz", 0.5 / data.dt) });
+        return Err(IdentError::InvalidParameter {
+            field: "low-pass cut-off".into(),
+            value: fc_hz.to_string(),
+            allowed: format!("0 < fc < {} Hz", 0.5 / data.dt),
+        });
     }
     let wc = 2.0 * std::f64::consts::PI * fc_hz;
     let s1 = lti::weights::second_order_lowpass(1.0, wc, 0.382_683_432_365_089_8)?;
     let s2 = lti::weights::second_order_lowpass(1.0, wc, 0.923_879_532_511_286_7)?;
-    let lp = lti::discretize::c2d(&lti::connect::series(&s1, &s2)?, data.dt, lti::discretize::Discretization::Zoh)?;
+    let lp = lti::discretize::c2d(
+        &lti::connect::series(&s1, &s2)?,
+        data.dt,
+        lti::discretize::Discretization::Zoh,
+    )?;
     let n = data.len() / factor;
     let filt = |v: &[f64], ch: usize| -> Result<Vec<f64>> {
         let mut out = vec![0.0; n * ch];
@@ -123,9 +146,19 @@ pub fn lowpass(data: &IoData, fc_hz: f64, factor: usize) -> Result<IoData> {
         }
         Ok(out)
     };
-    let out = IoData::new(data.dt * factor as f64, data.nu, data.ny, filt(&data.u, data.nu)?, filt(&data.y, data.ny)?)?;
+    let out = IoData::new(
+        data.dt * factor as f64,
+        data.nu,
+        data.ny,
+        filt(&data.u, data.nu)?,
+        filt(&data.y, data.ny)?,
+    )?;
     // The logged excitation (the instruments) goes through the same filter.
-    if data.r.is_empty() { Ok(out) } else { out.with_excitation(filt(&data.r, data.nu)?) }
+    if data.r.is_empty() {
+        Ok(out)
+    } else {
+        out.with_excitation(filt(&data.r, data.nu)?)
+    }
 }
 
 /// The identified model's poles in the s-plane (the seed quotes its Eq. 2.22 eigenvalues
@@ -138,23 +171,42 @@ pub fn continuous_poles(id: &Identified) -> Result<Vec<Complex64>> {
 
 /// Identifies a reduced model from data.
 pub fn identify(data: &IoData, opt: &IdentOptions) -> Result<Identified> {
-    let low = if opt.decimation == 1 { data.clone() } else { lowpass(data, 0.4 / (data.dt * opt.decimation as f64), opt.decimation)? };
+    let low = if opt.decimation == 1 {
+        data.clone()
+    } else {
+        lowpass(data, 0.4 / (data.dt * opt.decimation as f64), opt.decimation)?
+    };
     let arx = ArxModel::fit_with(&low, opt.orders, opt.method, &opt.disturbances)?;
     let full = arx.to_state_space()?;
     if opt.order == 0 || opt.order > full.order() {
-        return Err(IdentError::InvalidParameter { field: "order".into(), value: opt.order.to_string(), allowed: format!("1..={} (the ARX realisation's order)", full.order()) });
+        return Err(IdentError::InvalidParameter {
+            field: "order".into(),
+            value: opt.order.to_string(),
+            allowed: format!("1..={} (the ARX realisation's order)", full.order()),
+        });
     }
     if opt.max_delay > 1000 {
-        return Err(IdentError::InvalidParameter { field: "max_delay".into(), value: opt.max_delay.to_string(), allowed: "0..=1000 samples".into() });
+        return Err(IdentError::InvalidParameter {
+            field: "max_delay".into(),
+            value: opt.max_delay.to_string(),
+            allowed: "0..=1000 samples".into(),
+        });
     }
     let order_error = |e: lti::LtiError| match e {
-        lti::LtiError::InvalidArgument { allowed, .. } => IdentError::InvalidParameter { field: "order".into(), value: opt.order.to_string(), allowed },
+        lti::LtiError::InvalidArgument { allowed, .. } => IdentError::InvalidParameter {
+            field: "order".into(),
+            value: opt.order.to_string(),
+            allowed,
+        },
         other => IdentError::Lti(other),
     };
     let (low_order, hankel_singular_values) = match opt.reduction {
         ModelReduction::LowFrequencyModes => {
             let hsv = lti::balred::hankel_singular_values(&lti::balred::stable_unstable_split(&full)?.1)?;
-            (lti::balred::modal_truncation(&full, opt.order).map_err(order_error)?, hsv)
+            (
+                lti::balred::modal_truncation(&full, opt.order).map_err(order_error)?,
+                hsv,
+            )
         }
         ModelReduction::Balanced => {
             let bt = lti::balred::balanced_truncation_unstable(&full, opt.order).map_err(order_error)?;
@@ -165,7 +217,14 @@ pub fn identify(data: &IoData, opt: &IdentOptions) -> Result<Identified> {
     let sampled = lti::discretize::c2d(&continuous, data.dt, lti::discretize::Discretization::Zoh)?;
     let input_delay_samples = estimate_delay(data, &sampled, opt)?;
     let reduced = lti::discretize::input_delay(&sampled, input_delay_samples)?;
-    Ok(Identified { arx, full, continuous, reduced, input_delay_samples, hankel_singular_values })
+    Ok(Identified {
+        arx,
+        full,
+        continuous,
+        reduced,
+        input_delay_samples,
+        hankel_singular_values,
+    })
 }
 
 /// Horizon of the k-step prediction that selects the input delay (the seed's shorter
@@ -181,7 +240,10 @@ fn estimate_delay(data: &IoData, sampled: &StateSpace, opt: &IdentOptions) -> Re
         return Ok(0);
     }
     let band = lowpass(data, 0.2 / (data.dt * opt.decimation as f64), 1)?;
-    let noise = PredictorNoise { offset: opt.disturbances.offset, ..PredictorNoise::for_data(&band, opt.disturbances.sync_hz) };
+    let noise = PredictorNoise {
+        offset: opt.disturbances.offset,
+        ..PredictorNoise::for_data(&band, opt.disturbances.sync_hz)
+    };
     let mut best = (f64::INFINITY, 0);
     for d in 0..=opt.max_delay {
         let fit = predict(&lti::discretize::input_delay(sampled, d)?, &band, DELAY_HORIZON, &noise)?.nrmse;

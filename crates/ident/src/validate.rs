@@ -41,12 +41,22 @@ impl PredictorNoise {
     /// and 1x oscillators at `sync_hz` if given.
     pub fn for_data(data: &IoData, sync_hz: Option<f64>) -> Self {
         let var = data.u.iter().map(|v| v * v).sum::<f64>() / data.u.len().max(1) as f64;
-        PredictorNoise { input_variance: var, sensor_variance: 1e-14, offset: true, sync_hz }
+        PredictorNoise {
+            input_variance: var,
+            sensor_variance: 1e-14,
+            offset: true,
+            sync_hz,
+        }
     }
 
     /// White input-like noise and sensor noise only, no disturbance states.
     pub fn white(input_variance: f64, sensor_variance: f64) -> Self {
-        PredictorNoise { input_variance, sensor_variance, offset: false, sync_hz: None }
+        PredictorNoise {
+            input_variance,
+            sensor_variance,
+            offset: false,
+            sync_hz: None,
+        }
     }
 }
 
@@ -119,7 +129,11 @@ pub struct Prediction {
 /// the sensor noise of `noise`.
 fn predictor_gain(sys: &StateSpace, q: Mat<f64>, noise: &PredictorNoise) -> Result<Mat<f64>> {
     if !(noise.input_variance >= 0.0 && noise.sensor_variance > 0.0) {
-        return Err(IdentError::InvalidParameter { field: "predictor noise".into(), value: format!("{noise:?}"), allowed: "input variance >= 0, sensor variance > 0".into() });
+        return Err(IdentError::InvalidParameter {
+            field: "predictor noise".into(),
+            value: format!("{noise:?}"),
+            allowed: "input variance >= 0, sensor variance > 0".into(),
+        });
     }
     let (a, c) = (sys.a(), sys.c());
     let n = sys.order();
@@ -133,7 +147,13 @@ fn predictor_gain(sys: &StateSpace, q: Mat<f64>, noise: &PredictorNoise) -> Resu
     let sol = lti::riccati::dare(a.transpose(), c.transpose(), q.as_ref(), r.as_ref())?;
     let p = &sol.x;
     let s = c * p * c.transpose() + &r;
-    let l = lti::matrix::solve("innovation covariance", s.transpose(), (a * p * c.transpose()).transpose())?.transpose().to_owned();
+    let l = lti::matrix::solve(
+        "innovation covariance",
+        s.transpose(),
+        (a * p * c.transpose()).transpose(),
+    )?
+    .transpose()
+    .to_owned();
     Ok(l)
 }
 
@@ -145,9 +165,17 @@ pub fn nrmse(data: &IoData, from: usize, pred: &[f64]) -> Vec<f64> {
         .map(|i| {
             let m: Vec<f64> = meas.iter().skip(i).step_by(ny).copied().collect();
             let mean = m.iter().sum::<f64>() / m.len().max(1) as f64;
-            let num: f64 = m.iter().zip(pred.iter().skip(i).step_by(ny)).map(|(a, b)| (a - b) * (a - b)).sum();
+            let num: f64 = m
+                .iter()
+                .zip(pred.iter().skip(i).step_by(ny))
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum();
             let den: f64 = m.iter().map(|a| (a - mean) * (a - mean)).sum();
-            if den > 0.0 { (num / den).sqrt() } else { f64::INFINITY }
+            if den > 0.0 {
+                (num / den).sqrt()
+            } else {
+                f64::INFINITY
+            }
         })
         .collect()
 }
@@ -155,26 +183,50 @@ pub fn nrmse(data: &IoData, from: usize, pred: &[f64]) -> Vec<f64> {
 /// k-step-ahead prediction of `data` by the discrete model `sys` (k >= 1).
 pub fn predict(sys: &StateSpace, data: &IoData, k: usize, noise: &PredictorNoise) -> Result<Prediction> {
     if sys.domain().is_continuous() {
-        return Err(IdentError::InvalidParameter { field: "model".into(), value: "continuous".into(), allowed: "a discrete model (discretise it at the data's sample time)".into() });
+        return Err(IdentError::InvalidParameter {
+            field: "model".into(),
+            value: "continuous".into(),
+            allowed: "a discrete model (discretise it at the data's sample time)".into(),
+        });
     }
     if let Some(ts) = sys.domain().sample_time() {
         if (ts - data.dt).abs() > 1e-6 * data.dt {
-            return Err(IdentError::InvalidParameter { field: "model sample time".into(), value: ts.to_string(), allowed: format!("the data's {} s", data.dt) });
+            return Err(IdentError::InvalidParameter {
+                field: "model sample time".into(),
+                value: ts.to_string(),
+                allowed: format!("the data's {} s", data.dt),
+            });
         }
     }
     if sys.inputs() != data.nu || sys.outputs() != data.ny {
-        return Err(IdentError::DimensionMismatch { what: "model inputs x outputs vs data".into(), expected: data.nu * 1000 + data.ny, found: sys.inputs() * 1000 + sys.outputs() });
+        return Err(IdentError::DimensionMismatch {
+            what: "model inputs x outputs vs data".into(),
+            expected: data.nu * 1000 + data.ny,
+            found: sys.inputs() * 1000 + sys.outputs(),
+        });
     }
     if k == 0 || k > 10_000 {
-        return Err(IdentError::InvalidParameter { field: "k".into(), value: k.to_string(), allowed: "1..=10000".into() });
+        return Err(IdentError::InvalidParameter {
+            field: "k".into(),
+            value: k.to_string(),
+            allowed: "1..=10000".into(),
+        });
     }
     let (nu, ny, len) = (data.nu, data.ny, data.len());
     if len <= k + 1 {
-        return Err(IdentError::NotEnoughData { what: format!("{k}-step prediction"), needed: k + 2, have: len });
+        return Err(IdentError::NotEnoughData {
+            what: format!("{k}-step prediction"),
+            needed: k + 2,
+            have: len,
+        });
     }
     if let Some(f) = noise.sync_hz {
         if !(f > 0.0 && f < 0.5 / data.dt) {
-            return Err(IdentError::InvalidParameter { field: "sync_hz".into(), value: f.to_string(), allowed: format!("0 < f < {} Hz", 0.5 / data.dt) });
+            return Err(IdentError::InvalidParameter {
+                field: "sync_hz".into(),
+                value: f.to_string(),
+                allowed: format!("0 < f < {} Hz", 0.5 / data.dt),
+            });
         }
     }
     let (aug, q) = augment(sys, noise)?;
@@ -188,9 +240,16 @@ pub fn predict(sys: &StateSpace, data: &IoData, k: usize, noise: &PredictorNoise
     for t in 0..len {
         let (u, y) = (&data.u[t * nu..(t + 1) * nu], &data.y[t * ny..(t + 1) * ny]);
         for i in 0..ny {
-            innov[i] = y[i] - (0..n).map(|j| c[(i, j)] * x[j]).sum::<f64>() - (0..nu).map(|j| d[(i, j)] * u[j]).sum::<f64>();
+            innov[i] =
+                y[i] - (0..n).map(|j| c[(i, j)] * x[j]).sum::<f64>() - (0..nu).map(|j| d[(i, j)] * u[j]).sum::<f64>();
         }
-        let next: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>() + (0..nu).map(|j| b[(i, j)] * u[j]).sum::<f64>() + (0..ny).map(|j| l[(i, j)] * innov[j]).sum::<f64>()).collect();
+        let next: Vec<f64> = (0..n)
+            .map(|i| {
+                (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>()
+                    + (0..nu).map(|j| b[(i, j)] * u[j]).sum::<f64>()
+                    + (0..ny).map(|j| l[(i, j)] * innov[j]).sum::<f64>()
+            })
+            .collect();
         x = next;
         xs[(t + 1) * n..(t + 2) * n].copy_from_slice(&x);
     }
@@ -214,5 +273,10 @@ pub fn predict(sys: &StateSpace, data: &IoData, k: usize, noise: &PredictorNoise
         }
     }
     let fit = nrmse(data, from, &out);
-    Ok(Prediction { k, from, y: out, nrmse: fit })
+    Ok(Prediction {
+        k,
+        from,
+        y: out,
+        nrmse: fit,
+    })
 }

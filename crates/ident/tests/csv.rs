@@ -14,7 +14,11 @@ fn rig_log_and_named_columns() {
     assert!((d.dt - 1e-4).abs() < 1e-12);
     assert_eq!(d.u, vec![1.0, 2.0, 5.0, 6.0, 9.0, 10.0]);
     assert_eq!(d.r, vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
-    let cols = Columns { inputs: vec!["u2".into()], outputs: vec!["y1".into(), "y2".into()], ..Columns::default() };
+    let cols = Columns {
+        inputs: vec!["u2".into()],
+        outputs: vec!["y1".into(), "y2".into()],
+        ..Columns::default()
+    };
     let d = parse_csv(LOG, &cols).unwrap();
     assert_eq!((d.nu, d.ny), (1, 2));
     assert_eq!(d.u, vec![2.0, 6.0, 10.0]);
@@ -29,8 +33,17 @@ fn csv_err(text: &str) -> (usize, String, String) {
 
 #[test]
 fn errors_name_line_and_column() {
-    let missing = parse_csv("t,u1,y1\n0,1,2\n0.1,1,2\n", &Columns { inputs: vec!["u7".into()], ..Columns::default() });
-    assert!(matches!(missing, Err(IdentError::Csv { line: 1, ref column, .. }) if column == "u7"), "{missing:?}");
+    let missing = parse_csv(
+        "t,u1,y1\n0,1,2\n0.1,1,2\n",
+        &Columns {
+            inputs: vec!["u7".into()],
+            ..Columns::default()
+        },
+    );
+    assert!(
+        matches!(missing, Err(IdentError::Csv { line: 1, ref column, .. }) if column == "u7"),
+        "{missing:?}"
+    );
     let (line, col, _) = csv_err("t,u1,y1\n0,1,2\n0.1,abc,2\n");
     assert_eq!((line, col.as_str()), (3, "u1"));
     let (line, col, reason) = csv_err("t,u1,y1\n0,1,2\n0.1,1,NaN\n");

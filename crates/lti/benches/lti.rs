@@ -34,7 +34,9 @@ fn hinf(c: &mut Criterion) {
     for n in [20usize, 100, 400] {
         let mut rng = Rng::new(n as u64 * 13 + 5);
         let s = stable(&mut rng, n, 4, 4);
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| lti::norms::hinf_norm(&s).unwrap()));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| lti::norms::hinf_norm(&s).unwrap())
+        });
     }
     g.finish();
 }
@@ -48,7 +50,9 @@ fn lsim(c: &mut Criterion) {
     let steps = 100_000;
     let u: Vec<f64> = (0..steps * 4).map(|k| ((k as f64) * 1e-3).sin()).collect();
     g.throughput(criterion::Throughput::Elements(steps as u64));
-    g.bench_function("28_states_1e5_steps", |b| b.iter(|| lti::sim::lsim_discrete(&d, &u, None).unwrap()));
+    g.bench_function("28_states_1e5_steps", |b| {
+        b.iter(|| lti::sim::lsim_discrete(&d, &u, None).unwrap())
+    });
     g.finish();
 }
 

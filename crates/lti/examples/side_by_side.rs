@@ -13,7 +13,9 @@ fn main() {
         let steps = 100_000;
         let u: Vec<f64> = (0..steps * 4).map(|k| ((k as f64) * 1e-3).sin()).collect();
         let t = Instant::now();
-        for _ in 0..5 { let _ = lti::sim::lsim_discrete(&d, &u, None).unwrap(); }
+        for _ in 0..5 {
+            let _ = lti::sim::lsim_discrete(&d, &u, None).unwrap();
+        }
         let dt = t.elapsed().as_secs_f64() / 5.0;
         println!("lsim 28 states: {:.3e} steps/s", steps as f64 / dt);
     }
@@ -23,18 +25,26 @@ fn main() {
         let rr = lti::Mat::<f64>::identity(4, 4);
         let reps = if n > 200 { 2 } else { 20 };
         let t = Instant::now();
-        for _ in 0..reps { let _ = lti::norms::hinf_norm(&s).unwrap(); }
+        for _ in 0..reps {
+            let _ = lti::norms::hinf_norm(&s).unwrap();
+        }
         let th = t.elapsed() / reps;
         let t = Instant::now();
-        for _ in 0..reps { let _ = lti::riccati::care(s.a().as_ref(), s.b().as_ref(), q.as_ref(), rr.as_ref()).unwrap(); }
+        for _ in 0..reps {
+            let _ = lti::riccati::care(s.a().as_ref(), s.b().as_ref(), q.as_ref(), rr.as_ref()).unwrap();
+        }
         let tc = t.elapsed() / reps;
         let h = lti::matrix::block_diag(&[s.a().as_ref(), s.a().as_ref()]);
         let t = Instant::now();
-        for _ in 0..reps { let _ = lti::lapack::ordered_schur(h.as_ref(), |z| z.re < 0.0).unwrap(); }
+        for _ in 0..reps {
+            let _ = lti::lapack::ordered_schur(h.as_ref(), |z| z.re < 0.0).unwrap();
+        }
         let ts = t.elapsed() / reps;
         let mut ev = lti::freq::FrequencyEvaluator::new(&s).unwrap();
         let t = Instant::now();
-        for k in 0..1000 { let _ = ev.sigma_max(k as f64).unwrap(); }
+        for k in 0..1000 {
+            let _ = ev.sigma_max(k as f64).unwrap();
+        }
         let tf = t.elapsed() / 1000;
         println!("n={n}: hinf {th:?}, care {tc:?}, schur(2n) {ts:?}, sigma_max {tf:?}");
     }

@@ -39,8 +39,15 @@ pub fn is_stable(sys: &StateSpace) -> Result<bool> {
 pub fn require_stable(sys: &StateSpace, what: &str) -> Result<()> {
     if !is_stable(sys)? {
         let m = spectral_abscissa(sys)?.unwrap_or(0.0);
-        let detail = if sys.domain().is_continuous() { format!("real part {m:.6e} >= 0") } else { format!("modulus {m:.6} >= 1") };
-        return Err(LtiError::NotStable { what: what.to_string(), detail });
+        let detail = if sys.domain().is_continuous() {
+            format!("real part {m:.6e} >= 0")
+        } else {
+            format!("modulus {m:.6} >= 1")
+        };
+        return Err(LtiError::NotStable {
+            what: what.to_string(),
+            detail,
+        });
     }
     Ok(())
 }
@@ -67,14 +74,16 @@ pub fn controllable_staircase(a: &Mat<f64>, b: &Mat<f64>, tol: f64) -> Result<St
     let mut nc = 0;
     while nc < n {
         let rest = n - nc;
-        let svd = blk.as_ref().svd().map_err(|_| LtiError::Decomposition { what: "staircase SVD".into() })?;
+        let svd = blk.as_ref().svd().map_err(|_| LtiError::Decomposition {
+            what: "staircase SVD".into(),
+        })?;
         let s = svd.S().column_vector();
         let r = (0..s.nrows()).filter(|&i| s[i] > tol * scale).count();
         if r == 0 {
             break;
         }
         let u = svd.U().to_owned(); // rest x rest
-        // Apply the rotation diag(I_nc, U) as a similarity.
+                                    // Apply the rotation diag(I_nc, U) as a similarity.
         let rows = at.as_ref().subrows(nc, rest).to_owned();
         at.as_mut().subrows_mut(nc, rest).copy_from(u.transpose() * &rows);
         let cols = at.as_ref().subcols(nc, rest).to_owned();
@@ -111,7 +120,13 @@ pub fn minimal_realization(sys: &StateSpace, tol: f64) -> Result<StateSpace> {
     let c = sys.c() * zc;
     let so = controllable_staircase(&a.transpose().to_owned(), &c.transpose().to_owned(), tol)?;
     let zo = so.z.as_ref().subcols(0, so.dim);
-    StateSpace::new(zo.transpose() * &a * zo, zo.transpose() * &b, &c * zo, sys.d().clone(), sys.domain())
+    StateSpace::new(
+        zo.transpose() * &a * zo,
+        zo.transpose() * &b,
+        &c * zo,
+        sys.d().clone(),
+        sys.domain(),
+    )
 }
 
 /// Invariant (transmission) zeros: finite generalized eigenvalues of the Rosenbrock pencil

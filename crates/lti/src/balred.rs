@@ -45,7 +45,12 @@ pub fn hankel_singular_values(sys: &StateSpace) -> Result<Vec<f64>> {
 fn gram_factor(x: &Mat<f64>) -> Result<Mat<f64>> {
     // Symmetric eigen-factorisation; tiny negative eigenvalues from rounding are clipped.
     let n = x.nrows();
-    let e = x.as_ref().self_adjoint_eigen(Side::Lower).map_err(|_| LtiError::Decomposition { what: "Gramian eigendecomposition".into() })?;
+    let e = x
+        .as_ref()
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| LtiError::Decomposition {
+            what: "Gramian eigendecomposition".into(),
+        })?;
     let (u, s) = (e.U(), e.S().column_vector());
     Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
 }
@@ -55,13 +60,21 @@ fn balance(sys: &StateSpace) -> Result<(Mat<f64>, Vec<f64>, Mat<f64>)> {
     require_stable(sys, "balanced truncation")?;
     let (a, b, c) = (sys.a(), sys.b(), sys.c());
     let (p, q) = match sys.domain() {
-        TimeDomain::Continuous => (lyap(a.as_ref(), (b * b.transpose()).as_ref())?.x, lyap(a.transpose(), (c.transpose() * c).as_ref())?.x),
-        TimeDomain::Discrete(_) => (dlyap(a.as_ref(), (b * b.transpose()).as_ref())?.x, dlyap(a.transpose(), (c.transpose() * c).as_ref())?.x),
+        TimeDomain::Continuous => (
+            lyap(a.as_ref(), (b * b.transpose()).as_ref())?.x,
+            lyap(a.transpose(), (c.transpose() * c).as_ref())?.x,
+        ),
+        TimeDomain::Discrete(_) => (
+            dlyap(a.as_ref(), (b * b.transpose()).as_ref())?.x,
+            dlyap(a.transpose(), (c.transpose() * c).as_ref())?.x,
+        ),
     };
     let lc = gram_factor(&p)?;
     let lo = gram_factor(&q)?;
     let m = lo.transpose() * &lc;
-    let svd = m.as_ref().svd().map_err(|_| LtiError::Decomposition { what: "balancing SVD".into() })?;
+    let svd = m.as_ref().svd().map_err(|_| LtiError::Decomposition {
+        what: "balancing SVD".into(),
+    })?;
     let s: Vec<f64> = (0..sys.order()).map(|i| svd.S().column_vector()[i]).collect();
     Ok((lc * svd.V(), s, svd.U().transpose() * lo.transpose()))
 }
@@ -92,7 +105,11 @@ pub fn balanced_reduction(sys: &StateSpace, order: usize, method: Reduction) -> 
     let smax = s.first().copied().unwrap_or(0.0);
     let nonzero = s.iter().filter(|&&x| x > 1e-14 * smax).count();
     if order > nonzero {
-        return Err(LtiError::invalid("reduced order", order, format!("at most the number of nonzero Hankel singular values ({nonzero})")));
+        return Err(LtiError::invalid(
+            "reduced order",
+            order,
+            format!("at most the number of nonzero Hankel singular values ({nonzero})"),
+        ));
     }
     // The balanced realisation of the minimal part (the zero-HSV states are removed exactly).
     let kept = match method {
@@ -109,13 +126,24 @@ pub fn balanced_reduction(sys: &StateSpace, order: usize, method: Reduction) -> 
         singular_perturbation(&a, &b, &c, sys.d(), order, sys.domain())?
     };
     let error_bound = 2.0 * s[order..].iter().sum::<f64>();
-    Ok(BalancedTruncation { reduced, hankel_singular_values: s, error_bound })
+    Ok(BalancedTruncation {
+        reduced,
+        hankel_singular_values: s,
+        error_bound,
+    })
 }
 
 /// Residualises states `order..` of `(a, b, c, d)`: Liu & Anderson 1989, Eq. (2.4)
 /// (continuous: `Ar = A11 - A12 A22^-1 A21`, ...) and its discrete form (`A22 - I` in place
 /// of `A22`, signs as for `x2 = (I - A22)^-1 (A21 x1 + B2 u)`).
-fn singular_perturbation(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>, order: usize, domain: TimeDomain) -> Result<StateSpace> {
+fn singular_perturbation(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    c: &Mat<f64>,
+    d: &Mat<f64>,
+    order: usize,
+    domain: TimeDomain,
+) -> Result<StateSpace> {
     let n = a.nrows();
     let r = n - order;
     let a11 = a.as_ref().submatrix(0, 0, order, order);
@@ -133,7 +161,13 @@ fn singular_perturbation(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>,
     let rhs = crate::matrix::stack_cols(a21, b2);
     let x2 = crate::matrix::solve("A22 of the residualised states", a22.as_ref(), rhs.as_ref())? * faer::Scale(-1.0);
     let (x2a, x2b) = (x2.as_ref().subcols(0, order), x2.as_ref().subcols(order, b.ncols()));
-    StateSpace::new(a11.to_owned() + a12 * x2a, b1.to_owned() + a12 * x2b, c1.to_owned() + c2 * x2a, d + c2 * x2b, domain)
+    StateSpace::new(
+        a11.to_owned() + a12 * x2a,
+        b1.to_owned() + a12 * x2b,
+        c1.to_owned() + c2 * x2a,
+        d + c2 * x2b,
+        domain,
+    )
 }
 
 /// Additive stable/unstable decomposition `G = G_u + G_s` (`G_u`: poles with `Re s >= 0`,
@@ -154,7 +188,14 @@ pub fn spectral_split(sys: &StateSpace, select: impl Fn(crate::Complex64) -> boo
     let t22 = t.as_ref().submatrix(nu, nu, n - nu, n - nu);
     let t12 = t.as_ref().submatrix(0, nu, nu, n - nu);
     // T11 X - X T22 = -T12 makes [[I, X], [0, I]] block-diagonalise T.
-    let x = crate::lapack::sylvester_quasi_triangular(t11, false, t22, false, -1, (t12.to_owned() * faer::Scale(-1.0)).as_ref())?;
+    let x = crate::lapack::sylvester_quasi_triangular(
+        t11,
+        false,
+        t22,
+        false,
+        -1,
+        (t12.to_owned() * faer::Scale(-1.0)).as_ref(),
+    )?;
     let ub = sch.u.transpose() * sys.b();
     let cu = sys.c() * &sch.u;
     let b1 = ub.as_ref().subrows(0, nu).to_owned() - &x * ub.as_ref().subrows(nu, n - nu);
@@ -180,11 +221,19 @@ pub fn balanced_reduction_unstable(sys: &StateSpace, order: usize, method: Reduc
     let (gu, gs) = stable_unstable_split(sys)?;
     let nu = gu.order();
     if order < nu {
-        return Err(LtiError::invalid("reduced order", order, format!(">= the {nu} unstable poles, which are kept")));
+        return Err(LtiError::invalid(
+            "reduced order",
+            order,
+            format!(">= the {nu} unstable poles, which are kept"),
+        ));
     }
     let bt = balanced_reduction(&gs, order - nu, method)?;
     let reduced = crate::connect::parallel(&gu, &bt.reduced)?;
-    Ok(BalancedTruncation { reduced, hankel_singular_values: bt.hankel_singular_values, error_bound: bt.error_bound })
+    Ok(BalancedTruncation {
+        reduced,
+        hankel_singular_values: bt.hankel_singular_values,
+        error_bound: bt.error_bound,
+    })
 }
 
 /// Modal truncation to `order` states: every unstable mode is kept, then stable modes in
@@ -201,7 +250,11 @@ pub fn modal_truncation(sys: &StateSpace, order: usize) -> Result<StateSpace> {
     let poles = crate::lapack::eigenvalues(sys.a().as_ref())?;
     let n_unstable = poles.iter().filter(|&&z| to_s(z).re >= 0.0).count();
     if order < n_unstable || order > sys.order() {
-        return Err(LtiError::invalid("reduced order", order, format!("{n_unstable}..={} (every unstable pole is kept)", sys.order())));
+        return Err(LtiError::invalid(
+            "reduced order",
+            order,
+            format!("{n_unstable}..={} (every unstable pole is kept)", sys.order()),
+        ));
     }
     // Stable groups (a real pole, or a pair with Im > 0 standing for both), by frequency.
     let mut groups: Vec<(f64, usize, usize)> = Vec::new(); // (frequency, index, size)
@@ -222,7 +275,11 @@ pub fn modal_truncation(sys: &StateSpace, order: usize) -> Result<StateSpace> {
         }
     }
     if room > 0 {
-        return Err(LtiError::invalid("reduced order", order, "an order that does not split a complex pair of the lowest-frequency stable modes".to_string()));
+        return Err(LtiError::invalid(
+            "reduced order",
+            order,
+            "an order that does not split a complex pair of the lowest-frequency stable modes".to_string(),
+        ));
     }
     // Membership of an eigenvalue from the Schur form: its nearest pole in the list (pairs
     // by their upper member).
@@ -231,12 +288,19 @@ pub fn modal_truncation(sys: &StateSpace, order: usize) -> Result<StateSpace> {
             return true;
         }
         let w = if z.im < 0.0 { z.conj() } else { z };
-        let nearest = (0..poles.len()).filter(|&i| poles[i].im >= 0.0).min_by(|&a, &b| (poles[a] - w).norm().total_cmp(&(poles[b] - w).norm()));
+        let nearest = (0..poles.len())
+            .filter(|&i| poles[i].im >= 0.0)
+            .min_by(|&a, &b| (poles[a] - w).norm().total_cmp(&(poles[b] - w).norm()));
         nearest.is_some_and(|i| keep[i])
     };
     let (kept, _) = spectral_split(sys, chosen)?;
     if kept.order() != order {
-        return Err(LtiError::Decomposition { what: format!("modal truncation kept {} states instead of {order} (clustered eigenvalues)", kept.order()) });
+        return Err(LtiError::Decomposition {
+            what: format!(
+                "modal truncation kept {} states instead of {order} (clustered eigenvalues)",
+                kept.order()
+            ),
+        });
     }
     Ok(kept)
 }

@@ -37,7 +37,11 @@ fn ss(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>, like: &StateSpace) -> 
 pub fn series(g1: &StateSpace, g2: &StateSpace) -> Result<StateSpace> {
     g1.check_same_domain(g2, "series")?;
     if g2.inputs() != g1.outputs() {
-        return Err(LtiError::dims("series: inputs of G2 vs outputs of G1", g1.outputs(), g2.inputs()));
+        return Err(LtiError::dims(
+            "series: inputs of G2 vs outputs of G1",
+            g1.outputs(),
+            g2.inputs(),
+        ));
     }
     let n1 = g1.order();
     let mut a = block_diag(&[g1.a().as_ref(), g2.a().as_ref()]);
@@ -65,12 +69,20 @@ pub fn parallel(g1: &StateSpace, g2: &StateSpace) -> Result<StateSpace> {
 
 /// Block-diagonal append: inputs `[u1; u2]`, outputs `[y1; y2]`, states `[x1; x2]`.
 pub fn append(systems: &[&StateSpace]) -> Result<StateSpace> {
-    let first = systems.first().ok_or_else(|| LtiError::invalid("append: number of systems", 0, ">= 1"))?;
+    let first = systems
+        .first()
+        .ok_or_else(|| LtiError::invalid("append: number of systems", 0, ">= 1"))?;
     for s in systems {
         first.check_same_domain(s, "append")?;
     }
     let m = |f: fn(&StateSpace) -> &Mat<f64>| block_diag(&systems.iter().map(|s| f(s).as_ref()).collect::<Vec<_>>());
-    ss(m(StateSpace::a), m(StateSpace::b), m(StateSpace::c), m(StateSpace::d), first)
+    ss(
+        m(StateSpace::a),
+        m(StateSpace::b),
+        m(StateSpace::c),
+        m(StateSpace::d),
+        first,
+    )
 }
 
 /// `n` copies of a SISO or MIMO system on the diagonal (e.g. a diagonal MIMO weight).
@@ -92,7 +104,10 @@ pub fn feedback(g: &StateSpace, k: &StateSpace, sign: FeedbackSign) -> Result<St
     }
     let s = sign.value();
     let (p, m) = (g.outputs(), g.inputs());
-    let e = inverse("feedback: I - sign*D_G*D_K", (eye(p) - (g.d() * k.d()) * faer::Scale(s)).as_ref())?;
+    let e = inverse(
+        "feedback: I - sign*D_G*D_K",
+        (eye(p) - (g.d() * k.d()) * faer::Scale(s)).as_ref(),
+    )?;
     // y1 = E (C1 x1 + s D1 C2 x2 + D1 r)
     let cy = &e * stack_cols(g.c().as_ref(), ((g.d() * k.c()) * faer::Scale(s)).as_ref());
     let dy = &e * g.d();
@@ -127,7 +142,10 @@ pub fn lft_lower(p: &StateSpace, k: &StateSpace) -> Result<StateSpace> {
     let d12 = d.submatrix(0, nw, nz, nu);
     let d21 = d.submatrix(nz, 0, ny, nw);
     let d22 = d.submatrix(nz, nw, ny, nu);
-    let f = inverse("lower LFT: I - D_K D22 (ill-posed loop)", (eye(nu) - k.d() * d22).as_ref())?;
+    let f = inverse(
+        "lower LFT: I - D_K D22 (ill-posed loop)",
+        (eye(nu) - k.d() * d22).as_ref(),
+    )?;
     // u = F (Dk C2 xp + Ck xk + Dk D21 w)
     let cu = &f * stack_cols((k.d() * c2).as_ref(), k.c().as_ref());
     let du = &f * (k.d() * d21);
@@ -180,7 +198,12 @@ pub fn select(g: &StateSpace, inputs: &[usize], outputs: &[usize]) -> Result<Sta
 /// inputs `[w; u]`, outputs `[z1 = W1 e; z2 = W2 u; z3 = W3 G u; v = e]` with `e = w - G u`.
 /// States `[x_W1; x_W2; x_W3; x_G]`. Any weight may be `None` (its output block is omitted).
 /// The controller closes `u = K v` (negative feedback of `y = G u` through `e`).
-pub fn augw(g: &StateSpace, w1: Option<&StateSpace>, w2: Option<&StateSpace>, w3: Option<&StateSpace>) -> Result<StateSpace> {
+pub fn augw(
+    g: &StateSpace,
+    w1: Option<&StateSpace>,
+    w2: Option<&StateSpace>,
+    w3: Option<&StateSpace>,
+) -> Result<StateSpace> {
     let (ny, nu, ng) = (g.outputs(), g.inputs(), g.order());
     for (name, w, need) in [("W1", w1, ny), ("W2", w2, nu), ("W3", w3, ny)] {
         if let Some(w) = w {
@@ -235,4 +258,3 @@ pub fn augw(g: &StateSpace, w1: Option<&StateSpace>, w2: Option<&StateSpace>, w3
     put(&mut d, nz, ny, (-dg).as_ref());
     ss(a, b, c, d, g)
 }
-

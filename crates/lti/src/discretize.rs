@@ -35,7 +35,18 @@ fn pade_coefficients(m: usize) -> &'static [f64] {
         3 => &[120.0, 60.0, 12.0, 1.0],
         5 => &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
         7 => &[17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0],
-        9 => &[17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0, 110880.0, 3960.0, 90.0, 1.0],
+        9 => &[
+            17643225600.0,
+            8821612800.0,
+            2075673600.0,
+            302702400.0,
+            30270240.0,
+            2162160.0,
+            110880.0,
+            3960.0,
+            90.0,
+            1.0,
+        ],
         _ => &[
             64764752532480000.0,
             32382376266240000.0,
@@ -90,7 +101,10 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// Discretises a continuous system with sample time `ts`.
 pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpace> {
     if !sys.domain().is_continuous() {
-        return Err(LtiError::WrongTimeDomain { what: "c2d".into(), needed: "continuous" });
+        return Err(LtiError::WrongTimeDomain {
+            what: "c2d".into(),
+            needed: "continuous",
+        });
     }
     if !(ts > 0.0 && ts.is_finite()) {
         return Err(LtiError::invalid("sample time", ts, "a finite number > 0 s"));
@@ -111,7 +125,11 @@ pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpa
             let t = tustin_period(ts, prewarp_rad_s)?;
             let alpha = t / 2.0;
             let ima = eye(n) - sys.a() * Scale(alpha);
-            let ad = solve("Tustin: I - A T/2", ima.as_ref(), (eye(n) + sys.a() * Scale(alpha)).as_ref())?;
+            let ad = solve(
+                "Tustin: I - A T/2",
+                ima.as_ref(),
+                (eye(n) + sys.a() * Scale(alpha)).as_ref(),
+            )?;
             let ib = solve("Tustin: I - A T/2", ima.as_ref(), sys.b().as_ref())?;
             let ict = solve("Tustin: I - A T/2", ima.transpose(), sys.c().transpose())?;
             let sq = t.sqrt();
@@ -130,7 +148,11 @@ fn tustin_period(ts: f64, prewarp: Option<f64>) -> Result<f64> {
         None => Ok(ts),
         Some(w) => {
             if !(w > 0.0 && w * ts < std::f64::consts::PI) {
-                return Err(LtiError::invalid("Tustin prewarp frequency", w, format!("0 < w < pi/Ts = {}", std::f64::consts::PI / ts)));
+                return Err(LtiError::invalid(
+                    "Tustin prewarp frequency",
+                    w,
+                    format!("0 < w < pi/Ts = {}", std::f64::consts::PI / ts),
+                ));
             }
             Ok(2.0 * (w * ts / 2.0).tan() / w)
         }
@@ -142,7 +164,10 @@ fn tustin_period(ts: f64, prewarp: Option<f64>) -> Result<f64> {
 /// `Tustin { prewarp_rad_s: None }`; preserves H-infinity norms and maps the discrete
 /// frequency `w_d` to `w_c = (2/T) tan(w_d T / 2)`. Errors when `A_d` has an eigenvalue at -1.
 pub fn d2c_bilinear(sys: &StateSpace) -> Result<StateSpace> {
-    let t = sys.domain().sample_time().ok_or(LtiError::WrongTimeDomain { what: "d2c".into(), needed: "discrete" })?;
+    let t = sys.domain().sample_time().ok_or(LtiError::WrongTimeDomain {
+        what: "d2c".into(),
+        needed: "discrete",
+    })?;
     let n = sys.order();
     let f = crate::matrix::inverse("bilinear map: I + A_d (pole at z = -1)", (eye(n) + sys.a()).as_ref())?;
     let a = (&f * (sys.a() - eye(n))) * Scale(2.0 / t);
@@ -160,7 +185,12 @@ pub fn d2c_bilinear(sys: &StateSpace) -> Result<StateSpace> {
 pub fn input_delay(sys: &StateSpace, samples: usize) -> Result<StateSpace> {
     let ts = match sys.domain() {
         TimeDomain::Discrete(ts) => ts,
-        TimeDomain::Continuous => return Err(LtiError::WrongTimeDomain { what: "input_delay".into(), needed: "discrete" }),
+        TimeDomain::Continuous => {
+            return Err(LtiError::WrongTimeDomain {
+                what: "input_delay".into(),
+                needed: "discrete",
+            })
+        }
     };
     if samples == 0 {
         return Ok(sys.clone());
@@ -207,15 +237,25 @@ pub fn logm(m: MatRef<'_, f64>) -> Result<Mat<f64>> {
     crate::matrix::check_square("logm", m)?;
     crate::matrix::check_finite("logm", m)?;
     let n = m.nrows();
-    if let Some(z) = crate::lapack::eigenvalues(m)?.into_iter().find(|z| z.re <= 0.0 && z.im.abs() <= 1e-12 * z.norm().max(1e-300)) {
-        return Err(LtiError::invalid("matrix logarithm argument", format!("eigenvalue {z}"), "no eigenvalues on the closed negative real axis"));
+    if let Some(z) = crate::lapack::eigenvalues(m)?
+        .into_iter()
+        .find(|z| z.re <= 0.0 && z.im.abs() <= 1e-12 * z.norm().max(1e-300))
+    {
+        return Err(LtiError::invalid(
+            "matrix logarithm argument",
+            format!("eigenvalue {z}"),
+            "no eigenvalues on the closed negative real axis",
+        ));
     }
     let id = eye(n);
     let mut y = m.to_owned();
     let mut s = 0u32;
     while norm_1((&y - &id).as_ref()) > 0.05 {
         if s >= 60 {
-            return Err(LtiError::NoConvergence { what: "logm square roots".into(), iterations: 60 });
+            return Err(LtiError::NoConvergence {
+                what: "logm square roots".into(),
+                iterations: 60,
+            });
         }
         // Denman-Beavers: Y -> sqrt(M), Z -> sqrt(M)^-1.
         let (mut yk, mut zk) = (y.clone(), id.clone());
@@ -234,7 +274,10 @@ pub fn logm(m: MatRef<'_, f64>) -> Result<Mat<f64>> {
             }
         }
         if !converged {
-            return Err(LtiError::NoConvergence { what: "Denman-Beavers square root".into(), iterations: 100 });
+            return Err(LtiError::NoConvergence {
+                what: "Denman-Beavers square root".into(),
+                iterations: 100,
+            });
         }
         y = yk;
         s += 1;
@@ -257,7 +300,12 @@ pub fn logm(m: MatRef<'_, f64>) -> Result<Mat<f64>> {
 pub fn d2c_zoh(sys: &StateSpace) -> Result<StateSpace> {
     let ts = match sys.domain() {
         TimeDomain::Discrete(ts) => ts,
-        TimeDomain::Continuous => return Err(LtiError::WrongTimeDomain { what: "d2c_zoh".into(), needed: "discrete" }),
+        TimeDomain::Continuous => {
+            return Err(LtiError::WrongTimeDomain {
+                what: "d2c_zoh".into(),
+                needed: "discrete",
+            })
+        }
     };
     let (n, m) = (sys.order(), sys.inputs());
     let mut big = Mat::<f64>::zeros(n + m, n + m);
@@ -267,5 +315,10 @@ pub fn d2c_zoh(sys: &StateSpace) -> Result<StateSpace> {
         big[(n + i, n + i)] = 1.0;
     }
     let l = logm(big.as_ref())? * Scale(1.0 / ts);
-    StateSpace::continuous(l.as_ref().submatrix(0, 0, n, n).to_owned(), l.as_ref().submatrix(0, n, n, m).to_owned(), sys.c().clone(), sys.d().clone())
+    StateSpace::continuous(
+        l.as_ref().submatrix(0, 0, n, n).to_owned(),
+        l.as_ref().submatrix(0, n, n, m).to_owned(),
+        sys.c().clone(),
+        sys.d().clone(),
+    )
 }

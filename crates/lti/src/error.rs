@@ -134,6 +134,10 @@ impl LtiError {
 
     /// Shorthand for a [`LtiError::InvalidArgument`].
     pub fn invalid(what: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        LtiError::InvalidArgument { what: what.into(), value: value.to_string(), allowed: allowed.into() }
+        LtiError::InvalidArgument {
+            what: what.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }

@@ -44,7 +44,9 @@ impl FrequencyEvaluator {
             m,
             p,
             h: (0..n * n).map(|k| Complex64::new(h[(k % n, k / n)], 0.0)).collect(),
-            bt: (0..n * m).map(|k| Complex64::new(bt[(k % n.max(1), k / n.max(1))], 0.0)).collect(),
+            bt: (0..n * m)
+                .map(|k| Complex64::new(bt[(k % n.max(1), k / n.max(1))], 0.0))
+                .collect(),
             ct: crate::matrix::to_row_major(ct.as_ref()),
             d: crate::matrix::to_row_major(sys.d().as_ref()),
             domain: sys.domain(),
@@ -89,7 +91,10 @@ impl FrequencyEvaluator {
             }
             let piv = self.work[k + k * n];
             if piv.norm() == 0.0 {
-                return Err(LtiError::Singular { what: format!("sI - A at s = {s}"), rcond: 0.0 });
+                return Err(LtiError::Singular {
+                    what: format!("sI - A at s = {s}"),
+                    rcond: 0.0,
+                });
             }
             if k + 1 < n {
                 let l = self.work[k + 1 + k * n] / piv;
@@ -173,7 +178,11 @@ pub struct Bode {
 /// Bode data from input `input` to output `output`.
 pub fn bode(sys: &StateSpace, omegas: &[f64], input: usize, output: usize) -> Result<Bode> {
     if input >= sys.inputs() || output >= sys.outputs() {
-        return Err(LtiError::invalid("Bode channel", format!("({output}, {input})"), format!("outputs < {}, inputs < {}", sys.outputs(), sys.inputs())));
+        return Err(LtiError::invalid(
+            "Bode channel",
+            format!("({output}, {input})"),
+            format!("outputs < {}, inputs < {}", sys.outputs(), sys.inputs()),
+        ));
     }
     let r = freqresp(sys, omegas)?;
     let mut phase = Vec::with_capacity(r.len());
@@ -186,7 +195,11 @@ pub fn bode(sys: &StateSpace, omegas: &[f64], input: usize, output: usize) -> Re
         prev = Some(ph);
         phase.push(ph);
     }
-    Ok(Bode { omega: omegas.to_vec(), magnitude: r.iter().map(|g| g.get(output, input).norm()).collect(), phase_deg: phase })
+    Ok(Bode {
+        omega: omegas.to_vec(),
+        magnitude: r.iter().map(|g| g.get(output, input).norm()).collect(),
+        phase_deg: phase,
+    })
 }
 
 /// `n` logarithmically spaced points from `10^lo` to `10^hi`.
@@ -194,5 +207,7 @@ pub fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n == 1 {
         return vec![10f64.powf(lo)];
     }
-    (0..n).map(|k| 10f64.powf(lo + (hi - lo) * k as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|k| 10f64.powf(lo + (hi - lo) * k as f64 / (n - 1) as f64))
+        .collect()
 }

@@ -43,20 +43,39 @@ impl Interconnection {
     /// Adds a block with the names of its input and output signals (one per channel).
     pub fn block(mut self, name: &str, sys: &StateSpace, inputs: &[String], outputs: &[String]) -> Result<Self> {
         if inputs.len() != sys.inputs() {
-            return Err(LtiError::dims(format!("interconnect: input names of block {name}"), sys.inputs(), inputs.len()));
+            return Err(LtiError::dims(
+                format!("interconnect: input names of block {name}"),
+                sys.inputs(),
+                inputs.len(),
+            ));
         }
         if outputs.len() != sys.outputs() {
-            return Err(LtiError::dims(format!("interconnect: output names of block {name}"), sys.outputs(), outputs.len()));
+            return Err(LtiError::dims(
+                format!("interconnect: output names of block {name}"),
+                sys.outputs(),
+                outputs.len(),
+            ));
         }
         if let Some(first) = self.blocks.first() {
-            first.sys.check_same_domain(sys, &format!("interconnect: block {name}"))?;
+            first
+                .sys
+                .check_same_domain(sys, &format!("interconnect: block {name}"))?;
         }
         for o in outputs {
             if let Some(b) = self.blocks.iter().find(|b| b.outputs.contains(o)) {
-                return Err(LtiError::invalid(format!("interconnect: output signal {o} of block {name}"), format!("already produced by block {}", b.name), "each signal produced by one block"));
+                return Err(LtiError::invalid(
+                    format!("interconnect: output signal {o} of block {name}"),
+                    format!("already produced by block {}", b.name),
+                    "each signal produced by one block",
+                ));
             }
         }
-        self.blocks.push(Block { name: name.to_string(), sys: sys.clone(), inputs: inputs.to_vec(), outputs: outputs.to_vec() });
+        self.blocks.push(Block {
+            name: name.to_string(),
+            sys: sys.clone(),
+            inputs: inputs.to_vec(),
+            outputs: outputs.to_vec(),
+        });
         Ok(self)
     }
 
@@ -65,7 +84,11 @@ impl Interconnection {
     pub fn sum(self, out: &str, n: usize, terms: &[(&str, f64)]) -> Result<Self> {
         let k = terms.len();
         let d = Mat::from_fn(n, n * k, |i, j| if j % n == i { terms[j / n].1 } else { 0.0 });
-        let domain = self.blocks.first().map(|b| b.sys.domain()).unwrap_or(TimeDomain::Continuous);
+        let domain = self
+            .blocks
+            .first()
+            .map(|b| b.sys.domain())
+            .unwrap_or(TimeDomain::Continuous);
         let ins: Vec<String> = terms.iter().flat_map(|(t, _)| signals(t, n)).collect();
         let sys = StateSpace::gain(d, domain)?;
         self.block(&format!("sum {out}"), &sys, &ins, &signals(out, n))
@@ -79,11 +102,21 @@ impl Interconnection {
         let systems: Vec<&StateSpace> = self.blocks.iter().map(|b| &b.sys).collect();
         let all = append(&systems)?;
         let (n, nu, ny) = (all.order(), all.inputs(), all.outputs());
-        let out_index: HashMap<&str, usize> = self.blocks.iter().flat_map(|b| b.outputs.iter()).enumerate().map(|(i, s)| (s.as_str(), i)).collect();
+        let out_index: HashMap<&str, usize> = self
+            .blocks
+            .iter()
+            .flat_map(|b| b.outputs.iter())
+            .enumerate()
+            .map(|(i, s)| (s.as_str(), i))
+            .collect();
         let in_index: HashMap<&str, usize> = inputs.iter().enumerate().map(|(i, s)| (s.as_str(), i)).collect();
         for s in inputs {
             if out_index.contains_key(s.as_str()) {
-                return Err(LtiError::invalid(format!("interconnect: external input {s}"), "also a block output", "a signal no block produces"));
+                return Err(LtiError::invalid(
+                    format!("interconnect: external input {s}"),
+                    "also a block output",
+                    "a signal no block produces",
+                ));
             }
         }
         let mut m = Mat::<f64>::zeros(nu, ny);
@@ -96,15 +129,27 @@ impl Interconnection {
                 } else if let Some(&j) = in_index.get(s.as_str()) {
                     nmat[(row, j)] = 1.0;
                 } else {
-                    return Err(LtiError::invalid(format!("interconnect: input signal {s} of block {}", b.name), "neither a block output nor an external input", "a declared signal"));
+                    return Err(LtiError::invalid(
+                        format!("interconnect: input signal {s} of block {}", b.name),
+                        "neither a block output nor an external input",
+                        "a declared signal",
+                    ));
                 }
                 row += 1;
             }
         }
         let (a, bb, c, d) = (all.a(), all.b(), all.c(), all.d());
         let f = eye(nu) - &m * d;
-        let fi_mc = solve("interconnect: I - M D (algebraic loop not well posed)", f.as_ref(), (&m * c).as_ref())?;
-        let fi_n = solve("interconnect: I - M D (algebraic loop not well posed)", f.as_ref(), nmat.as_ref())?;
+        let fi_mc = solve(
+            "interconnect: I - M D (algebraic loop not well posed)",
+            f.as_ref(),
+            (&m * c).as_ref(),
+        )?;
+        let fi_n = solve(
+            "interconnect: I - M D (algebraic loop not well posed)",
+            f.as_ref(),
+            nmat.as_ref(),
+        )?;
         // u_all = F^-1 (M C x + N w); y_all = C x + D u_all.
         let acl = a + bb * &fi_mc;
         let bcl = bb * &fi_n;
@@ -123,9 +168,17 @@ impl Interconnection {
             } else if let Some(&j) = in_index.get(s.as_str()) {
                 ds[(i, j)] = 1.0;
             } else {
-                return Err(LtiError::invalid(format!("interconnect: output signal {s}"), "not a signal of the interconnection", "a block output or an external input"));
+                return Err(LtiError::invalid(
+                    format!("interconnect: output signal {s}"),
+                    "not a signal of the interconnection",
+                    "a block output or an external input",
+                ));
             }
         }
-        StateSpace::new(acl, bcl, cs, ds, all.domain())?.with_names(SignalNames { inputs: inputs.to_vec(), outputs: outputs.to_vec(), states: vec![] })
+        StateSpace::new(acl, bcl, cs, ds, all.domain())?.with_names(SignalNames {
+            inputs: inputs.to_vec(),
+            outputs: outputs.to_vec(),
+            states: vec![],
+        })
     }
 }

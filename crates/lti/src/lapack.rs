@@ -35,11 +35,30 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     let (mut vl, mut vr) = (vec![0.0; 1], vec![0.0; 1]);
     let mut info = 0;
     let mut q = [0.0];
-    unsafe { lapack::dgeev(b'N', b'N', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, 1, &mut q, -1, &mut info) };
+    unsafe {
+        lapack::dgeev(
+            b'N', b'N', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, 1, &mut q, -1, &mut info,
+        )
+    };
     let lwork = (q[0] as usize).max(4 * n);
     let mut work = vec![0.0; lwork];
     unsafe {
-        lapack::dgeev(b'N', b'N', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, 1, &mut work, n_i32(lwork), &mut info)
+        lapack::dgeev(
+            b'N',
+            b'N',
+            ni,
+            &mut buf,
+            ni,
+            &mut wr,
+            &mut wi,
+            &mut vl,
+            1,
+            &mut vr,
+            1,
+            &mut work,
+            n_i32(lwork),
+            &mut info,
+        )
     };
     check_info("dgeev", info)?;
     Ok(wr.iter().zip(&wi).map(|(&r, &i)| Complex64::new(r, i)).collect())
@@ -66,7 +85,12 @@ pub fn ordered_schur(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> 
     check_finite("Schur matrix", a)?;
     let n = a.nrows();
     if n == 0 {
-        return Ok(Schur { t: Mat::zeros(0, 0), u: Mat::zeros(0, 0), eigenvalues: vec![], n_selected: 0 });
+        return Ok(Schur {
+            t: Mat::zeros(0, 0),
+            u: Mat::zeros(0, 0),
+            eigenvalues: vec![],
+            n_selected: 0,
+        });
     }
     let ni = n_i32(n);
     let mut t = to_col_major(a);
@@ -77,12 +101,31 @@ pub fn ordered_schur(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> 
     let mut info = 0;
     let mut q = [0.0];
     unsafe {
-        lapack::dgees(b'V', b'N', None, ni, &mut t, ni, &mut sdim, &mut wr, &mut wi, &mut u, ni, &mut q, -1, &mut bwork, &mut info)
+        lapack::dgees(
+            b'V', b'N', None, ni, &mut t, ni, &mut sdim, &mut wr, &mut wi, &mut u, ni, &mut q, -1, &mut bwork,
+            &mut info,
+        )
     };
     let lwork = (q[0] as usize).max(3 * n);
     let mut work = vec![0.0; lwork];
     unsafe {
-        lapack::dgees(b'V', b'N', None, ni, &mut t, ni, &mut sdim, &mut wr, &mut wi, &mut u, ni, &mut work, n_i32(lwork), &mut bwork, &mut info)
+        lapack::dgees(
+            b'V',
+            b'N',
+            None,
+            ni,
+            &mut t,
+            ni,
+            &mut sdim,
+            &mut wr,
+            &mut wi,
+            &mut u,
+            ni,
+            &mut work,
+            n_i32(lwork),
+            &mut bwork,
+            &mut info,
+        )
     };
     check_info("dgees", info)?;
     let sel: Vec<i32> = wr
@@ -97,12 +140,31 @@ pub fn ordered_schur(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> 
     let mut work2 = vec![0.0; lwork2];
     unsafe {
         lapack::dtrsen(
-            b'N', b'V', &sel, ni, &mut t, ni, &mut u, ni, &mut wr, &mut wi, &mut m, &mut s, &mut sep, &mut work2,
-            n_i32(lwork2), &mut iwork, 1, &mut info,
+            b'N',
+            b'V',
+            &sel,
+            ni,
+            &mut t,
+            ni,
+            &mut u,
+            ni,
+            &mut wr,
+            &mut wi,
+            &mut m,
+            &mut s,
+            &mut sep,
+            &mut work2,
+            n_i32(lwork2),
+            &mut iwork,
+            1,
+            &mut info,
         )
     };
     if info == 1 {
-        return Err(LtiError::NoConvergence { what: "Schur reordering (dtrsen): eigenvalues too close to swap".into(), iterations: 0 });
+        return Err(LtiError::NoConvergence {
+            what: "Schur reordering (dtrsen): eigenvalues too close to swap".into(),
+            iterations: 0,
+        });
     }
     check_info("dtrsen", info)?;
     Ok(Schur {
@@ -151,20 +213,41 @@ pub fn ordered_qz(a: MatRef<'_, f64>, b: MatRef<'_, f64>, select: impl Fn(Comple
     let mut qw = [0.0];
     unsafe {
         lapack::dgges(
-            b'V', b'V', b'N', None, ni, &mut sa, ni, &mut tb, ni, &mut sdim, &mut ar, &mut ai, &mut be, &mut q, ni, &mut z,
-            ni, &mut qw, -1, &mut bwork, &mut info,
+            b'V', b'V', b'N', None, ni, &mut sa, ni, &mut tb, ni, &mut sdim, &mut ar, &mut ai, &mut be, &mut q, ni,
+            &mut z, ni, &mut qw, -1, &mut bwork, &mut info,
         )
     };
     let lwork = (qw[0] as usize).max(8 * n + 16);
     let mut work = vec![0.0; lwork];
     unsafe {
         lapack::dgges(
-            b'V', b'V', b'N', None, ni, &mut sa, ni, &mut tb, ni, &mut sdim, &mut ar, &mut ai, &mut be, &mut q, ni, &mut z,
-            ni, &mut work, n_i32(lwork), &mut bwork, &mut info,
+            b'V',
+            b'V',
+            b'N',
+            None,
+            ni,
+            &mut sa,
+            ni,
+            &mut tb,
+            ni,
+            &mut sdim,
+            &mut ar,
+            &mut ai,
+            &mut be,
+            &mut q,
+            ni,
+            &mut z,
+            ni,
+            &mut work,
+            n_i32(lwork),
+            &mut bwork,
+            &mut info,
         )
     };
     check_info("dgges", info)?;
-    let sel: Vec<i32> = (0..n).map(|k| i32::from(select(Complex64::new(ar[k], ai[k].abs()), be[k]))).collect();
+    let sel: Vec<i32> = (0..n)
+        .map(|k| i32::from(select(Complex64::new(ar[k], ai[k].abs()), be[k])))
+        .collect();
     let mut m = 0;
     let (mut pl, mut pr, mut dif) = ([0.0], [0.0], [0.0; 2]);
     let lwork2 = 4 * n + 16;
@@ -172,12 +255,38 @@ pub fn ordered_qz(a: MatRef<'_, f64>, b: MatRef<'_, f64>, select: impl Fn(Comple
     let mut iwork = [0i32; 1];
     unsafe {
         lapack::dtgsen(
-            &[0], &[1], &[1], &sel, ni, &mut sa, ni, &mut tb, ni, &mut ar, &mut ai, &mut be, &mut q, ni, &mut z, ni, &mut m,
-            &mut pl, &mut pr, &mut dif, &mut work2, n_i32(lwork2), &mut iwork, 1, &mut info,
+            &[0],
+            &[1],
+            &[1],
+            &sel,
+            ni,
+            &mut sa,
+            ni,
+            &mut tb,
+            ni,
+            &mut ar,
+            &mut ai,
+            &mut be,
+            &mut q,
+            ni,
+            &mut z,
+            ni,
+            &mut m,
+            &mut pl,
+            &mut pr,
+            &mut dif,
+            &mut work2,
+            n_i32(lwork2),
+            &mut iwork,
+            1,
+            &mut info,
         )
     };
     if info == 1 {
-        return Err(LtiError::NoConvergence { what: "QZ reordering (dtgsen): eigenvalues too close to swap".into(), iterations: 0 });
+        return Err(LtiError::NoConvergence {
+            what: "QZ reordering (dtgsen): eigenvalues too close to swap".into(),
+            iterations: 0,
+        });
     }
     check_info("dtgsen", info)?;
     Ok(QzSchur {
@@ -209,14 +318,32 @@ pub fn generalized_eigenvalues(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result
     let mut info = 0;
     let mut q = [0.0];
     unsafe {
-        lapack::dggev(b'N', b'N', ni, &mut aa, ni, &mut bb, ni, &mut ar, &mut ai, &mut be, &mut vl, 1, &mut vr, 1, &mut q, -1, &mut info)
+        lapack::dggev(
+            b'N', b'N', ni, &mut aa, ni, &mut bb, ni, &mut ar, &mut ai, &mut be, &mut vl, 1, &mut vr, 1, &mut q, -1,
+            &mut info,
+        )
     };
     let lwork = (q[0] as usize).max(8 * n);
     let mut work = vec![0.0; lwork];
     unsafe {
         lapack::dggev(
-            b'N', b'N', ni, &mut aa, ni, &mut bb, ni, &mut ar, &mut ai, &mut be, &mut vl, 1, &mut vr, 1, &mut work,
-            n_i32(lwork), &mut info,
+            b'N',
+            b'N',
+            ni,
+            &mut aa,
+            ni,
+            &mut bb,
+            ni,
+            &mut ar,
+            &mut ai,
+            &mut be,
+            &mut vl,
+            1,
+            &mut vr,
+            1,
+            &mut work,
+            n_i32(lwork),
+            &mut info,
         )
     };
     check_info("dggev", info)?;
@@ -244,7 +371,21 @@ pub fn sylvester_quasi_triangular(
     let ta = if transpose_a { b'T' } else { b'N' };
     let tb = if transpose_b { b'T' } else { b'N' };
     unsafe {
-        lapack::dtrsyl(ta, tb, &[sign], n_i32(m), n_i32(n), &aa, n_i32(m), &bb, n_i32(n), &mut cc, n_i32(m), &mut scale, &mut info)
+        lapack::dtrsyl(
+            ta,
+            tb,
+            &[sign],
+            n_i32(m),
+            n_i32(n),
+            &aa,
+            n_i32(m),
+            &bb,
+            n_i32(n),
+            &mut cc,
+            n_i32(m),
+            &mut scale,
+            &mut info,
+        )
     };
     if info == 1 {
         return Err(LtiError::SingularEquation {
@@ -323,10 +464,31 @@ pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matri
     let mut vr = vec![0.0; n * n];
     let mut info = 0;
     let mut q = [0.0];
-    unsafe { lapack::dgeev(b'N', b'V', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, ni, &mut q, -1, &mut info) };
+    unsafe {
+        lapack::dgeev(
+            b'N', b'V', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, ni, &mut q, -1, &mut info,
+        )
+    };
     let lwork = (q[0] as usize).max(4 * n);
     let mut work = vec![0.0; lwork];
-    unsafe { lapack::dgeev(b'N', b'V', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, ni, &mut work, n_i32(lwork), &mut info) };
+    unsafe {
+        lapack::dgeev(
+            b'N',
+            b'V',
+            ni,
+            &mut buf,
+            ni,
+            &mut wr,
+            &mut wi,
+            &mut vl,
+            1,
+            &mut vr,
+            ni,
+            &mut work,
+            n_i32(lwork),
+            &mut info,
+        )
+    };
     check_info("dgeev", info)?;
     let mut k = 0;
     while k < n {

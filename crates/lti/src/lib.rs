@@ -12,22 +12,22 @@
 
 #![warn(missing_docs)]
 
-pub mod error;
-pub mod matrix;
-pub mod lapack;
-pub mod ss;
-pub mod connect;
-pub mod interconnect;
-pub mod weights;
 pub mod analysis;
-pub mod freq;
-pub mod discretize;
-pub mod lyap;
-pub mod riccati;
-pub mod norms;
 pub mod balred;
+pub mod connect;
+pub mod discretize;
+pub mod error;
+pub mod freq;
+pub mod interconnect;
+pub mod lapack;
+pub mod lyap;
+pub mod matrix;
+pub mod norms;
+pub mod riccati;
 pub mod rng;
 pub mod sim;
+pub mod ss;
+pub mod weights;
 
 pub use error::{LtiError, Result};
 pub use faer::Mat;

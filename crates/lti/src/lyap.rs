@@ -48,7 +48,8 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapunovSolution> 
     let y = sylvester_quasi_triangular(sch.t.as_ref(), false, sch.t.as_ref(), true, 1, (-qt).as_ref())?;
     let x = symmetrize((u * y * u.transpose()).as_ref());
     let res = a * &x + &x * a.transpose() + q;
-    let residual = norm_fro(res.as_ref()) / (2.0 * norm_fro(a) * norm_fro(x.as_ref()) + norm_fro(q)).max(f64::MIN_POSITIVE);
+    let residual =
+        norm_fro(res.as_ref()) / (2.0 * norm_fro(a) * norm_fro(x.as_ref()) + norm_fro(q)).max(f64::MIN_POSITIVE);
     Ok(LyapunovSolution { x, residual })
 }
 
@@ -71,7 +72,8 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<LyapunovSolution>
     let y = stein_quasi_triangular(t, &r)?;
     let x = symmetrize((u * y * u.transpose()).as_ref());
     let res = a * &x * a.transpose() - &x + q;
-    let residual = norm_fro(res.as_ref()) / (norm_fro(a).powi(2) * norm_fro(x.as_ref()) + norm_fro(x.as_ref()) + norm_fro(q)).max(f64::MIN_POSITIVE);
+    let residual = norm_fro(res.as_ref())
+        / (norm_fro(a).powi(2) * norm_fro(x.as_ref()) + norm_fro(x.as_ref()) + norm_fro(q)).max(f64::MIN_POSITIVE);
     Ok(LyapunovSolution { x, residual })
 }
 

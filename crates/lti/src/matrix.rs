@@ -14,7 +14,11 @@ pub fn from_rows(what: &str, rows: &[Vec<f64>]) -> Result<Mat<f64>> {
     let c = rows.first().map_or(0, |x| x.len());
     for (i, row) in rows.iter().enumerate() {
         if row.len() != c {
-            return Err(LtiError::dims(format!("{what} row {i}"), format!("{c} columns"), format!("{} columns", row.len())));
+            return Err(LtiError::dims(
+                format!("{what} row {i}"),
+                format!("{c} columns"),
+                format!("{} columns", row.len()),
+            ));
         }
     }
     Ok(Mat::from_fn(r, c, |i, j| rows[i][j]))
@@ -22,7 +26,9 @@ pub fn from_rows(what: &str, rows: &[Vec<f64>]) -> Result<Mat<f64>> {
 
 /// Converts a matrix to row-major nested rows (the JSON layout of this project).
 pub fn to_rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
 }
 
 /// Column-major copy with leading dimension `nrows` (for LAPACK).
@@ -86,11 +92,18 @@ pub fn block(grid: &[Vec<Option<MatRef<'_, f64>>>]) -> Result<Mat<f64>> {
     let mut widths = vec![None::<usize>; nc];
     for (i, row) in grid.iter().enumerate() {
         if row.len() != nc {
-            return Err(LtiError::dims(format!("block row {i}"), format!("{nc} blocks"), format!("{} blocks", row.len())));
+            return Err(LtiError::dims(
+                format!("block row {i}"),
+                format!("{nc} blocks"),
+                format!("{} blocks", row.len()),
+            ));
         }
         for (j, b) in row.iter().enumerate() {
             if let Some(b) = b {
-                for (slot, val, name) in [(&mut heights[i], b.nrows(), "rows"), (&mut widths[j], b.ncols(), "cols")] {
+                for (slot, val, name) in [
+                    (&mut heights[i], b.nrows(), "rows"),
+                    (&mut widths[j], b.ncols(), "cols"),
+                ] {
                     match slot {
                         None => *slot = Some(val),
                         Some(v) if *v != val => {
@@ -139,7 +152,9 @@ pub fn stack_rows(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> Mat<f64> {
     let c = x.ncols().max(y.ncols());
     let mut out = Mat::zeros(x.nrows() + y.nrows(), c);
     out.as_mut().submatrix_mut(0, 0, x.nrows(), x.ncols()).copy_from(x);
-    out.as_mut().submatrix_mut(x.nrows(), 0, y.nrows(), y.ncols()).copy_from(y);
+    out.as_mut()
+        .submatrix_mut(x.nrows(), 0, y.nrows(), y.ncols())
+        .copy_from(y);
     out
 }
 
@@ -148,7 +163,9 @@ pub fn stack_cols(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> Mat<f64> {
     let r = x.nrows().max(y.nrows());
     let mut out = Mat::zeros(r, x.ncols() + y.ncols());
     out.as_mut().submatrix_mut(0, 0, x.nrows(), x.ncols()).copy_from(x);
-    out.as_mut().submatrix_mut(0, x.ncols(), y.nrows(), y.ncols()).copy_from(y);
+    out.as_mut()
+        .submatrix_mut(0, x.ncols(), y.nrows(), y.ncols())
+        .copy_from(y);
     out
 }
 
@@ -165,7 +182,9 @@ pub fn norm_fro(m: MatRef<'_, f64>) -> f64 {
 
 /// Induced 1-norm (max column sum).
 pub fn norm_1(m: MatRef<'_, f64>) -> f64 {
-    (0..m.ncols()).map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max)
+    (0..m.ncols())
+        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// Largest absolute entry.
@@ -183,7 +202,11 @@ pub fn check_finite(what: &str, m: MatRef<'_, f64>) -> Result<()> {
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
             if !m[(i, j)].is_finite() {
-                return Err(LtiError::NonFinite { what: what.to_string(), row: i, col: j });
+                return Err(LtiError::NonFinite {
+                    what: what.to_string(),
+                    row: i,
+                    col: j,
+                });
             }
         }
     }
@@ -193,7 +216,11 @@ pub fn check_finite(what: &str, m: MatRef<'_, f64>) -> Result<()> {
 /// Checks that a matrix is square.
 pub fn check_square(what: &str, m: MatRef<'_, f64>) -> Result<()> {
     if m.nrows() != m.ncols() {
-        return Err(LtiError::NotSquare { what: what.to_string(), rows: m.nrows(), cols: m.ncols() });
+        return Err(LtiError::NotSquare {
+            what: what.to_string(),
+            rows: m.nrows(),
+            cols: m.ncols(),
+        });
     }
     Ok(())
 }
@@ -201,7 +228,11 @@ pub fn check_square(what: &str, m: MatRef<'_, f64>) -> Result<()> {
 /// Checks a matrix has the given shape.
 pub fn check_shape(what: &str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
     if m.nrows() != rows || m.ncols() != cols {
-        return Err(LtiError::dims(what, format!("{rows}x{cols}"), format!("{}x{}", m.nrows(), m.ncols())));
+        return Err(LtiError::dims(
+            what,
+            format!("{rows}x{cols}"),
+            format!("{}x{}", m.nrows(), m.ncols()),
+        ));
     }
     Ok(())
 }
@@ -213,7 +244,11 @@ pub fn solve(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f
     use faer::linalg::solvers::Solve;
     check_square(what, a)?;
     if a.nrows() != b.nrows() {
-        return Err(LtiError::dims(format!("{what} right-hand side rows"), a.nrows(), b.nrows()));
+        return Err(LtiError::dims(
+            format!("{what} right-hand side rows"),
+            a.nrows(),
+            b.nrows(),
+        ));
     }
     let n = a.nrows();
     if n == 0 {
@@ -229,11 +264,17 @@ pub fn solve(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f
     }
     let rcond = if umax > 0.0 { umin / umax } else { 0.0 };
     if !(rcond > n as f64 * f64::EPSILON) {
-        return Err(LtiError::Singular { what: what.to_string(), rcond });
+        return Err(LtiError::Singular {
+            what: what.to_string(),
+            rcond,
+        });
     }
     let x = lu.solve(b);
     if !x.norm_max().is_finite() {
-        return Err(LtiError::Singular { what: what.to_string(), rcond });
+        return Err(LtiError::Singular {
+            what: what.to_string(),
+            rcond,
+        });
     }
     Ok(x)
 }
@@ -244,10 +285,18 @@ pub fn solve(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f
 pub fn least_squares(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>> {
     use faer::linalg::solvers::SolveLstsq;
     if a.nrows() != b.nrows() {
-        return Err(LtiError::dims(format!("{what} right-hand side rows"), a.nrows(), b.nrows()));
+        return Err(LtiError::dims(
+            format!("{what} right-hand side rows"),
+            a.nrows(),
+            b.nrows(),
+        ));
     }
     if a.nrows() < a.ncols() {
-        return Err(LtiError::invalid(what, format!("{} x {}", a.nrows(), a.ncols()), "at least as many rows as columns"));
+        return Err(LtiError::invalid(
+            what,
+            format!("{} x {}", a.nrows(), a.ncols()),
+            "at least as many rows as columns",
+        ));
     }
     check_finite(what, a)?;
     check_finite(what, b)?;
@@ -262,7 +311,10 @@ pub fn least_squares(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Resu
     }
     let rcond = if rmax > 0.0 { rmin / rmax } else { 0.0 };
     if !(rcond > 1e-12) {
-        return Err(LtiError::Singular { what: what.to_string(), rcond });
+        return Err(LtiError::Singular {
+            what: what.to_string(),
+            rcond,
+        });
     }
     Ok(qr.solve_lstsq(b))
 }
@@ -277,7 +329,8 @@ pub fn singular_values(m: MatRef<'_, f64>) -> Result<Vec<f64>> {
     if m.nrows() == 0 || m.ncols() == 0 {
         return Ok(vec![]);
     }
-    m.singular_values().map_err(|_| LtiError::Decomposition { what: "SVD".into() })
+    m.singular_values()
+        .map_err(|_| LtiError::Decomposition { what: "SVD".into() })
 }
 
 /// Numerical rank by SVD with relative tolerance `tol` (of the largest singular value).
@@ -301,7 +354,11 @@ pub struct CMatrix {
 impl CMatrix {
     /// Zero complex matrix.
     pub fn zeros(rows: usize, cols: usize) -> Self {
-        CMatrix { rows, cols, data: vec![Complex64::new(0.0, 0.0); rows * cols] }
+        CMatrix {
+            rows,
+            cols,
+            data: vec![Complex64::new(0.0, 0.0); rows * cols],
+        }
     }
     /// Entry `(i, j)`.
     pub fn get(&self, i: usize, j: usize) -> Complex64 {
@@ -331,7 +388,9 @@ impl CMatrix {
             let z = self.get(i, j);
             faer::c64::new(z.re, z.im)
         });
-        m.singular_values().map_err(|_| LtiError::Decomposition { what: "complex SVD".into() })
+        m.singular_values().map_err(|_| LtiError::Decomposition {
+            what: "complex SVD".into(),
+        })
     }
 }
 
@@ -356,7 +415,13 @@ pub fn symmetric_generalized_eigen(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Re
     if n == 0 {
         return Ok((vec![], Mat::zeros(0, 0)));
     }
-    m.llt(faer::Side::Lower).map_err(|_| LtiError::invalid("mass matrix M", "not positive definite", "a symmetric positive definite matrix"))?;
+    m.llt(faer::Side::Lower).map_err(|_| {
+        LtiError::invalid(
+            "mass matrix M",
+            "not positive definite",
+            "a symmetric positive definite matrix",
+        )
+    })?;
     let mut sigma = 1e-4 * norm_max(k) / norm_max(m);
     let mut factor = None;
     for _ in 0..60 {
@@ -367,14 +432,25 @@ pub fn symmetric_generalized_eigen(k: MatRef<'_, f64>, m: MatRef<'_, f64>) -> Re
         }
         sigma *= 4.0;
     }
-    let r = factor.ok_or_else(|| LtiError::invalid("K + sigma M", "never positive definite", "a shift making K + sigma M definite"))?;
+    let r = factor.ok_or_else(|| {
+        LtiError::invalid(
+            "K + sigma M",
+            "never positive definite",
+            "a shift making K + sigma M definite",
+        )
+    })?;
     // S = R^-1 M R^-T
     let mut y = m.to_owned();
     solve_lower_triangular_in_place(r.as_ref(), y.as_mut(), faer::Par::Seq);
     let mut s = y.transpose().to_owned();
     solve_lower_triangular_in_place(r.as_ref(), s.as_mut(), faer::Par::Seq);
     let s = symmetrize(s.as_ref());
-    let e = s.as_ref().self_adjoint_eigen(faer::Side::Lower).map_err(|_| LtiError::Decomposition { what: "symmetric eigendecomposition".into() })?;
+    let e = s
+        .as_ref()
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| LtiError::Decomposition {
+            what: "symmetric eigendecomposition".into(),
+        })?;
     // mu ascending -> lambda descending: reverse.
     let mu: Vec<f64> = (0..n).rev().map(|i| e.S().column_vector()[i]).collect();
     let mut w = Mat::from_fn(n, n, |i, j| e.U()[(i, n - 1 - j)]);

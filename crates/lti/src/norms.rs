@@ -50,8 +50,16 @@ pub fn linf_norm(sys: &StateSpace) -> Result<PeakGain> {
         TimeDomain::Discrete(t) => {
             let c = d2c_bilinear(sys)?;
             let pk = linf_continuous(&c)?;
-            let wd = if pk.peak_rad_s.is_infinite() { std::f64::consts::PI / t } else { 2.0 / t * (pk.peak_rad_s * t / 2.0).atan() };
-            Ok(PeakGain { norm: pk.norm, peak_rad_s: wd, hamiltonian_checks: pk.hamiltonian_checks })
+            let wd = if pk.peak_rad_s.is_infinite() {
+                std::f64::consts::PI / t
+            } else {
+                2.0 / t * (pk.peak_rad_s * t / 2.0).atan()
+            };
+            Ok(PeakGain {
+                norm: pk.norm,
+                peak_rad_s: wd,
+                hamiltonian_checks: pk.hamiltonian_checks,
+            })
         }
     }
 }
@@ -60,7 +68,11 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
     let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
     let sd = singular_values(sys.d().as_ref())?.first().copied().unwrap_or(0.0);
     if n == 0 || m == 0 || p == 0 {
-        return Ok(PeakGain { norm: sd, peak_rad_s: f64::INFINITY, hamiltonian_checks: 0 });
+        return Ok(PeakGain {
+            norm: sd,
+            peak_rad_s: f64::INFINITY,
+            hamiltonian_checks: 0,
+        });
     }
     let pl = poles(sys)?;
     // On the axis: a real part at the rounding level of the eigenvalue computation, 1e-12
@@ -68,14 +80,27 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
     // eigenvalue routine sees). A fixed 1e-12 ||A|| flagged a pole at -1.26 of an AMB closed
     // loop (||A|| ~ 1e15 unbalanced, anti-alias filters at 3e4 rad/s) as on the axis.
     let dbal = crate::lapack::balance_scaling(sys.a().as_ref())?;
-    let anorm = norm_fro(faer::Mat::from_fn(sys.order(), sys.order(), |i, j| sys.a()[(i, j)] * dbal[j] / dbal[i]).as_ref()).max(1.0);
-    if let Some(z) = pl.iter().find(|z| z.re.abs() <= 1e-12 * z.norm() + 10.0 * f64::EPSILON * anorm) {
-        return Err(LtiError::invalid("system for the L-infinity norm", format!("pole {z} on the imaginary axis"), "no poles on the imaginary axis"));
+    let anorm =
+        norm_fro(faer::Mat::from_fn(sys.order(), sys.order(), |i, j| sys.a()[(i, j)] * dbal[j] / dbal[i]).as_ref())
+            .max(1.0);
+    if let Some(z) = pl
+        .iter()
+        .find(|z| z.re.abs() <= 1e-12 * z.norm() + 10.0 * f64::EPSILON * anorm)
+    {
+        return Err(LtiError::invalid(
+            "system for the L-infinity norm",
+            format!("pole {z} on the imaginary axis"),
+            "no poles on the imaginary axis",
+        ));
     }
     let mut ev = FrequencyEvaluator::new(sys)?;
     let (mut glb, mut wpk) = initial_lower_bound(&mut ev, &pl, sd)?;
     if glb == 0.0 {
-        return Ok(PeakGain { norm: 0.0, peak_rad_s: 0.0, hamiltonian_checks: 0 });
+        return Ok(PeakGain {
+            norm: 0.0,
+            peak_rad_s: 0.0,
+            hamiltonian_checks: 0,
+        });
     }
     let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
     for iter in 0..60 {
@@ -89,7 +114,10 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
         let h12 = (b * &rinv_bt) * Scale(g);
         let h21 = (c.transpose() * &sinv_c) * Scale(-g);
         let h22 = -ae.transpose().to_owned();
-        let h = block(&[vec![Some(ae.as_ref()), Some(h12.as_ref())], vec![Some(h21.as_ref()), Some(h22.as_ref())]])?;
+        let h = block(&[
+            vec![Some(ae.as_ref()), Some(h12.as_ref())],
+            vec![Some(h21.as_ref()), Some(h22.as_ref())],
+        ])?;
         let hn = norm_fro(h.as_ref());
         let mut ws: Vec<f64> = eigenvalues(h.as_ref())?
             .into_iter()
@@ -98,7 +126,11 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
             .collect();
         ws.sort_by(f64::total_cmp);
         if ws.is_empty() {
-            return Ok(PeakGain { norm: glb, peak_rad_s: wpk, hamiltonian_checks: iter + 1 });
+            return Ok(PeakGain {
+                norm: glb,
+                peak_rad_s: wpk,
+                hamiltonian_checks: iter + 1,
+            });
         }
         // Candidate peaks at interval midpoints (geometric, as in Boyd-Balakrishnan, which
         // is safer on log-spread frequencies), plus the crossings themselves when single.
@@ -116,10 +148,17 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
         }
         if glb <= prev * (1.0 + HINF_TOL) {
             // No progress: the crossings were numerical artefacts of a flat peak.
-            return Ok(PeakGain { norm: glb, peak_rad_s: wpk, hamiltonian_checks: iter + 1 });
+            return Ok(PeakGain {
+                norm: glb,
+                peak_rad_s: wpk,
+                hamiltonian_checks: iter + 1,
+            });
         }
     }
-    Err(LtiError::NoConvergence { what: "Bruinsma-Steinbuch H-infinity iteration".into(), iterations: 60 })
+    Err(LtiError::NoConvergence {
+        what: "Bruinsma-Steinbuch H-infinity iteration".into(),
+        iterations: 60,
+    })
 }
 
 /// Starting lower bound of the iteration: `sigma_max(D)`, the DC gain, every pole's natural
@@ -139,25 +178,40 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
         Ok(s)
     };
     consider(0.0, ev, &mut glb, &mut wpk)?;
-    let mags: Vec<f64> = pl.iter().filter(|z| z.im >= 0.0).map(|z| z.norm()).filter(|&w| w > 0.0).collect();
+    let mags: Vec<f64> = pl
+        .iter()
+        .filter(|z| z.im >= 0.0)
+        .map(|z| z.norm())
+        .filter(|&w| w > 0.0)
+        .collect();
     for &w in &mags {
         consider(w, ev, &mut glb, &mut wpk)?;
     }
-    let (lo, hi) = mags.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
+    let (lo, hi) = mags
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
     if hi > 0.0 {
         let (l0, l1) = ((lo / 10.0).ln(), (hi * 10.0).ln());
         let npts = 40;
-        let grid: Vec<f64> = (0..npts).map(|k| l0 + (l1 - l0) * k as f64 / (npts - 1) as f64).collect();
+        let grid: Vec<f64> = (0..npts)
+            .map(|k| l0 + (l1 - l0) * k as f64 / (npts - 1) as f64)
+            .collect();
         let mut vals = Vec::with_capacity(npts);
         for &g in &grid {
             vals.push(consider(g.exp(), ev, &mut glb, &mut wpk)?);
         }
-        let mut idx: Vec<usize> = (1..npts - 1).filter(|&k| vals[k] >= vals[k - 1] && vals[k] >= vals[k + 1]).collect();
+        let mut idx: Vec<usize> = (1..npts - 1)
+            .filter(|&k| vals[k] >= vals[k - 1] && vals[k] >= vals[k + 1])
+            .collect();
         idx.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
         for &k in idx.iter().take(2) {
             // Successive parabolic interpolation in log w on a bracketing triple (Brent 1973,
             // ch. 5, without the golden fallback: the triple always brackets a maximum).
-            let mut t = [(grid[k - 1], vals[k - 1]), (grid[k], vals[k]), (grid[k + 1], vals[k + 1])];
+            let mut t = [
+                (grid[k - 1], vals[k - 1]),
+                (grid[k], vals[k]),
+                (grid[k + 1], vals[k + 1]),
+            ];
             for _ in 0..30 {
                 let [(a, fa), (b, fb), (c, fc)] = t;
                 let best_before = fb;
@@ -169,11 +223,19 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
                 let mut x = b - 0.5 * num / den;
                 if !(x > a && x < c) || (x - b).abs() < 1e-12 * (c - a).abs().max(1e-300) {
                     // Degenerate step: bisect the larger side instead.
-                    x = if c - b > b - a { b + 0.381966 * (c - b) } else { b - 0.381966 * (b - a) };
+                    x = if c - b > b - a {
+                        b + 0.381966 * (c - b)
+                    } else {
+                        b - 0.381966 * (b - a)
+                    };
                 }
                 let fx = consider(x.exp(), ev, &mut glb, &mut wpk)?;
                 t = if fx >= fb {
-                    if x > b { [(b, fb), (x, fx), (c, fc)] } else { [(a, fa), (x, fx), (b, fb)] }
+                    if x > b {
+                        [(b, fb), (x, fx), (c, fc)]
+                    } else {
+                        [(a, fa), (x, fx), (b, fb)]
+                    }
                 } else if x > b {
                     [(a, fa), (b, fb), (x, fx)]
                 } else {
@@ -197,7 +259,11 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64> {
     match sys.domain() {
         TimeDomain::Continuous => {
             if sys.d().norm_max() != 0.0 {
-                return Err(LtiError::invalid("D for the continuous H2 norm", "nonzero", "D = 0 (otherwise the H2 norm is infinite)"));
+                return Err(LtiError::invalid(
+                    "D for the continuous H2 norm",
+                    "nonzero",
+                    "D = 0 (otherwise the H2 norm is infinite)",
+                ));
             }
             let pg = lyap(sys.a().as_ref(), bbt.as_ref())?;
             let t = (sys.c() * &pg.x * sys.c().transpose()).diagonal().column_vector().sum();
@@ -205,7 +271,10 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64> {
         }
         TimeDomain::Discrete(_) => {
             let pg = dlyap(sys.a().as_ref(), bbt.as_ref())?;
-            let t = (sys.c() * &pg.x * sys.c().transpose() + sys.d() * sys.d().transpose()).diagonal().column_vector().sum();
+            let t = (sys.c() * &pg.x * sys.c().transpose() + sys.d() * sys.d().transpose())
+                .diagonal()
+                .column_vector()
+                .sum();
             Ok(t.max(0.0).sqrt())
         }
     }

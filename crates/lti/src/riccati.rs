@@ -43,7 +43,11 @@ fn validate(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRe
     for (w, m) in [("Riccati Q", q), ("Riccati R", r)] {
         let asym = norm_fro((m - m.transpose()).as_ref());
         if asym > 1e-10 * norm_fro(m).max(1e-300) {
-            return Err(LtiError::invalid(format!("{w} symmetry"), format!("||M - M^T|| = {asym:.3e}"), "a symmetric matrix"));
+            return Err(LtiError::invalid(
+                format!("{w} symmetry"),
+                format!("||M - M^T|| = {asym:.3e}"),
+                "a symmetric matrix",
+            ));
         }
     }
     Ok(())
@@ -68,11 +72,19 @@ pub fn care_g(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Res
     check_finite("Riccati G", g)?;
     check_finite("Riccati Q", q)?;
     if n == 0 {
-        return Ok(RiccatiSolution { x: Mat::zeros(0, 0), residual: 0.0, closed_loop_eigenvalues: vec![], gain: Mat::zeros(0, 0) });
+        return Ok(RiccatiSolution {
+            x: Mat::zeros(0, 0),
+            residual: 0.0,
+            closed_loop_eigenvalues: vec![],
+            gain: Mat::zeros(0, 0),
+        });
     }
     let h = block(&[
         vec![Some(a), Some((-g.to_owned()).as_ref())],
-        vec![Some((-q.to_owned()).as_ref()), Some((-a.transpose().to_owned()).as_ref())],
+        vec![
+            Some((-q.to_owned()).as_ref()),
+            Some((-a.transpose().to_owned()).as_ref()),
+        ],
     ])?;
     let d = balance_scaling(h.as_ref())?;
     let hb = Mat::from_fn(2 * n, 2 * n, |i, j| h[(i, j)] * d[j] / d[i]);
@@ -99,7 +111,12 @@ pub fn care_g(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Res
     let denom = 2.0 * norm_fro((&x * a).as_ref()) + norm_fro((&x * g * &x).as_ref()) + norm_fro(q);
     let residual = norm_fro(res.as_ref()) / denom.max(f64::MIN_POSITIVE);
     let cl = crate::lapack::eigenvalues((a - g * &x).as_ref())?;
-    Ok(RiccatiSolution { x, residual, closed_loop_eigenvalues: cl, gain: Mat::zeros(0, n) })
+    Ok(RiccatiSolution {
+        x,
+        residual,
+        closed_loop_eigenvalues: cl,
+        gain: Mat::zeros(0, n),
+    })
 }
 
 /// `X = U2 U1^-1`, symmetrised, with an error when `U1` is singular.
@@ -117,27 +134,48 @@ pub fn dare(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRe
     validate(a, b, q, r)?;
     let n = a.nrows();
     if n == 0 {
-        return Ok(RiccatiSolution { x: Mat::zeros(0, 0), residual: 0.0, closed_loop_eigenvalues: vec![], gain: Mat::zeros(b.ncols(), 0) });
+        return Ok(RiccatiSolution {
+            x: Mat::zeros(0, 0),
+            residual: 0.0,
+            closed_loop_eigenvalues: vec![],
+            gain: Mat::zeros(b.ncols(), 0),
+        });
     }
     let g = symmetrize((b * solve("Riccati R", r, b.transpose())?).as_ref());
-    let l = block(&[vec![Some(a), None], vec![Some((-q.to_owned()).as_ref()), Some(eye(n).as_ref())]])?;
-    let m = block(&[vec![Some(eye(n).as_ref()), Some(g.as_ref())], vec![None, Some(a.transpose())]])?;
+    let l = block(&[
+        vec![Some(a), None],
+        vec![Some((-q.to_owned()).as_ref()), Some(eye(n).as_ref())],
+    ])?;
+    let m = block(&[
+        vec![Some(eye(n).as_ref()), Some(g.as_ref())],
+        vec![None, Some(a.transpose())],
+    ])?;
     // Balance with the scaling of L + M (a symplectic-pencil-friendly diagonal similarity).
     let d = balance_scaling((&l + &m).as_ref())?;
     let lb = Mat::from_fn(2 * n, 2 * n, |i, j| l[(i, j)] * d[j] / d[i]);
     let mb = Mat::from_fn(2 * n, 2 * n, |i, j| m[(i, j)] * d[j] / d[i]);
     let qz = ordered_qz(lb.as_ref(), mb.as_ref(), |al, be| al.norm() < be.abs())?;
     let tol = 1e-10;
-    if let Some((al, be)) = qz.eigenvalues.iter().find(|(al, be)| (al.norm() - be.abs()).abs() <= tol * (al.norm() + be.abs())) {
+    if let Some((al, be)) = qz
+        .eigenvalues
+        .iter()
+        .find(|(al, be)| (al.norm() - be.abs()).abs() <= tol * (al.norm() + be.abs()))
+    {
         return Err(LtiError::NoStabilizingSolution {
             equation: "DARE",
-            reason: format!("the symplectic pencil has an eigenvalue on the unit circle ({:.6e})", al / be),
+            reason: format!(
+                "the symplectic pencil has an eigenvalue on the unit circle ({:.6e})",
+                al / be
+            ),
         });
     }
     if qz.n_selected != n {
         return Err(LtiError::NoStabilizingSolution {
             equation: "DARE",
-            reason: format!("the symplectic pencil has {} stable eigenvalues, {n} needed", qz.n_selected),
+            reason: format!(
+                "the symplectic pencil has {} stable eigenvalues, {n} needed",
+                qz.n_selected
+            ),
         });
     }
     let u1 = Mat::from_fn(n, n, |i, j| qz.z[(i, j)] * d[i]);
@@ -152,5 +190,10 @@ pub fn dare(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRe
     let denom = norm_fro(atxa.as_ref()) + norm_fro(x.as_ref()) + norm_fro(corr.as_ref()) + norm_fro(q);
     let residual = norm_fro(res.as_ref()) / denom.max(f64::MIN_POSITIVE);
     let cl = crate::lapack::eigenvalues((a - b * &k).as_ref())?;
-    Ok(RiccatiSolution { x, residual, closed_loop_eigenvalues: cl, gain: k })
+    Ok(RiccatiSolution {
+        x,
+        residual,
+        closed_loop_eigenvalues: cl,
+        gain: k,
+    })
 }

@@ -11,7 +11,9 @@ pub struct Xorshift64 {
 impl Xorshift64 {
     /// A generator from a seed (0 is mapped to a fixed non-zero state).
     pub fn new(seed: u64) -> Self {
-        Xorshift64 { state: if seed == 0 { 0x9E3779B97F4A7C15 } else { seed } }
+        Xorshift64 {
+            state: if seed == 0 { 0x9E3779B97F4A7C15 } else { seed },
+        }
     }
 
     /// Next raw 64-bit value.

@@ -27,7 +27,10 @@ impl DiscreteStepper {
     /// Prepares a discrete system (errors for continuous ones).
     pub fn new(sys: &StateSpace) -> Result<Self> {
         if sys.domain().is_continuous() {
-            return Err(LtiError::WrongTimeDomain { what: "DiscreteStepper".into(), needed: "discrete" });
+            return Err(LtiError::WrongTimeDomain {
+                what: "DiscreteStepper".into(),
+                needed: "discrete",
+            });
         }
         let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
         let top = crate::matrix::stack_cols(sys.c().as_ref(), sys.d().as_ref());
@@ -37,7 +40,15 @@ impl DiscreteStepper {
         let fused = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
         #[cfg(not(target_arch = "x86_64"))]
         let fused = false;
-        Ok(DiscreteStepper { n, m, p, mat: crate::matrix::to_col_major(all.as_ref()), xu: vec![0.0; n + m], out: vec![0.0; n + p], fused })
+        Ok(DiscreteStepper {
+            n,
+            m,
+            p,
+            mat: crate::matrix::to_col_major(all.as_ref()),
+            xu: vec![0.0; n + m],
+            out: vec![0.0; n + p],
+            fused,
+        })
     }
 
     /// Sets the state (length checked).
@@ -148,10 +159,18 @@ pub fn lsim_discrete(sys: &StateSpace, u: &[f64], x0: Option<&[f64]>) -> Result<
         u.len() / m
     };
     if u.len() != steps * m {
-        return Err(LtiError::dims("lsim input samples (multiple of the input count)", format!("k * {m}"), u.len()));
+        return Err(LtiError::dims(
+            "lsim input samples (multiple of the input count)",
+            format!("k * {m}"),
+            u.len(),
+        ));
     }
     if let Some((k, v)) = u.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(LtiError::invalid(format!("lsim input sample {} channel {}", k / m, k % m), v, "finite values"));
+        return Err(LtiError::invalid(
+            format!("lsim input sample {} channel {}", k / m, k % m),
+            v,
+            "finite values",
+        ));
     }
     let mut st = DiscreteStepper::new(sys)?;
     if let Some(x0) = x0 {
@@ -161,7 +180,11 @@ pub fn lsim_discrete(sys: &StateSpace, u: &[f64], x0: Option<&[f64]>) -> Result<
     for (uk, yk) in u.chunks_exact(m).zip(y.chunks_exact_mut(p.max(1))) {
         st.step(uk, yk);
     }
-    Ok(Response { y, outputs: p, final_state: st.state().to_vec() })
+    Ok(Response {
+        y,
+        outputs: p,
+        final_state: st.state().to_vec(),
+    })
 }
 
 /// Simulates a system with samples `dt` apart: discrete systems must have sample time `dt`,
@@ -171,7 +194,11 @@ pub fn lsim(sys: &StateSpace, u: &[f64], dt: f64, x0: Option<&[f64]>) -> Result<
         TimeDomain::Continuous => lsim_discrete(&c2d(sys, dt, Discretization::Zoh)?, u, x0),
         TimeDomain::Discrete(t) => {
             if (t - dt).abs() > 1e-12 * t {
-                return Err(LtiError::invalid("lsim time step", dt, format!("the system's sample time {t}")));
+                return Err(LtiError::invalid(
+                    "lsim time step",
+                    dt,
+                    format!("the system's sample time {t}"),
+                ));
             }
             lsim_discrete(sys, u, x0)
         }

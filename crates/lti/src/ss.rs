@@ -89,7 +89,14 @@ impl StateSpace {
                 return Err(LtiError::invalid("sample time dt", t, "a finite number > 0 s"));
             }
         }
-        Ok(StateSpace { a, b, c, d, domain, names: SignalNames::default() })
+        Ok(StateSpace {
+            a,
+            b,
+            c,
+            d,
+            domain,
+            names: SignalNames::default(),
+        })
     }
 
     /// Continuous-time system.
@@ -241,7 +248,13 @@ impl StateSpace {
     pub fn transform(&self, t: &Mat<f64>) -> Result<StateSpace> {
         check_shape("state transformation T", t.as_ref(), self.order(), self.order())?;
         let ti = crate::matrix::inverse("state transformation T", t.as_ref())?;
-        Self::new(&ti * &self.a * t, &ti * &self.b, &self.c * t, self.d.clone(), self.domain)
+        Self::new(
+            &ti * &self.a * t,
+            &ti * &self.b,
+            &self.c * t,
+            self.d.clone(),
+            self.domain,
+        )
     }
 }
 
@@ -300,7 +313,11 @@ impl TryFrom<StateSpaceJson> for StateSpace {
         if n == 0 && c.ncols() == 0 {
             c = Mat::zeros(d.nrows().max(c.nrows()), 0);
         }
-        let d = if d.nrows() == 0 && d.ncols() == 0 { Mat::zeros(c.nrows(), b.ncols()) } else { d };
+        let d = if d.nrows() == 0 && d.ncols() == 0 {
+            Mat::zeros(c.nrows(), b.ncols())
+        } else {
+            d
+        };
         let domain = match j.dt {
             None => TimeDomain::Continuous,
             Some(t) => TimeDomain::Discrete(t),

@@ -13,16 +13,27 @@ pub fn tf(num: &[f64], den: &[f64], domain: TimeDomain) -> Result<StateSpace> {
     let den: Vec<f64> = den.iter().copied().skip_while(|&x| x == 0.0).collect();
     let num: Vec<f64> = num.iter().copied().skip_while(|&x| x == 0.0).collect();
     if den.is_empty() {
-        return Err(LtiError::invalid("transfer function denominator", "all zeros", "a nonzero polynomial"));
+        return Err(LtiError::invalid(
+            "transfer function denominator",
+            "all zeros",
+            "a nonzero polynomial",
+        ));
     }
     if num.iter().chain(&den).any(|x| !x.is_finite()) {
-        return Err(LtiError::invalid("transfer function coefficients", "non-finite", "finite numbers"));
+        return Err(LtiError::invalid(
+            "transfer function coefficients",
+            "non-finite",
+            "finite numbers",
+        ));
     }
     let n = den.len() - 1;
     if num.len() > den.len() {
         return Err(LtiError::invalid(
             "transfer function",
-            format!("numerator degree {} > denominator degree {n}", num.len().saturating_sub(1)),
+            format!(
+                "numerator degree {} > denominator degree {n}",
+                num.len().saturating_sub(1)
+            ),
             "a proper transfer function",
         ));
     }
@@ -34,7 +45,17 @@ pub fn tf(num: &[f64], den: &[f64], domain: TimeDomain) -> Result<StateSpace> {
     }
     let d0 = b[0];
     // Controllable canonical form: x_n' = -a_n x_1 - ... - a_1 x_n + u.
-    let am = Mat::from_fn(n, n, |i, j| if i + 1 < n { if j == i + 1 { 1.0 } else { 0.0 } } else { -a[n - j] });
+    let am = Mat::from_fn(n, n, |i, j| {
+        if i + 1 < n {
+            if j == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        } else {
+            -a[n - j]
+        }
+    });
     let bm = Mat::from_fn(n, 1, |i, _| if i + 1 == n { 1.0 } else { 0.0 });
     let cm = Mat::from_fn(1, n, |_, j| b[n - j] - a[n - j] * d0);
     let dm = Mat::from_fn(1, 1, |_, _| d0);
@@ -60,9 +81,18 @@ pub fn second_order_lowpass(k: f64, wn: f64, zeta: f64) -> Result<StateSpace> {
 /// `w0 = wc sqrt((mag^(2/n) - hf^(2/n)) / (dc^(2/n) - mag^(2/n)))`.
 /// `mag` must lie strictly between `dc` and `hf`.
 pub fn makeweight(dc: f64, wc: f64, mag: f64, hf: f64, order: usize) -> Result<StateSpace> {
-    for (name, v) in [("dc gain", dc), ("crossover frequency", wc), ("crossover magnitude", mag), ("high-frequency gain", hf)] {
+    for (name, v) in [
+        ("dc gain", dc),
+        ("crossover frequency", wc),
+        ("crossover magnitude", mag),
+        ("high-frequency gain", hf),
+    ] {
         if !(v > 0.0 && v.is_finite()) {
-            return Err(LtiError::invalid(format!("makeweight {name}"), v, "a finite number > 0"));
+            return Err(LtiError::invalid(
+                format!("makeweight {name}"),
+                v,
+                "a finite number > 0",
+            ));
         }
     }
     if order == 0 {
@@ -90,7 +120,11 @@ pub fn makeweight(dc: f64, wc: f64, mag: f64, hf: f64, order: usize) -> Result<S
 /// Diagonal MIMO weight `diag(w, ..., w)` with `n` channels.
 pub fn diagonal_weight(w: &StateSpace, n: usize) -> Result<StateSpace> {
     if w.inputs() != 1 || w.outputs() != 1 {
-        return Err(LtiError::dims("diagonal weight: SISO weight", "1x1", format!("{}x{}", w.outputs(), w.inputs())));
+        return Err(LtiError::dims(
+            "diagonal weight: SISO weight",
+            "1x1",
+            format!("{}x{}", w.outputs(), w.inputs()),
+        ));
     }
     diagonal(w, n)
 }

@@ -3,7 +3,10 @@
 
 mod common;
 use common::{random_stable, Rng};
-use lti::analysis::{controllability_rank, is_stable, minimal_realization, observability_rank, poles, transmission_zeros, DEFAULT_RANK_TOL};
+use lti::analysis::{
+    controllability_rank, is_stable, minimal_realization, observability_rank, poles, transmission_zeros,
+    DEFAULT_RANK_TOL,
+};
 use lti::balred::{balanced_reduction, balanced_truncation, modal_truncation, Reduction};
 use lti::connect::{append, series};
 use lti::lyap::{dlyap, lyap};
@@ -21,12 +24,19 @@ fn zeros_of_known_systems() {
     let g = tf(&[1.0, 2.0], &[1.0, 4.0, 3.0], TimeDomain::Continuous).unwrap();
     let z = transmission_zeros(&g).unwrap();
     assert_eq!(z.len(), 1);
-    assert!((z[0] - Complex64::new(-2.0, 0.0)).norm() < 1e-12, "zero of (s+2)/((s+1)(s+3)): {:?}", z[0]);
+    assert!(
+        (z[0] - Complex64::new(-2.0, 0.0)).norm() < 1e-12,
+        "zero of (s+2)/((s+1)(s+3)): {:?}",
+        z[0]
+    );
     // diag((s-1)/(s+2), (s+5)/(s+1)): zeros 1 and -5 (MIMO, square).
     let g1 = tf(&[1.0, -1.0], &[1.0, 2.0], TimeDomain::Continuous).unwrap();
     let g2 = tf(&[1.0, 5.0], &[1.0, 1.0], TimeDomain::Continuous).unwrap();
     let z = transmission_zeros(&append(&[&g1, &g2]).unwrap()).unwrap();
-    assert!(z.len() == 2 && has(&z, Complex64::new(1.0, 0.0), 1e-12) && has(&z, Complex64::new(-5.0, 0.0), 1e-12), "{z:?}");
+    assert!(
+        z.len() == 2 && has(&z, Complex64::new(1.0, 0.0), 1e-12) && has(&z, Complex64::new(-5.0, 0.0), 1e-12),
+        "{z:?}"
+    );
     // Non-square: [1/(s+1); (s+3)/(s+1)] shares no zero across rows -> none;
     // [(s+2)/(s+1); (s+2)/(s+3)] has the common zero -2.
     let a = tf(&[1.0, 2.0], &[1.0, 1.0], TimeDomain::Continuous).unwrap();
@@ -39,7 +49,10 @@ fn zeros_of_known_systems() {
     )
     .unwrap();
     let z = transmission_zeros(&stacked).unwrap();
-    assert!(z.len() == 1 && has(&z, Complex64::new(-2.0, 0.0), 1e-8), "non-square zeros {z:?}");
+    assert!(
+        z.len() == 1 && has(&z, Complex64::new(-2.0, 0.0), 1e-8),
+        "non-square zeros {z:?}"
+    );
 }
 
 #[test]
@@ -76,7 +89,10 @@ fn lyapunov_residuals_and_gramian_identity() {
     let one = |v: f64| Mat::from_fn(1, 1, |_, _| v);
     assert!((lyap(one(-2.0).as_ref(), one(3.0).as_ref()).unwrap().x[(0, 0)] - 0.75).abs() < 1e-15);
     assert!((dlyap(one(0.5).as_ref(), one(3.0).as_ref()).unwrap().x[(0, 0)] - 4.0).abs() < 1e-14);
-    assert!(matches!(lyap(one(0.0).as_ref(), one(1.0).as_ref()), Err(LtiError::SingularEquation { .. })));
+    assert!(matches!(
+        lyap(one(0.0).as_ref(), one(1.0).as_ref()),
+        Err(LtiError::SingularEquation { .. })
+    ));
 }
 
 #[test]
@@ -86,11 +102,20 @@ fn balanced_truncation_obeys_error_bound() {
     for r in [2usize, 6, 10] {
         let bt = balanced_truncation(&g, r).unwrap();
         assert_eq!(bt.reduced.order(), r);
-        assert!(is_stable(&bt.reduced).unwrap(), "balanced truncation preserves stability");
-        let err = hinf_norm(&lti::connect::parallel(&g, &scale(&bt.reduced, -1.0)).unwrap()).unwrap().norm;
+        assert!(
+            is_stable(&bt.reduced).unwrap(),
+            "balanced truncation preserves stability"
+        );
+        let err = hinf_norm(&lti::connect::parallel(&g, &scale(&bt.reduced, -1.0)).unwrap())
+            .unwrap()
+            .norm;
         let tail = bt.hankel_singular_values[r];
         // Glover/Enns: sigma_{r+1} <= ||G - Gr||_inf <= 2 sum_{k>r} sigma_k.
-        assert!(err <= bt.error_bound * (1.0 + 1e-8), "r={r}: error {err} > bound {}", bt.error_bound);
+        assert!(
+            err <= bt.error_bound * (1.0 + 1e-8),
+            "r={r}: error {err} > bound {}",
+            bt.error_bound
+        );
         assert!(err >= tail * (1.0 - 1e-6), "r={r}: error {err} < sigma_(r+1) {tail}");
     }
     let hsv = balanced_truncation(&g, 12).unwrap().hankel_singular_values;
@@ -106,21 +131,48 @@ fn singular_perturbation_matches_dc_and_obeys_the_bound() {
     for r in [2usize, 6, 10] {
         let sp = balanced_reduction(&g, r, Reduction::SingularPerturbation).unwrap();
         assert_eq!(sp.reduced.order(), r);
-        assert!(is_stable(&sp.reduced).unwrap(), "Liu & Anderson 1989: SPA preserves stability (r = {r})");
-        let err = hinf_norm(&lti::connect::parallel(&g, &scale(&sp.reduced, -1.0)).unwrap()).unwrap().norm;
-        assert!(err <= sp.error_bound * (1.0 + 1e-8), "Liu & Anderson 1989 bound, r={r}: error {err} > {}", sp.error_bound);
+        assert!(
+            is_stable(&sp.reduced).unwrap(),
+            "Liu & Anderson 1989: SPA preserves stability (r = {r})"
+        );
+        let err = hinf_norm(&lti::connect::parallel(&g, &scale(&sp.reduced, -1.0)).unwrap())
+            .unwrap()
+            .norm;
+        assert!(
+            err <= sp.error_bound * (1.0 + 1e-8),
+            "Liu & Anderson 1989 bound, r={r}: error {err} > {}",
+            sp.error_bound
+        );
         let (a, b) = (dc(&g), dc(&sp.reduced));
-        let gap = a.data.iter().zip(&b.data).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+        let gap = a
+            .data
+            .iter()
+            .zip(&b.data)
+            .map(|(x, y)| (x - y).norm())
+            .fold(0.0, f64::max);
         // Exact in exact arithmetic; 1e-9 of the DC gain covers the balancing's rounding.
         let size = a.data.iter().map(|x| x.norm()).fold(0.0, f64::max);
-        assert!(gap <= 1e-9 * size, "Liu & Anderson 1989: DC gain kept, r={r}: gap {gap:e} of {size:e}");
+        assert!(
+            gap <= 1e-9 * size,
+            "Liu & Anderson 1989: DC gain kept, r={r}: gap {gap:e} of {size:e}"
+        );
     }
     // The discrete form: steady state (z = 1) kept.
     let gd = lti::discretize::c2d(&g, 0.05, lti::discretize::Discretization::Zoh).unwrap();
-    let sp = balanced_reduction(&gd, 4, Reduction::SingularPerturbation).unwrap().reduced;
+    let sp = balanced_reduction(&gd, 4, Reduction::SingularPerturbation)
+        .unwrap()
+        .reduced;
     let (a, b) = (dc(&gd), dc(&sp));
-    let gap = a.data.iter().zip(&b.data).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
-    assert!(gap <= 1e-9 * a.data.iter().map(|x| x.norm()).fold(0.0, f64::max), "discrete SPA keeps G(1): gap {gap:e}");
+    let gap = a
+        .data
+        .iter()
+        .zip(&b.data)
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max);
+    assert!(
+        gap <= 1e-9 * a.data.iter().map(|x| x.norm()).fold(0.0, f64::max),
+        "discrete SPA keeps G(1): gap {gap:e}"
+    );
 }
 
 #[test]
@@ -136,7 +188,13 @@ fn modal_truncation_keeps_unstable_and_slowest_modes() {
         (5, 5) => -10.0,
         _ => 0.0,
     });
-    let g = StateSpace::continuous(a, Mat::from_fn(6, 1, |_, _| 1.0), Mat::from_fn(1, 6, |_, _| 1.0), Mat::zeros(1, 1)).unwrap();
+    let g = StateSpace::continuous(
+        a,
+        Mat::from_fn(6, 1, |_, _| 1.0),
+        Mat::from_fn(1, 6, |_, _| 1.0),
+        Mat::zeros(1, 1),
+    )
+    .unwrap();
     let sorted = |s: &StateSpace| {
         let mut p = poles(s).unwrap();
         p.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
@@ -144,23 +202,46 @@ fn modal_truncation_keeps_unstable_and_slowest_modes() {
     };
     // Order 3: the unstable pole, -1, then -10 (|s| = 10 < 20); order 5 adds the pair.
     let r3 = sorted(&modal_truncation(&g, 3).unwrap());
-    for z in [Complex64::new(3.0, 0.0), Complex64::new(-1.0, 0.0), Complex64::new(-10.0, 0.0)] {
+    for z in [
+        Complex64::new(3.0, 0.0),
+        Complex64::new(-1.0, 0.0),
+        Complex64::new(-10.0, 0.0),
+    ] {
         assert!(has(&r3, z, 1e-12), "order 3 keeps {z}: {r3:?}");
     }
     let r5 = sorted(&modal_truncation(&g, 5).unwrap());
-    assert!(has(&r5, Complex64::new(-0.5, 20.0), 1e-12) && !has(&r5, Complex64::new(-50.0, 0.0), 1e-12), "order 5: {r5:?}");
+    assert!(
+        has(&r5, Complex64::new(-0.5, 20.0), 1e-12) && !has(&r5, Complex64::new(-50.0, 0.0), 1e-12),
+        "order 5: {r5:?}"
+    );
     // Order 4: after 3, -1, -10 the pair does not fit; -50 is taken instead.
     let r4 = sorted(&modal_truncation(&g, 4).unwrap());
-    assert!(has(&r4, Complex64::new(-50.0, 0.0), 1e-12), "order 4 skips the pair: {r4:?}");
+    assert!(
+        has(&r4, Complex64::new(-50.0, 0.0), 1e-12),
+        "order 4 skips the pair: {r4:?}"
+    );
     // The kept part is the exact modal component: its residue at 3 is the original's (1).
     let kept = modal_truncation(&g, 1).unwrap();
     let residue = kept.c()[(0, 0)] * kept.b()[(0, 0)];
-    assert!((residue - 1.0).abs() < 1e-12 && (kept.a()[(0, 0)] - 3.0).abs() < 1e-12, "modal component of the pole at 3: residue {residue}");
-    assert!(matches!(modal_truncation(&g, 0), Err(LtiError::InvalidArgument { .. })), "below the unstable count");
+    assert!(
+        (residue - 1.0).abs() < 1e-12 && (kept.a()[(0, 0)] - 3.0).abs() < 1e-12,
+        "modal component of the pole at 3: residue {residue}"
+    );
+    assert!(
+        matches!(modal_truncation(&g, 0), Err(LtiError::InvalidArgument { .. })),
+        "below the unstable count"
+    );
 }
 
 fn scale(g: &StateSpace, k: f64) -> StateSpace {
-    StateSpace::new(g.a().clone(), g.b().clone(), g.c() * faer::Scale(k), g.d() * faer::Scale(k), g.domain()).unwrap()
+    StateSpace::new(
+        g.a().clone(),
+        g.b().clone(),
+        g.c() * faer::Scale(k),
+        g.d() * faer::Scale(k),
+        g.domain(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -169,10 +250,17 @@ fn makeweight_meets_its_specification() {
         let w = makeweight(100.0, 10.0, 1.0, 0.01, order).unwrap();
         let f = |x: f64| lti::freq::freqresp(&w, &[x]).unwrap()[0].get(0, 0).norm();
         assert!((f(0.0) - 100.0).abs() < 1e-9 * 100.0, "makeweight dc, order {order}");
-        assert!((f(10.0) - 1.0).abs() < 1e-12, "makeweight |W(j wc)| = 1, order {order}: {}", f(10.0));
+        assert!(
+            (f(10.0) - 1.0).abs() < 1e-12,
+            "makeweight |W(j wc)| = 1, order {order}: {}",
+            f(10.0)
+        );
         assert!((f(1e9) - 0.01).abs() < 1e-6, "makeweight hf, order {order}");
     }
-    assert!(makeweight(1.0, 10.0, 2.0, 0.1, 1).is_err(), "mag outside (hf, dc) must be rejected");
+    assert!(
+        makeweight(1.0, 10.0, 2.0, 0.1, 1).is_err(),
+        "mag outside (hf, dc) must be rejected"
+    );
 }
 
 #[test]
@@ -195,11 +283,23 @@ fn serde_round_trip_and_bad_json() {
     let e = serde_json::from_str::<StateSpace>(bad).unwrap_err().to_string();
     assert!(e.contains("B rows"), "{e}");
     let bad = r#"{"a": [[1]], "b": [[1]], "c": [[1]], "d": [[0]], "dt": -1}"#;
-    assert!(serde_json::from_str::<StateSpace>(bad).unwrap_err().to_string().contains("sample time"));
+    assert!(serde_json::from_str::<StateSpace>(bad)
+        .unwrap_err()
+        .to_string()
+        .contains("sample time"));
     let bad = r#"{"a": [[1]], "b": [[1]], "c": [[1]], "d": [[0]], "dt": null, "e": 1}"#;
-    assert!(serde_json::from_str::<StateSpace>(bad).is_err(), "unknown fields rejected");
+    assert!(
+        serde_json::from_str::<StateSpace>(bad).is_err(),
+        "unknown fields rejected"
+    );
     // NaN cannot be written in JSON; an infinite value built in code is rejected.
-    let e = StateSpace::continuous(Mat::from_fn(1, 1, |_, _| f64::INFINITY), Mat::zeros(1, 1), Mat::zeros(1, 1), Mat::zeros(1, 1)).unwrap_err();
+    let e = StateSpace::continuous(
+        Mat::from_fn(1, 1, |_, _| f64::INFINITY),
+        Mat::zeros(1, 1),
+        Mat::zeros(1, 1),
+        Mat::zeros(1, 1),
+    )
+    .unwrap_err();
     assert!(matches!(e, LtiError::NonFinite { .. }));
 }
 
@@ -237,11 +337,17 @@ fn stable_unstable_split_adds_up_and_truncation_keeps_unstable_poles() {
     assert!(poles(&gu).unwrap().iter().all(|z| z.re >= 0.0) && is_stable(&gs).unwrap());
     let sum = lti::connect::parallel(&gu, &gs).unwrap();
     for w in [0.1, 1.0, 7.0, 50.0] {
-        let (h1, h2) = (lti::freq::freqresp(&g, &[w]).unwrap(), lti::freq::freqresp(&sum, &[w]).unwrap());
+        let (h1, h2) = (
+            lti::freq::freqresp(&g, &[w]).unwrap(),
+            lti::freq::freqresp(&sum, &[w]).unwrap(),
+        );
         for i in 0..3 {
             for j in 0..2 {
                 let (x, y) = (h1[0].get(i, j), h2[0].get(i, j));
-                assert!((x - y).norm() <= 1e-9 * (1.0 + x.norm()), "G vs G_u + G_s at {w} rad/s: {x} vs {y}");
+                assert!(
+                    (x - y).norm() <= 1e-9 * (1.0 + x.norm()),
+                    "G vs G_u + G_s at {w} rad/s: {x} vs {y}"
+                );
             }
         }
     }
@@ -249,6 +355,12 @@ fn stable_unstable_split_adds_up_and_truncation_keeps_unstable_poles() {
     assert_eq!(r.reduced.order(), nu + 3);
     let pu = poles(&gu).unwrap();
     let pr = poles(&r.reduced).unwrap();
-    assert!(pu.iter().all(|z| has(&pr, *z, 1e-10)), "unstable poles kept exactly: {pu:?} in {pr:?}");
-    assert!(lti::balred::balanced_truncation_unstable(&g, nu - 1).is_err(), "order below the unstable count");
+    assert!(
+        pu.iter().all(|z| has(&pr, *z, 1e-10)),
+        "unstable poles kept exactly: {pu:?} in {pr:?}"
+    );
+    assert!(
+        lti::balred::balanced_truncation_unstable(&g, nu - 1).is_err(),
+        "order below the unstable count"
+    );
 }

@@ -34,7 +34,11 @@ fn expm_rotation_and_large_norm() {
         let (c, s) = ((w * t as f64).cos(), (w * t as f64).sin());
         // Squaring s times amplifies rounding by about 2^s ~ ||M||: allow 1e-15 * ||M||.
         let tol = 1e-14 * (w * t).max(1.0);
-        assert!((e[(0, 0)] - c).abs() < tol && (e[(0, 1)] - s).abs() < tol && (e[(1, 0)] + s).abs() < tol, "expm rotation wt={}", w * t);
+        assert!(
+            (e[(0, 0)] - c).abs() < tol && (e[(0, 1)] - s).abs() < tol && (e[(1, 0)] + s).abs() < tol,
+            "expm rotation wt={}",
+            w * t
+        );
     }
 }
 
@@ -56,7 +60,14 @@ fn tustin_frequency_warping_and_prewarp() {
         }
     }
     let w0 = 60.0;
-    let gp = c2d(&g, t, Discretization::Tustin { prewarp_rad_s: Some(w0) }).unwrap();
+    let gp = c2d(
+        &g,
+        t,
+        Discretization::Tustin {
+            prewarp_rad_s: Some(w0),
+        },
+    )
+    .unwrap();
     let (rd, rc) = (&freqresp(&gp, &[w0]).unwrap()[0], &freqresp(&g, &[w0]).unwrap()[0]);
     for k in 0..4 {
         assert!(close(rd.data[k], rc.data[k], 1e-11), "prewarped Tustin at w0");
@@ -81,7 +92,11 @@ fn zoh_matches_step_response_samples() {
     for k in [10usize, 100, 499] {
         let tk = k as f64 * t;
         let exact = 1.0 - (-z * wn * tk).exp() * ((wd * tk).cos() + z * wn / wd * (wd * tk).sin());
-        assert!((r.y[k] - exact).abs() < 1e-12, "step response sample {k}: {} vs {exact}", r.y[k]);
+        assert!(
+            (r.y[k] - exact).abs() < 1e-12,
+            "step response sample {k}: {} vs {exact}",
+            r.y[k]
+        );
     }
 }
 
@@ -99,7 +114,11 @@ fn input_delay_shifts_the_response_by_whole_samples() {
         let r = lti::sim::lsim_discrete(&delayed, &u, None).unwrap();
         for k in 0..200 {
             let want = if k >= d { base.y[k - d] } else { 0.0 };
-            assert!((r.y[k] - want).abs() <= 1e-15 * want.abs().max(1.0), "delay {d}, sample {k}: {} vs {want}", r.y[k]);
+            assert!(
+                (r.y[k] - want).abs() <= 1e-15 * want.abs().max(1.0),
+                "delay {d}, sample {k}: {} vs {want}",
+                r.y[k]
+            );
         }
     }
 }
@@ -120,9 +139,19 @@ fn d2c_zoh_inverts_c2d_zoh() {
         let scale = lti::matrix::norm_max(a.as_ref());
         let ea = lti::matrix::norm_max((back.a() - &a).as_ref());
         let eb = lti::matrix::norm_max((back.b() - &b).as_ref());
-        assert!(ea <= 1e-9 * scale && eb <= 1e-9 * lti::matrix::norm_max(b.as_ref()).max(1.0), "d2c_zoh(c2d(G)): A error {ea:e}, B error {eb:e}");
+        assert!(
+            ea <= 1e-9 * scale && eb <= 1e-9 * lti::matrix::norm_max(b.as_ref()).max(1.0),
+            "d2c_zoh(c2d(G)): A error {ea:e}, B error {eb:e}"
+        );
     }
     // A discrete pole on the negative real axis has no continuous ZOH origin.
-    let neg = lti::StateSpace::new(Mat::from_fn(1, 1, |_, _| -0.5), Mat::from_fn(1, 1, |_, _| 1.0), Mat::from_fn(1, 1, |_, _| 1.0), Mat::zeros(1, 1), lti::TimeDomain::Discrete(1e-3)).unwrap();
+    let neg = lti::StateSpace::new(
+        Mat::from_fn(1, 1, |_, _| -0.5),
+        Mat::from_fn(1, 1, |_, _| 1.0),
+        Mat::from_fn(1, 1, |_, _| 1.0),
+        Mat::zeros(1, 1),
+        lti::TimeDomain::Discrete(1e-3),
+    )
+    .unwrap();
     assert!(lti::discretize::d2c_zoh(&neg).is_err());
 }

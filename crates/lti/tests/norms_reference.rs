@@ -29,9 +29,17 @@ fn second_order_resonance_closed_form() {
         let wpk = wn * (1.0 - 2.0 * z * z).sqrt();
         // 2e-9: HINF_TOL = 1e-9 bounds the relative gap between the returned lower bound
         // and the true peak by 2e-9.
-        assert!((pk.norm - want).abs() <= 2e-9 * want, "second order wn={wn} z={z}: {} vs {want}", pk.norm);
+        assert!(
+            (pk.norm - want).abs() <= 2e-9 * want,
+            "second order wn={wn} z={z}: {} vs {want}",
+            pk.norm
+        );
         // The peak is flat: a relative norm error e allows a frequency error ~ sqrt(e).
-        assert!((pk.peak_rad_s - wpk).abs() <= 1e-3 * wpk, "peak frequency {} vs {wpk}", pk.peak_rad_s);
+        assert!(
+            (pk.peak_rad_s - wpk).abs() <= 1e-3 * wpk,
+            "peak frequency {} vs {wpk}",
+            pk.peak_rad_s
+        );
     }
 }
 
@@ -47,8 +55,16 @@ fn random_systems_agree_with_dense_sweep() {
         let (sweep, wsweep) = dense_peak(&g, -3.0, 3.0, 3000);
         // The sweep is a lower bound; the algorithm's answer is within 2e-9 above the peak.
         // Issue 2 asks for agreement to 1e-6 relative.
-        assert!((pk.norm - sweep).abs() <= 1e-6 * pk.norm, "case {case} (n={n}): B&S {} vs sweep {} at {wsweep}", pk.norm, sweep);
-        assert!(sweep <= pk.norm * (1.0 + 1e-8), "case {case}: sweep above the computed norm");
+        assert!(
+            (pk.norm - sweep).abs() <= 1e-6 * pk.norm,
+            "case {case} (n={n}): B&S {} vs sweep {} at {wsweep}",
+            pk.norm,
+            sweep
+        );
+        assert!(
+            sweep <= pk.norm * (1.0 + 1e-8),
+            "case {case}: sweep above the computed norm"
+        );
         checks += pk.hamiltonian_checks;
     }
     // The refined start leaves about one Hamiltonian check per system (measured: 36 checks
@@ -67,7 +83,11 @@ fn discrete_norm_matches_sweep_and_continuous_limit() {
         let pk = hinf_norm(&gd).unwrap();
         let nyq = std::f64::consts::PI / t;
         let (sweep, _) = dense_peak(&gd, -4.0, nyq.log10() - 1e-9, 4000);
-        assert!((pk.norm - sweep).abs() <= 1e-6 * pk.norm, "discrete case {case}: {} vs sweep {sweep}", pk.norm);
+        assert!(
+            (pk.norm - sweep).abs() <= 1e-6 * pk.norm,
+            "discrete case {case}: {} vs sweep {sweep}",
+            pk.norm
+        );
         assert!(pk.peak_rad_s <= nyq * (1.0 + 1e-12));
     }
 }
@@ -85,7 +105,11 @@ fn h2_discrete_matches_impulse_response_energy() {
         e += (gd.c() * &ak).norm_l2().powi(2);
         ak = gd.a() * &ak;
     }
-    assert!((h2 - e.sqrt()).abs() < 1e-10 * h2, "discrete H2 {h2} vs impulse energy {}", e.sqrt());
+    assert!(
+        (h2 - e.sqrt()).abs() < 1e-10 * h2,
+        "discrete H2 {h2} vs impulse energy {}",
+        e.sqrt()
+    );
 }
 
 #[test]

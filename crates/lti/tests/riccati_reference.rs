@@ -12,13 +12,23 @@ use proptest::prelude::*;
 fn care_double_integrator_closed_form() {
     let a = Mat::from_fn(2, 2, |i, j| if i == 0 && j == 1 { 1.0 } else { 0.0 });
     let b = Mat::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
-    let s = care(a.as_ref(), b.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), Mat::<f64>::identity(1, 1).as_ref()).unwrap();
+    let s = care(
+        a.as_ref(),
+        b.as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        Mat::<f64>::identity(1, 1).as_ref(),
+    )
+    .unwrap();
     let r3 = 3f64.sqrt();
     let want = [[r3, 1.0], [1.0, r3]];
     for i in 0..2 {
         for j in 0..2 {
             // 1e-12: the closed form is exact; the Schur method is backward stable.
-            assert!((s.x[(i, j)] - want[i][j]).abs() < 1e-12, "Anderson-Moore double integrator X[{i}{j}] = {}", s.x[(i, j)]);
+            assert!(
+                (s.x[(i, j)] - want[i][j]).abs() < 1e-12,
+                "Anderson-Moore double integrator X[{i}{j}] = {}",
+                s.x[(i, j)]
+            );
         }
     }
     assert!(s.residual < 1e-14, "residual {}", s.residual);
@@ -32,7 +42,11 @@ fn dare_scalar_golden_ratio() {
     let one = Mat::<f64>::identity(1, 1);
     let s = dare(one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref()).unwrap();
     let phi = 0.5 * (1.0 + 5f64.sqrt());
-    assert!((s.x[(0, 0)] - phi).abs() < 1e-13, "scalar DARE x = {}, golden ratio {phi}", s.x[(0, 0)]);
+    assert!(
+        (s.x[(0, 0)] - phi).abs() < 1e-13,
+        "scalar DARE x = {}, golden ratio {phi}",
+        s.x[(0, 0)]
+    );
     assert!(s.closed_loop_eigenvalues[0].norm() < 1.0);
 }
 
@@ -41,8 +55,17 @@ fn care_unstabilisable_is_a_typed_error() {
     // Unstable mode 1 not reachable from B: no stabilising solution.
     let a = Mat::from_fn(2, 2, |i, j| if i == j { 1.0 } else { 0.0 });
     let b = Mat::from_fn(2, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
-    let e = care(a.as_ref(), b.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), Mat::<f64>::identity(1, 1).as_ref()).unwrap_err();
-    assert!(matches!(e, LtiError::NoStabilizingSolution { equation: "CARE", .. }), "{e}");
+    let e = care(
+        a.as_ref(),
+        b.as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        Mat::<f64>::identity(1, 1).as_ref(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, LtiError::NoStabilizingSolution { equation: "CARE", .. }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -52,19 +75,40 @@ fn care_indefinite_hinf_type_weighting() {
     let (a, b1, b2, c, g) = (-1.0f64, 1.0f64, 1.0f64, 1.0f64, 2.0f64);
     let k = b2 * b2 - b1 * b1 / (g * g);
     let gm = Mat::from_fn(1, 1, |_, _| k);
-    let s = care_g(Mat::from_fn(1, 1, |_, _| a).as_ref(), gm.as_ref(), Mat::from_fn(1, 1, |_, _| c * c).as_ref()).unwrap();
+    let s = care_g(
+        Mat::from_fn(1, 1, |_, _| a).as_ref(),
+        gm.as_ref(),
+        Mat::from_fn(1, 1, |_, _| c * c).as_ref(),
+    )
+    .unwrap();
     let want = (a + (a * a + c * c * k).sqrt()) / k;
-    assert!((s.x[(0, 0)] - want).abs() < 1e-13, "indefinite CARE x = {} vs {want}", s.x[(0, 0)]);
+    assert!(
+        (s.x[(0, 0)] - want).abs() < 1e-13,
+        "indefinite CARE x = {} vs {want}",
+        s.x[(0, 0)]
+    );
 }
 
 #[test]
 fn bad_input_named() {
     let a = Mat::<f64>::zeros(2, 3);
-    let e = care(a.as_ref(), Mat::<f64>::zeros(2, 1).as_ref(), Mat::<f64>::zeros(2, 2).as_ref(), Mat::<f64>::identity(1, 1).as_ref()).unwrap_err();
+    let e = care(
+        a.as_ref(),
+        Mat::<f64>::zeros(2, 1).as_ref(),
+        Mat::<f64>::zeros(2, 2).as_ref(),
+        Mat::<f64>::identity(1, 1).as_ref(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("Riccati A must be square"), "{e}");
     let mut q = Mat::<f64>::identity(2, 2);
     q[(0, 1)] = f64::NAN;
-    let e = care(Mat::<f64>::identity(2, 2).as_ref(), Mat::<f64>::identity(2, 2).as_ref(), q.as_ref(), Mat::<f64>::identity(2, 2).as_ref()).unwrap_err();
+    let e = care(
+        Mat::<f64>::identity(2, 2).as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        q.as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("Riccati Q has a non-finite entry"), "{e}");
 }
 
@@ -77,7 +121,11 @@ fn random_problem(seed: u64, n: usize, m: usize, full_b: bool) -> (Mat<f64>, Mat
     let mut a = rng.mat(n, n) * faer::Scale(1.0 / (n as f64).sqrt());
     let m = if full_b { n } else { m };
     if !full_b {
-        let alpha = lti::lapack::eigenvalues(a.as_ref()).unwrap().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        let alpha = lti::lapack::eigenvalues(a.as_ref())
+            .unwrap()
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
         for i in 0..n {
             a[(i, i)] -= alpha.max(0.0) + 0.1;
         }

@@ -18,7 +18,10 @@ const DT: f64 = 1e-4;
 /// The seed PID (12 states) in parallel with an 18-state stable filter of negligible gain:
 /// a 30-state controller that still levitates the rig.
 fn thirty_state() -> lti::StateSpace {
-    let pid = DecentralizedPid::new(PidGains::seed(), 4, DT).unwrap().state_space().unwrap();
+    let pid = DecentralizedPid::new(PidGains::seed(), 4, DT)
+        .unwrap()
+        .state_space()
+        .unwrap();
     let mut rng = lti::rng::Xorshift64::new(11);
     let n = 18;
     let a = lti::Mat::from_fn(n, n, |i, j| if i == j { 0.9 } else { 0.01 * rng.normal() });
@@ -36,7 +39,10 @@ fn bench(c: &mut Criterion) {
     let k30 = thirty_state();
     assert_eq!(k30.order(), 30);
     let constant = RunSpec::constant(6000.0, 0.2);
-    let ramp = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 0.2).unwrap(), ..RunSpec::constant(0.0, 0.2) };
+    let ramp = RunSpec {
+        profile: SpeedProfile::ramp(0.0, 10000.0, 0.2).unwrap(),
+        ..RunSpec::constant(0.0, 0.2)
+    };
     let mut g = c.benchmark_group("rig_0.2s_simulated");
     g.sample_size(10);
     for (name, spec) in [("constant_6krpm", &constant), ("ramp_0_10krpm", &ramp)] {
@@ -59,7 +65,10 @@ fn bench(c: &mut Criterion) {
     }
     g.finish();
     // A run-up as a rig would do it: 0 -> 10 krpm in 2 s (the bins' set-up is amortised).
-    let runup = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 2.0).unwrap(), ..RunSpec::constant(0.0, 2.0) };
+    let runup = RunSpec {
+        profile: SpeedProfile::ramp(0.0, 10000.0, 2.0).unwrap(),
+        ..RunSpec::constant(0.0, 2.0)
+    };
     let mut g = c.benchmark_group("rig_2s_simulated");
     g.sample_size(10);
     g.bench_function("pid_runup_0_10krpm", |b| {

@@ -31,7 +31,11 @@ impl Electromagnet {
     /// Chooses `i0` and `k` so that the linearisation at centre has the given `ks` (< 0) and
     /// `ki` for the air gap `g0`; the coil limit is `coil_limit_factor * 2 i0`.
     pub fn from_linearisation(ks: f64, ki: f64, gap_m: f64, coil_limit_factor: f64) -> Result<Self> {
-        let bad = |f: &str, v: f64, a: &str| RigError::InvalidParameter { field: f.into(), value: v.to_string(), allowed: a.into() };
+        let bad = |f: &str, v: f64, a: &str| RigError::InvalidParameter {
+            field: f.into(),
+            value: v.to_string(),
+            allowed: a.into(),
+        };
         if !(ks < 0.0 && ks.is_finite()) {
             return Err(bad("ks_n_per_m", ks, "< 0 (an AMB's negative position stiffness)"));
         }
@@ -46,13 +50,21 @@ impl Electromagnet {
         }
         let i0 = gap_m * (-ks) / ki;
         let k = ki * gap_m * gap_m / (4.0 * i0);
-        Ok(Electromagnet { k, bias_a: i0, gap_m, max_coil_a: coil_limit_factor * 2.0 * i0 })
+        Ok(Electromagnet {
+            k,
+            bias_a: i0,
+            gap_m,
+            max_coil_a: coil_limit_factor * 2.0 * i0,
+        })
     }
 
     /// Coil currents `(i0 + i, i0 - i)` clamped to `[0, max]`.
     #[inline]
     pub fn coil_currents(&self, i: f64) -> (f64, f64) {
-        ((self.bias_a + i).clamp(0.0, self.max_coil_a), (self.bias_a - i).clamp(0.0, self.max_coil_a))
+        (
+            (self.bias_a + i).clamp(0.0, self.max_coil_a),
+            (self.bias_a - i).clamp(0.0, self.max_coil_a),
+        )
     }
 
     /// Force (N) on the rotor at displacement `x` (m, |x| < g0) for control current `i` (A).

@@ -102,7 +102,11 @@ impl Default for VirtualRigConfig {
 }
 
 fn invalid<T>(field: &str, value: impl ToString, allowed: &str) -> Result<T> {
-    Err(RigError::InvalidParameter { field: field.into(), value: value.to_string(), allowed: allowed.into() })
+    Err(RigError::InvalidParameter {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    })
 }
 
 fn in_range(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
@@ -120,23 +124,75 @@ impl VirtualRigConfig {
         if !(6..=2000).contains(&self.fe_elements) {
             return invalid(&f("fe_elements"), self.fe_elements, "6..=2000");
         }
-        in_range(&f("max_mode_hz"), self.max_mode_hz, 1.0, 1e12, "1 Hz to 1e12 Hz (huge = keep every mode of the mesh)")?;
+        in_range(
+            &f("max_mode_hz"),
+            self.max_mode_hz,
+            1.0,
+            1e12,
+            "1 Hz to 1e12 Hz (huge = keep every mode of the mesh)",
+        )?;
         in_range(&f("modal_damping"), self.modal_damping, 0.0, 0.99, "0 <= zeta < 1")?;
         in_range(&f("air_gap_m"), self.air_gap_m, 1e-6, 0.01, "1 um to 10 mm")?;
         in_range(&f("coil_limit_factor"), self.coil_limit_factor, 1.0, 100.0, "1 to 100")?;
-        in_range(&f("amplifier_bandwidth_hz"), self.amplifier_bandwidth_hz, 1.0, 1e6, "1 Hz to 1 MHz")?;
-        in_range(&f("amplifier_limit_a"), self.amplifier_limit_a, 1e-3, 1e3, "1 mA to 1 kA")?;
+        in_range(
+            &f("amplifier_bandwidth_hz"),
+            self.amplifier_bandwidth_hz,
+            1.0,
+            1e6,
+            "1 Hz to 1 MHz",
+        )?;
+        in_range(
+            &f("amplifier_limit_a"),
+            self.amplifier_limit_a,
+            1e-3,
+            1e3,
+            "1 mA to 1 kA",
+        )?;
         in_range(&f("anti_alias_hz"), self.anti_alias_hz, 1.0, 1e7, "1 Hz to 10 MHz")?;
         in_range(&f("runout_m"), self.runout_m, 0.0, 1e-3, "0 to 1 mm")?;
         if !(self.touchdown_clearance_m > 0.0 && self.touchdown_clearance_m < self.air_gap_m) {
-            return invalid(&f("touchdown_clearance_m"), self.touchdown_clearance_m, "0 < clearance < air_gap_m");
+            return invalid(
+                &f("touchdown_clearance_m"),
+                self.touchdown_clearance_m,
+                "0 < clearance < air_gap_m",
+            );
         }
-        in_range(&f("contact_stiffness_n_per_m"), self.contact_stiffness_n_per_m, 1e3, 1e10, "1e3 to 1e10 N/m")?;
-        in_range(&f("contact_damping_n_s_per_m"), self.contact_damping_n_s_per_m, 0.0, 1e6, "0 to 1e6 N s/m")?;
+        in_range(
+            &f("contact_stiffness_n_per_m"),
+            self.contact_stiffness_n_per_m,
+            1e3,
+            1e10,
+            "1e3 to 1e10 N/m",
+        )?;
+        in_range(
+            &f("contact_damping_n_s_per_m"),
+            self.contact_damping_n_s_per_m,
+            0.0,
+            1e6,
+            "0 to 1e6 N s/m",
+        )?;
         in_range(&f("contact_friction"), self.contact_friction, 0.0, 2.0, "0 to 2")?;
-        in_range(&f("journal_radius_m"), self.journal_radius_m, 1e-4, 1.0, "0.1 mm to 1 m")?;
-        in_range(&f("unbalance_grade_mm_s"), self.unbalance_grade_mm_s, 0.0, 4000.0, "0 to 4000 mm/s (ISO grades G0.4 .. G4000)")?;
-        in_range(&f("unbalance_service_speed_rpm"), self.unbalance_service_speed_rpm, 1.0, 1e6, "1 to 1e6 rpm")?;
+        in_range(
+            &f("journal_radius_m"),
+            self.journal_radius_m,
+            1e-4,
+            1.0,
+            "0.1 mm to 1 m",
+        )?;
+        in_range(
+            &f("unbalance_grade_mm_s"),
+            self.unbalance_grade_mm_s,
+            0.0,
+            4000.0,
+            "0 to 4000 mm/s (ISO grades G0.4 .. G4000)",
+        )?;
+        in_range(
+            &f("unbalance_service_speed_rpm"),
+            self.unbalance_service_speed_rpm,
+            1.0,
+            1e6,
+            "1 to 1e6 rpm",
+        )?;
         in_range(&f("test_mass_radius_m"), self.test_mass_radius_m, 0.0, 1.0, "0 to 1 m")?;
         if !(1..=1000).contains(&self.substeps) {
             return invalid(&f("substeps"), self.substeps, "1..=1000");
@@ -216,19 +272,43 @@ impl AsBuilt {
             ("ks_factor", &self.ks_factor, actuators, 0.5, 2.0, "0.5 to 2"),
             ("ki_factor", &self.ki_factor, actuators, 0.5, 2.0, "0.5 to 2"),
             ("sensor_gain", &self.sensor_gain, 2 * sensors, 0.5, 2.0, "0.5 to 2"),
-            ("sensor_offset_m", &self.sensor_offset_m, sensors, -0.05, 0.05, "-0.05 to 0.05 m"),
-            ("disk_offset_m", &self.disk_offset_m, disks, -0.05, 0.05, "-0.05 to 0.05 m"),
+            (
+                "sensor_offset_m",
+                &self.sensor_offset_m,
+                sensors,
+                -0.05,
+                0.05,
+                "-0.05 to 0.05 m",
+            ),
+            (
+                "disk_offset_m",
+                &self.disk_offset_m,
+                disks,
+                -0.05,
+                0.05,
+                "-0.05 to 0.05 m",
+            ),
         ];
         for (name, v, n, lo, hi, allowed) in lists {
             if v.len() != n {
-                return invalid(&format!("as_built.{name}"), format!("{} entries", v.len()), &format!("exactly {n} entries (one per feature of [fe])"));
+                return invalid(
+                    &format!("as_built.{name}"),
+                    format!("{} entries", v.len()),
+                    &format!("exactly {n} entries (one per feature of [fe])"),
+                );
             }
             for (i, &x) in v.iter().enumerate() {
                 in_range(&format!("as_built.{name}[{i}]"), x, lo, hi, allowed)?;
             }
         }
         in_range("as_built.coupling_factor", self.coupling_factor, 0.0, 10.0, "0 to 10")?;
-        in_range("as_built.amplifier_bandwidth_factor", self.amplifier_bandwidth_factor, 0.1, 10.0, "0.1 to 10")?;
+        in_range(
+            "as_built.amplifier_bandwidth_factor",
+            self.amplifier_bandwidth_factor,
+            0.1,
+            10.0,
+            "0.1 to 10",
+        )?;
         Ok(())
     }
 }

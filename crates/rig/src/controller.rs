@@ -44,7 +44,13 @@ pub struct PidGains {
 impl PidGains {
     /// The seed's stabilising gains (Sec. 2.3), with a derivative filter at 2 kHz.
     pub fn seed() -> Self {
-        PidGains { kp: -145.0, ki: -120.0, kd: -0.3, total_gain: 3e-5, derivative_filter_s: 1.0 / (2.0 * std::f64::consts::PI * 2000.0) }
+        PidGains {
+            kp: -145.0,
+            ki: -120.0,
+            kd: -0.3,
+            total_gain: 3e-5,
+            derivative_filter_s: 1.0 / (2.0 * std::f64::consts::PI * 2000.0),
+        }
     }
 }
 
@@ -62,12 +68,26 @@ impl DecentralizedPid {
     /// `channels` loops sampled every `dt` seconds.
     pub fn new(gains: PidGains, channels: usize, dt: f64) -> Result<Self> {
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(RigError::InvalidParameter { field: "sample_time_s".into(), value: dt.to_string(), allowed: "> 0 s".into() });
+            return Err(RigError::InvalidParameter {
+                field: "sample_time_s".into(),
+                value: dt.to_string(),
+                allowed: "> 0 s".into(),
+            });
         }
         if !(gains.derivative_filter_s >= 0.0) {
-            return Err(RigError::InvalidParameter { field: "derivative_filter_s".into(), value: gains.derivative_filter_s.to_string(), allowed: ">= 0 s".into() });
+            return Err(RigError::InvalidParameter {
+                field: "derivative_filter_s".into(),
+                value: gains.derivative_filter_s.to_string(),
+                allowed: ">= 0 s".into(),
+            });
         }
-        Ok(DecentralizedPid { gains, dt, integ: vec![0.0; channels], prev_e: vec![0.0; channels], deriv: vec![0.0; channels] })
+        Ok(DecentralizedPid {
+            gains,
+            dt,
+            integ: vec![0.0; channels],
+            prev_e: vec![0.0; channels],
+            deriv: vec![0.0; channels],
+        })
     }
 }
 
@@ -113,7 +133,7 @@ impl DiscreteController for DecentralizedPid {
         for k in 0..self.integ.len() {
             let e = y[k] * 1e6; // e = (y - r) in um, r = 0
             self.integ[k] += e * dt; // backward Euler
-            // Filtered derivative, backward Euler of tau d' + d = e'.
+                                     // Filtered derivative, backward Euler of tau d' + d = e'.
             self.deriv[k] = (tau * self.deriv[k] + (e - self.prev_e[k])) / (tau + dt);
             self.prev_e[k] = e;
             u[k] = g.total_gain * (g.kp * e + g.ki * self.integ[k] + g.kd * self.deriv[k]);
@@ -148,16 +168,28 @@ impl StateSpaceController {
                 })
             }
         }
-        Ok(StateSpaceController { stepper: DiscreteStepper::new(k)?, m: k.inputs(), p: k.outputs() })
+        Ok(StateSpaceController {
+            stepper: DiscreteStepper::new(k)?,
+            m: k.inputs(),
+            p: k.outputs(),
+        })
     }
 
     /// Checks the controller fits a plant with `sensors` outputs and `actuators` inputs.
     pub fn check_dims(&self, sensors: usize, actuators: usize) -> Result<()> {
         if self.m != sensors {
-            return Err(RigError::DimensionMismatch { what: "controller inputs vs rig sensors".into(), expected: sensors, found: self.m });
+            return Err(RigError::DimensionMismatch {
+                what: "controller inputs vs rig sensors".into(),
+                expected: sensors,
+                found: self.m,
+            });
         }
         if self.p != actuators {
-            return Err(RigError::DimensionMismatch { what: "controller outputs vs rig actuators".into(), expected: actuators, found: self.p });
+            return Err(RigError::DimensionMismatch {
+                what: "controller outputs vs rig actuators".into(),
+                expected: actuators,
+                found: self.p,
+            });
         }
         Ok(())
     }

@@ -65,7 +65,12 @@ pub fn sse_per_cycle(run: &RunResult, rpm: f64, cycles: usize) -> Option<(Vec<f6
     let ns = run.sensors / 2;
     let tail = &run.y[(samples - total) * run.sensors..];
     let per: Vec<f64> = (0..ns)
-        .map(|s| tail.chunks_exact(run.sensors).map(|y| y[s] * y[s] + y[ns + s] * y[ns + s]).sum::<f64>() / cycles as f64)
+        .map(|s| {
+            tail.chunks_exact(run.sensors)
+                .map(|y| y[s] * y[s] + y[ns + s] * y[ns + s])
+                .sum::<f64>()
+                / cycles as f64
+        })
         .collect();
     let sum = per.iter().sum();
     Some((per, sum))
@@ -74,7 +79,9 @@ pub fn sse_per_cycle(run: &RunResult, rpm: f64, cycles: usize) -> Option<(Vec<f6
 /// Largest radial displacement at any sensor over samples `from..` (m).
 pub fn peak_radius(run: &RunResult, from: usize) -> f64 {
     let ns = run.sensors / 2;
-    run.y.chunks_exact(run.sensors.max(1)).skip(from).fold(0.0f64, |m, y| (0..ns).fold(m, |m, s| m.max((y[s] * y[s] + y[ns + s] * y[ns + s]).sqrt())))
+    run.y.chunks_exact(run.sensors.max(1)).skip(from).fold(0.0f64, |m, y| {
+        (0..ns).fold(m, |m, s| m.max((y[s] * y[s] + y[ns + s] * y[ns + s]).sqrt()))
+    })
 }
 
 /// RMS of the control currents over samples `from..` (A), all channels together.
@@ -91,5 +98,13 @@ pub fn orbit(run: &RunResult, samples: usize) -> Vec<Vec<(f64, f64)>> {
     let ns = run.sensors / 2;
     let total = run.samples();
     let from = total.saturating_sub(samples);
-    (0..ns).map(|s| run.y.chunks_exact(run.sensors).skip(from).map(|y| (y[s], y[ns + s])).collect()).collect()
+    (0..ns)
+        .map(|s| {
+            run.y
+                .chunks_exact(run.sensors)
+                .skip(from)
+                .map(|y| (y[s], y[ns + s]))
+                .collect()
+        })
+        .collect()
 }

@@ -112,7 +112,11 @@ impl Layout {
 }
 
 fn invalid(field: &str, value: impl ToString, allowed: &str) -> RigError {
-    RigError::InvalidParameter { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    RigError::InvalidParameter {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
 }
 
 /// The nominal rotor moved and scaled to the as-built one.
@@ -138,12 +142,17 @@ impl RigPlant {
     /// Builds the plant of the rig as built from the nominal rotor description.
     pub fn new(fe_nominal: &FeRotorConfig, vr: &VirtualRigConfig, ab: &AsBuilt) -> Result<Self> {
         vr.validate()?;
-        ab.validate(fe_nominal.actuators.len(), fe_nominal.sensors.len(), fe_nominal.disks.len())?;
+        ab.validate(
+            fe_nominal.actuators.len(),
+            fe_nominal.sensors.len(),
+            fe_nominal.disks.len(),
+        )?;
         if fe_nominal.actuators.is_empty() || fe_nominal.sensors.is_empty() {
             return Err(invalid("fe.actuators / fe.sensors", "none", "at least one of each"));
         }
         let fe = as_built_rotor(fe_nominal, ab);
-        fe.validate("fe (as built)").map_err(|e| invalid("as_built", e, "offsets that keep every feature on the shaft"))?;
+        fe.validate("fe (as built)")
+            .map_err(|e| invalid("as_built", e, "offsets that keep every feature on the shaft"))?;
         let rotor = FeRotor::with_elements(&fe, vr.fe_elements).map_err(|e| invalid("fe", e, "a valid FE rotor"))?;
         let k = &rotor.k_shaft + &rotor.k_coupling;
         let (lam, v) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
@@ -152,12 +161,31 @@ impl RigPlant {
         let phi = v.as_ref().subcols(0, r).to_owned();
         let rigid_tol = (2.0 * PI * 20.0).powi(2); // below 20 Hz: rigid-body-like
         let lambda: Vec<f64> = lam[..r].iter().map(|&l| l.max(0.0)).collect();
-        let damping = lambda.iter().map(|&l| if l > rigid_tol { 2.0 * vr.modal_damping * l.sqrt() } else { 0.0 }).collect();
+        let damping = lambda
+            .iter()
+            .map(|&l| {
+                if l > rigid_tol {
+                    2.0 * vr.modal_damping * l.sqrt()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         let g = phi.transpose() * &rotor.g * &phi;
         let rows = |zs: &[f64]| -> Result<Mat<f64>> {
-            let nodes: Vec<usize> = zs.iter().map(|&z| rotor.node_at(z)).collect::<std::result::Result<_, _>>().map_err(|e| invalid("position", e, "a mesh node"))?;
+            let nodes: Vec<usize> = zs
+                .iter()
+                .map(|&z| rotor.node_at(z))
+                .collect::<std::result::Result<_, _>>()
+                .map_err(|e| invalid("position", e, "a mesh node"))?;
             let n = nodes.len();
-            Ok(Mat::from_fn(2 * n, r, |i, j| if i < n { phi[(dof(nodes[i], X), j)] } else { phi[(dof(nodes[i - n], Y), j)] }))
+            Ok(Mat::from_fn(2 * n, r, |i, j| {
+                if i < n {
+                    phi[(dof(nodes[i], X), j)]
+                } else {
+                    phi[(dof(nodes[i - n], Y), j)]
+                }
+            }))
         };
         let phi_act = rows(&fe.actuators.iter().map(|a| a.position_m).collect::<Vec<_>>())?;
         let phi_sens = rows(&fe.sensors.iter().map(|s| s.position_m).collect::<Vec<_>>())?;
@@ -178,7 +206,13 @@ impl RigPlant {
                 let fb = weight * (rb.z_cm - a.position_m) / (b.position_m - a.position_m);
                 vec![(weight - fb) / a.ki_n_per_a, fb / b.ki_n_per_a]
             }
-            _ => return Err(invalid("fe.actuators", fe.actuators.len(), "one or two radial actuators")),
+            _ => {
+                return Err(invalid(
+                    "fe.actuators",
+                    fe.actuators.len(),
+                    "one or two radial actuators",
+                ))
+            }
         };
         Ok(RigPlant {
             lambda,
@@ -204,7 +238,12 @@ impl RigPlant {
 
     /// The signal layout of [`RigPlant::linear_part`].
     pub fn layout(&self) -> Layout {
-        Layout { modes: self.modes(), act: self.phi_act.nrows(), sens: self.phi_sens.nrows(), disks: self.phi_disks.nrows() / 2 }
+        Layout {
+            modes: self.modes(),
+            act: self.phi_act.nrows(),
+            sens: self.phi_sens.nrows(),
+            disks: self.phi_disks.nrows() / 2,
+        }
     }
 
     /// `(ks, ki)` of actuator axis `a` (x axes first, then y).
@@ -278,7 +317,12 @@ impl RigPlant {
         let l = self.layout();
         let gains = lti::matrix::diag(&self.sensor_gain);
         let c = &gains * full.c().subrows(l.output_sensor(), l.sens);
-        Ok(StateSpace::continuous(full.a().to_owned(), full.b().subcols(0, l.act).to_owned(), c, Mat::zeros(l.sens, l.act))?)
+        Ok(StateSpace::continuous(
+            full.a().to_owned(),
+            full.b().subcols(0, l.act).to_owned(),
+            c,
+            Mat::zeros(l.sens, l.act),
+        )?)
     }
 
     /// The loop the controller sees at speed `omega`: [`RigPlant::linearisation`] sampled

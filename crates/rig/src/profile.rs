@@ -30,8 +30,24 @@ impl SpeedProfile {
 
     /// Checks times increase and speeds lie in `0..=max_rpm`.
     pub fn validate(&self, max_rpm: f64) -> Result<()> {
-        let bad = |f: String, v: f64, a: String| Err(RigError::InvalidParameter { field: f, value: v.to_string(), allowed: a });
-        let check = |i: usize, rpm: f64| if rpm.is_finite() && rpm >= 0.0 && rpm <= max_rpm { Ok(()) } else { bad(format!("speed profile point {i} rpm"), rpm, format!("0 to {max_rpm} rpm")) };
+        let bad = |f: String, v: f64, a: String| {
+            Err(RigError::InvalidParameter {
+                field: f,
+                value: v.to_string(),
+                allowed: a,
+            })
+        };
+        let check = |i: usize, rpm: f64| {
+            if rpm.is_finite() && rpm >= 0.0 && rpm <= max_rpm {
+                Ok(())
+            } else {
+                bad(
+                    format!("speed profile point {i} rpm"),
+                    rpm,
+                    format!("0 to {max_rpm} rpm"),
+                )
+            }
+        };
         match self {
             SpeedProfile::Constant(rpm) => check(0, *rpm),
             SpeedProfile::Table(pts) => {
@@ -41,7 +57,11 @@ impl SpeedProfile {
                 for (i, &(t, rpm)) in pts.iter().enumerate() {
                     check(i, rpm)?;
                     if !t.is_finite() || (i > 0 && t <= pts[i - 1].0) {
-                        return bad(format!("speed profile point {i} time"), t, "finite and increasing".into());
+                        return bad(
+                            format!("speed profile point {i} time"),
+                            t,
+                            "finite and increasing".into(),
+                        );
                     }
                 }
                 Ok(())
@@ -71,7 +91,9 @@ impl SpeedProfile {
     pub fn range(&self) -> (f64, f64) {
         match self {
             SpeedProfile::Constant(rpm) => (*rpm, *rpm),
-            SpeedProfile::Table(pts) => pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1))),
+            SpeedProfile::Table(pts) => pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.1), hi.max(p.1))
+            }),
         }
     }
 
@@ -96,7 +118,11 @@ pub struct Unbalance {
 impl Unbalance {
     /// A test mass of `grams` at `radius_m` on `disk`.
     pub fn test_mass(disk: usize, grams: f64, radius_m: f64, phase_rad: f64) -> Self {
-        Unbalance { disk, me_kg_m: grams * 1e-3 * radius_m, phase_rad }
+        Unbalance {
+            disk,
+            me_kg_m: grams * 1e-3 * radius_m,
+            phase_rad,
+        }
     }
 
     /// Force `(fx, fy)` (N) at rotor angle `theta` (rad), speed `omega` (rad/s) and angular
@@ -105,7 +131,10 @@ impl Unbalance {
     pub fn force(&self, theta: f64, omega: f64, alpha: f64) -> (f64, f64) {
         let (s, c) = (theta + self.phase_rad).sin_cos();
         let me = self.me_kg_m;
-        (me * (omega * omega * c + alpha * s), me * (omega * omega * s - alpha * c))
+        (
+            me * (omega * omega * c + alpha * s),
+            me * (omega * omega * s - alpha * c),
+        )
     }
 }
 
@@ -118,23 +147,51 @@ pub fn residual_unbalance(mass_kg: f64, grade_mm_s: f64, service_rpm: f64, disks
     }
     let u_total = mass_kg * grade_mm_s * 1e-3 / rotor::rpm_to_rad_s(service_rpm);
     let mut rng = lti::rng::Xorshift64::new(seed ^ 0x5eed_ba1a_0ce0_0001);
-    (0..disks).map(|d| Unbalance { disk: d, me_kg_m: u_total / disks as f64, phase_rad: 2.0 * std::f64::consts::PI * rng.uniform() }).collect()
+    (0..disks)
+        .map(|d| Unbalance {
+            disk: d,
+            me_kg_m: u_total / disks as f64,
+            phase_rad: 2.0 * std::f64::consts::PI * rng.uniform(),
+        })
+        .collect()
 }
 
 /// The unbalances of a run on the rig: the residual unbalance of `vr`'s grade on every disk
 /// plus, if `test_mass_g > 0`, a test mass on the balancing disk at its stated radius
 /// (phase 0: the seed's robustness test with 1 g, Ch. 5).
-pub fn rig_unbalance(fe: &rotor::fe::FeRotorConfig, vr: &crate::config::VirtualRigConfig, mass_kg: f64, test_mass_g: f64) -> Result<Vec<Unbalance>> {
+pub fn rig_unbalance(
+    fe: &rotor::fe::FeRotorConfig,
+    vr: &crate::config::VirtualRigConfig,
+    mass_kg: f64,
+    test_mass_g: f64,
+) -> Result<Vec<Unbalance>> {
     if !(test_mass_g >= 0.0 && test_mass_g <= 1000.0) {
-        return Err(RigError::InvalidParameter { field: "test mass".into(), value: format!("{test_mass_g} g"), allowed: "0 to 1000 g".into() });
+        return Err(RigError::InvalidParameter {
+            field: "test mass".into(),
+            value: format!("{test_mass_g} g"),
+            allowed: "0 to 1000 g".into(),
+        });
     }
-    let mut ub = residual_unbalance(mass_kg, vr.unbalance_grade_mm_s, vr.unbalance_service_speed_rpm, fe.disks.len(), vr.seed);
+    let mut ub = residual_unbalance(
+        mass_kg,
+        vr.unbalance_grade_mm_s,
+        vr.unbalance_service_speed_rpm,
+        fe.disks.len(),
+        vr.seed,
+    );
     if test_mass_g > 0.0 {
-        let disk = fe.disks.iter().position(|d| d.name == vr.balancing_disk).ok_or_else(|| RigError::InvalidParameter {
-            field: "virtual_rig.balancing_disk".into(),
-            value: vr.balancing_disk.clone(),
-            allowed: format!("one of the [[fe.disks]] names: {:?}", fe.disks.iter().map(|d| d.name.as_str()).collect::<Vec<_>>()),
-        })?;
+        let disk = fe
+            .disks
+            .iter()
+            .position(|d| d.name == vr.balancing_disk)
+            .ok_or_else(|| RigError::InvalidParameter {
+                field: "virtual_rig.balancing_disk".into(),
+                value: vr.balancing_disk.clone(),
+                allowed: format!(
+                    "one of the [[fe.disks]] names: {:?}",
+                    fe.disks.iter().map(|d| d.name.as_str()).collect::<Vec<_>>()
+                ),
+            })?;
         ub.push(Unbalance::test_mass(disk, test_mass_g, vr.test_mass_radius_m, 0.0));
     }
     Ok(ub)

@@ -53,7 +53,13 @@ pub struct RunSpec {
 impl RunSpec {
     /// A run at constant speed without unbalance or excitation.
     pub fn constant(rpm: f64, duration_s: f64) -> Self {
-        RunSpec { profile: SpeedProfile::Constant(rpm), duration_s, unbalance: Vec::new(), excitation_a: 0.0, stream: 0 }
+        RunSpec {
+            profile: SpeedProfile::Constant(rpm),
+            duration_s,
+            unbalance: Vec::new(),
+            excitation_a: 0.0,
+            stream: 0,
+        }
     }
 }
 
@@ -157,11 +163,20 @@ fn stepper(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, h: f64) -> Resul
     // Outputs at the next state: y[k+1] = C (A x + B u) (see the module docs).
     let (a, b, c, _) = d.into_parts();
     let (cn, dn) = (&c * &a, &c * &b);
-    Ok(DiscreteStepper::new(&StateSpace::new(a, b, cn, dn, TimeDomain::Discrete(h))?)?)
+    Ok(DiscreteStepper::new(&StateSpace::new(
+        a,
+        b,
+        cn,
+        dn,
+        TimeDomain::Discrete(h),
+    )?)?)
 }
 
 fn bin(plant: &RigPlant, vr: &VirtualRigConfig, omega: f64, dt: f64) -> Result<Bin> {
-    Ok(Bin { omega, steppers: [Some(stepper(plant, vr, omega, dt / vr.substeps as f64)?), None] })
+    Ok(Bin {
+        omega,
+        steppers: [Some(stepper(plant, vr, omega, dt / vr.substeps as f64)?), None],
+    })
 }
 
 /// Makes sure bin `b` has the stepper `which` (0 normal, 1 contact). Builds it on first use:
@@ -192,7 +207,11 @@ impl<'a> Simulator<'a> {
     pub fn new(plant: &'a RigPlant, vr: &'a VirtualRigConfig, dt: f64, max_rpm: f64) -> Result<Self> {
         vr.validate()?;
         if !(dt > 0.0 && dt <= 1.0) {
-            return Err(RigError::InvalidParameter { field: "sample_time_s".into(), value: dt.to_string(), allowed: "0 < dt <= 1 s".into() });
+            return Err(RigError::InvalidParameter {
+                field: "sample_time_s".into(),
+                value: dt.to_string(),
+                allowed: "0 < dt <= 1 s".into(),
+            });
         }
         Ok(Simulator { plant, vr, dt, max_rpm })
     }
@@ -221,30 +240,56 @@ impl<'a> Simulator<'a> {
         let lay = plant.layout();
         let (na, ns, r) = (lay.act, lay.sens, lay.modes);
         if controller.inputs() != ns {
-            return Err(RigError::DimensionMismatch { what: "controller inputs vs rig sensor channels".into(), expected: ns, found: controller.inputs() });
+            return Err(RigError::DimensionMismatch {
+                what: "controller inputs vs rig sensor channels".into(),
+                expected: ns,
+                found: controller.inputs(),
+            });
         }
         if controller.outputs() != na {
-            return Err(RigError::DimensionMismatch { what: "controller outputs vs rig actuator channels".into(), expected: na, found: controller.outputs() });
+            return Err(RigError::DimensionMismatch {
+                what: "controller outputs vs rig actuator channels".into(),
+                expected: na,
+                found: controller.outputs(),
+            });
         }
         if !(spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
-            return Err(RigError::InvalidParameter { field: "duration_s".into(), value: spec.duration_s.to_string(), allowed: "0 < duration <= 3600 s".into() });
+            return Err(RigError::InvalidParameter {
+                field: "duration_s".into(),
+                value: spec.duration_s.to_string(),
+                allowed: "0 < duration <= 3600 s".into(),
+            });
         }
         if !(spec.excitation_a >= 0.0 && spec.excitation_a <= vr.amplifier_limit_a) {
-            return Err(RigError::InvalidParameter { field: "excitation_a".into(), value: spec.excitation_a.to_string(), allowed: format!("0 to the amplifier limit {} A", vr.amplifier_limit_a) });
+            return Err(RigError::InvalidParameter {
+                field: "excitation_a".into(),
+                value: spec.excitation_a.to_string(),
+                allowed: format!("0 to the amplifier limit {} A", vr.amplifier_limit_a),
+            });
         }
         spec.profile.validate(self.max_rpm)?;
         for u in &spec.unbalance {
             if u.disk >= lay.disks || !u.me_kg_m.is_finite() {
-                return Err(RigError::InvalidParameter { field: "unbalance.disk".into(), value: u.disk.to_string(), allowed: format!("< {} disks, finite m e", lay.disks) });
+                return Err(RigError::InvalidParameter {
+                    field: "unbalance.disk".into(),
+                    value: u.disk.to_string(),
+                    allowed: format!("< {} disks, finite m e", lay.disks),
+                });
             }
         }
         // Speed bins: one exact discretisation for a constant speed; on ramps one per bin.
         let (lo, hi) = spec.profile.range();
         let width = rotor::rpm_to_rad_s(vr.speed_bin_rpm);
         let mut bins: Vec<Bin> = if ramp {
-            let (b0, b1) = ((rotor::rpm_to_rad_s(lo) / width).round() as i64, (rotor::rpm_to_rad_s(hi) / width).round() as i64);
+            let (b0, b1) = (
+                (rotor::rpm_to_rad_s(lo) / width).round() as i64,
+                (rotor::rpm_to_rad_s(hi) / width).round() as i64,
+            );
             // The bins are independent: discretise them in parallel (the set-up dominates short ramps).
-            (b0..=b1).into_par_iter().map(|k| bin(plant, vr, k as f64 * width, dt)).collect::<Result<_>>()?
+            (b0..=b1)
+                .into_par_iter()
+                .map(|k| bin(plant, vr, k as f64 * width, dt))
+                .collect::<Result<_>>()?
         } else {
             vec![bin(plant, vr, rotor::rpm_to_rad_s(lo), dt)?]
         };
@@ -283,8 +328,14 @@ impl<'a> Simulator<'a> {
             // Sample the sensors.
             for s in 0..ns {
                 let (p, axis_y) = (s % (ns / 2), s >= ns / 2);
-                let ro = if axis_y { (theta + runout_phase[p]).sin() } else { (theta + runout_phase[p]).cos() };
-                let mut val = plant.sensor_gain[s] * ys[lay.output_sensor() + s] + vr.runout_m * ro + vr.sensor_noise_m * noise.normal();
+                let ro = if axis_y {
+                    (theta + runout_phase[p]).sin()
+                } else {
+                    (theta + runout_phase[p]).cos()
+                };
+                let mut val = plant.sensor_gain[s] * ys[lay.output_sensor() + s]
+                    + vr.runout_m * ro
+                    + vr.sensor_noise_m * noise.normal();
                 if vr.adc_resolution_m > 0.0 {
                     val = (val / vr.adc_resolution_m).round() * vr.adc_resolution_m;
                 }
@@ -309,19 +360,28 @@ impl<'a> Simulator<'a> {
             queue[slot].copy_from_slice(&ucmd);
             let applied = (k + 1) % queue.len(); // the command from `delay` samples ago
             for a in 0..na {
-                let ff = if a >= nax { plant.gravity_current_a[a - nax] } else { 0.0 };
+                let ff = if a >= nax {
+                    plant.gravity_current_a[a - nax]
+                } else {
+                    0.0
+                };
                 v[a] = (queue[applied][a] + ff).clamp(-vr.amplifier_limit_a, vr.amplifier_limit_a);
             }
             v[lay.input_gravity()] = 1.0;
             let mut touched = false;
-            let near = (0..nax).any(|p| (ys[p] * ys[p] + ys[nax + p] * ys[nax + p]).sqrt() > NEAR_CONTACT * vr.touchdown_clearance_m);
+            let near = (0..nax)
+                .any(|p| (ys[p] * ys[p] + ys[nax + p] * ys[nax + p]).sqrt() > NEAR_CONTACT * vr.touchdown_clearance_m);
             if near as usize != fine {
                 scratch.copy_from_slice(bins[cur].get(fine).state());
                 fine = near as usize;
                 ensure(&mut bins, cur, fine, plant, vr, dt)?;
                 bins[cur].get(fine).set_state(&scratch)?;
             }
-            let (nsub, h) = if near { (vr.contact_substeps, dt / vr.contact_substeps as f64) } else { (vr.substeps, dt / vr.substeps as f64) };
+            let (nsub, h) = if near {
+                (vr.contact_substeps, dt / vr.contact_substeps as f64)
+            } else {
+                (vr.substeps, dt / vr.substeps as f64)
+            };
             for _ in 0..nsub {
                 let omega = rotor::rpm_to_rad_s(spec.profile.rpm(t + 0.5 * h));
                 let alpha = rotor::rpm_to_rad_s(spec.profile.rpm(t + h) - spec.profile.rpm(t)) / h;
@@ -336,7 +396,11 @@ impl<'a> Simulator<'a> {
                     let (x, y) = (ys[p], ys[nax + p]);
                     let rad = (x * x + y * y).sqrt();
                     if !(rad < vr.air_gap_m) {
-                        out.stop = Some(Stop::Diverged { t_s: t, actuator: p, radius_m: rad });
+                        out.stop = Some(Stop::Diverged {
+                            t_s: t,
+                            actuator: p,
+                            radius_m: rad,
+                        });
                         return Ok(out);
                     }
                     if rad > vr.touchdown_clearance_m {
@@ -344,7 +408,9 @@ impl<'a> Simulator<'a> {
                         let (nx, ny) = (x / rad, y / rad);
                         let (vx, vy) = (ys[na + p], ys[na + nax + p]);
                         let vn = vx * nx + vy * ny;
-                        let fn_ = (vr.contact_stiffness_n_per_m * (rad - vr.touchdown_clearance_m) + vr.contact_damping_n_s_per_m * vn).max(0.0);
+                        let fn_ = (vr.contact_stiffness_n_per_m * (rad - vr.touchdown_clearance_m)
+                            + vr.contact_damping_n_s_per_m * vn)
+                            .max(0.0);
                         // Surface speed of the journal against the bearing, along t = (-ny, nx).
                         let vt = omega * vr.journal_radius_m + (-vx * ny + vy * nx);
                         let ft = -vr.contact_friction * fn_ * (vt / 1e-3).tanh(); // regularised Coulomb
@@ -354,7 +420,11 @@ impl<'a> Simulator<'a> {
                             Some(e) => out.touchdowns[e].peak_radius_m = out.touchdowns[e].peak_radius_m.max(rad),
                             None => {
                                 if out.touchdowns.len() < MAX_TOUCHDOWN_EVENTS {
-                                    out.touchdowns.push(Touchdown { t_s: t, actuator: p, peak_radius_m: rad });
+                                    out.touchdowns.push(Touchdown {
+                                        t_s: t,
+                                        actuator: p,
+                                        peak_radius_m: rad,
+                                    });
                                     in_contact[p] = Some(out.touchdowns.len() - 1);
                                 }
                             }

@@ -32,11 +32,19 @@ impl SweepSpec {
     /// Speeds `from, from + step, ..` up to `to` inclusive (rpm).
     pub fn speeds(from_rpm: f64, to_rpm: f64, step_rpm: f64) -> Result<Vec<f64>> {
         if !(from_rpm >= 0.0 && to_rpm >= from_rpm && step_rpm > 0.0 && from_rpm.is_finite() && to_rpm.is_finite()) {
-            return Err(RigError::InvalidParameter { field: "sweep".into(), value: format!("from {from_rpm} to {to_rpm} step {step_rpm}"), allowed: "0 <= from <= to, step > 0".into() });
+            return Err(RigError::InvalidParameter {
+                field: "sweep".into(),
+                value: format!("from {from_rpm} to {to_rpm} step {step_rpm}"),
+                allowed: "0 <= from <= to, step > 0".into(),
+            });
         }
         let n = ((to_rpm - from_rpm) / step_rpm + 1e-9).floor() as usize;
         if n > 10_000 {
-            return Err(RigError::InvalidParameter { field: "sweep.step_rpm".into(), value: step_rpm.to_string(), allowed: "at most 10000 speeds".into() });
+            return Err(RigError::InvalidParameter {
+                field: "sweep.step_rpm".into(),
+                value: step_rpm.to_string(),
+                allowed: "at most 10000 speeds".into(),
+            });
         }
         Ok((0..=n).map(|k| from_rpm + k as f64 * step_rpm).collect())
     }
@@ -74,7 +82,11 @@ pub fn sweep(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<SpeedPoint>> {
     if spec.cycles == 0 || !(spec.settle_s >= 0.0 && spec.settle_s <= 600.0) {
-        return Err(RigError::InvalidParameter { field: "sweep".into(), value: format!("settle {} s, {} cycles", spec.settle_s, spec.cycles), allowed: "0 <= settle <= 600 s, cycles >= 1".into() });
+        return Err(RigError::InvalidParameter {
+            field: "sweep".into(),
+            value: format!("settle {} s, {} cycles", spec.settle_s, spec.cycles),
+            allowed: "0 <= settle <= 600 s, cycles >= 1".into(),
+        });
     }
     let dt = sim.dt();
     let clearance = sim.touchdown_clearance_m();
@@ -85,11 +97,21 @@ pub fn sweep(
             let per_cycle = samples_per_cycle(rpm, dt).unwrap_or_else(|| (0.06 / dt).round() as usize);
             let record = per_cycle * spec.cycles;
             let settle = (spec.settle_s / dt).round() as usize;
-            let run_spec = RunSpec { profile: SpeedProfile::Constant(rpm), duration_s: (settle + record) as f64 * dt, unbalance: spec.unbalance.clone(), excitation_a: 0.0, stream: idx as u64 };
+            let run_spec = RunSpec {
+                profile: SpeedProfile::Constant(rpm),
+                duration_s: (settle + record) as f64 * dt,
+                unbalance: spec.unbalance.clone(),
+                excitation_a: 0.0,
+                stream: idx as u64,
+            };
             let mut k = controller()?;
             let run = sim.run(k.as_mut(), &run_spec)?;
             let from = run.samples().saturating_sub(record);
-            let sse = if rpm > 0.0 { sse_per_cycle(&run, rpm, spec.cycles) } else { None };
+            let sse = if rpm > 0.0 {
+                sse_per_cycle(&run, rpm, spec.cycles)
+            } else {
+                None
+            };
             let peak = peak_radius(&run, from);
             progress();
             Ok(SpeedPoint {
@@ -97,7 +119,11 @@ pub fn sweep(
                 sse_sum: sse.as_ref().map(|s| s.1),
                 sse_per_bearing: sse.map(|s| s.0),
                 peak_radius_m: peak,
-                zone: if run.stop.is_some() { IsoZone::D } else { IsoZone::of(peak, clearance) },
+                zone: if run.stop.is_some() {
+                    IsoZone::D
+                } else {
+                    IsoZone::of(peak, clearance)
+                },
                 rms_current_a: rms_current(&run, from),
                 touchdowns: run.touchdowns.len(),
                 stop: run.stop,

@@ -43,11 +43,19 @@ impl DiscreteController for Constant {
 #[test]
 fn seed_pid_levitates_at_6krpm_with_delay() {
     let vr = VirtualRigConfig::default();
-    assert_eq!(vr.delay_samples, 1, "the default rig has one sample of computation delay");
+    assert_eq!(
+        vr.delay_samples, 1,
+        "the default rig has one sample of computation delay"
+    );
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
     let run = sim.run(&mut pid(), &RunSpec::constant(6000.0, 0.6)).unwrap();
-    assert!(run.levitated(), "seed PID: touchdowns {:?}, stop {:?}", run.touchdowns.first(), run.stop);
+    assert!(
+        run.levitated(),
+        "seed PID: touchdowns {:?}, stop {:?}",
+        run.touchdowns.first(),
+        run.stop
+    );
     // After the start transient the orbit stays within 10 um (touchdown clearance 250 um;
     // noise 0.1 um, runout 1 um, G2.5 unbalance not applied here).
     let peak = peak_radius(&run, run.samples() - 2000);
@@ -59,26 +67,42 @@ fn seed_pid_levitates_at_6krpm_with_delay() {
 
 #[test]
 fn zero_gain_touches_down_and_reports_it() {
-    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        ..VirtualRigConfig::default()
+    };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
     let run = sim.run(&mut Constant(0.0), &RunSpec::constant(3000.0, 0.5)).unwrap();
-    let td = run.touchdowns.first().expect("an uncontrolled AMB rotor must touch down");
+    let td = run
+        .touchdowns
+        .first()
+        .expect("an uncontrolled AMB rotor must touch down");
     assert!(td.t_s < 0.2 && td.peak_radius_m >= vr.touchdown_clearance_m, "{td:?}");
     assert!(run.stop.is_none(), "it rests on the touchdown bearings: {:?}", run.stop);
-    assert!(run.contact_samples > 1000, "in contact most of the time ({} samples)", run.contact_samples);
+    assert!(
+        run.contact_samples > 1000,
+        "in contact most of the time ({} samples)",
+        run.contact_samples
+    );
     assert!(run.y.iter().all(|v| v.is_finite()), "no NaN");
     // Contact is stiff: the deepest penetration at a touchdown bearing stays far below the
     // remaining 250 um gap to the magnet poles (2e7 N/m: 100 um would take 2000 N; measured
     // 42 um in the bounces).
     let deepest = run.touchdowns.iter().map(|t| t.peak_radius_m).fold(0.0f64, f64::max) - vr.touchdown_clearance_m;
     assert!(deepest < 1e-4, "penetration {deepest:e} m");
-    eprintln!("zero gain: {} touchdowns, deepest penetration {deepest:.2e} m", run.touchdowns.len());
+    eprintln!(
+        "zero gain: {} touchdowns, deepest penetration {deepest:.2e} m",
+        run.touchdowns.len()
+    );
 }
 
 #[test]
 fn non_finite_controller_output_stops_the_run_and_keeps_the_data() {
-    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        ..VirtualRigConfig::default()
+    };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
     // The seed's PID for ten samples, then a NaN on channel 2.
@@ -100,29 +124,74 @@ fn non_finite_controller_output_stops_the_run_and_keeps_the_data() {
         fn reset(&mut self) {}
     }
     let run = sim.run(&mut Breaks(pid(), 0), &RunSpec::constant(3000.0, 0.1)).unwrap();
-    assert!(matches!(run.stop, Some(Stop::ControllerOutput { channel: 2, .. })), "{:?}", run.stop);
+    assert!(
+        matches!(run.stop, Some(Stop::ControllerOutput { channel: 2, .. })),
+        "{:?}",
+        run.stop
+    );
     assert_eq!(run.samples(), 10, "the samples before the failure are kept");
     assert!(run.y.iter().chain(&run.u).all(|v| v.is_finite()));
 }
 
 #[test]
 fn bad_input_gives_typed_errors() {
-    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        ..VirtualRigConfig::default()
+    };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
-    let k3 = lti::StateSpace::new(lti::Mat::zeros(1, 1), lti::Mat::zeros(1, 3), lti::Mat::zeros(4, 1), lti::Mat::zeros(4, 3), lti::TimeDomain::Discrete(DT)).unwrap();
+    let k3 = lti::StateSpace::new(
+        lti::Mat::zeros(1, 1),
+        lti::Mat::zeros(1, 3),
+        lti::Mat::zeros(4, 1),
+        lti::Mat::zeros(4, 3),
+        lti::TimeDomain::Discrete(DT),
+    )
+    .unwrap();
     let mut k3 = StateSpaceController::new(&k3, DT).unwrap();
-    assert!(matches!(sim.run(&mut k3, &RunSpec::constant(1000.0, 0.1)), Err(RigError::DimensionMismatch { expected: 4, found: 3, .. })));
-    assert!(matches!(sim.run(&mut pid(), &RunSpec::constant(12000.0, 0.1)), Err(RigError::InvalidParameter { .. })), "speed above the range");
-    assert!(matches!(sim.run(&mut pid(), &RunSpec::constant(1000.0, -1.0)), Err(RigError::InvalidParameter { .. })), "negative duration");
-    let bad_disk = RunSpec { unbalance: vec![Unbalance::test_mass(5, 1.0, 0.02, 0.0)], ..RunSpec::constant(1000.0, 0.1) };
-    assert!(matches!(sim.run(&mut pid(), &bad_disk), Err(RigError::InvalidParameter { .. })), "unbalance on a missing disk");
-    let bad_vr = VirtualRigConfig { touchdown_clearance_m: 1e-3, ..VirtualRigConfig::default() };
+    assert!(matches!(
+        sim.run(&mut k3, &RunSpec::constant(1000.0, 0.1)),
+        Err(RigError::DimensionMismatch {
+            expected: 4,
+            found: 3,
+            ..
+        })
+    ));
+    assert!(
+        matches!(
+            sim.run(&mut pid(), &RunSpec::constant(12000.0, 0.1)),
+            Err(RigError::InvalidParameter { .. })
+        ),
+        "speed above the range"
+    );
+    assert!(
+        matches!(
+            sim.run(&mut pid(), &RunSpec::constant(1000.0, -1.0)),
+            Err(RigError::InvalidParameter { .. })
+        ),
+        "negative duration"
+    );
+    let bad_disk = RunSpec {
+        unbalance: vec![Unbalance::test_mass(5, 1.0, 0.02, 0.0)],
+        ..RunSpec::constant(1000.0, 0.1)
+    };
+    assert!(
+        matches!(sim.run(&mut pid(), &bad_disk), Err(RigError::InvalidParameter { .. })),
+        "unbalance on a missing disk"
+    );
+    let bad_vr = VirtualRigConfig {
+        touchdown_clearance_m: 1e-3,
+        ..VirtualRigConfig::default()
+    };
     match bad_vr.validate() {
         Err(RigError::InvalidParameter { field, .. }) => assert_eq!(field, "virtual_rig.touchdown_clearance_m"),
         other => panic!("{other:?}"),
     }
-    let ab = AsBuilt { ks_factor: vec![1.0], ..AsBuilt::default() };
+    let ab = AsBuilt {
+        ks_factor: vec![1.0],
+        ..AsBuilt::default()
+    };
     match ab.validate(2, 2, 2) {
         Err(RigError::InvalidParameter { field, .. }) => assert_eq!(field, "as_built.ks_factor"),
         other => panic!("{other:?}"),
@@ -131,17 +200,31 @@ fn bad_input_gives_typed_errors() {
 
 #[test]
 fn test_mass_raises_sse() {
-    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        ..VirtualRigConfig::default()
+    };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
     let sse = |ub: Vec<Unbalance>| {
-        let run = sim.run(&mut pid(), &RunSpec { unbalance: ub, ..RunSpec::constant(6000.0, 0.4) }).unwrap();
+        let run = sim
+            .run(
+                &mut pid(),
+                &RunSpec {
+                    unbalance: ub,
+                    ..RunSpec::constant(6000.0, 0.4)
+                },
+            )
+            .unwrap();
         sse_per_cycle(&run, 6000.0, 10).unwrap().1
     };
     // 1 g at 20 mm radius on disk 2 (the seed's robustness test mass).
     let with = sse(vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)]);
     let without = sse(vec![]);
-    assert!(with > 1.5 * without, "1 g test mass: SSE {with:e} vs {without:e} without");
+    assert!(
+        with > 1.5 * without,
+        "1 g test mass: SSE {with:e} vs {without:e} without"
+    );
 }
 
 #[test]
@@ -149,11 +232,23 @@ fn substep_convergence() {
     // Issue 4: halving the integration substep changes the SSE by less than 1%. The noise is
     // drawn per control sample, so both runs see the same noise sequence.
     let sse = |substeps: usize| {
-        let vr = VirtualRigConfig { fe_elements: 48, substeps, ..VirtualRigConfig::default() };
+        let vr = VirtualRigConfig {
+            fe_elements: 48,
+            substeps,
+            ..VirtualRigConfig::default()
+        };
         let p = plant(&vr);
         let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
         let ub = vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)];
-        let run = sim.run(&mut pid(), &RunSpec { unbalance: ub, ..RunSpec::constant(6000.0, 0.4) }).unwrap();
+        let run = sim
+            .run(
+                &mut pid(),
+                &RunSpec {
+                    unbalance: ub,
+                    ..RunSpec::constant(6000.0, 0.4)
+                },
+            )
+            .unwrap();
         sse_per_cycle(&run, 6000.0, 10).unwrap().1
     };
     let (s2, s4) = (sse(2), sse(4));
@@ -166,40 +261,80 @@ fn substep_convergence() {
 fn ramp_through_the_speed_range_stays_levitated() {
     // 0 -> 10 krpm in 1 s through 6 speed bins of 2000 rpm; the gyroscopic remainder is
     // applied as a velocity kick.
-    let vr = VirtualRigConfig { fe_elements: 48, speed_bin_rpm: 2000.0, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        speed_bin_rpm: 2000.0,
+        ..VirtualRigConfig::default()
+    };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
-    let spec = RunSpec { profile: SpeedProfile::ramp(0.0, 10000.0, 1.0).unwrap(), unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)], ..RunSpec::constant(0.0, 1.2) };
+    let spec = RunSpec {
+        profile: SpeedProfile::ramp(0.0, 10000.0, 1.0).unwrap(),
+        unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)],
+        ..RunSpec::constant(0.0, 1.2)
+    };
     let run = sim.run(&mut pid(), &spec).unwrap();
     assert!(run.levitated(), "ramp: {:?} {:?}", run.touchdowns.first(), run.stop);
     assert!((run.rpm[5000] - 5000.0).abs() < 1.0 && *run.rpm.last().unwrap() == 10000.0);
     // The gyroscopic remainder is handled: 2000 rpm bins (remainder up to 105 rad/s) and
     // 50 rpm bins give the same orbit to 0.2% of its peak (measured 3.2e-4; without the
     // remainder's correction the difference is 5.9e-3 and this fails).
-    let vr50 = VirtualRigConfig { speed_bin_rpm: 50.0, ..vr.clone() };
+    let vr50 = VirtualRigConfig {
+        speed_bin_rpm: 50.0,
+        ..vr.clone()
+    };
     let sim50 = Simulator::new(&p, &vr50, DT, 10000.0).unwrap();
     let run50 = sim50.run(&mut pid(), &spec).unwrap();
     let peak = peak_radius(&run, 0);
-    let diff = run.y.iter().zip(&run50.y).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(diff < 2e-3 * peak, "bins 2000 vs 50 rpm: max difference {diff:e} m of peak {peak:e} m");
+    let diff = run
+        .y
+        .iter()
+        .zip(&run50.y)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        diff < 2e-3 * peak,
+        "bins 2000 vs 50 rpm: max difference {diff:e} m of peak {peak:e} m"
+    );
 }
 
 #[test]
 fn sweep_is_deterministic_for_any_thread_count() {
-    let vr = VirtualRigConfig { fe_elements: 48, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        ..VirtualRigConfig::default()
+    };
     let p = plant(&vr);
     let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
-    let spec = SweepSpec { speeds_rpm: SweepSpec::speeds(0.0, 10000.0, 2500.0).unwrap(), settle_s: 0.2, cycles: 5, unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)] };
+    let spec = SweepSpec {
+        speeds_rpm: SweepSpec::speeds(0.0, 10000.0, 2500.0).unwrap(),
+        settle_s: 0.2,
+        cycles: 5,
+        unbalance: vec![Unbalance::test_mass(1, 1.0, 0.02, 0.0)],
+    };
     let make = || -> Result<Box<dyn DiscreteController>, RigError> { Ok(Box::new(pid())) };
-    let go = |threads: usize| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| sweep(&sim, &make, &spec, &|| {}).unwrap());
+    let go = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| sweep(&sim, &make, &spec, &|| {}).unwrap())
+    };
     let (a, b) = (go(1), go(3));
     assert_eq!(a.len(), 5);
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.sse_sum, y.sse_sum, "at {} rpm", x.rpm);
         assert_eq!(x.orbit, y.orbit);
-        assert!(x.stop.is_none() && x.touchdowns == 0, "seed PID at {} rpm: {:?}", x.rpm, x.stop);
+        assert!(
+            x.stop.is_none() && x.touchdowns == 0,
+            "seed PID at {} rpm: {:?}",
+            x.rpm,
+            x.stop
+        );
     }
-    assert!(a[0].sse_sum.is_none() && a[1].sse_sum.is_some(), "no SSE per cycle at standstill");
+    assert!(
+        a[0].sse_sum.is_none() && a[1].sse_sum.is_some(),
+        "no SSE per cycle at standstill"
+    );
     assert_ne!(a[1].orbit, a[2].orbit);
 }
 
@@ -211,7 +346,9 @@ fn seed_pid_loop_is_stable_over_the_speed_range() {
     let p = plant(&vr);
     let k = pid().state_space().unwrap();
     for rpm in [0.0, 2500.0, 6000.0, 8000.0, 10000.0] {
-        let g = p.sampled_linearisation(rotor::rpm_to_rad_s(rpm), DT, vr.delay_samples).unwrap();
+        let g = p
+            .sampled_linearisation(rotor::rpm_to_rad_s(rpm), DT, vr.delay_samples)
+            .unwrap();
         let cl = lti::connect::feedback(&g, &k, lti::connect::FeedbackSign::Positive).unwrap();
         let rho = lti::analysis::spectral_abscissa(&cl).unwrap().unwrap();
         assert!(rho < 1.0, "seed PID on the rig at {rpm} rpm: spectral radius {rho}");

@@ -24,7 +24,12 @@ fn rotor_cfg() -> FeRotorConfig {
 fn linear_part_equals_fe_frequency_response_with_all_modes() {
     let fe = rotor_cfg();
     let elements = 20;
-    let vr = VirtualRigConfig { fe_elements: elements, max_mode_hz: 1e12, modal_damping: 0.0, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: elements,
+        max_mode_hz: 1e12,
+        modal_damping: 0.0,
+        ..VirtualRigConfig::default()
+    };
     let plant = RigPlant::new(&fe, &vr, &AsBuilt::nominal(2, 2, 2)).unwrap();
     let rotor = FeRotor::with_elements(&fe, elements).unwrap();
     assert_eq!(plant.modes(), rotor.ndof(), "every mode kept");
@@ -33,8 +38,15 @@ fn linear_part_equals_fe_frequency_response_with_all_modes() {
     let lay = plant.layout();
     let k = &(&rotor.k_shaft + &rotor.k_coupling) + &rotor.k_actuators;
     let n = rotor.ndof();
-    let act_nodes: Vec<usize> = fe.actuators.iter().map(|a| rotor.node_at(a.position_m).unwrap()).collect();
-    let act_dofs: Vec<usize> = [rotor::fe::assembly::X, rotor::fe::assembly::Y].iter().flat_map(|&d| act_nodes.iter().map(move |&nd| rotor::fe::assembly::dof(nd, d))).collect();
+    let act_nodes: Vec<usize> = fe
+        .actuators
+        .iter()
+        .map(|a| rotor.node_at(a.position_m).unwrap())
+        .collect();
+    let act_dofs: Vec<usize> = [rotor::fe::assembly::X, rotor::fe::assembly::Y]
+        .iter()
+        .flat_map(|&d| act_nodes.iter().map(move |&nd| rotor::fe::assembly::dof(nd, d)))
+        .collect();
     let mut ev = lti::freq::FrequencyEvaluator::new(&lin).unwrap();
     let mut h = lti::matrix::CMatrix::zeros(lin.outputs(), lin.inputs());
     for &f_hz in &[3.0, 47.0, 150.0, 210.0, 880.0, 2500.0] {
@@ -42,7 +54,11 @@ fn linear_part_equals_fe_frequency_response_with_all_modes() {
         // Real form of the complex FE equation.
         let dyn_k = &k - &(&rotor.m * lti::matrix::scale(w * w));
         let wg = &rotor.g * lti::matrix::scale(w * omega);
-        let big = lti::matrix::block(&[vec![Some(dyn_k.as_ref()), Some((&wg * lti::matrix::scale(-1.0)).as_ref())], vec![Some(wg.as_ref()), Some(dyn_k.as_ref())]]).unwrap();
+        let big = lti::matrix::block(&[
+            vec![Some(dyn_k.as_ref()), Some((&wg * lti::matrix::scale(-1.0)).as_ref())],
+            vec![Some(wg.as_ref()), Some(dyn_k.as_ref())],
+        ])
+        .unwrap();
         let mut rhs = Mat::<f64>::zeros(2 * n, act_dofs.len());
         for (j, &d) in act_dofs.iter().enumerate() {
             rhs[(d, j)] = 1.0;
@@ -61,7 +77,10 @@ fn linear_part_equals_fe_frequency_response_with_all_modes() {
         }
         // Measured: below 6e-12 relative at every frequency (after the frequency evaluator's
         // balancing; without it the unbalanced modal form lost 1e-5). The issue asks 1e-6.
-        assert!(err <= 1e-6 * scale, "Friswell Eq. 3.71 vs rig linear part at {f_hz} Hz, 6 krpm: error {err:e}, scale {scale:e}");
+        assert!(
+            err <= 1e-6 * scale,
+            "Friswell Eq. 3.71 vs rig linear part at {f_hz} Hz, 6 krpm: error {err:e}, scale {scale:e}"
+        );
     }
 }
 
@@ -69,23 +88,41 @@ fn linear_part_equals_fe_frequency_response_with_all_modes() {
 fn simulator_matches_sampled_closed_loop_at_small_signal() {
     let fe = rotor_cfg();
     for delay in [0usize, 1, 2] {
-        let vr = VirtualRigConfig { fe_elements: 48, delay_samples: delay, sensor_noise_m: 0.0, adc_resolution_m: 0.0, runout_m: 0.0, gravity_m_s2: 0.0, unbalance_grade_mm_s: 0.0, substeps: 3, ..VirtualRigConfig::default() };
+        let vr = VirtualRigConfig {
+            fe_elements: 48,
+            delay_samples: delay,
+            sensor_noise_m: 0.0,
+            adc_resolution_m: 0.0,
+            runout_m: 0.0,
+            gravity_m_s2: 0.0,
+            unbalance_grade_mm_s: 0.0,
+            substeps: 3,
+            ..VirtualRigConfig::default()
+        };
         let plant = RigPlant::new(&fe, &vr, &AsBuilt::default()).unwrap();
         let sim = Simulator::new(&plant, &vr, 1e-4, 10000.0).unwrap();
         let mut pid = DecentralizedPid::new(PidGains::seed(), 4, 1e-4).unwrap();
         // 1e-6 A of excitation moves the rotor by ~1e-9 m: the force law's nonlinear
         // remainder is ~x/g0 ~ 1e-6 of the linear force, below the tolerance.
-        let spec = RunSpec { excitation_a: 1e-6, ..RunSpec::constant(6000.0, 0.05) };
+        let spec = RunSpec {
+            excitation_a: 1e-6,
+            ..RunSpec::constant(6000.0, 0.05)
+        };
         let run = sim.run(&mut pid, &spec).unwrap();
         assert!(run.levitated());
-        let g = plant.sampled_linearisation(rotor::rpm_to_rad_s(6000.0), 1e-4, delay).unwrap();
+        let g = plant
+            .sampled_linearisation(rotor::rpm_to_rad_s(6000.0), 1e-4, delay)
+            .unwrap();
         let k = pid.state_space().unwrap();
         let cl = lti::connect::feedback(&g, &k, lti::connect::FeedbackSign::Positive).unwrap();
         let resp = lti::sim::lsim_discrete(&cl, &run.excitation, None).unwrap();
         let scale = resp.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let err = resp.y.iter().zip(&run.y).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         assert!(scale > 1e-11, "the excitation moves the rotor ({scale:e} m)");
-        assert!(err <= 1e-6 * scale, "delay {delay}: simulator vs sampled linear loop: error {err:e} m, scale {scale:e} m");
+        assert!(
+            err <= 1e-6 * scale,
+            "delay {delay}: simulator vs sampled linear loop: error {err:e} m, scale {scale:e} m"
+        );
     }
 }
 
@@ -99,7 +136,11 @@ fn undamped_free_rotor_conserves_energy() {
     // 1.4e-7 if the errors add up. 1e-6 allows that; a non-conservative scheme (explicit
     // Euler drifts by O(1) here) fails it. Measured: 9e-8.
     let fe = rotor_cfg();
-    let vr = VirtualRigConfig { fe_elements: 48, modal_damping: 0.0, ..VirtualRigConfig::default() };
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        modal_damping: 0.0,
+        ..VirtualRigConfig::default()
+    };
     let plant = RigPlant::new(&fe, &vr, &AsBuilt::nominal(2, 2, 2)).unwrap();
     let r = plant.modes();
     let omega = rotor::rpm_to_rad_s(10000.0);
@@ -107,7 +148,11 @@ fn undamped_free_rotor_conserves_energy() {
         if i < r {
             (j == r + i) as u8 as f64
         } else if j < r {
-            if j == i - r { -plant.lambda[j] } else { 0.0 }
+            if j == i - r {
+                -plant.lambda[j]
+            } else {
+                0.0
+            }
         } else {
             -omega * plant.g[(i - r, j - r)]
         }
@@ -116,9 +161,21 @@ fn undamped_free_rotor_conserves_energy() {
     let d = lti::discretize::c2d(&sys, 1e-4, lti::discretize::Discretization::Zoh).unwrap();
     let mut st = lti::sim::DiscreteStepper::new(&d).unwrap();
     let mut rng = lti::rng::Xorshift64::new(7);
-    let x0: Vec<f64> = (0..2 * r).map(|i| if i < r { 1e-6 * rng.normal() } else { 1e-3 * rng.normal() }).collect();
+    let x0: Vec<f64> = (0..2 * r)
+        .map(|i| {
+            if i < r {
+                1e-6 * rng.normal()
+            } else {
+                1e-3 * rng.normal()
+            }
+        })
+        .collect();
     st.set_state(&x0).unwrap();
-    let energy = |x: &[f64]| (0..r).map(|i| 0.5 * x[r + i] * x[r + i] + 0.5 * plant.lambda[i] * x[i] * x[i]).sum::<f64>();
+    let energy = |x: &[f64]| {
+        (0..r)
+            .map(|i| 0.5 * x[r + i] * x[r + i] + 0.5 * plant.lambda[i] * x[i] * x[i])
+            .sum::<f64>()
+    };
     let e0 = energy(&x0);
     let mut y = [0.0];
     let mut worst = 0.0f64;

@@ -13,7 +13,13 @@ const LB: f64 = 0.170;
 const TARGET_HZ: [f64; 3] = [107.5, 293.0, 527.5];
 
 fn steel() -> Material {
-    Material { name: "steel".into(), e_pa: 2.06e11, rho_kg_m3: 7783.0, nu: Some(0.32), g_pa: None }
+    Material {
+        name: "steel".into(),
+        e_pa: 2.06e11,
+        rho_kg_m3: 7783.0,
+        nu: Some(0.32),
+        g_pa: None,
+    }
 }
 
 /// Parameters: [shaft d, z_a, journal OD, disk1 z, disk1 OD, disk2 z, disk2 OD, journal length]
@@ -31,14 +37,24 @@ fn build(p: &[f64]) -> FeRotorConfig {
     let disk = |name: &str, z: f64, od: f64| Disk {
         name: name.into(),
         position_m: z.clamp(0.0, L),
-        annulus: Some(Annulus { material: "steel".into(), outer_diameter_m: od, inner_diameter_m: d, width_m: 0.0254 }),
+        annulus: Some(Annulus {
+            material: "steel".into(),
+            outer_diameter_m: od,
+            inner_diameter_m: d,
+            width_m: 0.0254,
+        }),
         lumped: None,
     };
     FeRotorConfig {
         shear: ShearCoefficient::Cowper,
         elements: 40,
         materials: vec![steel()],
-        shaft: vec![ShaftSection { length_m: L, outer_diameter_m: d, inner_diameter_m: 0.0, material: "steel".into() }],
+        shaft: vec![ShaftSection {
+            length_m: L,
+            outer_diameter_m: d,
+            inner_diameter_m: 0.0,
+            material: "steel".into(),
+        }],
         disks: vec![disk("disk 1", z1, d1), disk("disk 2", z2, d2)],
         added_masses: vec![sleeve("journal A", za), sleeve("journal B", zb)],
         bearings: vec![],
@@ -50,12 +66,22 @@ fn build(p: &[f64]) -> FeRotorConfig {
 
 fn cost(p: &[f64]) -> f64 {
     let cfg = build(p);
-    if p[0] <= 0.004 || p[2] <= p[0] + 0.002 || p[4] <= p[0] || p[6] <= p[0] || p[1] < 0.01 || p[1] + LA + LB > L - 0.01 || p[7] < 0.01 || p[7] > 0.05 {
+    if p[0] <= 0.004
+        || p[2] <= p[0] + 0.002
+        || p[4] <= p[0]
+        || p[6] <= p[0]
+        || p[1] < 0.01
+        || p[1] + LA + LB > L - 0.01
+        || p[7] < 0.01
+        || p[7] > 0.05
+    {
         return 1e9;
     }
     let Ok(r) = FeRotor::new(&cfg) else { return 1e9 };
     let rb = r.rigid_body();
-    let Ok(f) = rotor::modal::free_free_hz(&r) else { return 1e9 };
+    let Ok(f) = rotor::modal::free_free_hz(&r) else {
+        return 1e9;
+    };
     let bend: Vec<f64> = f.into_iter().filter(|&x| x > 1.0).collect();
     let e = |a: f64, b: f64| (a - b) / b;
     let terms = [
@@ -78,14 +104,22 @@ fn nelder_mead(mut x: Vec<Vec<f64>>, iters: usize) -> Vec<f64> {
         idx.sort_by(|&a, &b| f[a].total_cmp(&f[b]));
         x = idx.iter().map(|&i| x[i].clone()).collect();
         f = idx.iter().map(|&i| f[i]).collect();
-        let c: Vec<f64> = (0..n).map(|j| x[..n].iter().map(|p| p[j]).sum::<f64>() / n as f64).collect();
+        let c: Vec<f64> = (0..n)
+            .map(|j| x[..n].iter().map(|p| p[j]).sum::<f64>() / n as f64)
+            .collect();
         let pt = |t: f64| -> Vec<f64> { (0..n).map(|j| c[j] + t * (x[n][j] - c[j])).collect() };
         let xr = pt(-1.0);
         let fr = cost(&xr);
         if fr < f[0] {
             let xe = pt(-2.0);
             let fe = cost(&xe);
-            if fe < fr { x[n] = xe; f[n] = fe } else { x[n] = xr; f[n] = fr }
+            if fe < fr {
+                x[n] = xe;
+                f[n] = fe
+            } else {
+                x[n] = xr;
+                f[n] = fr
+            }
         } else if fr < f[n - 1] {
             x[n] = xr;
             f[n] = fr;
@@ -123,8 +157,20 @@ fn main() {
     let cfg = build(&best);
     let r = FeRotor::new(&cfg).unwrap();
     let rb = r.rigid_body();
-    let f: Vec<f64> = rotor::modal::free_free_hz(&r).unwrap().into_iter().filter(|&x| x > 1.0).take(3).collect();
-    println!("mass {:.4} kg, Id_cm {:.4e}, Ip {:.4e}, la {:.4}, lb {:.4}", rb.mass, rb.transverse_inertia, rb.polar_inertia, rb.z_cm - best[1], best[1] + LA + LB - rb.z_cm);
+    let f: Vec<f64> = rotor::modal::free_free_hz(&r)
+        .unwrap()
+        .into_iter()
+        .filter(|&x| x > 1.0)
+        .take(3)
+        .collect();
+    println!(
+        "mass {:.4} kg, Id_cm {:.4e}, Ip {:.4e}, la {:.4}, lb {:.4}",
+        rb.mass,
+        rb.transverse_inertia,
+        rb.polar_inertia,
+        rb.z_cm - best[1],
+        best[1] + LA + LB - rb.z_cm
+    );
     println!("free-free bending Hz {:?}", f);
     println!("{}", toml::to_string(&cfg).unwrap());
 }

@@ -118,9 +118,21 @@ impl AnalyticModel {
         let (la, lb) = (p.la_m, p.lb_m);
         let l = la + lb;
         let tz = Mat::from_fn(4, 4, |i, j| {
-            [[lb / l, la / l, 0.0, 0.0], [1.0 / l, -1.0 / l, 0.0, 0.0], [0.0, 0.0, lb / l, la / l], [0.0, 0.0, -1.0 / l, 1.0 / l]][i][j]
+            [
+                [lb / l, la / l, 0.0, 0.0],
+                [1.0 / l, -1.0 / l, 0.0, 0.0],
+                [0.0, 0.0, lb / l, la / l],
+                [0.0, 0.0, -1.0 / l, 1.0 / l],
+            ][i][j]
         });
-        let tf = Mat::from_fn(4, 4, |i, j| [[1.0, 1.0, 0.0, 0.0], [la, -lb, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, -la, lb]][i][j]);
+        let tf = Mat::from_fn(4, 4, |i, j| {
+            [
+                [1.0, 1.0, 0.0, 0.0],
+                [la, -lb, 0.0, 0.0],
+                [0.0, 0.0, 1.0, 1.0],
+                [0.0, 0.0, -la, lb],
+            ][i][j]
+        });
         let m = diag(&[p.mass_kg, p.iy_kg_m2, p.mass_kg, p.ix_kg_m2]);
         // seed Eq. (2.1): gyroscopic matrix per unit speed
         let mut g1 = zeros(4, 4);
@@ -136,11 +148,27 @@ impl AnalyticModel {
         let ks = diag(&[p.ks_n_per_m, kb, p.ks_n_per_m, kb]);
         let mbi = inverse("MB", mb.as_ref())?;
         // seed Eq. (2.2)
-        let a0 = block(&[vec![Some(zeros(4, 4).as_ref()), Some(eye(4).as_ref())], vec![Some((-(&mbi * &ks)).as_ref()), Some(zeros(4, 4).as_ref())]])?;
-        let a1 = block(&[vec![Some(zeros(4, 4).as_ref()), Some(zeros(4, 4).as_ref())], vec![Some(zeros(4, 4).as_ref()), Some((-(&mbi * &gb1)).as_ref())]])?;
-        let b = block(&[vec![Some(zeros(4, 4).as_ref())], vec![Some((&mbi * lti::matrix::scale(p.ki_n_per_a)).as_ref())]])?;
+        let a0 = block(&[
+            vec![Some(zeros(4, 4).as_ref()), Some(eye(4).as_ref())],
+            vec![Some((-(&mbi * &ks)).as_ref()), Some(zeros(4, 4).as_ref())],
+        ])?;
+        let a1 = block(&[
+            vec![Some(zeros(4, 4).as_ref()), Some(zeros(4, 4).as_ref())],
+            vec![Some(zeros(4, 4).as_ref()), Some((-(&mbi * &gb1)).as_ref())],
+        ])?;
+        let b = block(&[
+            vec![Some(zeros(4, 4).as_ref())],
+            vec![Some((&mbi * lti::matrix::scale(p.ki_n_per_a)).as_ref())],
+        ])?;
         let c = block(&[vec![Some(eye(4).as_ref()), Some(zeros(4, 4).as_ref())]])?;
-        Ok(AnalyticModel { params: p.clone(), a0, a1, b, c, mb })
+        Ok(AnalyticModel {
+            params: p.clone(),
+            a0,
+            a1,
+            b,
+            c,
+            mb,
+        })
     }
 
     /// `A(Omega) = A0 + Omega A1`.
@@ -153,8 +181,13 @@ impl AnalyticModel {
         let names = lti::SignalNames {
             inputs: ["ia_x", "ib_x", "ia_y", "ib_y"].map(String::from).to_vec(),
             outputs: ["xa", "xb", "ya", "yb"].map(String::from).to_vec(),
-            states: ["xa", "xb", "ya", "yb", "dxa", "dxb", "dya", "dyb"].map(String::from).to_vec(),
+            states: ["xa", "xb", "ya", "yb", "dxa", "dxb", "dya", "dyb"]
+                .map(String::from)
+                .to_vec(),
         };
-        Ok(StateSpace::continuous(self.a(omega_rad_s), self.b.clone(), self.c.clone(), Mat::zeros(4, 4))?.with_names(names)?)
+        Ok(
+            StateSpace::continuous(self.a(omega_rad_s), self.b.clone(), self.c.clone(), Mat::zeros(4, 4))?
+                .with_names(names)?,
+        )
     }
 }

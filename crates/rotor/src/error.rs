@@ -43,7 +43,11 @@ pub type Result<T> = std::result::Result<T, RotorError>;
 
 pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
     if !(value.is_finite() && value >= lo && value <= hi) {
-        return Err(RotorError::InvalidParameter { field: field.to_string(), value: value.to_string(), allowed: allowed.to_string() });
+        return Err(RotorError::InvalidParameter {
+            field: field.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        });
     }
     Ok(())
 }

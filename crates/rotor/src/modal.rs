@@ -57,7 +57,13 @@ pub fn free_free_hz(rotor: &FeRotor) -> Result<Vec<f64>> {
     Ok(lam
         .iter()
         .step_by(2)
-        .map(|&l| if l.abs() <= 1e-10 * scale { 0.0 } else { l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI) })
+        .map(|&l| {
+            if l.abs() <= 1e-10 * scale {
+                0.0
+            } else {
+                l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)
+            }
+        })
         .collect())
 }
 
@@ -95,10 +101,14 @@ pub fn supported_matrices(rotor: &FeRotor) -> Result<(Mat<f64>, Mat<f64>)> {
     if rotor.k_bearings.norm_max() == 0.0 && rotor.k_coupling.norm_max() == 0.0 {
         return Err(RotorError::Unsupported {
             what: "supported modes".into(),
-            reason: "the rotor has no bearings or coupling ([[fe.bearings]]): it is unconstrained; use free-free modes".into(),
+            reason: "the rotor has no bearings or coupling ([[fe.bearings]]): it is unconstrained; use free-free modes"
+                .into(),
         });
     }
-    Ok((&rotor.k_shaft + &rotor.k_bearings + &rotor.k_coupling, rotor.c_bearings.clone()))
+    Ok((
+        &rotor.k_shaft + &rotor.k_bearings + &rotor.k_coupling,
+        rotor.c_bearings.clone(),
+    ))
 }
 
 /// Modes of the supported rotor at `omega_rad_s` from the full model, sorted by damped
@@ -126,7 +136,10 @@ pub fn first_order(m: &Mat<f64>, k: &Mat<f64>, d: &Mat<f64>) -> Result<Mat<f64>>
     let n = m.nrows();
     let mk = lti::matrix::solve("mass matrix", m.as_ref(), k.as_ref())?;
     let md = lti::matrix::solve("mass matrix", m.as_ref(), d.as_ref())?;
-    Ok(block(&[vec![Some(zeros(n, n).as_ref()), Some(eye(n).as_ref())], vec![Some((-mk).as_ref()), Some((-md).as_ref())]])?)
+    Ok(block(&[
+        vec![Some(zeros(n, n).as_ref()), Some(eye(n).as_ref())],
+        vec![Some((-mk).as_ref()), Some((-md).as_ref())],
+    ])?)
 }
 
 /// Options of a Campbell diagram. Only resonant modes (damping ratio at most
@@ -182,7 +195,12 @@ fn reduced_basis(rotor: &FeRotor, count: usize) -> Result<ReducedBasis> {
     let r = count.min(rotor.ndof());
     let phi = v.as_ref().subcols(0, r).to_owned();
     let p = |x: &Mat<f64>| phi.transpose() * x * &phi;
-    Ok(ReducedBasis { kr: p(&k), cr: p(&c), gr: p(&rotor.g), phi })
+    Ok(ReducedBasis {
+        kr: p(&k),
+        cr: p(&c),
+        gr: p(&rotor.g),
+        phi,
+    })
 }
 
 /// Campbell diagram over `speeds_rpm`, in parallel over speeds.
@@ -207,17 +225,27 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
     let mut critical = Vec::new();
     for k in 0..opt.modes {
         for s in 1..speeds_rpm.len() {
-            let (Some(m0), Some(m1)) = (modes[s - 1].get(k), modes[s].get(k)) else { continue };
+            let (Some(m0), Some(m1)) = (modes[s - 1].get(k), modes[s].get(k)) else {
+                continue;
+            };
             let f0 = m0.frequency_hz - speeds_rpm[s - 1] / 60.0;
             let f1 = m1.frequency_hz - speeds_rpm[s] / 60.0;
             if f0 > 0.0 && f1 <= 0.0 || f0 < 0.0 && f1 >= 0.0 {
                 let t = f0 / (f0 - f1);
-                critical.push(CriticalSpeed { speed_rpm: speeds_rpm[s - 1] + t * (speeds_rpm[s] - speeds_rpm[s - 1]), mode: k, whirl: m1.whirl });
+                critical.push(CriticalSpeed {
+                    speed_rpm: speeds_rpm[s - 1] + t * (speeds_rpm[s] - speeds_rpm[s - 1]),
+                    mode: k,
+                    whirl: m1.whirl,
+                });
             }
         }
     }
     critical.sort_by(|a, b| a.speed_rpm.total_cmp(&b.speed_rpm));
-    Ok(Campbell { speeds_rpm: speeds_rpm.to_vec(), modes, critical_speeds: critical })
+    Ok(Campbell {
+        speeds_rpm: speeds_rpm.to_vec(),
+        modes,
+        critical_speeds: critical,
+    })
 }
 
 fn reduced_modes(rotor: &FeRotor, b: &ReducedBasis, omega: f64) -> Result<Vec<Mode>> {
@@ -231,7 +259,9 @@ fn reduced_modes(rotor: &FeRotor, b: &ReducedBasis, omega: f64) -> Result<Vec<Mo
         .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1.0))
         .map(|(j, &l)| {
             // Physical shape q = Phi eta.
-            let v: Vec<Complex64> = (0..n).map(|i| (0..r).map(|q| vecs.get(q, j) * b.phi[(i, q)]).sum()).collect();
+            let v: Vec<Complex64> = (0..n)
+                .map(|i| (0..r).map(|q| vecs.get(q, j) * b.phi[(i, q)]).sum())
+                .collect();
             mode_of(l, whirl_of(&v, rotor.nodes.len()))
         })
         .collect();

@@ -51,10 +51,17 @@ impl ReducedPlant {
     pub fn new(rotor: &FeRotor, count: usize) -> Result<Self> {
         let n = rotor.ndof();
         if count == 0 || count > n {
-            return Err(RotorError::InvalidParameter { field: "modes".into(), value: count.to_string(), allowed: format!("1..={n}") });
+            return Err(RotorError::InvalidParameter {
+                field: "modes".into(),
+                value: count.to_string(),
+                allowed: format!("1..={n}"),
+            });
         }
         if rotor.b_current.ncols() == 0 || rotor.c_sensors.nrows() == 0 {
-            return Err(RotorError::Unsupported { what: "modal reduction".into(), reason: "the rotor has no actuators or no sensors".into() });
+            return Err(RotorError::Unsupported {
+                what: "modal reduction".into(),
+                reason: "the rotor has no actuators or no sensors".into(),
+            });
         }
         let k = &rotor.k_shaft + &rotor.k_actuators + &rotor.k_coupling;
         let (lam, v) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
@@ -80,7 +87,9 @@ impl ReducedPlant {
         let target = lti::analysis::poles(&one.state_space(omega1_rad_s)?)?;
         let mut cols: Vec<Vec<f64>> = (0..count).map(|j| (0..n).map(|i| v0[(i, j)]).collect()).collect();
         for t in &target {
-            let j = (0..ev.len()).min_by(|&x, &y| (ev[x] - t).norm().total_cmp(&(ev[y] - t).norm())).unwrap_or(0);
+            let j = (0..ev.len())
+                .min_by(|&x, &y| (ev[x] - t).norm().total_cmp(&(ev[y] - t).norm()))
+                .unwrap_or(0);
             cols.push((0..n).map(|i| vecs.get(i, j).re).collect());
             cols.push((0..n).map(|i| vecs.get(i, j).im).collect());
         }
@@ -122,19 +131,42 @@ impl ReducedPlant {
         let kr = phi.transpose() * k * phi;
         let gr = phi.transpose() * &rotor.g * phi;
         let z = zeros(r, r);
-        let a0 = block(&[vec![Some(z.as_ref()), Some(eye(r).as_ref())], vec![Some((-&kr).as_ref()), Some(z.as_ref())]])?;
-        let a1 = block(&[vec![Some(z.as_ref()), Some(z.as_ref())], vec![Some(z.as_ref()), Some((-gr).as_ref())]])?;
-        let b = lti::matrix::stack_rows(zeros(r, rotor.b_current.ncols()).as_ref(), (phi.transpose() * &rotor.b_current).as_ref());
-        let c = lti::matrix::stack_cols((&rotor.c_sensors * phi).as_ref(), zeros(rotor.c_sensors.nrows(), r).as_ref());
+        let a0 = block(&[
+            vec![Some(z.as_ref()), Some(eye(r).as_ref())],
+            vec![Some((-&kr).as_ref()), Some(z.as_ref())],
+        ])?;
+        let a1 = block(&[
+            vec![Some(z.as_ref()), Some(z.as_ref())],
+            vec![Some(z.as_ref()), Some((-gr).as_ref())],
+        ])?;
+        let b = lti::matrix::stack_rows(
+            zeros(r, rotor.b_current.ncols()).as_ref(),
+            (phi.transpose() * &rotor.b_current).as_ref(),
+        );
+        let c = lti::matrix::stack_cols(
+            (&rotor.c_sensors * phi).as_ref(),
+            zeros(rotor.c_sensors.nrows(), r).as_ref(),
+        );
         let modal_lambda = (0..r).map(|i| kr[(i, i)]).collect();
-        Ok(ReducedPlant { a0, a1, b, c, modal_lambda })
+        Ok(ReducedPlant {
+            a0,
+            a1,
+            b,
+            c,
+            modal_lambda,
+        })
     }
 
     /// The continuous model at speed `omega_rad_s`.
     pub fn state_space(&self, omega_rad_s: f64) -> Result<StateSpace> {
         let a = &self.a0 + &self.a1 * lti::matrix::scale(omega_rad_s);
         let (p, m) = (self.c.nrows(), self.b.ncols());
-        Ok(StateSpace::continuous(a, self.b.clone(), self.c.clone(), Mat::zeros(p, m))?)
+        Ok(StateSpace::continuous(
+            a,
+            self.b.clone(),
+            self.c.clone(),
+            Mat::zeros(p, m),
+        )?)
     }
 
     /// The same model with state `[y; y']` in physical sensor coordinates (seed Eq. 2.12-2.14);

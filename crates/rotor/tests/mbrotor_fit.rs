@@ -18,13 +18,21 @@ fn rigid_body_targets() {
     let (za, zb) = (cfg.actuators[0].position_m, cfg.actuators[1].position_m);
     let checks = [
         ("mass (seed 1.54-1.549 kg)", rb.mass, 1.545, 0.03),
-        ("transverse inertia about the CoM (seed Ix = Iy = 2.39e-2)", rb.transverse_inertia, 2.39e-2, 0.03),
+        (
+            "transverse inertia about the CoM (seed Ix = Iy = 2.39e-2)",
+            rb.transverse_inertia,
+            2.39e-2,
+            0.03,
+        ),
         ("polar inertia (seed Iz = 4.12e-4)", rb.polar_inertia, 4.12e-4, 0.03),
         ("la (seed 0.153 m)", rb.z_cm - za, 0.153, 0.03),
         ("lb (seed 0.170 m)", zb - rb.z_cm, 0.170, 0.03),
     ];
     for (what, got, want, tol) in checks {
-        assert!((got - want).abs() <= tol * want, "mbrotor.toml {what}: {got:.5e} vs {want:.5e}");
+        assert!(
+            (got - want).abs() <= tol * want,
+            "mbrotor.toml {what}: {got:.5e} vs {want:.5e}"
+        );
     }
     assert!(rb.mass >= 1.54 * 0.97 && rb.mass <= 1.549 * 1.03);
 }
@@ -34,7 +42,12 @@ fn impact_test_frequencies() {
     let r = FeRotor::new(&mbrotor()).unwrap();
     let f: Vec<f64> = free_free_hz(&r).unwrap().into_iter().filter(|&x| x > 1.0).collect();
     for (k, (want, tol)) in [(107.5, 0.03), (293.0, 0.08), (527.5, 0.15)].into_iter().enumerate() {
-        assert!((f[k] - want).abs() <= tol * want, "seed Table 2.1 impact test mode pair {}: {:.2} Hz vs {want}", k + 1, f[k]);
+        assert!(
+            (f[k] - want).abs() <= tol * want,
+            "seed Table 2.1 impact test mode pair {}: {:.2} Hz vs {want}",
+            k + 1,
+            f[k]
+        );
     }
 }
 
@@ -43,7 +56,10 @@ fn matrix_properties() {
     let r = FeRotor::new(&mbrotor()).unwrap();
     let sym = |m: &lti::Mat<f64>| (m - m.transpose()).norm_max() <= 1e-12 * m.norm_max();
     assert!(sym(&r.m) && sym(&r.k_shaft), "M and K symmetric");
-    assert!((&r.g + r.g.transpose()).norm_max() <= 1e-14 * r.g.norm_max(), "G skew-symmetric");
+    assert!(
+        (&r.g + r.g.transpose()).norm_max() <= 1e-14 * r.g.norm_max(),
+        "G skew-symmetric"
+    );
     let (lam, phi) = rotor::modal::free_free(&r).unwrap();
     // Four rigid modes free-free (two per plane), then positive eigenvalues.
     let scale = lam.last().unwrap().abs();

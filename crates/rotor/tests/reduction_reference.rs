@@ -20,7 +20,14 @@ fn full_open_loop(r: &FeRotor, omega: f64) -> Vec<Complex64> {
 
 /// Largest relative distance of each reduced eigenvalue to the nearest full-model one.
 fn worst_match(reduced: &[Complex64], full: &[Complex64]) -> f64 {
-    reduced.iter().map(|z| full.iter().map(|w| (z - w).norm() / w.norm()).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max)
+    reduced
+        .iter()
+        .map(|z| {
+            full.iter()
+                .map(|w| (z - w).norm() / w.norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -58,9 +65,18 @@ fn two_point_basis_is_exact_at_both_speeds() {
             let full = full_open_loop(&r, om);
             let tp = lti::analysis::poles(&red.state_space(om).unwrap()).unwrap();
             for z in &retained {
-                let f = full.iter().min_by(|a, b| (*a - z).norm().total_cmp(&(*b - z).norm())).unwrap();
-                let t = tp.iter().map(|q| (q - f).norm() / f.norm()).fold(f64::INFINITY, f64::min);
-                assert!(t < 1e-6, "two-point basis ({count} modes) at {label}: retained eigenvalue {f} reproduced to {t:e}");
+                let f = full
+                    .iter()
+                    .min_by(|a, b| (*a - z).norm().total_cmp(&(*b - z).norm()))
+                    .unwrap();
+                let t = tp
+                    .iter()
+                    .map(|q| (q - f).norm() / f.norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    t < 1e-6,
+                    "two-point basis ({count} modes) at {label}: retained eigenvalue {f} reproduced to {t:e}"
+                );
             }
         }
         eprintln!("two-point basis for {count} modes: {} states", red.a0.nrows());
@@ -72,7 +88,10 @@ fn structure_and_physical_coordinates() {
     let r = FeRotor::new(&mbrotor()).unwrap();
     let red = ReducedPlant::new(&r, SEED_EIGHTH_ORDER_MODES).unwrap();
     assert_eq!(red.a0.nrows(), 8, "the seed's eighth-order model");
-    assert!(red.modal_lambda.iter().all(|&l| l < 0.0), "all four rigid-body modes unstable with ks < 0");
+    assert!(
+        red.modal_lambda.iter().all(|&l| l < 0.0),
+        "all four rigid-body modes unstable with ks < 0"
+    );
     let p = red.physical(628.0).unwrap();
     for i in 0..4 {
         for j in 0..8 {
@@ -83,7 +102,10 @@ fn structure_and_physical_coordinates() {
     let z1 = lti::analysis::poles(&p).unwrap();
     let z2 = lti::analysis::poles(&red.state_space(628.0).unwrap()).unwrap();
     assert!(worst_match(&z1, &z2) < 1e-9);
-    assert!(ReducedPlant::new(&r, DEFAULT_MODES).unwrap().physical(0.0).is_err(), "6 modes, 4 sensors: not square");
+    assert!(
+        ReducedPlant::new(&r, DEFAULT_MODES).unwrap().physical(0.0).is_err(),
+        "6 modes, 4 sensors: not square"
+    );
 }
 
 fn beam(elements: usize, bearings: &str) -> FeRotorConfig {
@@ -97,12 +119,25 @@ fn beam(elements: usize, bearings: &str) -> FeRotorConfig {
 fn euler_bernoulli_limits() {
     // Slender (L/d = 200) beam: rotary inertia is negligible (relative effect ~ (pi r/L)^2 ~ 1e-5).
     let (e, rho, d, l) = (2e11f64, 7800f64, 0.01f64, 2.0f64);
-    let (a, i) = (std::f64::consts::PI * d * d / 4.0, std::f64::consts::PI * d.powi(4) / 64.0);
+    let (a, i) = (
+        std::f64::consts::PI * d * d / 4.0,
+        std::f64::consts::PI * d.powi(4) / 64.0,
+    );
     let f = |bl: f64| bl * bl / (2.0 * std::f64::consts::PI * l * l) * (e * i / (rho * a)).sqrt();
     let r = FeRotor::new(&beam(40, "")).unwrap();
-    let ff: Vec<f64> = rotor::modal::free_free_hz(&r).unwrap().into_iter().filter(|&x| x > 1e-3).collect();
+    let ff: Vec<f64> = rotor::modal::free_free_hz(&r)
+        .unwrap()
+        .into_iter()
+        .filter(|&x| x > 1e-3)
+        .collect();
     for (k, bl) in [4.730040745, 7.853204624].into_iter().enumerate() {
-        assert!((ff[k] - f(bl)).abs() < 1e-4 * f(bl), "free-free Euler-Bernoulli mode {}: {} vs {}", k + 1, ff[k], f(bl));
+        assert!(
+            (ff[k] - f(bl)).abs() < 1e-4 * f(bl),
+            "free-free Euler-Bernoulli mode {}: {} vs {}",
+            k + 1,
+            ff[k],
+            f(bl)
+        );
     }
     // Pinned-pinned via very stiff supports at the ends.
     let pins = "[[bearings]]\nname = \"p1\"\nposition_m = 0.0\nkxx = 1e13\nkyy = 1e13\n[[bearings]]\nname = \"p2\"\nposition_m = 2.0\nkxx = 1e13\nkyy = 1e13\n";
@@ -110,7 +145,11 @@ fn euler_bernoulli_limits() {
     let m = rotor::modal::supported_modes(&r, 0.0).unwrap();
     for (k, n) in [1.0, 2.0, 3.0].into_iter().enumerate() {
         let want = f(n * std::f64::consts::PI);
-        assert!((m[2 * k].frequency_hz - want).abs() < 1e-4 * want, "pinned-pinned mode {n}: {} vs {want}", m[2 * k].frequency_hz);
+        assert!(
+            (m[2 * k].frequency_hz - want).abs() < 1e-4 * want,
+            "pinned-pinned mode {n}: {} vs {want}",
+            m[2 * k].frequency_hz
+        );
     }
 }
 
@@ -118,17 +157,29 @@ fn euler_bernoulli_limits() {
 fn bad_input_is_named() {
     let mut cfg = mbrotor();
     cfg.shaft[0].inner_diameter_m = 0.02;
-    assert!(FeRotor::new(&cfg).unwrap_err().to_string().contains("fe.shaft[0].inner_diameter_m"));
+    assert!(FeRotor::new(&cfg)
+        .unwrap_err()
+        .to_string()
+        .contains("fe.shaft[0].inner_diameter_m"));
     let mut cfg = mbrotor();
     cfg.disks[0].position_m = 0.9;
-    assert!(FeRotor::new(&cfg).unwrap_err().to_string().contains("disks[0] (disk 1).position_m"));
+    assert!(FeRotor::new(&cfg)
+        .unwrap_err()
+        .to_string()
+        .contains("disks[0] (disk 1).position_m"));
     let mut cfg = mbrotor();
     cfg.shaft[0].material = "unobtainium".into();
     let e = FeRotor::new(&cfg).unwrap_err().to_string();
     assert!(e.contains("unknown name \"unobtainium\"") && e.contains("steel"), "{e}");
     let mut cfg = mbrotor();
     cfg.shaft[0].length_m = -1.0;
-    assert!(FeRotor::new(&cfg).unwrap_err().to_string().contains("fe.shaft[0].length_m"));
+    assert!(FeRotor::new(&cfg)
+        .unwrap_err()
+        .to_string()
+        .contains("fe.shaft[0].length_m"));
     let r = FeRotor::new(&beam(4, "")).unwrap();
-    assert!(matches!(rotor::modal::supported_modes(&r, 0.0), Err(rotor::RotorError::Unsupported { .. })));
+    assert!(matches!(
+        rotor::modal::supported_modes(&r, 0.0),
+        Err(rotor::RotorError::Unsupported { .. })
+    ));
 }

@@ -34,7 +34,12 @@ fn matrices_match_exact_evaluation() {
         for r in 0..want.nrows() {
             for c in 0..want.ncols() {
                 // 1e-12 relative to the largest entry: both are exact double evaluations.
-                assert!((ours[(r, c)] - want[(r, c)]).abs() <= 1e-12 * scale, "p1 plant {name}[{r}][{c}]: {} vs {}", ours[(r, c)], want[(r, c)]);
+                assert!(
+                    (ours[(r, c)] - want[(r, c)]).abs() <= 1e-12 * scale,
+                    "p1 plant {name}[{r}][{c}]: {} vs {}",
+                    ours[(r, c)],
+                    want[(r, c)]
+                );
             }
         }
     }
@@ -50,7 +55,10 @@ fn eigenvalues_at_6krpm_exact_and_seed() {
     let got = sorted_poles(OMEGA_SEED, &AnalyticParams::default());
     for (k, (g, w)) in got.iter().zip(&want).enumerate() {
         // Issue 2: 1e-3 relative to an exact evaluation (we get ~1e-12).
-        assert!((g - w).norm() <= 1e-3 * w.norm(), "exact Eq. (2.1)-(2.2) eigenvalue {k}: {g} vs {w}");
+        assert!(
+            (g - w).norm() <= 1e-3 * w.norm(),
+            "exact Eq. (2.1)-(2.2) eigenvalue {k}: {g} vs {w}"
+        );
     }
     // The seed's rounded Eq. (2.4): -471 +- 3.6i, -351 +- 0.006i, 351 +- 0.006i, 471 +- 3.6i.
     // Real parts within 3% (the printed matrix was rounded or used other parameters; see
@@ -59,10 +67,22 @@ fn eigenvalues_at_6krpm_exact_and_seed() {
     // ordering (outer pair couples more) are checked.
     let seed_re = [-471.0, -471.0, -351.0, -351.0, 351.0, 351.0, 471.0, 471.0];
     for (k, (g, s)) in got.iter().zip(seed_re).enumerate() {
-        assert!((g.re - s).abs() <= 0.03 * s.abs(), "seed Eq. (2.4) row {k}: real part {} vs {s}", g.re);
+        assert!(
+            (g.re - s).abs() <= 0.03 * s.abs(),
+            "seed Eq. (2.4) row {k}: real part {} vs {s}",
+            g.re
+        );
     }
-    assert!(got[0].im.abs() > 1.0 && got[0].im.abs() < 10.0, "outer pair imaginary part {}", got[0].im);
-    assert!(got[2].im.abs() < 0.2 && got[2].im.abs() > 1e-3, "inner pair imaginary part {}", got[2].im);
+    assert!(
+        got[0].im.abs() > 1.0 && got[0].im.abs() < 10.0,
+        "outer pair imaginary part {}",
+        got[0].im
+    );
+    assert!(
+        got[2].im.abs() < 0.2 && got[2].im.abs() > 1e-3,
+        "inner pair imaginary part {}",
+        got[2].im
+    );
 }
 
 #[test]
@@ -90,18 +110,36 @@ fn standstill_poles_are_real_and_speed_enters_only_gyroscopically() {
 #[test]
 fn coupling_sign_variant() {
     // ks + kc: magnitudes about 351.0 / 456.6 rad/s (SEED-DIGEST).
-    let p = AnalyticParams { coupling: CouplingSign::Add, ..AnalyticParams::default() };
+    let p = AnalyticParams {
+        coupling: CouplingSign::Add,
+        ..AnalyticParams::default()
+    };
     let v = sorted_poles(OMEGA_SEED, &p);
-    assert!((v[7].re - 456.6).abs() < 0.1 && (v[5].re - 351.0).abs() < 0.1, "ks + kc variant: {v:?}");
+    assert!(
+        (v[7].re - 456.6).abs() < 0.1 && (v[5].re - 351.0).abs() < 0.1,
+        "ks + kc variant: {v:?}"
+    );
 }
 
 #[test]
 fn bad_parameters_name_the_field() {
-    let p = AnalyticParams { mass_kg: -1.0, ..AnalyticParams::default() };
+    let p = AnalyticParams {
+        mass_kg: -1.0,
+        ..AnalyticParams::default()
+    };
     let e = AnalyticModel::new(&p).unwrap_err();
-    assert!(matches!(&e, RotorError::InvalidParameter { field, .. } if field == "analytic.mass_kg"), "{e}");
-    let p = AnalyticParams { la_m: f64::NAN, ..AnalyticParams::default() };
-    assert!(AnalyticModel::new(&p).unwrap_err().to_string().contains("analytic.la_m"));
+    assert!(
+        matches!(&e, RotorError::InvalidParameter { field, .. } if field == "analytic.mass_kg"),
+        "{e}"
+    );
+    let p = AnalyticParams {
+        la_m: f64::NAN,
+        ..AnalyticParams::default()
+    };
+    assert!(AnalyticModel::new(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("analytic.la_m"));
 }
 
 #[test]
@@ -113,5 +151,9 @@ fn embedded_rig_file_holds_the_seed_values() {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
     let t: toml::Value = toml::from_str(&text).unwrap();
     let f: File = t.try_into().unwrap();
-    assert_eq!(f.analytic, AnalyticParams::default(), "rigs/mbrotor.toml [analytic] = seed Sec. 2.1 values");
+    assert_eq!(
+        f.analytic,
+        AnalyticParams::default(),
+        "rigs/mbrotor.toml [analytic] = seed Sec. 2.1 values"
+    );
 }

@@ -15,10 +15,14 @@ fn bench(c: &mut Criterion) {
     let opts = HinfOptions::default();
     let mut g = c.benchmark_group("hinfsyn_riccati");
     g.sample_size(10);
-    g.bench_function("p1_amb_mixsyn_20_states", |b| b.iter(|| hinfsyn(&p1, &opts).expect("p1")));
+    g.bench_function("p1_amb_mixsyn_20_states", |b| {
+        b.iter(|| hinfsyn(&p1, &opts).expect("p1"))
+    });
     for n in [50usize, 100] {
         let p = random_plant(17, n).expect("random plant");
-        g.bench_function(format!("random_{n}_states"), |b| b.iter(|| hinfsyn(&p, &opts).expect("random")));
+        g.bench_function(format!("random_{n}_states"), |b| {
+            b.iter(|| hinfsyn(&p, &opts).expect("random"))
+        });
     }
     g.finish();
 }

@@ -40,13 +40,22 @@ pub fn certify(plant: &GeneralizedPlant, k: &StateSpace, gamma: f64, tol: f64) -
     if cert.norm.is_infinite() && cert.spectral_abscissa < 0.0 {
         let cl = plant.closed_loop(k)?;
         let e = linf_norm(&cl).err().map(|e| e.to_string()).unwrap_or_default();
-        return Err(SynthesisError::CertificateFailed { reason: format!("the closed-loop norm could not be evaluated: {e}") });
+        return Err(SynthesisError::CertificateFailed {
+            reason: format!("the closed-loop norm could not be evaluated: {e}"),
+        });
     }
     if !(cert.spectral_abscissa < 0.0) {
-        return Err(SynthesisError::CertificateFailed { reason: format!("closed loop unstable: spectral abscissa {:.6e}", cert.spectral_abscissa) });
+        return Err(SynthesisError::CertificateFailed {
+            reason: format!("closed loop unstable: spectral abscissa {:.6e}", cert.spectral_abscissa),
+        });
     }
     if !(cert.norm <= gamma * (1.0 + tol)) {
-        return Err(SynthesisError::CertificateFailed { reason: format!("||F_l(P, K)||_inf = {:.9e} exceeds gamma = {:.9e} (1 + {tol:.1e})", cert.norm, gamma) });
+        return Err(SynthesisError::CertificateFailed {
+            reason: format!(
+                "||F_l(P, K)||_inf = {:.9e} exceeds gamma = {:.9e} (1 + {tol:.1e})",
+                cert.norm, gamma
+            ),
+        });
     }
     Ok(cert)
 }
@@ -61,5 +70,11 @@ pub fn evaluate(plant: &GeneralizedPlant, k: &StateSpace, gamma: f64) -> Result<
         Ok(p) => (p.norm, p.peak_rad_s.is_finite().then_some(p.peak_rad_s)),
         Err(_) => (f64::INFINITY, None),
     };
-    Ok(Certificate { gamma, norm, peak_rad_s, spectral_abscissa: if pl.is_empty() { -f64::MAX } else { spectral_abscissa }, order: cl.order() })
+    Ok(Certificate {
+        gamma,
+        norm,
+        peak_rad_s,
+        spectral_abscissa: if pl.is_empty() { -f64::MAX } else { spectral_abscissa },
+        order: cl.order(),
+    })
 }

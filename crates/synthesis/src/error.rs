@@ -102,11 +102,18 @@ pub type Result<T> = std::result::Result<T, SynthesisError>;
 impl SynthesisError {
     /// Shorthand for [`SynthesisError::AssumptionViolated`].
     pub fn assumption(assumption: Assumption, detail: impl Into<String>) -> Self {
-        SynthesisError::AssumptionViolated { assumption, detail: detail.into() }
+        SynthesisError::AssumptionViolated {
+            assumption,
+            detail: detail.into(),
+        }
     }
 
     /// Shorthand for [`SynthesisError::InvalidArgument`].
     pub fn invalid(what: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        SynthesisError::InvalidArgument { what: what.into(), value: value.to_string(), allowed: allowed.into() }
+        SynthesisError::InvalidArgument {
+            what: what.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }

@@ -51,7 +51,13 @@ pub struct HinfOptions {
 
 impl Default for HinfOptions {
     fn default() -> Self {
-        HinfOptions { method: Method::Riccati, gamma_tol: 1e-4, suboptimality: 0.01, target_gamma: None, certificate_tol: CERTIFICATE_TOL }
+        HinfOptions {
+            method: Method::Riccati,
+            gamma_tol: 1e-4,
+            suboptimality: 0.01,
+            target_gamma: None,
+            certificate_tol: CERTIFICATE_TOL,
+        }
     }
 }
 
@@ -69,7 +75,11 @@ impl HinfOptions {
             }
         }
         if !(self.certificate_tol >= 0.0 && self.certificate_tol < 1.0) {
-            return Err(SynthesisError::invalid("certificate_tol", self.certificate_tol, "[0, 1)"));
+            return Err(SynthesisError::invalid(
+                "certificate_tol",
+                self.certificate_tol,
+                "[0, 1)",
+            ));
         }
         Ok(())
     }
@@ -138,7 +148,11 @@ fn bisect(nz: &Normalized, tol: f64) -> Result<Bracket> {
         upper *= 2.0;
     }
     if at_upper.is_none() {
-        return Err(SynthesisError::InfeasibleGamma { requested: upper, lower: 0.0, upper: f64::INFINITY });
+        return Err(SynthesisError::InfeasibleGamma {
+            requested: upper,
+            lower: 0.0,
+            upper: f64::INFINITY,
+        });
     }
     let mut lower = d11;
     if lower == 0.0 {
@@ -205,13 +219,20 @@ fn bisect(nz: &Normalized, tol: f64) -> Result<Bracket> {
             }
         }
     }
-    Ok(Bracket { lower, upper, at_upper, tests })
+    Ok(Bracket {
+        lower,
+        upper,
+        at_upper,
+        tests,
+    })
 }
 
 /// The normalised plant as one system (for the H2 controller's norm).
 fn normalized_system(nz: &Normalized) -> Result<StateSpace> {
     let b = nz.blocks.clone();
-    Ok(GeneralizedPlant::from_blocks(b, lti::TimeDomain::Continuous)?.system().clone())
+    Ok(GeneralizedPlant::from_blocks(b, lti::TimeDomain::Continuous)?
+        .system()
+        .clone())
 }
 
 /// Undoes the normalisation: the loop shift for `D22` (`K = K0 (I + D22 K0)^-1`, `K0` with
@@ -225,7 +246,12 @@ fn denormalize(nz: &Normalized, k0: &StateSpace) -> Result<StateSpace> {
         feedback(k0, &d22, FeedbackSign::Negative)?
     };
     let (a, b, c, d) = k_shift.into_parts();
-    Ok(StateSpace::continuous(a, &b * &nz.y_map, &nz.u_map * &c, &nz.u_map * &d * &nz.y_map)?)
+    Ok(StateSpace::continuous(
+        a,
+        &b * &nz.y_map,
+        &nz.u_map * &c,
+        &nz.u_map * &d * &nz.y_map,
+    )?)
 }
 
 /// Retries at twice the suboptimality when the central controller misses its certificate
@@ -241,7 +267,15 @@ fn riccati_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<Hin
         let k0 = central_controller(&nz.blocks, design)?;
         let k = denormalize(&nz, &k0)?;
         let certificate = certify(plant, &k, design.gamma, opts.certificate_tol)?;
-        Ok(HinfSynthesis { controller: k, gamma_opt: upper, gamma_lower: lower, gamma: design.gamma, certificate, iterations: tests, method: Method::Riccati })
+        Ok(HinfSynthesis {
+            controller: k,
+            gamma_opt: upper,
+            gamma_lower: lower,
+            gamma: design.gamma,
+            certificate,
+            iterations: tests,
+            method: Method::Riccati,
+        })
     };
     if let Some(g) = opts.target_gamma {
         let (t, pair) = test_gamma(&nz.blocks, g, d11)?;
@@ -249,7 +283,11 @@ fn riccati_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<Hin
             Some(p) if t == GammaTest::Feasible => finish(&p, 0.0, g, 1),
             _ => {
                 let br = bisect(&nz, opts.gamma_tol)?;
-                Err(SynthesisError::InfeasibleGamma { requested: g, lower: br.lower, upper: br.upper })
+                Err(SynthesisError::InfeasibleGamma {
+                    requested: g,
+                    lower: br.lower,
+                    upper: br.upper,
+                })
             }
         };
     }

@@ -10,16 +10,16 @@
 
 #![warn(missing_docs)]
 
+pub mod certificate;
 pub mod error;
-pub mod plant;
+pub mod hinf;
+pub mod lmi;
+pub mod mixsyn;
 mod normalize;
+pub mod plant;
+pub mod realize;
 pub mod riccati;
 mod sdp;
-pub mod lmi;
-pub mod certificate;
-pub mod hinf;
-pub mod mixsyn;
-pub mod realize;
 
 pub use certificate::{certify, Certificate};
 pub use error::{Assumption, Result, SynthesisError};

@@ -46,7 +46,10 @@ struct Conditioned {
 
 fn condition(plant: &GeneralizedPlant) -> Result<Conditioned> {
     if !plant.system().domain().is_continuous() {
-        return Err(SynthesisError::assumption(crate::error::Assumption::ContinuousTime, "the plant has a sample time"));
+        return Err(SynthesisError::assumption(
+            crate::error::Assumption::ContinuousTime,
+            "the plant has a sample time",
+        ));
     }
     let b = plant.blocks();
     let (n, m1, m2, p1, p2) = b.dims();
@@ -54,14 +57,52 @@ fn condition(plant: &GeneralizedPlant) -> Result<Conditioned> {
     // the cost); where a column / row of D is zero (allowed here), of [B2; D12] / [C2, D21].
     let dcol = |j: usize| (0..p1).map(|i| b.d12[(i, j)].powi(2)).sum::<f64>().sqrt();
     let drow = |i: usize| (0..m1).map(|j| b.d21[(i, j)].powi(2)).sum::<f64>().sqrt();
-    let colnorm = |j: usize| if dcol(j) > 0.0 { dcol(j) } else { (0..n).map(|i| b.b2[(i, j)].powi(2)).sum::<f64>().sqrt() };
-    let rownorm = |i: usize| if drow(i) > 0.0 { drow(i) } else { (0..n).map(|j| b.c2[(i, j)].powi(2)).sum::<f64>().sqrt() };
-    let u_scale: Vec<f64> = (0..m2).map(|j| { let c = colnorm(j); if c > 0.0 { 1.0 / c } else { 1.0 } }).collect();
-    let y_scale: Vec<f64> = (0..p2).map(|i| { let r = rownorm(i); if r > 0.0 { 1.0 / r } else { 1.0 } }).collect();
+    let colnorm = |j: usize| {
+        if dcol(j) > 0.0 {
+            dcol(j)
+        } else {
+            (0..n).map(|i| b.b2[(i, j)].powi(2)).sum::<f64>().sqrt()
+        }
+    };
+    let rownorm = |i: usize| {
+        if drow(i) > 0.0 {
+            drow(i)
+        } else {
+            (0..n).map(|j| b.c2[(i, j)].powi(2)).sum::<f64>().sqrt()
+        }
+    };
+    let u_scale: Vec<f64> = (0..m2)
+        .map(|j| {
+            let c = colnorm(j);
+            if c > 0.0 {
+                1.0 / c
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let y_scale: Vec<f64> = (0..p2)
+        .map(|i| {
+            let r = rownorm(i);
+            if r > 0.0 {
+                1.0 / r
+            } else {
+                1.0
+            }
+        })
+        .collect();
     let su = lti::matrix::diag(&u_scale);
     let sy = lti::matrix::diag(&y_scale);
-    let mags: Vec<f64> = lti::lapack::eigenvalues(b.a.as_ref())?.iter().map(|z| z.norm()).filter(|&w| w > 0.0).collect();
-    let omega0 = if mags.is_empty() { 1.0 } else { (mags.iter().cloned().fold(f64::INFINITY, f64::min) * mags.iter().cloned().fold(0.0, f64::max)).sqrt() };
+    let mags: Vec<f64> = lti::lapack::eigenvalues(b.a.as_ref())?
+        .iter()
+        .map(|z| z.norm())
+        .filter(|&w| w > 0.0)
+        .collect();
+    let omega0 = if mags.is_empty() {
+        1.0
+    } else {
+        (mags.iter().cloned().fold(f64::INFINITY, f64::min) * mags.iter().cloned().fold(0.0, f64::max)).sqrt()
+    };
     let (ka, kb) = (1.0 / omega0, 1.0 / omega0.sqrt());
     let scaled = Blocks {
         a: &b.a * Scale(ka),
@@ -78,18 +119,33 @@ fn condition(plant: &GeneralizedPlant) -> Result<Conditioned> {
     let gp = GeneralizedPlant::from_blocks(scaled, TimeDomain::Continuous)?;
     let (bal, _) = gp.system().balance_states()?;
     let blocks = GeneralizedPlant::new(bal, p2, m2)?.blocks();
-    Ok(Conditioned { blocks, d22, omega0, u_scale, y_scale })
+    Ok(Conditioned {
+        blocks,
+        d22,
+        omega0,
+        u_scale,
+        y_scale,
+    })
 }
 
 /// Controller of the conditioned plant back to the original: loop shift for `D22`, time
 /// scaling `K(s) = K'(s / omega0)`, control / measurement scalings.
 fn uncondition(c: &Conditioned, k: &StateSpace) -> Result<StateSpace> {
-    let k = if c.d22.norm_max() == 0.0 { k.clone() } else { feedback(k, &StateSpace::gain(c.d22.clone(), k.domain())?, FeedbackSign::Negative)? };
+    let k = if c.d22.norm_max() == 0.0 {
+        k.clone()
+    } else {
+        feedback(k, &StateSpace::gain(c.d22.clone(), k.domain())?, FeedbackSign::Negative)?
+    };
     let (a, b, cc, d) = k.into_parts();
     let w = c.omega0;
     let su = lti::matrix::diag(&c.u_scale);
     let sy = lti::matrix::diag(&c.y_scale);
-    Ok(StateSpace::continuous(&a * Scale(w), &b * &sy * Scale(w.sqrt()), &su * &cc * Scale(w.sqrt()), &su * &d * &sy)?)
+    Ok(StateSpace::continuous(
+        &a * Scale(w),
+        &b * &sy * Scale(w.sqrt()),
+        &su * &cc * Scale(w.sqrt()),
+        &su * &d * &sy,
+    )?)
 }
 
 /// Variables of the output-feedback LMI.
@@ -107,12 +163,20 @@ struct OfVars {
 fn output_feedback_program(b: &Blocks, eps: f64) -> (Sdp, OfVars, Option<usize>) {
     let (n, m1, m2, p1, p2) = b.dims();
     let mut sdp = Sdp::new();
-    let v = OfVars { x: sdp.sym(n), y: sdp.sym(n), ah: sdp.full(n, n), bh: sdp.full(n, p2), ch: sdp.full(m2, n), dh: sdp.full(m2, p2), gamma: sdp.scalar() };
+    let v = OfVars {
+        x: sdp.sym(n),
+        y: sdp.sym(n),
+        ah: sdp.full(n, n),
+        bh: sdp.full(n, p2),
+        ch: sdp.full(m2, n),
+        dh: sdp.full(m2, p2),
+        gamma: sdp.scalar(),
+    };
     let (r0, r1, r2, r3) = (0, n, 2 * n, 2 * n + m1);
     let size = 2 * n + m1 + p1;
     let mut l = Lmi::new(size);
     let k = -1.0; // the PSD matrix is -M
-    // (0,0): A Y + Y A^T + B2 C^ + C^^T B2^T
+                  // (0,0): A Y + Y A^T + B2 C^ + C^^T B2^T
     l.term(r0, r0, Some(b.a.as_ref()), v.y, None, k, true);
     l.term(r0, r0, Some(b.b2.as_ref()), v.ch, None, k, true);
     // (1,0) = A^ + (A + B2 D^ C2)^T, written as A^ at (1,0) and A + B2 D^ C2 at (0,1).
@@ -158,10 +222,14 @@ fn output_feedback_program(b: &Blocks, eps: f64) -> (Sdp, OfVars, Option<usize>)
 /// Orthonormal basis of the null space of `m` (SVD; singular values below `1e-12 sigma_max`
 /// count as zero).
 fn null_basis(m: &Mat<f64>) -> Result<Mat<f64>> {
-    let svd = m.as_ref().svd().map_err(|_| lti::LtiError::Decomposition { what: "SVD for a null space".into() })?;
+    let svd = m.as_ref().svd().map_err(|_| lti::LtiError::Decomposition {
+        what: "SVD for a null space".into(),
+    })?;
     let s = svd.S().column_vector();
     let smax = if s.nrows() > 0 { s[0] } else { 0.0 };
-    let r = (0..s.nrows()).filter(|&i| s[i] > 1e-12 * smax.max(f64::MIN_POSITIVE)).count();
+    let r = (0..s.nrows())
+        .filter(|&i| s[i] > 1e-12 * smax.max(f64::MIN_POSITIVE))
+        .count();
     let nc = m.ncols();
     Ok(svd.V().submatrix(0, r, nc, nc - r).to_owned())
 }
@@ -187,8 +255,24 @@ fn projected_gamma(b: &Blocks) -> Result<(crate::sdp::SdpSolution, Mat<f64>, Mat
     let nr = null_basis(&stack_cols(b.b2.transpose(), b.d12.transpose()))?;
     let ns = null_basis(&stack_cols(b.c2.as_ref(), b.d21.as_ref()))?;
     for (basis, var, a, bin, cout, d, nin) in [
-        (&nr, r, b.a.clone(), b.c1.transpose().to_owned(), b.b1.clone(), b.d11.transpose().to_owned(), p1),
-        (&ns, s, b.a.transpose().to_owned(), b.b1.clone(), b.c1.transpose().to_owned(), b.d11.clone(), m1),
+        (
+            &nr,
+            r,
+            b.a.clone(),
+            b.c1.transpose().to_owned(),
+            b.b1.clone(),
+            b.d11.transpose().to_owned(),
+            p1,
+        ),
+        (
+            &ns,
+            s,
+            b.a.transpose().to_owned(),
+            b.b1.clone(),
+            b.c1.transpose().to_owned(),
+            b.d11.clone(),
+            m1,
+        ),
     ] {
         // Generic form: N^T [[a V + V a^T, V bin, cout], [bin^T V, -gI, d^T], [cout^T, d, -gI]] N
         // with N = diag(basis, I); basis splits into the state part nx and the nin part nz.
@@ -219,7 +303,12 @@ fn projected_gamma(b: &Blocks) -> Result<(crate::sdp::SdpSolution, Mat<f64>, Mat
 
 /// Symmetric eigendecomposition `M = U diag(l) U^T`.
 fn sym_eig(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
-    let e = lti::matrix::symmetrize(m.as_ref()).as_ref().self_adjoint_eigen(faer::Side::Lower).map_err(|_| lti::LtiError::Decomposition { what: "symmetric eigendecomposition".into() })?;
+    let e = lti::matrix::symmetrize(m.as_ref())
+        .as_ref()
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| lti::LtiError::Decomposition {
+            what: "symmetric eigendecomposition".into(),
+        })?;
     let n = m.nrows();
     Ok(((0..n).map(|i| e.S().column_vector()[i]).collect(), e.U().to_owned()))
 }
@@ -234,12 +323,16 @@ fn contragredient(r: &Mat<f64>, s: &Mat<f64>) -> Result<Option<Mat<f64>>> {
     if lr.iter().any(|&v| !(v > 0.0)) {
         return Ok(None);
     }
-    let rh = Mat::from_fn(n, n, |i, j| (0..n).map(|k| ur[(i, k)] * lr[k].sqrt() * ur[(j, k)]).sum::<f64>());
+    let rh = Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| ur[(i, k)] * lr[k].sqrt() * ur[(j, k)]).sum::<f64>()
+    });
     let (l2, w) = sym_eig(&(&rh * s * &rh))?;
     if l2.iter().any(|&v| !(v > 0.0)) {
         return Ok(None);
     }
-    Ok(Some(Mat::from_fn(n, n, |i, j| (0..n).map(|k| rh[(i, k)] * w[(k, j)]).sum::<f64>() / l2[j].sqrt().sqrt())))
+    Ok(Some(Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| rh[(i, k)] * w[(k, j)]).sum::<f64>() / l2[j].sqrt().sqrt()
+    })))
 }
 
 /// The optimal gamma by the projected LMIs, re-solved in the coordinates that balance the
@@ -272,7 +365,10 @@ pub(crate) fn optimal_gamma(b: &Blocks) -> Result<(f64, f64, Blocks)> {
         Some(b) => Ok(b),
         None => {
             let (p, _) = first.expect("one round");
-            Err(SynthesisError::Solver { what: "H-infinity LMI (projected), minimal gamma".into(), status: format!("no round converged (last primal objective {p:.6e})") })
+            Err(SynthesisError::Solver {
+                what: "H-infinity LMI (projected), minimal gamma".into(),
+                status: format!("no round converged (last primal objective {p:.6e})"),
+            })
         }
     }
 }
@@ -280,7 +376,17 @@ pub(crate) fn optimal_gamma(b: &Blocks) -> Result<(f64, f64, Blocks)> {
 /// State transformation `x = T x~` of the blocks.
 fn transform_blocks(b: &Blocks, t: &Mat<f64>) -> Result<Blocks> {
     let ti = lti::matrix::inverse("state transformation of the LMI conditioning", t.as_ref())?;
-    Ok(Blocks { a: &ti * &b.a * t, b1: &ti * &b.b1, b2: &ti * &b.b2, c1: &b.c1 * t, c2: &b.c2 * t, d11: b.d11.clone(), d12: b.d12.clone(), d21: b.d21.clone(), d22: b.d22.clone() })
+    Ok(Blocks {
+        a: &ti * &b.a * t,
+        b1: &ti * &b.b1,
+        b2: &ti * &b.b2,
+        c1: &b.c1 * t,
+        c2: &b.c2 * t,
+        d11: b.d11.clone(),
+        d12: b.d12.clone(),
+        d21: b.d21.clone(),
+        d22: b.d22.clone(),
+    })
 }
 
 /// The controller at `gamma` with the conditioning objective; `None` when infeasible.
@@ -305,20 +411,40 @@ fn controller_at(b: &Blocks, gamma: f64) -> Result<Option<StateSpace>> {
         Err(e) => return Err(e),
     };
     let (x, y) = (v.x.value(&sol.x), v.y.value(&sol.x));
-    let (ah, bh, ch, dh) = (v.ah.value(&sol.x), v.bh.value(&sol.x), v.ch.value(&sol.x), v.dh.value(&sol.x));
+    let (ah, bh, ch, dh) = (
+        v.ah.value(&sol.x),
+        v.bh.value(&sol.x),
+        v.ch.value(&sol.x),
+        v.dh.value(&sol.x),
+    );
     Ok(Some(recover(b, &x, &y, &ah, &bh, &ch, &dh)?))
 }
 
 /// SGC 1997 Eq. (29): with `N M^T = I - X Y` split by an SVD (`N = U S^1/2`, `M = V S^1/2`),
 /// `Dk = D^`, `Ck = (C^ - Dk C2 Y) M^-T`, `Bk = N^-1 (B^ - X B2 Dk)`,
 /// `Ak = N^-1 (A^ - X A Y - B^ C2 Y - X B2 C^ + X B2 Dk C2 Y) M^-T`.
-fn recover(b: &Blocks, x: &Mat<f64>, y: &Mat<f64>, ah: &Mat<f64>, bh: &Mat<f64>, ch: &Mat<f64>, dh: &Mat<f64>) -> Result<StateSpace> {
+fn recover(
+    b: &Blocks,
+    x: &Mat<f64>,
+    y: &Mat<f64>,
+    ah: &Mat<f64>,
+    bh: &Mat<f64>,
+    ch: &Mat<f64>,
+    dh: &Mat<f64>,
+) -> Result<StateSpace> {
     let n = b.a.nrows();
     let nm = eye(n) - x * y;
-    let svd = nm.as_ref().svd().map_err(|_| lti::LtiError::Decomposition { what: "SVD of I - X Y".into() })?;
+    let svd = nm.as_ref().svd().map_err(|_| lti::LtiError::Decomposition {
+        what: "SVD of I - X Y".into(),
+    })?;
     let s: Vec<f64> = (0..n).map(|i| svd.S().column_vector()[i]).collect();
     if s[n - 1] <= 1e-14 * s[0] {
-        return Err(SynthesisError::CertificateFailed { reason: format!("I - X Y is singular (condition {:.3e}); no full-order controller can be recovered", s[0] / s[n - 1].max(f64::MIN_POSITIVE)) });
+        return Err(SynthesisError::CertificateFailed {
+            reason: format!(
+                "I - X Y is singular (condition {:.3e}); no full-order controller can be recovered",
+                s[0] / s[n - 1].max(f64::MIN_POSITIVE)
+            ),
+        });
     }
     // N^-1 = S^-1/2 U^T, M^-T = V S^-1/2.
     let ninv = Mat::from_fn(n, n, |i, j| svd.U()[(j, i)] / s[i].sqrt());
@@ -340,15 +466,33 @@ pub(crate) fn lmi_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Res
         None => (p, d.min(p), p * (1.0 + opts.suboptimality.max(1e-6)), 2),
     };
     if design < gamma_lower {
-        return Err(SynthesisError::InfeasibleGamma { requested: design, lower: gamma_lower, upper: gamma_opt });
+        return Err(SynthesisError::InfeasibleGamma {
+            requested: design,
+            lower: gamma_lower,
+            upper: gamma_opt,
+        });
     }
     let k = match controller_at(&c.blocks, design)? {
         Some(k) => k,
-        None => return Err(SynthesisError::InfeasibleGamma { requested: design, lower: gamma_lower, upper: gamma_opt }),
+        None => {
+            return Err(SynthesisError::InfeasibleGamma {
+                requested: design,
+                lower: gamma_lower,
+                upper: gamma_opt,
+            })
+        }
     };
     let k = uncondition(&c, &k)?;
     let certificate: Certificate = certify(plant, &k, design, opts.certificate_tol)?;
-    Ok(HinfSynthesis { controller: k, gamma_opt, gamma_lower, gamma: design, certificate, iterations, method: Method::Lmi })
+    Ok(HinfSynthesis {
+        controller: k,
+        gamma_opt,
+        gamma_lower,
+        gamma: design,
+        certificate,
+        iterations,
+        method: Method::Lmi,
+    })
 }
 
 /// A certified state-feedback H-infinity gain `u = K x`.
@@ -375,7 +519,17 @@ pub fn state_feedback(plant: &GeneralizedPlant, suboptimality: f64, certificate_
         // Recover the state scaling of the conditioning: re-balance the time-scaled plant.
         let b = plant.blocks();
         let w = c.omega0;
-        let scaled = Blocks { a: &b.a * Scale(1.0 / w), b1: &b.b1 * Scale(1.0 / w.sqrt()), b2: &b.b2 * lti::matrix::diag(&c.u_scale) * Scale(1.0 / w.sqrt()), c1: &b.c1 * Scale(1.0 / w.sqrt()), c2: b.c2.clone(), d11: b.d11.clone(), d12: &b.d12 * lti::matrix::diag(&c.u_scale), d21: b.d21.clone(), d22: b.d22.clone() };
+        let scaled = Blocks {
+            a: &b.a * Scale(1.0 / w),
+            b1: &b.b1 * Scale(1.0 / w.sqrt()),
+            b2: &b.b2 * lti::matrix::diag(&c.u_scale) * Scale(1.0 / w.sqrt()),
+            c1: &b.c1 * Scale(1.0 / w.sqrt()),
+            c2: b.c2.clone(),
+            d11: b.d11.clone(),
+            d12: &b.d12 * lti::matrix::diag(&c.u_scale),
+            d21: b.d21.clone(),
+            d22: b.d22.clone(),
+        };
         let gp = GeneralizedPlant::from_blocks(scaled, TimeDomain::Continuous)?;
         let (s, d) = gp.system().balance_states()?;
         (GeneralizedPlant::new(s, plant.nmeas(), plant.ncon())?.blocks(), d)
@@ -431,8 +585,28 @@ pub fn state_feedback(plant: &GeneralizedPlant, suboptimality: f64, certificate_
     // Back to the plant's coordinates: x_bal = D^-1 x, u = Su u~  =>  K = Su K~ D^-1.
     let k = Mat::from_fn(m2, n, |i, j| c.u_scale[i] * kb[(i, j)] / tscale[j]);
     let b = plant.blocks();
-    let sf = Blocks { a: b.a.clone(), b1: b.b1.clone(), b2: b.b2.clone(), c1: b.c1.clone(), c2: eye(n), d11: b.d11.clone(), d12: b.d12.clone(), d21: Mat::zeros(n, m1), d22: Mat::zeros(n, m2) };
+    let sf = Blocks {
+        a: b.a.clone(),
+        b1: b.b1.clone(),
+        b2: b.b2.clone(),
+        c1: b.c1.clone(),
+        c2: eye(n),
+        d11: b.d11.clone(),
+        d12: b.d12.clone(),
+        d21: Mat::zeros(n, m1),
+        d22: Mat::zeros(n, m2),
+    };
     let sfp = GeneralizedPlant::from_blocks(sf, TimeDomain::Continuous)?;
-    let certificate = certify(&sfp, &StateSpace::gain(k.clone(), TimeDomain::Continuous)?, design, certificate_tol)?;
-    Ok(StateFeedback { k, gamma_opt, gamma: design, certificate })
+    let certificate = certify(
+        &sfp,
+        &StateSpace::gain(k.clone(), TimeDomain::Continuous)?,
+        design,
+        certificate_tol,
+    )?;
+    Ok(StateFeedback {
+        k,
+        gamma_opt,
+        gamma: design,
+        certificate,
+    })
 }

@@ -93,9 +93,18 @@ impl NominalWeights {
     fn with(wb: f64, win0: f64, wz: f64, wp: f64) -> Self {
         let tau = 1.0 / (2.0 * std::f64::consts::PI * 300.0);
         NominalWeights {
-            wp: Weight { num: vec![0.5, wb], den: vec![1.0, wb * 1e-2] },
-            win: Weight { num: vec![win0 / wz, win0], den: vec![1.0 / wp, 1.0] },
-            wdelta: Weight { num: vec![tau, 0.05], den: vec![tau / 2.0, 1.0] },
+            wp: Weight {
+                num: vec![0.5, wb],
+                den: vec![1.0, wb * 1e-2],
+            },
+            win: Weight {
+                num: vec![win0 / wz, win0],
+                den: vec![1.0 / wp, 1.0],
+            },
+            wdelta: Weight {
+                num: vec![tau, 0.05],
+                den: vec![tau / 2.0, 1.0],
+            },
             form: UncertaintyForm::Multiplicative,
         }
     }
@@ -105,15 +114,27 @@ impl NominalWeights {
         for (name, w) in [("wp", &self.wp), ("win", &self.win), ("wdelta", &self.wdelta)] {
             let sys = self.scalar(name, w)?;
             if let Some(z) = lti::analysis::poles(&sys)?.into_iter().find(|z| z.re >= 0.0) {
-                return Err(SynthesisError::invalid(format!("weights.{name}"), format!("pole at {z:.4e}"), "a stable weight (all poles in the open left half-plane)"));
+                return Err(SynthesisError::invalid(
+                    format!("weights.{name}"),
+                    format!("pole at {z:.4e}"),
+                    "a stable weight (all poles in the open left half-plane)",
+                ));
             }
         }
         Ok(())
     }
 
     fn scalar(&self, name: &str, w: &Weight) -> Result<StateSpace> {
-        if w.den.is_empty() || w.num.len() > w.den.len() || w.num.iter().chain(&w.den).any(|v| !v.is_finite()) || w.den[0] == 0.0 {
-            return Err(SynthesisError::invalid(format!("weights.{name}"), format!("num {:?} den {:?}", w.num, w.den), "finite coefficients of a proper transfer function (len(num) <= len(den), den[0] != 0)"));
+        if w.den.is_empty()
+            || w.num.len() > w.den.len()
+            || w.num.iter().chain(&w.den).any(|v| !v.is_finite())
+            || w.den[0] == 0.0
+        {
+            return Err(SynthesisError::invalid(
+                format!("weights.{name}"),
+                format!("num {:?} den {:?}", w.num, w.den),
+                "finite coefficients of a proper transfer function (len(num) <= len(den), den[0] != 0)",
+            ));
         }
         Ok(tf(&w.num, &w.den, TimeDomain::Continuous)?)
     }
@@ -128,7 +149,9 @@ impl NominalWeights {
         let wp = diagonal_weight(&self.scalar("wp", &self.wp)?, ny)?;
         let win = diagonal_weight(&self.scalar("win", &self.win)?, nu)?;
         let (wd_in, wd) = match self.form {
-            UncertaintyForm::Multiplicative => (s("y", ny), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, ny)?),
+            UncertaintyForm::Multiplicative => {
+                (s("y", ny), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, ny)?)
+            }
             UncertaintyForm::Additive => (s("u", nu), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, nu)?),
         };
         let nz3 = wd.outputs();

@@ -36,36 +36,79 @@ const RANK_TOL: f64 = 1.5e-8;
 /// Checks the assumptions of the Riccati method and normalises the plant.
 pub(crate) fn normalize(plant: &GeneralizedPlant) -> Result<Normalized> {
     if !plant.system().domain().is_continuous() {
-        return Err(SynthesisError::assumption(Assumption::ContinuousTime, "the plant has a sample time; discretise the controller instead"));
+        return Err(SynthesisError::assumption(
+            Assumption::ContinuousTime,
+            "the plant has a sample time; discretise the controller instead",
+        ));
     }
     let (bal, _) = plant.system().balance_states()?;
     let bp = GeneralizedPlant::new(bal, plant.nmeas(), plant.ncon())?.blocks();
     let (_, m1, m2, p1, p2) = bp.dims();
     check_stabilisable(&bp.a, &bp.b2, Assumption::Stabilisable)?;
-    check_stabilisable(&bp.a.transpose().to_owned(), &bp.c2.transpose().to_owned(), Assumption::Detectable)?;
+    check_stabilisable(
+        &bp.a.transpose().to_owned(),
+        &bp.c2.transpose().to_owned(),
+        Assumption::Detectable,
+    )?;
     let dscale = norm_fro(plant.system().d().as_ref()).max(1.0);
     if p1 < m2 {
-        return Err(SynthesisError::assumption(Assumption::D12FullColumnRank, format!("D12 is {p1}x{m2}: fewer performance outputs than controls")));
+        return Err(SynthesisError::assumption(
+            Assumption::D12FullColumnRank,
+            format!("D12 is {p1}x{m2}: fewer performance outputs than controls"),
+        ));
     }
     if m1 < p2 {
-        return Err(SynthesisError::assumption(Assumption::D21FullRowRank, format!("D21 is {p2}x{m1}: fewer disturbances than measurements")));
+        return Err(SynthesisError::assumption(
+            Assumption::D21FullRowRank,
+            format!("D21 is {p2}x{m1}: fewer disturbances than measurements"),
+        ));
     }
     // D12 = U [S; 0] V^T -> Uq = [U_(m2..), U_(0..m2)] so that Uq^T D12 = [0; S V^T].
-    let svd12 = bp.d12.as_ref().svd().map_err(|_| lti::LtiError::Decomposition { what: "SVD of D12".into() })?;
+    let svd12 = bp.d12.as_ref().svd().map_err(|_| lti::LtiError::Decomposition {
+        what: "SVD of D12".into(),
+    })?;
     let s12: Vec<f64> = (0..m2).map(|i| svd12.S().column_vector()[i]).collect();
     if s12[m2 - 1] <= RANK_TOL * dscale {
-        return Err(SynthesisError::assumption(Assumption::D12FullColumnRank, format!("smallest singular value of D12 is {:.3e} (tolerance {:.1e})", s12[m2 - 1], RANK_TOL * dscale)));
+        return Err(SynthesisError::assumption(
+            Assumption::D12FullColumnRank,
+            format!(
+                "smallest singular value of D12 is {:.3e} (tolerance {:.1e})",
+                s12[m2 - 1],
+                RANK_TOL * dscale
+            ),
+        ));
     }
     let u12 = svd12.U();
-    let uq = Mat::from_fn(p1, p1, |i, j| if j < p1 - m2 { u12[(i, m2 + j)] } else { u12[(i, j - (p1 - m2))] });
+    let uq = Mat::from_fn(p1, p1, |i, j| {
+        if j < p1 - m2 {
+            u12[(i, m2 + j)]
+        } else {
+            u12[(i, j - (p1 - m2))]
+        }
+    });
     let u_map = Mat::from_fn(m2, m2, |i, j| svd12.V()[(i, j)] / s12[j]);
-    let svd21 = bp.d21.as_ref().svd().map_err(|_| lti::LtiError::Decomposition { what: "SVD of D21".into() })?;
+    let svd21 = bp.d21.as_ref().svd().map_err(|_| lti::LtiError::Decomposition {
+        what: "SVD of D21".into(),
+    })?;
     let s21: Vec<f64> = (0..p2).map(|i| svd21.S().column_vector()[i]).collect();
     if s21[p2 - 1] <= RANK_TOL * dscale {
-        return Err(SynthesisError::assumption(Assumption::D21FullRowRank, format!("smallest singular value of D21 is {:.3e} (tolerance {:.1e})", s21[p2 - 1], RANK_TOL * dscale)));
+        return Err(SynthesisError::assumption(
+            Assumption::D21FullRowRank,
+            format!(
+                "smallest singular value of D21 is {:.3e} (tolerance {:.1e})",
+                s21[p2 - 1],
+                RANK_TOL * dscale
+            ),
+        ));
     }
     let v21 = svd21.V();
-    let wq = Mat::from_fn(m1, m1, |i, j| if j < m1 - p2 { v21[(i, p2 + j)] } else { v21[(i, j - (m1 - p2))] });
+    let wq = Mat::from_fn(m1, m1, |i, j| {
+        if j < m1 - p2 {
+            v21[(i, p2 + j)]
+        } else {
+            v21[(i, j - (m1 - p2))]
+        }
+    });
     let y_map = Mat::from_fn(p2, p2, |i, j| svd21.U()[(j, i)] / s21[i]);
     let uqt = uq.transpose();
     let blocks = Blocks {
@@ -75,13 +118,26 @@ pub(crate) fn normalize(plant: &GeneralizedPlant) -> Result<Normalized> {
         c1: uqt * &bp.c1,
         c2: &y_map * &bp.c2,
         d11: uqt * &bp.d11 * &wq,
-        d12: Mat::from_fn(p1, m2, |i, j| if i >= p1 - m2 && i - (p1 - m2) == j { 1.0 } else { 0.0 }),
-        d21: Mat::from_fn(p2, m1, |i, j| if j >= m1 - p2 && j - (m1 - p2) == i { 1.0 } else { 0.0 }),
+        d12: Mat::from_fn(
+            p1,
+            m2,
+            |i, j| if i >= p1 - m2 && i - (p1 - m2) == j { 1.0 } else { 0.0 },
+        ),
+        d21: Mat::from_fn(
+            p2,
+            m1,
+            |i, j| if j >= m1 - p2 && j - (m1 - p2) == i { 1.0 } else { 0.0 },
+        ),
         d22: Mat::zeros(p2, m2),
     };
     let d22 = &y_map * &bp.d22 * &u_map;
     check_axis_zeros(&blocks)?;
-    Ok(Normalized { blocks, d22, u_map, y_map })
+    Ok(Normalized {
+        blocks,
+        d22,
+        u_map,
+        y_map,
+    })
 }
 
 /// PBH test `rank [A - lambda I, B] = n` at every eigenvalue with `Re lambda >= 0`
@@ -109,7 +165,11 @@ fn check_stabilisable(a: &Mat<f64>, b: &Mat<f64>, which: Assumption) -> Result<(
         let mut m = CMatrix::zeros(n, n + b.ncols());
         for i in 0..n {
             for j in 0..n {
-                m.set(i, j, Complex64::new(a[(i, j)], 0.0) - if i == j { lam } else { Complex64::new(0.0, 0.0) });
+                m.set(
+                    i,
+                    j,
+                    Complex64::new(a[(i, j)], 0.0) - if i == j { lam } else { Complex64::new(0.0, 0.0) },
+                );
             }
             for j in 0..b.ncols() {
                 m.set(i, n + j, Complex64::new(b[(i, j)], 0.0));
@@ -118,7 +178,10 @@ fn check_stabilisable(a: &Mat<f64>, b: &Mat<f64>, which: Assumption) -> Result<(
         let s = m.singular_values()?;
         let smin = s.get(n - 1).copied().unwrap_or(0.0);
         if smin <= 1e-10 * scale {
-            return Err(SynthesisError::assumption(which, format!("the mode at {lam:.6e} is {missing} (smallest singular value of the PBH matrix {smin:.3e})")));
+            return Err(SynthesisError::assumption(
+                which,
+                format!("the mode at {lam:.6e} is {missing} (smallest singular value of the PBH matrix {smin:.3e})"),
+            ));
         }
     }
     Ok(())
@@ -137,18 +200,37 @@ fn check_axis_zeros(b: &Blocks) -> Result<()> {
     let ax = &b.a - &b.b2 * c1b;
     let ay = &b.a - b1b * &b.c2;
     let cases = [
-        (Assumption::NoImaginaryAxisZerosP12, ax.clone(), &b.b2 * b.b2.transpose(), c1a.transpose() * c1a),
-        (Assumption::NoImaginaryAxisZerosP21, ay.transpose().to_owned(), b.c2.transpose() * &b.c2, b1a * b1a.transpose()),
+        (
+            Assumption::NoImaginaryAxisZerosP12,
+            ax.clone(),
+            &b.b2 * b.b2.transpose(),
+            c1a.transpose() * c1a,
+        ),
+        (
+            Assumption::NoImaginaryAxisZerosP21,
+            ay.transpose().to_owned(),
+            b.c2.transpose() * &b.c2,
+            b1a * b1a.transpose(),
+        ),
     ];
     for (which, a, g, q) in cases {
-        let h = block(&[vec![Some(a.as_ref()), Some((-&g).as_ref())], vec![Some((-&q).as_ref()), Some((-a.transpose().to_owned()).as_ref())]])?;
+        let h = block(&[
+            vec![Some(a.as_ref()), Some((-&g).as_ref())],
+            vec![Some((-&q).as_ref()), Some((-a.transpose().to_owned()).as_ref())],
+        ])?;
         // Balanced first (dgebal scaling): the tolerance is a relative damping of 1e-10 plus
         // 1e3 eps ||H||, the rounding level of the eigenvalues of the balanced matrix.
         let d = lti::lapack::balance_scaling(h.as_ref())?;
         let hb = Mat::from_fn(h.nrows(), h.ncols(), |i, j| h[(i, j)] * d[j] / d[i]);
         let hn = norm_fro(hb.as_ref());
-        if let Some(z) = lti::lapack::eigenvalues(hb.as_ref())?.into_iter().find(|z| z.re.abs() <= 1e-10 * z.norm() + 1e3 * f64::EPSILON * hn) {
-            return Err(SynthesisError::assumption(which, format!("a zero (or an unreachable / unobservable mode) at {z:.6e} on the imaginary axis")));
+        if let Some(z) = lti::lapack::eigenvalues(hb.as_ref())?
+            .into_iter()
+            .find(|z| z.re.abs() <= 1e-10 * z.norm() + 1e3 * f64::EPSILON * hn)
+        {
+            return Err(SynthesisError::assumption(
+                which,
+                format!("a zero (or an unreachable / unobservable mode) at {z:.6e} on the imaginary axis"),
+            ));
         }
     }
     Ok(())

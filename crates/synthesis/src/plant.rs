@@ -35,7 +35,13 @@ pub struct Blocks {
 impl Blocks {
     /// `(n, m1, m2, p1, p2)`.
     pub fn dims(&self) -> (usize, usize, usize, usize, usize) {
-        (self.a.nrows(), self.b1.ncols(), self.b2.ncols(), self.c1.nrows(), self.c2.nrows())
+        (
+            self.a.nrows(),
+            self.b1.ncols(),
+            self.b2.ncols(),
+            self.c1.nrows(),
+            self.c2.nrows(),
+        )
     }
 }
 
@@ -53,10 +59,26 @@ impl GeneralizedPlant {
     /// controls. At least one performance input and output must remain.
     pub fn new(sys: StateSpace, nmeas: usize, ncon: usize) -> Result<Self> {
         if nmeas == 0 || nmeas >= sys.outputs() {
-            return Err(SynthesisError::invalid("nmeas", nmeas, format!("1..{} (outputs {} minus at least one performance output)", sys.outputs().saturating_sub(1), sys.outputs())));
+            return Err(SynthesisError::invalid(
+                "nmeas",
+                nmeas,
+                format!(
+                    "1..{} (outputs {} minus at least one performance output)",
+                    sys.outputs().saturating_sub(1),
+                    sys.outputs()
+                ),
+            ));
         }
         if ncon == 0 || ncon >= sys.inputs() {
-            return Err(SynthesisError::invalid("ncon", ncon, format!("1..{} (inputs {} minus at least one disturbance input)", sys.inputs().saturating_sub(1), sys.inputs())));
+            return Err(SynthesisError::invalid(
+                "ncon",
+                ncon,
+                format!(
+                    "1..{} (inputs {} minus at least one disturbance input)",
+                    sys.inputs().saturating_sub(1),
+                    sys.inputs()
+                ),
+            ));
         }
         Ok(GeneralizedPlant { sys, nmeas, ncon })
     }
@@ -77,12 +99,19 @@ impl GeneralizedPlant {
         ];
         for (name, m, r, c) in checks {
             if m.nrows() != r || m.ncols() != c {
-                return Err(SynthesisError::DimensionMismatch { what: format!("generalized plant block {name}"), expected: format!("{r}x{c}"), found: format!("{}x{}", m.nrows(), m.ncols()) });
+                return Err(SynthesisError::DimensionMismatch {
+                    what: format!("generalized plant block {name}"),
+                    expected: format!("{r}x{c}"),
+                    found: format!("{}x{}", m.nrows(), m.ncols()),
+                });
             }
         }
         let bb = lti::matrix::stack_cols(b.b1.as_ref(), b.b2.as_ref());
         let cc = lti::matrix::stack_rows(b.c1.as_ref(), b.c2.as_ref());
-        let dd = block(&[vec![Some(b.d11.as_ref()), Some(b.d12.as_ref())], vec![Some(b.d21.as_ref()), Some(b.d22.as_ref())]])?;
+        let dd = block(&[
+            vec![Some(b.d11.as_ref()), Some(b.d12.as_ref())],
+            vec![Some(b.d21.as_ref()), Some(b.d22.as_ref())],
+        ])?;
         GeneralizedPlant::new(StateSpace::new(b.a, bb, cc, dd, domain)?, p2, m2)
     }
 
@@ -104,7 +133,13 @@ impl GeneralizedPlant {
     /// `(n, m1, m2, p1, p2)`.
     pub fn dims(&self) -> (usize, usize, usize, usize, usize) {
         let s = &self.sys;
-        (s.order(), s.inputs() - self.ncon, self.ncon, s.outputs() - self.nmeas, self.nmeas)
+        (
+            s.order(),
+            s.inputs() - self.ncon,
+            self.ncon,
+            s.outputs() - self.nmeas,
+            self.nmeas,
+        )
     }
 
     /// The nine blocks (copies).
@@ -128,7 +163,11 @@ impl GeneralizedPlant {
     /// controls, `u = K y`).
     pub fn closed_loop(&self, k: &StateSpace) -> Result<StateSpace> {
         if k.inputs() != self.nmeas || k.outputs() != self.ncon {
-            return Err(SynthesisError::DimensionMismatch { what: "controller size (outputs x inputs)".into(), expected: format!("{}x{}", self.ncon, self.nmeas), found: format!("{}x{}", k.outputs(), k.inputs()) });
+            return Err(SynthesisError::DimensionMismatch {
+                what: "controller size (outputs x inputs)".into(),
+                expected: format!("{}x{}", self.ncon, self.nmeas),
+                found: format!("{}x{}", k.outputs(), k.inputs()),
+            });
         }
         Ok(lft_lower(&self.sys, k)?)
     }
@@ -138,7 +177,22 @@ impl GeneralizedPlant {
         let b = self.blocks();
         let (n, m1, m2, p1, p2) = self.dims();
         let r = |m: &Mat<f64>| to_rows(m.as_ref());
-        PlantFile { a: r(&b.a), b1: r(&b.b1), b2: r(&b.b2), c1: r(&b.c1), c2: r(&b.c2), d11: r(&b.d11), d12: r(&b.d12), d21: r(&b.d21), d22: r(&b.d22), nmeas: p2, ncon: m2, n: Some(n), nw: Some(m1), nz: Some(p1) }
+        PlantFile {
+            a: r(&b.a),
+            b1: r(&b.b1),
+            b2: r(&b.b2),
+            c1: r(&b.c1),
+            c2: r(&b.c2),
+            d11: r(&b.d11),
+            d12: r(&b.d12),
+            d21: r(&b.d21),
+            d22: r(&b.d22),
+            nmeas: p2,
+            ncon: m2,
+            n: Some(n),
+            nw: Some(m1),
+            nz: Some(p1),
+        }
     }
 }
 
@@ -193,14 +247,22 @@ impl PlantFile {
             }
             if rows.len() != r || rows.iter().any(|row| row.len() != c) {
                 let found_c = rows.first().map(Vec::len).unwrap_or(0);
-                return Err(SynthesisError::DimensionMismatch { what: format!("plant file block {name}"), expected: format!("{r}x{c}"), found: format!("{}x{found_c} (or ragged rows)", rows.len()) });
+                return Err(SynthesisError::DimensionMismatch {
+                    what: format!("plant file block {name}"),
+                    expected: format!("{r}x{c}"),
+                    found: format!("{}x{found_c} (or ragged rows)", rows.len()),
+                });
             }
             Ok(from_rows(name, rows)?)
         };
         for (name, want, got) in [("n", self.n, n), ("nw", self.nw, m1), ("nz", self.nz, p1)] {
             if let Some(w) = want {
                 if w != got {
-                    return Err(SynthesisError::DimensionMismatch { what: format!("plant file field {name}"), expected: w.to_string(), found: got.to_string() });
+                    return Err(SynthesisError::DimensionMismatch {
+                        what: format!("plant file field {name}"),
+                        expected: w.to_string(),
+                        found: got.to_string(),
+                    });
                 }
             }
         }
@@ -229,7 +291,9 @@ impl PlantFile {
 pub fn random_plant(seed: u64, n: usize) -> Result<GeneralizedPlant> {
     let mut r = lti::rng::Xorshift64::new(seed);
     let mut u = move || r.uniform();
-    let g = |rows: usize, cols: usize, s: f64, u: &mut dyn FnMut() -> f64| Mat::from_fn(rows, cols, |_, _| s * (u() - 0.5) * 2.0);
+    let g = |rows: usize, cols: usize, s: f64, u: &mut dyn FnMut() -> f64| {
+        Mat::from_fn(rows, cols, |_, _| s * (u() - 0.5) * 2.0)
+    };
     let (m1, m2, p1, p2) = (3, 2, 3, 2);
     let mut a = Mat::<f64>::zeros(n, n);
     let mut k = 0;
@@ -249,7 +313,10 @@ pub fn random_plant(seed: u64, n: usize) -> Result<GeneralizedPlant> {
     }
     let r12 = g(m2, m2, 1.0, &mut u) + lti::matrix::eye(m2) * faer::Scale(2.0);
     let r21 = g(p2, p2, 1.0, &mut u) + lti::matrix::eye(p2) * faer::Scale(2.0);
-    let d12 = block(&[vec![Some(Mat::<f64>::zeros(p1 - m2, m2).as_ref())], vec![Some(r12.as_ref())]])?;
+    let d12 = block(&[
+        vec![Some(Mat::<f64>::zeros(p1 - m2, m2).as_ref())],
+        vec![Some(r12.as_ref())],
+    ])?;
     let d21 = block(&[vec![Some(Mat::<f64>::zeros(p2, m1 - p2).as_ref()), Some(r21.as_ref())]])?;
     let b = Blocks {
         a,

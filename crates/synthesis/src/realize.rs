@@ -88,13 +88,26 @@ pub fn realize(k: &StateSpace, dt: f64, order: Option<usize>, peak_rad_s: Option
             let loss = linf_norm(&err)?.norm / linf_norm(k)?.norm.max(f64::MIN_POSITIVE);
             (bt.reduced, loss)
         }
-        Some(r) if r > n => return Err(SynthesisError::invalid("controller order", r, format!("at most the full order {n}"))),
+        Some(r) if r > n => {
+            return Err(SynthesisError::invalid(
+                "controller order",
+                r,
+                format!("at most the full order {n}"),
+            ))
+        }
         _ => (k.clone(), 0.0),
     };
     let nyquist = std::f64::consts::PI / dt;
-    let prewarp = peak_rad_s.filter(|w| w.is_finite() && *w > 0.0).map(|w| w.min(nyquist / 3.0));
+    let prewarp = peak_rad_s
+        .filter(|w| w.is_finite() && *w > 0.0)
+        .map(|w| w.min(nyquist / 3.0));
     let kd = c2d(&kr, dt, Discretization::Tustin { prewarp_rad_s: prewarp })?;
-    Ok(Realized { orders: (n, kr.order()), discrete: negate(&kd)?, reduction_loss: loss, prewarp_rad_s: prewarp })
+    Ok(Realized {
+        orders: (n, kr.order()),
+        discrete: negate(&kd)?,
+        reduction_loss: loss,
+        prewarp_rad_s: prewarp,
+    })
 }
 
 fn negate(k: &StateSpace) -> Result<StateSpace> {
@@ -136,7 +149,25 @@ pub fn check_loop(g: &StateSpace, k_rig: &StateSpace) -> Result<LoopCheck> {
     } else {
         (f64::INFINITY, None)
     };
-    let gm = if peak > 1.0 && peak.is_finite() { 20.0 * (peak / (peak - 1.0)).log10() } else if peak <= 1.0 { f64::INFINITY } else { 0.0 };
-    let pm = if peak.is_finite() { 2.0 * (1.0 / (2.0 * peak)).min(1.0).asin().to_degrees() } else { 0.0 };
-    Ok(LoopCheck { spectral_radius: rho, sensitivity_peak: peak, sensitivity_peak_db: 20.0 * peak.log10(), peak_hz, zone: SensitivityZone::of(peak), gain_margin_db: gm, phase_margin_deg: pm })
+    let gm = if peak > 1.0 && peak.is_finite() {
+        20.0 * (peak / (peak - 1.0)).log10()
+    } else if peak <= 1.0 {
+        f64::INFINITY
+    } else {
+        0.0
+    };
+    let pm = if peak.is_finite() {
+        2.0 * (1.0 / (2.0 * peak)).min(1.0).asin().to_degrees()
+    } else {
+        0.0
+    };
+    Ok(LoopCheck {
+        spectral_radius: rho,
+        sensitivity_peak: peak,
+        sensitivity_peak_db: 20.0 * peak.log10(),
+        peak_hz,
+        zone: SensitivityZone::of(peak),
+        gain_margin_db: gm,
+        phase_margin_deg: pm,
+    })
 }

@@ -89,7 +89,12 @@ fn min_sym_eig(x: &Mat<f64>) -> Result<f64> {
     if x.nrows() == 0 {
         return Ok(0.0);
     }
-    let ev = x.as_ref().self_adjoint_eigenvalues(faer::Side::Lower).map_err(|_| lti::LtiError::Decomposition { what: "symmetric eigenvalues of a Riccati solution".into() })?;
+    let ev = x
+        .as_ref()
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .map_err(|_| lti::LtiError::Decomposition {
+            what: "symmetric eigenvalues of a Riccati solution".into(),
+        })?;
     Ok(ev.into_iter().fold(f64::INFINITY, f64::min))
 }
 
@@ -107,7 +112,11 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
     for i in 0..m1 {
         r[(i, i)] -= g2;
     }
-    let rinv_d1t_c1 = solve("R = D1.^T D1. - diag(gamma^2 I, 0)", r.as_ref(), (d1.transpose() * &b.c1).as_ref())?;
+    let rinv_d1t_c1 = solve(
+        "R = D1.^T D1. - diag(gamma^2 I, 0)",
+        r.as_ref(),
+        (d1.transpose() * &b.c1).as_ref(),
+    )?;
     let rinv_bt = solve("R = D1.^T D1. - diag(gamma^2 I, 0)", r.as_ref(), bb.transpose())?;
     let ax = &b.a - &bb * &rinv_d1t_c1;
     let gx = symmetrize((&bb * &rinv_bt).as_ref());
@@ -115,13 +124,26 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
     let x = match care_g(ax.as_ref(), gx.as_ref(), qx.as_ref()) {
         Ok(s) => match residual(&ax, &gx, &qx, &s.x, norm_fro(b.c1.as_ref()).powi(2)) {
             r if r <= RESIDUAL_TOL => s.x,
-            r => return Ok((GammaTest::X(format!("relative residual {r:.2e} of the X equation above {RESIDUAL_TOL:.0e}")), None)),
+            r => {
+                return Ok((
+                    GammaTest::X(format!(
+                        "relative residual {r:.2e} of the X equation above {RESIDUAL_TOL:.0e}"
+                    )),
+                    None,
+                ))
+            }
         },
         Err(e) => return Ok((GammaTest::X(e.to_string()), None)),
     };
     let xmin = min_sym_eig(&x)?;
-    if xmin < -PSD_TOL * (norm_fro(x.as_ref()) + norm_fro(b.c1.as_ref()).powi(2) / norm_fro(b.a.as_ref()).max(f64::MIN_POSITIVE)) {
-        return Ok((GammaTest::X(format!("X not positive semidefinite (smallest eigenvalue {xmin:.3e})")), None));
+    if xmin
+        < -PSD_TOL
+            * (norm_fro(x.as_ref()) + norm_fro(b.c1.as_ref()).powi(2) / norm_fro(b.a.as_ref()).max(f64::MIN_POSITIVE))
+    {
+        return Ok((
+            GammaTest::X(format!("X not positive semidefinite (smallest eigenvalue {xmin:.3e})")),
+            None,
+        ));
     }
     // Y: J_inf, the dual.
     let cc = stack_rows(b.c1.as_ref(), b.c2.as_ref());
@@ -131,23 +153,49 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
         rt[(i, i)] -= g2;
     }
     // R~ is symmetric: R~^-1 M = solve(R~, M).
-    let rtinv_dd1_b1t = solve("R~ = D.1 D.1^T - diag(gamma^2 I, 0)", rt.as_ref(), (&dd1 * b.b1.transpose()).as_ref())?;
+    let rtinv_dd1_b1t = solve(
+        "R~ = D.1 D.1^T - diag(gamma^2 I, 0)",
+        rt.as_ref(),
+        (&dd1 * b.b1.transpose()).as_ref(),
+    )?;
     let rtinv_c = solve("R~ = D.1 D.1^T - diag(gamma^2 I, 0)", rt.as_ref(), cc.as_ref())?;
     let ay = &b.a - rtinv_dd1_b1t.transpose() * &cc;
     let gy = symmetrize((cc.transpose() * &rtinv_c).as_ref());
     let qy = symmetrize((&b.b1 * b.b1.transpose() - &b.b1 * dd1.transpose() * &rtinv_dd1_b1t).as_ref());
     let y = match care_g(ay.transpose(), gy.as_ref(), qy.as_ref()) {
-        Ok(s) => match residual(&ay.transpose().to_owned(), &gy, &qy, &s.x, norm_fro(b.b1.as_ref()).powi(2)) {
+        Ok(s) => match residual(
+            &ay.transpose().to_owned(),
+            &gy,
+            &qy,
+            &s.x,
+            norm_fro(b.b1.as_ref()).powi(2),
+        ) {
             r if r <= RESIDUAL_TOL => s.x,
-            r => return Ok((GammaTest::Y(format!("relative residual {r:.2e} of the Y equation above {RESIDUAL_TOL:.0e}")), None)),
+            r => {
+                return Ok((
+                    GammaTest::Y(format!(
+                        "relative residual {r:.2e} of the Y equation above {RESIDUAL_TOL:.0e}"
+                    )),
+                    None,
+                ))
+            }
         },
         Err(e) => return Ok((GammaTest::Y(e.to_string()), None)),
     };
     let ymin = min_sym_eig(&y)?;
-    if ymin < -PSD_TOL * (norm_fro(y.as_ref()) + norm_fro(b.b1.as_ref()).powi(2) / norm_fro(b.a.as_ref()).max(f64::MIN_POSITIVE)) {
-        return Ok((GammaTest::Y(format!("Y not positive semidefinite (smallest eigenvalue {ymin:.3e})")), None));
+    if ymin
+        < -PSD_TOL
+            * (norm_fro(y.as_ref()) + norm_fro(b.b1.as_ref()).powi(2) / norm_fro(b.a.as_ref()).max(f64::MIN_POSITIVE))
+    {
+        return Ok((
+            GammaTest::Y(format!("Y not positive semidefinite (smallest eigenvalue {ymin:.3e})")),
+            None,
+        ));
     }
-    let rho = lti::lapack::eigenvalues((&x * &y).as_ref())?.into_iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let rho = lti::lapack::eigenvalues((&x * &y).as_ref())?
+        .into_iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
     if rho >= g2 {
         return Ok((GammaTest::Coupling(rho / g2), None));
     }
@@ -155,7 +203,17 @@ pub(crate) fn test_gamma(b: &Blocks, gamma: f64, d11_lb: f64) -> Result<(GammaTe
     let f = -(rinv_d1t_c1 + &rinv_bt * &x);
     let lt = solve("R~", rt.as_ref(), (&dd1 * b.b1.transpose() + &cc * &y).as_ref())?;
     let l = -lt.transpose().to_owned();
-    Ok((GammaTest::Feasible, Some(RiccatiPair { gamma, coupling: rho / g2, x, y, f, l })))
+    Ok((
+        GammaTest::Feasible,
+        Some(RiccatiPair {
+            gamma,
+            coupling: rho / g2,
+            x,
+            y,
+            f,
+            l,
+        }),
+    ))
 }
 
 /// The central controller of ZDG Sec. 17.2 for the normalised plant at the pair's gamma.
@@ -183,7 +241,11 @@ pub(crate) fn central_controller(b: &Blocks, s: &RiccatiPair) -> Result<StateSpa
     // Z = (I - gamma^-2 Y X)^-1 applied by solves.
     let zm = eye(n) - &s.y * &s.x * Scale(1.0 / g2);
     let c2f = &b.c2 + f12;
-    let bhat1 = solve("I - gamma^-2 Y X", zm.as_ref(), (-l2.to_owned() + (&b.b2 + l12) * &dhat11).as_ref())?;
+    let bhat1 = solve(
+        "I - gamma^-2 Y X",
+        zm.as_ref(),
+        (-l2.to_owned() + (&b.b2 + l12) * &dhat11).as_ref(),
+    )?;
     let chat1 = f2.to_owned() - &dhat11 * &c2f;
     let bb = stack_cols(b.b1.as_ref(), b.b2.as_ref());
     let ahat = &b.a + &bb * &s.f - &bhat1 * &c2f;
@@ -199,12 +261,22 @@ pub(crate) fn h2_controller(b: &Blocks) -> Result<StateSpace> {
     let d12t_c1 = b.d12.transpose() * &b.c1;
     let ax = &b.a - &b.b2 * &d12t_c1;
     let qx = b.c1.transpose() * (eye(p1) - &b.d12 * b.d12.transpose()) * &b.c1;
-    let x2 = care_g(ax.as_ref(), symmetrize((&b.b2 * b.b2.transpose()).as_ref()).as_ref(), symmetrize(qx.as_ref()).as_ref())?.x;
+    let x2 = care_g(
+        ax.as_ref(),
+        symmetrize((&b.b2 * b.b2.transpose()).as_ref()).as_ref(),
+        symmetrize(qx.as_ref()).as_ref(),
+    )?
+    .x;
     let f2 = -(b.b2.transpose() * &x2 + &d12t_c1);
     let b1_d21t = &b.b1 * b.d21.transpose();
     let ay = &b.a - &b1_d21t * &b.c2;
     let qy = &b.b1 * (eye(b.b1.ncols()) - b.d21.transpose() * &b.d21) * b.b1.transpose();
-    let y2 = care_g(ay.transpose(), symmetrize((b.c2.transpose() * &b.c2).as_ref()).as_ref(), symmetrize(qy.as_ref()).as_ref())?.x;
+    let y2 = care_g(
+        ay.transpose(),
+        symmetrize((b.c2.transpose() * &b.c2).as_ref()).as_ref(),
+        symmetrize(qy.as_ref()).as_ref(),
+    )?
+    .x;
     let l2 = -(&y2 * b.c2.transpose() + &b1_d21t);
     let ak = &b.a + &b.b2 * &f2 + &l2 * &b.c2;
     Ok(StateSpace::continuous(ak, -l2, f2, Mat::zeros(m2, p2))?)

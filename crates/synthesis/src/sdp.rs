@@ -7,9 +7,11 @@
 
 use crate::error::{Result, SynthesisError};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, PSDTriangleConeT, SolverStatus, SupportedConeT};
-use lti::Mat;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, PSDTriangleConeT, SolverStatus, SupportedConeT,
+};
 use faer::MatRef;
+use lti::Mat;
 
 /// A matrix variable: its offset in the variable vector and its shape.
 #[derive(Debug, Clone, Copy)]
@@ -53,7 +55,11 @@ pub(crate) struct Lmi {
 impl Lmi {
     /// An empty inequality of the given size.
     pub fn new(size: usize) -> Self {
-        Lmi { size, constant: Mat::zeros(size, size), terms: Vec::new() }
+        Lmi {
+            size,
+            constant: Mat::zeros(size, size),
+            terms: Vec::new(),
+        }
     }
 
     /// Adds `k M` at block position `(r0, c0)` and, when `mirror`, its transpose at `(c0, r0)`.
@@ -96,7 +102,16 @@ impl Lmi {
 
     /// Adds `k L V R` at block position `(r0, c0)` and, when `mirror`, its transpose at
     /// `(c0, r0)`. `None` for `L` or `R` means the identity.
-    pub fn term(&mut self, r0: usize, c0: usize, l: Option<MatRef<'_, f64>>, v: Var, r: Option<MatRef<'_, f64>>, k: f64, mirror: bool) {
+    pub fn term(
+        &mut self,
+        r0: usize,
+        c0: usize,
+        l: Option<MatRef<'_, f64>>,
+        v: Var,
+        r: Option<MatRef<'_, f64>>,
+        k: f64,
+        mirror: bool,
+    ) {
         let (vr, vc) = match v {
             Var::Sym { n, .. } => (n, n),
             Var::Full { rows, cols, .. } => (rows, cols),
@@ -105,13 +120,17 @@ impl Lmi {
         let lcol = |a: usize| -> Vec<(usize, f64)> {
             match l {
                 None => vec![(a, 1.0)],
-                Some(l) => (0..l.nrows()).filter_map(|i| (l[(i, a)] != 0.0).then(|| (i, l[(i, a)]))).collect(),
+                Some(l) => (0..l.nrows())
+                    .filter_map(|i| (l[(i, a)] != 0.0).then(|| (i, l[(i, a)])))
+                    .collect(),
             }
         };
         let rrow = |b: usize| -> Vec<(usize, f64)> {
             match r {
                 None => vec![(b, 1.0)],
-                Some(r) => (0..r.ncols()).filter_map(|j| (r[(b, j)] != 0.0).then(|| (j, r[(b, j)]))).collect(),
+                Some(r) => (0..r.ncols())
+                    .filter_map(|j| (r[(b, j)] != 0.0).then(|| (j, r[(b, j)])))
+                    .collect(),
             }
         };
         let lcols: Vec<Vec<(usize, f64)>> = (0..vr).map(lcol).collect();
@@ -177,7 +196,13 @@ pub(crate) struct SdpSolution {
 impl Sdp {
     /// An empty program.
     pub fn new() -> Self {
-        Sdp { nvars: 0, c: Vec::new(), lmis: Vec::new(), linear: Vec::new(), equilibrate: true }
+        Sdp {
+            nvars: 0,
+            c: Vec::new(),
+            lmis: Vec::new(),
+            linear: Vec::new(),
+            equilibrate: true,
+        }
     }
 
     /// Declares a symmetric `n x n` variable.
@@ -190,7 +215,11 @@ impl Sdp {
 
     /// Declares a general `rows x cols` variable.
     pub fn full(&mut self, rows: usize, cols: usize) -> Var {
-        let v = Var::Full { offset: self.nvars, rows, cols };
+        let v = Var::Full {
+            offset: self.nvars,
+            rows,
+            cols,
+        };
         self.nvars += v.len();
         self.c.resize(self.nvars, 0.0);
         v
@@ -219,7 +248,10 @@ impl Sdp {
         if s.converged {
             Ok(s)
         } else {
-            Err(SynthesisError::Solver { what: what.into(), status: s.status })
+            Err(SynthesisError::Solver {
+                what: what.into(),
+                status: s.status,
+            })
         }
     }
 
@@ -286,14 +318,25 @@ impl Sdp {
             .tol_feas(1e-10)
             .equilibrate_enable(self.equilibrate)
             .build()
-            .map_err(|e| SynthesisError::Solver { what: what.into(), status: format!("settings: {e:?}") })?;
-        let mut solver = DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings).map_err(|e| SynthesisError::Solver { what: what.into(), status: format!("set-up: {e:?}") })?;
+            .map_err(|e| SynthesisError::Solver {
+                what: what.into(),
+                status: format!("settings: {e:?}"),
+            })?;
+        let mut solver =
+            DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings).map_err(|e| SynthesisError::Solver {
+                what: what.into(),
+                status: format!("set-up: {e:?}"),
+            })?;
         solver.solve();
         let st = solver.solution.status;
         match st {
-            SolverStatus::PrimalInfeasible | SolverStatus::DualInfeasible | SolverStatus::AlmostPrimalInfeasible | SolverStatus::AlmostDualInfeasible => {
-                Err(SynthesisError::Solver { what: what.into(), status: format!("{st:?}") })
-            }
+            SolverStatus::PrimalInfeasible
+            | SolverStatus::DualInfeasible
+            | SolverStatus::AlmostPrimalInfeasible
+            | SolverStatus::AlmostDualInfeasible => Err(SynthesisError::Solver {
+                what: what.into(),
+                status: format!("{st:?}"),
+            }),
             _ => Ok(SdpSolution {
                 x: solver.solution.x.clone(),
                 primal_objective: solver.solution.obj_val,

@@ -3,8 +3,8 @@
 
 use lti::{Mat, StateSpace, TimeDomain};
 use proptest::prelude::*;
-use synthesis::plant::Blocks;
 use synthesis::plant::random_plant;
+use synthesis::plant::Blocks;
 use synthesis::{certify, hinfsyn, Assumption, GeneralizedPlant, HinfOptions, SynthesisError};
 
 /// A small plant meeting every assumption: unstable first-order G = 1 / (s - 1) in a
@@ -69,24 +69,58 @@ fn each_violated_assumption_is_named() {
     let d = plant(good_blocks()).system().clone();
     let dd = lti::discretize::c2d(&d, 0.01, lti::discretize::Discretization::Zoh).unwrap();
     let e = hinfsyn(&GeneralizedPlant::new(dd, 1, 1).unwrap(), &HinfOptions::default()).unwrap_err();
-    assert!(matches!(e, SynthesisError::AssumptionViolated { assumption: Assumption::ContinuousTime, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            SynthesisError::AssumptionViolated {
+                assumption: Assumption::ContinuousTime,
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
 
 #[test]
 fn infeasible_target_reports_the_bracket() {
     let p = plant(good_blocks());
     let opt = hinfsyn(&p, &HinfOptions::default()).unwrap();
-    let e = hinfsyn(&p, &HinfOptions { target_gamma: Some(0.5 * opt.gamma_opt), ..Default::default() }).unwrap_err();
+    let e = hinfsyn(
+        &p,
+        &HinfOptions {
+            target_gamma: Some(0.5 * opt.gamma_opt),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
     match e {
-        SynthesisError::InfeasibleGamma { requested, lower, upper } => {
-            assert!(requested < lower && lower <= opt.gamma_opt && upper >= opt.gamma_lower, "bracket [{lower}, {upper}] vs optimum {}", opt.gamma_opt);
-            assert!(upper <= lower * (1.0 + 1e-4), "bracket [{lower}, {upper}] not converged");
+        SynthesisError::InfeasibleGamma {
+            requested,
+            lower,
+            upper,
+        } => {
+            assert!(
+                requested < lower && lower <= opt.gamma_opt && upper >= opt.gamma_lower,
+                "bracket [{lower}, {upper}] vs optimum {}",
+                opt.gamma_opt
+            );
+            assert!(
+                upper <= lower * (1.0 + 1e-4),
+                "bracket [{lower}, {upper}] not converged"
+            );
         }
         other => panic!("expected InfeasibleGamma, got {other:?}"),
     }
     // A feasible target is honoured exactly.
     let t = 1.2 * opt.gamma_opt;
-    let r = hinfsyn(&p, &HinfOptions { target_gamma: Some(t), ..Default::default() }).unwrap();
+    let r = hinfsyn(
+        &p,
+        &HinfOptions {
+            target_gamma: Some(t),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(r.gamma, t);
     assert!(r.certificate.norm <= t * (1.0 + 1e-6));
 }
@@ -94,7 +128,14 @@ fn infeasible_target_reports_the_bracket() {
 #[test]
 fn bad_options_and_shapes_are_typed_errors() {
     let p = plant(good_blocks());
-    let e = hinfsyn(&p, &HinfOptions { gamma_tol: 0.0, ..Default::default() }).unwrap_err();
+    let e = hinfsyn(
+        &p,
+        &HinfOptions {
+            gamma_tol: 0.0,
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("gamma_tol"), "{e}");
     let mut b = good_blocks();
     b.d12 = Mat::zeros(3, 1);
@@ -127,7 +168,15 @@ proptest! {
 #[test]
 fn random_plants_mostly_meet_the_assumptions() {
     // Guards the property test against passing vacuously on assumption errors.
-    let ok = (1..=20u64).filter(|&s| hinfsyn(&random_plant(s * 7919, 2 + (s as usize % 7)).unwrap(), &HinfOptions::default()).is_ok()).count();
+    let ok = (1..=20u64)
+        .filter(|&s| {
+            hinfsyn(
+                &random_plant(s * 7919, 2 + (s as usize % 7)).unwrap(),
+                &HinfOptions::default(),
+            )
+            .is_ok()
+        })
+        .count();
     assert!(ok >= 18, "only {ok} of 20 random plants synthesised");
 }
 
@@ -151,8 +200,14 @@ fn stiff_plant_with_small_sensor_gain_is_detectable() {
         d22: m(&[&[0.0]]),
     };
     match hinfsyn(&plant(b), &HinfOptions::default()) {
-        Err(SynthesisError::AssumptionViolated { assumption, detail }) => panic!("ZDG 1996 Thm 3.2: the stiff plant is stabilisable and detectable, got {assumption:?}: {detail}"),
+        Err(SynthesisError::AssumptionViolated { assumption, detail }) => {
+            panic!("ZDG 1996 Thm 3.2: the stiff plant is stabilisable and detectable, got {assumption:?}: {detail}")
+        }
         Err(e) => panic!("stiff plant: synthesis failed: {e}"),
-        Ok(r) => assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "stiff plant certificate {:?}", r.certificate),
+        Ok(r) => assert!(
+            r.certificate.norm <= r.gamma * (1.0 + 1e-6),
+            "stiff plant certificate {:?}",
+            r.certificate
+        ),
     }
 }

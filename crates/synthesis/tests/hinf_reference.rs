@@ -37,20 +37,48 @@ const SB10AD_TOL: f64 = 2e-4;
 #[test]
 fn sp_2_11_riccati_gamma_and_certificate() {
     let r = hinfsyn(&sp_example_2_11(), &HinfOptions::default()).unwrap();
-    assert!((r.gamma_opt / 1.365925 - 1.0).abs() < SB10AD_TOL, "S&P Ex. 2.11 Riccati: gamma_opt {} vs SB10AD 1.365925", r.gamma_opt);
-    assert!(r.gamma_lower < r.gamma_opt && r.gamma_opt <= r.gamma_lower * (1.0 + 1e-4), "S&P Ex. 2.11: bracket [{}, {}] wider than 1e-4", r.gamma_lower, r.gamma_opt);
+    assert!(
+        (r.gamma_opt / 1.365925 - 1.0).abs() < SB10AD_TOL,
+        "S&P Ex. 2.11 Riccati: gamma_opt {} vs SB10AD 1.365925",
+        r.gamma_opt
+    );
+    assert!(
+        r.gamma_lower < r.gamma_opt && r.gamma_opt <= r.gamma_lower * (1.0 + 1e-4),
+        "S&P Ex. 2.11: bracket [{}, {}] wider than 1e-4",
+        r.gamma_lower,
+        r.gamma_opt
+    );
     // Designed 1 % above the optimum (default); the certificate must hold and be tight.
-    assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6) && r.certificate.norm > r.gamma_lower, "S&P Ex. 2.11 certificate {:?}", r.certificate);
+    assert!(
+        r.certificate.norm <= r.gamma * (1.0 + 1e-6) && r.certificate.norm > r.gamma_lower,
+        "S&P Ex. 2.11 certificate {:?}",
+        r.certificate
+    );
     assert!(r.certificate.spectral_abscissa < 0.0);
 }
 
 #[test]
 fn sp_2_11_lmi_gamma_and_certificate() {
-    let r = hinfsyn(&sp_example_2_11(), &HinfOptions { method: Method::Lmi, ..Default::default() }).unwrap();
+    let r = hinfsyn(
+        &sp_example_2_11(),
+        &HinfOptions {
+            method: Method::Lmi,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     // Interior-point accuracy near a singular optimum (X grows without bound as gamma -> 1.3659
     // here): 1e-3 relative.
-    assert!((r.gamma_opt / 1.365925 - 1.0).abs() < 1e-3, "S&P Ex. 2.11 LMI: gamma_opt {} vs 1.365925", r.gamma_opt);
-    assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "S&P Ex. 2.11 LMI certificate {:?}", r.certificate);
+    assert!(
+        (r.gamma_opt / 1.365925 - 1.0).abs() < 1e-3,
+        "S&P Ex. 2.11 LMI: gamma_opt {} vs 1.365925",
+        r.gamma_opt
+    );
+    assert!(
+        r.certificate.norm <= r.gamma * (1.0 + 1e-6),
+        "S&P Ex. 2.11 LMI certificate {:?}",
+        r.certificate
+    );
 }
 
 #[test]
@@ -59,15 +87,32 @@ fn sp_2_11_state_feedback_is_no_worse_than_output_feedback() {
     let sf = state_feedback(&p, 0.01, 1e-6).unwrap();
     let of = hinfsyn(&p, &HinfOptions::default()).unwrap();
     // Measuring the whole state can only help: gamma_sf <= gamma_of (up to the SDP accuracy).
-    assert!(sf.gamma_opt <= of.gamma_opt * (1.0 + 1e-3), "S&P Ex. 2.11: state feedback {} vs output feedback {}", sf.gamma_opt, of.gamma_opt);
-    assert!(sf.certificate.norm <= sf.gamma * (1.0 + 1e-6), "S&P Ex. 2.11 state-feedback certificate {:?}", sf.certificate);
+    assert!(
+        sf.gamma_opt <= of.gamma_opt * (1.0 + 1e-3),
+        "S&P Ex. 2.11: state feedback {} vs output feedback {}",
+        sf.gamma_opt,
+        of.gamma_opt
+    );
+    assert!(
+        sf.certificate.norm <= sf.gamma * (1.0 + 1e-6),
+        "S&P Ex. 2.11 state-feedback certificate {:?}",
+        sf.certificate
+    );
 }
 
 #[test]
 fn p1_riccati_matches_sb10ad() {
     let r = hinfsyn(&p1(), &HinfOptions::default()).unwrap();
-    assert!((r.gamma_opt / 2.399819 - 1.0).abs() < SB10AD_TOL, "p1 Riccati: gamma_opt {} vs SB10AD 2.399819", r.gamma_opt);
-    assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6) && r.certificate.spectral_abscissa < 0.0, "p1 certificate {:?}", r.certificate);
+    assert!(
+        (r.gamma_opt / 2.399819 - 1.0).abs() < SB10AD_TOL,
+        "p1 Riccati: gamma_opt {} vs SB10AD 2.399819",
+        r.gamma_opt
+    );
+    assert!(
+        r.certificate.norm <= r.gamma * (1.0 + 1e-6) && r.certificate.spectral_abscissa < 0.0,
+        "p1 certificate {:?}",
+        r.certificate
+    );
     assert_eq!(r.controller.order(), 20, "p1: full-order controller");
 }
 
@@ -81,8 +126,25 @@ fn p1_riccati_matches_sb10ad() {
 fn p1_riccati_and_lmi_agree() {
     let p = p1();
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
-    let l = hinfsyn(&p, &HinfOptions { method: Method::Lmi, ..Default::default() }).unwrap();
-    assert!(l.gamma_opt >= r.gamma_lower * (1.0 - 1e-6), "p1: LMI {} below the Riccati lower bound {}", l.gamma_opt, r.gamma_lower);
-    assert!((r.gamma_opt / l.gamma_opt - 1.0).abs() < 1e-3, "p1: Riccati {} vs LMI {} (issue 6: 1e-3 relative)", r.gamma_opt, l.gamma_opt);
+    let l = hinfsyn(
+        &p,
+        &HinfOptions {
+            method: Method::Lmi,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        l.gamma_opt >= r.gamma_lower * (1.0 - 1e-6),
+        "p1: LMI {} below the Riccati lower bound {}",
+        l.gamma_opt,
+        r.gamma_lower
+    );
+    assert!(
+        (r.gamma_opt / l.gamma_opt - 1.0).abs() < 1e-3,
+        "p1: Riccati {} vs LMI {} (issue 6: 1e-3 relative)",
+        r.gamma_opt,
+        l.gamma_opt
+    );
     assert!(l.certificate.norm <= l.gamma * (1.0 + 1e-6));
 }

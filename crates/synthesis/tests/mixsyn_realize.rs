@@ -10,7 +10,13 @@ use synthesis::{hinfsyn, HinfOptions};
 fn p1_g() -> StateSpace {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let m = |k: &str| from_rows(k, &serde_json::from_value::<Vec<Vec<f64>>>(j["plant"][k].clone()).unwrap()).unwrap();
+    let m = |k: &str| {
+        from_rows(
+            k,
+            &serde_json::from_value::<Vec<Vec<f64>>>(j["plant"][k].clone()).unwrap(),
+        )
+        .unwrap()
+    };
     StateSpace::continuous(m("A"), m("B"), m("C"), m("D")).unwrap()
 }
 
@@ -21,7 +27,11 @@ fn nominal_weights_rebuild_p1() {
     let p = NominalWeights::p1().generalized_plant(&p1_g()).unwrap();
     assert_eq!(p.dims(), (20, 4, 4, 12, 4), "p1 dimensions");
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
-    assert!((r.gamma_opt / 2.399819 - 1.0).abs() < 2e-4, "nominal weights on the p1 plant: gamma_opt {}", r.gamma_opt);
+    assert!(
+        (r.gamma_opt / 2.399819 - 1.0).abs() < 2e-4,
+        "nominal weights on the p1 plant: gamma_opt {}",
+        r.gamma_opt
+    );
 }
 
 #[test]
@@ -32,22 +42,49 @@ fn nominal_weights_leave_robustness_on_the_p1_plant() {
     // 0.783 with the defaults, 1.511 for p1's Win alone (Wp and W_delta set to 1e-6).
     let p = NominalWeights::default().generalized_plant(&p1_g()).unwrap();
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
-    assert!(r.gamma_opt < 1.0 && r.certificate.norm <= r.gamma * (1.0 + 1e-6), "default weights on the p1 plant: gamma_opt {}", r.gamma_opt);
-    let win_only = NominalWeights { wp: synthesis::mixsyn::Weight { num: vec![1e-6], den: vec![1.0] }, wdelta: synthesis::mixsyn::Weight { num: vec![1e-6], den: vec![1.0] }, ..NominalWeights::p1() };
+    assert!(
+        r.gamma_opt < 1.0 && r.certificate.norm <= r.gamma * (1.0 + 1e-6),
+        "default weights on the p1 plant: gamma_opt {}",
+        r.gamma_opt
+    );
+    let win_only = NominalWeights {
+        wp: synthesis::mixsyn::Weight {
+            num: vec![1e-6],
+            den: vec![1.0],
+        },
+        wdelta: synthesis::mixsyn::Weight {
+            num: vec![1e-6],
+            den: vec![1.0],
+        },
+        ..NominalWeights::p1()
+    };
     let r = hinfsyn(&win_only.generalized_plant(&p1_g()).unwrap(), &HinfOptions::default()).unwrap();
-    assert!(r.gamma_opt > 1.0, "p1's Win alone: gamma_opt {} should exceed 1 (Hankel bound)", r.gamma_opt);
+    assert!(
+        r.gamma_opt > 1.0,
+        "p1's Win alone: gamma_opt {} should exceed 1 (Hankel bound)",
+        r.gamma_opt
+    );
 }
 
 #[test]
 fn additive_form_weights_the_control() {
-    let w = NominalWeights { form: UncertaintyForm::Additive, ..NominalWeights::p1() };
+    let w = NominalWeights {
+        form: UncertaintyForm::Additive,
+        ..NominalWeights::p1()
+    };
     let p = w.generalized_plant(&p1_g()).unwrap();
     // z = [Wp e (4); Win u (4); W_delta u (4)]; states: Wp 4, Win 4, W_delta 4, G 8.
     assert_eq!(p.dims(), (20, 4, 4, 12, 4));
     // z3 = W_delta u: D12 rows 8..12 equal W_delta's high-frequency gain (tau / (tau / 2) = 2).
     let d12 = p.blocks().d12;
     assert!((d12[(8, 0)] - 2.0).abs() < 1e-12 && d12[(4, 0)] > 0.0, "D12 = {d12:?}");
-    let bad = NominalWeights { wp: synthesis::mixsyn::Weight { num: vec![1.0], den: vec![1.0, -1.0] }, ..NominalWeights::p1() };
+    let bad = NominalWeights {
+        wp: synthesis::mixsyn::Weight {
+            num: vec![1.0],
+            den: vec![1.0, -1.0],
+        },
+        ..NominalWeights::p1()
+    };
     let e = bad.generalized_plant(&p1_g()).unwrap_err().to_string();
     assert!(e.contains("weights.wp") && e.contains("stable weight"), "{e}");
 }
@@ -68,7 +105,18 @@ fn realize_and_check_a_scalar_loop() {
     // K = 2 in the design convention u = K e is K_rig = -2 in the rig's u = K_rig y, and
     // S = 1 / (1 + 2 G(z)) peaks at the Nyquist frequency z = -1, where G = -b / (1 + a).
     let dt = 1e-3;
-    let g = lti::discretize::c2d(&StateSpace::continuous(Mat::from_fn(1, 1, |_, _| -1.0), Mat::from_fn(1, 1, |_, _| 1.0), Mat::from_fn(1, 1, |_, _| 1.0), Mat::zeros(1, 1)).unwrap(), dt, lti::discretize::Discretization::Zoh).unwrap();
+    let g = lti::discretize::c2d(
+        &StateSpace::continuous(
+            Mat::from_fn(1, 1, |_, _| -1.0),
+            Mat::from_fn(1, 1, |_, _| 1.0),
+            Mat::from_fn(1, 1, |_, _| 1.0),
+            Mat::zeros(1, 1),
+        )
+        .unwrap(),
+        dt,
+        lti::discretize::Discretization::Zoh,
+    )
+    .unwrap();
     let k = StateSpace::gain(Mat::from_fn(1, 1, |_, _| 2.0), TimeDomain::Continuous).unwrap();
     let r = realize(&k, dt, None, None).unwrap();
     assert_eq!(r.discrete.d()[(0, 0)], -2.0, "rig convention K_rig = -K");
@@ -76,7 +124,11 @@ fn realize_and_check_a_scalar_loop() {
     assert!(c.spectral_radius < 1.0);
     let a = (-dt).exp();
     let ms = 1.0 / (1.0 - 2.0 * (1.0 - a) / (1.0 + a));
-    assert!((c.sensitivity_peak / ms - 1.0).abs() < 1e-8, "Ms = {} vs {ms}", c.sensitivity_peak);
+    assert!(
+        (c.sensitivity_peak / ms - 1.0).abs() < 1e-8,
+        "Ms = {} vs {ms}",
+        c.sensitivity_peak
+    );
     assert_eq!(c.zone, SensitivityZone::A);
     // Positive feedback of the same gain destabilises the loop: reported, with Ms infinite.
     let unstable = StateSpace::gain(Mat::from_fn(1, 1, |_, _| 3.0), TimeDomain::Discrete(dt)).unwrap();
@@ -91,7 +143,10 @@ fn realize_and_check_a_scalar_loop() {
 #[test]
 fn stiff_rig_plant_certifies_after_a_retry() {
     let fe = rotor::fe::FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap();
-    let vr = rig::VirtualRigConfig { fe_elements: 48, ..rig::VirtualRigConfig::default() };
+    let vr = rig::VirtualRigConfig {
+        fe_elements: 48,
+        ..rig::VirtualRigConfig::default()
+    };
     let plant = rig::plant::RigPlant::new(&fe, &vr, &rig::AsBuilt::default()).unwrap();
     let truth = plant.linearisation(rotor::rpm_to_rad_s(6000.0)).unwrap();
     let tau = 1.5e-4;
@@ -99,7 +154,22 @@ fn stiff_rig_plant_certifies_after_a_retry() {
     let g0 = lti::connect::series(&lti::weights::diagonal_weight(&pade, 4).unwrap(), &truth).unwrap();
     let p = NominalWeights::p1().generalized_plant(&g0).unwrap();
     let r = hinfsyn(&p, &HinfOptions::default()).unwrap();
-    assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "stiff rig plant: certificate {:?}", r.certificate);
-    eprintln!("stiff rig plant: gamma_opt {:.5}, design gamma {:.5} ({:.1} % above), certified norm {:.5}", r.gamma_opt, r.gamma, 100.0 * (r.gamma / r.gamma_opt - 1.0), r.certificate.norm);
-    assert!(r.gamma > r.gamma_opt * 1.015, "the retry path ran: design gamma {} vs gamma_opt {}", r.gamma, r.gamma_opt);
+    assert!(
+        r.certificate.norm <= r.gamma * (1.0 + 1e-6),
+        "stiff rig plant: certificate {:?}",
+        r.certificate
+    );
+    eprintln!(
+        "stiff rig plant: gamma_opt {:.5}, design gamma {:.5} ({:.1} % above), certified norm {:.5}",
+        r.gamma_opt,
+        r.gamma,
+        100.0 * (r.gamma / r.gamma_opt - 1.0),
+        r.certificate.norm
+    );
+    assert!(
+        r.gamma > r.gamma_opt * 1.015,
+        "the retry path ran: design gamma {} vs gamma_opt {}",
+        r.gamma,
+        r.gamma_opt
+    );
 }

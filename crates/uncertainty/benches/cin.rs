@@ -12,10 +12,25 @@ fn bench(c: &mut Criterion) {
     let mut r = lti::rng::Xorshift64::new(1);
     let x: Vec<Vec<f64>> = (0..5000).map(|_| vec![10.0 * r.uniform()]).collect();
     let y: Vec<f64> = x.iter().map(|v| v[0].sin() + (0.1 + 0.1 * v[0]) * r.normal()).collect();
-    let spec = CinSpec { lower_q: None, upper_q: Some(0.95), placement: Placement { neurons: 12, overlap: 1.0, seed: 1 }, training: Training::Batch, calibrate: 0.3, normalised: true, target: Some(0.999), seed: 3 };
+    let spec = CinSpec {
+        lower_q: None,
+        upper_q: Some(0.95),
+        placement: Placement {
+            neurons: 12,
+            overlap: 1.0,
+            seed: 1,
+        },
+        training: Training::Batch,
+        calibrate: 0.3,
+        normalised: true,
+        target: Some(0.999),
+        seed: 3,
+    };
     let mut g = c.benchmark_group("cin_5000_points");
     g.sample_size(10);
-    g.bench_function("q999_calibrated_batch", |b| b.iter(|| Cin::train(&x, &y, &spec).unwrap()));
+    g.bench_function("q999_calibrated_batch", |b| {
+        b.iter(|| Cin::train(&x, &y, &spec).unwrap())
+    });
     g.finish();
 }
 

@@ -13,7 +13,7 @@
 //! Wasserman, JASA 113, 2018, Sec. 5.2).
 
 use crate::error::{Result, UncertaintyError};
-use crate::rbf::{RbfNetwork, Placement};
+use crate::rbf::{Placement, RbfNetwork};
 use crate::train::{train_batch, train_online, Cost, Online};
 use serde::{Deserialize, Serialize};
 
@@ -96,7 +96,11 @@ pub fn conformal_quantile(scores: &mut [f64], level: f64) -> Result<f64> {
     let k = ((n as f64 + 1.0) * level).ceil() as usize;
     if k > n || k == 0 {
         let needed = (level / (1.0 - level)).ceil() as usize;
-        return Err(UncertaintyError::NotEnoughData { what: format!("conformal calibration at level {level}"), needed, have: n });
+        return Err(UncertaintyError::NotEnoughData {
+            what: format!("conformal calibration at level {level}"),
+            needed,
+            have: n,
+        });
     }
     scores.sort_by(f64::total_cmp);
     Ok(scores[k - 1])
@@ -109,15 +113,27 @@ impl Cin {
             Cost::quantile(q)?;
         }
         if spec.lower_q.is_none() && spec.upper_q.is_none() {
-            return Err(UncertaintyError::InvalidParameter { field: "quantiles".into(), value: "none".into(), allowed: "a lower and/or an upper quantile".into() });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "quantiles".into(),
+                value: "none".into(),
+                allowed: "a lower and/or an upper quantile".into(),
+            });
         }
         if let (Some(l), Some(u)) = (spec.lower_q, spec.upper_q) {
             if l >= u {
-                return Err(UncertaintyError::InvalidParameter { field: "quantiles".into(), value: format!("{l} / {u}"), allowed: "lower < upper".into() });
+                return Err(UncertaintyError::InvalidParameter {
+                    field: "quantiles".into(),
+                    value: format!("{l} / {u}"),
+                    allowed: "lower < upper".into(),
+                });
             }
         }
         if !(0.0..0.9).contains(&spec.calibrate) {
-            return Err(UncertaintyError::InvalidParameter { field: "calibrate".into(), value: spec.calibrate.to_string(), allowed: "0 <= fraction < 0.9".into() });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "calibrate".into(),
+                value: spec.calibrate.to_string(),
+                allowed: "0 <= fraction < 0.9".into(),
+            });
         }
         crate::rbf::check_data(x, y, spec.placement.neurons)?;
         // Seeded split into training and calibration.
@@ -134,10 +150,25 @@ impl Cin {
         let upper = spec.upper_q.map(|q| fit(&xt, &yt, q, spec)).transpose()?;
         let one_sided = lower.is_none() || upper.is_none();
         if spec.normalised && !one_sided {
-            return Err(UncertaintyError::InvalidParameter { field: "normalised".into(), value: "true".into(), allowed: "a one-sided bound (the interval width is its own scale)".into() });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "normalised".into(),
+                value: "true".into(),
+                allowed: "a one-sided bound (the interval width is its own scale)".into(),
+            });
         }
-        let median = if spec.normalised { Some(fit(&xt, &yt, 0.5, spec)?) } else { None };
-        let mut cin = Cin { lower, upper, median, quantiles: (spec.lower_q, spec.upper_q), calibration: None, spread_floor: 1e-12 };
+        let median = if spec.normalised {
+            Some(fit(&xt, &yt, 0.5, spec)?)
+        } else {
+            None
+        };
+        let mut cin = Cin {
+            lower,
+            upper,
+            median,
+            quantiles: (spec.lower_q, spec.upper_q),
+            calibration: None,
+            spread_floor: 1e-12,
+        };
         if cin.median.is_some() {
             let mut sp: Vec<f64> = xt.iter().map(|r| cin.spread(r)).collect();
             sp.sort_by(f64::total_cmp);
@@ -152,11 +183,20 @@ impl Cin {
             };
             let coverage = spec.target.unwrap_or(implied);
             if !(coverage > 0.0 && coverage < 1.0) {
-                return Err(UncertaintyError::InvalidParameter { field: "target coverage".into(), value: coverage.to_string(), allowed: "0 < coverage < 1".into() });
+                return Err(UncertaintyError::InvalidParameter {
+                    field: "target coverage".into(),
+                    value: coverage.to_string(),
+                    allowed: "0 < coverage < 1".into(),
+                });
             }
             let mut scores: Vec<f64> = cal.iter().map(|&i| cin.score(&x[i], y[i])).collect();
             let correction = conformal_quantile(&mut scores, coverage)?;
-            cin.calibration = Some(Calibration { samples: n_cal, coverage, correction, normalised: spec.normalised });
+            cin.calibration = Some(Calibration {
+                samples: n_cal,
+                coverage,
+                correction,
+                normalised: spec.normalised,
+            });
         }
         Ok(cin)
     }
@@ -196,7 +236,10 @@ impl Cin {
 
     /// The raw network bounds (no calibration).
     pub fn raw_bounds(&self, x: &[f64]) -> (f64, f64) {
-        (self.lower.as_ref().map_or(f64::NEG_INFINITY, |l| l.predict(x)), self.upper.as_ref().map_or(f64::INFINITY, |u| u.predict(x)))
+        (
+            self.lower.as_ref().map_or(f64::NEG_INFINITY, |l| l.predict(x)),
+            self.upper.as_ref().map_or(f64::INFINITY, |u| u.predict(x)),
+        )
     }
 
     /// Fraction of `(x, y)` inside the calibrated bounds.

@@ -50,27 +50,52 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
     let (nu, ny) = (rec.nu, rec.ny);
     let n = rec.y.len() / ny.max(1);
     if rec.u.len() != n * nu || rec.r.len() != n * nu {
-        return Err(UncertaintyError::BadData { what: "u, y, r lengths disagree".into() });
+        return Err(UncertaintyError::BadData {
+            what: "u, y, r lengths disagree".into(),
+        });
     }
     if segment < 16 || segment > n {
-        return Err(UncertaintyError::NotEnoughData { what: format!("Welch segments of {segment} samples"), needed: segment.max(16), have: n });
+        return Err(UncertaintyError::NotEnoughData {
+            what: format!("Welch segments of {segment} samples"),
+            needed: segment.max(16),
+            have: n,
+        });
     }
     for &f in freqs_hz {
         if !(f > 0.0 && f < 0.5 / rec.dt) || f * segment as f64 * rec.dt < 2.0 {
-            return Err(UncertaintyError::InvalidParameter { field: "frequency".into(), value: f.to_string(), allowed: format!("{} Hz (two periods per segment) to Nyquist {} Hz", 2.0 / (segment as f64 * rec.dt), 0.5 / rec.dt) });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "frequency".into(),
+                value: f.to_string(),
+                allowed: format!(
+                    "{} Hz (two periods per segment) to Nyquist {} Hz",
+                    2.0 / (segment as f64 * rec.dt),
+                    0.5 / rec.dt
+                ),
+            });
         }
     }
-    let window: Vec<f64> = (0..segment).map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / segment as f64).cos()).collect();
-    let starts: Vec<usize> = (0..).map(|s| s * segment / 2).take_while(|&s| s + segment <= n).collect();
+    let window: Vec<f64> = (0..segment)
+        .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / segment as f64).cos())
+        .collect();
+    let starts: Vec<usize> = (0..)
+        .map(|s| s * segment / 2)
+        .take_while(|&s| s + segment <= n)
+        .collect();
     let mut out = Vec::with_capacity(freqs_hz.len());
     for &f in freqs_hz {
         // S_xr = sum over segments of X R^H.
         let mut syr = vec![Complex64::new(0.0, 0.0); ny * nu];
         let mut sur = vec![Complex64::new(0.0, 0.0); nu * nu];
         for &s in &starts {
-            let rs: Vec<Complex64> = (0..nu).map(|c| dft(rec.r, nu, c, s, segment, f, rec.dt, &window)).collect();
-            let ys: Vec<Complex64> = (0..ny).map(|c| dft(rec.y, ny, c, s, segment, f, rec.dt, &window)).collect();
-            let us: Vec<Complex64> = (0..nu).map(|c| dft(rec.u, nu, c, s, segment, f, rec.dt, &window)).collect();
+            let rs: Vec<Complex64> = (0..nu)
+                .map(|c| dft(rec.r, nu, c, s, segment, f, rec.dt, &window))
+                .collect();
+            let ys: Vec<Complex64> = (0..ny)
+                .map(|c| dft(rec.y, ny, c, s, segment, f, rec.dt, &window))
+                .collect();
+            let us: Vec<Complex64> = (0..nu)
+                .map(|c| dft(rec.u, nu, c, s, segment, f, rec.dt, &window))
+                .collect();
             for i in 0..ny {
                 for j in 0..nu {
                     syr[i * nu + j] += ys[i] * rs[j].conj();
@@ -110,7 +135,11 @@ pub fn complex_right_divide(a: &[Complex64], b: &[Complex64], p: usize, n: usize
     });
     let rhs = lti::Mat::from_fn(2 * n, p, |i, k| {
         let v = a[k * n + (i % n)];
-        if i < n { v.re } else { v.im }
+        if i < n {
+            v.re
+        } else {
+            v.im
+        }
     });
     let sol = lti::matrix::solve("excitation cross-spectrum S_ur", big.as_ref(), rhs.as_ref())?;
     let mut x = vec![Complex64::new(0.0, 0.0); p * n];

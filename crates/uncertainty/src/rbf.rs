@@ -39,7 +39,11 @@ pub struct Placement {
 
 impl Default for Placement {
     fn default() -> Self {
-        Placement { neurons: 20, overlap: 1.0, seed: 1 }
+        Placement {
+            neurons: 20,
+            overlap: 1.0,
+            seed: 1,
+        }
     }
 }
 
@@ -50,30 +54,46 @@ fn dist2(a: &[f64], b: &[f64]) -> f64 {
 /// Checks inputs `x` (rows) and targets: finite, consistent, enough, not constant.
 pub fn check_data(x: &[Vec<f64>], y: &[f64], neurons: usize) -> Result<usize> {
     if x.len() != y.len() {
-        return Err(UncertaintyError::BadData { what: format!("{} input rows but {} targets", x.len(), y.len()) });
+        return Err(UncertaintyError::BadData {
+            what: format!("{} input rows but {} targets", x.len(), y.len()),
+        });
     }
     if x.len() <= neurons {
-        return Err(UncertaintyError::NotEnoughData { what: format!("{neurons} neurons"), needed: neurons + 1, have: x.len() });
+        return Err(UncertaintyError::NotEnoughData {
+            what: format!("{neurons} neurons"),
+            needed: neurons + 1,
+            have: x.len(),
+        });
     }
     let d = x.first().map_or(0, |r| r.len());
     if d == 0 {
-        return Err(UncertaintyError::BadData { what: "inputs have no columns".into() });
+        return Err(UncertaintyError::BadData {
+            what: "inputs have no columns".into(),
+        });
     }
     for (i, r) in x.iter().enumerate() {
         if r.len() != d {
-            return Err(UncertaintyError::BadData { what: format!("row {i} has {} inputs, row 0 has {d}", r.len()) });
+            return Err(UncertaintyError::BadData {
+                what: format!("row {i} has {} inputs, row 0 has {d}", r.len()),
+            });
         }
         if let Some(j) = r.iter().position(|v| !v.is_finite()) {
-            return Err(UncertaintyError::BadData { what: format!("input {j} of row {i} is not finite") });
+            return Err(UncertaintyError::BadData {
+                what: format!("input {j} of row {i} is not finite"),
+            });
         }
         if !y[i].is_finite() {
-            return Err(UncertaintyError::BadData { what: format!("target of row {i} is not finite") });
+            return Err(UncertaintyError::BadData {
+                what: format!("target of row {i} is not finite"),
+            });
         }
     }
     for j in 0..d {
         let first = x[0][j];
         if x.iter().all(|r| r[j] == first) {
-            return Err(UncertaintyError::BadData { what: format!("input {j} is constant ({first}): it cannot be normalised") });
+            return Err(UncertaintyError::BadData {
+                what: format!("input {j} is constant ({first}): it cannot be normalised"),
+            });
         }
     }
     Ok(d)
@@ -83,16 +103,29 @@ impl RbfNetwork {
     /// Places `n_p` basis functions on the inputs `x` (weights zero).
     pub fn place(x: &[Vec<f64>], y: &[f64], p: &Placement) -> Result<Self> {
         if p.neurons == 0 || p.neurons > 10_000 {
-            return Err(UncertaintyError::InvalidParameter { field: "neurons".into(), value: p.neurons.to_string(), allowed: "1..=10000".into() });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "neurons".into(),
+                value: p.neurons.to_string(),
+                allowed: "1..=10000".into(),
+            });
         }
         if !(p.overlap > 0.0 && p.overlap <= 100.0) {
-            return Err(UncertaintyError::InvalidParameter { field: "overlap".into(), value: p.overlap.to_string(), allowed: "0 < overlap <= 100".into() });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "overlap".into(),
+                value: p.overlap.to_string(),
+                allowed: "0 < overlap <= 100".into(),
+            });
         }
         let d = check_data(x, y, p.neurons)?;
         let n = x.len() as f64;
         let mean: Vec<f64> = (0..d).map(|j| x.iter().map(|r| r[j]).sum::<f64>() / n).collect();
-        let scale: Vec<f64> = (0..d).map(|j| (x.iter().map(|r| (r[j] - mean[j]).powi(2)).sum::<f64>() / n).sqrt()).collect();
-        let xn: Vec<Vec<f64>> = x.iter().map(|r| r.iter().enumerate().map(|(j, v)| (v - mean[j]) / scale[j]).collect()).collect();
+        let scale: Vec<f64> = (0..d)
+            .map(|j| (x.iter().map(|r| (r[j] - mean[j]).powi(2)).sum::<f64>() / n).sqrt())
+            .collect();
+        let xn: Vec<Vec<f64>> = x
+            .iter()
+            .map(|r| r.iter().enumerate().map(|(j, v)| (v - mean[j]) / scale[j]).collect())
+            .collect();
         // k-means++ start.
         let mut rng = lti::rng::Xorshift64::new(p.seed);
         let mut centres = vec![xn[(rng.next_u64() % xn.len() as u64) as usize].clone()];
@@ -115,7 +148,9 @@ impl RbfNetwork {
         for _ in 0..50 {
             let mut changed = false;
             for (i, r) in xn.iter().enumerate() {
-                let k = (0..centres.len()).min_by(|&a, &b| dist2(r, &centres[a]).total_cmp(&dist2(r, &centres[b]))).unwrap_or(0);
+                let k = (0..centres.len())
+                    .min_by(|&a, &b| dist2(r, &centres[a]).total_cmp(&dist2(r, &centres[b])))
+                    .unwrap_or(0);
                 if k != assign[i] {
                     assign[i] = k;
                     changed = true;
@@ -140,14 +175,27 @@ impl RbfNetwork {
         }
         let widths = (0..centres.len())
             .map(|k| {
-                let mut ds: Vec<f64> = (0..centres.len()).filter(|&j| j != k).map(|j| dist2(&centres[k], &centres[j]).sqrt()).collect();
+                let mut ds: Vec<f64> = (0..centres.len())
+                    .filter(|&j| j != k)
+                    .map(|j| dist2(&centres[k], &centres[j]).sqrt())
+                    .collect();
                 ds.sort_by(f64::total_cmp);
                 let near = ds.iter().take(2).copied().collect::<Vec<_>>();
-                let m = if near.is_empty() { 1.0 } else { near.iter().sum::<f64>() / near.len() as f64 };
+                let m = if near.is_empty() {
+                    1.0
+                } else {
+                    near.iter().sum::<f64>() / near.len() as f64
+                };
                 (p.overlap * m).max(1e-6)
             })
             .collect();
-        Ok(RbfNetwork { mean, scale, centres, widths, weights: vec![0.0; p.neurons + 1] })
+        Ok(RbfNetwork {
+            mean,
+            scale,
+            centres,
+            widths,
+            weights: vec![0.0; p.neurons + 1],
+        })
     }
 
     /// Number of basis functions.

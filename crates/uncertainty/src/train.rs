@@ -40,7 +40,11 @@ impl Cost {
     /// The bilinear cost for quantile `q` (`c1 = q`, `c2 = 1 - q`).
     pub fn quantile(q: f64) -> Result<Self> {
         if !(q > 0.0 && q < 1.0) {
-            return Err(UncertaintyError::InvalidParameter { field: "quantile".into(), value: q.to_string(), allowed: "0 < q < 1".into() });
+            return Err(UncertaintyError::InvalidParameter {
+                field: "quantile".into(),
+                value: q.to_string(),
+                allowed: "0 < q < 1".into(),
+            });
         }
         Ok(Cost::Bilinear { c1: q, c2: 1.0 - q })
     }
@@ -79,7 +83,11 @@ impl Cost {
     fn check(&self) -> Result<()> {
         if let Cost::Bilinear { c1, c2 } = *self {
             if !(c1 > 0.0 && c2 > 0.0 && c1.is_finite() && c2.is_finite()) {
-                return Err(UncertaintyError::InvalidParameter { field: "bilinear cost".into(), value: format!("c1 = {c1}, c2 = {c2}"), allowed: "c1, c2 > 0".into() });
+                return Err(UncertaintyError::InvalidParameter {
+                    field: "bilinear cost".into(),
+                    value: format!("c1 = {c1}, c2 = {c2}"),
+                    allowed: "c1, c2 > 0".into(),
+                });
             }
         }
         Ok(())
@@ -111,10 +119,21 @@ fn design(net: &RbfNetwork, x: &[Vec<f64>]) -> Vec<Vec<f64>> {
 
 /// Trains sample by sample; calls `trace(k, weights)` after every update (for the
 /// stationary-distribution study), returns the final weights in the network.
-pub fn train_online(net: &mut RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost, sched: &Online, mut trace: impl FnMut(usize, &[f64])) -> Result<()> {
+pub fn train_online(
+    net: &mut RbfNetwork,
+    x: &[Vec<f64>],
+    y: &[f64],
+    cost: Cost,
+    sched: &Online,
+    mut trace: impl FnMut(usize, &[f64]),
+) -> Result<()> {
     cost.check()?;
     if !(sched.eta0 > 0.0 && sched.eta0.is_finite() && sched.tau > 0.0 && sched.epochs >= 1) {
-        return Err(UncertaintyError::InvalidParameter { field: "online schedule".into(), value: format!("{sched:?}"), allowed: "eta0 > 0, tau > 0, epochs >= 1".into() });
+        return Err(UncertaintyError::InvalidParameter {
+            field: "online schedule".into(),
+            value: format!("{sched:?}"),
+            allowed: "eta0 > 0, tau > 0, epochs >= 1".into(),
+        });
     }
     crate::rbf::check_data(x, y, net.neurons())?;
     let phis = design(net, x);
@@ -147,10 +166,22 @@ pub fn train_batch(net: &mut RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost, 
     match cost {
         Cost::Quadratic => {
             if !(ridge >= 0.0 && ridge.is_finite()) {
-                return Err(UncertaintyError::InvalidParameter { field: "ridge".into(), value: ridge.to_string(), allowed: ">= 0".into() });
+                return Err(UncertaintyError::InvalidParameter {
+                    field: "ridge".into(),
+                    value: ridge.to_string(),
+                    allowed: ">= 0".into(),
+                });
             }
             // [Phi; sqrt(ridge) I] w ~ [y; 0] by QR.
-            let a = lti::Mat::from_fn(n + m, m, |i, j| if i < n { phis[i][j] } else if i - n == j { ridge.sqrt() } else { 0.0 });
+            let a = lti::Mat::from_fn(n + m, m, |i, j| {
+                if i < n {
+                    phis[i][j]
+                } else if i - n == j {
+                    ridge.sqrt()
+                } else {
+                    0.0
+                }
+            });
             let b = lti::Mat::from_fn(n + m, 1, |i, _| if i < n { y[i] } else { 0.0 });
             let w = lti::matrix::least_squares("RBF least squares", a.as_ref(), b.as_ref())?;
             net.weights = (0..m).map(|j| w[(j, 0)]).collect();
@@ -185,12 +216,28 @@ pub fn train_batch(net: &mut RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost, 
             b.extend(std::iter::repeat_n(0.0, 2 * n));
             let p = CscMatrix::<f64>::zeros((nv, nv));
             let cones = [ZeroConeT(n), NonnegativeConeT(2 * n)];
-            let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().map_err(|e| UncertaintyError::Solver { what: "LP settings".into(), status: format!("{e:?}") })?;
-            let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| UncertaintyError::Solver { what: "quantile LP set-up".into(), status: format!("{e:?}") })?;
+            let settings = DefaultSettingsBuilder::default()
+                .verbose(false)
+                .max_iter(200)
+                .build()
+                .map_err(|e| UncertaintyError::Solver {
+                    what: "LP settings".into(),
+                    status: format!("{e:?}"),
+                })?;
+            let mut solver =
+                DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| UncertaintyError::Solver {
+                    what: "quantile LP set-up".into(),
+                    status: format!("{e:?}"),
+                })?;
             solver.solve();
             match solver.solution.status {
                 SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-                s => return Err(UncertaintyError::Solver { what: "quantile LP".into(), status: format!("{s:?}") }),
+                s => {
+                    return Err(UncertaintyError::Solver {
+                        what: "quantile LP".into(),
+                        status: format!("{s:?}"),
+                    })
+                }
             }
             net.weights = solver.solution.x[..m].to_vec();
         }
@@ -200,5 +247,9 @@ pub fn train_batch(net: &mut RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost, 
 
 /// Mean cost of the network on a data set.
 pub fn mean_cost(net: &RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost) -> f64 {
-    x.iter().zip(y).map(|(r, t)| cost.value(t - net.predict(r))).sum::<f64>() / x.len().max(1) as f64
+    x.iter()
+        .zip(y)
+        .map(|(r, t)| cost.value(t - net.predict(r)))
+        .sum::<f64>()
+        / x.len().max(1) as f64
 }

@@ -44,13 +44,27 @@ fn mul_poly(p: &[f64], q: &[f64]) -> Vec<f64> {
 
 /// Roots of an ascending-coefficient polynomial (companion-matrix eigenvalues).
 fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
-    let p: Vec<f64> = { let mut v = p.to_vec(); while v.last() == Some(&0.0) { v.pop(); } v };
+    let p: Vec<f64> = {
+        let mut v = p.to_vec();
+        while v.last() == Some(&0.0) {
+            v.pop();
+        }
+        v
+    };
     let n = p.len().saturating_sub(1);
     if n == 0 {
         return Ok(vec![]);
     }
     let lead = p[n];
-    let comp = lti::Mat::from_fn(n, n, |i, j| if i == 0 { -p[n - 1 - j] / lead } else if i == j + 1 { 1.0 } else { 0.0 });
+    let comp = lti::Mat::from_fn(n, n, |i, j| {
+        if i == 0 {
+            -p[n - 1 - j] / lead
+        } else if i == j + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
     Ok(lti::lapack::eigenvalues(comp.as_ref())?)
 }
 
@@ -69,24 +83,43 @@ pub fn fit_overbound(freqs_hz: &[f64], bound: &[f64], order: usize) -> Result<We
                         best = Some(f);
                     }
                 }
-                Err(e @ (UncertaintyError::InvalidParameter { .. } | UncertaintyError::NotEnoughData { .. } | UncertaintyError::BadData { .. })) => return Err(e),
+                Err(
+                    e @ (UncertaintyError::InvalidParameter { .. }
+                    | UncertaintyError::NotEnoughData { .. }
+                    | UncertaintyError::BadData { .. }),
+                ) => return Err(e),
                 Err(e) => last_err = Some(e),
             }
         }
     }
-    best.ok_or_else(|| last_err.unwrap_or(UncertaintyError::Solver { what: "weight fit".into(), status: "no placement succeeded".into() }))
+    best.ok_or_else(|| {
+        last_err.unwrap_or(UncertaintyError::Solver {
+            what: "weight fit".into(),
+            status: "no placement succeeded".into(),
+        })
+    })
 }
 
 /// One LP fit with the poles log-spaced from `lo * lo_factor` to `hi * hi_factor`.
 fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64, hi_factor: f64) -> Result<WeightFit> {
     if freqs_hz.len() != bound.len() || freqs_hz.len() < order + 2 {
-        return Err(UncertaintyError::NotEnoughData { what: format!("weight of order {order}"), needed: order + 2, have: freqs_hz.len().min(bound.len()) });
+        return Err(UncertaintyError::NotEnoughData {
+            what: format!("weight of order {order}"),
+            needed: order + 2,
+            have: freqs_hz.len().min(bound.len()),
+        });
     }
     if order == 0 || order > 8 {
-        return Err(UncertaintyError::InvalidParameter { field: "weight order".into(), value: order.to_string(), allowed: "1..=8".into() });
+        return Err(UncertaintyError::InvalidParameter {
+            field: "weight order".into(),
+            value: order.to_string(),
+            allowed: "1..=8".into(),
+        });
     }
     if freqs_hz.iter().chain(bound).any(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(UncertaintyError::BadData { what: "frequencies and bounds must be finite and > 0".into() });
+        return Err(UncertaintyError::BadData {
+            what: "frequencies and bounds must be finite and > 0".into(),
+        });
     }
     // Magnitudes scaled by their geometric mean (undone at the end) so the LP is O(1).
     let b0 = (bound.iter().map(|v| v.ln()).sum::<f64>() / bound.len() as f64).exp();
@@ -95,7 +128,9 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     let w: Vec<f64> = freqs_hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let w0 = (w.iter().map(|v| v.ln()).sum::<f64>() / w.len() as f64).exp(); // geometric mean
     let wn: Vec<f64> = w.iter().map(|v| v / w0).collect();
-    let (lo, hi) = wn.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = wn
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
     // Denominator sections d_j(x), ascending polynomials in x = w^2: `order` real poles
     // log-spaced over the (shifted) band, and a resonant pair (x - w^2)^2 + 4 z^2 w^2 x
     // (z = 0.1; three dampings per peak gained < 0.5 dB on the rig and made the
@@ -103,12 +138,24 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     // the valleys on both sides.
     let (plo, phi) = (lo * lo_factor, hi * hi_factor);
     let mut sections: Vec<Vec<f64>> = (0..order)
-        .map(|j| if order == 1 { (plo * phi).sqrt() } else { plo * (phi / plo).powf(j as f64 / (order - 1) as f64) })
+        .map(|j| {
+            if order == 1 {
+                (plo * phi).sqrt()
+            } else {
+                plo * (phi / plo).powf(j as f64 / (order - 1) as f64)
+            }
+        })
         .map(|p| vec![p * p, 1.0])
         .collect();
     for i in 1..wn.len().saturating_sub(1) {
-        let left = bound[i.saturating_sub(8)..i].iter().cloned().fold(f64::INFINITY, f64::min);
-        let right = bound[i + 1..(i + 9).min(wn.len())].iter().cloned().fold(f64::INFINITY, f64::min);
+        let left = bound[i.saturating_sub(8)..i]
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let right = bound[i + 1..(i + 9).min(wn.len())]
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
         if bound[i] > bound[i - 1] && bound[i] >= bound[i + 1] && bound[i] >= 2.0 * left.max(right) {
             let w2 = wn[i] * wn[i];
             sections.push(vec![w2 * w2, 0.04 * w2 - 2.0 * w2, 1.0]);
@@ -117,9 +164,17 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     // Basis of |W|^2: 1 and x^m / d_j(x) for m = 0..deg d_j, all with nonnegative
     // coefficients, so |W|^2 > 0 for every x >= 0 by construction (no zero can reach the
     // imaginary axis) and deg N <= deg D (proper).
-    let terms: Vec<(usize, i32)> = sections.iter().enumerate().flat_map(|(j, d)| (0..d.len() as i32).map(move |m| (j, m))).collect();
+    let terms: Vec<(usize, i32)> = sections
+        .iter()
+        .enumerate()
+        .flat_map(|(j, d)| (0..d.len() as i32).map(move |m| (j, m)))
+        .collect();
     let eval = |p: &[f64], x: f64| p.iter().rev().fold(0.0, |acc, c| acc * x + c);
-    let basis = |x: f64| -> Vec<f64> { std::iter::once(1.0).chain(terms.iter().map(|&(j, m)| x.powi(m) / eval(&sections[j], x))).collect() };
+    let basis = |x: f64| -> Vec<f64> {
+        std::iter::once(1.0)
+            .chain(terms.iter().map(|&(j, m)| x.powi(m) / eval(&sections[j], x)))
+            .collect()
+    };
     let nv = terms.len() + 1;
     let n = wn.len();
     // Objective: sum_i basis(x_i) . c / b_i^2; constraints basis . c >= b_i^2, c >= 0.
@@ -153,17 +208,39 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     }
     let a = CscMatrix::new(m, nv, colptr, rowval, nzval);
     let p = CscMatrix::<f64>::zeros((nv, nv));
-    let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().map_err(|e| UncertaintyError::Solver { what: "weight LP settings".into(), status: format!("{e:?}") })?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &[NonnegativeConeT(m)], settings).map_err(|e| UncertaintyError::Solver { what: "weight LP set-up".into(), status: format!("{e:?}") })?;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .build()
+        .map_err(|e| UncertaintyError::Solver {
+            what: "weight LP settings".into(),
+            status: format!("{e:?}"),
+        })?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &[NonnegativeConeT(m)], settings).map_err(|e| {
+        UncertaintyError::Solver {
+            what: "weight LP set-up".into(),
+            status: format!("{e:?}"),
+        }
+    })?;
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        s => return Err(UncertaintyError::Solver { what: "weight LP".into(), status: format!("{s:?}") }),
+        s => {
+            return Err(UncertaintyError::Solver {
+                what: "weight LP".into(),
+                status: format!("{s:?}"),
+            })
+        }
     }
     let c: Vec<f64> = solver.solution.x.iter().map(|v| v.max(0.0)).collect();
     // Keep the sections the LP uses (the others would cancel in N / D).
     let cmax = c.iter().fold(0.0f64, |mm, v| mm.max(*v));
-    let used = |j: usize| terms.iter().enumerate().any(|(t, &(jj, _))| jj == j && c[t + 1] > 1e-10 * cmax);
+    let used = |j: usize| {
+        terms
+            .iter()
+            .enumerate()
+            .any(|(t, &(jj, _))| jj == j && c[t + 1] > 1e-10 * cmax)
+    };
     let active: Vec<usize> = (0..sections.len()).filter(|&j| used(j)).collect();
     // |W|^2 = N(x) / D(x), D = prod d_j, N = c0 D + sum_j (sum_m c_jm x^m) prod_{k != j} d_k.
     let mut d = vec![1.0];
@@ -190,14 +267,30 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     }
     // Spectral factor: each root x_r of N gives s = -sqrt(-x_r) (left half plane).
     let zr = roots(&num)?;
-    let mut zeros: Vec<Complex64> = zr.iter().map(|x| { let s = (-x).sqrt(); if s.re > 0.0 { -s } else { s } }).collect();
+    let mut zeros: Vec<Complex64> = zr
+        .iter()
+        .map(|x| {
+            let s = (-x).sqrt();
+            if s.re > 0.0 {
+                -s
+            } else {
+                s
+            }
+        })
+        .collect();
     if zeros.iter().any(|z| z.re >= 0.0) {
-        return Err(UncertaintyError::Solver { what: "weight spectral factor".into(), status: "|W|^2 has a root on the imaginary axis (the bound touches zero)".into() });
+        return Err(UncertaintyError::Solver {
+            what: "weight spectral factor".into(),
+            status: "|W|^2 has a root on the imaginary axis (the bound touches zero)".into(),
+        });
     }
     zeros.sort_by(|a, b| a.im.total_cmp(&b.im));
     let lead = num.iter().rev().find(|v| **v != 0.0).copied().unwrap_or(0.0);
     if !(lead > 0.0) {
-        return Err(UncertaintyError::Solver { what: "weight spectral factor".into(), status: "non-positive leading coefficient".into() });
+        return Err(UncertaintyError::Solver {
+            what: "weight spectral factor".into(),
+            status: "non-positive leading coefficient".into(),
+        });
     }
     // W(s) = sqrt(lead) prod (s - z) / prod (s + p), in normalised frequency; then s -> s / w0.
     let poly = |r: &[Complex64]| -> Vec<f64> {
@@ -213,16 +306,33 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
         acc.iter().map(|v| v.re).collect() // ascending, real (conjugate pairs)
     };
     let nz = poly(&zeros);
-    let pz: Vec<Complex64> = roots(&d)?.iter().map(|x| { let s = (-x).sqrt(); if s.re > 0.0 { -s } else { s } }).collect();
+    let pz: Vec<Complex64> = roots(&d)?
+        .iter()
+        .map(|x| {
+            let s = (-x).sqrt();
+            if s.re > 0.0 {
+                -s
+            } else {
+                s
+            }
+        })
+        .collect();
     let dz = poly(&pz);
     // Substitute s_n = s / w0: coefficient k scales by w0^-k.
     let scale = |v: &[f64]| -> Vec<f64> { v.iter().enumerate().map(|(k, c)| c / w0.powi(k as i32)).rev().collect() };
     let (numd, dend) = (scale(&nz), scale(&dz));
     let g = lead.sqrt() * b0;
-    let mut weight = lti::weights::tf(&numd.iter().map(|v| v * g).collect::<Vec<_>>(), &dend, TimeDomain::Continuous)?;
+    let mut weight = lti::weights::tf(
+        &numd.iter().map(|v| v * g).collect::<Vec<_>>(),
+        &dend,
+        TimeDomain::Continuous,
+    )?;
     // Guarantee the overbound exactly (the LP meets it to its tolerance).
     let bound = bound_orig;
-    let mag: Vec<f64> = lti::freq::freqresp(&weight, &w)?.iter().map(|h| h.get(0, 0).norm()).collect();
+    let mag: Vec<f64> = lti::freq::freqresp(&weight, &w)?
+        .iter()
+        .map(|h| h.get(0, 0).norm())
+        .collect();
     let deficit = mag.iter().zip(bound).map(|(m, b)| b / m).fold(1.0f64, f64::max);
     if deficit > 1.0 {
         let (a, b, cc, dd) = weight.into_parts();
@@ -230,11 +340,19 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     }
     // Rounding in the factorisation could in principle move a root across the axis: check
     // the result, and let the caller's scan skip this pole placement if it happened.
-    let ok = lti::analysis::poles(&weight)?.iter().all(|p| p.re < 0.0) && lti::analysis::transmission_zeros(&weight)?.iter().all(|z| z.re < 0.0);
+    let ok = lti::analysis::poles(&weight)?.iter().all(|p| p.re < 0.0)
+        && lti::analysis::transmission_zeros(&weight)?.iter().all(|z| z.re < 0.0);
     if !ok {
-        return Err(UncertaintyError::Solver { what: "weight spectral factor".into(), status: "a pole or zero ended on the wrong side of the axis".into() });
+        return Err(UncertaintyError::Solver {
+            what: "weight spectral factor".into(),
+            status: "a pole or zero ended on the wrong side of the axis".into(),
+        });
     }
-    let excess: Vec<f64> = mag.iter().zip(bound).map(|(m, b)| 20.0 * (m * deficit.max(1.0) / b).log10()).collect();
+    let excess: Vec<f64> = mag
+        .iter()
+        .zip(bound)
+        .map(|(m, b)| 20.0 * (m * deficit.max(1.0) / b).log10())
+        .collect();
     Ok(WeightFit {
         weight,
         mean_excess_db: excess.iter().sum::<f64>() / excess.len() as f64,

@@ -24,19 +24,41 @@ fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
         let fit = fit_overbound(&freqs, &bound, order).unwrap();
         let w = &fit.weight;
         // `order` real poles, plus a resonant pair for each peak section the LP uses.
-        assert!(w.order() >= order && (w.order() - order) % 2 == 0, "order {order}: W has {} states", w.order());
-        assert!(lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0), "order {order}: stable");
+        assert!(
+            w.order() >= order && (w.order() - order) % 2 == 0,
+            "order {order}: W has {} states",
+            w.order()
+        );
+        assert!(
+            lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
+            "order {order}: stable"
+        );
         let z = lti::analysis::transmission_zeros(w).unwrap();
-        assert!(z.iter().all(|z| z.re < 0.0), "order {order}: minimum phase, zeros {z:?}");
+        assert!(
+            z.iter().all(|z| z.re < 0.0),
+            "order {order}: minimum phase, zeros {z:?}"
+        );
         let omegas: Vec<f64> = freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
         let h = lti::freq::freqresp(w, &omegas).unwrap();
         for (i, hi) in h.iter().enumerate() {
-            assert!(hi.get(0, 0).norm() >= bound[i] * (1.0 - 1e-12), "order {order}: underbound at {} Hz", freqs[i]);
+            assert!(
+                hi.get(0, 0).norm() >= bound[i] * (1.0 - 1e-12),
+                "order {order}: underbound at {} Hz",
+                freqs[i]
+            );
         }
         // Measured mean excess 2.4 / 0.5 / 0.5 / 0.5 dB for orders 1-4 (max ~5-6 dB, at the
         // bump's flanks); 6 dB leaves room without accepting a loose fit.
-        assert!(fit.min_excess_db >= -1e-9 && fit.mean_excess_db < 6.0, "order {order}: excess mean {:.2} dB, max {:.2} dB", fit.mean_excess_db, fit.max_excess_db);
-        eprintln!("order {order}: mean excess {:.2} dB, max {:.2} dB", fit.mean_excess_db, fit.max_excess_db);
+        assert!(
+            fit.min_excess_db >= -1e-9 && fit.mean_excess_db < 6.0,
+            "order {order}: excess mean {:.2} dB, max {:.2} dB",
+            fit.mean_excess_db,
+            fit.max_excess_db
+        );
+        eprintln!(
+            "order {order}: mean excess {:.2} dB, max {:.2} dB",
+            fit.mean_excess_db, fit.max_excess_db
+        );
     }
     assert!(fit_overbound(&freqs, &bound, 0).is_err() && fit_overbound(&freqs[..3], &bound[..3], 4).is_err());
 }
@@ -70,11 +92,27 @@ fn cross_spectral_estimate_recovers_the_plant_in_closed_loop() {
         x_out = next[0];
     }
     let freqs = [5.0, 20.0, 80.0, 200.0];
-    let est = closed_loop_frf(&Record { dt, u: &u, y: &y, r: &r, nu: 1, ny: 1 }, &freqs, 1000).unwrap();
+    let est = closed_loop_frf(
+        &Record {
+            dt,
+            u: &u,
+            y: &y,
+            r: &r,
+            nu: 1,
+            ny: 1,
+        },
+        &freqs,
+        1000,
+    )
+    .unwrap();
     for (f, e) in freqs.iter().zip(&est) {
         let want = lti::freq::freqresp(&gd, &[2.0 * std::f64::consts::PI * f]).unwrap()[0].get(0, 0);
         let rel = (e.get(0, 0) - want).norm() / want.norm();
         let se = (0.01f64.powi(2) / (want.norm().powi(2) / 12.0)).sqrt() / 55f64.sqrt();
-        assert!(rel < 4.0 * se + 0.01, "G at {f} Hz: estimate {} vs {want} ({rel:.3} relative)", e.get(0, 0));
+        assert!(
+            rel < 4.0 * se + 0.01,
+            "G at {f} Hz: estimate {} vs {want} ({rel:.3} relative)",
+            e.get(0, 0)
+        );
     }
 }

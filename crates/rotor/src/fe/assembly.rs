@@ -96,11 +96,14 @@ fn mesh(cfg: &FeRotorConfig, elements: usize) -> Vec<f64> {
 
 fn node_at(nodes: &[f64], z: f64, field: &str) -> Result<usize> {
     let len = nodes.last().copied().unwrap_or(1.0);
-    nodes.iter().position(|&n| (n - z).abs() <= 1e-9 * len.max(1.0)).ok_or_else(|| RotorError::InvalidParameter {
-        field: field.to_string(),
-        value: z.to_string(),
-        allowed: "a position on the shaft".into(),
-    })
+    nodes
+        .iter()
+        .position(|&n| (n - z).abs() <= 1e-9 * len.max(1.0))
+        .ok_or_else(|| RotorError::InvalidParameter {
+            field: field.to_string(),
+            value: z.to_string(),
+            allowed: "a position on the shaft".into(),
+        })
 }
 
 fn add4(m: &mut Mat<f64>, dofs: [usize; 4], e: &Mat4, s: f64) {
@@ -129,7 +132,11 @@ impl FeRotor {
     pub fn with_elements(cfg: &FeRotorConfig, elements: usize) -> Result<Self> {
         cfg.validate("fe")?;
         if elements == 0 {
-            return Err(RotorError::InvalidParameter { field: "elements".into(), value: "0".into(), allowed: ">= 1".into() });
+            return Err(RotorError::InvalidParameter {
+                field: "elements".into(),
+                value: "0".into(),
+                allowed: ">= 1".into(),
+            });
         }
         let nodes = mesh(cfg, elements);
         let nn = nodes.len();
@@ -147,7 +154,11 @@ impl FeRotor {
         for e in 0..nn - 1 {
             let (z0, z1) = (nodes[e], nodes[e + 1]);
             let mid = 0.5 * (z0 + z1);
-            let sec = bounds.iter().find(|(a, b, _)| mid >= *a && mid <= *b).map(|t| t.2).unwrap_or(cfg.shaft.last().unwrap());
+            let sec = bounds
+                .iter()
+                .find(|(a, b, _)| mid >= *a && mid <= *b)
+                .map(|t| t.2)
+                .unwrap_or(cfg.shaft.last().unwrap());
             let mat = cfg.material("shaft.material", &sec.material)?;
             let bs = BeamSection {
                 length: z1 - z0,
@@ -189,7 +200,12 @@ impl FeRotor {
         for (i, d) in cfg.disks.iter().enumerate() {
             let n = node_at(&nodes, d.position_m, &format!("fe.disks[{i}].position_m"))?;
             let (mass, id, ip) = match (&d.annulus, &d.lumped) {
-                (Some(a), _) => annulus_inertia(cfg.material("disks.annulus.material", &a.material)?.rho_kg_m3, a.outer_diameter_m, a.inner_diameter_m, a.width_m),
+                (Some(a), _) => annulus_inertia(
+                    cfg.material("disks.annulus.material", &a.material)?.rho_kg_m3,
+                    a.outer_diameter_m,
+                    a.inner_diameter_m,
+                    a.width_m,
+                ),
                 (_, Some(l)) => (l.mass_kg, l.id_kg_m2, l.ip_kg_m2),
                 _ => unreachable!("validated: exactly one of annulus and lumped"),
             };
@@ -205,7 +221,10 @@ impl FeRotor {
         for (i, b) in cfg.bearings.iter().enumerate() {
             let n = node_at(&nodes, b.position_m, &format!("fe.bearings[{i}].position_m"))?;
             let (x, y) = (dof(n, X), dof(n, Y));
-            for (mm, vals) in [(&mut kb, [b.kxx, b.kxy, b.kyx, b.kyy]), (&mut cb, [b.cxx, b.cxy, b.cyx, b.cyy])] {
+            for (mm, vals) in [
+                (&mut kb, [b.kxx, b.kxy, b.kyx, b.kyy]),
+                (&mut cb, [b.cxx, b.cxy, b.cyx, b.cyy]),
+            ] {
                 mm[(x, x)] += vals[0];
                 mm[(x, y)] += vals[1];
                 mm[(y, x)] += vals[2];
@@ -233,7 +252,19 @@ impl FeRotor {
             cs[(i, dof(n, X))] = 1.0;
             cs[(ns + i, dof(n, Y))] = 1.0;
         }
-        Ok(FeRotor { nodes, m, k_shaft: k, g, k_bearings: kb, c_bearings: cb, k_coupling: kc, k_actuators: ka, b_current: bu, c_sensors: cs, polar_inertia: polar })
+        Ok(FeRotor {
+            nodes,
+            m,
+            k_shaft: k,
+            g,
+            k_bearings: kb,
+            c_bearings: cb,
+            k_coupling: kc,
+            k_actuators: ka,
+            b_current: bu,
+            c_sensors: cs,
+            polar_inertia: polar,
+        })
     }
 
     /// Number of degrees of freedom.
@@ -261,7 +292,12 @@ impl FeRotor {
         let mass = q(&t, &t);
         let z_cm = q(&t, &zr) / mass;
         let r = vec(&|n| (self.nodes[n] - z_cm, 1.0));
-        RigidBody { mass, z_cm, transverse_inertia: q(&r, &r), polar_inertia: self.polar_inertia }
+        RigidBody {
+            mass,
+            z_cm,
+            transverse_inertia: q(&r, &r),
+            polar_inertia: self.polar_inertia,
+        }
     }
 
     /// Node index at an axial position (must be a mesh node).

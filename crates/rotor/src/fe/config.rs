@@ -28,7 +28,8 @@ pub struct Material {
 impl Material {
     /// Shear modulus, from `g_pa` or `E / (2 (1 + nu))`.
     pub fn shear_modulus(&self) -> f64 {
-        self.g_pa.unwrap_or_else(|| self.e_pa / (2.0 * (1.0 + self.nu.unwrap_or(0.3))))
+        self.g_pa
+            .unwrap_or_else(|| self.e_pa / (2.0 * (1.0 + self.nu.unwrap_or(0.3))))
     }
 }
 
@@ -208,7 +209,11 @@ pub struct FeRotorConfig {
 }
 
 fn bad(field: String, value: impl ToString, allowed: impl Into<String>) -> RotorError {
-    RotorError::InvalidParameter { field, value: value.to_string(), allowed: allowed.into() }
+    RotorError::InvalidParameter {
+        field,
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
 }
 
 impl FeRotorConfig {
@@ -220,7 +225,11 @@ impl FeRotorConfig {
         }
         let f: RigFile = toml::from_str::<toml::Table>(text)
             .and_then(|t| toml::Value::Table(t).try_into())
-            .map_err(|e| RotorError::InvalidParameter { field: "fe".into(), value: e.to_string().split_whitespace().collect::<Vec<_>>().join(" "), allowed: "a valid [fe] table".into() })?;
+            .map_err(|e| RotorError::InvalidParameter {
+                field: "fe".into(),
+                value: e.to_string().split_whitespace().collect::<Vec<_>>().join(" "),
+                allowed: "a valid [fe] table".into(),
+            })?;
         f.fe.validate("fe")?;
         Ok(f.fe)
     }
@@ -232,11 +241,19 @@ impl FeRotorConfig {
 
     /// Looks a material up by name.
     pub fn material(&self, field: &str, name: &str) -> Result<&Material> {
-        self.materials.iter().find(|m| m.name == name).ok_or_else(|| RotorError::UnknownName {
-            field: field.to_string(),
-            name: name.to_string(),
-            known: self.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>().join(", "),
-        })
+        self.materials
+            .iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| RotorError::UnknownName {
+                field: field.to_string(),
+                name: name.to_string(),
+                known: self
+                    .materials
+                    .iter()
+                    .map(|m| m.name.clone())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
     }
 
     /// Validates every item; `section` prefixes field names (e.g. "fe").
@@ -260,23 +277,44 @@ impl FeRotorConfig {
         for (i, s) in self.shaft.iter().enumerate() {
             let f = |n: &str| format!("{section}.shaft[{i}].{n}");
             check_range(&f("length_m"), s.length_m, 1e-9, 1e3, "0 < length <= 1000 m")?;
-            check_range(&f("outer_diameter_m"), s.outer_diameter_m, 1e-9, 1e2, "0 < outer diameter <= 100 m")?;
+            check_range(
+                &f("outer_diameter_m"),
+                s.outer_diameter_m,
+                1e-9,
+                1e2,
+                "0 < outer diameter <= 100 m",
+            )?;
             if !(s.inner_diameter_m >= 0.0 && s.inner_diameter_m < s.outer_diameter_m) {
-                return Err(bad(f("inner_diameter_m"), s.inner_diameter_m, format!("0 <= inner < outer diameter {}", s.outer_diameter_m)));
+                return Err(bad(
+                    f("inner_diameter_m"),
+                    s.inner_diameter_m,
+                    format!("0 <= inner < outer diameter {}", s.outer_diameter_m),
+                ));
             }
             self.material(&f("material"), &s.material)?;
         }
         let len = self.length();
-        let pos = |field: String, z: f64| check_range(&field, z, 0.0, len, &format!("0 <= position <= shaft length {len} m"));
+        let pos =
+            |field: String, z: f64| check_range(&field, z, 0.0, len, &format!("0 <= position <= shaft length {len} m"));
         for (i, d) in self.disks.iter().enumerate() {
             let f = |n: &str| format!("{section}.disks[{i}] ({}).{n}", d.name);
             pos(f("position_m"), d.position_m)?;
             match (&d.annulus, &d.lumped) {
                 (Some(a), None) => {
                     self.material(&f("annulus.material"), &a.material)?;
-                    check_range(&f("annulus.outer_diameter_m"), a.outer_diameter_m, 1e-9, 1e2, "0 < outer <= 100 m")?;
+                    check_range(
+                        &f("annulus.outer_diameter_m"),
+                        a.outer_diameter_m,
+                        1e-9,
+                        1e2,
+                        "0 < outer <= 100 m",
+                    )?;
                     if !(a.inner_diameter_m >= 0.0 && a.inner_diameter_m < a.outer_diameter_m) {
-                        return Err(bad(f("annulus.inner_diameter_m"), a.inner_diameter_m, "0 <= bore < outer diameter"));
+                        return Err(bad(
+                            f("annulus.inner_diameter_m"),
+                            a.inner_diameter_m,
+                            "0 <= bore < outer diameter",
+                        ));
                     }
                     check_range(&f("annulus.width_m"), a.width_m, 1e-9, 1e2, "0 < width <= 100 m")?;
                 }
@@ -285,7 +323,13 @@ impl FeRotorConfig {
                     check_range(&f("lumped.id_kg_m2"), l.id_kg_m2, 0.0, 1e9, "0 <= Id")?;
                     check_range(&f("lumped.ip_kg_m2"), l.ip_kg_m2, 0.0, 1e9, "0 <= Ip")?;
                 }
-                _ => return Err(bad(f("annulus / lumped"), "both or neither", "exactly one of annulus and lumped")),
+                _ => {
+                    return Err(bad(
+                        f("annulus / lumped"),
+                        "both or neither",
+                        "exactly one of annulus and lumped",
+                    ))
+                }
             }
         }
         for (i, a) in self.added_masses.iter().enumerate() {
@@ -296,14 +340,27 @@ impl FeRotorConfig {
                 return Err(bad(f("end_m"), a.end_m, format!("> start_m = {}", a.start_m)));
             }
             if !(a.inner_diameter_m >= 0.0 && a.inner_diameter_m < a.outer_diameter_m) {
-                return Err(bad(f("inner_diameter_m"), a.inner_diameter_m, "0 <= inner < outer diameter"));
+                return Err(bad(
+                    f("inner_diameter_m"),
+                    a.inner_diameter_m,
+                    "0 <= inner < outer diameter",
+                ));
             }
             self.material(&f("material"), &a.material)?;
         }
         for (i, b) in self.bearings.iter().enumerate() {
             let f = |n: &str| format!("{section}.bearings[{i}] ({}).{n}", b.name);
             pos(f("position_m"), b.position_m)?;
-            for (n, v) in [("kxx", b.kxx), ("kyy", b.kyy), ("kxy", b.kxy), ("kyx", b.kyx), ("cxx", b.cxx), ("cyy", b.cyy), ("cxy", b.cxy), ("cyx", b.cyx)] {
+            for (n, v) in [
+                ("kxx", b.kxx),
+                ("kyy", b.kyy),
+                ("kxy", b.kxy),
+                ("kyx", b.kyx),
+                ("cxx", b.cxx),
+                ("cyy", b.cyy),
+                ("cxy", b.cxy),
+                ("cyx", b.cyx),
+            ] {
                 check_range(&f(n), v, -1e13, 1e13, "|value| <= 1e13")?;
             }
         }
@@ -318,7 +375,13 @@ impl FeRotorConfig {
         }
         if let Some(c) = &self.coupling {
             pos(format!("{section}.coupling.position_m"), c.position_m)?;
-            check_range(&format!("{section}.coupling.k_n_per_m"), c.k_n_per_m, 0.0, 1e13, "0 <= k <= 1e13 N/m")?;
+            check_range(
+                &format!("{section}.coupling.k_n_per_m"),
+                c.k_n_per_m,
+                0.0,
+                1e13,
+                "0 <= k <= 1e13 N/m",
+            )?;
         }
         Ok(())
     }

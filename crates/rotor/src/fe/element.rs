@@ -57,7 +57,8 @@ impl BeamSection {
             ShearCoefficient::Cowper => {
                 let nu = self.poisson();
                 let r2 = (self.inner_diameter / self.outer_diameter).powi(2);
-                let k = 6.0 * (1.0 + nu) * (1.0 + r2).powi(2) / ((7.0 + 6.0 * nu) * (1.0 + r2).powi(2) + (20.0 + 12.0 * nu) * r2);
+                let k = 6.0 * (1.0 + nu) * (1.0 + r2).powi(2)
+                    / ((7.0 + 6.0 * nu) * (1.0 + r2).powi(2) + (20.0 + 12.0 * nu) * r2);
                 12.0 * self.e * self.inertia() / (k * self.g * self.area() * self.length.powi(2))
             }
         }
@@ -72,7 +73,10 @@ pub fn stiffness(s: &BeamSection, phi: f64) -> Mat4 {
     let l = s.length;
     let c = s.e * s.inertia() / ((1.0 + phi) * l.powi(3));
     let (a, b, d) = ((4.0 + phi) * l * l, (2.0 - phi) * l * l, 6.0 * l);
-    scale(c, [[12.0, d, -12.0, d], [d, a, -d, b], [-12.0, -d, 12.0, -d], [d, b, -d, a]])
+    scale(
+        c,
+        [[12.0, d, -12.0, d], [d, a, -d, b], [-12.0, -d, 12.0, -d], [d, b, -d, a]],
+    )
 }
 
 /// Translational (consistent) mass `M_T` for mass per length `rho_a` (Friswell Eq. 5.90).
@@ -85,7 +89,15 @@ pub fn translational_mass(rho_a: f64, l: f64, phi: f64) -> Mat4 {
     let m5 = (8.0 + 14.0 * p + 7.0 * p * p) * l * l;
     let m6 = (6.0 + 14.0 * p + 7.0 * p * p) * l * l;
     let c = rho_a * l / (840.0 * (1.0 + p).powi(2));
-    scale(c, [[m1, m2, m3, -m4], [m2, m5, m4, -m6], [m3, m4, m1, -m2], [-m4, -m6, -m2, m5]])
+    scale(
+        c,
+        [
+            [m1, m2, m3, -m4],
+            [m2, m5, m4, -m6],
+            [m3, m4, m1, -m2],
+            [-m4, -m6, -m2, m5],
+        ],
+    )
 }
 
 /// Rotary-inertia mass `M_R` for rotary inertia per length `rho_i` (Friswell Eq. 5.90).
@@ -97,7 +109,15 @@ pub fn rotary_mass(rho_i: f64, l: f64, phi: f64) -> Mat4 {
     let r3 = (4.0 + 5.0 * p + 10.0 * p * p) * l * l;
     let r4 = (1.0 + 5.0 * p - 5.0 * p * p) * l * l;
     let c = rho_i / (30.0 * (1.0 + p).powi(2) * l);
-    scale(c, [[r1, r2, -r1, r2], [r2, r3, -r2, -r4], [-r1, -r2, r1, -r2], [r2, -r4, -r2, r3]])
+    scale(
+        c,
+        [
+            [r1, r2, -r1, r2],
+            [r2, r3, -r2, -r4],
+            [-r1, -r2, r1, -r2],
+            [r2, -r4, -r2, r3],
+        ],
+    )
 }
 
 fn scale(c: f64, m: Mat4) -> Mat4 {
