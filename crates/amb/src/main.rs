@@ -1,238 +1,75 @@
-//! `amb` — the command-line program of the amb toolkit. See `amb --help`.
+//! `amb` — the command-line program of the amb toolkit: parses, calls the libraries, prints
+//! or writes. See `amb --help`.
 
-mod cin_commands;
-mod cli;
 mod commands;
-mod config;
-mod fe_commands;
-mod ident_commands;
-mod nominal_commands;
-mod nominal_findings;
 mod output;
-mod plot;
-mod report;
-mod reproduce;
-mod reproduce_fe;
-mod reproduce_ident;
-mod reproduce_nominal;
-mod reproduce_rig;
-mod reproduce_uncertainty;
-mod rig_commands;
-mod synth_commands;
-mod uncertainty_commands;
-mod uncertainty_study;
 
-use clap::Parser;
+use clap::{Parser, Subcommand};
+use commands::{cin, ident, lti, model, reproduce, rig, synth, uncertainty};
 use std::process::ExitCode;
 
+/// amb: robust control of rotors on active magnetic bearings.
+#[derive(Parser)]
+#[command(name = "amb", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Rotor models.
+    #[command(subcommand)]
+    Model(model::ModelCommand),
+    /// Linear-systems tools on JSON files.
+    #[command(subcommand)]
+    Lti(lti::LtiCommand),
+    /// The virtual MBRotor rig (closed-loop simulation).
+    #[command(subcommand)]
+    Rig(rig::RigCommand),
+    /// Robust controller synthesis (seed Sec. 3.1-3.3).
+    #[command(subcommand)]
+    Synth(synth::SynthCommand),
+    /// Independent check of a controller on a generalized plant: closed-loop poles and
+    /// ||F_l(P, K)||_inf <= gamma (1 + 1e-6). Exits with status 2 when it fails.
+    Certify(synth::CertifyArgs),
+    /// Campbell diagram of the FE rotor on its (PID-equivalent) bearings, with critical speeds.
+    Campbell(model::CampbellArgs),
+    /// Identify a state-space model from a CSV log (seed Sec. 2.3: MIMO ARX, realisation,
+    /// reduction with the unstable poles kept, input delay).
+    Identify(ident::IdentifyArgs),
+    /// k-step-ahead validation of a model on a CSV log (seed Figs. 3.1-3.2).
+    Validate(ident::ValidateArgs),
+    /// Uncertainty identification on the rig (seed Ch. 4).
+    #[command(subcommand)]
+    Uncertainty(uncertainty::UncertaintyCommand),
+    /// Confidence Interval Networks (seed Ch. 4): quantile bounds learned from data.
+    #[command(subcommand)]
+    Cin(cin::CinCommand),
+    /// Run every stage of the study and write the HTML report.
+    Reproduce(reproduce::ReproduceArgs),
+}
+
 fn main() -> ExitCode {
-    let cli = cli::Cli::parse();
+    let cli = Cli::parse();
     let res = match &cli.command {
-        cli::Command::Model(m) => commands::model(m),
-        cli::Command::Lti(l) => commands::lti_cmd(l),
-        cli::Command::Rig(cli::RigCommand::Run {
-            controller,
-            speed_rpm,
-            ramp_to_rpm,
-            speed_table,
-            duration,
-            imbalance_g,
-            excitation_a,
-            out,
-            plot,
-            config,
-            json,
-        }) => rig_commands::run(&rig_commands::RunArgs {
-            controller,
-            speed_rpm: *speed_rpm,
-            ramp_to_rpm: *ramp_to_rpm,
-            speed_table: speed_table.as_deref(),
-            duration: *duration,
-            imbalance_g: *imbalance_g,
-            excitation_a: *excitation_a,
-            out: out.as_deref(),
-            plot: plot.as_deref(),
-            config: config.as_deref(),
-            json: *json,
-        }),
-        cli::Command::Rig(cli::RigCommand::Sweep {
-            controller,
-            from_rpm,
-            to_rpm,
-            step_rpm,
-            imbalance_g,
-            settle_s,
-            cycles,
-            plot,
-            config,
-            json,
-        }) => rig_commands::sweep_cmd(&rig_commands::SweepArgs {
-            controller,
-            from_rpm: *from_rpm,
-            to_rpm: *to_rpm,
-            step_rpm: *step_rpm,
-            imbalance_g: *imbalance_g,
-            settle_s: *settle_s,
-            cycles: *cycles,
-            plot: plot.as_deref(),
-            config: config.as_deref(),
-            json: *json,
-        }),
-        cli::Command::Campbell {
-            rotor,
-            from_rpm,
-            to_rpm,
-            steps,
-            modes,
-            plot,
-            json,
-        } => fe_commands::campbell(
-            rotor.as_deref(),
-            *from_rpm,
-            *to_rpm,
-            *steps,
-            *modes,
-            plot.as_deref(),
-            *json,
-        ),
-        cli::Command::Identify {
-            data,
-            inputs,
-            outputs,
-            order,
-            ar,
-            x,
-            method,
-            decimation,
-            reduction,
-            max_delay,
-            speed_rpm,
-            out,
-            json,
-        } => ident_commands::identify_cmd(&ident_commands::IdentifyArgs {
-            data,
-            inputs: inputs.clone(),
-            outputs: outputs.clone(),
-            order: *order,
-            ar: *ar,
-            x: *x,
-            method: *method,
-            decimation: *decimation,
-            reduction: *reduction,
-            max_delay: *max_delay,
-            sync_hz: speed_rpm.map(|r| r / 60.0),
-            out: out.as_deref(),
-            json: *json,
-        }),
-        cli::Command::Validate {
-            model,
-            data,
-            k,
-            lowpass_hz,
-            speed_rpm,
-            plot,
-            json,
-        } => ident_commands::validate_cmd(&ident_commands::ValidateArgs {
-            model,
-            data,
-            k: k.clone(),
-            lowpass_hz: *lowpass_hz,
-            sync_hz: speed_rpm.map(|r| r / 60.0),
-            plot: plot.as_deref(),
-            json: *json,
-        }),
-        cli::Command::Cin(cli::CinCommand::Train {
-            data,
-            x,
-            y,
-            quantile,
-            train_quantile,
-            neurons,
-            method,
-            calibrate,
-            seed,
-            out,
-            json,
-        }) => cin_commands::train(&cin_commands::TrainArgs {
-            data,
-            x: x.clone(),
-            y: y.clone(),
-            quantile: *quantile,
-            train_quantile: *train_quantile,
-            neurons: *neurons,
-            method: *method,
-            calibrate: *calibrate,
-            seed: *seed,
-            out,
-            json: *json,
-        }),
-        cli::Command::Cin(cli::CinCommand::Predict { model, data, json }) => cin_commands::predict(model, data, *json),
-        cli::Command::Uncertainty(cli::UncertaintyCommand::Identify {
-            model,
-            runs,
-            quantile,
-            order,
-            form,
-            out,
-            plot,
-            config,
-            json,
-        }) => uncertainty_commands::identify(
-            *model,
-            *runs,
-            *quantile,
-            *order,
-            *form,
-            out.as_deref(),
-            plot.as_deref(),
-            config.as_deref(),
-            *json,
-        ),
-        cli::Command::Synth(cli::SynthCommand::Hinf {
-            plant,
-            method,
-            gamma_tol,
-            suboptimality,
-            gamma,
-            out,
-            json,
-        }) => synth_commands::hinf(&synth_commands::HinfArgs {
-            plant,
-            method: *method,
-            gamma_tol: *gamma_tol,
-            suboptimality: *suboptimality,
-            gamma: *gamma,
-            out: out.as_deref(),
-            json: *json,
-        }),
-        cli::Command::Synth(cli::SynthCommand::Nominal {
-            model,
-            weights,
-            order,
-            out,
-            config,
-            json,
-        }) => nominal_commands::nominal_cmd(
-            *model,
-            weights.as_deref(),
-            *order,
-            out.as_deref(),
-            config.as_deref(),
-            *json,
-        ),
-        cli::Command::Certify {
-            controller,
-            plant,
-            gamma,
-            json,
-        } => synth_commands::certify_cmd(controller, plant, *gamma, *json),
-        cli::Command::Reproduce { out, config, json } => reproduce::run(out, config.as_deref(), *json),
+        Command::Model(c) => model::model(c),
+        Command::Lti(c) => lti::lti_cmd(c),
+        Command::Rig(c) => rig::rig(c),
+        Command::Synth(c) => synth::synth(c),
+        Command::Certify(a) => synth::certify_cmd(a),
+        Command::Campbell(a) => model::campbell(a),
+        Command::Identify(a) => ident::identify(a),
+        Command::Validate(a) => ident::validate(a),
+        Command::Uncertainty(c) => uncertainty::uncertainty(c),
+        Command::Cin(c) => cin::cin(c),
+        Command::Reproduce(a) => reproduce::reproduce(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // One line naming the problem and its causes, never a panic trace.
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", output::describe(&e));
             ExitCode::from(2)
         }
     }

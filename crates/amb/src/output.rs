@@ -1,110 +1,47 @@
-//! Output helpers: atomic file writes (temp file + rename), report folders that appear only
-//! when complete, and JSON printing.
+//! What every command shares: the rig-config and JSON options, printing, reading JSON files,
+//! writing outputs atomically, progress bars, and errors that name the flag.
 
 use anyhow::{Context, Result};
+use clap::Args;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use study::{RigConfig, Study, StudyError};
 
-/// Writes `bytes` to `path` atomically: a temp file in the same folder, flushed and synced,
-/// then renamed over `path`. A crash leaves either the old file or the new one.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy()
-        .to_string();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let res = (|| -> Result<()> {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot rename into {}", path.display()))?;
-        Ok(())
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res
+/// `--config FILE`: the rig description.
+#[derive(Args, Debug, Clone)]
+pub struct ConfigOpt {
+    /// Rig config TOML (default: the embedded rigs/mbrotor.toml).
+    #[arg(long, alias = "rotor")]
+    pub config: Option<PathBuf>,
 }
 
-/// A report folder built under a temporary name and renamed into place by
-/// [`ReportDir::finish`]; if the run fails, the partial folder is removed on drop and any
-/// previous complete report stays untouched.
-pub struct ReportDir {
-    final_path: PathBuf,
-    work: PathBuf,
-    finished: bool,
-}
-
-impl ReportDir {
-    /// Starts a report destined for `path`.
-    pub fn create(path: &Path) -> Result<Self> {
-        let parent = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-        let name = path
-            .file_name()
-            .context("report path has no folder name")?
-            .to_string_lossy()
-            .to_string();
-        let work = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if work.exists() {
-            std::fs::remove_dir_all(&work)?;
-        }
-        std::fs::create_dir_all(&work).with_context(|| format!("cannot create {}", work.display()))?;
-        Ok(ReportDir {
-            final_path: path.to_path_buf(),
-            work,
-            finished: false,
-        })
+impl ConfigOpt {
+    /// The config, read and checked.
+    pub fn load(&self) -> Result<RigConfig> {
+        Ok(RigConfig::load(self.config.as_deref())?)
     }
 
-    /// Path of a file inside the (temporary) report folder; creates sub-folders.
-    pub fn file(&self, rel: &str) -> Result<PathBuf> {
-        let p = self.work.join(rel);
-        if let Some(d) = p.parent() {
-            std::fs::create_dir_all(d)?;
-        }
-        Ok(p)
+    /// A study on the config's rig.
+    pub fn study(&self) -> Result<Study> {
+        Ok(Study::new(self.load()?))
     }
 
-    /// Writes a file inside the report folder.
-    pub fn write(&self, rel: &str, bytes: &[u8]) -> Result<()> {
-        write_atomic(&self.file(rel)?, bytes)
-    }
-
-    /// Moves the finished report into place (replacing an older one).
-    pub fn finish(mut self) -> Result<PathBuf> {
-        if self.final_path.exists() {
-            let old = self.final_path.with_file_name(format!(
-                ".{}.old-{}",
-                self.final_path.file_name().unwrap_or_default().to_string_lossy(),
-                std::process::id()
-            ));
-            std::fs::rename(&self.final_path, &old)
-                .with_context(|| format!("cannot move the old {} aside", self.final_path.display()))?;
-            std::fs::rename(&self.work, &self.final_path)?;
-            let _ = std::fs::remove_dir_all(&old);
-        } else {
-            std::fs::rename(&self.work, &self.final_path)?;
-        }
-        self.finished = true;
-        Ok(self.final_path.clone())
+    /// How the config is named in reports.
+    pub fn label(&self) -> String {
+        self.config
+            .as_ref()
+            .map_or("embedded default rigs/mbrotor.toml".to_string(), |p| {
+                p.display().to_string()
+            })
     }
 }
 
-impl Drop for ReportDir {
-    fn drop(&mut self) {
-        if !self.finished {
-            let _ = std::fs::remove_dir_all(&self.work);
-        }
-    }
+/// `--json`.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct JsonOpt {
+    /// JSON output on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Prints a value as pretty JSON on stdout.
@@ -112,8 +49,7 @@ pub fn print_json<T: serde::Serialize>(v: &T) -> Result<()> {
     say(&serde_json::to_string_pretty(v)?)
 }
 
-/// Prints a line on stdout; a closed pipe (`amb ... | head`) ends output quietly instead of
-/// panicking.
+/// Prints a line on stdout; a closed pipe (`amb ... | head`) ends output quietly.
 pub fn say(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match writeln!(out, "{text}") {
@@ -126,4 +62,75 @@ pub fn say(text: &str) -> Result<()> {
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {what} {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("invalid {what} {}", path.display()))
+}
+
+/// Writes a file atomically (temp file + rename).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    Ok(report::files::write_atomic(path, bytes)?)
+}
+
+/// Writes pretty JSON to a file atomically.
+pub fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
+    write_file(path, serde_json::to_string_pretty(v)?.as_bytes())
+}
+
+/// The error as one line: the real cause first, a study option named by its flag.
+pub fn describe(e: &anyhow::Error) -> String {
+    let study = e
+        .downcast_ref::<StudyError>()
+        .or_else(|| match e.downcast_ref::<report::ReportError>() {
+            Some(report::ReportError::Study(s)) => Some(s),
+            _ => None,
+        });
+    if let Some(StudyError::InvalidArgument { name, value, allowed }) = study {
+        return format!("invalid --{} {value}: allowed {allowed}", name.replace('_', "-"));
+    }
+    let text = format!("{e:#}");
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub struct Bar(indicatif::ProgressBar);
+
+impl Default for Bar {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Bar {
+    /// A bar with nothing to show yet.
+    pub fn new() -> Self {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {msg} {bar:30} {pos}/{len}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        Bar(bar)
+    }
+
+    /// A spinner with a message, for work of unknown length.
+    pub fn spinner(msg: &str) -> Self {
+        let b = Self::new();
+        report::Progress::begin(&b, msg, 0);
+        b
+    }
+
+    /// Clears the bar.
+    pub fn done(self) {
+        self.0.finish_and_clear();
+    }
+}
+
+impl report::Progress for Bar {
+    fn begin(&self, what: &str, ticks: usize) {
+        self.0.set_message(what.to_string());
+        self.0.set_length(ticks as u64);
+        self.0.set_position(0);
+    }
+
+    fn tick(&self) {
+        self.0.inc(1);
+    }
 }

@@ -653,7 +653,8 @@ fn synth_nominal_never_writes_a_controller_that_destabilises_the_rig() {
     std::fs::write(
         &p1,
         format!(
-            "form = \"multiplicative\"\n[wp]\nnum = [0.5, {wb}]\nden = [1.0, {}]\n[win]\nnum = [{}, 1e-4]\nden = [{}, 1.0]\n[wdelta]\nnum = [{tau}, 0.05]\nden = [{}, 1.0]\n",
+            "form = \"multiplicative\"\n[wp]\nnum = [0.5, {wb}]\nden = [1.0, {}]\n[win]\nnum = [{}, 1e-4]\nden = \
+                [{}, 1.0]\n[wdelta]\nnum = [{tau}, 0.05]\nden = [{}, 1.0]\n",
             wb * 1e-2,
             1e-4 / (tp * 500.0),
             1.0 / (tp * 5e4),

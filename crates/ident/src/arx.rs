@@ -241,7 +241,12 @@ impl ArxModel {
                     (zt * &reg.target).as_ref(),
                 ) {
                     Err(lti::LtiError::Singular { rcond, .. }) => {
-                        return Err(IdentError::RankDeficient { what: format!("IV matrix Z^T Phi, R diagonal ratio {rcond:e} (is the excitation logged and exciting?)") });
+                        return Err(IdentError::RankDeficient {
+                            what: format!(
+                                "IV matrix Z^T Phi, R diagonal ratio \
+                            {rcond:e} (is the excitation logged and exciting?)"
+                            ),
+                        });
                     }
                     other => other?,
                 }
@@ -371,13 +376,13 @@ impl Rls {
         for i in 0..d {
             self.k[i] = self.pphi[i] / denom;
         }
-        for j in 0..ny {
+        for (j, (e, yj)) in err.iter_mut().zip(y).enumerate().take(ny) {
             let pred: f64 = (0..d).map(|i| self.theta[i * ny + j] * phi[i]).sum();
-            err[j] = y[j] - pred;
+            *e = yj - pred;
         }
         for i in 0..d {
-            for j in 0..ny {
-                self.theta[i * ny + j] += self.k[i] * err[j];
+            for (j, e) in err.iter().enumerate().take(ny) {
+                self.theta[i * ny + j] += self.k[i] * e;
             }
         }
         // P = (P - K (P phi)^T) / lambda  (P symmetric, so phi^T P = (P phi)^T).

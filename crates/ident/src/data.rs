@@ -130,9 +130,12 @@ fn numbered(header: &[String], prefix: char) -> Vec<String> {
     v.into_iter().map(|x| x.1).collect()
 }
 
+/// Header line number, column names, and the numbered data lines.
+type HeaderAndLines<'a> = (usize, Vec<String>, Vec<(usize, &'a str)>);
+
 /// The header (line number, names) and the data lines of a CSV text (`#` comments and
 /// blank lines skipped).
-fn header_and_lines(text: &str) -> Result<(usize, Vec<String>, Vec<(usize, &str)>)> {
+fn header_and_lines(text: &str) -> Result<HeaderAndLines<'_>> {
     let mut lines = text
         .lines()
         .enumerate()

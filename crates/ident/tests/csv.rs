@@ -5,7 +5,8 @@
 use ident::data::{parse_csv, Columns};
 use ident::IdentError;
 
-const LOG: &str = "# amb virtual rig log: ...\n# speed 6000 rpm\nt,u1,u2,y1,y2,r1,r2\n0.0000000,1,2,3,4,0.1,0.2\n0.0001000,5,6,7,8,0.3,0.4\n0.0002000,9,10,11,12,0.5,0.6\n";
+const LOG: &str = "# amb virtual rig log: ...\n# speed 6000 \
+    rpm\nt,u1,u2,y1,y2,r1,r2\n0.0000000,1,2,3,4,0.1,0.2\n0.0001000,5,6,7,8,0.3,0.4\n0.0002000,9,10,11,12,0.5,0.6\n";
 
 #[test]
 fn rig_log_and_named_columns() {

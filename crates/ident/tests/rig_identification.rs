@@ -102,7 +102,10 @@ fn eighth_order_model_finds_the_rigs_unstable_poles() {
     let (an10, an20) = (fit(&analytic, 10), fit(&analytic, 20));
     let (id10, id20) = (fit(&id.reduced, 10), fit(&id.reduced, 20));
     let (tr10, tr20) = (fit(&truth_d, 10), fit(&truth_d, 20));
-    eprintln!("mean NRMSE k=10 / k=20: analytic {an10:.3} / {an20:.3}, identified {id10:.3} / {id20:.3}, true linearisation {tr10:.3} / {tr20:.3}");
+    eprintln!(
+        "mean NRMSE k=10 / k=20: analytic {an10:.3} / {an20:.3}, identified {id10:.3} / {id20:.3}, true \
+        linearisation {tr10:.3} / {tr20:.3}"
+    );
     assert!(tr10 < an10 && tr20 < an20, "the predictor ranks the true model first");
     // Seed Sec. 3.1 (Figs. 3.1-3.2): the identified model tracks better than the analytic one.
     assert!(

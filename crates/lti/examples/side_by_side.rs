@@ -37,7 +37,7 @@ fn main() {
         let h = lti::matrix::block_diag(&[s.a().as_ref(), s.a().as_ref()]);
         let t = Instant::now();
         for _ in 0..reps {
-            let _ = lti::lapack::ordered_schur(h.as_ref(), |z| z.re < 0.0).unwrap();
+            let _ = lti::eig::ordered_schur(h.as_ref(), |z| z.re < 0.0).unwrap();
         }
         let ts = t.elapsed() / reps;
         let mut ev = lti::freq::FrequencyEvaluator::new(&s).unwrap();

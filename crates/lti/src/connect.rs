@@ -87,7 +87,7 @@ pub fn append(systems: &[&StateSpace]) -> Result<StateSpace> {
 
 /// `n` copies of a SISO or MIMO system on the diagonal (e.g. a diagonal MIMO weight).
 pub fn diagonal(w: &StateSpace, n: usize) -> Result<StateSpace> {
-    let v: Vec<&StateSpace> = std::iter::repeat(w).take(n).collect();
+    let v: Vec<&StateSpace> = std::iter::repeat_n(w, n).collect();
     append(&v)
 }
 

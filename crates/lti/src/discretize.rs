@@ -24,7 +24,7 @@ pub enum Discretization {
 
 const THETA: [(usize, f64); 5] = [
     (3, 1.495585217958292e-2),
-    (5, 2.539398330063230e-1),
+    (5, 2.539_398_330_063_23e-1),
     (7, 9.504178996162932e-1),
     (9, 2.097847961257068e0),
     (13, 5.371920351148152e0),
@@ -86,7 +86,7 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     for k in 1..=(m / 2) {
         pow = &pow * &a2;
         v += &pow * Scale(b[2 * k]);
-        if 2 * k + 1 <= m {
+        if 2 * k < m {
             u_poly += &pow * Scale(b[2 * k + 1]);
         }
     }

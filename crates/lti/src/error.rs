@@ -117,6 +117,14 @@ pub enum LtiError {
         /// Which decomposition.
         what: String,
     },
+    /// A conic program (LP/SDP) did not reach a usable solution.
+    #[error("{what}: the conic solver {status}")]
+    Solver {
+        /// The program.
+        what: String,
+        /// What the solver reported.
+        status: String,
+    },
 }
 
 /// Result alias for `lti`.

@@ -9,7 +9,7 @@
 
 use crate::error::{LtiError, Result};
 use crate::lapack::hessenberg;
-use crate::matrix::CMatrix;
+use crate::matrix::{complex_sigma_max, complex_singular_values, CMat};
 use crate::ss::{StateSpace, TimeDomain};
 use num_complex::Complex64;
 
@@ -65,10 +65,10 @@ impl FrequencyEvaluator {
 
     /// `G(s)` at a complex point `s` into `out` (p x m). Returns an error when `sI - A` is
     /// exactly singular (a pole at `s`).
-    pub fn eval_at(&mut self, s: Complex64, out: &mut CMatrix) -> Result<()> {
+    pub fn eval_at(&mut self, s: Complex64, out: &mut CMat) -> Result<()> {
         let (n, m, p) = (self.n, self.m, self.p);
-        if out.rows != p || out.cols != m {
-            *out = CMatrix::zeros(p, m);
+        if out.nrows() != p || out.ncols() != m {
+            *out = CMat::zeros(p, m);
         }
         // work = s I - H (column-major), x = Q^T B
         for k in 0..n * n {
@@ -126,33 +126,33 @@ impl FrequencyEvaluator {
                 for l in 0..n {
                     acc += self.x[l + j * n] * self.ct[i * n + l];
                 }
-                out.data[i * m + j] = acc;
+                out[(i, j)] = acc;
             }
         }
         Ok(())
     }
 
     /// `G` at angular frequency `w` (rad/s).
-    pub fn eval(&mut self, w: f64, out: &mut CMatrix) -> Result<()> {
+    pub fn eval(&mut self, w: f64, out: &mut CMat) -> Result<()> {
         let s = self.point(w);
         self.eval_at(s, out)
     }
 
     /// Largest singular value of `G(jw)` (or `G(e^{jwT})`).
     pub fn sigma_max(&mut self, w: f64) -> Result<f64> {
-        let mut out = CMatrix::zeros(self.p, self.m);
+        let mut out = CMat::zeros(self.p, self.m);
         self.eval(w, &mut out)?;
-        Ok(out.singular_values()?.first().copied().unwrap_or(0.0))
+        complex_sigma_max(out.as_ref())
     }
 }
 
 /// Frequency response at each angular frequency (rad/s).
-pub fn freqresp(sys: &StateSpace, omegas: &[f64]) -> Result<Vec<CMatrix>> {
+pub fn freqresp(sys: &StateSpace, omegas: &[f64]) -> Result<Vec<CMat>> {
     let mut ev = FrequencyEvaluator::new(sys)?;
     omegas
         .iter()
         .map(|&w| {
-            let mut out = CMatrix::zeros(sys.outputs(), sys.inputs());
+            let mut out = CMat::zeros(sys.outputs(), sys.inputs());
             ev.eval(w, &mut out)?;
             Ok(out)
         })
@@ -161,7 +161,10 @@ pub fn freqresp(sys: &StateSpace, omegas: &[f64]) -> Result<Vec<CMatrix>> {
 
 /// Singular values of the frequency response at each frequency (rows: frequencies).
 pub fn sigma(sys: &StateSpace, omegas: &[f64]) -> Result<Vec<Vec<f64>>> {
-    freqresp(sys, omegas)?.iter().map(CMatrix::singular_values).collect()
+    freqresp(sys, omegas)?
+        .iter()
+        .map(|h| complex_singular_values(h.as_ref()))
+        .collect()
 }
 
 /// Bode data of one channel: magnitude (absolute) and phase in degrees, unwrapped.
@@ -188,7 +191,7 @@ pub fn bode(sys: &StateSpace, omegas: &[f64], input: usize, output: usize) -> Re
     let mut phase = Vec::with_capacity(r.len());
     let mut prev: Option<f64> = None;
     for g in &r {
-        let mut ph = g.get(output, input).arg().to_degrees();
+        let mut ph = g[(output, input)].arg().to_degrees();
         if let Some(p) = prev {
             ph -= 360.0 * ((ph - p) / 360.0).round();
         }
@@ -197,7 +200,7 @@ pub fn bode(sys: &StateSpace, omegas: &[f64], input: usize, output: usize) -> Re
     }
     Ok(Bode {
         omega: omegas.to_vec(),
-        magnitude: r.iter().map(|g| g.get(output, input).norm()).collect(),
+        magnitude: r.iter().map(|g| g[(output, input)].norm()).collect(),
         phase_deg: phase,
     })
 }

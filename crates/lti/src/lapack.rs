@@ -35,6 +35,9 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     let (mut vl, mut vr) = (vec![0.0; 1], vec![0.0; 1]);
     let mut info = 0;
     let mut q = [0.0];
+    // SAFETY: workspace query of dgeev (lwork = -1): every array argument is a live, exclusively borrowed buffer
+    // of the size its dimension argument states (n x n column-major, leading dimension n), the work argument has
+    // room for the one optimal-size entry written, and LAPACK keeps no pointer after returning.
     unsafe {
         lapack::dgeev(
             b'N', b'N', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, 1, &mut q, -1, &mut info,
@@ -42,6 +45,10 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     };
     let lwork = (q[0] as usize).max(4 * n);
     let mut work = vec![0.0; lwork];
+    // SAFETY: dgeev: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dgeev(
             b'N',
@@ -100,6 +107,9 @@ pub fn ordered_schur(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> 
     let mut bwork = vec![0i32; n];
     let mut info = 0;
     let mut q = [0.0];
+    // SAFETY: workspace query of dgees (lwork = -1): every array argument is a live, exclusively borrowed buffer
+    // of the size its dimension argument states (n x n column-major, leading dimension n), the work argument has
+    // room for the one optimal-size entry written, and LAPACK keeps no pointer after returning.
     unsafe {
         lapack::dgees(
             b'V', b'N', None, ni, &mut t, ni, &mut sdim, &mut wr, &mut wi, &mut u, ni, &mut q, -1, &mut bwork,
@@ -108,6 +118,10 @@ pub fn ordered_schur(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> 
     };
     let lwork = (q[0] as usize).max(3 * n);
     let mut work = vec![0.0; lwork];
+    // SAFETY: dgees: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dgees(
             b'V',
@@ -138,6 +152,10 @@ pub fn ordered_schur(a: MatRef<'_, f64>, select: impl Fn(Complex64) -> bool) -> 
     let mut iwork = [0i32; 1];
     let lwork2 = n.max(1);
     let mut work2 = vec![0.0; lwork2];
+    // SAFETY: dtrsen: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dtrsen(
             b'N',
@@ -211,6 +229,9 @@ pub fn ordered_qz(a: MatRef<'_, f64>, b: MatRef<'_, f64>, select: impl Fn(Comple
     let mut bwork = vec![0i32; n];
     let mut info = 0;
     let mut qw = [0.0];
+    // SAFETY: workspace query of dgges (lwork = -1): every array argument is a live, exclusively borrowed buffer
+    // of the size its dimension argument states (column-major, leading dimension = the row count), the work
+    // argument has room for the one optimal-size entry written, and LAPACK keeps no pointer after returning.
     unsafe {
         lapack::dgges(
             b'V', b'V', b'N', None, ni, &mut sa, ni, &mut tb, ni, &mut sdim, &mut ar, &mut ai, &mut be, &mut q, ni,
@@ -219,6 +240,10 @@ pub fn ordered_qz(a: MatRef<'_, f64>, b: MatRef<'_, f64>, select: impl Fn(Comple
     };
     let lwork = (qw[0] as usize).max(8 * n + 16);
     let mut work = vec![0.0; lwork];
+    // SAFETY: dgges: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dgges(
             b'V',
@@ -253,6 +278,10 @@ pub fn ordered_qz(a: MatRef<'_, f64>, b: MatRef<'_, f64>, select: impl Fn(Comple
     let lwork2 = 4 * n + 16;
     let mut work2 = vec![0.0; lwork2];
     let mut iwork = [0i32; 1];
+    // SAFETY: dtgsen: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dtgsen(
             &[0],
@@ -317,6 +346,9 @@ pub fn generalized_eigenvalues(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result
     let (mut vl, mut vr) = ([0.0], [0.0]);
     let mut info = 0;
     let mut q = [0.0];
+    // SAFETY: workspace query of dggev (lwork = -1): every array argument is a live, exclusively borrowed buffer
+    // of the size its dimension argument states (n x n column-major, leading dimension n), the work argument has
+    // room for the one optimal-size entry written, and LAPACK keeps no pointer after returning.
     unsafe {
         lapack::dggev(
             b'N', b'N', ni, &mut aa, ni, &mut bb, ni, &mut ar, &mut ai, &mut be, &mut vl, 1, &mut vr, 1, &mut q, -1,
@@ -325,6 +357,10 @@ pub fn generalized_eigenvalues(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result
     };
     let lwork = (q[0] as usize).max(8 * n);
     let mut work = vec![0.0; lwork];
+    // SAFETY: dggev: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dggev(
             b'N',
@@ -370,6 +406,10 @@ pub fn sylvester_quasi_triangular(
     let mut info = 0;
     let ta = if transpose_a { b'T' } else { b'N' };
     let tb = if transpose_b { b'T' } else { b'N' };
+    // SAFETY: dtrsyl: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dtrsyl(
             ta,
@@ -396,7 +436,7 @@ pub fn sylvester_quasi_triangular(
     check_info("dtrsyl", info)?;
     let mut x = from_col_major(m, n, m, &cc);
     if scale[0] != 1.0 {
-        x = x * faer::Scale(1.0 / scale[0]);
+        x *= faer::Scale(1.0 / scale[0]);
     }
     Ok(x)
 }
@@ -414,9 +454,17 @@ pub fn hessenberg(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
     let mut info = 0;
     let lwork = 64 * n;
     let mut work = vec![0.0; lwork];
+    // SAFETY: dgehrd: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe { lapack::dgehrd(ni, 1, ni, &mut h, ni, &mut tau, &mut work, n_i32(lwork), &mut info) };
     check_info("dgehrd", info)?;
     let mut q = h.clone();
+    // SAFETY: dorghr: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe { lapack::dorghr(ni, 1, ni, &mut q, ni, &tau, &mut work, n_i32(lwork), &mut info) };
     check_info("dorghr", info)?;
     let mut hm = from_col_major(n, n, n, &h);
@@ -441,19 +489,23 @@ pub fn balance_scaling(a: MatRef<'_, f64>) -> Result<Vec<f64>> {
     let (mut ilo, mut ihi) = (0, 0);
     let mut scale = vec![1.0; n];
     let mut info = 0;
+    // SAFETY: dgebal: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe { lapack::dgebal(b'S', ni, &mut buf, ni, &mut ilo, &mut ihi, &mut scale, &mut info) };
     check_info("dgebal", info)?;
     Ok(scale)
 }
 
 /// Eigenvalues and right eigenvectors of a real matrix (`dgeev`); column `k` of the
-/// returned complex matrix (row-major `n x n` in [`crate::matrix::CMatrix`]) belongs to
+/// returned complex matrix belongs to
 /// eigenvalue `k`, normalised to unit 2-norm.
-pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matrix::CMatrix)> {
+pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matrix::CMat)> {
     check_square("eigenvector matrix", a)?;
     check_finite("eigenvector matrix", a)?;
     let n = a.nrows();
-    let mut out = crate::matrix::CMatrix::zeros(n, n);
+    let mut out = crate::matrix::CMat::zeros(n, n);
     if n == 0 {
         return Ok((vec![], out));
     }
@@ -464,6 +516,9 @@ pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matri
     let mut vr = vec![0.0; n * n];
     let mut info = 0;
     let mut q = [0.0];
+    // SAFETY: workspace query of dgeev (lwork = -1): every array argument is a live, exclusively borrowed buffer
+    // of the size its dimension argument states (n x n column-major, leading dimension n), the work argument has
+    // room for the one optimal-size entry written, and LAPACK keeps no pointer after returning.
     unsafe {
         lapack::dgeev(
             b'N', b'V', ni, &mut buf, ni, &mut wr, &mut wi, &mut vl, 1, &mut vr, ni, &mut q, -1, &mut info,
@@ -471,6 +526,10 @@ pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matri
     };
     let lwork = (q[0] as usize).max(4 * n);
     let mut work = vec![0.0; lwork];
+    // SAFETY: dgeev: every array argument is a live, exclusively borrowed buffer of at least the size its
+    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
+    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
+    // checked below.
     unsafe {
         lapack::dgeev(
             b'N',
@@ -494,15 +553,15 @@ pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matri
     while k < n {
         if wi[k] == 0.0 {
             for i in 0..n {
-                out.data[i * n + k] = Complex64::new(vr[i + k * n], 0.0);
+                out[(i, k)] = Complex64::new(vr[i + k * n], 0.0);
             }
             k += 1;
         } else {
             // LAPACK stores the pair as columns k (real part) and k+1 (imaginary part).
             for i in 0..n {
                 let (re, im) = (vr[i + k * n], vr[i + (k + 1) * n]);
-                out.data[i * n + k] = Complex64::new(re, im);
-                out.data[i * n + k + 1] = Complex64::new(re, -im);
+                out[(i, k)] = Complex64::new(re, im);
+                out[(i, k + 1)] = Complex64::new(re, -im);
             }
             k += 2;
         }

@@ -14,12 +14,14 @@
 
 pub mod analysis;
 pub mod balred;
+pub mod conic;
 pub mod connect;
 pub mod discretize;
+pub mod eig;
 pub mod error;
 pub mod freq;
 pub mod interconnect;
-pub mod lapack;
+mod lapack;
 pub mod lyap;
 pub mod matrix;
 pub mod norms;

@@ -340,58 +340,82 @@ pub fn rank(m: MatRef<'_, f64>, tol: f64) -> Result<usize> {
     Ok(s.iter().filter(|&&x| x > tol * smax.max(f64::MIN_POSITIVE)).count())
 }
 
-/// Complex matrix of `n x m` stored row-major, used for frequency responses.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CMatrix {
-    /// Rows.
-    pub rows: usize,
-    /// Columns.
-    pub cols: usize,
-    /// Row-major entries.
-    pub data: Vec<Complex64>,
+/// The one complex-matrix type of the workspace (frequency responses, FRF estimates):
+/// faer's dense matrix of `Complex64` (`faer::c64` is `num_complex::Complex<f64>`).
+pub type CMat = Mat<Complex64>;
+
+/// Singular values of a complex matrix, non-increasing.
+pub fn complex_singular_values(m: MatRef<'_, Complex64>) -> Result<Vec<f64>> {
+    if m.nrows() == 0 || m.ncols() == 0 {
+        return Ok(vec![]);
+    }
+    m.singular_values().map_err(|_| LtiError::Decomposition {
+        what: "complex SVD".into(),
+    })
 }
 
-impl CMatrix {
-    /// Zero complex matrix.
-    pub fn zeros(rows: usize, cols: usize) -> Self {
-        CMatrix {
-            rows,
-            cols,
-            data: vec![Complex64::new(0.0, 0.0); rows * cols],
-        }
-    }
-    /// Entry `(i, j)`.
-    pub fn get(&self, i: usize, j: usize) -> Complex64 {
-        self.data[i * self.cols + j]
-    }
+/// Largest singular value of a complex matrix (0 for an empty one).
+pub fn complex_sigma_max(m: MatRef<'_, Complex64>) -> Result<f64> {
+    Ok(complex_singular_values(m)?.first().copied().unwrap_or(0.0))
+}
 
-    /// Sets entry `(i, j)`.
-    pub fn set(&mut self, i: usize, j: usize, v: Complex64) {
-        self.data[i * self.cols + j] = v;
-    }
-
-    /// Rows.
-    pub fn nrows(&self) -> usize {
-        self.rows
-    }
-
-    /// Columns.
-    pub fn ncols(&self) -> usize {
-        self.cols
-    }
-    /// Singular values (non-increasing) via faer's complex SVD.
-    pub fn singular_values(&self) -> Result<Vec<f64>> {
-        if self.rows == 0 || self.cols == 0 {
-            return Ok(vec![]);
-        }
-        let m = Mat::<faer::c64>::from_fn(self.rows, self.cols, |i, j| {
-            let z = self.get(i, j);
-            faer::c64::new(z.re, z.im)
+/// Solves `A X = B` for complex matrices by LU with partial pivoting; errors when `A` is
+/// numerically singular (pivot ratio below `n * eps`, as [`solve`]).
+pub fn complex_solve(what: &str, a: MatRef<'_, Complex64>, b: MatRef<'_, Complex64>) -> Result<CMat> {
+    use faer::linalg::solvers::Solve;
+    if a.nrows() != a.ncols() {
+        return Err(LtiError::NotSquare {
+            what: what.to_string(),
+            rows: a.nrows(),
+            cols: a.ncols(),
         });
-        m.singular_values().map_err(|_| LtiError::Decomposition {
-            what: "complex SVD".into(),
-        })
     }
+    if a.nrows() != b.nrows() {
+        return Err(LtiError::dims(
+            format!("{what} right-hand side rows"),
+            a.nrows(),
+            b.nrows(),
+        ));
+    }
+    let n = a.nrows();
+    for j in 0..n {
+        for i in 0..n {
+            let z = a[(i, j)];
+            if !(z.re.is_finite() && z.im.is_finite()) {
+                return Err(LtiError::NonFinite {
+                    what: what.to_string(),
+                    row: i,
+                    col: j,
+                });
+            }
+        }
+    }
+    if n == 0 {
+        return Ok(Mat::zeros(0, b.ncols()));
+    }
+    let lu = a.partial_piv_lu();
+    let u = lu.U();
+    let (mut umin, mut umax) = (f64::INFINITY, 0.0f64);
+    for i in 0..n {
+        let v = u[(i, i)].norm();
+        umin = umin.min(v);
+        umax = umax.max(v);
+    }
+    let rcond = if umax > 0.0 { umin / umax } else { 0.0 };
+    if !(rcond > n as f64 * f64::EPSILON) {
+        return Err(LtiError::Singular {
+            what: what.to_string(),
+            rcond,
+        });
+    }
+    Ok(lu.solve(b))
+}
+
+/// `X = A B^-1` for complex `A` (p x n) and square `B` (n x n): `B^T X^T = A^T`.
+pub fn complex_right_divide(what: &str, a: MatRef<'_, Complex64>, b: MatRef<'_, Complex64>) -> Result<CMat> {
+    Ok(complex_solve(what, b.transpose(), a.transpose())?
+        .transpose()
+        .to_owned())
 }
 
 /// Symmetric generalized eigenproblem `K v = lambda M v` (`M` symmetric positive definite,

@@ -94,7 +94,10 @@ pub fn care_g(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Res
     if let Some(z) = sch.eigenvalues.iter().find(|z| z.re.abs() <= axis_tol) {
         return Err(LtiError::NoStabilizingSolution {
             equation: "CARE",
-            reason: format!("the Hamiltonian has an eigenvalue on the imaginary axis ({z:.6e}); e.g. (A, B) not stabilisable or (Q, A) has unobservable modes on the axis"),
+            reason: format!(
+                "the Hamiltonian has an eigenvalue on the imaginary axis ({z:.6e}); e.g. (A, B) not \
+                stabilisable or (Q, A) has unobservable modes on the axis"
+            ),
         });
     }
     if sch.n_selected != n {

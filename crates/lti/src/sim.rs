@@ -153,11 +153,10 @@ pub struct Response {
 /// `None`).
 pub fn lsim_discrete(sys: &StateSpace, u: &[f64], x0: Option<&[f64]>) -> Result<Response> {
     let (m, p) = (sys.inputs(), sys.outputs());
-    let steps = if m == 0 {
-        return Err(LtiError::invalid("lsim input count", 0, ">= 1 input"));
-    } else {
-        u.len() / m
-    };
+    let steps = u
+        .len()
+        .checked_div(m)
+        .ok_or_else(|| LtiError::invalid("lsim input count", 0, ">= 1 input"))?;
     if u.len() != steps * m {
         return Err(LtiError::dims(
             "lsim input samples (multiple of the input count)",

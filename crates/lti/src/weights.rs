@@ -128,3 +128,144 @@ pub fn diagonal_weight(w: &StateSpace, n: usize) -> Result<StateSpace> {
     }
     diagonal(w, n)
 }
+
+/// Real sections of a root set closed under conjugation, each of degree one or two and
+/// scaled to unit value at `s = 0` (a root at the origin stays monic): one quadratic per
+/// conjugate pair, real roots paired by magnitude into quadratics, at most one linear left.
+/// Ascending coefficients, with the section's root magnitude; sorted by magnitude.
+fn sections(roots: &[num_complex::Complex64], what: &str) -> Result<Vec<(Vec<f64>, f64)>> {
+    let mut out = Vec::new();
+    let mut real = Vec::new();
+    let (mut up, mut down) = (0usize, 0usize);
+    for z in roots {
+        if !(z.re.is_finite() && z.im.is_finite()) {
+            return Err(LtiError::invalid(what, format!("{z}"), "finite roots"));
+        }
+        if z.im.abs() <= 1e-9 * z.norm() {
+            real.push(z.re);
+        } else if z.im > 0.0 {
+            up += 1;
+            let m2 = z.norm_sqr();
+            out.push((vec![1.0, -2.0 * z.re / m2, 1.0 / m2], z.norm()));
+        } else {
+            down += 1;
+        }
+    }
+    if up != down {
+        return Err(LtiError::invalid(
+            what,
+            "complex roots without their conjugates",
+            "a set closed under conjugation",
+        ));
+    }
+    let linear = |r: f64| if r == 0.0 { vec![0.0, 1.0] } else { vec![1.0, -1.0 / r] };
+    real.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+    for pair in real.chunks(2) {
+        match *pair {
+            [a, b] => {
+                let (p, q) = (linear(a), linear(b));
+                out.push((
+                    vec![p[0] * q[0], p[0] * q[1] + p[1] * q[0], p[1] * q[1]],
+                    (a * b).abs().sqrt(),
+                ));
+            }
+            [a] => out.push((linear(a), a.abs())),
+            _ => {}
+        }
+    }
+    out.sort_by(|a, b| a.1.total_cmp(&b.1));
+    Ok(out)
+}
+
+/// `k prod (s - z_i) / prod (s - p_j)` as a cascade of first- and second-order sections (so
+/// the realised poles and zeros are the given ones to rounding, however many there are):
+/// every factor is scaled to unit gain at `s = 0` (roots at the origin stay monic), so `k`
+/// is the gain of the product of those scaled factors. Zeros and poles must be closed under
+/// conjugation, at most as many zeros as poles (proper).
+pub fn zpk(zeros: &[num_complex::Complex64], poles: &[num_complex::Complex64], k: f64) -> Result<StateSpace> {
+    if !k.is_finite() {
+        return Err(LtiError::invalid("zpk gain", k, "a finite number"));
+    }
+    if zeros.len() > poles.len() {
+        return Err(LtiError::invalid(
+            "zpk",
+            format!("{} zeros, {} poles", zeros.len(), poles.len()),
+            "a proper system",
+        ));
+    }
+    let num = sections(zeros, "zpk zeros")?;
+    let den = sections(poles, "zpk poles")?;
+    // Quadratic numerators go with quadratic denominators in order of magnitude; a linear
+    // numerator with the linear denominator, or else with the first quadratic left without a
+    // numerator (one exists: the degrees add up).
+    let mut paired: Vec<Option<Vec<f64>>> = vec![None; den.len()];
+    let mut free_quadratic = den.iter().enumerate().filter(|(_, d)| d.0.len() == 3).map(|(i, _)| i);
+    let mut linear_num = None;
+    for (n, _) in &num {
+        if n.len() == 3 {
+            let i = free_quadratic
+                .next()
+                .ok_or_else(|| LtiError::invalid("zpk", "more zero pairs than pole pairs", "a proper system"))?;
+            paired[i] = Some(n.clone());
+        } else {
+            linear_num = Some(n.clone());
+        }
+    }
+    if let Some(n) = linear_num {
+        let i = den
+            .iter()
+            .position(|d| d.0.len() == 2)
+            .or_else(|| free_quadratic.next())
+            .ok_or_else(|| LtiError::invalid("zpk", "a real zero without a section", "a proper system"))?;
+        paired[i] = Some(n);
+    }
+    let rev = |v: &[f64]| v.iter().rev().copied().collect::<Vec<_>>();
+    let mut sys = StateSpace::gain(Mat::from_fn(1, 1, |_, _| k), TimeDomain::Continuous)?;
+    for ((d, _), n) in den.iter().zip(paired) {
+        let n = n.unwrap_or_else(|| vec![1.0]);
+        sys = crate::connect::series(&sys, &tf(&rev(&n), &rev(d), TimeDomain::Continuous)?)?;
+    }
+    Ok(sys)
+}
+
+#[cfg(test)]
+mod zpk_tests {
+    use super::*;
+    use num_complex::Complex64 as C;
+
+    #[test]
+    fn zpk_realises_the_given_poles_zeros_and_gain() {
+        let z = [C::new(-10.0, 0.0), C::new(-1.0, 30.0), C::new(-1.0, -30.0)];
+        let p = [
+            C::new(-2.0, 0.0),
+            C::new(-5.0, 100.0),
+            C::new(-5.0, -100.0),
+            C::new(-1e4, 0.0),
+        ];
+        let g = zpk(&z, &p, 3.0).unwrap();
+        assert_eq!(g.order(), 4);
+        // DC gain is k (unit-DC factors).
+        let h0 = crate::freq::freqresp(&g, &[0.0]).unwrap()[0][(0, 0)];
+        assert!((h0.re - 3.0).abs() < 1e-12 && h0.im.abs() < 1e-12, "{h0}");
+        let mut poles = crate::analysis::poles(&g).unwrap();
+        poles.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+        for (got, want) in poles.iter().zip([p[0], p[1], p[2], p[3]]) {
+            assert!(
+                (got - want).norm() < 1e-9 * want.norm() || (got - want.conj()).norm() < 1e-9 * want.norm(),
+                "{got} vs {want}"
+            );
+        }
+        // A zero pair over two real poles: the poles share one section.
+        let g = zpk(&z[1..], &[C::new(-2.0, 0.0), C::new(-1e4, 0.0)], 1.0).unwrap();
+        let h = crate::freq::freqresp(&g, &[30.0]).unwrap()[0][(0, 0)];
+        let want = (C::new(0.0, 30.0) - z[1]) * (C::new(0.0, 30.0) - z[2])
+            / (z[1] * z[2])
+            / ((C::new(0.0, 30.0) + 2.0) / 2.0 * (C::new(0.0, 30.0) + 1e4) / 1e4);
+        assert!((h - want).norm() < 1e-9 * want.norm(), "{h} vs {want}");
+        assert!(
+            zpk(&[C::new(1.0, 1.0)], &p, 1.0).is_err(),
+            "a complex zero without its conjugate"
+        );
+        assert!(zpk(&p, &z, 1.0).is_err(), "improper");
+    }
+}

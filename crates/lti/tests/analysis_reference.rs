@@ -144,14 +144,9 @@ fn singular_perturbation_matches_dc_and_obeys_the_bound() {
             sp.error_bound
         );
         let (a, b) = (dc(&g), dc(&sp.reduced));
-        let gap = a
-            .data
-            .iter()
-            .zip(&b.data)
-            .map(|(x, y)| (x - y).norm())
-            .fold(0.0, f64::max);
+        let gap = (&a - &b).norm_max();
         // Exact in exact arithmetic; 1e-9 of the DC gain covers the balancing's rounding.
-        let size = a.data.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        let size = a.norm_max();
         assert!(
             gap <= 1e-9 * size,
             "Liu & Anderson 1989: DC gain kept, r={r}: gap {gap:e} of {size:e}"
@@ -163,16 +158,8 @@ fn singular_perturbation_matches_dc_and_obeys_the_bound() {
         .unwrap()
         .reduced;
     let (a, b) = (dc(&gd), dc(&sp));
-    let gap = a
-        .data
-        .iter()
-        .zip(&b.data)
-        .map(|(x, y)| (x - y).norm())
-        .fold(0.0, f64::max);
-    assert!(
-        gap <= 1e-9 * a.data.iter().map(|x| x.norm()).fold(0.0, f64::max),
-        "discrete SPA keeps G(1): gap {gap:e}"
-    );
+    let gap = (&a - &b).norm_max();
+    assert!(gap <= 1e-9 * a.norm_max(), "discrete SPA keeps G(1): gap {gap:e}");
 }
 
 #[test]

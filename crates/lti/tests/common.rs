@@ -24,7 +24,7 @@ impl Rng {
 /// Random stable continuous system: A = random shifted so that its spectral abscissa is -margin.
 pub fn random_stable(rng: &mut Rng, n: usize, m: usize, p: usize, with_d: bool) -> StateSpace {
     let mut a = rng.mat(n, n);
-    let ev = lti::lapack::eigenvalues(a.as_ref()).unwrap();
+    let ev = lti::eig::eigenvalues(a.as_ref()).unwrap();
     let alpha = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     let shift = alpha + 0.1 + rng.uniform();
     for i in 0..n {

@@ -6,15 +6,19 @@ use common::{random_stable, Rng};
 use faer::Mat;
 use lti::connect::{augw, feedback, lft_lower, lft_upper, parallel, series, FeedbackSign};
 use lti::freq::freqresp;
-use lti::matrix::{from_rows, CMatrix};
+use lti::matrix::{from_rows, CMat};
 use lti::weights::{diagonal_weight, tf};
 use lti::{Complex64, StateSpace, TimeDomain};
 
-fn cmat(m: &CMatrix) -> Mat<faer::c64> {
-    Mat::from_fn(m.rows, m.cols, |i, j| {
-        let z = m.get(i, j);
-        faer::c64::new(z.re, z.im)
-    })
+fn cmat(m: &CMat) -> Mat<faer::c64> {
+    m.clone()
+}
+
+/// Entries row by row.
+fn entries(m: &CMat) -> Vec<Complex64> {
+    (0..m.nrows())
+        .flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)]))
+        .collect()
 }
 
 fn inv(m: &Mat<faer::c64>) -> Mat<faer::c64> {
@@ -84,7 +88,7 @@ fn lft_of_augw_gives_mixed_sensitivity_blocks() {
     let p = augw(&g, Some(&w1), Some(&w2), Some(&w3)).unwrap();
     assert_eq!(
         (p.inputs(), p.outputs(), p.order()),
-        (4, 8, 2 + 0 + 2 + 4),
+        (4, 8, 8),
         "augw dimensions: W1 (2), W2 (static), W3 (2), G (4)"
     );
     let cl = lft_lower(&p, &k).unwrap();
@@ -166,7 +170,7 @@ fn augw_matches_python_control_p1() {
     // Same transfer function: 1e-9 relative (the plant entries are O(1e5), W2 spans 5 decades).
     for &wf in &[0.0, 1.0, 100.0, 1e3, 1e4, 1e6] {
         let (x, y) = (freqresp(&p, &[wf]).unwrap(), freqresp(&pref, &[wf]).unwrap());
-        for (k, (u, v)) in x[0].data.iter().zip(&y[0].data).enumerate() {
+        for (k, (u, v)) in entries(&x[0]).iter().zip(&entries(&y[0])).enumerate() {
             assert!(
                 (u - v).norm() <= 1e-9 * (1.0 + v.norm()),
                 "p1 augw entry {k} at w={wf}: {u} vs {v}"
@@ -230,8 +234,8 @@ fn interconnect_by_names_rebuilds_p1() {
         // entry that is structurally zero in augw (e.g. z1[3] from w[2]) comes out of the
         // interconnection as a cancellation residue (1.1e-9 measured at w = 0 on one
         // fresh clone, where the largest entry, the weighted DC gain, is 100).
-        let scale = 1.0 + y[0].data.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        for (k, (u, v)) in x[0].data.iter().zip(&y[0].data).enumerate() {
+        let scale = 1.0 + entries(&y[0]).iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for (k, (u, v)) in entries(&x[0]).iter().zip(&entries(&y[0])).enumerate() {
             assert!(
                 (u - v).norm() <= 1e-9 * scale,
                 "p1 interconnect entry {k} at w={wf}: {u} vs {v} (scale {scale:e})"

@@ -31,7 +31,7 @@ fn expm_rotation_and_large_norm() {
             _ => 0.0,
         });
         let e = expm(m.as_ref()).unwrap();
-        let (c, s) = ((w * t as f64).cos(), (w * t as f64).sin());
+        let (c, s) = ((w * t).cos(), (w * t).sin());
         // Squaring s times amplifies rounding by about 2^s ~ ||M||: allow 1e-15 * ||M||.
         let tol = 1e-14 * (w * t).max(1.0);
         assert!(
@@ -56,7 +56,10 @@ fn tustin_frequency_warping_and_prewarp() {
         let wc = 2.0 / t * (w * t / 2.0).tan();
         let (rd, rc) = (&freqresp(&gd, &[w]).unwrap()[0], &freqresp(&g, &[wc]).unwrap()[0]);
         for k in 0..4 {
-            assert!(close(rd.data[k], rc.data[k], 1e-11), "Tustin warping at w={w}");
+            assert!(
+                close(rd[(k / 2, k % 2)], rc[(k / 2, k % 2)], 1e-11),
+                "Tustin warping at w={w}"
+            );
         }
     }
     let w0 = 60.0;
@@ -70,13 +73,16 @@ fn tustin_frequency_warping_and_prewarp() {
     .unwrap();
     let (rd, rc) = (&freqresp(&gp, &[w0]).unwrap()[0], &freqresp(&g, &[w0]).unwrap()[0]);
     for k in 0..4 {
-        assert!(close(rd.data[k], rc.data[k], 1e-11), "prewarped Tustin at w0");
+        assert!(
+            close(rd[(k / 2, k % 2)], rc[(k / 2, k % 2)], 1e-11),
+            "prewarped Tustin at w0"
+        );
     }
     // Round trip through the inverse bilinear map.
     let back = d2c_bilinear(&gd).unwrap();
     let (r1, r2) = (&freqresp(&back, &[3.0]).unwrap()[0], &freqresp(&g, &[3.0]).unwrap()[0]);
     for k in 0..4 {
-        assert!(close(r1.data[k], r2.data[k], 1e-10), "d2c(c2d(G)) = G");
+        assert!(close(r1[(k / 2, k % 2)], r2[(k / 2, k % 2)], 1e-10), "d2c(c2d(G)) = G");
     }
 }
 

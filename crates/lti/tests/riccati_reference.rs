@@ -21,11 +21,11 @@ fn care_double_integrator_closed_form() {
     .unwrap();
     let r3 = 3f64.sqrt();
     let want = [[r3, 1.0], [1.0, r3]];
-    for i in 0..2 {
-        for j in 0..2 {
+    for (i, row) in want.iter().enumerate() {
+        for (j, w) in row.iter().enumerate() {
             // 1e-12: the closed form is exact; the Schur method is backward stable.
             assert!(
-                (s.x[(i, j)] - want[i][j]).abs() < 1e-12,
+                (s.x[(i, j)] - w).abs() < 1e-12,
                 "Anderson-Moore double integrator X[{i}{j}] = {}",
                 s.x[(i, j)]
             );
@@ -121,7 +121,7 @@ fn random_problem(seed: u64, n: usize, m: usize, full_b: bool) -> (Mat<f64>, Mat
     let mut a = rng.mat(n, n) * faer::Scale(1.0 / (n as f64).sqrt());
     let m = if full_b { n } else { m };
     if !full_b {
-        let alpha = lti::lapack::eigenvalues(a.as_ref())
+        let alpha = lti::eig::eigenvalues(a.as_ref())
             .unwrap()
             .iter()
             .map(|z| z.re)
@@ -154,8 +154,8 @@ proptest! {
         let (mut a, b, q, r) = random_problem(seed, n, m, full_b);
         if !full_b {
             // discrete analogue of "stable": scale into the unit disc
-            let rho = lti::lapack::eigenvalues(a.as_ref()).unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max);
-            a = a * faer::Scale(0.9 / rho.max(1e-3));
+            let rho = lti::eig::eigenvalues(a.as_ref()).unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max);
+            a *= faer::Scale(0.9 / rho.max(1e-3));
         }
         let s = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         prop_assert!(s.residual < 1e-10, "DARE n={} residual {}", n, s.residual);

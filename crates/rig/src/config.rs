@@ -268,7 +268,9 @@ impl AsBuilt {
 
     /// Checks the lengths against the rotor's features and every value's range.
     pub fn validate(&self, actuators: usize, sensors: usize, disks: usize) -> Result<()> {
-        let lists: [(&str, &Vec<f64>, usize, f64, f64, &str); 5] = [
+        // (field, values, expected length, min, max, allowed range in words)
+        type Check<'a> = (&'a str, &'a Vec<f64>, usize, f64, f64, &'a str);
+        let lists: [Check<'_>; 5] = [
             ("ks_factor", &self.ks_factor, actuators, 0.5, 2.0, "0.5 to 2"),
             ("ki_factor", &self.ki_factor, actuators, 0.5, 2.0, "0.5 to 2"),
             ("sensor_gain", &self.sensor_gain, 2 * sensors, 0.5, 2.0, "0.5 to 2"),

@@ -22,7 +22,11 @@ pub fn config_hash(text: &str) -> String {
 pub fn to_csv(run: &RunResult, config_hash: &str, comment: &[String]) -> String {
     let samples = run.samples();
     let mut s = String::with_capacity(samples * 16 * (1 + run.actuators + run.sensors));
-    let _ = writeln!(s, "# amb virtual rig log: t in s, u = control currents in A, y = sensor displacements in m, r = injected excitation in A; rig config hash {config_hash}");
+    let _ = writeln!(
+        s,
+        "# amb virtual rig log: t in s, u = control currents in A, y = sensor displacements in m, r \
+        = injected excitation in A; rig config hash {config_hash}"
+    );
     for c in comment {
         let _ = writeln!(s, "# {c}");
     }

@@ -165,7 +165,7 @@ pub fn rig_unbalance(
     mass_kg: f64,
     test_mass_g: f64,
 ) -> Result<Vec<Unbalance>> {
-    if !(test_mass_g >= 0.0 && test_mass_g <= 1000.0) {
+    if !(0.0..=1000.0).contains(&test_mass_g) {
         return Err(RigError::InvalidParameter {
             field: "test mass".into(),
             value: format!("{test_mass_g} g"),

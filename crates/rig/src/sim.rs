@@ -98,8 +98,20 @@ pub enum Stop {
 impl std::fmt::Display for Stop {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Stop::Diverged { t_s, actuator, radius_m } => write!(f, "diverged at t = {t_s:.4} s: radial displacement {radius_m:.3e} m at actuator {actuator} left the air gap"),
-            Stop::ControllerOutput { t_s, channel } => write!(f, "controller wrote a non-finite command on channel {channel} at t = {t_s:.4} s"),
+            Stop::Diverged {
+                t_s,
+                actuator,
+                radius_m,
+            } => write!(
+                f,
+                "diverged at t = {t_s:.4} s: radial \
+                displacement {radius_m:.3e} m at actuator {actuator} left the air gap"
+            ),
+            Stop::ControllerOutput { t_s, channel } => write!(
+                f,
+                "controller wrote a non-finite command on channel \
+                {channel} at t = {t_s:.4} s"
+            ),
         }
     }
 }
@@ -453,12 +465,9 @@ impl<'a> Simulator<'a> {
                     // Gyroscopic remainder from the velocities at the start of the substep.
                     let dw = omega - bins[cur].omega;
                     let x = bins[cur].get(fine).state();
-                    for i in 0..r {
-                        let mut acc = 0.0;
-                        for j in 0..r {
-                            acc += plant.g[(i, j)] * x[r + j];
-                        }
-                        kick[i] = -dw * h * acc;
+                    for (i, k) in kick.iter_mut().enumerate().take(r) {
+                        let acc: f64 = (0..r).map(|j| plant.g[(i, j)] * x[r + j]).sum();
+                        *k = -dw * h * acc;
                     }
                 }
                 bins[cur].get(fine).step(&v, &mut ys);

@@ -48,7 +48,7 @@ fn linear_part_equals_fe_frequency_response_with_all_modes() {
         .flat_map(|&d| act_nodes.iter().map(move |&nd| rotor::fe::assembly::dof(nd, d)))
         .collect();
     let mut ev = lti::freq::FrequencyEvaluator::new(&lin).unwrap();
-    let mut h = lti::matrix::CMatrix::zeros(lin.outputs(), lin.inputs());
+    let mut h = lti::matrix::CMat::zeros(lin.outputs(), lin.inputs());
     for &f_hz in &[3.0, 47.0, 150.0, 210.0, 880.0, 2500.0] {
         let w = 2.0 * std::f64::consts::PI * f_hz;
         // Real form of the complex FE equation.

@@ -117,13 +117,13 @@ pub fn supported_modes(rotor: &FeRotor, omega_rad_s: f64) -> Result<Vec<Mode>> {
     let (k, c) = supported_matrices(rotor)?;
     let n = rotor.ndof();
     let a = first_order(&rotor.m, &k, &(&c + &rotor.g * lti::matrix::scale(omega_rad_s)))?;
-    let (ev, vecs) = lti::lapack::eigen_vectors(a.as_ref())?;
+    let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
     let mut modes: Vec<Mode> = ev
         .iter()
         .enumerate()
         .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1.0))
         .map(|(j, &l)| {
-            let v: Vec<Complex64> = (0..n).map(|i| vecs.get(i, j)).collect();
+            let v: Vec<Complex64> = (0..n).map(|i| vecs[(i, j)]).collect();
             mode_of(l, whirl_of(&v, rotor.nodes.len()))
         })
         .collect();
@@ -251,7 +251,7 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
 fn reduced_modes(rotor: &FeRotor, b: &ReducedBasis, omega: f64) -> Result<Vec<Mode>> {
     let r = b.phi.ncols();
     let a = first_order(&eye(r), &b.kr, &(&b.cr + &b.gr * lti::matrix::scale(omega)))?;
-    let (ev, vecs) = lti::lapack::eigen_vectors(a.as_ref())?;
+    let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
     let n = rotor.ndof();
     let mut modes: Vec<Mode> = ev
         .iter()
@@ -260,7 +260,7 @@ fn reduced_modes(rotor: &FeRotor, b: &ReducedBasis, omega: f64) -> Result<Vec<Mo
         .map(|(j, &l)| {
             // Physical shape q = Phi eta.
             let v: Vec<Complex64> = (0..n)
-                .map(|i| (0..r).map(|q| vecs.get(q, j) * b.phi[(i, q)]).sum())
+                .map(|i| (0..r).map(|q| vecs[(q, j)] * b.phi[(i, q)]).sum())
                 .collect();
             mode_of(l, whirl_of(&v, rotor.nodes.len()))
         })

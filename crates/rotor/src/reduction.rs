@@ -81,7 +81,7 @@ impl ReducedPlant {
         let (_, v0) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
         let n = rotor.ndof();
         let a = crate::modal::first_order(&rotor.m, &k, &(&rotor.g * lti::matrix::scale(omega1_rad_s)))?;
-        let (ev, vecs) = lti::lapack::eigen_vectors(a.as_ref())?;
+        let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
         // The full-model eigenvalues continuing the retained ones: nearest to the one-point
         // model's eigenvalues at omega1.
         let target = lti::analysis::poles(&one.state_space(omega1_rad_s)?)?;
@@ -90,19 +90,16 @@ impl ReducedPlant {
             let j = (0..ev.len())
                 .min_by(|&x, &y| (ev[x] - t).norm().total_cmp(&(ev[y] - t).norm()))
                 .unwrap_or(0);
-            cols.push((0..n).map(|i| vecs.get(i, j).re).collect());
-            cols.push((0..n).map(|i| vecs.get(i, j).im).collect());
+            cols.push((0..n).map(|i| vecs[(i, j)].re).collect());
+            cols.push((0..n).map(|i| vecs[(i, j)].im).collect());
         }
         // M-orthonormal Gram-Schmidt (twice) with rank truncation.
         let mut basis: Vec<Vec<f64>> = Vec::new();
         let mdot = |x: &[f64], y: &[f64]| -> f64 {
             let mut s = 0.0;
-            for i in 0..n {
-                let mut r = 0.0;
-                for j in 0..n {
-                    r += rotor.m[(i, j)] * y[j];
-                }
-                s += x[i] * r;
+            for (i, xi) in x.iter().enumerate().take(n) {
+                let r: f64 = y.iter().enumerate().take(n).map(|(j, yj)| rotor.m[(i, j)] * yj).sum();
+                s += xi * r;
             }
             s
         };
@@ -176,7 +173,11 @@ impl ReducedPlant {
         if self.c.nrows() != r {
             return Err(RotorError::Unsupported {
                 what: "physical coordinates".into(),
-                reason: format!("{} sensor channels but {r} modes: the transformation is square only when they agree (the seed's 8th-order model)", self.c.nrows()),
+                reason: format!(
+                    "{} sensor channels but {r} modes: the transformation is square only when they \
+                    agree (the seed's 8th-order model)",
+                    self.c.nrows()
+                ),
             });
         }
         let cp = self.c.as_ref().submatrix(0, 0, r, r).to_owned();

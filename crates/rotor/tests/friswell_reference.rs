@@ -28,7 +28,10 @@ material = "steel"
 }
 
 fn disk(name: &str, z: f64, od: f64) -> String {
-    format!("[[disks]]\nname = \"{name}\"\nposition_m = {z}\nannulus = {{ material = \"steel\", outer_diameter_m = {od}, inner_diameter_m = 0.05, width_m = 0.07 }}\n")
+    format!(
+        "[[disks]]\nname = \"{name}\"\nposition_m = {z}\nannulus = \
+        {{ material = \"steel\", outer_diameter_m = {od}, inner_diameter_m = 0.05, width_m = 0.07 }}\n"
+    )
 }
 
 fn bearing(name: &str, z: f64, kxx: f64, kyy: f64, c: f64) -> String {

@@ -15,7 +15,7 @@ fn mbrotor() -> FeRotorConfig {
 fn full_open_loop(r: &FeRotor, omega: f64) -> Vec<Complex64> {
     let k = &r.k_shaft + &r.k_actuators + &r.k_coupling;
     let a = first_order(&r.m, &k, &(&r.g * lti::matrix::scale(omega))).unwrap();
-    lti::lapack::eigenvalues(a.as_ref()).unwrap()
+    lti::eig::eigenvalues(a.as_ref()).unwrap()
 }
 
 /// Largest relative distance of each reduced eigenvalue to the nearest full-model one.
@@ -110,7 +110,8 @@ fn structure_and_physical_coordinates() {
 
 fn beam(elements: usize, bearings: &str) -> FeRotorConfig {
     toml::from_str(&format!(
-        "shear = \"euler_bernoulli\"\nelements = {elements}\n[[materials]]\nname = \"s\"\ne_pa = 2e11\nrho_kg_m3 = 7800\nnu = 0.3\n[[shaft]]\nlength_m = 2.0\nouter_diameter_m = 0.01\nmaterial = \"s\"\n{bearings}"
+        "shear = \"euler_bernoulli\"\nelements = {elements}\n[[materials]]\nname = \"s\"\ne_pa = 2e11\nrho_kg_m3 = \
+            7800\nnu = 0.3\n[[shaft]]\nlength_m = 2.0\nouter_diameter_m = 0.01\nmaterial = \"s\"\n{bearings}"
     ))
     .unwrap()
 }
@@ -140,7 +141,8 @@ fn euler_bernoulli_limits() {
         );
     }
     // Pinned-pinned via very stiff supports at the ends.
-    let pins = "[[bearings]]\nname = \"p1\"\nposition_m = 0.0\nkxx = 1e13\nkyy = 1e13\n[[bearings]]\nname = \"p2\"\nposition_m = 2.0\nkxx = 1e13\nkyy = 1e13\n";
+    let pins = "[[bearings]]\nname = \"p1\"\nposition_m = 0.0\nkxx = 1e13\nkyy = 1e13\n[[bearings]]\nname = \
+        \"p2\"\nposition_m = 2.0\nkxx = 1e13\nkyy = 1e13\n";
     let r = FeRotor::new(&beam(40, pins)).unwrap();
     let m = rotor::modal::supported_modes(&r, 0.0).unwrap();
     for (k, n) in [1.0, 2.0, 3.0].into_iter().enumerate() {

@@ -1,318 +1,47 @@
-//! H-infinity output-feedback synthesis: options, the gamma iteration, and the certified
-//! result. The Riccati method is [`crate::riccati`] on the normalised plant of
-//! [`crate::normalize`]; the LMI method is [`crate::lmi`].
-//!
-//! Gamma iteration (bisection in log gamma, as in ZDG 1996 Sec. 16.9, with a bracket that is
-//! sound at both ends): the lower end is the `D11` bound (condition i of ZDG Thm 17.1), or,
-//! when that is zero, found by decades below the upper end; the upper end is the closed-loop
-//! norm achieved by the H2 (LQG) controller, a gamma some controller provably reaches. Each
-//! step solves the two Riccati equations at the geometric midpoint. The controller is then
-//! built at `gamma_opt (1 + suboptimality)` (default 1 %), where `Z = (I - gamma^-2 Y X)^-1`
-//! is well conditioned, and certified on the original plant.
+//! H-infinity output-feedback synthesis: the dispatcher between the Riccati method
+//! ([`crate::riccati`], with its gamma iteration) and the LMI method ([`crate::lmi`]).
 
-use crate::certificate::{certify, Certificate, CERTIFICATE_TOL};
-use crate::error::{Result, SynthesisError};
-use crate::normalize::{normalize, Normalized};
+use crate::error::Result;
+pub use crate::options::{HinfOptions, HinfSynthesis, Method, CERTIFICATE_RETRIES};
 use crate::plant::GeneralizedPlant;
-use crate::riccati::{central_controller, d11_bound, h2_controller, test_gamma, GammaTest, RiccatiPair};
-use lti::connect::{feedback, FeedbackSign};
-use lti::norms::hinf_norm;
-use lti::StateSpace;
-use serde::{Deserialize, Serialize};
-
-/// Synthesis method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// Glover-Doyle two-Riccati formulas with gamma bisection.
-    Riccati,
-    /// Linear matrix inequalities (Gahinet & Apkarian 1994) solved by clarabel.
-    Lmi,
-}
-
-/// Options of [`hinfsyn`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HinfOptions {
-    /// Method.
-    pub method: Method,
-    /// Relative width of the final gamma bracket (default 1e-4).
-    pub gamma_tol: f64,
-    /// The controller is designed at `gamma_opt (1 + suboptimality)` (default 0.01); with the
-    /// Riccati method, a controller that misses its certificate is redesigned at twice the
-    /// suboptimality, up to [`CERTIFICATE_RETRIES`] times (the returned `gamma` is the one
-    /// certified).
-    pub suboptimality: f64,
-    /// Design at exactly this gamma instead of the optimum (error with the bracket when it
-    /// is not achievable).
-    pub target_gamma: Option<f64>,
-    /// Relative tolerance of the certificate (default [`CERTIFICATE_TOL`]).
-    pub certificate_tol: f64,
-}
-
-impl Default for HinfOptions {
-    fn default() -> Self {
-        HinfOptions {
-            method: Method::Riccati,
-            gamma_tol: 1e-4,
-            suboptimality: 0.01,
-            target_gamma: None,
-            certificate_tol: CERTIFICATE_TOL,
-        }
-    }
-}
-
-impl HinfOptions {
-    fn validate(&self) -> Result<()> {
-        if !(self.gamma_tol > 0.0 && self.gamma_tol <= 0.5) {
-            return Err(SynthesisError::invalid("gamma_tol", self.gamma_tol, "(0, 0.5]"));
-        }
-        if !(self.suboptimality >= 0.0 && self.suboptimality <= 10.0) {
-            return Err(SynthesisError::invalid("suboptimality", self.suboptimality, "[0, 10]"));
-        }
-        if let Some(g) = self.target_gamma {
-            if !(g > 0.0 && g.is_finite()) {
-                return Err(SynthesisError::invalid("target_gamma", g, "a positive finite number"));
-            }
-        }
-        if !(self.certificate_tol >= 0.0 && self.certificate_tol < 1.0) {
-            return Err(SynthesisError::invalid(
-                "certificate_tol",
-                self.certificate_tol,
-                "[0, 1)",
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// A certified H-infinity controller.
-#[derive(Debug, Clone)]
-pub struct HinfSynthesis {
-    /// The controller, `u = K y`.
-    pub controller: StateSpace,
-    /// Smallest gamma proven achievable (upper end of the final bracket).
-    pub gamma_opt: f64,
-    /// Largest gamma proven not achievable (lower end of the final bracket).
-    pub gamma_lower: f64,
-    /// The gamma the controller was designed for.
-    pub gamma: f64,
-    /// The independent check.
-    pub certificate: Certificate,
-    /// Existence tests (Riccati pairs or SDP solves) performed.
-    pub iterations: usize,
-    /// The method used.
-    pub method: Method,
-}
 
 /// Designs a certified H-infinity controller for `plant`.
 pub fn hinfsyn(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<HinfSynthesis> {
     opts.validate()?;
     match opts.method {
-        Method::Riccati => riccati_synthesis(plant, opts),
+        Method::Riccati => crate::riccati::riccati_synthesis(plant, opts),
         Method::Lmi => crate::lmi::lmi_synthesis(plant, opts),
     }
 }
 
-/// A bracket `[lower, upper]` of the optimal gamma with the feasible pair at `upper`.
-struct Bracket {
-    lower: f64,
-    upper: f64,
-    at_upper: Option<RiccatiPair>,
-    tests: usize,
+/// The controller file written by `amb synth hinf --out` and read by `amb certify`: the
+/// continuous controller with its design gammas and certificate.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerFile {
+    /// What produced it.
+    pub kind: String,
+    /// The controller `u = K y` (continuous time).
+    pub controller: lti::StateSpace,
+    /// Design gamma (the certificate's bound).
+    pub gamma: f64,
+    /// Smallest gamma proven achievable by the synthesis.
+    pub gamma_opt: f64,
+    /// The method.
+    pub method: Method,
+    /// The certificate computed when the file was written.
+    pub certificate: crate::certificate::Certificate,
 }
 
-fn bisect(nz: &Normalized, tol: f64) -> Result<Bracket> {
-    let b = &nz.blocks;
-    let d11 = d11_bound(b)?;
-    let mut tests = 0;
-    // Upper end: the closed-loop norm of the H2 controller (any stabilising controller
-    // bounds the optimum from above).
-    // If the H2 design fails numerically (it needs the same assumptions, already checked),
-    // start from max(10 D11 bound, 1) and double.
-    let h2_bound = h2_controller(b).and_then(|k2| {
-        let cl2 = lti::connect::lft_lower(&normalized_system(nz)?, &k2)?;
-        Ok(hinf_norm(&cl2)?.norm)
-    });
-    let mut upper = match h2_bound {
-        Ok(g) => g.max(d11) * (1.0 + 1e-6) + f64::MIN_POSITIVE,
-        Err(_) => (10.0 * d11).max(1.0),
-    };
-    let mut at_upper = None;
-    for _ in 0..60 {
-        tests += 1;
-        let (t, pair) = test_gamma(b, upper, d11)?;
-        if t == GammaTest::Feasible {
-            at_upper = pair;
-            break;
-        }
-        upper *= 2.0;
-    }
-    if at_upper.is_none() {
-        return Err(SynthesisError::InfeasibleGamma {
-            requested: upper,
-            lower: 0.0,
-            upper: f64::INFINITY,
-        });
-    }
-    let mut lower = d11;
-    if lower == 0.0 {
-        // Decades below the upper end until a test fails.
-        let mut g = upper / 10.0;
-        loop {
-            tests += 1;
-            let (t, pair) = test_gamma(b, g, d11)?;
-            if t != GammaTest::Feasible || g < 1e-12 * upper {
-                lower = if t == GammaTest::Feasible { 0.0 } else { g };
-                if t == GammaTest::Feasible {
-                    upper = g;
-                    at_upper = pair;
-                }
-                break;
-            }
-            upper = g;
-            at_upper = pair;
-            g /= 10.0;
-        }
-    }
-    // Safeguarded regula falsi (Illinois variant, Dowell & Jarratt 1971) on the coupling
-    // condition f(gamma) = rho(X Y) / gamma^2 - 1, which is smooth near the optimum when (iv)
-    // is the active condition (the usual case: p1, mixed sensitivity); geometric bisection
-    // whenever an end failed on (i)-(iii) and so has no value of f.
-    let mut f_hi = at_upper.as_ref().map(|p| p.coupling - 1.0);
-    let mut f_lo: Option<f64> = None;
-    let mut side = 0i8;
-    while upper > lower * (1.0 + tol) && lower > 0.0 {
-        let geo = (upper * lower).sqrt();
-        let mid = match (f_lo, f_hi) {
-            (Some(fl), Some(fh)) if fl > 0.0 && fh < 0.0 => {
-                let g = (lower * fh - upper * fl) / (fh - fl);
-                // Keep the step inside the bracket by a quarter of the tolerance.
-                let margin = 0.25 * tol * lower;
-                g.clamp(lower + margin, upper - margin)
-            }
-            _ => geo,
-        };
-        tests += 1;
-        let (t, pair) = test_gamma(b, mid, d11)?;
-        match (t, pair) {
-            (GammaTest::Feasible, Some(p)) => {
-                upper = mid;
-                f_hi = Some(p.coupling - 1.0);
-                at_upper = Some(p);
-                if side == 1 {
-                    f_lo = f_lo.map(|v| 0.5 * v);
-                }
-                side = 1;
-            }
-            (GammaTest::Coupling(r), _) => {
-                lower = mid;
-                f_lo = Some(r - 1.0);
-                if side == -1 {
-                    f_hi = f_hi.map(|v| 0.5 * v);
-                }
-                side = -1;
-            }
-            _ => {
-                lower = mid;
-                f_lo = None;
-                side = 0;
-            }
-        }
-    }
-    Ok(Bracket {
-        lower,
-        upper,
-        at_upper,
-        tests,
-    })
-}
-
-/// The normalised plant as one system (for the H2 controller's norm).
-fn normalized_system(nz: &Normalized) -> Result<StateSpace> {
-    let b = nz.blocks.clone();
-    Ok(GeneralizedPlant::from_blocks(b, lti::TimeDomain::Continuous)?
-        .system()
-        .clone())
-}
-
-/// Undoes the normalisation: the loop shift for `D22` (`K = K0 (I + D22 K0)^-1`, `K0` with
-/// `D22` in negative feedback) and the control / measurement scalings.
-fn denormalize(nz: &Normalized, k0: &StateSpace) -> Result<StateSpace> {
-    let k_shift = if nz.d22.norm_max() == 0.0 {
-        k0.clone()
-    } else {
-        // K = K0 (I + D22 K0)^-1: K0 in the forward path, D22 fed back negatively.
-        let d22 = StateSpace::gain(nz.d22.clone(), k0.domain())?;
-        feedback(k0, &d22, FeedbackSign::Negative)?
-    };
-    let (a, b, c, d) = k_shift.into_parts();
-    Ok(StateSpace::continuous(
-        a,
-        &b * &nz.y_map,
-        &nz.u_map * &c,
-        &nz.u_map * &d * &nz.y_map,
-    )?)
-}
-
-/// Retries at twice the suboptimality when the central controller misses its certificate
-/// (default 1 %: 2, 4, 8 %). Near the optimum the central controller's formulas invert
-/// `I - gamma^-2 Y X`, which is badly conditioned on stiff plants (measured: the rig's
-/// 60-state linearisation misses its gamma by 1e-3 at 1 %).
-pub const CERTIFICATE_RETRIES: usize = 3;
-
-fn riccati_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<HinfSynthesis> {
-    let nz = normalize(plant)?;
-    let d11 = d11_bound(&nz.blocks)?;
-    let finish = |design: &RiccatiPair, lower: f64, upper: f64, tests: usize| -> Result<HinfSynthesis> {
-        let k0 = central_controller(&nz.blocks, design)?;
-        let k = denormalize(&nz, &k0)?;
-        let certificate = certify(plant, &k, design.gamma, opts.certificate_tol)?;
-        Ok(HinfSynthesis {
-            controller: k,
-            gamma_opt: upper,
-            gamma_lower: lower,
-            gamma: design.gamma,
-            certificate,
-            iterations: tests,
-            method: Method::Riccati,
-        })
-    };
-    if let Some(g) = opts.target_gamma {
-        let (t, pair) = test_gamma(&nz.blocks, g, d11)?;
-        return match pair {
-            Some(p) if t == GammaTest::Feasible => finish(&p, 0.0, g, 1),
-            _ => {
-                let br = bisect(&nz, opts.gamma_tol)?;
-                Err(SynthesisError::InfeasibleGamma {
-                    requested: g,
-                    lower: br.lower,
-                    upper: br.upper,
-                })
-            }
-        };
-    }
-    let br = bisect(&nz, opts.gamma_tol)?;
-    let mut tests = br.tests;
-    let mut sub = opts.suboptimality;
-    let mut attempt = 0;
-    loop {
-        let pair = if sub == 0.0 {
-            br.at_upper.clone().expect("bracket holds the feasible pair")
-        } else {
-            tests += 1;
-            match test_gamma(&nz.blocks, br.upper * (1.0 + sub), d11)? {
-                (GammaTest::Feasible, Some(p)) => p,
-                // Feasibility is monotone in gamma; a failure above a feasible gamma is
-                // numerical. Fall back to the pair at the bracket's upper end.
-                _ => br.at_upper.clone().expect("bracket holds the feasible pair"),
-            }
-        };
-        match finish(&pair, br.lower, br.upper, tests) {
-            Err(SynthesisError::CertificateFailed { .. }) if sub > 0.0 && attempt < CERTIFICATE_RETRIES => {
-                attempt += 1;
-                sub *= 2.0;
-            }
-            other => return other,
+impl From<&HinfSynthesis> for ControllerFile {
+    fn from(r: &HinfSynthesis) -> Self {
+        ControllerFile {
+            kind: "amb H-infinity controller".into(),
+            controller: r.controller.clone(),
+            gamma: r.gamma,
+            gamma_opt: r.gamma_opt,
+            method: r.method,
+            certificate: r.certificate,
         }
     }
 }

@@ -4,9 +4,10 @@
 //! MATLAB LMI toolbox): generalized plants ([`plant`]), H-infinity output-feedback synthesis
 //! by the Glover-Doyle Riccati formulas for general `D11` ([`riccati`], with the normalisation
 //! of [`normalize`]) and by LMIs ([`lmi`], Gahinet & Apkarian 1994 / Scherer, Gahinet &
-//! Chilali 1997, solved by clarabel), independent certificates ([`certificate`]), the seed's Fig. 3.3 interconnection with its
-//! nominal weights ([`mixsyn`]), and controllers realised and checked for the sampled rig
-//! ([`realize`]).
+//! Chilali 1997, solved by clarabel), independent certificates ([`certificate`]), the seed's
+//! Fig. 3.3 interconnection with its nominal weights ([`mixsyn`]), and controllers realised
+//! and checked for the sampled rig ([`realize`]). [`hinf`] dispatches between the methods;
+//! their shared options and result are in [`options`].
 
 #![warn(missing_docs)]
 
@@ -16,6 +17,7 @@ pub mod hinf;
 pub mod lmi;
 pub mod mixsyn;
 mod normalize;
+pub mod options;
 pub mod plant;
 pub mod realize;
 pub mod riccati;
@@ -23,5 +25,5 @@ mod sdp;
 
 pub use certificate::{certify, Certificate};
 pub use error::{Assumption, Result, SynthesisError};
-pub use hinf::{hinfsyn, HinfOptions, HinfSynthesis, Method};
+pub use hinf::{hinfsyn, ControllerFile, HinfOptions, HinfSynthesis, Method};
 pub use plant::{GeneralizedPlant, PlantFile};

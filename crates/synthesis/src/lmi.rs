@@ -20,16 +20,17 @@
 //! the states are balanced (`lti::StateSpace::balance_states`). The optimal gamma is found
 //! first by the projected LMIs (minimise gamma), re-solved in coordinates that balance the
 //! previous round's `R` and `S` against each other (`optimal_gamma`; clarabel's own
-//! equilibration is off for these SDPs, as it would rescale `R` and `S` again); the controller is then computed at `gamma_opt (1 + suboptimality)`
-//! maximising the margin `t` in `[[Y, I], [I, X]] >= t I` under `X, Y <= kappa I`, which keeps
-//! `I - X Y` well conditioned. Every controller is certified on the original plant.
+//! equilibration is off for these SDPs, as it would rescale `R` and `S` again); the controller
+//! is then computed at `gamma_opt (1 + suboptimality)` maximising the margin `t` in
+//! `[[Y, I], [I, X]] >= t I` under `X, Y <= kappa I`, which keeps `I - X Y` well conditioned. Every controller is certified on the original plant.
 
 use crate::certificate::{certify, Certificate};
 use crate::error::{Result, SynthesisError};
-use crate::hinf::{HinfOptions, HinfSynthesis, Method};
+use crate::options::{HinfOptions, HinfSynthesis, Method};
 use crate::plant::{Blocks, GeneralizedPlant};
 use crate::sdp::{Lmi, Sdp, Var};
 use faer::Scale;
+use lti::conic::{ConicOutcome, Inexact};
 use lti::connect::{feedback, FeedbackSign};
 use lti::matrix::{eye, solve, stack_cols};
 use lti::{Mat, StateSpace, TimeDomain};
@@ -93,7 +94,7 @@ fn condition(plant: &GeneralizedPlant) -> Result<Conditioned> {
         .collect();
     let su = lti::matrix::diag(&u_scale);
     let sy = lti::matrix::diag(&y_scale);
-    let mags: Vec<f64> = lti::lapack::eigenvalues(b.a.as_ref())?
+    let mags: Vec<f64> = lti::eig::eigenvalues(b.a.as_ref())?
         .iter()
         .map(|z| z.norm())
         .filter(|&w| w > 0.0)
@@ -177,35 +178,35 @@ fn output_feedback_program(b: &Blocks, eps: f64) -> (Sdp, OfVars, Option<usize>)
     let mut l = Lmi::new(size);
     let k = -1.0; // the PSD matrix is -M
                   // (0,0): A Y + Y A^T + B2 C^ + C^^T B2^T
-    l.term(r0, r0, Some(b.a.as_ref()), v.y, None, k, true);
-    l.term(r0, r0, Some(b.b2.as_ref()), v.ch, None, k, true);
+    l.term((r0, r0), Some(b.a.as_ref()), v.y, None, k, true);
+    l.term((r0, r0), Some(b.b2.as_ref()), v.ch, None, k, true);
     // (1,0) = A^ + (A + B2 D^ C2)^T, written as A^ at (1,0) and A + B2 D^ C2 at (0,1).
-    l.term(r1, r0, None, v.ah, None, k, true);
+    l.term((r1, r0), None, v.ah, None, k, true);
     l.constant(r0, r1, b.a.as_ref(), k, true);
-    l.term(r0, r1, Some(b.b2.as_ref()), v.dh, Some(b.c2.as_ref()), k, true);
+    l.term((r0, r1), Some(b.b2.as_ref()), v.dh, Some(b.c2.as_ref()), k, true);
     // (1,1): X A + A^T X + B^ C2 + C2^T B^^T
-    l.term(r1, r1, None, v.x, Some(b.a.as_ref()), k, true);
-    l.term(r1, r1, None, v.bh, Some(b.c2.as_ref()), k, true);
+    l.term((r1, r1), None, v.x, Some(b.a.as_ref()), k, true);
+    l.term((r1, r1), None, v.bh, Some(b.c2.as_ref()), k, true);
     // (0,2) = B1 + B2 D^ D21; (1,2) = X B1 + B^ D21
     l.constant(r0, r2, b.b1.as_ref(), k, true);
-    l.term(r0, r2, Some(b.b2.as_ref()), v.dh, Some(b.d21.as_ref()), k, true);
-    l.term(r1, r2, None, v.x, Some(b.b1.as_ref()), k, true);
-    l.term(r1, r2, None, v.bh, Some(b.d21.as_ref()), k, true);
+    l.term((r0, r2), Some(b.b2.as_ref()), v.dh, Some(b.d21.as_ref()), k, true);
+    l.term((r1, r2), None, v.x, Some(b.b1.as_ref()), k, true);
+    l.term((r1, r2), None, v.bh, Some(b.d21.as_ref()), k, true);
     // (3,0) = C1 Y + D12 C^; (3,1) = C1 + D12 D^ C2; (3,2) = D11 + D12 D^ D21
-    l.term(r3, r0, Some(b.c1.as_ref()), v.y, None, k, true);
-    l.term(r3, r0, Some(b.d12.as_ref()), v.ch, None, k, true);
+    l.term((r3, r0), Some(b.c1.as_ref()), v.y, None, k, true);
+    l.term((r3, r0), Some(b.d12.as_ref()), v.ch, None, k, true);
     l.constant(r3, r1, b.c1.as_ref(), k, true);
-    l.term(r3, r1, Some(b.d12.as_ref()), v.dh, Some(b.c2.as_ref()), k, true);
+    l.term((r3, r1), Some(b.d12.as_ref()), v.dh, Some(b.c2.as_ref()), k, true);
     l.constant(r3, r2, b.d11.as_ref(), k, true);
-    l.term(r3, r2, Some(b.d12.as_ref()), v.dh, Some(b.d21.as_ref()), k, true);
+    l.term((r3, r2), Some(b.d12.as_ref()), v.dh, Some(b.d21.as_ref()), k, true);
     // -gamma I on (2,2) and (3,3): in -M it is +gamma I.
     l.scalar_identity(r2, m1 + p1, v.gamma, 1.0);
     l.constant(0, 0, eye(size).as_ref(), -eps, false);
     sdp.add(l);
     // [[Y, I], [I, X]] - t I >= 0 (t a variable in the conditioning phase, eps otherwise).
     let mut c = Lmi::new(2 * n);
-    c.term(0, 0, None, v.y, None, 1.0, false);
-    c.term(n, n, None, v.x, None, 1.0, false);
+    c.term((0, 0), None, v.y, None, 1.0, false);
+    c.term((n, n), None, v.x, None, 1.0, false);
     c.constant(n, 0, eye(n).as_ref(), 1.0, true);
     let t = if eps == 0.0 {
         c.constant(0, 0, eye(2 * n).as_ref(), -1e-9, false);
@@ -240,7 +241,14 @@ fn null_basis(m: &Mat<f64>) -> Result<Mat<f64>> {
 /// `N_R = diag(ker [B2^T, D12^T], I)`, the dual inequality on `ker [C2, D21]`, and
 /// `[[R, I], [I, S]] >= 0`. Eliminating the controller variables removes the free directions
 /// that stall an interior-point method near the optimum. Returns `(primal, dual)` objectives.
-fn projected_gamma(b: &Blocks) -> Result<(crate::sdp::SdpSolution, Mat<f64>, Mat<f64>)> {
+/// Objectives of one projected-LMI round and whether it converged.
+struct Round {
+    primal: f64,
+    dual: f64,
+    converged: bool,
+}
+
+fn projected_gamma(b: &Blocks) -> Result<(Round, Mat<f64>, Mat<f64>)> {
     let (n, m1, _, p1, _) = b.dims();
     let mut sdp = Sdp::new();
     // The coordinates are chosen by `optimal_gamma` (contragredient balancing of R and S);
@@ -282,9 +290,9 @@ fn projected_gamma(b: &Blocks) -> Result<(crate::sdp::SdpSolution, Mat<f64>, Mat
         let nz = basis.as_ref().subrows(n, nin).to_owned();
         let mut l = Lmi::new(k + nout);
         let nxt_a = nx.transpose() * &a;
-        l.term(0, 0, Some(nxt_a.as_ref()), var, Some(nx.as_ref()), -1.0, true);
+        l.term((0, 0), Some(nxt_a.as_ref()), var, Some(nx.as_ref()), -1.0, true);
         let nzt_bint = nz.transpose() * bin.transpose();
-        l.term(0, 0, Some(nzt_bint.as_ref()), var, Some(nx.as_ref()), -1.0, true);
+        l.term((0, 0), Some(nzt_bint.as_ref()), var, Some(nx.as_ref()), -1.0, true);
         l.scalar_matrix(0, 0, g, (nz.transpose() * &nz).as_ref(), 1.0, false);
         let off = nx.transpose() * &cout + nz.transpose() * d.transpose();
         l.constant(0, k, off.as_ref(), -1.0, true);
@@ -292,13 +300,39 @@ fn projected_gamma(b: &Blocks) -> Result<(crate::sdp::SdpSolution, Mat<f64>, Mat
         sdp.add(l);
     }
     let mut c = Lmi::new(2 * n);
-    c.term(0, 0, None, r, None, 1.0, false);
-    c.term(n, n, None, s, None, 1.0, false);
+    c.term((0, 0), None, r, None, 1.0, false);
+    c.term((n, n), None, s, None, 1.0, false);
     c.constant(n, 0, eye(n).as_ref(), 1.0, true);
     sdp.add(c);
-    let sol = sdp.solve_any("H-infinity LMI (projected), minimal gamma")?;
+    let what = "H-infinity LMI (projected), minimal gamma";
+    let (sol, converged) = match sdp.solve(what)? {
+        ConicOutcome::Solved(sol) => (sol, true),
+        // Reduced accuracy counts as a converged round: the gamma found is only a target for
+        // the controller SDP, whose result is certified independently on the plant.
+        ConicOutcome::Inexact {
+            solution,
+            reason: Inexact::ReducedAccuracy,
+        } => (solution, true),
+        // Iteration limit or numerical stall: the last iterate still gives coordinates for the
+        // next balancing round, but its gamma is not used.
+        ConicOutcome::Inexact { solution, .. } => (solution, false),
+        other @ ConicOutcome::Infeasible { .. } => {
+            return Err(SynthesisError::Solver {
+                what: what.into(),
+                status: other.status_text(),
+            })
+        }
+    };
     let (rv, sv) = (r.value(&sol.x), s.value(&sol.x));
-    Ok((sol, rv, sv))
+    Ok((
+        Round {
+            primal: sol.primal_objective,
+            dual: sol.dual_objective,
+            converged,
+        },
+        rv,
+        sv,
+    ))
 }
 
 /// Symmetric eigendecomposition `M = U diag(l) U^T`.
@@ -347,7 +381,7 @@ pub(crate) fn optimal_gamma(b: &Blocks) -> Result<(f64, f64, Blocks)> {
     let mut first: Option<(f64, f64)> = None;
     for _round in 0..5 {
         let (sol, r, s) = projected_gamma(&cur)?;
-        let (p, d) = (sol.primal_objective, sol.dual_objective);
+        let (p, d) = (sol.primal, sol.dual);
         first.get_or_insert((p, d));
         if sol.converged {
             match &best {
@@ -402,13 +436,25 @@ fn controller_at(b: &Blocks, gamma: f64) -> Result<Option<StateSpace>> {
     for var in [v.x, v.y] {
         let mut l = Lmi::new(n);
         l.constant(0, 0, eye(n).as_ref(), kappa, false);
-        l.term(0, 0, None, var, None, -1.0, false);
+        l.term((0, 0), None, var, None, -1.0, false);
         sdp.add(l);
     }
-    let sol = match sdp.solve("H-infinity LMI, controller") {
-        Ok(s) => s,
-        Err(SynthesisError::Solver { status, .. }) if status.contains("Infeasible") => return Ok(None),
-        Err(e) => return Err(e),
+    let what = "H-infinity LMI, controller";
+    let sol = match sdp.solve(what)? {
+        ConicOutcome::Solved(s) => s,
+        // A reduced-accuracy point still gives a controller; it is certified on the plant
+        // before anything is returned.
+        ConicOutcome::Inexact {
+            solution,
+            reason: Inexact::ReducedAccuracy,
+        } => solution,
+        ConicOutcome::Infeasible { .. } => return Ok(None),
+        other => {
+            return Err(SynthesisError::Solver {
+                what: what.into(),
+                status: other.status_text(),
+            })
+        }
     };
     let (x, y) = (v.x.value(&sol.x), v.y.value(&sol.x));
     let (ah, bh, ch, dh) = (
@@ -511,7 +557,7 @@ pub struct StateFeedback {
 /// State-feedback H-infinity by LMI: the measurement blocks of `plant` are ignored (the full
 /// state is measured). Designs at `gamma_opt (1 + suboptimality)`.
 pub fn state_feedback(plant: &GeneralizedPlant, suboptimality: f64, certificate_tol: f64) -> Result<StateFeedback> {
-    if !(suboptimality >= 0.0 && suboptimality <= 10.0) {
+    if !(0.0..=10.0).contains(&suboptimality) {
         return Err(SynthesisError::invalid("suboptimality", suboptimality, "[0, 10]"));
     }
     let c = condition(plant)?;
@@ -542,18 +588,18 @@ pub fn state_feedback(plant: &GeneralizedPlant, suboptimality: f64, certificate_
         let g = sdp.scalar();
         let size = n + m1 + p1;
         let mut l = Lmi::new(size);
-        l.term(0, 0, Some(bal.a.as_ref()), y, None, -1.0, true);
-        l.term(0, 0, Some(bal.b2.as_ref()), w, None, -1.0, true);
+        l.term((0, 0), Some(bal.a.as_ref()), y, None, -1.0, true);
+        l.term((0, 0), Some(bal.b2.as_ref()), w, None, -1.0, true);
         l.constant(0, n, bal.b1.as_ref(), -1.0, true);
-        l.term(n + m1, 0, Some(bal.c1.as_ref()), y, None, -1.0, true);
-        l.term(n + m1, 0, Some(bal.d12.as_ref()), w, None, -1.0, true);
+        l.term((n + m1, 0), Some(bal.c1.as_ref()), y, None, -1.0, true);
+        l.term((n + m1, 0), Some(bal.d12.as_ref()), w, None, -1.0, true);
         l.constant(n + m1, n, bal.d11.as_ref(), -1.0, true);
         l.scalar_identity(n, m1 + p1, g, 1.0);
         let eps = if gamma.is_some() { 1e-8 } else { 0.0 };
         l.constant(0, 0, eye(size).as_ref(), -eps, false);
         sdp.add(l);
         let mut py = Lmi::new(n);
-        py.term(0, 0, None, y, None, 1.0, false);
+        py.term((0, 0), None, y, None, 1.0, false);
         py.constant(0, 0, eye(n).as_ref(), -1e-9, false);
         sdp.add(py);
         match gamma {
@@ -563,7 +609,7 @@ pub fn state_feedback(plant: &GeneralizedPlant, suboptimality: f64, certificate_
                 // Among the feasible Y, the most positive one (bounded): max trace Y s.t. Y <= I.
                 let mut ub = Lmi::new(n);
                 ub.constant(0, 0, eye(n).as_ref(), 1e6, false);
-                ub.term(0, 0, None, y, None, -1.0, false);
+                ub.term((0, 0), None, y, None, -1.0, false);
                 sdp.add(ub);
                 if let Var::Sym { offset, n } = y {
                     for i in 0..n {
@@ -572,7 +618,21 @@ pub fn state_feedback(plant: &GeneralizedPlant, suboptimality: f64, certificate_
                 }
             }
         }
-        let sol = sdp.solve("state-feedback H-infinity LMI")?;
+        let what = "state-feedback H-infinity LMI";
+        let sol = match sdp.solve(what)? {
+            ConicOutcome::Solved(s) => s,
+            // Accepted at reduced accuracy: the gain is certified on the plant below.
+            ConicOutcome::Inexact {
+                solution,
+                reason: Inexact::ReducedAccuracy,
+            } => solution,
+            other => {
+                return Err(SynthesisError::Solver {
+                    what: what.into(),
+                    status: other.status_text(),
+                })
+            }
+        };
         let yv = y.value(&sol.x);
         let wv = w.value(&sol.x);
         // K = W Y^-1  <=>  Y K^T = W^T.

@@ -13,7 +13,7 @@
 
 use crate::error::{Assumption, Result, SynthesisError};
 use crate::plant::{Blocks, GeneralizedPlant};
-use lti::matrix::{block, norm_fro, CMatrix};
+use lti::matrix::{block, complex_singular_values, norm_fro, CMat};
 use lti::{Complex64, Mat};
 
 /// A plant in normal form and the maps back to the original controls and measurements.
@@ -158,24 +158,19 @@ fn check_stabilisable(a: &Mat<f64>, b: &Mat<f64>, which: Assumption) -> Result<(
         Assumption::Detectable => "not observable from the measurements",
         _ => "not reachable from the controls",
     };
-    for lam in lti::lapack::eigenvalues(a.as_ref())? {
+    for lam in lti::eig::eigenvalues(a.as_ref())? {
         if lam.im < 0.0 {
             continue;
         }
-        let mut m = CMatrix::zeros(n, n + b.ncols());
-        for i in 0..n {
-            for j in 0..n {
-                m.set(
-                    i,
-                    j,
-                    Complex64::new(a[(i, j)], 0.0) - if i == j { lam } else { Complex64::new(0.0, 0.0) },
-                );
+        // PBH matrix [A - lambda I, B].
+        let m = CMat::from_fn(n, n + b.ncols(), |i, j| {
+            if j < n {
+                Complex64::new(a[(i, j)], 0.0) - if i == j { lam } else { Complex64::new(0.0, 0.0) }
+            } else {
+                Complex64::new(b[(i, j - n)], 0.0)
             }
-            for j in 0..b.ncols() {
-                m.set(i, n + j, Complex64::new(b[(i, j)], 0.0));
-            }
-        }
-        let s = m.singular_values()?;
+        });
+        let s = complex_singular_values(m.as_ref())?;
         let smin = s.get(n - 1).copied().unwrap_or(0.0);
         if smin <= 1e-10 * scale {
             return Err(SynthesisError::assumption(
@@ -220,10 +215,10 @@ fn check_axis_zeros(b: &Blocks) -> Result<()> {
         ])?;
         // Balanced first (dgebal scaling): the tolerance is a relative damping of 1e-10 plus
         // 1e3 eps ||H||, the rounding level of the eigenvalues of the balanced matrix.
-        let d = lti::lapack::balance_scaling(h.as_ref())?;
+        let d = lti::eig::balance_scaling(h.as_ref())?;
         let hb = Mat::from_fn(h.nrows(), h.ncols(), |i, j| h[(i, j)] * d[j] / d[i]);
         let hn = norm_fro(hb.as_ref());
-        if let Some(z) = lti::lapack::eigenvalues(hb.as_ref())?
+        if let Some(z) = lti::eig::eigenvalues(hb.as_ref())?
             .into_iter()
             .find(|z| z.re.abs() <= 1e-10 * z.norm() + 1e3 * f64::EPSILON * hn)
         {

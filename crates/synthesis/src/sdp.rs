@@ -1,16 +1,12 @@
 //! A small builder for semidefinite programs with matrix variables, assembled for clarabel
 //! (Goulart & Chen, "Clarabel: an interior-point solver for conic programs with quadratic
 //! objectives", 2024). Constraints are `S(x) = F0 + sum_v x_v F_v >= 0` for symmetric `S`,
-//! written blockwise as affine expressions `L V R` of matrix variables; clarabel's
-//! `PSDTriangleConeT` wants `s = b - A x` as the scaled `svec` of `S` (upper triangle,
-//! column-major, off-diagonal entries times `sqrt 2`).
+//! written blockwise as affine expressions `L V R` of matrix variables, and handed to
+//! `lti::conic` as PSD-triangle blocks (the scaled `svec` of `S`).
 
-use crate::error::{Result, SynthesisError};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, PSDTriangleConeT, SolverStatus, SupportedConeT,
-};
+use crate::error::Result;
 use faer::MatRef;
+use lti::conic::{psd_row, Cone, ConicOutcome, ConicProgram, ConicSettings, PSD_OFF_DIAGONAL_SCALE};
 use lti::Mat;
 
 /// A matrix variable: its offset in the variable vector and its shape.
@@ -104,8 +100,7 @@ impl Lmi {
     /// `(c0, r0)`. `None` for `L` or `R` means the identity.
     pub fn term(
         &mut self,
-        r0: usize,
-        c0: usize,
+        (r0, c0): (usize, usize),
         l: Option<MatRef<'_, f64>>,
         v: Var,
         r: Option<MatRef<'_, f64>>,
@@ -121,7 +116,8 @@ impl Lmi {
             match l {
                 None => vec![(a, 1.0)],
                 Some(l) => (0..l.nrows())
-                    .filter_map(|i| (l[(i, a)] != 0.0).then(|| (i, l[(i, a)])))
+                    .filter(|&i| l[(i, a)] != 0.0)
+                    .map(|i| (i, l[(i, a)]))
                     .collect(),
             }
         };
@@ -129,7 +125,8 @@ impl Lmi {
             match r {
                 None => vec![(b, 1.0)],
                 Some(r) => (0..r.ncols())
-                    .filter_map(|j| (r[(b, j)] != 0.0).then(|| (j, r[(b, j)])))
+                    .filter(|&j| r[(b, j)] != 0.0)
+                    .map(|j| (j, r[(b, j)]))
                     .collect(),
             }
         };
@@ -182,17 +179,6 @@ pub(crate) struct Sdp {
     pub equilibrate: bool,
 }
 
-/// A solved SDP.
-pub(crate) struct SdpSolution {
-    pub x: Vec<f64>,
-    pub primal_objective: f64,
-    pub dual_objective: f64,
-    /// Solved or AlmostSolved.
-    pub converged: bool,
-    /// Clarabel's status.
-    pub status: String,
-}
-
 impl Sdp {
     /// An empty program.
     pub fn new() -> Self {
@@ -242,108 +228,48 @@ impl Sdp {
         self.linear.push((g, h));
     }
 
-    /// Assembles and solves with clarabel; errors unless the status is (almost) solved.
-    pub fn solve(&self, what: &str) -> Result<SdpSolution> {
-        let s = self.solve_any(what)?;
-        if s.converged {
-            Ok(s)
-        } else {
-            Err(SynthesisError::Solver {
-                what: what.into(),
-                status: s.status,
-            })
-        }
-    }
-
-    /// Assembles and solves; returns the last iterate whatever the status, except for
-    /// (primal or dual) infeasibility, which is an error.
-    pub fn solve_any(&self, what: &str) -> Result<SdpSolution> {
-        let sqrt2 = std::f64::consts::SQRT_2;
-        // Rows: linear inequalities first (nonnegative cone: s = h - g^T x), then each LMI.
-        let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); self.nvars];
-        let mut b = Vec::new();
-        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
-        for (g, h) in &self.linear {
-            let row = b.len();
-            for &(i, v) in g {
-                cols[i].push((row, v));
-            }
-            b.push(*h);
+    /// Assembles the program for clarabel (`lti::conic`) and solves it. The outcome says
+    /// whether the solve reached full accuracy, stopped inexact, or proved infeasibility;
+    /// every caller decides what it accepts.
+    pub fn solve(&self, what: &str) -> Result<ConicOutcome> {
+        let mut p = ConicProgram::new(self.nvars);
+        for (v, c) in self.c.iter().enumerate() {
+            p.set_objective(v, *c)?;
         }
         if !self.linear.is_empty() {
-            cones.push(NonnegativeConeT(self.linear.len()));
+            let entries: Vec<(usize, usize, f64)> = self
+                .linear
+                .iter()
+                .enumerate()
+                .flat_map(|(row, (g, _))| g.iter().map(move |&(v, a)| (row, v, a)))
+                .collect();
+            let rhs: Vec<f64> = self.linear.iter().map(|(_, h)| *h).collect();
+            p.add_block(Cone::Nonnegative(self.linear.len()), &entries, &rhs)?;
         }
         for lmi in &self.lmis {
-            let base = b.len();
             let nn = lmi.size;
-            let svec = |i: usize, j: usize| j * (j + 1) / 2 + i;
+            let scale = |i: usize, j: usize| if i == j { 1.0 } else { PSD_OFF_DIAGONAL_SCALE };
+            let mut rhs = vec![0.0; nn * (nn + 1) / 2];
             for j in 0..nn {
                 for i in 0..=j {
-                    let s = if i == j { 1.0 } else { sqrt2 };
-                    b.push(s * lmi.constant[(i, j)]);
+                    rhs[psd_row(i, j)] = scale(i, j) * lmi.constant[(i, j)];
                 }
             }
             // s = svec(F0 + sum x F) = b - A x  =>  A = -svec(F_v).
-            for &(v, i, j, c) in &lmi.terms {
-                if i <= j {
-                    let s = if i == j { 1.0 } else { sqrt2 };
-                    cols[v].push((base + svec(i, j), -s * c));
-                }
-            }
-            cones.push(PSDTriangleConeT(nn));
+            let entries: Vec<(usize, usize, f64)> = lmi
+                .terms
+                .iter()
+                .filter(|t| t.1 <= t.2)
+                .map(|&(v, i, j, c)| (psd_row(i, j), v, -scale(i, j) * c))
+                .collect();
+            p.add_block(Cone::PsdTriangle(nn), &entries, &rhs)?;
         }
-        let m = b.len();
-        let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-        for col in cols.iter_mut() {
-            col.sort_by_key(|e| e.0);
-            let mut last: Option<usize> = None;
-            for &(r, v) in col.iter() {
-                if last == Some(r) {
-                    *nzval.last_mut().expect("entry") += v;
-                } else {
-                    rowval.push(r);
-                    nzval.push(v);
-                    last = Some(r);
-                }
-            }
-            colptr.push(rowval.len());
-        }
-        let a = CscMatrix::new(m, self.nvars, colptr, rowval, nzval);
-        let p = CscMatrix::<f64>::zeros((self.nvars, self.nvars));
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(300)
-            .tol_gap_abs(1e-10)
-            .tol_gap_rel(1e-10)
-            .tol_feas(1e-10)
-            .equilibrate_enable(self.equilibrate)
-            .build()
-            .map_err(|e| SynthesisError::Solver {
-                what: what.into(),
-                status: format!("settings: {e:?}"),
-            })?;
-        let mut solver =
-            DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings).map_err(|e| SynthesisError::Solver {
-                what: what.into(),
-                status: format!("set-up: {e:?}"),
-            })?;
-        solver.solve();
-        let st = solver.solution.status;
-        match st {
-            SolverStatus::PrimalInfeasible
-            | SolverStatus::DualInfeasible
-            | SolverStatus::AlmostPrimalInfeasible
-            | SolverStatus::AlmostDualInfeasible => Err(SynthesisError::Solver {
-                what: what.into(),
-                status: format!("{st:?}"),
-            }),
-            _ => Ok(SdpSolution {
-                x: solver.solution.x.clone(),
-                primal_objective: solver.solution.obj_val,
-                dual_objective: solver.solution.obj_val_dual,
-                converged: matches!(st, SolverStatus::Solved | SolverStatus::AlmostSolved),
-                status: format!("{st:?}"),
-            }),
-        }
+        let settings = ConicSettings {
+            max_iter: 300,
+            tol_gap: 1e-10,
+            tol_feas: 1e-10,
+            equilibrate: self.equilibrate,
+        };
+        Ok(p.solve(what, &settings)?)
     }
 }

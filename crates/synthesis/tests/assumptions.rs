@@ -155,8 +155,10 @@ proptest! {
         match r {
             Ok(r) => {
                 prop_assert!(r.certificate.norm <= r.gamma * (1.0 + 1e-6), "seed {seed} n {n}: {:?}", r.certificate);
-                prop_assert!(r.gamma_opt <= r.gamma_lower.max(f64::MIN_POSITIVE) * (1.0 + 1e-4) + 1e-300, "seed {seed}: bracket [{}, {}]", r.gamma_lower, r.gamma_opt);
-                prop_assert!(r.certificate.norm >= r.gamma_lower * (1.0 - 1e-9), "seed {seed}: norm {} below the proven lower bound {}", r.certificate.norm, r.gamma_lower);
+                let bracket_top = r.gamma_lower.max(f64::MIN_POSITIVE) * (1.0 + 1e-4) + 1e-300;
+                prop_assert!(r.gamma_opt <= bracket_top, "seed {seed}: bracket [{}, {}]", r.gamma_lower, r.gamma_opt);
+                prop_assert!(r.certificate.norm >= r.gamma_lower * (1.0 - 1e-9), "seed {seed}: norm {} below the \
+                    proven lower bound {}", r.certificate.norm, r.gamma_lower);
             }
             // A random plant can (rarely) hit an assumption; that must be a named error.
             Err(SynthesisError::AssumptionViolated { .. }) => {}

@@ -136,12 +136,14 @@ fn realize_and_check_a_scalar_loop() {
     assert!(c.spectral_radius > 1.0 && c.zone == SensitivityZone::D);
 }
 
-/// A stiff plant (the virtual rig's 60-state linearisation at 6 krpm: FE modes to 27 kHz,
-/// amplifiers, sensor filters, with the 150 us sampling lag as a Pade section): at the
-/// default 1 % suboptimality the central controller misses its gamma by about 1e-3; the
-/// Riccati method redesigns at 2 % and certifies (hinf::CERTIFICATE_RETRIES).
+/// A stiff plant (the rig's 60-state linearisation, modes to 27 kHz, measured in metres):
+/// near the optimum the central controller's `I - gamma^-2 Y X` is badly conditioned, and on
+/// some machines the 1 % design misses its certificate and is redesigned at 2 %
+/// (`hinf::CERTIFICATE_RETRIES`; the retry policy itself is unit-tested deterministically in
+/// `riccati::gamma`). Which path runs depends on rounding, so only the outcome is asserted:
+/// a certified controller within the retry limit's suboptimality (1 % doubled three times).
 #[test]
-fn stiff_rig_plant_certifies_after_a_retry() {
+fn stiff_rig_plant_certifies() {
     let fe = rotor::fe::FeRotorConfig::from_rig_toml(include_str!("../../../rigs/mbrotor.toml")).unwrap();
     let vr = rig::VirtualRigConfig {
         fe_elements: 48,
@@ -167,8 +169,8 @@ fn stiff_rig_plant_certifies_after_a_retry() {
         r.certificate.norm
     );
     assert!(
-        r.gamma > r.gamma_opt * 1.015,
-        "the retry path ran: design gamma {} vs gamma_opt {}",
+        r.gamma <= r.gamma_opt * (1.0 + 0.08) * (1.0 + 1e-9),
+        "design gamma {} within 8 % of gamma_opt {} (the last retry)",
         r.gamma,
         r.gamma_opt
     );

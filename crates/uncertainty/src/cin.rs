@@ -49,6 +49,83 @@ pub struct CinSpec {
     pub seed: u64,
 }
 
+impl CinSpec {
+    /// A one-sided bound at `quantile` (above 0.5 an upper bound, below a lower bound) with
+    /// `neurons` basis functions. The network is trained at `train_quantile` (default
+    /// `quantile`); a different training quantile needs calibration data (`calibrate > 0`)
+    /// and is then calibrated to `quantile` with normalised scores. Errors name the option.
+    pub fn one_sided(
+        quantile: f64,
+        train_quantile: Option<f64>,
+        neurons: usize,
+        training: Training,
+        calibrate: f64,
+        seed: u64,
+    ) -> Result<Self> {
+        let invalid = |field: &str, value: f64, allowed: &str| UncertaintyError::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        };
+        if !(quantile > 0.0 && quantile < 1.0) || quantile == 0.5 {
+            return Err(invalid(
+                "quantile",
+                quantile,
+                "0 < q < 1, q != 0.5 (above 0.5 an upper bound, below a lower)",
+            ));
+        }
+        if !(0.0..1.0).contains(&calibrate) {
+            return Err(invalid("calibrate", calibrate, "0 <= fraction < 1"));
+        }
+        let upper = quantile > 0.5;
+        let tq = train_quantile.unwrap_or(quantile);
+        if !(tq > 0.0 && tq < 1.0) || (tq > 0.5) != upper || tq == 0.5 {
+            return Err(invalid(
+                "train_quantile",
+                tq,
+                if upper {
+                    "0.5 < q < 1 (the same side of 0.5 as --quantile)"
+                } else {
+                    "0 < q < 0.5 (the same side of 0.5 as --quantile)"
+                },
+            ));
+        }
+        if tq != quantile && calibrate == 0.0 {
+            return Err(invalid(
+                "train_quantile",
+                tq,
+                "the target quantile itself unless calibration data are held out (--calibrate > 0)",
+            ));
+        }
+        Ok(CinSpec {
+            lower_q: (!upper).then_some(tq),
+            upper_q: upper.then_some(tq),
+            placement: Placement {
+                neurons,
+                overlap: 1.0,
+                seed,
+            },
+            training,
+            calibrate,
+            normalised: calibrate > 0.0 && tq != quantile,
+            target: Some(if upper { quantile } else { 1.0 - quantile }),
+            seed,
+        })
+    }
+}
+
+/// A CIN saved with the data columns it reads (`amb cin train --out`, `amb cin predict`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CinModelFile {
+    /// Input columns.
+    pub x: Vec<String>,
+    /// Target column.
+    pub y: String,
+    /// The CIN.
+    pub cin: Cin,
+}
+
 /// The conformal correction applied to the raw networks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Calibration {

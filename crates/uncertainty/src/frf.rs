@@ -8,7 +8,7 @@
 //! segment, channel and frequency.
 
 use crate::error::{Result, UncertaintyError};
-use lti::matrix::CMatrix;
+use lti::matrix::{complex_right_divide, CMat};
 use lti::Complex64;
 
 /// Signals of one experiment, sample-major (`u[k * nu + i]`).
@@ -28,9 +28,9 @@ pub struct Record<'a> {
     pub ny: usize,
 }
 
-/// Windowed DFT of channel `c` of `x` (stride `ch`) over samples `from..from + len` at `f`.
-fn dft(x: &[f64], ch: usize, c: usize, from: usize, len: usize, f: f64, dt: f64, window: &[f64]) -> Complex64 {
-    let w = -2.0 * std::f64::consts::PI * f * dt;
+/// Windowed DFT of channel `c` of `x` (stride `ch`: `(ch, c)`) over samples
+/// `from..from + len` at the normalised angular frequency `w = -2 pi f dt`.
+fn dft(x: &[f64], (ch, c): (usize, usize), from: usize, len: usize, w: f64, window: &[f64]) -> Complex64 {
     let step = Complex64::from_polar(1.0, w);
     let mut rot = Complex64::new(1.0, 0.0);
     let mut acc = Complex64::new(0.0, 0.0);
@@ -46,7 +46,7 @@ fn dft(x: &[f64], ch: usize, c: usize, from: usize, len: usize, f: f64, dt: f64,
 
 /// `G(jw)` (ny x nu) at each frequency (Hz) from a closed-loop record, Welch segments of
 /// `segment` samples.
-pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Result<Vec<CMatrix>> {
+pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Result<Vec<CMat>> {
     let (nu, ny) = (rec.nu, rec.ny);
     let n = rec.y.len() / ny.max(1);
     if rec.u.len() != n * nu || rec.r.len() != n * nu {
@@ -83,70 +83,28 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
         .collect();
     let mut out = Vec::with_capacity(freqs_hz.len());
     for &f in freqs_hz {
+        let w = -2.0 * std::f64::consts::PI * f * rec.dt;
         // S_xr = sum over segments of X R^H.
-        let mut syr = vec![Complex64::new(0.0, 0.0); ny * nu];
-        let mut sur = vec![Complex64::new(0.0, 0.0); nu * nu];
+        let mut syr = CMat::zeros(ny, nu);
+        let mut sur = CMat::zeros(nu, nu);
         for &s in &starts {
-            let rs: Vec<Complex64> = (0..nu)
-                .map(|c| dft(rec.r, nu, c, s, segment, f, rec.dt, &window))
-                .collect();
-            let ys: Vec<Complex64> = (0..ny)
-                .map(|c| dft(rec.y, ny, c, s, segment, f, rec.dt, &window))
-                .collect();
-            let us: Vec<Complex64> = (0..nu)
-                .map(|c| dft(rec.u, nu, c, s, segment, f, rec.dt, &window))
-                .collect();
+            let rs: Vec<Complex64> = (0..nu).map(|c| dft(rec.r, (nu, c), s, segment, w, &window)).collect();
+            let ys: Vec<Complex64> = (0..ny).map(|c| dft(rec.y, (ny, c), s, segment, w, &window)).collect();
+            let us: Vec<Complex64> = (0..nu).map(|c| dft(rec.u, (nu, c), s, segment, w, &window)).collect();
             for i in 0..ny {
                 for j in 0..nu {
-                    syr[i * nu + j] += ys[i] * rs[j].conj();
+                    syr[(i, j)] += ys[i] * rs[j].conj();
                 }
             }
             for i in 0..nu {
                 for j in 0..nu {
-                    sur[i * nu + j] += us[i] * rs[j].conj();
+                    sur[(i, j)] += us[i] * rs[j].conj();
                 }
             }
         }
-        // G = S_yr S_ur^-1: solve S_ur^T G^T = S_yr^T as a real 2nu system per output.
-        let g = complex_right_divide(&syr, &sur, ny, nu)?;
-        let mut m = CMatrix::zeros(ny, nu);
-        for i in 0..ny {
-            for j in 0..nu {
-                m.set(i, j, g[i * nu + j]);
-            }
-        }
+        // G = S_yr S_ur^-1.
+        let m = complex_right_divide("excitation cross-spectrum S_ur", syr.as_ref(), sur.as_ref())?;
         out.push(m);
     }
     Ok(out)
-}
-
-/// `X = A B^-1` for row-major complex `A` (p x n) and `B` (n x n), via the real form.
-pub fn complex_right_divide(a: &[Complex64], b: &[Complex64], p: usize, n: usize) -> Result<Vec<Complex64>> {
-    // X B = A  <=>  B^T X^T = A^T. Real form of M z = w: [[Re M, -Im M], [Im M, Re M]].
-    let bt = |i: usize, j: usize| b[j * n + i];
-    let big = lti::Mat::from_fn(2 * n, 2 * n, |i, j| {
-        let (bi, bj) = (i % n, j % n);
-        let v = bt(bi, bj);
-        match (i < n, j < n) {
-            (true, true) | (false, false) => v.re,
-            (true, false) => -v.im,
-            (false, true) => v.im,
-        }
-    });
-    let rhs = lti::Mat::from_fn(2 * n, p, |i, k| {
-        let v = a[k * n + (i % n)];
-        if i < n {
-            v.re
-        } else {
-            v.im
-        }
-    });
-    let sol = lti::matrix::solve("excitation cross-spectrum S_ur", big.as_ref(), rhs.as_ref())?;
-    let mut x = vec![Complex64::new(0.0, 0.0); p * n];
-    for k in 0..p {
-        for j in 0..n {
-            x[k * n + j] = Complex64::new(sol[(j, k)], sol[(n + j, k)]);
-        }
-    }
-    Ok(x)
 }

@@ -18,8 +18,7 @@
 
 use crate::error::{Result, UncertaintyError};
 use crate::rbf::RbfNetwork;
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT};
+use lti::conic::{Cone, ConicProgram, ConicSettings};
 use serde::{Deserialize, Serialize};
 
 /// A training cost.
@@ -193,53 +192,25 @@ pub fn train_batch(net: &mut RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost, 
             q[m..m + n].iter_mut().for_each(|v| *v = c1);
             q[m + n..].iter_mut().for_each(|v| *v = c2);
             // Rows 0..n: Phi w + u - v = y (zero cone); rows n..3n: -u <= 0, -v <= 0.
-            let (mut colptr, mut rowval, mut nzval) = (Vec::with_capacity(nv + 1), Vec::new(), Vec::new());
-            colptr.push(0);
-            for j in 0..m {
-                for (i, phi) in phis.iter().enumerate() {
-                    if phi[j] != 0.0 {
-                        rowval.push(i);
-                        nzval.push(phi[j]);
-                    }
-                }
-                colptr.push(rowval.len());
+            let mut lp = ConicProgram::new(nv);
+            for (k, qk) in q.iter().enumerate() {
+                lp.set_objective(k, *qk)?;
             }
-            for (off, sign) in [(0usize, 1.0), (n, -1.0)] {
-                for i in 0..n {
-                    rowval.extend([i, n + off + i]);
-                    nzval.extend([sign, -1.0]);
-                    colptr.push(rowval.len());
-                }
+            let mut eq = Vec::with_capacity(n * (m + 2));
+            for (i, phi) in phis.iter().enumerate() {
+                eq.extend(phi.iter().enumerate().map(|(j, p)| (i, j, *p)));
+                eq.push((i, m + i, 1.0));
+                eq.push((i, m + n + i, -1.0));
             }
-            let a = CscMatrix::new(3 * n, nv, colptr, rowval, nzval);
-            let mut b = y.to_vec();
-            b.extend(std::iter::repeat_n(0.0, 2 * n));
-            let p = CscMatrix::<f64>::zeros((nv, nv));
-            let cones = [ZeroConeT(n), NonnegativeConeT(2 * n)];
-            let settings = DefaultSettingsBuilder::default()
-                .verbose(false)
-                .max_iter(200)
-                .build()
-                .map_err(|e| UncertaintyError::Solver {
-                    what: "LP settings".into(),
-                    status: format!("{e:?}"),
-                })?;
-            let mut solver =
-                DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| UncertaintyError::Solver {
-                    what: "quantile LP set-up".into(),
-                    status: format!("{e:?}"),
-                })?;
-            solver.solve();
-            match solver.solution.status {
-                SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-                s => {
-                    return Err(UncertaintyError::Solver {
-                        what: "quantile LP".into(),
-                        status: format!("{s:?}"),
-                    })
-                }
-            }
-            net.weights = solver.solution.x[..m].to_vec();
+            lp.add_block(Cone::Zero(n), &eq, y)?;
+            let signs: Vec<(usize, usize, f64)> = (0..2 * n).map(|i| (i, m + i, -1.0)).collect();
+            lp.add_block(Cone::Nonnegative(2 * n), &signs, &vec![0.0; 2 * n])?;
+            // Reduced accuracy is accepted with small residuals: the quantile of the trained
+            // network is what the calibration step measures and corrects.
+            let sol = lp
+                .solve("quantile LP", &ConicSettings::default())?
+                .solved_within("quantile LP", 1e-6)?;
+            net.weights = sol.x[..m].to_vec();
         }
     }
     Ok(())

@@ -14,9 +14,8 @@
 //! since `deg N <= deg D`. Frequencies are scaled by their geometric mean first.
 
 use crate::error::{Result, UncertaintyError};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
-use lti::{Complex64, StateSpace, TimeDomain};
+use lti::conic::{Cone, ConicProgram, ConicSettings};
+use lti::{Complex64, StateSpace};
 
 /// A fitted weight.
 #[derive(Debug, Clone)]
@@ -65,7 +64,7 @@ fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
             0.0
         }
     });
-    Ok(lti::lapack::eigenvalues(comp.as_ref())?)
+    Ok(lti::eig::eigenvalues(comp.as_ref())?)
 }
 
 /// Fits an order-`order` overbound of `bound` (magnitudes > 0) at `freqs_hz`: the pole
@@ -195,44 +194,22 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
         rows.push(r); // c_k >= 0
         rhs.push(0.0);
     }
-    let m = rows.len();
-    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-    for k in 0..nv {
-        for (i, r) in rows.iter().enumerate() {
-            if r[k] != 0.0 {
-                rowval.push(i);
-                nzval.push(r[k]);
-            }
-        }
-        colptr.push(rowval.len());
+    let mut lp = ConicProgram::new(nv);
+    for (k, qk) in q.iter().enumerate() {
+        lp.set_objective(k, *qk)?;
     }
-    let a = CscMatrix::new(m, nv, colptr, rowval, nzval);
-    let p = CscMatrix::<f64>::zeros((nv, nv));
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .build()
-        .map_err(|e| UncertaintyError::Solver {
-            what: "weight LP settings".into(),
-            status: format!("{e:?}"),
-        })?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &[NonnegativeConeT(m)], settings).map_err(|e| {
-        UncertaintyError::Solver {
-            what: "weight LP set-up".into(),
-            status: format!("{e:?}"),
-        }
-    })?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        s => {
-            return Err(UncertaintyError::Solver {
-                what: "weight LP".into(),
-                status: format!("{s:?}"),
-            })
-        }
-    }
-    let c: Vec<f64> = solver.solution.x.iter().map(|v| v.max(0.0)).collect();
+    let entries: Vec<(usize, usize, f64)> = rows
+        .iter()
+        .enumerate()
+        .flat_map(|(i, r)| r.iter().enumerate().map(move |(k, v)| (i, k, *v)))
+        .collect();
+    lp.add_block(Cone::Nonnegative(rows.len()), &entries, &rhs)?;
+    // A reduced-accuracy LP solution is accepted with small residuals: the fit is checked on
+    // the grid afterwards (the excess columns) and scaled to overbound exactly.
+    let sol = lp
+        .solve("W_delta LP", &ConicSettings::default())?
+        .solved_within("W_delta LP", 1e-6)?;
+    let c: Vec<f64> = sol.x.iter().map(|v| v.max(0.0)).collect();
     // Keep the sections the LP uses (the others would cancel in N / D).
     let cmax = c.iter().fold(0.0f64, |mm, v| mm.max(*v));
     let used = |j: usize| {
@@ -267,7 +244,7 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     }
     // Spectral factor: each root x_r of N gives s = -sqrt(-x_r) (left half plane).
     let zr = roots(&num)?;
-    let mut zeros: Vec<Complex64> = zr
+    let zeros: Vec<Complex64> = zr
         .iter()
         .map(|x| {
             let s = (-x).sqrt();
@@ -284,7 +261,6 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
             status: "|W|^2 has a root on the imaginary axis (the bound touches zero)".into(),
         });
     }
-    zeros.sort_by(|a, b| a.im.total_cmp(&b.im));
     let lead = num.iter().rev().find(|v| **v != 0.0).copied().unwrap_or(0.0);
     if !(lead > 0.0) {
         return Err(UncertaintyError::Solver {
@@ -292,21 +268,7 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
             status: "non-positive leading coefficient".into(),
         });
     }
-    // W(s) = sqrt(lead) prod (s - z) / prod (s + p), in normalised frequency; then s -> s / w0.
-    let poly = |r: &[Complex64]| -> Vec<f64> {
-        let mut acc = vec![Complex64::new(1.0, 0.0)];
-        for z in r {
-            let mut next = vec![Complex64::new(0.0, 0.0); acc.len() + 1];
-            for (k, a) in acc.iter().enumerate() {
-                next[k] -= a * z;
-                next[k + 1] += a;
-            }
-            acc = next;
-        }
-        acc.iter().map(|v| v.re).collect() // ascending, real (conjugate pairs)
-    };
-    let nz = poly(&zeros);
-    let pz: Vec<Complex64> = roots(&d)?
+    let poles: Vec<Complex64> = roots(&d)?
         .iter()
         .map(|x| {
             let s = (-x).sqrt();
@@ -317,16 +279,29 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
             }
         })
         .collect();
-    let dz = poly(&pz);
-    // Substitute s_n = s / w0: coefficient k scales by w0^-k.
-    let scale = |v: &[f64]| -> Vec<f64> { v.iter().enumerate().map(|(k, c)| c / w0.powi(k as i32)).rev().collect() };
-    let (numd, dend) = (scale(&nz), scale(&dz));
-    let g = lead.sqrt() * b0;
-    let mut weight = lti::weights::tf(
-        &numd.iter().map(|v| v * g).collect::<Vec<_>>(),
-        &dend,
-        TimeDomain::Continuous,
-    )?;
+    if poles.iter().any(|p| p.re >= 0.0) {
+        return Err(UncertaintyError::Solver {
+            what: "weight spectral factor".into(),
+            status: "a denominator section has a root on the imaginary axis".into(),
+        });
+    }
+    // W(s) as a cascade of sections with exactly these left-half-plane roots (frequency
+    // scaled back by w0), so stability and minimum phase hold by construction. Its gain
+    // follows from |W|^2 = N / D on the grid (all ratios agree up to rounding; the geometric
+    // mean is taken).
+    let scaled = |r: &[Complex64]| r.iter().map(|z| z * w0).collect::<Vec<_>>();
+    let unit = lti::weights::zpk(&scaled(&zeros), &scaled(&poles), 1.0)?;
+    let eval = |p: &[f64], x: f64| p.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    let h_unit = lti::freq::freqresp(&unit, &w)?;
+    let log_gain = wn
+        .iter()
+        .zip(&h_unit)
+        .map(|(v, h)| 0.5 * (eval(&num, v * v) / eval(&d, v * v)).ln() - h[(0, 0)].norm().ln())
+        .sum::<f64>()
+        / wn.len() as f64;
+    let g = log_gain.exp() * b0;
+    let (a, b, cc, dd) = unit.into_parts();
+    let mut weight = StateSpace::continuous(a, b, cc * lti::matrix::scale(g), dd * lti::matrix::scale(g))?;
     // Guarantee the overbound exactly (the LP meets it to its tolerance).
     let bound = bound_orig;
     let mag: Vec<f64> = lti::freq::freqresp(&weight, &w)?
@@ -338,14 +313,11 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
         let (a, b, cc, dd) = weight.into_parts();
         weight = StateSpace::continuous(a, b, cc * lti::matrix::scale(deficit), dd * lti::matrix::scale(deficit))?;
     }
-    // Rounding in the factorisation could in principle move a root across the axis: check
-    // the result, and let the caller's scan skip this pole placement if it happened.
-    let ok = lti::analysis::poles(&weight)?.iter().all(|p| p.re < 0.0)
-        && lti::analysis::transmission_zeros(&weight)?.iter().all(|z| z.re < 0.0);
-    if !ok {
+    // The sections' poles: a check that the realisation kept them in the left half plane.
+    if lti::analysis::poles(&weight)?.iter().any(|p| p.re >= 0.0) {
         return Err(UncertaintyError::Solver {
             what: "weight spectral factor".into(),
-            status: "a pole or zero ended on the wrong side of the axis".into(),
+            status: "a pole ended on the wrong side of the axis".into(),
         });
     }
     let excess: Vec<f64> = mag

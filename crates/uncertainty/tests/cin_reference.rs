@@ -59,8 +59,8 @@ fn bilinear_cost_recovers_the_true_quantiles() {
         train_batch(&mut net, &x, &y, Cost::quantile(q).unwrap(), 0.0).unwrap();
         let (m, c) = (mae(&net, &xf, z), coverage(&net, &xf, &yf));
         let (mae_tol, cov_ok) = match q {
-            x if x == 0.5 => (0.08, (c - q).abs() < 0.02),
-            x if x == 0.95 => (0.15, (c - q).abs() < 0.02),
+            0.5 => (0.08, (c - q).abs() < 0.02),
+            0.95 => (0.15, (c - q).abs() < 0.02),
             _ => (0.46, c > 0.99),
         };
         assert!(

@@ -25,7 +25,7 @@ fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
         let w = &fit.weight;
         // `order` real poles, plus a resonant pair for each peak section the LP uses.
         assert!(
-            w.order() >= order && (w.order() - order) % 2 == 0,
+            w.order() >= order && (w.order() - order).is_multiple_of(2),
             "order {order}: W has {} states",
             w.order()
         );
@@ -106,8 +106,8 @@ fn cross_spectral_estimate_recovers_the_plant_in_closed_loop() {
     )
     .unwrap();
     for (f, e) in freqs.iter().zip(&est) {
-        let want = lti::freq::freqresp(&gd, &[2.0 * std::f64::consts::PI * f]).unwrap()[0].get(0, 0);
-        let rel = (e.get(0, 0) - want).norm() / want.norm();
+        let want = lti::freq::freqresp(&gd, &[2.0 * std::f64::consts::PI * f]).unwrap()[0][(0, 0)];
+        let rel = (e[(0, 0)] - want).norm() / want.norm();
         let se = (0.01f64.powi(2) / (want.norm().powi(2) / 12.0)).sqrt() / 55f64.sqrt();
         assert!(
             rel < 4.0 * se + 0.01,

@@ -1,0 +1,34 @@
+//! The subcommands, one file per group.
+
+pub mod cin;
+pub mod ident;
+pub mod lti;
+pub mod model;
+pub mod reproduce;
+pub mod rig;
+pub mod synth;
+pub mod uncertainty;
+
+use clap::ValueEnum;
+use study::DesignModel;
+
+/// `--model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// The seed's analytic rigid-rotor model.
+    Analytic,
+    /// The reduced FE model (the seed's eighth-order form).
+    Fe,
+    /// The eighth-order model identified from the rig.
+    Sysid,
+}
+
+impl From<ModelArg> for DesignModel {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Analytic => DesignModel::Analytic,
+            ModelArg::Fe => DesignModel::Fe,
+            ModelArg::Sysid => DesignModel::SysId,
+        }
+    }
+}

@@ -1,0 +1,34 @@
+//! `amb reproduce`: every stage of the study into an HTML report.
+
+use crate::output::{print_json, say, Bar, ConfigOpt, JsonOpt};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+/// `amb reproduce`.
+#[derive(Args)]
+pub struct ReproduceArgs {
+    /// Report folder: created, or replaced when it holds an earlier amb report (anything
+    /// else is refused). Written under a temporary name and renamed into place when the run
+    /// completes.
+    #[arg(long, default_value = "amb-report")]
+    out: PathBuf,
+    #[command(flatten)]
+    config: ConfigOpt,
+    /// Print the manifest (stages, files written, headline figures) as JSON.
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// Runs `amb reproduce`.
+pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
+    let study = a.config.study()?;
+    let bar = Bar::new();
+    let result = report::reproduce(&study, &a.out, &a.config.label(), &bar);
+    bar.done();
+    let (manifest, path) = result?;
+    if a.json.json {
+        return print_json(&manifest);
+    }
+    say(&format!("report written to {}/index.html", path.display()))
+}

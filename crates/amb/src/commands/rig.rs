@@ -1,0 +1,212 @@
+//! `amb rig run` and `amb rig sweep`: closed-loop experiments on the virtual rig, with CSV
+//! logs, JSON summaries and orbit plots.
+
+use crate::output::{print_json, say, write_file, Bar, ConfigOpt, JsonOpt};
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use report::tables::{sweep_table, SWEEP_HEADER};
+use std::path::{Path, PathBuf};
+use study::experiments::{orbit_plot_samples, read_speed_table, run_once, run_sweep, sweep_rows, RunRequest};
+use study::ControllerSpec;
+
+/// `amb rig ...`.
+#[derive(Subcommand)]
+pub enum RigCommand {
+    /// One closed-loop run (constant speed or a ramp): SSE per cycle, peak displacement and
+    /// ISO 14839-2 zone, RMS current, touchdowns; optional CSV log and orbit plot. With
+    /// --excitation-a this is the seed's identification experiment (Sec. 2.3).
+    Run(RunArgs),
+    /// Speed sweep (seed Sec. 3.3): SSE per cycle per bearing at each speed (Table 3.1),
+    /// peak displacement, ISO zone, RMS current, touchdowns; speeds run in parallel and the
+    /// result does not depend on the thread count.
+    Sweep(SweepArgs),
+}
+
+/// `amb rig run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// `pid` (the seed's decentralised PID) or a discrete state-space controller JSON file.
+    #[arg(long, default_value = "pid")]
+    controller: String,
+    /// Rotor speed (rpm); the start speed of a ramp.
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "speed_table")]
+    speed_rpm: Option<f64>,
+    /// Ramp linearly from --speed-rpm to this speed over the run (rpm).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_table")]
+    ramp_to_rpm: Option<f64>,
+    /// Speed profile as CSV lines `t_s,rpm` (piecewise linear; `#` comments and a header
+    /// line allowed); replaces --speed-rpm.
+    #[arg(long)]
+    speed_table: Option<PathBuf>,
+    /// Simulated time (s).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    duration: f64,
+    /// Test mass (g) on the balancing disk at its radius ([virtual_rig]; the seed's
+    /// robustness test uses 1 g).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    imbalance_g: f64,
+    /// Amplitude (A) of uniform random noise added to every control current (identification
+    /// excitation).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    excitation_a: f64,
+    /// Write the log as CSV (t, u1..u4, y1..y4 [, r1..r4]; header with units and config hash).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the orbit of the last cycles as SVG.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// `amb rig sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    /// `pid` or a discrete state-space controller JSON file.
+    #[arg(long, default_value = "pid")]
+    controller: String,
+    /// First speed (rpm).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    from_rpm: f64,
+    /// Last speed (rpm).
+    #[arg(long, default_value_t = 10000.0, allow_negative_numbers = true)]
+    to_rpm: f64,
+    /// Speed step (rpm).
+    #[arg(long, default_value_t = 500.0, allow_negative_numbers = true)]
+    step_rpm: f64,
+    /// Test mass (g) on the balancing disk.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    imbalance_g: f64,
+    /// Settling time at each speed before recording (s).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    settle_s: f64,
+    /// Rotor cycles recorded per speed.
+    #[arg(long, default_value_t = 20)]
+    cycles: usize,
+    /// Folder for plots (SSE vs speed, orbits, 3-D orbit vs speed).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// `--controller pid|FILE`.
+pub fn controller_spec(arg: &str) -> Result<ControllerSpec> {
+    if arg == "pid" {
+        return Ok(ControllerSpec::SeedPid);
+    }
+    Ok(ControllerSpec::from_file(Path::new(arg))?)
+}
+
+/// Runs `amb rig ...`.
+pub fn rig(cmd: &RigCommand) -> Result<()> {
+    match cmd {
+        RigCommand::Run(a) => run(a),
+        RigCommand::Sweep(a) => sweep(a),
+    }
+}
+
+fn run(a: &RunArgs) -> Result<()> {
+    let study = a.config.study()?;
+    let cfg = study.config();
+    let profile = match (&a.speed_table, a.speed_rpm) {
+        (Some(path), _) => read_speed_table(path)?,
+        (None, Some(rpm)) => RunRequest::speeds(cfg, rpm, a.ramp_to_rpm, a.duration)?,
+        (None, None) => anyhow::bail!("give --speed-rpm or --speed-table"),
+    };
+    let req = RunRequest {
+        profile,
+        duration_s: a.duration,
+        test_mass_g: a.imbalance_g,
+        excitation_a: a.excitation_a,
+    };
+    let controller = controller_spec(&a.controller).with_context(|| format!("--controller {}", a.controller))?;
+    let bar = Bar::spinner(&format!("simulating {} s on the virtual rig", a.duration));
+    let result = run_once(cfg, study.plant()?, &controller, &req);
+    bar.done();
+    let (log, _spec, summary) = result?;
+    if let Some(path) = &a.out {
+        let comment = vec![format!(
+            "speed {} rpm at t = 0, {} rpm at the end; duration {} s; test mass {} g; excitation {} A",
+            summary.from_rpm, summary.to_rpm, a.duration, a.imbalance_g, a.excitation_a
+        )];
+        write_file(path, rig::log::to_csv(&log, &summary.config_hash, &comment).as_bytes())?;
+    }
+    if let Some(path) = &a.plot {
+        let orbits = rig::metrics::orbit(&log, orbit_plot_samples(&log, summary.to_rpm));
+        let sensors: Vec<String> = cfg.fe.sensors.iter().map(|s| s.name.clone()).collect();
+        report::figures::run_orbit_svg(path, &sensors, &orbits, &format!("{} rpm", summary.to_rpm))?;
+    }
+    if a.json.json {
+        return print_json(&summary);
+    }
+    let mut t = format!(
+        "{} samples ({:.3} s); second half: peak radial displacement {:.3e} m (ISO 14839-2 zone {:?}), RMS control \
+         current {:.3e} A",
+        summary.samples,
+        summary.samples as f64 * log.dt,
+        summary.peak_radius_m,
+        summary.iso_14839_2_zone,
+        summary.rms_current_a
+    );
+    if let (Some(per), Some(sum)) = (&summary.sse_per_cycle_m2, summary.sse_per_cycle_sum_m2) {
+        let per: Vec<String> = per.iter().map(|v| format!("{v:.3e}")).collect();
+        t += &format!(
+            "\nSSE per cycle (seed Eq. 3.3): [{}] m^2 per bearing, {sum:.3e} m^2 total",
+            per.join(", ")
+        );
+    }
+    if let Some(td) = summary.touchdowns.first() {
+        t += &format!(
+            "\nTOUCHDOWN: {} contact events, first at t = {:.4} s at bearing {} (radius {:.3e} m); in contact \
+                during {} \
+             samples",
+            summary.touchdowns.len(),
+            td.t_s,
+            td.actuator,
+            td.peak_radius_m,
+            summary.contact_samples
+        );
+    }
+    if let Some(s) = &summary.stopped {
+        t += &format!("\nSTOPPED: {s}; the data up to then are kept");
+    }
+    say(&t)
+}
+
+fn sweep(a: &SweepArgs) -> Result<()> {
+    let study = a.config.study()?;
+    let cfg = study.config();
+    cfg.check_speed("from_rpm", a.from_rpm)?;
+    cfg.check_speed("to_rpm", a.to_rpm)?;
+    let plant = study.plant()?;
+    let controller = controller_spec(&a.controller).with_context(|| format!("--controller {}", a.controller))?;
+    let spec = rig::sweep::SweepSpec {
+        speeds_rpm: rig::sweep::SweepSpec::speeds(a.from_rpm, a.to_rpm, a.step_rpm)?,
+        settle_s: a.settle_s,
+        cycles: a.cycles,
+        unbalance: rig::profile::rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)?,
+    };
+    let bar = Bar::new();
+    report::Progress::begin(&bar, &format!("sweep, {}", a.controller), spec.speeds_rpm.len());
+    let points = run_sweep(cfg, plant, &controller, &spec, &|| report::Progress::tick(&bar));
+    bar.done();
+    let points = points?;
+    if let Some(dir) = &a.plot {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let sensors: Vec<String> = cfg.fe.sensors.iter().map(|s| s.name.clone()).collect();
+        report::figures::sweep_plots(dir, &sensors, &[(a.controller.as_str(), &points)])?;
+    }
+    if a.json.json {
+        return print_json(&sweep_rows(&points));
+    }
+    let mut t = SWEEP_HEADER.join(" | ");
+    for r in sweep_table(&points) {
+        t += &format!("\n{}", r.join(" | "));
+    }
+    say(&t)
+}

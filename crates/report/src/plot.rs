@@ -1,0 +1,179 @@
+//! SVG plots with plotters and an embedded font (DejaVu Sans, see assets/), so no system
+//! fonts are needed.
+
+use crate::error::{ReportError, Result};
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTERED: OnceLock<bool> = OnceLock::new();
+
+fn ensure_font() -> Result<()> {
+    let ok = *REGISTERED.get_or_init(|| plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok());
+    if !ok {
+        return Err(ReportError::Plot {
+            what: "font".into(),
+            reason: "the embedded font assets/DejaVuSans.ttf could not be loaded".into(),
+        });
+    }
+    Ok(())
+}
+
+/// One curve of a line plot.
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A panel of a figure.
+pub struct Panel {
+    /// Panel title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Curves.
+    pub series: Vec<Series>,
+}
+
+fn plot_err<E: std::fmt::Display>(e: E) -> ReportError {
+    ReportError::Plot {
+        what: "SVG".into(),
+        reason: e.to_string(),
+    }
+}
+
+fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let pts = panel.series.iter().flat_map(|s| s.points.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !x0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = |a: f64, b: f64| {
+        let d = if b > a { 0.05 * (b - a) } else { 0.5 * a.abs().max(1.0) };
+        (a - d, b + d)
+    };
+    (pad(x0, x1), pad(y0, y1))
+}
+
+/// Writes a figure of side-by-side line-plot panels to an SVG file (atomically).
+pub fn line_panels_svg(path: &Path, panels: &[Panel], width: u32, height: u32) -> Result<()> {
+    ensure_font()?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            let ((x0, x1), (y0, y1)) = bounds(panel);
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, ("sans-serif", 18))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(plot_err)?;
+            chart
+                .configure_mesh()
+                .x_desc(&panel.x_label)
+                .y_desc(&panel.y_label)
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(plot_err)?;
+            for (k, s) in panel.series.iter().enumerate() {
+                let color = Palette99::pick(k).to_rgba();
+                chart
+                    .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))
+                    .map_err(plot_err)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+            }
+            if panel.series.len() > 1 {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 12))
+                    .draw()
+                    .map_err(plot_err)?;
+            }
+        }
+        root.present().map_err(plot_err)?;
+    }
+    crate::files::write_atomic(path, svg.as_bytes())
+}
+
+/// One orbit of a 3-D "orbit versus speed" plot: speed (rpm) and `(x, y)` points (um).
+pub struct SpeedOrbit {
+    /// Rotor speed (rpm).
+    pub rpm: f64,
+    /// Orbit points (um).
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Writes the seed's Figs. 3.6-3.11 kind of plot: orbits stacked along a speed axis, in 3-D
+/// (speed in krpm, x and y in um), to an SVG file (atomically).
+pub fn orbit_3d_svg(path: &Path, title: &str, orbits: &[SpeedOrbit], width: u32, height: u32) -> Result<()> {
+    ensure_font()?;
+    let lim = orbits
+        .iter()
+        .flat_map(|o| o.points.iter())
+        .fold(1e-3f64, |m, &(x, y)| m.max(x.abs()).max(y.abs()))
+        * 1.1;
+    let (s0, s1) = orbits.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), o| {
+        (a.min(o.rpm / 1e3), b.max(o.rpm / 1e3))
+    });
+    let (s0, s1) = if s0.is_finite() && s1 > s0 {
+        (s0, s1)
+    } else {
+        (0.0, 1.0)
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(20)
+            .build_cartesian_3d(s0..s1, -lim..lim, -lim..lim)
+            .map_err(plot_err)?;
+        chart.with_projection(|mut p| {
+            p.pitch = 0.35;
+            p.yaw = 0.6;
+            p.scale = 0.85;
+            p.into_matrix()
+        });
+        chart
+            .configure_axes()
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(plot_err)?;
+        for (k, o) in orbits.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            chart
+                .draw_series(LineSeries::new(
+                    o.points.iter().map(|&(x, y)| (o.rpm / 1e3, x, y)),
+                    color.stroke_width(1),
+                ))
+                .map_err(plot_err)?;
+        }
+        root.draw(&Text::new(
+            "axes: speed (krpm), x (um), y (um)",
+            (20, (height - 24) as i32),
+            ("sans-serif", 12),
+        ))
+        .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    crate::files::write_atomic(path, svg.as_bytes())
+}

@@ -1,0 +1,22 @@
+//! The stages of `amb reproduce`, one file each, in the order of the dissertation.
+
+pub mod analytic;
+pub mod fe;
+pub mod ident;
+pub mod nominal;
+pub mod rig;
+pub mod uncertainty;
+
+use crate::stage::Stage;
+
+/// Every stage, in order.
+pub fn all() -> Vec<Box<dyn Stage>> {
+    vec![
+        Box::new(analytic::Analytic),
+        Box::new(fe::Fe),
+        Box::new(rig::Rig),
+        Box::new(ident::Ident),
+        Box::new(uncertainty::Uncertainty),
+        Box::new(nominal::Nominal),
+    ]
+}

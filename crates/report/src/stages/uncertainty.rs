@@ -1,0 +1,201 @@
+//! Stage 5: intelligent uncertainty identification (seed Ch. 4, Figs. 4.3-4.5, 5.1, Table
+//! 4.1), and the CIN's claims on synthetic data.
+
+use crate::error::Result;
+use crate::figures::uncertainty_plots;
+use crate::plot::{line_panels_svg, Panel, Series};
+use crate::stage::{Stage, StageContext};
+use study::experiments::{ID_DURATION_S, ID_EXCITATION_A};
+use study::uncertainty::{all_models, report_options, ErrorBound, StudySummary, REPORT_RUNS};
+use study::DesignModel;
+
+/// The stage.
+pub struct Uncertainty;
+
+const TABLE_4_1_HEADER: [&str; 8] = [
+    "error",
+    "training samples",
+    "calibration samples",
+    "conformal correction",
+    "held-out coverage, raw 0.95 network",
+    "held-out coverage, calibrated",
+    "W_delta order",
+    "W_delta excess mean / max (dB)",
+];
+
+fn row(name: &str, training: usize, b: &ErrorBound) -> Vec<String> {
+    let c = b.cin.calibration;
+    vec![
+        name.to_string(),
+        training.to_string(),
+        c.map_or("-".into(), |c| c.samples.to_string()),
+        c.map_or("-".into(), |c| format!("{:.3}", c.correction)),
+        format!("{:.4}", b.raw_coverage),
+        format!("{:.4}", b.coverage),
+        format!("{}", b.fit.weight.order()),
+        format!("{:.1} / {:.1}", b.fit.mean_excess_db, b.fit.max_excess_db),
+    ]
+}
+
+impl Stage for Uncertainty {
+    fn name(&self) -> &'static str {
+        "uncertainty"
+    }
+
+    fn title(&self) -> &'static str {
+        "uncertainty identification"
+    }
+
+    fn run(&self, cx: &mut StageContext<'_>) -> Result<serde_json::Value> {
+        synthetic(cx)?;
+        let study = cx.study;
+        let cfg = study.config();
+        cx.progress.begin("uncertainty identification runs", REPORT_RUNS);
+        let progress = cx.progress;
+        let results = all_models(study, &|| progress.tick())?;
+        let (_, r) = &results[0];
+        let folder = cx.dir.folder("uncertainty")?;
+        for f in uncertainty_plots(&folder, r)? {
+            cx.dir.record(&format!("uncertainty/{f}"));
+        }
+        cx.dir.write(
+            "uncertainty/wdelta_additive.json",
+            serde_json::to_string_pretty(&r.additive.fit.weight)?.as_bytes(),
+        )?;
+        cx.dir.write(
+            "uncertainty/wdelta_multiplicative.json",
+            serde_json::to_string_pretty(&r.multiplicative.fit.weight)?.as_bytes(),
+        )?;
+        let page = &mut *cx.page;
+        page.heading("5. Intelligent uncertainty identification (seed Ch. 4, Figs. 4.3-4.5, 5.1, Table 4.1)");
+        page.para(&format!(
+            "The identification experiment (seed PID at {} rpm, +-{ID_EXCITATION_A} A uniform excitation, \
+             {ID_DURATION_S} s) was repeated {REPORT_RUNS} times with independent noise. From each run the plant's \
+             frequency response was estimated at {} frequencies (5 Hz - 1 kHz, without the bins near the first three \
+             rotor harmonics) by the closed-loop cross-spectral ratio G = S_yr S_ur^-1, which the feedback does not \
+             bias, and compared with the analytic design model sampled at the rig's rate with its computation delay: \
+             additive error sigma_max(G - G0) and multiplicative sigma_max((G - G0) G0^-1). A CIN (12 Gaussian RBF \
+             neurons on log10 f, target log10 e) was trained on {} runs at the 0.95 quantile with the bilinear cost \
+             (LP) and calibrated by normalised split-conformal prediction to 0.999; the other {} runs check the \
+             coverage.",
+            cfg.rig.design_speed_rpm,
+            r.freqs.len(),
+            r.train_runs,
+            REPORT_RUNS - r.train_runs
+        ));
+        let training = r.train_runs * r.freqs.len();
+        page.table(
+            "Table 4.1 on the rig: intelligent uncertainty identification against the analytic model (bound 99.9%)",
+            &TABLE_4_1_HEADER,
+            &[
+                row("analytic, additive", training, &r.additive),
+                row("analytic, multiplicative", training, &r.multiplicative),
+            ],
+        );
+        let rows: Vec<Vec<String>> = results[1..]
+            .iter()
+            .flat_map(|(m, o)| {
+                [
+                    row(&format!("{}, additive", m.label()), training, &o.additive),
+                    row(&format!("{}, multiplicative", m.label()), training, &o.multiplicative),
+                ]
+            })
+            .collect();
+        page.table(
+            "The same data against the FE and the identified design models",
+            &TABLE_4_1_HEADER,
+            &rows,
+        );
+        page.figure(
+            "uncertainty/additive_samples.svg",
+            "Additive model error of the analytic model, one curve per run, the empirical 95% quantile over runs and \
+             the calibrated 99.9% CIN bound (seed Fig. 4.3).",
+        );
+        page.figure(
+            "uncertainty/additive_wdelta.svg",
+            "The 99.9% CIN bound of the additive error (seed Fig. 4.5) and the fitted W_delta.",
+        );
+        page.figure(
+            "uncertainty/multiplicative_wdelta.svg",
+            "Multiplicative error: CIN bound, fitted W_delta and the nominal W_delta of the mixed-sensitivity design \
+             (reference/p1-amb-mixsyn.json, W3) (seed Fig. 5.1).",
+        );
+        page.para(
+            "Reading: the analytic rigid-rotor model misses the levitated rotor's first bending pair (92-100 Hz) \
+             entirely, so the error peaks there by some 40 dB above its floor; the nominal W_delta (5% at low \
+             frequency, crossing 1 near 300 Hz) is far below the measured multiplicative error at that mode, which \
+             is the seed's motivation for learning W_delta from data. The held-out coverage column is the check of \
+             the calibration: the 0.999 target against the raw 0.95 network's coverage.",
+        );
+        Ok(serde_json::to_value(StudySummary::new(
+            r,
+            &report_options(DesignModel::Analytic),
+        ))?)
+    }
+}
+
+/// The CIN's convergence claims on synthetic data (study::cin_synthetic).
+fn synthetic(cx: &mut StageContext<'_>) -> Result<()> {
+    let s = study::cin_synthetic::run()?;
+    let page = &mut *cx.page;
+    page.subheading(
+        "CINs on synthetic data with known quantiles (y = sin x + (0.1 + 0.1 x) eps, 5000 training points, 2e4 \
+         fresh points)",
+    );
+    let rows: Vec<Vec<String>> = s
+        .recovery
+        .iter()
+        .map(|r| {
+            vec![
+                format!("{}", r.quantile),
+                if r.calibrated {
+                    format!("0.95 network + normalised conformal to {}", r.quantile)
+                } else {
+                    "direct (LP)".into()
+                },
+                format!("{:.4}", r.raw_coverage),
+                format!("{:.4}", r.coverage),
+                format!("{:.4}", r.mae),
+                format!("{:.3}", r.train_s),
+            ]
+        })
+        .collect();
+    page.table(
+        "Quantile recovery (coverage on fresh data, raw network and final bound; MAE against the true quantile; \
+         training time in this run). Reference: scikit-learn's gradient-boosting quantile regressor at 0.999 reaches \
+         coverage 0.997, MAE 0.34 in about 0.3 s on this machine (benches/peers.py).",
+        &["q", "method", "raw coverage", "coverage", "MAE", "train (s)"],
+        &rows,
+    );
+    let mut series: Vec<Series> = s
+        .histograms
+        .iter()
+        .map(|h| Series {
+            label: format!("eta = {}", h.eta),
+            points: h.bins.clone(),
+        })
+        .collect();
+    series.push(Series {
+        label: "LP optimum".into(),
+        points: vec![(s.lp_weight, 0.0), (s.lp_weight, 0.3)],
+    });
+    let f = "uncertainty/online_stationary_histogram.svg";
+    let panel = Panel {
+        title: "Online training, fixed rate: weight w_1 after burn-in (seed App. E.2)".into(),
+        x_label: "w_1".into(),
+        y_label: "fraction of samples".into(),
+        series,
+    };
+    line_panels_svg(&cx.dir.file(f)?, &[panel], 900, 480)?;
+    let (a, b) = (s.histograms[0].spread, s.histograms[1].spread);
+    cx.page.figure(
+        f,
+        &format!(
+            "Stationary distribution of an output weight under online training with the bilinear cost (q = 0.9) at \
+             two fixed learning rates, around the LP optimum: the spread is {a:.4} at eta = 0.02 and {b:.4} at eta = \
+             0.005 (ratio {:.2}; SGD theory: sqrt(4) = 2).",
+            a / b
+        ),
+    );
+    Ok(())
+}

@@ -1,0 +1,251 @@
+//! The FE rotor (seed Sec. 2.2, Table 2.1): the geometry fit against the analytic model and
+//! the impact test, the mesh study, the modal reduction against the full model, the
+//! Campbell diagram with critical speeds.
+
+use crate::context::Study;
+use crate::design::FE_DESIGN_MODES;
+use crate::error::{Result, StudyError};
+use lti::Complex64;
+use rotor::fe::{FeRotor, RigidBody};
+use rotor::modal::{campbell, free_free_hz, Campbell, CampbellOptions};
+use rotor::reduction::{ReducedPlant, DEFAULT_MODES};
+
+/// The seed's impact test, Table 2.1 (Hz), modes 7-8, 9-10, 12-13, 14-15, 17-18.
+pub const IMPACT_TEST_HZ: [f64; 5] = [107.5, 293.0, 527.5, 946.5, 1182.0];
+/// Target element counts of the mesh study.
+pub const MESH_STUDY_ELEMENTS: [usize; 5] = [6, 12, 24, 48, 96];
+/// Reduced-basis size used for Campbell diagrams: several times the modes reported.
+pub const CAMPBELL_BASIS_MODES: usize = 40;
+/// Speeds of the report's Campbell diagram.
+pub const CAMPBELL_SPEEDS: usize = 41;
+/// Modes tracked in the report's Campbell diagram.
+pub const CAMPBELL_MODES: usize = 8;
+
+/// One reduced model against the full FE model at one speed.
+#[derive(Debug, Clone)]
+pub struct ReductionRow {
+    /// Model name.
+    pub model: String,
+    /// States of the reduced model.
+    pub states: usize,
+    /// "0 rpm" or "design speed".
+    pub speed: &'static str,
+    /// The retained eigenvalues (sorted).
+    pub eigenvalues: Vec<Complex64>,
+    /// Largest relative distance of a retained eigenvalue to the full model's.
+    pub max_relative_error: f64,
+}
+
+/// The FE study's results.
+#[derive(Debug, Clone)]
+pub struct FeStudy {
+    /// Elements and degrees of freedom of the nominal mesh.
+    pub elements: usize,
+    /// Degrees of freedom.
+    pub dofs: usize,
+    /// Rigid-body properties.
+    pub rigid_body: RigidBody,
+    /// Centre of mass to bearing A and B (m).
+    pub la_lb_m: (f64, f64),
+    /// Free-free bending frequencies (Hz).
+    pub free_free_bending_hz: Vec<f64>,
+    /// Mesh study: target elements and the first five free-free frequencies.
+    pub mesh_study: Vec<(usize, Vec<f64>)>,
+    /// Reduced models against the full model.
+    pub reduction: Vec<ReductionRow>,
+    /// The design model and the six-mode model at the design speed.
+    pub reduced_models: Vec<(usize, lti::StateSpace)>,
+    /// Campbell diagram 0 to the top speed.
+    pub campbell: Campbell,
+}
+
+/// A Campbell diagram of the config's FE rotor from `from` to `to` rpm at `steps` speeds,
+/// tracking `modes` modes.
+pub fn campbell_of(study: &Study, from: f64, to: f64, steps: usize, modes: usize) -> Result<Campbell> {
+    if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from) {
+        return Err(StudyError::invalid(
+            "from_rpm",
+            format!("{from} (--to-rpm {to})"),
+            "a speed range 0 <= from < to",
+        ));
+    }
+    if !(2..=100_000).contains(&steps) {
+        return Err(StudyError::invalid("steps", steps, "2..=100000"));
+    }
+    if modes == 0 || modes > 200 {
+        return Err(StudyError::invalid("modes", modes, "1..=200"));
+    }
+    let rotor = FeRotor::new(&study.config().fe)?;
+    let speeds: Vec<f64> = (0..steps)
+        .map(|k| from + (to - from) * k as f64 / (steps - 1) as f64)
+        .collect();
+    let opt = CampbellOptions {
+        modes,
+        basis_modes: Some(CAMPBELL_BASIS_MODES.max(4 * modes)),
+    };
+    Ok(campbell(&rotor, &speeds, opt)?)
+}
+
+/// Eigenvalues of the full (unreduced) FE model on its AMBs at `w` rad/s.
+fn full_poles(rotor: &FeRotor, w: f64) -> Result<Vec<Complex64>> {
+    let k = &rotor.k_shaft + &rotor.k_actuators + &rotor.k_coupling;
+    let a = rotor::modal::first_order(&rotor.m, &k, &(&rotor.g * lti::matrix::scale(w)))?;
+    Ok(lti::eig::eigenvalues(a.as_ref())?)
+}
+
+/// Runs the FE study.
+pub fn run(study: &Study) -> Result<FeStudy> {
+    let cfg = study.config();
+    let rotor = FeRotor::new(&cfg.fe)?;
+    let rigid_body = rotor.rigid_body();
+    let free_free_bending_hz: Vec<f64> = free_free_hz(&rotor)?.into_iter().filter(|&f| f > 1.0).collect();
+    let (za, zb) = match cfg.fe.actuators.as_slice() {
+        [a, b, ..] => (a.position_m, b.position_m),
+        _ => return Err(StudyError::invalid("fe.actuators", cfg.fe.actuators.len(), "two AMBs")),
+    };
+    let mesh_study = MESH_STUDY_ELEMENTS
+        .iter()
+        .map(|&ne| {
+            let r = FeRotor::with_elements(&cfg.fe, ne)?;
+            Ok((ne, free_free_hz(&r)?.into_iter().filter(|&f| f > 1.0).take(5).collect()))
+        })
+        .collect::<Result<_>>()?;
+    let wd = cfg.design_speed_rad_s();
+    let models = [
+        (
+            format!("{FE_DESIGN_MODES} modes"),
+            FE_DESIGN_MODES,
+            ReducedPlant::new(&rotor, FE_DESIGN_MODES)?,
+        ),
+        (
+            format!("{DEFAULT_MODES} modes"),
+            DEFAULT_MODES,
+            ReducedPlant::new(&rotor, DEFAULT_MODES)?,
+        ),
+        (
+            format!("{FE_DESIGN_MODES} modes, two-point basis (0 rpm + design speed)"),
+            FE_DESIGN_MODES,
+            ReducedPlant::two_point(&rotor, FE_DESIGN_MODES, wd)?,
+        ),
+    ];
+    let mut reduction = Vec::new();
+    for (name, count, red) in &models {
+        let retained_one = ReducedPlant::new(&rotor, *count)?;
+        for (label, w) in [("0 rpm", 0.0), ("design speed", wd)] {
+            let full = full_poles(&rotor, w)?;
+            let zall = lti::analysis::poles(&red.state_space(w)?)?;
+            // The retained modes are those of the fixed-basis model; find each in this model.
+            let mut z: Vec<Complex64> = lti::analysis::poles(&retained_one.state_space(w)?)?
+                .iter()
+                .map(|t| {
+                    *zall
+                        .iter()
+                        .min_by(|a, b| (*a - t).norm().total_cmp(&(*b - t).norm()))
+                        .unwrap_or(t)
+                })
+                .collect();
+            z.sort_by(|a, b| b.re.total_cmp(&a.re).then(a.im.total_cmp(&b.im)));
+            let err = z
+                .iter()
+                .map(|p| {
+                    full.iter()
+                        .map(|q| (p - q).norm() / q.norm())
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+            reduction.push(ReductionRow {
+                model: name.clone(),
+                states: red.a0.nrows(),
+                speed: label,
+                eigenvalues: z,
+                max_relative_error: err,
+            });
+        }
+    }
+    let reduced_models = models
+        .iter()
+        .take(2)
+        .map(|(_, count, red)| Ok((*count, red.state_space(wd)?)))
+        .collect::<Result<_>>()?;
+    Ok(FeStudy {
+        elements: rotor.nodes.len() - 1,
+        dofs: rotor.ndof(),
+        la_lb_m: (rigid_body.z_cm - za, zb - rigid_body.z_cm),
+        rigid_body,
+        free_free_bending_hz,
+        mesh_study,
+        reduction,
+        reduced_models,
+        campbell: campbell_of(study, 0.0, cfg.rig.max_speed_rpm, CAMPBELL_SPEEDS, CAMPBELL_MODES)?,
+    })
+}
+
+/// Rigid-body properties (`amb model fe --json`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RigidBodySummary {
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Centre of mass (m).
+    pub z_cm_m: f64,
+    /// Transverse inertia about the centre of mass (kg m^2).
+    pub transverse_inertia_kg_m2: f64,
+    /// Polar inertia (kg m^2).
+    pub polar_inertia_kg_m2: f64,
+}
+
+/// The FE rotor at one speed (`amb model fe`): mesh, rigid body, free-free and supported
+/// modes, and the reduced plant with its eigenvalues.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FeModelSummary {
+    /// Elements.
+    pub elements: usize,
+    /// Nodes.
+    pub nodes: usize,
+    /// Degrees of freedom.
+    pub dofs: usize,
+    /// Speed (rpm).
+    pub speed_rpm: f64,
+    /// Rigid-body properties.
+    pub rigid_body: RigidBodySummary,
+    /// Lowest free-free frequencies (Hz).
+    pub free_free_hz: Vec<f64>,
+    /// Lowest supported modes at the speed.
+    pub modes: Vec<rotor::modal::Mode>,
+    /// Modes kept in the reduced plant.
+    pub reduced_modes: usize,
+    /// The reduced plant.
+    #[serde(flatten)]
+    pub reduced: lti::StateSpace,
+    /// Its eigenvalues as `[re, im]`, sorted.
+    pub reduced_eigenvalues: Vec<[f64; 2]>,
+}
+
+/// The FE rotor at `rpm` with `elements` target elements (the config's when `None`) and a
+/// reduced plant of `modes` modes.
+pub fn model_summary(study: &Study, elements: Option<usize>, rpm: f64, modes: usize) -> Result<FeModelSummary> {
+    let cfg = study.config();
+    cfg.check_speed("speed_rpm", rpm)?;
+    let rotor = FeRotor::with_elements(&cfg.fe, elements.unwrap_or(cfg.fe.elements))?;
+    let rb = rotor.rigid_body();
+    let w = rotor::rpm_to_rad_s(rpm);
+    let ss = ReducedPlant::new(&rotor, modes)?.state_space(w)?;
+    let mut ev = lti::analysis::poles(&ss)?;
+    ev.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    Ok(FeModelSummary {
+        elements: rotor.nodes.len() - 1,
+        nodes: rotor.nodes.len(),
+        dofs: rotor.ndof(),
+        speed_rpm: rpm,
+        rigid_body: RigidBodySummary {
+            mass_kg: rb.mass,
+            z_cm_m: rb.z_cm,
+            transverse_inertia_kg_m2: rb.transverse_inertia,
+            polar_inertia_kg_m2: rb.polar_inertia,
+        },
+        free_free_hz: free_free_hz(&rotor)?.into_iter().take(12).collect(),
+        modes: rotor::modal::supported_modes(&rotor, w)?.into_iter().take(12).collect(),
+        reduced_modes: modes,
+        reduced: ss,
+        reduced_eigenvalues: ev.iter().map(|z| [z.re, z.im]).collect(),
+    })
+}

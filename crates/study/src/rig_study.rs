@@ -1,0 +1,82 @@
+//! The virtual rig (seed Sec. 2.3, 3.3): the seed's PID on the rig's sampled linearisation
+//! over speed, its sweeps 0-10 krpm without and with the 1 g test mass, the identification
+//! data set and the rig's true linearisation at the design speed.
+
+use crate::context::Study;
+use crate::controller::ControllerSpec;
+use crate::error::Result;
+use crate::experiments::{run_sweep, seed_sweep};
+use crate::nominal::rig_loop_plant;
+use lti::StateSpace;
+use rig::sweep::SpeedPoint;
+
+/// Speeds of the linear stability table of the PID (rpm).
+pub const PID_CHECK_RPM: [f64; 6] = [0.0, 2500.0, 5000.0, 6000.0, 7500.0, 10000.0];
+/// The seed's test mass (g).
+pub const TEST_MASS_G: f64 = 1.0;
+
+/// The rig study's results.
+#[derive(Debug, Clone)]
+pub struct RigStudy {
+    /// Largest closed-loop |z| of the PID on the sampled linearisation, per speed.
+    pub pid_spectral_radius: Vec<(f64, f64)>,
+    /// The PID sweep without test mass.
+    pub pid_sweep: Vec<SpeedPoint>,
+    /// The PID sweep with the 1 g test mass.
+    pub pid_sweep_test_mass: Vec<SpeedPoint>,
+    /// The rig's true linearisation at the design speed (continuous).
+    pub truth: StateSpace,
+}
+
+impl RigStudy {
+    /// Whether both sweeps levitated at every speed.
+    pub fn all_levitated(&self) -> bool {
+        self.pid_sweep
+            .iter()
+            .chain(&self.pid_sweep_test_mass)
+            .all(|p| p.stop.is_none() && p.touchdowns == 0)
+    }
+
+    /// Largest PID spectral radius over the checked speeds.
+    pub fn worst_pid_radius(&self) -> f64 {
+        self.pid_spectral_radius.iter().map(|r| r.1).fold(0.0, f64::max)
+    }
+}
+
+/// Runs the rig study; `progress(label)` is called when each sweep starts and `tick` once
+/// per finished speed.
+pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> Result<RigStudy> {
+    let cfg = study.config();
+    let plant = study.plant()?;
+    let pid = ControllerSpec::SeedPid.state_space(cfg)?;
+    let pid_spectral_radius = PID_CHECK_RPM
+        .iter()
+        .map(|&rpm| {
+            let cl = lti::connect::feedback(&rig_loop_plant(study, rpm)?, &pid, lti::connect::FeedbackSign::Positive)?;
+            Ok((rpm, lti::analysis::spectral_abscissa(&cl)?.unwrap_or(0.0)))
+        })
+        .collect::<Result<_>>()?;
+    progress("PID sweep");
+    let pid_sweep = run_sweep(
+        cfg,
+        plant,
+        &ControllerSpec::SeedPid,
+        &seed_sweep(cfg, plant, 0.0)?,
+        tick,
+    )?;
+    progress("PID sweep, 1 g test mass");
+    let pid_sweep_test_mass = run_sweep(
+        cfg,
+        plant,
+        &ControllerSpec::SeedPid,
+        &seed_sweep(cfg, plant, TEST_MASS_G)?,
+        tick,
+    )?;
+    study.identification_run()?;
+    Ok(RigStudy {
+        pid_spectral_radius,
+        pid_sweep,
+        pid_sweep_test_mass,
+        truth: plant.linearisation(cfg.design_speed_rad_s())?,
+    })
+}
