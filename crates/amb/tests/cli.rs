@@ -394,7 +394,8 @@ fn identify_and_validate_on_a_rig_log() {
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["order"], 8);
+    // Order 12: four rigid-body modes and the first bending mode's two whirl pairs.
+    assert_eq!(v["order"], 12);
     assert_eq!(v["unstable_poles_hz"].as_array().unwrap().len(), 4, "{v}");
     assert!(
         v["input_delay_samples"].as_u64().is_some_and(|d| d <= 5),
@@ -416,7 +417,7 @@ fn identify_and_validate_on_a_rig_log() {
     let b: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(
         (b["order"].as_u64(), b["input_delay_samples"].as_u64()),
-        (Some(8), Some(0)),
+        (Some(12), Some(0)),
         "balanced, no delay: {b}"
     );
     let (code, out, err) = amb(&[
@@ -684,4 +685,32 @@ fn synth_nominal_never_writes_a_controller_that_destabilises_the_rig() {
     let (code, _, err) = amb(&["synth", "nominal", "--weights", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("weights file"), "{err}");
+}
+
+#[test]
+fn rig_calibrate_names_a_missed_target_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rigs/mbrotor.toml")).unwrap();
+    // Steel 20 % denser: the rotor's mass target (1.54 kg within 5 %) cannot be met by moving
+    // the parameters the calibration moves within a few evaluations.
+    let p = dir.path().join("heavy.toml");
+    std::fs::write(&p, base.replace("rho_kg_m3 = 7783.0", "rho_kg_m3 = 9340.0")).unwrap();
+    let out = dir.path().join("calibrated.toml");
+    let (code, _, err) = amb(&[
+        "rig",
+        "calibrate",
+        "--config",
+        p.to_str().unwrap(),
+        "--evaluations",
+        "12",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("rotor mass") && err.contains("nothing written") && err.contains("% off"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!out.exists(), "a calibration that misses a target must not write");
 }

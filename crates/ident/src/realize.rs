@@ -5,7 +5,9 @@
 //! the "actuator frequency" of seed Table 2.2), then an input delay.
 //!
 //! Reduction ([`ModelReduction`]): by default modal truncation to the lowest-frequency modes
-//! ([`lti::balred::modal_truncation`]). Balanced truncation, the textbook choice, is
+//! ([`lti::balred::modal_truncation`]), to order 12 (the rigid-body modes and the first
+//! bending pair that the data resolve: on the calibrated rig at 6 krpm the lightly damped
+//! pairs at 615 and 686 rad/s, forward and backward whirl; order 8 is the rigid-only form). Balanced truncation, the textbook choice, is
 //! available but fails on this rig: the first bending pair (92/100 Hz, lightly damped) has
 //! Hankel singular values above the stable rigid-body poles' (62-74 Hz), so the eighth-order
 //! balanced model holds the unstable rigid poles and the bending pair, and predicts the
@@ -61,7 +63,11 @@ pub struct IdentOptions {
     pub orders: ArxOrders,
     /// Estimator.
     pub method: Method,
-    /// Order of the reduced state-space model (the seed's: 8).
+    /// Order of the reduced state-space model. Default 12: a rotor in two planes has four
+    /// rigid-body modes (eight real poles, the unstable "actuator" poles among them) and its
+    /// first bending mode split by gyroscopics into a forward and a backward whirl pair (four
+    /// states). The seed's eighth order (three rigid pairs and one flexible pair, Eq. 2.22)
+    /// has no two-plane counterpart; `order = 8` keeps the rigid-body part only.
     pub order: usize,
     /// Deterministic disturbance terms (offset, 1x).
     pub disturbances: Disturbances,
@@ -78,7 +84,7 @@ impl Default for IdentOptions {
         IdentOptions {
             orders: ArxOrders { p: 12, q: 12 },
             method: Method::Batch,
-            order: 8,
+            order: 12,
             disturbances: Disturbances {
                 offset: true,
                 sync_hz: None,

@@ -51,7 +51,7 @@ fn mean(v: &[f64]) -> f64 {
 }
 
 #[test]
-fn eighth_order_model_finds_the_rigs_unstable_poles() {
+fn default_model_finds_the_rigs_unstable_poles() {
     let (data, plant) = experiment(3.0, 7);
     let (train, test) = (data.slice(0, 20_000), data.slice(20_000, 30_000));
     let truth = plant.linearisation(rotor::rpm_to_rad_s(6000.0)).unwrap();
@@ -64,10 +64,11 @@ fn eighth_order_model_finds_the_rigs_unstable_poles() {
         ..IdentOptions::default()
     };
     let id = identify(&train, &opt).unwrap();
-    assert_eq!(id.continuous.order(), 8);
+    // The default order 12: four rigid-body modes and the first bending mode's two pairs.
+    assert_eq!(id.continuous.order(), 12);
     assert_eq!(
         id.reduced.order(),
-        8 + 4 * id.input_delay_samples,
+        12 + 4 * id.input_delay_samples,
         "the sampled model carries the input delay as shift states"
     );
     let found = unstable(&continuous_poles(&id).unwrap());
@@ -127,7 +128,7 @@ fn eighth_order_model_finds_the_rigs_unstable_poles() {
     );
     assert!(
         bt10 > id10,
-        "the modal reduction is the better eighth-order model on this rig: balanced {bt10:.3} vs modal {id10:.3}"
+        "the modal reduction is the better model of this order on this rig: balanced {bt10:.3} vs modal {id10:.3}"
     );
     for (name, a, b) in [
         ("analytic", an10, an20),

@@ -13,8 +13,12 @@ pub struct VirtualRigConfig {
     pub fe_elements: usize,
     /// Keep structural modes up to this frequency (Hz).
     pub max_mode_hz: f64,
-    /// Modal damping ratio of the flexible modes.
+    /// Modal damping ratio of the flexible modes (those not in `bending_damping`).
     pub modal_damping: f64,
+    /// Damping ratio of the lowest flexible mode pairs (x and y planes), in ascending order of
+    /// frequency; pairs beyond the list get `modal_damping`. Empty: all get `modal_damping`.
+    #[serde(default)]
+    pub bending_damping: Vec<f64>,
     /// Nominal AMB air gap g0 (m); with the [[fe.actuators]] ks and ki it fixes the bias.
     pub air_gap_m: f64,
     /// Coil current limit as a multiple of twice the bias current.
@@ -74,6 +78,7 @@ impl Default for VirtualRigConfig {
             fe_elements: 96,
             max_mode_hz: 5000.0,
             modal_damping: 0.02,
+            bending_damping: Vec::new(),
             air_gap_m: 5e-4,
             coil_limit_factor: 1.5,
             amplifier_bandwidth_hz: 1000.0,
@@ -132,6 +137,24 @@ impl VirtualRigConfig {
             "1 Hz to 1e12 Hz (huge = keep every mode of the mesh)",
         )?;
         in_range(&f("modal_damping"), self.modal_damping, 0.0, 0.99, "0 <= zeta < 1")?;
+        if self.bending_damping.len() > 20 {
+            return invalid(
+                &f("bending_damping"),
+                self.bending_damping.len(),
+                "at most 20 mode pairs",
+            );
+        }
+        for (k, z) in self.bending_damping.iter().enumerate() {
+            // 0.5 % (a monolithic steel shaft) to 10 % (heavily damped fits); measured
+            // flexible-rotor damping on AMB rigs lies in this range.
+            in_range(
+                &format!("virtual_rig.bending_damping[{k}]"),
+                *z,
+                0.005,
+                0.10,
+                "0.005 <= zeta <= 0.10",
+            )?;
+        }
         in_range(&f("air_gap_m"), self.air_gap_m, 1e-6, 0.01, "1 um to 10 mm")?;
         in_range(&f("coil_limit_factor"), self.coil_limit_factor, 1.0, 100.0, "1 to 100")?;
         in_range(

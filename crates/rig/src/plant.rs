@@ -161,11 +161,20 @@ impl RigPlant {
         let phi = v.as_ref().subcols(0, r).to_owned();
         let rigid_tol = (2.0 * PI * 20.0).powi(2); // below 20 Hz: rigid-body-like
         let lambda: Vec<f64> = lam[..r].iter().map(|&l| l.max(0.0)).collect();
+        // Flexible modes come in (x, y) pairs of equal frequency, ascending: pair k gets
+        // `bending_damping[k]` when given.
+        let mut flexible = 0usize;
         let damping = lambda
             .iter()
             .map(|&l| {
                 if l > rigid_tol {
-                    2.0 * vr.modal_damping * l.sqrt()
+                    let zeta = vr
+                        .bending_damping
+                        .get(flexible / 2)
+                        .copied()
+                        .unwrap_or(vr.modal_damping);
+                    flexible += 1;
+                    2.0 * zeta * l.sqrt()
                 } else {
                     0.0
                 }

@@ -2,10 +2,11 @@
 //! synthesised on: one policy for every chapter.
 //!
 //! - Analytic: the seed's rigid-rotor model, Eq. (2.1)-(2.2), with its printed parameters.
-//! - FE: the seed's eighth-order modal reduction of the FE rotor, Eq. (2.16)
-//!   ([`FE_DESIGN_MODES`] modes).
-//! - SysId: the eighth-order model identified from the rig's identification experiment
-//!   (Eq. 2.22), estimated on the estimation part of the record ([`crate::Study::identified`]).
+//! - FE: the modal reduction of the FE rotor, Eq. (2.16), to the rigid-body modes and the
+//!   first bending mode ([`FE_DESIGN_MODES`] modes).
+//! - SysId: the model identified from the rig's identification experiment (Eq. 2.22; rigid
+//!   body and first bending, `ident`'s default order), estimated on the estimation part of
+//!   the record ([`crate::Study::identified`]).
 //!
 //! The design plant adds the loop's known electronics at their nominal (data-sheet) values:
 //! on each control input a first-order Pade approximation of the digital lag,
@@ -22,13 +23,31 @@ use lti::StateSpace;
 use serde::Serialize;
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
-/// Modes of the FE design model: the seed's eighth-order reduction (Eq. 2.16).
-///
-/// Why not more: measured on the rig's sampled linearisation at 0, 1, ..., 10 krpm with the
-/// nominal weights, a six-mode model's lightly damped bending pair makes the mixed-
-/// sensitivity controller place zeros on it (pole-zero cancellation); the rig's pair moves
-/// with speed (gyroscopics) and the loop goes unstable away from the design speed.
-pub const FE_DESIGN_MODES: usize = rotor::reduction::SEED_EIGHTH_ORDER_MODES;
+/// Modes of the FE design model, as the seed built it (Sec. 2.2): the rigid-body modes and
+/// the lowest flexible mode. In two planes that is four rigid-body modes and the first bending
+/// mode in x and y: six modes, twelve states (the seed's eighth order counts one plane pair
+/// less; `rotor::reduction::SEED_EIGHTH_ORDER_MODES` keeps the rigid-body part only).
+pub const FE_DESIGN_MODES: usize = rotor::reduction::DEFAULT_MODES;
+
+/// Damping ratio the FE design model assumes for its flexible modes (the reduction itself is
+/// undamped; a design model needs some, and an undamped pair on the imaginary axis violates
+/// the H-infinity assumptions): 2 %, the value documented for laminated journals and fitted
+/// disks in rigs/mbrotor.toml.
+pub const FE_DESIGN_DAMPING: f64 = 0.02;
+
+/// The FE design model: the reduction to [`FE_DESIGN_MODES`] modes at `w` rad/s with
+/// [`FE_DESIGN_DAMPING`] on its flexible (positive-stiffness) modes.
+fn fe_model(cfg: &crate::RigConfig, w: f64) -> Result<StateSpace> {
+    let red = rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&cfg.fe)?, FE_DESIGN_MODES)?;
+    let (mut a, b, c, d) = red.state_space(w)?.into_parts();
+    let r = red.modal_lambda.len();
+    for (i, lam) in red.modal_lambda.iter().enumerate() {
+        if *lam > 0.0 {
+            a[(r + i, r + i)] -= 2.0 * FE_DESIGN_DAMPING * lam.sqrt();
+        }
+    }
+    Ok(StateSpace::continuous(a, b, c, d)?)
+}
 
 /// Which design model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -61,10 +80,7 @@ impl DesignModel {
         let w = cfg.design_speed_rad_s();
         Ok(match self {
             DesignModel::Analytic => rotor::AnalyticModel::new(&cfg.analytic)?.state_space(w)?,
-            DesignModel::Fe => {
-                rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&cfg.fe)?, FE_DESIGN_MODES)?
-                    .state_space(w)?
-            }
+            DesignModel::Fe => fe_model(cfg, w)?,
             DesignModel::SysId => study.identified()?.continuous.clone(),
         })
     }
@@ -151,7 +167,7 @@ mod tests {
     fn sysid_design_model_matches_the_rigs_unstable_poles() {
         let study = Study::new(RigConfig::load(None).unwrap());
         let id = DesignModel::SysId.model(&study).unwrap();
-        assert_eq!((id.order(), id.inputs(), id.outputs()), (8, 4, 4));
+        assert_eq!((id.order(), id.inputs(), id.outputs()), (12, 4, 4));
         // Every unstable pole of the identified model within 10 % of one of the rig's own
         // (its true linearisation at the design speed).
         let truth = study
@@ -180,6 +196,6 @@ mod tests {
             );
         }
         // One policy: the SysId plant gets the lag only (8 + 4 states).
-        assert_eq!(DesignModel::SysId.design_plant(&study).unwrap().order(), 8 + 4);
+        assert_eq!(DesignModel::SysId.design_plant(&study).unwrap().order(), 12 + 4);
     }
 }

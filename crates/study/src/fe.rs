@@ -8,7 +8,7 @@ use crate::error::{Result, StudyError};
 use lti::Complex64;
 use rotor::fe::{FeRotor, RigidBody};
 use rotor::modal::{campbell, free_free_hz, Campbell, CampbellOptions};
-use rotor::reduction::{ReducedPlant, DEFAULT_MODES};
+use rotor::reduction::{ReducedPlant, SEED_EIGHTH_ORDER_MODES};
 
 /// The seed's impact test, Table 2.1 (Hz), modes 7-8, 9-10, 12-13, 14-15, 17-18.
 pub const IMPACT_TEST_HZ: [f64; 5] = [107.5, 293.0, 527.5, 946.5, 1182.0];
@@ -57,6 +57,9 @@ pub struct FeStudy {
     pub reduced_models: Vec<(usize, lti::StateSpace)>,
     /// Campbell diagram 0 to the top speed.
     pub campbell: Campbell,
+    /// The design model's actuator frequency at the design speed (Hz): its lowest unstable
+    /// pole (seed Table 2.2, FEA column).
+    pub actuator_hz: f64,
 }
 
 /// A Campbell diagram of the config's FE rotor from `from` to `to` rpm at `steps` speeds,
@@ -111,16 +114,17 @@ pub fn run(study: &Study) -> Result<FeStudy> {
         })
         .collect::<Result<_>>()?;
     let wd = cfg.design_speed_rad_s();
+    let rigid = SEED_EIGHTH_ORDER_MODES;
     let models = [
         (
-            format!("{FE_DESIGN_MODES} modes"),
-            FE_DESIGN_MODES,
-            ReducedPlant::new(&rotor, FE_DESIGN_MODES)?,
+            format!("{rigid} modes (rigid body)"),
+            rigid,
+            ReducedPlant::new(&rotor, rigid)?,
         ),
         (
-            format!("{DEFAULT_MODES} modes"),
-            DEFAULT_MODES,
-            ReducedPlant::new(&rotor, DEFAULT_MODES)?,
+            format!("{FE_DESIGN_MODES} modes (rigid body + first bending, the design model)"),
+            FE_DESIGN_MODES,
+            ReducedPlant::new(&rotor, FE_DESIGN_MODES)?,
         ),
         (
             format!("{FE_DESIGN_MODES} modes, two-point basis (0 rpm + design speed)"),
@@ -177,6 +181,11 @@ pub fn run(study: &Study) -> Result<FeStudy> {
         reduction,
         reduced_models,
         campbell: campbell_of(study, 0.0, cfg.rig.max_speed_rpm, CAMPBELL_SPEEDS, CAMPBELL_MODES)?,
+        actuator_hz: lti::analysis::poles(&crate::DesignModel::Fe.model(study)?)?
+            .iter()
+            .filter(|z| z.re > 1e-6 * z.norm())
+            .map(|z| z.norm() / (2.0 * std::f64::consts::PI))
+            .fold(f64::NAN, f64::min),
     })
 }
 

@@ -33,15 +33,23 @@ pub struct Swept {
     pub points: Vec<SpeedPoint>,
 }
 
-/// Speeds the seed calls out: the actuator natural frequency and the coupled rotor's first
-/// bending mode (seed Sec. 3.3).
-pub const ACTUATOR_RPM: f64 = 2500.0;
-/// The first bending mode of the coupled rotor (seed Sec. 3.3), rpm.
-pub const BENDING_RPM: f64 = 8000.0;
-/// Half-width of the neighbourhood a "worse near" speed is compared with (rpm).
-pub const NEIGHBOURHOOD_RPM: f64 = 1000.0;
-/// "Near the design speed" means within this many rpm.
+/// The speeds the seed's findings are about, computed from the rig (not fixed numbers).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpeedsOfInterest {
+    /// The design speed (rpm); seed: 6 krpm.
+    pub design_rpm: f64,
+    /// The rig's actuator frequency as a speed (rpm): its lowest unstable pole; seed: about
+    /// 2.5-3 krpm (Sec. 2.5, 3.3).
+    pub actuator_rpm: f64,
+    /// The rig's first-bending critical speed (rpm); seed: 8 krpm (Sec. 3.3).
+    pub bending_rpm: f64,
+}
+
+/// "Near the design speed": a local minimum within this many rpm of it.
 pub const NEAR_DESIGN_RPM: f64 = 1000.0;
+/// "Near" the actuator frequency or the bending critical speed: a local maximum within this
+/// many rpm of it.
+pub const NEAR_RPM: f64 = 500.0;
 
 /// A verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -95,22 +103,14 @@ pub struct Finding {
     pub verdict: Verdict,
 }
 
-/// The value at a speed the seed calls out against its neighbourhood.
+/// A local extremum of SSE / N (mean square radius per sample) over the sweep speeds: a
+/// speed whose value is below (minimum) or above (maximum) both neighbouring speeds'.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Local {
-    /// The sweep speed nearest the called-out speed (rpm).
-    pub at_rpm: f64,
+pub struct Extremum {
+    /// Its speed (rpm).
+    pub rpm: f64,
     /// SSE / N there (m^2).
     pub value: f64,
-    /// Largest SSE / N at the other speeds within [`NEIGHBOURHOOD_RPM`] (m^2).
-    pub around: f64,
-}
-
-impl Local {
-    /// A local maximum: above every other speed of its neighbourhood.
-    pub fn is_worse(&self) -> bool {
-        self.value > self.around
-    }
 }
 
 /// Per-controller values of the findings.
@@ -128,10 +128,12 @@ pub struct ControllerFindings {
     pub min_sse_rpm: Option<f64>,
     /// Speed of the smallest SSE / N (rpm).
     pub min_mean_square_rpm: Option<f64>,
-    /// SSE / N near the actuator frequency.
-    pub near_actuator: Option<Local>,
-    /// SSE / N near the first bending mode.
-    pub near_bending: Option<Local>,
+    /// The local minimum of SSE / N nearest the design speed, within [`NEAR_DESIGN_RPM`].
+    pub best_near_design: Option<Extremum>,
+    /// The local maximum of SSE / N within [`NEAR_RPM`] of the actuator frequency.
+    pub worse_near_actuator: Option<Extremum>,
+    /// The local maximum of SSE / N within [`NEAR_RPM`] of the first-bending critical speed.
+    pub worse_near_bending: Option<Extremum>,
 }
 
 /// Everything the findings evaluation produces.
@@ -161,24 +163,26 @@ fn argmin(s: &Swept, f: impl Fn(&SpeedPoint) -> Option<f64>) -> Option<(f64, f64
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-fn local(s: &Swept, rpm: f64, dt: f64) -> Option<Local> {
-    let at = s
+/// The local extremum of SSE / N (minimum when `min`) nearest `centre` within `half` rpm.
+fn extremum(s: &Swept, dt: f64, centre: f64, half: f64, min: bool) -> Option<Extremum> {
+    let pts: Vec<(f64, f64)> = s
         .points
         .iter()
         .filter(|p| p.rpm > 0.0)
-        .min_by(|a, b| (a.rpm - rpm).abs().total_cmp(&(b.rpm - rpm).abs()))?;
-    let value = mean_square(at, dt)?;
-    let around = s
-        .points
-        .iter()
-        .filter(|p| p.rpm > 0.0 && p.rpm != at.rpm && (p.rpm - at.rpm).abs() <= NEIGHBOURHOOD_RPM)
-        .filter_map(|p| mean_square(p, dt))
-        .fold(f64::NAN, f64::max);
-    Some(Local {
-        at_rpm: at.rpm,
-        value,
-        around,
-    })
+        .filter_map(|p| mean_square(p, dt).map(|v| (p.rpm, v)))
+        .collect();
+    pts.windows(3)
+        .filter(|w| {
+            if min {
+                w[1].1 < w[0].1 && w[1].1 < w[2].1
+            } else {
+                w[1].1 > w[0].1 && w[1].1 > w[2].1
+            }
+        })
+        .map(|w| w[1])
+        .filter(|(rpm, _)| (rpm - centre).abs() <= half)
+        .min_by(|a, b| (a.0 - centre).abs().total_cmp(&(b.0 - centre).abs()))
+        .map(|(rpm, value)| Extremum { rpm, value })
 }
 
 /// Mean SSE per cycle over the running speeds (m^2); `None` when no speed has one.
@@ -196,8 +200,10 @@ fn um2(v: f64) -> String {
     format!("{:.4}", v * 1e12)
 }
 
-/// Evaluates the seed's Sec. 3.3 findings on the sweeps (`dt`: the sample time).
-pub fn evaluate(swept: &[Swept], design_rpm: f64, dt: f64) -> Findings {
+/// Evaluates the seed's Sec. 3.3 findings on the sweeps (`dt`: the sample time) at the rig's
+/// speeds of interest.
+pub fn evaluate(swept: &[Swept], at: &SpeedsOfInterest, dt: f64) -> Findings {
+    let design_rpm = at.design_rpm;
     let controllers: Vec<ControllerFindings> = swept
         .iter()
         .map(|s| ControllerFindings {
@@ -207,8 +213,9 @@ pub fn evaluate(swept: &[Swept], design_rpm: f64, dt: f64) -> Findings {
             mean_sse_m2: mean_sse(s),
             min_sse_rpm: argmin(s, |p| p.sse_sum).map(|m| m.0),
             min_mean_square_rpm: argmin(s, |p| mean_square(p, dt)).map(|m| m.0),
-            near_actuator: local(s, ACTUATOR_RPM, dt),
-            near_bending: local(s, BENDING_RPM, dt),
+            best_near_design: extremum(s, dt, at.design_rpm, NEAR_DESIGN_RPM, true),
+            worse_near_actuator: extremum(s, dt, at.actuator_rpm, NEAR_RPM, false),
+            worse_near_bending: extremum(s, dt, at.bending_rpm, NEAR_RPM, false),
         })
         .collect();
     let nominal: Vec<&ControllerFindings> = controllers
@@ -241,43 +248,60 @@ pub fn evaluate(swept: &[Swept], design_rpm: f64, dt: f64) -> Findings {
             Verdict::DoesNotHold
         },
     });
-    let near = |speed: &dyn Fn(&ControllerFindings) -> Option<f64>| {
+    let count =
+        |pick: &dyn Fn(&ControllerFindings) -> Option<Extremum>| nominal.iter().filter(|c| pick(c).is_some()).count();
+    let list = |pick: &dyn Fn(&ControllerFindings) -> Option<Extremum>| {
         nominal
             .iter()
-            .filter(|c| speed(c).is_some_and(|r| (r - design_rpm).abs() <= NEAR_DESIGN_RPM))
-            .count()
+            .map(|c| {
+                pick(c).map_or(format!("{}: none", c.label), |e| {
+                    format!("{}: {:.0} rpm ({} um^2)", c.label, e.rpm, um2(e.value))
+                })
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
     };
-    let (near_sse, near_ms) = (near(&|c| c.min_sse_rpm), near(&|c| c.min_mean_square_rpm));
-    findings.push(Finding {
-        claim: format!("Best near the design speed ({design_rpm:.0} rpm)"),
-        measured: format!(
-            "the smallest SSE lies within {NEAR_DESIGN_RPM:.0} rpm of it for {near_sse} of the {} H-infinity \
-             controllers, the smallest mean square radius per sample (SSE / N) for {near_ms}",
-            nominal.len()
-        ),
-        verdict: Verdict::count(near_sse.max(near_ms), nominal.len()),
-    });
-    for (claim, rpm, pick) in [
+    type Pick = fn(&ControllerFindings) -> Option<Extremum>;
+    let claims: [(String, f64, f64, &str, Pick); 3] = [
         (
-            "Worse near the actuator frequency",
-            ACTUATOR_RPM,
-            (|c: &ControllerFindings| c.near_actuator) as fn(&ControllerFindings) -> Option<Local>,
+            format!("Best near the design speed ({design_rpm:.0} rpm)"),
+            at.design_rpm,
+            NEAR_DESIGN_RPM,
+            "minimum",
+            |c| c.best_near_design,
         ),
         (
-            "Worse near the first bending mode",
-            BENDING_RPM,
-            |c: &ControllerFindings| c.near_bending,
-        ),
-    ] {
-        let worse = nominal.iter().filter(|c| pick(c).is_some_and(|l| l.is_worse())).count();
-        findings.push(Finding {
-            claim: format!("{claim} ({rpm:.0} rpm)"),
-            measured: format!(
-                "the mean square radius there is a local maximum (above every other speed within \
-                 {NEIGHBOURHOOD_RPM:.0} rpm) for {worse} of the {} H-infinity controllers",
-                nominal.len()
+            format!(
+                "Worse near the actuator frequency ({:.0} rpm on this rig)",
+                at.actuator_rpm
             ),
-            verdict: Verdict::count(worse, nominal.len()),
+            at.actuator_rpm,
+            NEAR_RPM,
+            "maximum",
+            |c| c.worse_near_actuator,
+        ),
+        (
+            format!(
+                "Worse near the first bending mode ({:.0} rpm on this rig)",
+                at.bending_rpm
+            ),
+            at.bending_rpm,
+            NEAR_RPM,
+            "maximum",
+            |c| c.worse_near_bending,
+        ),
+    ];
+    for (claim, centre, half, what, pick) in claims {
+        findings.push(Finding {
+            claim,
+            measured: format!(
+                "a local {what} of SSE/N within {half:.0} rpm of {centre:.0} rpm for {} of the {} H-infinity \
+                 controllers ({})",
+                count(&pick),
+                nominal.len(),
+                list(&pick)
+            ),
+            verdict: Verdict::count(count(&pick), nominal.len()),
         });
     }
     let mean_of = |m: DesignModel| {
@@ -306,10 +330,14 @@ pub fn evaluate(swept: &[Swept], design_rpm: f64, dt: f64) -> Findings {
                     None => parts.push(format!("{} not swept", m.label())),
                 }
             }
+            let swept = [DesignModel::Fe, DesignModel::SysId]
+                .iter()
+                .filter(|m| mean_of(**m).is_some())
+                .count();
             Finding {
                 claim: "FE- and SysId-based controllers track better than the analytic one".into(),
                 measured: format!("mean SSE over the running speeds: {}", parts.join("; ")),
-                verdict: Verdict::count(better, 2),
+                verdict: Verdict::count(better, swept),
             }
         }
         None => Finding {
@@ -350,24 +378,32 @@ mod tests {
 
     #[test]
     fn findings_follow_the_numbers() {
-        // PID flat; "analytic" has its minimum at 6 krpm and a peak at 8 krpm; "FE" is half
-        // of it everywhere (better), "SysId" twice (worse).
-        let base = |r: f64| 1e-9 * (1.0 + ((r - 6000.0) / 4000.0).powi(2) + if r == 8000.0 { 3.0 } else { 0.0 });
+        // SSE/N (mean square per sample) given directly: the PID flat; "analytic" with its
+        // minimum at 6 krpm and a peak at 8 krpm; "FE" half of it everywhere (better),
+        // "SysId" twice (worse). SSE = SSE/N * N, N = 60 / (rpm T).
+        let dt = 1e-4;
+        let ms = |r: f64| 1e-13 * (1.0 + ((r - 6000.0) / 4000.0).powi(2) + if r == 8000.0 { 3.0 } else { 0.0 });
+        let sse = move |r: f64, k: f64| k * ms(r) * 60.0 / (r * dt);
         let all = vec![
-            swept(Controller::SeedPid, |_| 1e-9),
-            swept(Controller::Nominal(DesignModel::Analytic), base),
-            swept(Controller::Nominal(DesignModel::Fe), move |r| 0.5 * base(r)),
-            swept(Controller::Nominal(DesignModel::SysId), move |r| 2.0 * base(r)),
+            swept(Controller::SeedPid, move |r| 1e-13 * 60.0 / (r * dt)),
+            swept(Controller::Nominal(DesignModel::Analytic), move |r| sse(r, 1.0)),
+            swept(Controller::Nominal(DesignModel::Fe), move |r| sse(r, 0.5)),
+            swept(Controller::Nominal(DesignModel::SysId), move |r| sse(r, 2.0)),
         ];
-        let f = evaluate(&all, 6000.0, 1e-4);
+        let at = SpeedsOfInterest {
+            design_rpm: 6000.0,
+            actuator_rpm: 3100.0,
+            bending_rpm: 7800.0,
+        };
+        let f = evaluate(&all, &at, dt);
         assert_eq!(f.controllers.len(), 4);
-        assert_eq!(f.controllers[1].min_sse_rpm, Some(6000.0));
-        assert!(
-            f.controllers[1].near_bending.unwrap().is_worse(),
-            "8 krpm peak in SSE/N"
-        );
+        assert_eq!(f.controllers[1].best_near_design.map(|e| e.rpm), Some(6000.0));
+        // The 8 krpm peak is within 500 rpm of 7.8 krpm; nothing peaks near 3.1 krpm.
+        assert_eq!(f.controllers[1].worse_near_bending.map(|e| e.rpm), Some(8000.0));
+        assert!(f.controllers[1].worse_near_actuator.is_none());
         assert_eq!(f.findings[0].verdict, Verdict::Holds, "{:?}", f.findings[0]);
         assert_eq!(f.findings[1].verdict, Verdict::Holds, "{:?}", f.findings[1]);
+        assert_eq!(f.findings[2].verdict, Verdict::DoesNotHold, "{:?}", f.findings[2]);
         assert_eq!(
             f.findings[3].verdict,
             Verdict::Holds,
@@ -380,12 +416,22 @@ mod tests {
             "{:?}",
             f.findings[4]
         );
+        // Moving the called-out speed away from the peak loses it.
+        let far = evaluate(
+            &all,
+            &SpeedsOfInterest {
+                bending_rpm: 9000.0,
+                ..at
+            },
+            dt,
+        );
+        assert_eq!(far.findings[3].verdict, Verdict::DoesNotHold, "{:?}", far.findings[3]);
         assert!(f.findings[4].measured.contains("FE better") && f.findings[4].measured.contains("SysId NOT better"));
         assert!((mean_sse(&all[2]).unwrap() / mean_sse(&all[1]).unwrap() - 0.5).abs() < 1e-12);
         // A touchdown anywhere breaks "stable at all speeds".
         let mut bad = all;
         bad[3].points[4].touchdowns = 1;
-        let f = evaluate(&bad, 6000.0, 1e-4);
+        let f = evaluate(&bad, &at, 1e-4);
         assert!(!f.controllers[3].levitated);
         assert_eq!(f.findings[0].verdict, Verdict::DoesNotHold);
         assert!(

@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod calibration;
 pub mod cin_synthetic;
 pub mod config;
 pub mod context;

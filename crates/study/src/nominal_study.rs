@@ -75,6 +75,8 @@ pub struct NominalStudy {
     pub sweeps: Vec<Swept>,
     /// The seed's findings on the sweeps.
     pub findings: Findings,
+    /// The rig's speeds the findings are about.
+    pub speeds: crate::findings::SpeedsOfInterest,
 }
 
 impl NominalStudy {
@@ -171,7 +173,8 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
             points,
         });
     }
-    let findings = evaluate(&sweeps, cfg.rig.design_speed_rpm, cfg.rig.sample_time_s);
+    let speeds = crate::rig_study::speeds_of_interest(study)?;
+    let findings = evaluate(&sweeps, &speeds, cfg.rig.sample_time_s);
     Ok(NominalStudy {
         weights,
         controllers,
@@ -179,5 +182,6 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
         reduction,
         sweeps,
         findings,
+        speeds,
     })
 }

@@ -80,3 +80,56 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
         truth: plant.linearisation(cfg.design_speed_rad_s())?,
     })
 }
+
+/// The speeds the seed's Sec. 3.3 findings are about, computed from the rig: its actuator
+/// frequency (lowest unstable pole of the linearisation at the design speed) as a speed, and
+/// the lowest critical speed of its first bending mode (Campbell diagram of the rig's rotor on
+/// the PID-equivalent bearings, 0 to the top speed in 100 rpm steps).
+pub fn speeds_of_interest(study: &Study) -> Result<crate::findings::SpeedsOfInterest> {
+    let cfg = study.config();
+    let truth = study.plant()?.linearisation(cfg.design_speed_rad_s())?;
+    let lowest = lti::analysis::poles(&truth)?
+        .iter()
+        .filter(|z| z.re > 1e-6 * z.norm())
+        .map(|z| z.norm())
+        .fold(f64::INFINITY, f64::min);
+    let rotor = rotor::fe::FeRotor::with_elements(&cfg.fe, cfg.virtual_rig.fe_elements)?;
+    let steps = (cfg.rig.max_speed_rpm / 100.0).round() as usize + 1;
+    let speeds: Vec<f64> = (0..steps).map(|k| 100.0 * k as f64).collect();
+    let c = rotor::modal::campbell(
+        &rotor,
+        &speeds,
+        rotor::modal::CampbellOptions {
+            modes: 8,
+            basis_modes: Some(40),
+        },
+    )?;
+    // The first bending mode: the modes whose standstill frequency lies within 25 % of the
+    // rotor's first free-free bending frequency (the supports shift it a little; the rigid-body
+    // modes on the bearings lie far below, some of them overdamped and not in the diagram).
+    let ff = rotor::modal::free_free_hz(&rotor)?
+        .into_iter()
+        .find(|&f| f > 1.0)
+        .unwrap_or(f64::NAN);
+    let is_bending = |mode: usize| {
+        c.modes
+            .first()
+            .and_then(|m| m.get(mode))
+            .is_some_and(|m| (m.frequency_hz - ff).abs() < 0.25 * ff)
+    };
+    let bending = c
+        .critical_speeds
+        .iter()
+        .filter(|s| is_bending(s.mode))
+        .map(|s| s.speed_rpm)
+        .fold(f64::INFINITY, f64::min);
+    Ok(crate::findings::SpeedsOfInterest {
+        design_rpm: cfg.rig.design_speed_rpm,
+        actuator_rpm: if lowest.is_finite() {
+            60.0 * lowest / (2.0 * std::f64::consts::PI)
+        } else {
+            f64::NAN
+        },
+        bending_rpm: if bending.is_finite() { bending } else { f64::NAN },
+    })
+}

@@ -42,8 +42,9 @@ pub struct IdentifyArgs {
     /// Output columns, comma separated (default: every y<k>).
     #[arg(long, value_delimiter = ',')]
     outputs: Vec<String>,
-    /// Order of the reduced model (the seed's: 8).
-    #[arg(long, default_value_t = 8)]
+    /// Order of the reduced model: 12 = four rigid-body modes and the first bending mode's
+    /// forward and backward pairs; 8 = the rigid-body part only.
+    #[arg(long, default_value_t = 12)]
     order: usize,
     /// ARX output lags p.
     #[arg(long, default_value_t = 12)]

@@ -20,6 +20,27 @@ pub enum RigCommand {
     /// peak displacement, ISO zone, RMS current, touchdowns; speeds run in parallel and the
     /// result does not depend on the thread count.
     Sweep(SweepArgs),
+    /// Fit the rig's levitated dynamics to the seed's measurements (Eq. 2.22, Table 2.2)
+    /// keeping the impact test (Table 2.1) and the mass: air gap, bearing and disk positions,
+    /// journal and disk diameters, coupling stiffness (Nelder-Mead on the rig's exact
+    /// linearisation). Prints each parameter beside its drawing value and every target; writes
+    /// the calibrated rig (--out) only when every target is met.
+    Calibrate(CalibrateArgs),
+}
+
+/// `amb rig calibrate`.
+#[derive(Args)]
+pub struct CalibrateArgs {
+    /// Largest number of cost evaluations (about 60 ms each).
+    #[arg(long, default_value_t = 3000)]
+    evaluations: usize,
+    /// Write the calibrated rig config (TOML) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
 }
 
 /// `amb rig run`.
@@ -107,6 +128,7 @@ pub fn rig(cmd: &RigCommand) -> Result<()> {
     match cmd {
         RigCommand::Run(a) => run(a),
         RigCommand::Sweep(a) => sweep(a),
+        RigCommand::Calibrate(a) => calibrate(a),
     }
 }
 
@@ -209,4 +231,100 @@ fn sweep(a: &SweepArgs) -> Result<()> {
         t += &format!("\n{}", r.join(" | "));
     }
     say(&t)
+}
+
+#[derive(serde::Serialize)]
+struct CalibrateOut<'a> {
+    drawing: study::calibration::Parameters,
+    calibrated: study::calibration::Parameters,
+    targets: Vec<(&'a str, f64, (f64, f64), bool)>,
+    evaluations: usize,
+    written: Option<String>,
+}
+
+fn calibrate(a: &CalibrateArgs) -> Result<()> {
+    let cfg = a.config.load()?;
+    let bar = Bar::spinner("calibrating the rig (Nelder-Mead)");
+    let fit = study::calibration::fit::fit(&cfg, a.evaluations, &|n, c| {
+        report::Progress::begin(&bar, &format!("calibrating the rig: {n} evaluations, cost {c:.3e}"), 0)
+    });
+    bar.done();
+    let fit = fit?;
+    let missed: Vec<String> = fit
+        .checks
+        .iter()
+        .filter(|c| !c.pass())
+        .map(|c| {
+            format!(
+                "{}: {:.4} outside {:.4}..{:.4} ({:.1} % off)",
+                c.target,
+                c.measured,
+                c.allowed.0,
+                c.allowed.1,
+                100.0 * c.miss()
+            )
+        })
+        .collect();
+    let written = match (&a.out, missed.is_empty()) {
+        (Some(p), true) => {
+            write_file(p, toml::to_string(&fit.config)?.as_bytes())?;
+            Some(p.display().to_string())
+        }
+        _ => None,
+    };
+    if a.json.json {
+        print_json(&CalibrateOut {
+            drawing: study::calibration::DRAWING,
+            calibrated: fit.parameters,
+            targets: fit
+                .checks
+                .iter()
+                .map(|c| (c.target.as_str(), c.measured, c.allowed, c.pass()))
+                .collect(),
+            evaluations: fit.evaluations,
+            written,
+        })?;
+    } else {
+        let d = study::calibration::DRAWING;
+        let p = fit.parameters;
+        let mut t = format!(
+            "calibration after {} evaluations (parameter: drawing -> calibrated)",
+            fit.evaluations
+        );
+        for (name, x, y) in [
+            ("air gap factor", d.air_gap_factor, p.air_gap_factor),
+            ("actuator A (m)", d.actuator_a_m, p.actuator_a_m),
+            ("actuator B (m)", d.actuator_b_m, p.actuator_b_m),
+            ("journal OD (m)", d.journal_od_m, p.journal_od_m),
+            ("disk 1 position (m)", d.disk1.0, p.disk1.0),
+            ("disk 1 OD (m)", d.disk1.1, p.disk1.1),
+            ("disk 2 position (m)", d.disk2.0, p.disk2.0),
+            ("disk 2 OD (m)", d.disk2.1, p.disk2.1),
+            ("coupling (N/m)", d.coupling_n_per_m, p.coupling_n_per_m),
+        ] {
+            t += &format!("\n  {name:<22} {x:>12.5} -> {y:>12.5}");
+        }
+        for c in &fit.checks {
+            t += &format!(
+                "\n  [{}] {}: {:.4} (allowed {:.4}..{:.4})",
+                if c.pass() { "ok" } else { "MISS" },
+                c.target,
+                c.measured,
+                c.allowed.0,
+                c.allowed.1
+            );
+        }
+        say(&t)?;
+    }
+    if !missed.is_empty() {
+        anyhow::bail!(
+            "calibration missed {} target(s), nothing written: {}",
+            missed.len(),
+            missed.join("; ")
+        );
+    }
+    if a.out.is_none() && !a.json.json {
+        say("every target met; pass --out FILE to write the calibrated rig")?;
+    }
+    Ok(())
 }

@@ -169,14 +169,14 @@ impl Stage for Fe {
             &["model", "speed", "eigenvalues (1/s)", "max rel. error vs full"],
             &rows,
         );
-        page.para(
+        page.para(&format!(
             "The basis is the lowest open-loop modes (AMB negative stiffness and coupling included), so the retained \
              eigenvalues are exact at standstill; at speed the gyroscopic coupling to the truncated modes is lost, \
              which the last column measures; the two-point basis adds the design-speed mode shapes and is exact at \
-             both speeds, at three times the order. The unstable 'actuator' pair of the FE model lies at about 62 Hz \
-             against the analytic model's 56 Hz (seed Table 2.2: analytic 55.9 Hz, FEA 50.6 Hz): the flexible shaft \
-             and the coupling at the shaft end change it.",
-        );
+             both speeds, at three times the order. The unstable 'actuator' pair of the FE design model lies at \
+             {:.1} Hz (seed Table 2.2: analytic 55.9 Hz, FEA 50.6 Hz, SysId 52.8 Hz).",
+            s.actuator_hz
+        ));
         campbell_svg(&s.campbell, &cx.dir.file("fe/campbell.svg")?)?;
         cx.dir.write(
             "fe/campbell.json",

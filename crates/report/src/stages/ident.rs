@@ -46,8 +46,9 @@ impl Stage for Ident {
              time, sampled again at {dt} s with an input delay of {} samples chosen by the 10-step prediction error \
              on the estimation data. Why: at 10 kHz the regressors are nearly collinear and 0.1 um of sensor noise \
              biases the unstable poles by up to 40%; the deterministic terms absorb the gravity offset, unbalance \
-             response and runout exactly; balanced truncation would keep the lightly damped 92-100 Hz bending pair \
-             instead of the stable rigid-body poles (crates/ident/src/realize.rs); the delay restores the lag of the \
+             response and runout exactly; the order (12) holds the four rigid-body modes and the first bending mode's \
+             forward and backward pairs that the data resolve (order 8 keeps the rigid-body part only; \
+             crates/ident/src/realize.rs); the delay restores the lag of the \
              discarded fast dynamics (amplifier, sensor, computation delay). This model is the SysId design model of \
              every later stage.",
             s.samples,
@@ -63,8 +64,8 @@ impl Stage for Ident {
             .map(|z| vec![format!("{:.1}", z.re), format!("{:+.1}", z.im)])
             .collect();
         page.table(
-            "Eigenvalues of the identified eighth-order model (s-plane, rad/s; compare seed Eq. 2.22: -30.8 +- 670i, \
-             -315, -317, -325, 323, 324, 332)",
+            "Eigenvalues of the identified model (s-plane, rad/s; compare seed Eq. 2.22: -30.8 +- 670i, -315, -317, \
+             -325, 323, 324, 332)",
             &["Re", "Im"],
             &rows,
         );

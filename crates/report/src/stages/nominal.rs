@@ -62,8 +62,9 @@ fn designs_section(cx: &mut StageContext<'_>, s: &NominalStudy) -> Result<()> {
          design model at {} rpm by the Riccati method (designed 1 % above the optimal gamma, certified on the design \
          plant). The design plant adds the known electronics at nominal values to the rotor model: a first-order \
          Pade lag of (delay + 1/2) T = {:.0} us, the {} Hz current amplifier and the {} Hz anti-alias filter (the \
-         SysId model contains amplifier and filter already and gets the lag only); the FE model is the seed's \
-         eighth-order reduction (Eq. 2.16, rigid-body modes). Controllers are discretised by Tustin (prewarped at the \
+         SysId model contains amplifier and filter already and gets the lag only); the FE model is the \
+         reduction to the rigid-body modes and the first bending mode (Eq. 2.16, 12 states, 2 % assumed damping on \
+         the bending pair). Controllers are discretised by Tustin (prewarped at the \
          closed-loop peak) at {} s and closed around the rig's sampled linearisation with {} sample(s) of delay.",
         tf_text(&w.wp),
         tf_text(&w.win),
@@ -243,8 +244,8 @@ fn speed_section(cx: &mut StageContext<'_>, s: &NominalStudy) -> Result<()> {
             diag.worst_radius(),
             if stable.len() < speeds.len() && nominal_all_stable {
                 " A controller designed on the exact 28-state model at the design speed relies on where the bending \
-                 modes are at that speed and loses them when gyroscopics move them; the eighth-order nominal models \
-                 have no bending modes to rely on, and their controllers are stable at every test speed."
+                 modes are at that speed and loses them when gyroscopics move them; the nominal models' controllers \
+                 are stable at every test speed."
             } else {
                 ""
             }
@@ -352,21 +353,15 @@ fn sweep_section(cx: &mut StageContext<'_>, s: &NominalStudy) -> Result<()> {
             );
         }
     }
+    let at = &s.speeds;
     let rows: Vec<Vec<String>> = s
         .findings
         .controllers
         .iter()
         .map(|c| {
-            let local = |l: Option<study::findings::Local>| {
-                l.map_or("n/a".to_string(), |l| {
-                    format!(
-                        "{} at {:.0} vs <= {} within {:.0} rpm: {}",
-                        um2(Some(l.value)),
-                        l.at_rpm,
-                        um2(Some(l.around)),
-                        study::findings::NEIGHBOURHOOD_RPM,
-                        if l.is_worse() { "worse" } else { "not worse" }
-                    )
+            let ext = |e: Option<study::findings::Extremum>| {
+                e.map_or("none".to_string(), |e| {
+                    format!("{:.0} rpm ({} um^2)", e.rpm, um2(Some(e.value)))
                 })
             };
             vec![
@@ -374,25 +369,46 @@ fn sweep_section(cx: &mut StageContext<'_>, s: &NominalStudy) -> Result<()> {
                 if c.levitated { "yes" } else { "NO" }.to_string(),
                 um2(c.mean_sse_m2),
                 c.min_sse_rpm.map_or("n/a".into(), |r| format!("{r:.0}")),
-                c.min_mean_square_rpm.map_or("n/a".into(), |r| format!("{r:.0}")),
-                local(c.near_actuator),
-                local(c.near_bending),
+                ext(c.best_near_design),
+                ext(c.worse_near_actuator),
+                ext(c.worse_near_bending),
             ]
         })
         .collect();
+    let h_design = format!("local min of SSE/N within 1 krpm of {:.0} rpm", at.design_rpm);
+    let h_act = format!(
+        "local max of SSE/N within 0.5 krpm of {:.0} rpm (actuator frequency)",
+        at.actuator_rpm
+    );
+    let h_bend = format!(
+        "local max of SSE/N within 0.5 krpm of {:.0} rpm (first bending)",
+        at.bending_rpm
+    );
     cx.page.table(
-        "The seed's findings (Sec. 3.3) evaluated on the sweeps; SSE/N is the mean square radius per sample",
+        "The seed's findings (Sec. 3.3) evaluated on the sweeps; SSE/N is the mean square radius per sample; the \
+         speeds are the rig's own (actuator frequency = its lowest unstable pole, first bending = the lowest \
+         critical speed of its first bending mode on the PID-equivalent bearings)",
         &[
             "controller",
             "levitated 0-10 krpm",
             "mean SSE (um^2)",
             "speed of min SSE (rpm)",
-            "speed of min SSE/N (rpm)",
-            "SSE/N near 2.5 krpm (um^2)",
-            "SSE/N near 8 krpm (um^2)",
+            &h_design,
+            &h_act,
+            &h_bend,
         ],
         &rows,
     );
+    cx.page.para(&format!(
+        "The rig's first-bending critical speed lies at {:.0} rpm against the seed's 8.0 krpm: the calibrated rotor's \
+         first bending pair sits at the seed's 106.7 Hz (6.4 krpm as a frequency) at the design speed, and its \
+         forward and backward whirl cross 1x where their frequency equals the speed; the seed's 8 krpm would need \
+         a bending frequency of 133 Hz or a much stronger gyroscopic stiffening than a 9.4 mm shaft with two small \
+         disks has. Its actuator frequency ({:.1} Hz) is {:.0} rpm as a speed (the seed: about 53 Hz, 3.0 krpm).",
+        at.bending_rpm,
+        at.actuator_rpm / 60.0,
+        at.actuator_rpm
+    ));
     let text: Vec<String> = s
         .findings
         .findings
