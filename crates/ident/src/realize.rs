@@ -5,15 +5,13 @@
 //! the "actuator frequency" of seed Table 2.2), then an input delay.
 //!
 //! Reduction ([`ModelReduction`]): by default modal truncation to the lowest-frequency modes
-//! ([`lti::balred::modal_truncation`]), to order 12 (the rigid-body modes and the first
-//! bending pair that the data resolve: on the calibrated rig at 6 krpm the lightly damped
-//! pairs at 615 and 686 rad/s, forward and backward whirl; order 8 is the rigid-only form). Balanced truncation, the textbook choice, is
-//! available but fails on this rig: the first bending pair (92/100 Hz, lightly damped) has
-//! Hankel singular values above the stable rigid-body poles' (62-74 Hz), so the eighth-order
-//! balanced model holds the unstable rigid poles and the bending pair, and predicts the
-//! rig's orbit worse than the analytic model (k = 10 NRMSE 0.67 against 0.27; the rig's own
-//! linearisation reduced the same way: 0.69). The modal truncation keeps the eight
-//! rigid-body poles (0.26; the linearisation so reduced: 0.25).
+//! ([`lti::balred::modal_truncation`]), to order 12: the rigid-body modes and the first
+//! bending pair that the data resolve (on the calibrated rig at 6 krpm the lightly damped
+//! pairs at 615 and 686 rad/s, backward and forward whirl); order 8 is the rigid-only form.
+//! Balanced truncation, the textbook choice, is available but ranks states by Hankel
+//! singular values, in which lightly damped bending pairs outrank the stable rigid-body
+//! poles; on this rig it predicts the orbit worse than the modal truncation of the same order
+//! (tested in `tests/rig_identification.rs`).
 //!
 //! Input delay: the modes dropped by the reduction (amplifier, sensor filters, the
 //! computation delay of the digital controller, absorbed by the ARX model as fast dynamics)

@@ -163,6 +163,43 @@ mod tests {
         assert_eq!(p.order(), 8 + 4 + 4 + 8);
     }
 
+    /// Seed Sec. 2.2: the FE design model holds the rigid-body modes and the lowest flexible
+    /// mode: a lightly damped pair (the assumed 2 %) within 10 % of the rig's own first bending
+    /// pair at the design speed.
+    #[test]
+    fn fe_design_model_holds_the_first_bending_pair() {
+        let study = Study::new(RigConfig::load(None).unwrap());
+        let pairs = |p: &[lti::Complex64]| -> Vec<(f64, f64)> {
+            p.iter()
+                .filter(|z| z.im > 0.0 && -z.re < 0.2 * z.norm() && z.re < 0.0)
+                .map(|z| (z.norm(), -z.re / z.norm()))
+                .collect()
+        };
+        let fe = pairs(&lti::analysis::poles(&DesignModel::Fe.model(&study).unwrap()).unwrap());
+        assert_eq!(fe.len(), 2, "one bending pair per whirl direction: {fe:?}");
+        assert!(fe.iter().all(|(_, z)| (z - FE_DESIGN_DAMPING).abs() < 0.005), "{fe:?}");
+        let truth = study
+            .plant()
+            .unwrap()
+            .linearisation(study.config().design_speed_rad_s())
+            .unwrap();
+        let rig = pairs(&lti::analysis::poles(&truth).unwrap());
+        let lowest_rig = rig.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        for (w, _) in &fe {
+            assert!(
+                (w / lowest_rig - 1.0).abs() < 0.10 || rig.iter().any(|r| (w / r.0 - 1.0).abs() < 0.10),
+                "FE pair {w} vs rig {rig:?}"
+            );
+        }
+        // The rigid-only (seed's eighth-order) form has no such pair.
+        let rigid =
+            rotor::reduction::ReducedPlant::new(&rotor::fe::FeRotor::new(&study.config().fe).unwrap(), 4).unwrap();
+        assert!(pairs(
+            &lti::analysis::poles(&rigid.state_space(study.config().design_speed_rad_s()).unwrap()).unwrap()
+        )
+        .is_empty());
+    }
+
     #[test]
     fn sysid_design_model_matches_the_rigs_unstable_poles() {
         let study = Study::new(RigConfig::load(None).unwrap());

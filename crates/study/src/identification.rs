@@ -88,6 +88,9 @@ pub struct IdentStudy {
     pub samples: usize,
     /// Eigenvalues of the identified model (continuous, rad/s).
     pub poles: Vec<Complex64>,
+    /// Eigenvalues of the rig's exact linearisation at the design speed below 2 kHz (rad/s),
+    /// the rotor's only (amplifier and filter poles left out).
+    pub truth_poles: Vec<Complex64>,
     /// The identified model sampled with its input delay (the model file).
     pub model: StateSpace,
     /// Its input delay (samples).
@@ -213,9 +216,15 @@ pub fn run(study: &Study) -> Result<IdentStudy> {
         ))
     })
     .collect::<Result<_>>()?;
+    let mut truth_poles: Vec<Complex64> = lti::analysis::poles(&truth)?
+        .into_iter()
+        .filter(|z| z.norm() < 2.0 * PI * 2000.0)
+        .collect();
+    truth_poles.sort_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)));
     Ok(IdentStudy {
         samples: data.len(),
         poles,
+        truth_poles,
         model: id.reduced.clone(),
         input_delay_samples: id.input_delay_samples,
         impact_first_bending_hz,

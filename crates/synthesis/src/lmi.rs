@@ -22,7 +22,8 @@
 //! previous round's `R` and `S` against each other (`optimal_gamma`; clarabel's own
 //! equilibration is off for these SDPs, as it would rescale `R` and `S` again); the controller
 //! is then computed at `gamma_opt (1 + suboptimality)` maximising the margin `t` in
-//! `[[Y, I], [I, X]] >= t I` under `X, Y <= kappa I`, which keeps `I - X Y` well conditioned. Every controller is certified on the original plant.
+//! `[[Y, I], [I, X]] >= t I` under `X, Y <= kappa I`, which keeps `I - X Y` well conditioned.
+//! Every controller is certified on the original plant.
 
 use crate::certificate::{certify, Certificate};
 use crate::error::{Result, SynthesisError};

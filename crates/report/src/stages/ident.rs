@@ -58,15 +58,14 @@ impl Stage for Ident {
             opt.order,
             s.input_delay_samples
         ));
-        let rows: Vec<Vec<String>> = s
-            .poles
-            .iter()
-            .map(|z| vec![format!("{:.1}", z.re), format!("{:+.1}", z.im)])
+        let fmt = |z: Option<&lti::Complex64>| z.map_or(String::new(), |z| format!("{:.1} {:+.1}i", z.re, z.im));
+        let rows: Vec<Vec<String>> = (0..s.poles.len().max(s.truth_poles.len()))
+            .map(|k| vec![fmt(s.poles.get(k)), fmt(s.truth_poles.get(k))])
             .collect();
         page.table(
-            "Eigenvalues of the identified model (s-plane, rad/s; compare seed Eq. 2.22: -30.8 +- 670i, -315, -317, \
-             -325, 323, 324, 332)",
-            &["Re", "Im"],
+            "Eigenvalues of the identified model beside the rig's exact linearisation at the design speed (s-plane, \
+             rad/s, below 2 kHz; compare seed Eq. 2.22: -30.8 +- 670i, -315, -317, -325, 323, 324, 332)",
+            &["identified", "rig (exact)"],
             &rows,
         );
         let order = [

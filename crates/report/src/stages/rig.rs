@@ -79,6 +79,58 @@ impl Stage for Rig {
                 ],
             ],
         );
+        let (d, c) = (study::calibration::DRAWING, study::calibration::Parameters::of(cfg)?);
+        let row = |q: &str, a: f64, b: f64, range: &str| {
+            vec![q.to_string(), format!("{a:.5}"), format!("{b:.5}"), range.to_string()]
+        };
+        page.table(
+            "Calibration of the rig to the seed's levitated measurements (amb rig calibrate; \
+             crates/study/src/calibration): each fitted parameter beside its drawing value (the reconstruction \
+             fitted to the analytic model and the impact test only) and its allowed range",
+            &["parameter", "drawing", "calibrated", "allowed"],
+            &[
+                row(
+                    "effective air gap / data sheet",
+                    d.air_gap_factor,
+                    c.air_gap_factor,
+                    "0.9-1.3 (ks, ki ~ g^-3, g^-2)",
+                ),
+                row(
+                    "actuator A position (m)",
+                    d.actuator_a_m,
+                    c.actuator_a_m,
+                    "on the shaft",
+                ),
+                row(
+                    "actuator B position (m)",
+                    d.actuator_b_m,
+                    c.actuator_b_m,
+                    "on the shaft",
+                ),
+                row(
+                    "journal outer diameter (m)",
+                    d.journal_od_m,
+                    c.journal_od_m,
+                    "0.025-0.05",
+                ),
+                row("disk 1 position (m)", d.disk1.0, c.disk1.0, "clear of the journals"),
+                row("disk 1 outer diameter (m)", d.disk1.1, c.disk1.1, "0.02-0.08"),
+                row("disk 2 position (m)", d.disk2.0, c.disk2.0, "clear of the journals"),
+                row("disk 2 outer diameter (m)", d.disk2.1, c.disk2.1, "0.02-0.08"),
+                row(
+                    "coupling stiffness (N/m)",
+                    d.coupling_n_per_m,
+                    c.coupling_n_per_m,
+                    "1e3-5e4",
+                ),
+                row(
+                    "first-bending damping",
+                    d.bending_damping,
+                    c.bending_damping,
+                    "0.005-0.10",
+                ),
+            ],
+        );
         let stab_rows: Vec<Vec<String>> = s
             .pid_spectral_radius
             .iter()

@@ -121,10 +121,11 @@ impl Stage for Uncertainty {
              (reference/p1-amb-mixsyn.json, W3) (seed Fig. 5.1).",
         );
         page.para(
-            "Reading: the analytic rigid-rotor model misses the levitated rotor's first bending pair (about 100-110 Hz \
-             at 6 krpm) entirely, so the error peaks there by some 40 dB above its floor; the nominal W_delta (5% at low \
-             frequency, crossing 1 near 300 Hz) is far below the measured multiplicative error at that mode, which \
-             is the seed's motivation for learning W_delta from data. The held-out coverage column is the check of \
+            "Reading: the analytic rigid-rotor model misses the levitated rotor's first bending pair (about \
+             100-110 Hz at 6 krpm) entirely, so the error peaks there by some 40 dB above its floor; the nominal \
+             W_delta (5% at low frequency, crossing 1 near 300 Hz) is far below the measured multiplicative error \
+             at that mode, which is the seed's motivation for learning W_delta from data. The held-out coverage \
+             column is the check of \
              the calibration: the 0.999 target against the raw 0.95 network's coverage.",
         );
         Ok(serde_json::to_value(StudySummary::new(

@@ -332,6 +332,28 @@ mod tests {
         assert!(all.iter().all(Check::pass), "{all:#?}");
     }
 
+    /// The identification keeps the bending mode because the data resolve it: on a rig
+    /// whose shaft is 100 times stiffer (bending far above the 1 kHz band of the decimated
+    /// data), the same pipeline finds no lightly damped pair near the seed's 670 rad/s.
+    #[test]
+    fn a_rigid_rig_identifies_without_a_bending_pair() {
+        let mut cfg = RigConfig::load(None).unwrap();
+        for m in cfg.fe.materials.iter_mut() {
+            m.e_pa *= 100.0;
+        }
+        let study = crate::Study::new(cfg);
+        let poles = ident::realize::continuous_poles(study.identified().unwrap()).unwrap();
+        let s = Signature::of(&poles);
+        assert!(
+            s.pairs
+                .iter()
+                .all(|p| (p.magnitude_rad_s / 670.0 - 1.0).abs() > 0.2 || p.zeta > 0.2),
+            "a rigid rotor shows no bending pair near 670 rad/s: {:?}",
+            s.pairs
+        );
+        assert_eq!(s.unstable_rad_s.len(), 4, "{s:?}");
+    }
+
     #[test]
     fn targets_are_checked_on_the_signature() {
         // A model with the seed's Eq. (2.22) poles passes every target; moving the bending
