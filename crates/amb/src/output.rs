@@ -85,6 +85,12 @@ pub fn describe(e: &anyhow::Error) -> String {
     if let Some(StudyError::InvalidArgument { name, value, allowed }) = study {
         return format!("invalid --{} {value}: allowed {allowed}", name.replace('_', "-"));
     }
+    // A CIN option checked by the uncertainty crate, named by its field (= the flag).
+    if let Some(uncertainty::UncertaintyError::InvalidParameter { field, value, allowed }) = e.downcast_ref() {
+        if field.chars().all(|c| c.is_ascii_lowercase() || c == '_') {
+            return format!("invalid --{} {value}: allowed {allowed}", field.replace('_', "-"));
+        }
+    }
     let text = format!("{e:#}");
     text.split_whitespace().collect::<Vec<_>>().join(" ")
 }

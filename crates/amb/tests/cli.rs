@@ -714,3 +714,146 @@ fn rig_calibrate_names_a_missed_target_and_writes_nothing() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!out.exists(), "a calibration that misses a target must not write");
 }
+
+#[test]
+fn limits_and_refusals_are_one_line_errors_naming_the_flag_or_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["model", "fe", "--elements", "20000"], "elements"),
+        (vec!["campbell", "--modes", "200"], "--modes"),
+        (vec!["campbell", "--steps", "100000"], "--steps"),
+    ];
+    for (args, needle) in cases {
+        let (code, _, err) = amb(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && err.trim().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    // reproduce never replaces what amb did not write: a user's folder, a regular file.
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("thesis.tex"), "keep").unwrap();
+    let file = dir.path().join("notes.txt");
+    std::fs::write(&file, "keep").unwrap();
+    for out in [&mine, &file] {
+        let (code, _, err) = amb(&["reproduce", "--out", out.to_str().unwrap()]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("not replaced") && err.contains(out.file_name().unwrap().to_str().unwrap()),
+            "{err}"
+        );
+    }
+    assert_eq!(std::fs::read_to_string(mine.join("thesis.tex")).unwrap(), "keep");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+    assert!(std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .all(|e| !e.file_name().to_string_lossy().starts_with('.')));
+}
+
+#[test]
+fn a_destabilising_controller_stops_the_run_and_exits_non_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    // x+ = 2 x + y, u = x: an unstable controller whose command grows without bound.
+    let k = dir.path().join("k.json");
+    let eye = |v: f64| {
+        (0..4)
+            .map(|i| (0..4).map(|j| if i == j { v } else { 0.0 }).collect())
+            .collect::<Vec<Vec<f64>>>()
+    };
+    let file = serde_json::json!({"a": eye(2.0), "b": eye(1.0), "c": eye(1.0), "d": eye(0.0), "dt": 1e-4});
+    std::fs::write(&k, file.to_string()).unwrap();
+    let log = dir.path().join("run.csv");
+    let args = [
+        "rig",
+        "run",
+        "--controller",
+        k.to_str().unwrap(),
+        "--speed-rpm",
+        "3000",
+        "--duration",
+        "0.2",
+    ];
+    let (code, out, err) = amb(&[&args[..], &["--out", log.to_str().unwrap()]].concat());
+    assert_eq!(code, 2, "{out} {err}");
+    assert!(err.contains("the run stopped") && err.contains("run.csv"), "{err}");
+    assert!(
+        !out.contains("inf") && !err.contains("inf A"),
+        "no infinite result printed: {out} {err}"
+    );
+    assert!(
+        std::fs::read_to_string(&log).unwrap().lines().count() > 100,
+        "the log up to the stop is kept"
+    );
+}
+
+#[test]
+fn cin_predict_refuses_a_broken_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("d.csv");
+    std::fs::write(&data, "x,y\n1,2\n2,3\n3,4\n").unwrap();
+    let net = |mean: &str, widths: &str| {
+        format!(r#"{{"mean": {mean}, "scale": [1.0], "centres": [[0.0]], "widths": {widths}, "weights": [0.0, 1.0]}}"#)
+    };
+    for (mean, widths, needle) in [
+        ("[0.0, 1.0]", "[1.0]", "scale"),
+        ("[]", "[1.0]", "mean"),
+        ("[0.0]", "[0.0]", "widths"),
+    ] {
+        let model = dir.path().join("m.json");
+        let upper = net(mean, widths);
+        std::fs::write(
+            &model,
+            format!(
+                r#"{{"x": ["x"], "y": "y", "cin": {{"lower": null, "upper": {upper}, "median": null,
+                "quantiles": [null, 0.9], "calibration": null, "spread_floor": 0.0}}}}"#
+            ),
+        )
+        .unwrap();
+        let (code, _, err) = amb(&[
+            "cin",
+            "predict",
+            "--model",
+            model.to_str().unwrap(),
+            "--data",
+            data.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("m.json") && err.contains(needle) && !err.contains("panicked"),
+            "{needle}: {err}"
+        );
+    }
+}
+
+#[test]
+fn cin_train_refuses_a_bound_it_cannot_calibrate() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("d.csv");
+    std::fs::write(&data, "x,y\n1,2\n2,3\n3,4\n4,5\n").unwrap();
+    let out = dir.path().join("m.json");
+    for (extra, flag) in [
+        (vec!["--quantile", "1.5"], "--quantile"),
+        (
+            vec!["--quantile", "0.999", "--train-quantile", "0.3", "--calibrate", "0.3"],
+            "--train-quantile",
+        ),
+        (
+            vec!["--quantile", "0.999", "--train-quantile", "0.95"],
+            "--train-quantile",
+        ),
+    ] {
+        let mut args = vec!["cin", "train", "--data", data.to_str().unwrap(), "--x", "x", "--y", "y"];
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(&extra);
+        let (code, _, err) = amb(&args);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(
+            err.contains(flag) && err.trim().lines().count() == 1,
+            "{extra:?}: {err}"
+        );
+        assert!(!out.exists(), "no model written for {extra:?}");
+    }
+}

@@ -237,6 +237,21 @@ pub fn check_shape(what: &str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> 
     Ok(())
 }
 
+/// The pivot ratio `min |U_ii| / max |U_ii|` of an LU factorisation, a cheap lower-bound
+/// indicator of 1/cond that never lets a NaN through; an error when it is below `n eps`.
+fn pivot_ratio(what: &str, pivots: impl ExactSizeIterator<Item = f64>) -> Result<f64> {
+    let n = pivots.len();
+    let (umin, umax) = pivots.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let rcond = if umax > 0.0 { umin / umax } else { 0.0 };
+    if !(rcond > n as f64 * f64::EPSILON) {
+        return Err(LtiError::Singular {
+            what: what.to_string(),
+            rcond,
+        });
+    }
+    Ok(rcond)
+}
+
 /// Solves `A X = B` by LU with partial pivoting; errors when `A` is numerically singular
 /// (pivot ratio min|U_ii| / max|U_ii| below `n * eps`, a cheap lower-bound indicator of
 /// 1/cond that never lets a NaN through).
@@ -255,20 +270,7 @@ pub fn solve(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f
         return Ok(Mat::zeros(0, b.ncols()));
     }
     let lu = a.partial_piv_lu();
-    let u = lu.U();
-    let (mut umin, mut umax) = (f64::INFINITY, 0.0f64);
-    for i in 0..n {
-        let v = u[(i, i)].abs();
-        umin = umin.min(v);
-        umax = umax.max(v);
-    }
-    let rcond = if umax > 0.0 { umin / umax } else { 0.0 };
-    if !(rcond > n as f64 * f64::EPSILON) {
-        return Err(LtiError::Singular {
-            what: what.to_string(),
-            rcond,
-        });
-    }
+    let rcond = pivot_ratio(what, (0..n).map(|i| lu.U()[(i, i)].abs()))?;
     let x = lu.solve(b);
     if !x.norm_max().is_finite() {
         return Err(LtiError::Singular {
@@ -394,20 +396,7 @@ pub fn complex_solve(what: &str, a: MatRef<'_, Complex64>, b: MatRef<'_, Complex
         return Ok(Mat::zeros(0, b.ncols()));
     }
     let lu = a.partial_piv_lu();
-    let u = lu.U();
-    let (mut umin, mut umax) = (f64::INFINITY, 0.0f64);
-    for i in 0..n {
-        let v = u[(i, i)].norm();
-        umin = umin.min(v);
-        umax = umax.max(v);
-    }
-    let rcond = if umax > 0.0 { umin / umax } else { 0.0 };
-    if !(rcond > n as f64 * f64::EPSILON) {
-        return Err(LtiError::Singular {
-            what: what.to_string(),
-            rcond,
-        });
-    }
+    pivot_ratio(what, (0..n).map(|i| lu.U()[(i, i)].norm()))?;
     Ok(lu.solve(b))
 }
 

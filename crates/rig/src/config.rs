@@ -126,8 +126,9 @@ impl VirtualRigConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
         let f = |name: &str| format!("virtual_rig.{name}");
-        if !(6..=2000).contains(&self.fe_elements) {
-            return invalid(&f("fe_elements"), self.fe_elements, "6..=2000");
+        if !(6..=rotor::fe::assembly::MAX_ELEMENTS).contains(&self.fe_elements) {
+            let allowed = format!("6..={}", rotor::fe::assembly::MAX_ELEMENTS);
+            return invalid(&f("fe_elements"), self.fe_elements, &allowed);
         }
         in_range(
             &f("max_mode_hz"),

@@ -126,31 +126,32 @@ impl RigConfig {
         if !(r.sample_time_s.is_finite() && r.sample_time_s > 0.0 && r.sample_time_s <= 1.0) {
             return Err(inv("rig.sample_time_s", r.sample_time_s, "0 < Ts <= 1 s".into()));
         }
-        let conv = |e: rotor::RotorError| match e {
-            rotor::RotorError::InvalidParameter { field, value, allowed } => ConfigError::Invalid {
+        // The pipeline crates name the field of a range error; anything else becomes a parse error.
+        let field_error = |invalid: Option<(String, String, String)>, other: String| match invalid {
+            Some((field, value, allowed)) => ConfigError::Invalid {
                 origin: origin.to_string(),
                 field,
                 value,
                 allowed,
             },
-            other => ConfigError::Parse {
+            None => ConfigError::Parse {
                 origin: origin.to_string(),
-                message: other.to_string(),
+                message: other,
             },
+        };
+        let conv = |e: rotor::RotorError| match e {
+            rotor::RotorError::InvalidParameter { field, value, allowed } => {
+                field_error(Some((field, value, allowed)), String::new())
+            }
+            other => field_error(None, other.to_string()),
         };
         self.analytic.validate("analytic").map_err(conv)?;
         self.fe.validate("fe").map_err(conv)?;
         let conv_rig = |e: rig::RigError| match e {
-            rig::RigError::InvalidParameter { field, value, allowed } => ConfigError::Invalid {
-                origin: origin.to_string(),
-                field,
-                value,
-                allowed,
-            },
-            other => ConfigError::Parse {
-                origin: origin.to_string(),
-                message: other.to_string(),
-            },
+            rig::RigError::InvalidParameter { field, value, allowed } => {
+                field_error(Some((field, value, allowed)), String::new())
+            }
+            other => field_error(None, other.to_string()),
         };
         self.virtual_rig.validate().map_err(conv_rig)?;
         self.as_built

@@ -72,11 +72,21 @@ pub fn campbell_of(study: &Study, from: f64, to: f64, steps: usize, modes: usize
             "a speed range 0 <= from < to",
         ));
     }
-    if !(2..=100_000).contains(&steps) {
-        return Err(StudyError::invalid("steps", steps, "2..=100000"));
+    // Each speed is one eigensolution of a 2 * max(40, 4 modes)-state reduced model
+    // (about 20 ms at 40 modes): these limits keep the worst case under a minute.
+    if !(2..=2000).contains(&steps) {
+        return Err(StudyError::invalid(
+            "steps",
+            steps,
+            "2..=2000 (speeds; each costs one eigensolution)",
+        ));
     }
-    if modes == 0 || modes > 200 {
-        return Err(StudyError::invalid("modes", modes, "1..=200"));
+    if modes == 0 || modes > 40 {
+        return Err(StudyError::invalid(
+            "modes",
+            modes,
+            "1..=40 (the reduced basis holds 4 times as many)",
+        ));
     }
     let rotor = FeRotor::new(&study.config().fe)?;
     let speeds: Vec<f64> = (0..steps)

@@ -114,6 +114,38 @@ impl CinSpec {
     }
 }
 
+impl CinModelFile {
+    /// Checks a file read from disk: a network for at least one bound, every network valid
+    /// ([`RbfNetwork::validate`]) and with as many inputs as `x` names columns.
+    pub fn validate(&self) -> Result<()> {
+        let nets = [
+            ("lower", &self.cin.lower),
+            ("upper", &self.cin.upper),
+            ("median", &self.cin.median),
+        ];
+        if self.cin.lower.is_none() && self.cin.upper.is_none() {
+            return Err(UncertaintyError::InvalidParameter {
+                field: "cin".into(),
+                value: "no lower and no upper network".into(),
+                allowed: "a network for at least one bound".into(),
+            });
+        }
+        for (name, net) in nets {
+            if let Some(n) = net {
+                n.validate(&format!("cin.{name}"))?;
+                if n.inputs() != self.x.len() {
+                    return Err(UncertaintyError::InvalidParameter {
+                        field: format!("cin.{name}.mean"),
+                        value: format!("{} inputs", n.inputs()),
+                        allowed: format!("{} (the columns in x)", self.x.len()),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A CIN saved with the data columns it reads (`amb cin train --out`, `amb cin predict`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -198,6 +198,73 @@ impl RbfNetwork {
         })
     }
 
+    /// Checks a network read from a file: consistent lengths (`mean`, `scale` and every
+    /// centre of the input dimension, one width per centre, `weights` = centres + 1), positive
+    /// finite scales and widths, finite centres and weights of a size a trained network has.
+    /// `what` names it in errors.
+    pub fn validate(&self, what: &str) -> Result<()> {
+        let bad = |field: &str, value: String, allowed: &str| UncertaintyError::InvalidParameter {
+            field: format!("{what}.{field}"),
+            value,
+            allowed: allowed.into(),
+        };
+        let d = self.mean.len();
+        if d == 0 {
+            return Err(bad("mean", "[]".into(), "one entry per input"));
+        }
+        if self.scale.len() != d {
+            return Err(bad(
+                "scale",
+                format!("{} entries", self.scale.len()),
+                &format!("{d} (one per input)"),
+            ));
+        }
+        if self.centres.is_empty() {
+            return Err(bad("centres", "[]".into(), "at least one basis function"));
+        }
+        if let Some((k, c)) = self.centres.iter().enumerate().find(|(_, c)| c.len() != d) {
+            return Err(bad(
+                &format!("centres[{k}]"),
+                format!("{} entries", c.len()),
+                &format!("{d} (the input dimension)"),
+            ));
+        }
+        if self.widths.len() != self.centres.len() {
+            return Err(bad(
+                "widths",
+                format!("{} entries", self.widths.len()),
+                "one per centre",
+            ));
+        }
+        if self.weights.len() != self.centres.len() + 1 {
+            return Err(bad(
+                "weights",
+                format!("{} entries", self.weights.len()),
+                "one per centre plus the bias",
+            ));
+        }
+        let positive = |v: &f64| v.is_finite() && *v > 0.0;
+        if let Some(v) = self.scale.iter().find(|v| !positive(v)) {
+            return Err(bad("scale", v.to_string(), "finite and > 0"));
+        }
+        if let Some(v) = self.widths.iter().find(|v| !positive(v)) {
+            return Err(bad("widths", v.to_string(), "finite and > 0"));
+        }
+        let finite = |v: &f64| v.is_finite() && v.abs() <= 1e100;
+        if let Some(v) = self
+            .mean
+            .iter()
+            .chain(self.centres.iter().flatten())
+            .find(|v| !finite(v))
+        {
+            return Err(bad("mean / centres", v.to_string(), "finite, |v| <= 1e100"));
+        }
+        if let Some(v) = self.weights.iter().find(|v| !finite(v)) {
+            return Err(bad("weights", v.to_string(), "finite, |w| <= 1e100"));
+        }
+        Ok(())
+    }
+
     /// Number of basis functions.
     pub fn neurons(&self) -> usize {
         self.centres.len()

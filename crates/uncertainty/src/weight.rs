@@ -41,6 +41,17 @@ fn mul_poly(p: &[f64], q: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The left-half-plane `s` with `-s^2 = x` (`s = -sqrt(-x)`): a root `x = w^2` of a
+/// polynomial in `w^2` as a root of the spectral factor.
+fn left_half_plane_root(x: &Complex64) -> Complex64 {
+    let s = (-x).sqrt();
+    if s.re > 0.0 {
+        -s
+    } else {
+        s
+    }
+}
+
 /// Roots of an ascending-coefficient polynomial (companion-matrix eigenvalues).
 fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
     let p: Vec<f64> = {
@@ -244,17 +255,7 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
     }
     // Spectral factor: each root x_r of N gives s = -sqrt(-x_r) (left half plane).
     let zr = roots(&num)?;
-    let zeros: Vec<Complex64> = zr
-        .iter()
-        .map(|x| {
-            let s = (-x).sqrt();
-            if s.re > 0.0 {
-                -s
-            } else {
-                s
-            }
-        })
-        .collect();
+    let zeros: Vec<Complex64> = zr.iter().map(left_half_plane_root).collect();
     if zeros.iter().any(|z| z.re >= 0.0) {
         return Err(UncertaintyError::Solver {
             what: "weight spectral factor".into(),
@@ -268,17 +269,7 @@ fn fit_with_poles(freqs_hz: &[f64], bound: &[f64], order: usize, lo_factor: f64,
             status: "non-positive leading coefficient".into(),
         });
     }
-    let poles: Vec<Complex64> = roots(&d)?
-        .iter()
-        .map(|x| {
-            let s = (-x).sqrt();
-            if s.re > 0.0 {
-                -s
-            } else {
-                s
-            }
-        })
-        .collect();
+    let poles: Vec<Complex64> = roots(&d)?.iter().map(left_half_plane_root).collect();
     if poles.iter().any(|p| p.re >= 0.0) {
         return Err(UncertaintyError::Solver {
             what: "weight spectral factor".into(),

@@ -1,7 +1,7 @@
 //! `amb cin train` and `amb cin predict`: Confidence Interval Networks on CSV columns.
 
 use crate::output::{print_json, read_json, say, write_json, Bar, JsonOpt};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Subcommand, ValueEnum};
 use std::path::PathBuf;
 use study::logs::read_samples;
@@ -129,6 +129,8 @@ pub fn cin(cmd: &CinCommand) -> Result<()> {
         }
         CinCommand::Predict { model, data, json } => {
             let file: CinModelFile = read_json(model, "CIN model")?;
+            file.validate()
+                .with_context(|| format!("CIN model {}", model.display()))?;
             let (xs, _) = read_samples(data, &file.x, None)?;
             let b: Vec<(f64, f64)> = xs.iter().map(|r| file.cin.bounds(r)).collect();
             if json.json {

@@ -163,6 +163,21 @@ fn run(a: &RunArgs) -> Result<()> {
         let sensors: Vec<String> = cfg.fe.sensors.iter().map(|s| s.name.clone()).collect();
         report::figures::run_orbit_svg(path, &sensors, &orbits, &format!("{} rpm", summary.to_rpm))?;
     }
+    if let Some(stop) = &summary.stopped {
+        // A run that stopped (diverged, non-finite command) has no metrics to report; its log
+        // up to the stop is kept.
+        if a.json.json {
+            print_json(&summary)?;
+        }
+        anyhow::bail!(
+            "the run stopped after {} samples ({:.4} s): {stop}{}",
+            summary.samples,
+            summary.samples as f64 * log.dt,
+            a.out
+                .as_ref()
+                .map_or(String::new(), |p| format!("; the log up to then is in {}", p.display()))
+        );
+    }
     if a.json.json {
         return print_json(&summary);
     }
@@ -193,9 +208,6 @@ fn run(a: &RunArgs) -> Result<()> {
             td.peak_radius_m,
             summary.contact_samples
         );
-    }
-    if let Some(s) = &summary.stopped {
-        t += &format!("\nSTOPPED: {s}; the data up to then are kept");
     }
     say(&t)
 }

@@ -122,6 +122,11 @@ fn add4_cross(m: &mut Mat<f64>, rows: [usize; 4], cols: [usize; 4], e: &Mat4, s:
     }
 }
 
+/// Largest shaft mesh (elements) the dense FE model takes: 2004 DOF, about 0.2 GB of
+/// matrices and seconds per eigensolution on a laptop; beam elements converge within a few
+/// dozen elements (the mesh study), so more buys nothing.
+pub const MAX_ELEMENTS: usize = 500;
+
 impl FeRotor {
     /// Meshes and assembles `cfg` with its own target element count.
     pub fn new(cfg: &FeRotorConfig) -> Result<Self> {
@@ -131,11 +136,19 @@ impl FeRotor {
     /// Meshes with a given target element count (for mesh studies) and assembles.
     pub fn with_elements(cfg: &FeRotorConfig, elements: usize) -> Result<Self> {
         cfg.validate("fe")?;
-        if elements == 0 {
+        if !(1..=MAX_ELEMENTS).contains(&elements) {
+            // Dense 4 (N + 1) DOF matrices and O(n^3) eigensolutions: say what a larger mesh
+            // would cost before allocating anything.
+            let n = 4.0 * (elements as f64 + 1.0);
             return Err(RotorError::InvalidParameter {
                 field: "elements".into(),
-                value: "0".into(),
-                allowed: ">= 1".into(),
+                value: elements.to_string(),
+                allowed: format!(
+                    "1..={MAX_ELEMENTS} (a mesh of {elements} elements needs about {:.1} GB of dense matrices and \
+                     {:.0e} flops per eigensolution)",
+                    6.0 * n * n * 8.0 / 1e9,
+                    10.0 * n * n * n
+                ),
             });
         }
         let nodes = mesh(cfg, elements);

@@ -261,8 +261,9 @@ impl FeRotorConfig {
         if self.shaft.is_empty() {
             return Err(bad(format!("{section}.shaft"), "[]", "at least one section"));
         }
-        if !(1..=5000).contains(&self.elements) {
-            return Err(bad(format!("{section}.elements"), self.elements, "1..=5000"));
+        if !(1..=super::assembly::MAX_ELEMENTS).contains(&self.elements) {
+            let allowed = format!("1..={}", super::assembly::MAX_ELEMENTS);
+            return Err(bad(format!("{section}.elements"), self.elements, &allowed));
         }
         for (i, m) in self.materials.iter().enumerate() {
             let f = |n: &str| format!("{section}.materials[{i}] ({}).{n}", m.name);
