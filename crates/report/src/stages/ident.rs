@@ -104,8 +104,11 @@ impl Stage for Ident {
         page.para(
             "The seed's Table 2.2 printed the actuator frequency as 55.9 (analytic), 50.6 (FEA), 52.8 (SysId) Hz; its \
              bending row is cut off. Here the rig is built from the FE description, so FE and rig agree closely by \
-             construction (the as-built deviations are the difference), and the analytic rigid-body model shares the \
-             rig's mass and inertia.",
+             construction (the as-built deviations are the difference); the analytic model keeps the seed's printed \
+             parameters, whose stiffness, inertia and bearing distances differ from the calibrated reconstruction's \
+             (the seed found it the least accurate model). The rig's and the identified model's first bending row is \
+             the lower (backward-whirl) pair; the pair nearest the seed's 670 rad/s is the upper one (eigenvalue \
+             table above).",
         );
         let rows: Vec<Vec<String>> = s
             .validation
