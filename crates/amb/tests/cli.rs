@@ -548,9 +548,25 @@ fn uncertainty_identify_writes_a_weight_and_plots() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["calibrated"], false, "{v}");
-    assert!(v["additive"]["mean_excess_db"].as_f64().unwrap() >= 0.0);
+    for form in ["additive", "multiplicative"] {
+        let f = &v[form];
+        assert!(f["mean_excess_db"].as_f64().unwrap() >= 0.0, "{form}: {f}");
+        assert!(f["max_excess_db"].as_f64().unwrap() >= f["mean_excess_db"].as_f64().unwrap());
+        assert!(f["bound_over_runs_db"]["median"].is_f64() && f["bound_over_runs_db"]["max"].is_f64());
+        let tc = f["truth_coverage"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&tc), "{form}: truth coverage {tc}");
+        let order = f["order"].as_u64().unwrap();
+        assert!(
+            (1..=2).contains(&order),
+            "{form}: --order 2 is the largest order, got {order}"
+        );
+    }
     let w: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    assert!(w["a"].as_array().unwrap().len() >= 2, "a SISO weight of order >= 2");
+    assert_eq!(
+        w["a"].as_array().unwrap().len() as u64,
+        v["additive"]["order"].as_u64().unwrap(),
+        "the order reported is the order of the weight written"
+    );
     for f in [
         "additive_samples.svg",
         "additive_wdelta.svg",

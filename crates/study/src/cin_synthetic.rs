@@ -83,6 +83,7 @@ pub fn run() -> Result<SyntheticStudy> {
             calibrate: if calibrated { 0.3 } else { 0.0 },
             normalised: calibrated,
             target: Some(q),
+            bands: 1,
             seed: 3,
         };
         let t0 = std::time::Instant::now();

@@ -24,6 +24,7 @@ fn bench(c: &mut Criterion) {
         calibrate: 0.3,
         normalised: true,
         target: Some(0.999),
+        bands: 1,
         seed: 3,
     };
     let mut g = c.benchmark_group("cin_5000_points");

@@ -12,6 +12,7 @@
 //! bound's shape where the noise is heteroscedastic (Lei, G'Sell, Rinaldo, Tibshirani &
 //! Wasserman, JASA 113, 2018, Sec. 5.2).
 
+pub use crate::conformal::{conformal_quantile, Calibration};
 use crate::error::{Result, UncertaintyError};
 use crate::rbf::{Placement, RbfNetwork};
 use crate::train::{train_batch, train_online, Cost, Online};
@@ -45,6 +46,9 @@ pub struct CinSpec {
     /// bound can be trained at a less extreme quantile (e.g. 0.99, estimated from many more
     /// exceedances) and calibrated to the target (e.g. 0.999) with normalised scores.
     pub target: Option<f64>,
+    /// Largest number of Mondrian calibration bands over the first input (1 = pooled; the
+    /// data decide how many of them hold enough scores, see [`Calibration::fit`]).
+    pub bands: usize,
     /// Seed of the split.
     pub seed: u64,
 }
@@ -109,6 +113,7 @@ impl CinSpec {
             calibrate,
             normalised: calibrate > 0.0 && tq != quantile,
             target: Some(if upper { quantile } else { 1.0 - quantile }),
+            bands: 1,
             seed,
         })
     }
@@ -129,6 +134,9 @@ impl CinModelFile {
                 value: "no lower and no upper network".into(),
                 allowed: "a network for at least one bound".into(),
             });
+        }
+        if let Some(c) = &self.cin.calibration {
+            c.validate("cin.calibration")?;
         }
         for (name, net) in nets {
             if let Some(n) = net {
@@ -158,19 +166,6 @@ pub struct CinModelFile {
     pub cin: Cin,
 }
 
-/// The conformal correction applied to the raw networks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Calibration {
-    /// Calibration samples.
-    pub samples: usize,
-    /// Target coverage.
-    pub coverage: f64,
-    /// The score quantile added to the upper bound (subtracted from the lower).
-    pub correction: f64,
-    /// Whether the correction multiplies the spread network's width.
-    pub normalised: bool,
-}
-
 /// A trained CIN.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cin {
@@ -197,22 +192,6 @@ fn fit(x: &[Vec<f64>], y: &[f64], q: f64, spec: &CinSpec) -> Result<RbfNetwork> 
         Training::Online(s) => train_online(&mut net, x, y, cost, &s, |_, _| {})?,
     }
     Ok(net)
-}
-
-/// The `ceil((n + 1) level)`-th smallest score (split conformal; Romano et al. 2019, Eq. 7).
-pub fn conformal_quantile(scores: &mut [f64], level: f64) -> Result<f64> {
-    let n = scores.len();
-    let k = ((n as f64 + 1.0) * level).ceil() as usize;
-    if k > n || k == 0 {
-        let needed = (level / (1.0 - level)).ceil() as usize;
-        return Err(UncertaintyError::NotEnoughData {
-            what: format!("conformal calibration at level {level}"),
-            needed,
-            have: n,
-        });
-    }
-    scores.sort_by(f64::total_cmp);
-    Ok(scores[k - 1])
 }
 
 impl Cin {
@@ -298,14 +277,15 @@ impl Cin {
                     allowed: "0 < coverage < 1".into(),
                 });
             }
-            let mut scores: Vec<f64> = cal.iter().map(|&i| cin.score(&x[i], y[i])).collect();
-            let correction = conformal_quantile(&mut scores, coverage)?;
-            cin.calibration = Some(Calibration {
-                samples: n_cal,
+            let scores: Vec<f64> = cal.iter().map(|&i| cin.score(&x[i], y[i])).collect();
+            let key: Vec<f64> = cal.iter().map(|&i| x[i][0]).collect();
+            cin.calibration = Some(Calibration::fit(
+                &key,
+                &scores,
                 coverage,
-                correction,
-                normalised: spec.normalised,
-            });
+                spec.normalised,
+                spec.bands.max(1),
+            )?);
         }
         Ok(cin)
     }
@@ -336,7 +316,7 @@ impl Cin {
 
     /// The (calibrated) bounds `(lower, upper)` at `x` (`-inf` / `+inf` where absent).
     pub fn bounds(&self, x: &[f64]) -> (f64, f64) {
-        let c = self.calibration.map_or(0.0, |c| c.correction);
+        let c = self.calibration.as_ref().map_or(0.0, |c| c.correction_at(x[0]));
         let s = if self.median.is_some() { self.spread(x) } else { 1.0 };
         let lo = self.lower.as_ref().map_or(f64::NEG_INFINITY, |l| l.predict(x) - c * s);
         let hi = self.upper.as_ref().map_or(f64::INFINITY, |u| u.predict(x) + c * s);

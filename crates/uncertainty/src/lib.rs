@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod cin;
+pub mod conformal;
 pub mod error;
 pub mod frf;
 pub mod rbf;

@@ -176,6 +176,7 @@ fn conformal_calibration_covers_across_seeds() {
             calibrate: 0.25,
             normalised: false,
             target: Some(0.9),
+            bands: 1,
             seed,
         };
         let cin = Cin::train(&x, &y, &spec).unwrap();
@@ -211,6 +212,7 @@ fn the_calibrated_999_bound_beats_the_gradient_boosting_reference() {
             calibrate: 0.3,
             normalised: true,
             target: Some(0.999),
+            bands: 1,
             seed: split,
         };
         let cin = Cin::train(&x, &y, &spec).unwrap();
@@ -272,6 +274,7 @@ fn bad_input_gives_typed_errors() {
         calibrate: 0.1,
         normalised: false,
         target: None,
+        bands: 1,
         seed: 1,
     };
     assert!(

@@ -5,13 +5,11 @@
 
 use lti::Complex64;
 use uncertainty::frf::{closed_loop_frf, Record};
-use uncertainty::weight::fit_overbound;
+use uncertainty::weight::{finer_grid, fit_overbound, WeightFit, WeightSpec};
 
-#[test]
-fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
-    let freqs = lti::freq::logspace(0.0, 3.5, 70);
-    // A high-pass model-error bound with a resonant bump near 90 Hz (the kind the rig gives).
-    let bound: Vec<f64> = freqs
+/// A high-pass model-error bound with a resonant bump near 90 Hz (the kind the rig gives).
+fn bump_bound(freqs: &[f64]) -> Vec<f64> {
+    freqs
         .iter()
         .map(|f| {
             let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
@@ -19,48 +17,92 @@ fn fitted_weight_is_stable_minimum_phase_and_overbounds() {
             let bump = 1.0 + 2.0 * (-((f / 90.0f64).ln() / 0.15).powi(2)).exp();
             hp.norm() * bump
         })
-        .collect();
+        .collect()
+}
+
+fn check_weight(fit: &WeightFit, check: &[f64], bound: &[f64], what: &str) {
+    let w = &fit.weight;
+    assert!(
+        lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
+        "{what}: stable"
+    );
+    let z = lti::analysis::transmission_zeros(w).unwrap();
+    assert!(z.iter().all(|z| z.re < 0.0), "{what}: minimum phase, zeros {z:?}");
+    let omegas: Vec<f64> = check.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+    let h = lti::freq::freqresp(w, &omegas).unwrap();
+    for (i, hi) in h.iter().enumerate() {
+        assert!(
+            hi.get(0, 0).norm() >= bound[i] * (1.0 - 1e-12),
+            "{what}: underbound at {} Hz on the check grid",
+            check[i]
+        );
+    }
+}
+
+#[test]
+fn fitted_weight_is_stable_minimum_phase_and_overbounds_a_ten_times_finer_grid() {
+    let freqs = lti::freq::logspace(0.0, 3.5, 70);
+    let check = finer_grid(&freqs, 10);
+    let (bound, check_bound) = (bump_bound(&freqs), bump_bound(&check));
     for order in [1usize, 2, 3, 4] {
-        let fit = fit_overbound(&freqs, &bound, order).unwrap();
-        let w = &fit.weight;
-        // `order` real poles, plus a resonant pair for each peak section the LP uses.
+        let spec = WeightSpec {
+            order: Some(order),
+            ..WeightSpec::default()
+        };
+        let fit = fit_overbound(&freqs, &bound, &check, &check_bound, &spec).unwrap();
+        // A section the LP leaves unused is dropped, so the weight can come out below the
+        // order asked for (never above it).
         assert!(
-            w.order() >= order && (w.order() - order).is_multiple_of(2),
+            fit.weight.order() <= order,
             "order {order}: W has {} states",
-            w.order()
+            fit.weight.order()
         );
-        assert!(
-            lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
-            "order {order}: stable"
-        );
-        let z = lti::analysis::transmission_zeros(w).unwrap();
-        assert!(
-            z.iter().all(|z| z.re < 0.0),
-            "order {order}: minimum phase, zeros {z:?}"
-        );
-        let omegas: Vec<f64> = freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-        let h = lti::freq::freqresp(w, &omegas).unwrap();
-        for (i, hi) in h.iter().enumerate() {
-            assert!(
-                hi.get(0, 0).norm() >= bound[i] * (1.0 - 1e-12),
-                "order {order}: underbound at {} Hz",
-                freqs[i]
-            );
-        }
-        // Measured mean excess 2.4 / 0.5 / 0.5 / 0.5 dB for orders 1-4 (max ~5-6 dB, at the
-        // bump's flanks); 6 dB leaves room without accepting a loose fit.
-        assert!(
-            fit.min_excess_db >= -1e-9 && fit.mean_excess_db < 6.0,
-            "order {order}: excess mean {:.2} dB, max {:.2} dB",
-            fit.mean_excess_db,
-            fit.max_excess_db
-        );
+        check_weight(&fit, &check, &check_bound, &format!("order {order}"));
         eprintln!(
             "order {order}: mean excess {:.2} dB, max {:.2} dB",
             fit.mean_excess_db, fit.max_excess_db
         );
     }
-    assert!(fit_overbound(&freqs, &bound, 0).is_err() && fit_overbound(&freqs[..3], &bound[..3], 4).is_err());
+    // The lowest order meeting mean <= 2 dB and max <= 6 dB: the high-pass alone (order 1)
+    // misses the 9.5 dB bump by more than 6 dB, so at least 2; returned with its own order.
+    let auto = fit_overbound(&freqs, &bound, &check, &check_bound, &WeightSpec::default()).unwrap();
+    check_weight(&auto, &check, &check_bound, "lowest order");
+    assert!(
+        auto.meets_target && auto.mean_excess_db <= 2.0 && auto.max_excess_db <= 6.0,
+        "lowest order {}: mean {:.2} dB, max {:.2} dB",
+        auto.weight.order(),
+        auto.mean_excess_db,
+        auto.max_excess_db
+    );
+    let lower = WeightSpec {
+        order: Some(auto.weight.order() - 1),
+        ..WeightSpec::default()
+    };
+    if auto.weight.order() > 1 {
+        let f = fit_overbound(&freqs, &bound, &check, &check_bound, &lower).unwrap();
+        assert!(
+            !f.meets_target,
+            "order {} already met the target",
+            auto.weight.order() - 1
+        );
+    }
+    let bad = WeightSpec {
+        order: Some(0),
+        ..WeightSpec::default()
+    };
+    assert!(fit_overbound(&freqs, &bound, &check, &check_bound, &bad).is_err());
+    assert!(fit_overbound(&freqs[..3], &bound[..3], &check, &check_bound, &WeightSpec::default()).is_err());
+    assert!(
+        fit_overbound(
+            &freqs,
+            &bound,
+            &check[..100],
+            &check_bound[..100],
+            &WeightSpec::default()
+        )
+        .is_err(),
+        "a check grid that does not cover the band"
+    );
 }
 
 #[test]

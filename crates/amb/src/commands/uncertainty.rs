@@ -32,9 +32,17 @@ pub enum UncertaintyCommand {
         /// Quantile of the bound.
         #[arg(long, default_value_t = 0.999)]
         quantile: f64,
-        /// Order of the fitted W_delta.
-        #[arg(long, default_value_t = 3)]
-        order: usize,
+        /// Largest order of the fitted W_delta (default: the lowest order with mean excess
+        /// <= 2 dB and max <= 6 dB over the bound, up to 12; the order returned is reported).
+        #[arg(long)]
+        order: Option<usize>,
+        /// CIN neurons (default: one per two grid frequencies).
+        #[arg(long)]
+        neurons: Option<usize>,
+        /// Largest number of Mondrian calibration bands over frequency (each needs
+        /// q / (1 - q) calibration samples; fewer are used when the runs do not provide them).
+        #[arg(long, default_value_t = 8)]
+        bands: usize,
         /// Error form written to --out.
         #[arg(long, value_enum, default_value = "additive")]
         form: FormArg,
@@ -58,6 +66,8 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
         runs,
         quantile,
         order,
+        neurons,
+        bands,
         form,
         out,
         plot,
@@ -70,7 +80,8 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
         runs: *runs,
         quantile: *quantile,
         order: *order,
-        neurons: 12,
+        neurons: *neurons,
+        bands: *bands,
     };
     opt.validate()?;
     let bar = Bar::new();
@@ -92,9 +103,12 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
     if json.json {
         return print_json(&StudySummary::new(&r, &opt));
     }
+    let (median, max) = study::uncertainty::median_max(&chosen.bound_over_runs_db());
+    let over = study::uncertainty::MedianMax { median, max };
     say(&format!(
         "{runs} runs ({} for training) against the {} model, {} frequencies; {quantile} bound {}: held-out coverage \
-         raw {:.4} / bound {:.4}; W_delta order {} overbounds it with mean excess {:.2} dB (max {:.2} dB){}",
+         raw {:.4} / bound {:.4}; bound over the largest held-out run {:.2} dB median, {:.2} dB max; covers the exact \
+         error at {:.1}% of the grid; W_delta order {} overbounds it with mean excess {:.2} dB (max {:.2} dB{}){}",
         r.train_runs,
         opt.model.label(),
         r.freqs.len(),
@@ -105,9 +119,17 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
         },
         chosen.raw_coverage,
         chosen.coverage,
+        over.median,
+        over.max,
+        100.0 * chosen.truth_coverage(),
         chosen.fit.weight.order(),
         chosen.fit.mean_excess_db,
         chosen.fit.max_excess_db,
+        if chosen.fit.meets_target {
+            ""
+        } else {
+            "; misses the 2 / 6 dB target"
+        },
         out.as_ref()
             .map_or(String::new(), |p| format!("; written to {}", p.display()))
     ))

@@ -12,28 +12,46 @@ use study::DesignModel;
 /// The stage.
 pub struct Uncertainty;
 
-const TABLE_4_1_HEADER: [&str; 8] = [
+const TABLE_4_1_HEADER: [&str; 10] = [
     "error",
     "training samples",
-    "calibration samples",
+    "calibration samples / bands",
     "conformal correction",
     "held-out coverage, raw 0.95 network",
     "held-out coverage, calibrated",
+    "bound over largest held-out run, median / max (dB)",
+    "covers the exact error (fraction of grid)",
     "W_delta order",
     "W_delta excess mean / max (dB)",
 ];
 
 fn row(name: &str, training: usize, b: &ErrorBound) -> Vec<String> {
-    let c = b.cin.calibration;
+    let c = b.cin.calibration.as_ref();
+    let (med, max) = study::uncertainty::median_max(&b.bound_over_runs_db());
     vec![
         name.to_string(),
         training.to_string(),
-        c.map_or("-".into(), |c| c.samples.to_string()),
-        c.map_or("-".into(), |c| format!("{:.3}", c.correction)),
+        c.map_or("-".into(), |c| format!("{} / {}", c.samples, c.bands.len().max(1))),
+        c.map_or("-".into(), |c| {
+            if c.bands.is_empty() {
+                format!("{:.3}", c.correction)
+            } else {
+                let lo = c.bands.iter().map(|b| b.correction).fold(f64::INFINITY, f64::min);
+                let hi = c.bands.iter().map(|b| b.correction).fold(f64::NEG_INFINITY, f64::max);
+                format!("{lo:.3} - {hi:.3}")
+            }
+        }),
         format!("{:.4}", b.raw_coverage),
         format!("{:.4}", b.coverage),
+        format!("{med:.2} / {max:.2}"),
+        format!("{:.3}", b.truth_coverage()),
         format!("{}", b.fit.weight.order()),
-        format!("{:.1} / {:.1}", b.fit.mean_excess_db, b.fit.max_excess_db),
+        format!(
+            "{:.2} / {:.2}{}",
+            b.fit.mean_excess_db,
+            b.fit.max_excess_db,
+            if b.fit.meets_target { "" } else { " (misses 2 / 6)" }
+        ),
     ]
 }
 
@@ -52,7 +70,7 @@ impl Stage for Uncertainty {
         let cfg = study.config();
         cx.progress.begin("uncertainty identification runs", REPORT_RUNS);
         let progress = cx.progress;
-        let results = all_models(study, &|| progress.tick())?;
+        let (results, quality) = all_models(study, &|| progress.tick())?;
         let (_, r) = &results[0];
         let folder = cx.dir.folder("uncertainty")?;
         for f in uncertainty_plots(&folder, r)? {
@@ -71,15 +89,22 @@ impl Stage for Uncertainty {
         page.para(&format!(
             "The identification experiment (seed PID at {} rpm, +-{ID_EXCITATION_A} A uniform excitation, \
              {ID_DURATION_S} s) was repeated {REPORT_RUNS} times with independent noise. From each run the plant's \
-             frequency response was estimated at {} frequencies (5 Hz - 1 kHz, without the bins near the first three \
-             rotor harmonics) by the closed-loop cross-spectral ratio G = S_yr S_ur^-1, which the feedback does not \
-             bias, and compared with the analytic design model sampled at the rig's rate with its computation delay: \
-             additive error sigma_max(G - G0) and multiplicative sigma_max((G - G0) G0^-1). A CIN (12 Gaussian RBF \
-             neurons on log10 f, target log10 e) was trained on {} runs at the 0.95 quantile with the bilinear cost \
-             (LP) and calibrated by normalised split-conformal prediction to 0.999; the other {} runs check the \
-             coverage.",
+             frequency response was estimated at {} frequencies (5 Hz - 1 kHz, without the bins within {} Hz of the \
+             first three rotor harmonics, where the FRF measures the unbalance response) by the closed-loop \
+             cross-spectral ratio G = S_yr S_ur^-1, which the feedback does not bias, and compared with the analytic \
+             design model sampled at the rig's rate with its computation delay: additive error sigma_max(G - G0) and \
+             multiplicative sigma_max((G - G0) G0^-1). A CIN (one Gaussian RBF neuron per two grid frequencies on \
+             log10 f, target log10 e) was trained on {} runs at the 0.95 quantile with the bilinear cost (LP) and \
+             calibrated by normalised split-conformal prediction to 0.999, with Mondrian bands over frequency when \
+             the calibration samples allow more than one (each band needs 999); the other {} runs check the \
+             coverage. In simulation the exact model error is known (the rig's sampled linearisation against the same \
+             sampled model): the bound is checked against it at every grid frequency. W_delta is fitted at the \
+             lowest order (up to 12) whose excess over the bound is at most 2 dB mean and 6 dB max on a grid ten \
+             times finer than the fit grid (the bound interpolated linearly in dB over log f between measured \
+             frequencies); where no order meets that, the tightest order-12 fit is kept and the table says so.",
             cfg.rig.design_speed_rpm,
             r.freqs.len(),
+            study::uncertainty::HARMONIC_GUARD_HZ,
             r.train_runs,
             REPORT_RUNS - r.train_runs
         ));
@@ -106,10 +131,34 @@ impl Stage for Uncertainty {
             &TABLE_4_1_HEADER,
             &rows,
         );
+        let pick = |f: fn(&study::uncertainty::FrfQuality) -> f64| {
+            study::uncertainty::median_max(&quality.iter().map(f).collect::<Vec<_>>())
+        };
+        let (bias, spread) = (pick(|q| q.bias), pick(|q| q.spread));
+        let worst = quality.iter().max_by(|a, b| a.bias.total_cmp(&b.bias));
+        page.table(
+            "The closed-loop FRF estimate the bound is trained on, against the rig's exact response (relative to \
+             sigma_max of the exact G; bias of the mean over runs, RMS spread of one run)",
+            &["quantity", "median over the grid", "largest", "at (Hz)"],
+            &[
+                vec![
+                    "bias sigma_max(mean G_r - G) / sigma_max(G)".into(),
+                    format!("{:.4}", bias.0),
+                    format!("{:.4}", bias.1),
+                    worst.map_or("-".into(), |q| format!("{:.1}", q.hz)),
+                ],
+                vec![
+                    "spread RMS ||G_r - mean G_r||_F / sigma_max(G)".into(),
+                    format!("{:.4}", spread.0),
+                    format!("{:.4}", spread.1),
+                    "-".into(),
+                ],
+            ],
+        );
         page.figure(
             "uncertainty/additive_samples.svg",
             "Additive model error of the analytic model, one curve per run, the empirical 95% quantile over runs and \
-             the calibrated 99.9% CIN bound (seed Fig. 4.3).",
+             the calibrated 99.9% CIN bound, and the exact model error the simulation knows (seed Fig. 4.3).",
         );
         page.figure(
             "uncertainty/additive_wdelta.svg",
@@ -126,7 +175,10 @@ impl Stage for Uncertainty {
              W_delta (5% at low frequency, crossing 1 near 300 Hz) is far below the measured multiplicative error \
              at that mode, which is the seed's motivation for learning W_delta from data. The held-out coverage \
              column is the check of \
-             the calibration: the 0.999 target against the raw 0.95 network's coverage.",
+             the calibration: the 0.999 target against the raw 0.95 network's coverage. The bound-over-runs column \
+             is the tightness: how far the bound sits above the largest of the held-out runs at each frequency \
+             (its median meets the 2 dB aim; its maximum, at the few frequencies where the estimate is heavy-tailed \
+             or the networks misfit the second bending peak, does not meet 4 dB).",
         );
         Ok(serde_json::to_value(StudySummary::new(
             r,

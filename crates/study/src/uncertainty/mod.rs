@@ -12,7 +12,18 @@
 //! normalised split-conformal prediction to the target when there are enough calibration
 //! samples (`ceil(q / (1 - q))`, 999 for 0.999); otherwise the network is trained at the
 //! target directly and the result says it is uncalibrated. A quarter of the runs is held out
-//! to measure the coverage of the raw and the calibrated bounds on fresh data.
+//! to measure the coverage of the raw and the calibrated bounds on fresh data ([`bound`]).
+//!
+//! In simulation the true model error is known: the rig's exact linearisation at the design
+//! speed, sampled with its delay, against the same sampled design model ([`exact_error`]).
+//! Each bound is checked against it, and the FRF estimates' bias and spread against the
+//! exact response are reported ([`frf_quality`]).
+
+mod bound;
+mod summary;
+
+pub use bound::{bound_for, log_log_interpolation, median_max, ErrorBound, CHECK_DENSITY, FIT_DENSITY};
+pub use summary::{FormSummary, MedianMax, StudySummary};
 
 use crate::context::Study;
 use crate::controller::ControllerSpec;
@@ -24,10 +35,8 @@ use lti::StateSpace;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
-use uncertainty::cin::{Cin, CinSpec, Training};
 use uncertainty::frf::{closed_loop_frf, Record};
-use uncertainty::rbf::Placement;
-use uncertainty::weight::{fit_overbound, WeightFit};
+use uncertainty::weight::MAX_ORDER;
 
 /// Allowed numbers of identification runs (a quarter is held out).
 pub const RUNS_RANGE: std::ops::RangeInclusive<usize> = 4..=1000;
@@ -43,10 +52,12 @@ pub struct StudyOptions {
     pub runs: usize,
     /// Bound quantile.
     pub quantile: f64,
-    /// W_delta order.
-    pub order: usize,
-    /// CIN neurons.
-    pub neurons: usize,
+    /// W_delta order (`None`: the lowest that meets mean <= 2 dB, max <= 6 dB).
+    pub order: Option<usize>,
+    /// CIN neurons (`None`: one per two grid frequencies).
+    pub neurons: Option<usize>,
+    /// Largest number of Mondrian calibration bands over frequency.
+    pub bands: usize,
 }
 
 impl StudyOptions {
@@ -66,25 +77,21 @@ impl StudyOptions {
                 "0.5 < q < 1 (an upper bound)",
             ));
         }
+        if let Some(o) = self.order {
+            if !(1..=MAX_ORDER).contains(&o) {
+                return Err(StudyError::invalid("order", o, format!("1..={MAX_ORDER}")));
+            }
+        }
+        if let Some(n) = self.neurons {
+            if !(1..=1000).contains(&n) {
+                return Err(StudyError::invalid("neurons", n, "1..=1000"));
+            }
+        }
+        if !(1..=64).contains(&self.bands) {
+            return Err(StudyError::invalid("bands", self.bands, "1..=64"));
+        }
         Ok(())
     }
-}
-
-/// One error form's results.
-#[derive(Debug, Clone)]
-pub struct ErrorBound {
-    /// Samples per run (training runs first, held-out last), per frequency.
-    pub samples: Vec<Vec<f64>>,
-    /// The CIN (on log10 f -> log10 e).
-    pub cin: Cin,
-    /// The bound on the grid.
-    pub bound: Vec<f64>,
-    /// Coverage of the raw network on the held-out runs.
-    pub raw_coverage: f64,
-    /// Coverage of the (calibrated) bound on the held-out runs.
-    pub coverage: f64,
-    /// The fitted weight.
-    pub fit: WeightFit,
 }
 
 /// The study's results.
@@ -102,14 +109,41 @@ pub struct StudyResult {
     pub calibrated: bool,
 }
 
+/// Points of the full log grid over 5 Hz - 1 kHz (before the harmonics are removed).
+pub const GRID_POINTS: usize = 64;
+/// Frequencies within this distance of a rotor harmonic are not measured (Hz): the Hann
+/// window's main lobe is +-2 bins (+-4.9 Hz at 4096 samples and 10 kHz), and the unbalance
+/// response stands tens of dB above the excitation's, so two more bins of its side lobes
+/// are left out as well.
+pub const HARMONIC_GUARD_HZ: f64 = 10.0;
+
 /// The frequency grid: 5 Hz (two periods per 0.41 s Welch segment) to 1 kHz, without the
-/// bins within 5 Hz of the first three rotor harmonics (deterministic 1x components).
+/// bins within [`HARMONIC_GUARD_HZ`] of the first three rotor harmonics (deterministic 1x
+/// components, not the plant's response).
 pub fn grid(rpm: f64) -> Vec<f64> {
     let h = rpm / 60.0;
-    lti::freq::logspace(5f64.log10(), 3.0, 64)
+    lti::freq::logspace(5f64.log10(), 3.0, GRID_POINTS)
         .into_iter()
-        .filter(|f| (1..=3).all(|k| (f - k as f64 * h).abs() > 5.0))
+        .filter(|f| (1..=3).all(|k| (f - k as f64 * h).abs() > HARMONIC_GUARD_HZ))
         .collect()
+}
+
+/// `factor`-times finer grid over the measured pieces of `freqs` (a [`grid`]): between two
+/// neighbours of the full log grid only, never across a harmonic's gap, where nothing was
+/// measured (W_delta is fitted and checked on these points; across a gap it interpolates).
+pub fn finer_measured_grid(freqs: &[f64], factor: usize) -> Vec<f64> {
+    let step = (1000f64 / 5.0).powf(1.0 / (GRID_POINTS - 1) as f64) * 1.001;
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=freqs.len() {
+        if i == freqs.len() || freqs[i] / freqs[i - 1] > step {
+            let piece = &freqs[start..i];
+            let fine = uncertainty::weight::finer_grid(piece, factor);
+            out.extend(fine);
+            start = i;
+        }
+    }
+    out
 }
 
 /// The nominal multiplicative W_delta of the mixed-sensitivity design
@@ -122,70 +156,6 @@ pub fn nominal_wdelta() -> Result<StateSpace> {
         &[tau / 2.0, 1.0],
         lti::TimeDomain::Continuous,
     )?)
-}
-
-fn bound_for(samples: &[Vec<f64>], freqs: &[f64], train_runs: usize, opt: &StudyOptions) -> Result<(ErrorBound, bool)> {
-    let pts = |runs: std::ops::Range<usize>| -> (Vec<Vec<f64>>, Vec<f64>) {
-        let mut x = Vec::new();
-        let mut y = Vec::new();
-        for r in runs {
-            for (f, e) in freqs.iter().zip(&samples[r]) {
-                x.push(vec![f.log10()]);
-                y.push(e.max(1e-300).log10());
-            }
-        }
-        (x, y)
-    };
-    let (x, y) = pts(0..train_runs);
-    let (xh, yh) = pts(train_runs..samples.len());
-    let needed = (opt.quantile / (1.0 - opt.quantile)).ceil();
-    let fraction = (needed + 1.0) / x.len() as f64;
-    let calibrated = fraction <= 0.7;
-    let placement = Placement {
-        neurons: opt.neurons,
-        overlap: 1.0,
-        seed: 1,
-    };
-    let spec = if calibrated {
-        CinSpec {
-            lower_q: None,
-            upper_q: Some(0.95_f64.min(opt.quantile)),
-            placement,
-            training: Training::Batch,
-            calibrate: fraction.max(0.3),
-            normalised: opt.quantile > 0.95,
-            target: Some(opt.quantile),
-            seed: 2,
-        }
-    } else {
-        CinSpec {
-            lower_q: None,
-            upper_q: Some(opt.quantile),
-            placement,
-            training: Training::Batch,
-            calibrate: 0.0,
-            normalised: false,
-            target: None,
-            seed: 2,
-        }
-    };
-    let cin = Cin::train(&x, &y, &spec)?;
-    let bound: Vec<f64> = freqs.iter().map(|f| 10f64.powf(cin.bounds(&[f.log10()]).1)).collect();
-    let raw_coverage =
-        xh.iter().zip(&yh).filter(|(v, t)| **t <= cin.raw_bounds(v).1).count() as f64 / xh.len().max(1) as f64;
-    let coverage = cin.coverage(&xh, &yh);
-    let fit = fit_overbound(freqs, &bound, opt.order)?;
-    Ok((
-        ErrorBound {
-            samples: samples.to_vec(),
-            cin,
-            bound,
-            raw_coverage,
-            coverage,
-            fit,
-        },
-        calibrated,
-    ))
 }
 
 /// The measured frequency responses of the repeated identification experiment.
@@ -269,14 +239,84 @@ pub fn error_samples(m: &Measurements, g0d: &StateSpace) -> Result<ErrorSamples>
     })
 }
 
+/// The rig's exact sampled response at the design speed on `freqs` (Hz).
+pub fn exact_response(study: &Study, freqs: &[f64]) -> Result<Vec<CMat>> {
+    let cfg = study.config();
+    let truth = study.plant()?.sampled_linearisation(
+        cfg.design_speed_rad_s(),
+        cfg.rig.sample_time_s,
+        cfg.virtual_rig.delay_samples,
+    )?;
+    let omegas: Vec<f64> = freqs.iter().map(|f| 2.0 * PI * f).collect();
+    Ok(lti::freq::freqresp(&truth, &omegas)?)
+}
+
+/// The exact additive and multiplicative model error of the sampled model `g0d` (the rig's
+/// sampled linearisation in place of a measured FRF).
+pub fn exact_error(study: &Study, freqs: &[f64], g0d: &StateSpace) -> Result<ErrorSamples> {
+    let m = Measurements {
+        freqs: freqs.to_vec(),
+        frfs: vec![exact_response(study, freqs)?],
+    };
+    error_samples(&m, g0d)
+}
+
+/// Bias and spread of the closed-loop FRF estimates at one frequency, relative to the exact
+/// response's largest singular value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FrfQuality {
+    /// Frequency (Hz).
+    pub hz: f64,
+    /// `sigma_max(mean_r G_r - G) / sigma_max(G)`.
+    pub bias: f64,
+    /// `sqrt(mean_r ||G_r - mean G_r||_F^2) / sigma_max(G)`.
+    pub spread: f64,
+}
+
+/// [`FrfQuality`] of the measurements against the rig's exact response.
+pub fn frf_quality(study: &Study, m: &Measurements) -> Result<Vec<FrfQuality>> {
+    let exact = exact_response(study, &m.freqs)?;
+    let runs = m.frfs.len() as f64;
+    m.freqs
+        .iter()
+        .enumerate()
+        .map(|(i, &hz)| {
+            let g = &exact[i];
+            let mean = CMat::from_fn(g.nrows(), g.ncols(), |a, b| {
+                m.frfs.iter().map(|r| r[i][(a, b)]).sum::<lti::Complex64>() / runs
+            });
+            let scale = complex_sigma_max(g.as_ref())?.max(1e-300);
+            let bias = complex_sigma_max((&mean - g).as_ref())? / scale;
+            let var = m
+                .frfs
+                .iter()
+                .map(|r| {
+                    let d = &r[i] - &mean;
+                    (0..d.nrows())
+                        .flat_map(|a| (0..d.ncols()).map(move |b| (a, b)))
+                        .map(|(a, b)| d[(a, b)].norm_sqr())
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                / runs;
+            Ok(FrfQuality {
+                hz,
+                bias,
+                spread: var.sqrt() / scale,
+            })
+        })
+        .collect()
+}
+
 /// Error samples, CIN bounds and weights of the measurements against one design model.
 pub fn analyse(study: &Study, m: &Measurements, opt: &StudyOptions) -> Result<StudyResult> {
     opt.validate()?;
     let g0d = sampled_model(study, &opt.model.model(study)?)?;
     let e = error_samples(m, &g0d)?;
+    let t = exact_error(study, &m.freqs, &g0d)?;
     let train_runs = m.frfs.len() - m.frfs.len() / 4;
-    let (additive, calibrated) = bound_for(&e.additive, &m.freqs, train_runs, opt)?;
-    let (multiplicative, _) = bound_for(&e.multiplicative, &m.freqs, train_runs, opt)?;
+    let (additive, calibrated) = bound_for(&e.additive, &t.additive[0], &m.freqs, train_runs, opt)?;
+    let (multiplicative, _) = bound_for(&e.multiplicative, &t.multiplicative[0], &m.freqs, train_runs, opt)?;
     Ok(StudyResult {
         freqs: m.freqs.clone(),
         train_runs,
@@ -293,90 +333,33 @@ pub fn run_study(study: &Study, opt: &StudyOptions, progress: &(dyn Fn() + Sync)
     analyse(study, &m, opt)
 }
 
-/// Held-out coverage and W_delta excess of one error form (JSON).
-#[derive(Debug, Clone, Serialize)]
-pub struct FormSummary {
-    /// Coverage of the raw 0.95 network on the held-out runs.
-    pub raw_coverage_held_out: f64,
-    /// Coverage of the bound on the held-out runs.
-    pub coverage_held_out: f64,
-    /// Mean W_delta excess over the bound (dB).
-    pub mean_excess_db: f64,
-    /// Largest W_delta excess over the bound (dB).
-    pub max_excess_db: f64,
-    /// The conformal calibration, if any.
-    pub calibration: Option<uncertainty::cin::Calibration>,
-}
-
-impl From<&ErrorBound> for FormSummary {
-    fn from(b: &ErrorBound) -> Self {
-        FormSummary {
-            raw_coverage_held_out: b.raw_coverage,
-            coverage_held_out: b.coverage,
-            mean_excess_db: b.fit.mean_excess_db,
-            max_excess_db: b.fit.max_excess_db,
-            calibration: b.cin.calibration,
-        }
-    }
-}
-
-/// The study's summary (JSON).
-#[derive(Debug, Clone, Serialize)]
-pub struct StudySummary {
-    /// Design model.
-    pub model: DesignModel,
-    /// Runs.
-    pub runs: usize,
-    /// Training runs.
-    pub train_runs: usize,
-    /// Grid frequencies.
-    pub frequencies: usize,
-    /// Bound quantile.
-    pub quantile: f64,
-    /// Whether the bounds are calibrated.
-    pub calibrated: bool,
-    /// Additive error.
-    pub additive: FormSummary,
-    /// Multiplicative error.
-    pub multiplicative: FormSummary,
-}
-
-impl StudySummary {
-    /// The summary of `r` made with `opt`.
-    pub fn new(r: &StudyResult, opt: &StudyOptions) -> Self {
-        StudySummary {
-            model: opt.model,
-            runs: opt.runs,
-            train_runs: r.train_runs,
-            frequencies: r.freqs.len(),
-            quantile: opt.quantile,
-            calibrated: r.calibrated,
-            additive: (&r.additive).into(),
-            multiplicative: (&r.multiplicative).into(),
-        }
-    }
-}
-
 /// Runs of the identification experiment in the report (30 train the CIN, 10 check it).
 pub const REPORT_RUNS: usize = 40;
 
-/// The report's options: 99.9 % bound, W_delta order 3, 12 neurons, against `model`.
+/// The report's options: 99.9 % bound, W_delta at the lowest order that meets the targets,
+/// one neuron per two grid frequencies, up to 8 calibration bands, against `model`.
 pub fn report_options(model: DesignModel) -> StudyOptions {
     StudyOptions {
         model,
         runs: REPORT_RUNS,
         quantile: 0.999,
-        order: 3,
-        neurons: 12,
+        order: None,
+        neurons: None,
+        bands: 8,
     }
 }
 
+/// The study's result per design model.
+pub type ModelResults = Vec<(DesignModel, StudyResult)>;
+
 /// The uncertainty identification against every design model from one set of
-/// [`REPORT_RUNS`] measurements (the seed's PID in the loop).
-pub fn all_models(study: &Study, progress: &(dyn Fn() + Sync)) -> Result<Vec<(DesignModel, StudyResult)>> {
+/// [`REPORT_RUNS`] measurements (the seed's PID in the loop), and the quality of those
+/// measurements against the rig's exact response.
+pub fn all_models(study: &Study, progress: &(dyn Fn() + Sync)) -> Result<(ModelResults, Vec<FrfQuality>)> {
     let m = measure(study, &ControllerSpec::SeedPid, REPORT_RUNS, progress)?;
-    DesignModel::ALL
-        .iter()
+    let results = DesignModel::ALL
+        .par_iter()
         .map(|&d| Ok((d, analyse(study, &m, &report_options(d))?)))
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    Ok((results, frf_quality(study, &m)?))
 }

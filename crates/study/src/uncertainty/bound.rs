@@ -1,0 +1,203 @@
+//! One error form's bound: the CIN over `log10 f`, its calibration, the W_delta fitted to it,
+//! and the checks of both against fresh runs and against the exact model error.
+//!
+//! The CIN has (by default) one Gaussian neuron per two grid frequencies (30 on the rig's
+//! grid: 12 smoothed the bending peaks away; one per frequency fits 14 training samples per
+//! frequency and its spread estimate is noisy enough to make the bound jagged by 5-15 dB
+//! between neighbours, which no low-order W_delta follows). The result is sensitive to this
+//! choice: on the rig, 24-36 neurons give W_delta mean excesses of 2.7-10 dB, because a few
+//! frequencies where the two networks misfit differently inflate the spread and the bound. The normalised conformal scores
+//! (score / local spread, the spread `hi - median` from the networks) make the correction
+//! frequency-local: the bound is `median(f) + c(f) (hi(f) - median(f))`. `c` is one Mondrian correction per
+//! frequency band, with as many bands as the calibration data allow at the target coverage
+//! (each needs `q / (1 - q)` scores, 999 at 0.999); the guarantee is
+//! `P(fresh run covered at a frequency drawn from the band's grid points) >= q` per band
+//! (Vovk et al. 2005, Mondrian conformal prediction), under exchangeable runs.
+
+use super::{finer_measured_grid, StudyOptions};
+use crate::error::Result;
+use uncertainty::cin::{Cin, CinSpec, Training};
+use uncertainty::rbf::Placement;
+use uncertainty::weight::{fit_overbound, WeightFit, WeightSpec};
+
+/// W_delta is fitted on a grid this many times finer than the measurement grid...
+pub const FIT_DENSITY: usize = 4;
+/// ... and checked on a grid this many times finer than the fit grid.
+pub const CHECK_DENSITY: usize = 10;
+
+/// One error form's results.
+#[derive(Debug, Clone)]
+pub struct ErrorBound {
+    /// Samples per run (training runs first, held-out last), per frequency.
+    pub samples: Vec<Vec<f64>>,
+    /// Runs that trained (and calibrated) the CIN; the rest are held out.
+    pub train_runs: usize,
+    /// The CIN (on log10 f -> log10 e).
+    pub cin: Cin,
+    /// The bound on the grid.
+    pub bound: Vec<f64>,
+    /// Coverage of the raw network on the held-out runs.
+    pub raw_coverage: f64,
+    /// Coverage of the (calibrated) bound on the held-out runs.
+    pub coverage: f64,
+    /// The exact model error on the grid (the rig's sampled linearisation against the
+    /// sampled design model).
+    pub truth: Vec<f64>,
+    /// The fitted weight.
+    pub fit: WeightFit,
+}
+
+fn db(v: f64) -> f64 {
+    20.0 * v.log10()
+}
+
+impl ErrorBound {
+    /// The largest held-out sample per frequency.
+    pub fn held_out_max(&self) -> Vec<f64> {
+        let held = &self.samples[self.train_runs..];
+        (0..self.bound.len())
+            .map(|i| held.iter().map(|s| s[i]).fold(0.0, f64::max))
+            .collect()
+    }
+
+    /// The bound over the largest held-out run per frequency (dB).
+    pub fn bound_over_runs_db(&self) -> Vec<f64> {
+        self.bound
+            .iter()
+            .zip(self.held_out_max())
+            .map(|(b, m)| db(b / m))
+            .collect()
+    }
+
+    /// The bound over the exact error per frequency (dB; >= 0 where it covers).
+    pub fn truth_margin_db(&self) -> Vec<f64> {
+        self.bound.iter().zip(&self.truth).map(|(b, t)| db(b / t)).collect()
+    }
+
+    /// Fraction of grid frequencies where the bound covers the exact error.
+    pub fn truth_coverage(&self) -> f64 {
+        let m = self.truth_margin_db();
+        m.iter().filter(|v| **v >= 0.0).count() as f64 / m.len().max(1) as f64
+    }
+}
+
+/// `b` (at ascending `freqs`) at `at`, linear in dB over log frequency between neighbours
+/// (held constant beyond the ends). The bound is certified where it was measured; between two
+/// measured frequencies this is what W_delta is fitted and checked against (a dense RBF
+/// network's values between its centres ring, and nothing was measured there either).
+pub fn log_log_interpolation(freqs: &[f64], b: &[f64], at: &[f64]) -> Vec<f64> {
+    at.iter()
+        .map(|&f| {
+            let j = freqs.partition_point(|&g| g <= f);
+            if j == 0 {
+                b[0]
+            } else if j >= freqs.len() {
+                b[freqs.len() - 1]
+            } else {
+                let t = (f / freqs[j - 1]).ln() / (freqs[j] / freqs[j - 1]).ln();
+                (b[j - 1].ln() * (1.0 - t) + b[j].ln() * t).exp()
+            }
+        })
+        .collect()
+}
+
+/// Median and largest of `v` (NaN-free).
+pub fn median_max(v: &[f64]) -> (f64, f64) {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let med = if s.is_empty() {
+        0.0
+    } else if s.len() % 2 == 1 {
+        s[s.len() / 2]
+    } else {
+        0.5 * (s[s.len() / 2 - 1] + s[s.len() / 2])
+    };
+    (med, s.last().copied().unwrap_or(0.0))
+}
+
+/// Trains the CIN on the first `train_runs` runs of `samples`, checks it on the rest, and
+/// fits W_delta to its bound on a finer grid. Returns the bound and whether it is
+/// calibrated (enough calibration samples for the quantile).
+pub fn bound_for(
+    samples: &[Vec<f64>],
+    truth: &[f64],
+    freqs: &[f64],
+    train_runs: usize,
+    opt: &StudyOptions,
+) -> Result<(ErrorBound, bool)> {
+    let pts = |runs: std::ops::Range<usize>| -> (Vec<Vec<f64>>, Vec<f64>) {
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for r in runs {
+            for (f, e) in freqs.iter().zip(&samples[r]) {
+                x.push(vec![f.log10()]);
+                y.push(e.max(1e-300).log10());
+            }
+        }
+        (x, y)
+    };
+    let (x, y) = pts(0..train_runs);
+    let (xh, yh) = pts(train_runs..samples.len());
+    let needed = (opt.quantile / (1.0 - opt.quantile)).ceil();
+    let fraction = (needed + 1.0) / x.len() as f64;
+    let calibrated = fraction <= 0.7;
+    let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2)).min(x.len() / 4).max(1);
+    let placement = Placement {
+        neurons,
+        overlap: 1.0,
+        seed: 1,
+    };
+    let spec = if calibrated {
+        CinSpec {
+            lower_q: None,
+            upper_q: Some(0.95_f64.min(opt.quantile)),
+            placement,
+            training: Training::Batch,
+            calibrate: fraction.max(0.3),
+            normalised: opt.quantile > 0.95,
+            target: Some(opt.quantile),
+            bands: opt.bands,
+            seed: 2,
+        }
+    } else {
+        CinSpec {
+            lower_q: None,
+            upper_q: Some(opt.quantile),
+            placement,
+            training: Training::Batch,
+            calibrate: 0.0,
+            normalised: false,
+            target: None,
+            bands: 1,
+            seed: 2,
+        }
+    };
+    let cin = Cin::train(&x, &y, &spec)?;
+    let at = |f: &f64| 10f64.powf(cin.bounds(&[f.log10()]).1);
+    let bound: Vec<f64> = freqs.iter().map(at).collect();
+    let raw_coverage =
+        xh.iter().zip(&yh).filter(|(v, t)| **t <= cin.raw_bounds(v).1).count() as f64 / xh.len().max(1) as f64;
+    let coverage = cin.coverage(&xh, &yh);
+    let fit_hz = finer_measured_grid(freqs, FIT_DENSITY);
+    let check_hz = finer_measured_grid(freqs, FIT_DENSITY * CHECK_DENSITY);
+    let fit_b = log_log_interpolation(freqs, &bound, &fit_hz);
+    let check_b = log_log_interpolation(freqs, &bound, &check_hz);
+    let wspec = WeightSpec {
+        order: opt.order,
+        ..WeightSpec::default()
+    };
+    let fit = fit_overbound(&fit_hz, &fit_b, &check_hz, &check_b, &wspec)?;
+    Ok((
+        ErrorBound {
+            samples: samples.to_vec(),
+            train_runs,
+            cin,
+            bound,
+            raw_coverage,
+            coverage,
+            truth: truth.to_vec(),
+            fit,
+        },
+        calibrated,
+    ))
+}

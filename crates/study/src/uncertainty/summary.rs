@@ -1,0 +1,97 @@
+//! The uncertainty study's summary (`amb uncertainty identify --json`, the report's JSON).
+
+use super::{median_max, ErrorBound, StudyOptions, StudyResult};
+use crate::design::DesignModel;
+use serde::Serialize;
+
+/// The median and the largest of a per-frequency quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MedianMax {
+    /// Median over the grid.
+    pub median: f64,
+    /// Largest over the grid.
+    pub max: f64,
+}
+
+/// Held-out coverage, tightness and W_delta excess of one error form (JSON).
+#[derive(Debug, Clone, Serialize)]
+pub struct FormSummary {
+    /// Coverage of the raw 0.95 network on the held-out runs.
+    pub raw_coverage_held_out: f64,
+    /// Coverage of the bound on the held-out runs.
+    pub coverage_held_out: f64,
+    /// The bound over the largest held-out run per frequency (dB).
+    pub bound_over_runs_db: MedianMax,
+    /// Fraction of grid frequencies where the bound covers the exact model error.
+    pub truth_coverage: f64,
+    /// Smallest margin of the bound over the exact error (dB; negative where it misses).
+    pub truth_min_margin_db: f64,
+    /// Mean W_delta excess over the bound on the check grid (dB).
+    pub mean_excess_db: f64,
+    /// Largest W_delta excess over the bound on the check grid (dB).
+    pub max_excess_db: f64,
+    /// Whether W_delta meets mean <= 2 dB and max <= 6 dB.
+    pub meets_excess_target: bool,
+    /// Order of the W_delta returned (its state dimension).
+    pub order: usize,
+    /// Points of the check grid the excess is measured on.
+    pub check_points: usize,
+    /// The conformal calibration, if any.
+    pub calibration: Option<uncertainty::cin::Calibration>,
+}
+
+impl From<&ErrorBound> for FormSummary {
+    fn from(b: &ErrorBound) -> Self {
+        let (median, max) = median_max(&b.bound_over_runs_db());
+        FormSummary {
+            raw_coverage_held_out: b.raw_coverage,
+            coverage_held_out: b.coverage,
+            bound_over_runs_db: MedianMax { median, max },
+            truth_coverage: b.truth_coverage(),
+            truth_min_margin_db: b.truth_margin_db().into_iter().fold(f64::INFINITY, f64::min),
+            mean_excess_db: b.fit.mean_excess_db,
+            max_excess_db: b.fit.max_excess_db,
+            meets_excess_target: b.fit.meets_target,
+            order: b.fit.weight.order(),
+            check_points: b.fit.check_points,
+            calibration: b.cin.calibration.clone(),
+        }
+    }
+}
+
+/// The study's summary (JSON).
+#[derive(Debug, Clone, Serialize)]
+pub struct StudySummary {
+    /// Design model.
+    pub model: DesignModel,
+    /// Runs.
+    pub runs: usize,
+    /// Training runs.
+    pub train_runs: usize,
+    /// Grid frequencies.
+    pub frequencies: usize,
+    /// Bound quantile.
+    pub quantile: f64,
+    /// Whether the bounds are calibrated.
+    pub calibrated: bool,
+    /// Additive error.
+    pub additive: FormSummary,
+    /// Multiplicative error.
+    pub multiplicative: FormSummary,
+}
+
+impl StudySummary {
+    /// The summary of `r` made with `opt`.
+    pub fn new(r: &StudyResult, opt: &StudyOptions) -> Self {
+        StudySummary {
+            model: opt.model,
+            runs: opt.runs,
+            train_runs: r.train_runs,
+            frequencies: r.freqs.len(),
+            quantile: opt.quantile,
+            calibrated: r.calibrated,
+            additive: (&r.additive).into(),
+            multiplicative: (&r.multiplicative).into(),
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! The linear program of one W_delta fit with fixed denominator sections.
+//!
+//! With `x = w^2` and sections `d_j(x)` (a real pole `x + p^2`, a resonant pair
+//! `(x - w_r^2)^2 + 4 z^2 w_r^2 x`), `|W|^2 = c_0 + sum_j sum_{m < deg d_j} c_jm x^m / d_j(x)`
+//! is a proper rational function of any numerator over `D = prod d_j`, linear in `c` (a
+//! partial-fraction basis, free signs). On the fit grid, with `r_i = |W(jw_i)|^2 / b_i^2`:
+//! `min (1/n) sum_i r_i + t  s.t.  1 <= r_i <= t`, so the fit overbounds at every fit point
+//! and both the mean and the largest excess are pushed down (a log-Chebyshev term as in
+//! Boyd & Vandenberghe's magnitude fitting, *Convex Optimization* 2004, Sec. 6.5.4, kept
+//! linear by fixing the denominator). `|W|^2 >= 0` is also imposed on a grid two decades
+//! beyond the band each side; the spectral factor checks it exactly afterwards.
+
+use super::factor::{eval_poly, mul_poly};
+use crate::error::Result;
+use lti::conic::{Cone, ConicProgram, ConicSettings};
+
+/// `N / D` of `|W|^2` in the normalised frequency (ascending polynomials in `x`).
+pub(crate) struct Rational {
+    pub num: Vec<f64>,
+    pub den: Vec<f64>,
+}
+
+impl Rational {
+    /// `r_i = N / D / b_i^2` on the grid.
+    pub fn ratios(&self, wn: &[f64], bn: &[f64]) -> Vec<f64> {
+        wn.iter()
+            .zip(bn)
+            .map(|(v, b)| eval_poly(&self.num, v * v) / eval_poly(&self.den, v * v) / (b * b))
+            .collect()
+    }
+}
+
+/// Solves the LP on normalised frequencies `wn` and magnitudes `bn` for `sections`, the
+/// mean term weighted by `weights` (`None`: all 1) and the largest ratio by `t_weight`.
+/// With `weights_i = 1 / r_i` of a previous fit, the mean term is the linear majoriser of
+/// `sum log r_i` at that fit (majorise-minimise, Hunter & Lange, Am. Stat. 58, 2004), so
+/// repeating it lowers the mean excess in dB, the figure the fit is judged by.
+pub(crate) fn fit_sections(
+    wn: &[f64],
+    bn: &[f64],
+    sections: &[Vec<f64>],
+    weights: Option<&[f64]>,
+    t_weight: f64,
+) -> Result<Rational> {
+    let terms: Vec<(usize, i32)> = sections
+        .iter()
+        .enumerate()
+        .flat_map(|(j, d)| (0..d.len() as i32 - 1).map(move |m| (j, m)))
+        .collect();
+    let basis = |x: f64| -> Vec<f64> {
+        std::iter::once(1.0)
+            .chain(terms.iter().map(|&(j, m)| x.powi(m) / eval_poly(&sections[j], x)))
+            .collect()
+    };
+    let nv = terms.len() + 1;
+    let t = nv;
+    let n = wn.len();
+    let mut lp = ConicProgram::new(nv + 1);
+    let mut q = vec![0.0; nv];
+    let mut entries = Vec::new();
+    let mut rhs = Vec::new();
+    let mut row = 0;
+    let wsum: f64 = weights.map_or(n as f64, |w| w.iter().sum());
+    for (i, (v, b)) in wn.iter().zip(bn).enumerate() {
+        let phi = basis(v * v);
+        let b2 = b * b;
+        let wi = weights.map_or(1.0, |w| w[i]) / wsum;
+        for k in 0..nv {
+            q[k] += wi * phi[k] / b2;
+            entries.push((row, k, -phi[k] / b2)); // r_i >= 1
+            entries.push((row + 1, k, phi[k] / b2)); // r_i <= t
+        }
+        entries.push((row + 1, t, -1.0));
+        rhs.extend([-1.0, 0.0]);
+        row += 2;
+    }
+    let (lo, hi) = wn
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let wide = lti::freq::logspace((lo / 100.0).log10(), (hi * 100.0).log10(), 200);
+    let bmin = bn.iter().cloned().fold(f64::INFINITY, f64::min);
+    for v in wide {
+        for (k, p) in basis(v * v).iter().enumerate() {
+            entries.push((row, k, -p / (bmin * bmin)));
+        }
+        rhs.push(0.0);
+        row += 1;
+    }
+    for (k, qk) in q.iter().enumerate() {
+        lp.set_objective(k, *qk)?;
+    }
+    lp.set_objective(t, t_weight)?;
+    lp.add_block(Cone::Nonnegative(row), &entries, &rhs)?;
+    // A reduced-accuracy solution is accepted with small residuals: the caller checks the
+    // fit on a grid ten times finer and scales it to overbound exactly.
+    let sol = lp
+        .solve("W_delta LP", &ConicSettings::default())?
+        .solved_within("W_delta LP", 1e-6)?;
+    let c = &sol.x;
+    let cmax = c[..nv].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let used: Vec<usize> = (0..sections.len())
+        .filter(|&j| {
+            terms
+                .iter()
+                .enumerate()
+                .any(|(k, &(jj, _))| jj == j && c[k + 1].abs() > 1e-10 * cmax)
+        })
+        .collect();
+    // N = c0 D + sum_j (sum_m c_jm x^m) prod_{k != j} d_k over the sections in use.
+    let mut den = vec![1.0];
+    for &j in &used {
+        den = mul_poly(&den, &sections[j]);
+    }
+    let mut num: Vec<f64> = den.iter().map(|v| c[0] * v).collect();
+    for &j in &used {
+        let mut rest = vec![1.0];
+        for &k in used.iter().filter(|&&k| k != j) {
+            rest = mul_poly(&rest, &sections[k]);
+        }
+        let mut sec = vec![0.0; sections[j].len() - 1];
+        for (k, &(jj, m)) in terms.iter().enumerate() {
+            if jj == j {
+                sec[m as usize] += c[k + 1];
+            }
+        }
+        for (k, v) in mul_poly(&rest, &sec).iter().enumerate() {
+            num[k] += v;
+        }
+    }
+    Ok(Rational { num, den })
+}

@@ -1,0 +1,306 @@
+//! Uncertainty weights: a stable, minimum-phase, proper rational `W(s)` whose magnitude
+//! overbounds a given bound `b(w)` over a band (seed Sec. 3.1:
+//! `|W_delta(jw)| >= |G(jw) - G0(jw)|`), at the lowest order that is tight enough.
+//!
+//! One fit ([`lp`]): denominator sections fixed in advance (real poles log-spaced over the
+//! band, resonant pairs at the bound's peaks with the damping of each peak's half-power
+//! width), the numerator of `|W|^2` from a linear program, `W` its spectral factor
+//! ([`factor`]), so stable and minimum phase by construction. The gain is then set so that
+//! `|W| >= b` on a *check grid* (ten times finer than the fit grid, from the same bound
+//! function), and the excess reported is measured there. The search ([`fit_overbound`]) runs
+//! the orders upwards, each with every split into real and resonant sections and nine
+//! real-pole placements, and returns the first order whose best fit meets the targets (mean
+//! and largest excess in dB); `order` asks for one order instead. The order returned is the
+//! weight's state dimension.
+
+mod factor;
+mod lp;
+
+use crate::error::{Result, UncertaintyError};
+use lti::StateSpace;
+
+/// What the fit must achieve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WeightSpec {
+    /// One order only (`None`: the lowest order in `1..=max_order` that meets the targets).
+    /// Sections the LP leaves unused are dropped, so a weight can come out below the order
+    /// asked for, never above it.
+    pub order: Option<usize>,
+    /// Highest order the search tries.
+    pub max_order: usize,
+    /// Target mean excess over the bound on the check grid (dB).
+    pub mean_excess_db: f64,
+    /// Target largest excess (dB).
+    pub max_excess_db: f64,
+}
+
+/// Highest order a fit may have.
+pub const MAX_ORDER: usize = 16;
+
+impl Default for WeightSpec {
+    /// The lowest order up to 12 with mean excess <= 2 dB and max <= 6 dB.
+    fn default() -> Self {
+        WeightSpec {
+            order: None,
+            max_order: 12,
+            mean_excess_db: 2.0,
+            max_excess_db: 6.0,
+        }
+    }
+}
+
+/// A fitted weight.
+#[derive(Debug, Clone)]
+pub struct WeightFit {
+    /// `W(s)` (SISO, continuous).
+    pub weight: StateSpace,
+    /// Mean of `20 log10(|W| / b)` over the check grid (dB, >= 0).
+    pub mean_excess_db: f64,
+    /// Largest excess on the check grid (dB).
+    pub max_excess_db: f64,
+    /// Smallest excess on the check grid (dB; 0 by the gain choice).
+    pub min_excess_db: f64,
+    /// Whether the excess targets of the spec are met.
+    pub meets_target: bool,
+    /// Points of the check grid.
+    pub check_points: usize,
+}
+
+fn invalid(field: &str, value: impl ToString, allowed: &str) -> UncertaintyError {
+    UncertaintyError::InvalidParameter {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Peaks of `b` on the normalised grid `wn`: `(w_r, zeta)` standing 3 dB above the minima
+/// within 0.3 decade on both sides, the most prominent first; `zeta` from the half-power
+/// width (`(w_right - w_left) / (2 w_r)`, clamped to 0.01..=0.5).
+fn peaks(wn: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64, f64)> = Vec::new();
+    for i in 1..wn.len().saturating_sub(1) {
+        if !(b[i] > b[i - 1] && b[i] >= b[i + 1]) {
+            continue;
+        }
+        let near = |j: usize| (wn[j] / wn[i]).log10().abs() <= 0.3;
+        let left = (0..i).filter(|&j| near(j)).map(|j| b[j]).fold(f64::INFINITY, f64::min);
+        let right = (i + 1..wn.len())
+            .filter(|&j| near(j))
+            .map(|j| b[j])
+            .fold(f64::INFINITY, f64::min);
+        let prominence = b[i] / left.max(right);
+        if !(prominence >= 2f64.sqrt()) {
+            continue;
+        }
+        let half = b[i] / 2f64.sqrt();
+        let l = (0..i).rev().find(|&j| b[j] < half).map(|j| wn[j]);
+        let r = (i + 1..wn.len()).find(|&j| b[j] < half).map(|j| wn[j]);
+        let zeta = match (l, r) {
+            (Some(l), Some(r)) => (r - l) / (2.0 * wn[i]),
+            _ => 0.2,
+        };
+        out.push((wn[i], zeta.clamp(0.01, 0.5), prominence));
+    }
+    out.sort_by(|a, b| b.2.total_cmp(&a.2));
+    out.into_iter().map(|(w, z, _)| (w, z)).collect()
+}
+
+/// The denominator sections of one candidate: `real` poles log-spaced from `plo` to `phi`
+/// and resonant pairs at `resonances`.
+fn sections(real: usize, plo: f64, phi: f64, resonances: &[(f64, f64)]) -> Vec<Vec<f64>> {
+    let mut s: Vec<Vec<f64>> = (0..real)
+        .map(|j| {
+            if real == 1 {
+                (plo * phi).sqrt()
+            } else {
+                plo * (phi / plo).powf(j as f64 / (real - 1) as f64)
+            }
+        })
+        .map(|p| vec![p * p, 1.0])
+        .collect();
+    for &(w, z) in resonances {
+        let w2 = w * w;
+        s.push(vec![w2 * w2, 4.0 * z * z * w2 - 2.0 * w2, 1.0]);
+    }
+    s
+}
+
+/// Majorise-minimise passes after the first fit (see [`lp::fit_sections`]).
+const MM_PASSES: usize = 1;
+
+/// One candidate's fit: the LP, then [`MM_PASSES`] reweighted LPs towards the smallest
+/// mean excess in dB (the largest ratio keeps a small weight so a pass cannot trade a few
+/// points for a large overshoot); the last fit that solved is kept.
+fn refine(wn: &[f64], bn: &[f64], secs: &[Vec<f64>]) -> Result<lp::Rational> {
+    let mut r = lp::fit_sections(wn, bn, secs, None, 0.1)?;
+    for _ in 0..MM_PASSES {
+        let w: Vec<f64> = r.ratios(wn, bn).iter().map(|v| 1.0 / v.max(1.0)).collect();
+        match lp::fit_sections(wn, bn, secs, Some(&w), 0.1) {
+            Ok(next) => r = next,
+            Err(_) => break,
+        }
+    }
+    Ok(r)
+}
+
+/// A candidate scored on the check grid.
+struct Scored {
+    fit: WeightFit,
+}
+
+fn score(unit: StateSpace, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<Scored> {
+    let mag: Vec<f64> = lti::freq::freqresp(&unit, check_w)?
+        .iter()
+        .map(|h| h.get(0, 0).norm())
+        .collect();
+    let g = mag.iter().zip(check_b).map(|(m, b)| b / m).fold(0.0f64, f64::max);
+    if !(g.is_finite() && g > 0.0) {
+        return Err(UncertaintyError::Solver {
+            what: "W_delta gain".into(),
+            status: format!("gain {g} on the check grid"),
+        });
+    }
+    let excess: Vec<f64> = mag
+        .iter()
+        .zip(check_b)
+        .map(|(m, b)| 20.0 * (g * m / b).log10())
+        .collect();
+    let mean = excess.iter().sum::<f64>() / excess.len() as f64;
+    let max = excess.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let min = excess.iter().cloned().fold(f64::INFINITY, f64::min);
+    let (a, b, c, d) = unit.into_parts();
+    let weight = StateSpace::continuous(a, b, c * lti::matrix::scale(g), d * lti::matrix::scale(g))?;
+    Ok(Scored {
+        fit: WeightFit {
+            weight,
+            mean_excess_db: mean,
+            max_excess_db: max,
+            min_excess_db: min,
+            meets_target: mean <= spec.mean_excess_db && max <= spec.max_excess_db,
+            check_points: check_w.len(),
+        },
+    })
+}
+
+fn check_grid(freqs: &[f64], bound: &[f64], name: &str, min_len: usize) -> Result<()> {
+    if freqs.len() != bound.len() || freqs.len() < min_len {
+        return Err(UncertaintyError::NotEnoughData {
+            what: format!("{name} of a weight fit"),
+            needed: min_len,
+            have: freqs.len().min(bound.len()),
+        });
+    }
+    if freqs.iter().chain(bound).any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(UncertaintyError::BadData {
+            what: format!("{name}: frequencies and bounds must be finite and > 0"),
+        });
+    }
+    if freqs.windows(2).any(|w| !(w[1] > w[0])) {
+        return Err(UncertaintyError::BadData {
+            what: format!("{name}: frequencies must be strictly ascending"),
+        });
+    }
+    Ok(())
+}
+
+/// Fits an overbound of `bound` at `fit_hz` checked against `check_bound` at `check_hz`
+/// (the same bound on a finer grid, e.g. ten times; it must cover the fit grid's band), as
+/// `spec` asks. Errors name the argument; a search that meets no target returns its tightest
+/// fit (largest excess smallest) with `meets_target = false`.
+pub fn fit_overbound(
+    fit_hz: &[f64],
+    fit_bound: &[f64],
+    check_hz: &[f64],
+    check_bound: &[f64],
+    spec: &WeightSpec,
+) -> Result<WeightFit> {
+    let orders: Vec<usize> = match spec.order {
+        Some(o) if (1..=MAX_ORDER).contains(&o) => vec![o],
+        Some(o) => return Err(invalid("weight order", o, &format!("1..={MAX_ORDER}"))),
+        None if (1..=MAX_ORDER).contains(&spec.max_order) => (1..=spec.max_order).collect(),
+        None => return Err(invalid("weight max order", spec.max_order, &format!("1..={MAX_ORDER}"))),
+    };
+    if !(spec.mean_excess_db > 0.0 && spec.max_excess_db >= spec.mean_excess_db) {
+        return Err(invalid(
+            "weight excess targets",
+            format!("{} / {}", spec.mean_excess_db, spec.max_excess_db),
+            "0 < mean <= max (dB)",
+        ));
+    }
+    let top = *orders.last().unwrap_or(&1);
+    check_grid(fit_hz, fit_bound, "fit grid", top + 2)?;
+    check_grid(check_hz, check_bound, "check grid", fit_hz.len())?;
+    if check_hz[0] > fit_hz[0] || check_hz[check_hz.len() - 1] < fit_hz[fit_hz.len() - 1] {
+        return Err(UncertaintyError::BadData {
+            what: "the check grid must cover the fit grid's band".into(),
+        });
+    }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let w: Vec<f64> = fit_hz.iter().map(|f| two_pi * f).collect();
+    let w0 = (w.iter().map(|v| v.ln()).sum::<f64>() / w.len() as f64).exp();
+    let b0 = (fit_bound.iter().map(|v| v.ln()).sum::<f64>() / fit_bound.len() as f64).exp();
+    let wn: Vec<f64> = w.iter().map(|v| v / w0).collect();
+    let bn: Vec<f64> = fit_bound.iter().map(|v| v / b0).collect();
+    let check_w: Vec<f64> = check_hz.iter().map(|f| two_pi * f).collect();
+    let (lo, hi) = (wn[0], wn[wn.len() - 1]);
+    let resonances = peaks(&wn, &bn);
+    let factors = [0.3, 1.0, 3.0];
+    let mut best: Option<WeightFit> = None;
+    let mut last_err = None;
+    for &o in &orders {
+        let mut best_here: Option<WeightFit> = None;
+        for k in 0..=resonances.len().min(o / 2) {
+            let real = o - 2 * k;
+            let placements: Vec<(f64, f64)> = if real == 0 {
+                vec![(1.0, 1.0)]
+            } else {
+                factors
+                    .iter()
+                    .flat_map(|&a| factors.iter().map(move |&b| (a, b)))
+                    .collect()
+            };
+            for (a, b) in placements {
+                let secs = sections(real, lo * a, hi * b, &resonances[..k]);
+                let result = refine(&wn, &bn, &secs)
+                    .and_then(|r| factor::spectral_factor(&r.num, &r.den, w0))
+                    .and_then(|unit| score(unit, &check_w, check_bound, spec));
+                match result {
+                    Ok(s) => {
+                        let better = best_here.as_ref().is_none_or(|x| {
+                            (s.fit.meets_target, -s.fit.mean_excess_db) > (x.meets_target, -x.mean_excess_db)
+                        });
+                        if better {
+                            best_here = Some(s.fit);
+                        }
+                    }
+                    Err(e) => last_err = Some(e),
+                }
+            }
+        }
+        if let Some(f) = best_here {
+            if f.meets_target {
+                return Ok(f);
+            }
+            if best.as_ref().is_none_or(|x| f.max_excess_db < x.max_excess_db) {
+                best = Some(f);
+            }
+        }
+    }
+    best.ok_or_else(|| {
+        last_err.unwrap_or(UncertaintyError::Solver {
+            what: "weight fit".into(),
+            status: "no candidate succeeded".into(),
+        })
+    })
+}
+
+/// The `factor`-times finer log grid over the band of `freqs_hz` (ascending, > 0).
+pub fn finer_grid(freqs_hz: &[f64], factor: usize) -> Vec<f64> {
+    match (freqs_hz.first(), freqs_hz.last()) {
+        (Some(a), Some(b)) if freqs_hz.len() > 1 => {
+            lti::freq::logspace(a.log10(), b.log10(), (freqs_hz.len() - 1) * factor.max(1) + 1)
+        }
+        _ => freqs_hz.to_vec(),
+    }
+}
