@@ -103,8 +103,7 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
     if json.json {
         return print_json(&StudySummary::new(&r, &opt));
     }
-    let (median, max) = study::uncertainty::median_max(&chosen.bound_over_runs_db());
-    let over = study::uncertainty::MedianMax { median, max };
+    let summary = study::uncertainty::FormSummary::from(chosen);
     say(&format!(
         "{runs} runs ({} for training) against the {} model, {} frequencies; {quantile} bound {}: held-out coverage \
          raw {:.4} / bound {:.4}; bound over the largest held-out run {:.2} dB median, {:.2} dB max; covers the exact \
@@ -117,15 +116,15 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
         } else {
             "(uncalibrated: too few samples to calibrate this quantile)"
         },
-        chosen.raw_coverage,
-        chosen.coverage,
-        over.median,
-        over.max,
-        100.0 * chosen.truth_coverage(),
-        chosen.fit.weight.order(),
-        chosen.fit.mean_excess_db,
-        chosen.fit.max_excess_db,
-        if chosen.fit.meets_target {
+        summary.raw_coverage_held_out,
+        summary.coverage_held_out,
+        summary.bound_over_runs_db.median,
+        summary.bound_over_runs_db.max,
+        100.0 * summary.truth_coverage,
+        summary.order,
+        summary.mean_excess_db,
+        summary.max_excess_db,
+        if summary.meets_excess_target {
             ""
         } else {
             "; misses the 2 / 6 dB target"

@@ -6,7 +6,7 @@ use crate::figures::uncertainty_plots;
 use crate::plot::{line_panels_svg, Panel, Series};
 use crate::stage::{Stage, StageContext};
 use study::experiments::{ID_DURATION_S, ID_EXCITATION_A};
-use study::uncertainty::{all_models, report_options, ErrorBound, StudySummary, REPORT_RUNS};
+use study::uncertainty::{all_models, report_options, ErrorBound, FormSummary, StudySummary, REPORT_RUNS};
 use study::DesignModel;
 
 /// The stage.
@@ -26,8 +26,8 @@ const TABLE_4_1_HEADER: [&str; 10] = [
 ];
 
 fn row(name: &str, training: usize, b: &ErrorBound) -> Vec<String> {
-    let c = b.cin.calibration.as_ref();
-    let (med, max) = study::uncertainty::median_max(&b.bound_over_runs_db());
+    let f = FormSummary::from(b);
+    let c = f.calibration.as_ref();
     vec![
         name.to_string(),
         training.to_string(),
@@ -41,16 +41,16 @@ fn row(name: &str, training: usize, b: &ErrorBound) -> Vec<String> {
                 format!("{lo:.3} - {hi:.3}")
             }
         }),
-        format!("{:.4}", b.raw_coverage),
-        format!("{:.4}", b.coverage),
-        format!("{med:.2} / {max:.2}"),
-        format!("{:.3}", b.truth_coverage()),
-        format!("{}", b.fit.weight.order()),
+        format!("{:.4}", f.raw_coverage_held_out),
+        format!("{:.4}", f.coverage_held_out),
+        format!("{:.2} / {:.2}", f.bound_over_runs_db.median, f.bound_over_runs_db.max),
+        format!("{:.3}", f.truth_coverage),
+        format!("{}", f.order),
         format!(
             "{:.2} / {:.2}{}",
-            b.fit.mean_excess_db,
-            b.fit.max_excess_db,
-            if b.fit.meets_target { "" } else { " (misses 2 / 6)" }
+            f.mean_excess_db,
+            f.max_excess_db,
+            if f.meets_excess_target { "" } else { " (misses 2 / 6)" }
         ),
     ]
 }

@@ -109,6 +109,10 @@ pub struct StudyResult {
     pub calibrated: bool,
 }
 
+/// Lowest grid frequency (Hz): two periods per 0.41 s Welch segment.
+pub const GRID_LOW_HZ: f64 = 5.0;
+/// Highest grid frequency (Hz).
+pub const GRID_HIGH_HZ: f64 = 1000.0;
 /// Points of the full log grid over 5 Hz - 1 kHz (before the harmonics are removed).
 pub const GRID_POINTS: usize = 64;
 /// Frequencies within this distance of a rotor harmonic are not measured (Hz): the Hann
@@ -122,7 +126,7 @@ pub const HARMONIC_GUARD_HZ: f64 = 10.0;
 /// components, not the plant's response).
 pub fn grid(rpm: f64) -> Vec<f64> {
     let h = rpm / 60.0;
-    lti::freq::logspace(5f64.log10(), 3.0, GRID_POINTS)
+    lti::freq::logspace(GRID_LOW_HZ.log10(), GRID_HIGH_HZ.log10(), GRID_POINTS)
         .into_iter()
         .filter(|f| (1..=3).all(|k| (f - k as f64 * h).abs() > HARMONIC_GUARD_HZ))
         .collect()
@@ -132,7 +136,7 @@ pub fn grid(rpm: f64) -> Vec<f64> {
 /// neighbours of the full log grid only, never across a harmonic's gap, where nothing was
 /// measured (W_delta is fitted and checked on these points; across a gap it interpolates).
 pub fn finer_measured_grid(freqs: &[f64], factor: usize) -> Vec<f64> {
-    let step = (1000f64 / 5.0).powf(1.0 / (GRID_POINTS - 1) as f64) * 1.001;
+    let step = (GRID_HIGH_HZ / GRID_LOW_HZ).powf(1.0 / (GRID_POINTS - 1) as f64) * 1.001;
     let mut out = Vec::new();
     let mut start = 0;
     for i in 1..=freqs.len() {

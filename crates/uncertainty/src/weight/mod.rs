@@ -144,12 +144,8 @@ fn refine(wn: &[f64], bn: &[f64], secs: &[Vec<f64>]) -> Result<lp::Rational> {
     Ok(r)
 }
 
-/// A candidate scored on the check grid.
-struct Scored {
-    fit: WeightFit,
-}
-
-fn score(unit: StateSpace, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<Scored> {
+/// `unit` with the smallest gain that overbounds `check_b` at `check_w`, scored there.
+fn score(unit: StateSpace, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<WeightFit> {
     let mag: Vec<f64> = lti::freq::freqresp(&unit, check_w)?
         .iter()
         .map(|h| h.get(0, 0).norm())
@@ -171,15 +167,13 @@ fn score(unit: StateSpace, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) 
     let min = excess.iter().cloned().fold(f64::INFINITY, f64::min);
     let (a, b, c, d) = unit.into_parts();
     let weight = StateSpace::continuous(a, b, c * lti::matrix::scale(g), d * lti::matrix::scale(g))?;
-    Ok(Scored {
-        fit: WeightFit {
-            weight,
-            mean_excess_db: mean,
-            max_excess_db: max,
-            min_excess_db: min,
-            meets_target: mean <= spec.mean_excess_db && max <= spec.max_excess_db,
-            check_points: check_w.len(),
-        },
+    Ok(WeightFit {
+        weight,
+        mean_excess_db: mean,
+        max_excess_db: max,
+        min_excess_db: min,
+        meets_target: mean <= spec.mean_excess_db && max <= spec.max_excess_db,
+        check_points: check_w.len(),
     })
 }
 
@@ -238,8 +232,8 @@ pub fn fit_overbound(
     }
     let two_pi = 2.0 * std::f64::consts::PI;
     let w: Vec<f64> = fit_hz.iter().map(|f| two_pi * f).collect();
-    let w0 = (w.iter().map(|v| v.ln()).sum::<f64>() / w.len() as f64).exp();
-    let b0 = (fit_bound.iter().map(|v| v.ln()).sum::<f64>() / fit_bound.len() as f64).exp();
+    let geometric_mean = |v: &[f64]| (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp();
+    let (w0, b0) = (geometric_mean(&w), geometric_mean(fit_bound));
     let wn: Vec<f64> = w.iter().map(|v| v / w0).collect();
     let bn: Vec<f64> = fit_bound.iter().map(|v| v / b0).collect();
     let check_w: Vec<f64> = check_hz.iter().map(|f| two_pi * f).collect();
@@ -266,12 +260,12 @@ pub fn fit_overbound(
                     .and_then(|r| factor::spectral_factor(&r.num, &r.den, w0))
                     .and_then(|unit| score(unit, &check_w, check_bound, spec));
                 match result {
-                    Ok(s) => {
-                        let better = best_here.as_ref().is_none_or(|x| {
-                            (s.fit.meets_target, -s.fit.mean_excess_db) > (x.meets_target, -x.mean_excess_db)
-                        });
+                    Ok(f) => {
+                        let better = best_here
+                            .as_ref()
+                            .is_none_or(|x| (f.meets_target, -f.mean_excess_db) > (x.meets_target, -x.mean_excess_db));
                         if better {
-                            best_here = Some(s.fit);
+                            best_here = Some(f);
                         }
                     }
                     Err(e) => last_err = Some(e),
