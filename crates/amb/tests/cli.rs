@@ -215,6 +215,7 @@ fn every_subcommand_has_help() {
         vec!["cin", "train", "--help"],
         vec!["cin", "predict", "--help"],
         vec!["uncertainty", "identify", "--help"],
+        vec!["synth", "intelligent", "--help"],
     ] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");

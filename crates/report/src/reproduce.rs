@@ -5,7 +5,7 @@
 use crate::error::Result;
 use crate::files::{ReportDir, MANIFEST};
 use crate::html::Page;
-use crate::stage::{Progress, StageContext, StageSummary};
+use crate::stage::{Progress, Shared, StageContext, StageSummary};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use study::Study;
@@ -39,6 +39,7 @@ pub fn reproduce(
         cfg.rig.design_speed_rpm, cfg.rig.max_speed_rpm, cfg.rig.sample_time_s
     ));
     let mut stages = Vec::new();
+    let mut shared = Shared::default();
     for stage in crate::stages::all() {
         progress.begin(stage.title(), 0);
         let mut cx = StageContext {
@@ -46,6 +47,7 @@ pub fn reproduce(
             dir: &dir,
             page: &mut page,
             progress,
+            shared: &mut shared,
         };
         let figures = stage.run(&mut cx)?;
         stages.push(StageSummary {

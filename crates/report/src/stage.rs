@@ -22,6 +22,13 @@ impl Progress for Quiet {
     fn tick(&self) {}
 }
 
+/// Results a later stage reuses instead of recomputing them.
+#[derive(Default)]
+pub struct Shared {
+    /// The uncertainty identification against every design model (the uncertainty stage's).
+    pub uncertainty: Option<study::uncertainty::ModelResults>,
+}
+
 /// What a stage works with.
 pub struct StageContext<'a> {
     /// The study.
@@ -32,6 +39,8 @@ pub struct StageContext<'a> {
     pub page: &'a mut Page,
     /// Progress.
     pub progress: &'a dyn Progress,
+    /// What earlier stages left for later ones.
+    pub shared: &'a mut Shared,
 }
 
 /// One stage of `amb reproduce`.

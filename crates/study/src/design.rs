@@ -90,6 +90,24 @@ impl DesignModel {
         let g0 = self.model(study)?;
         with_electronics(study, &g0, self != DesignModel::SysId)
     }
+
+    /// The design plant without its Pade lag: the model with the current amplifier and the
+    /// anti-alias filter (the identified model has them inside), continuous. Sampled with
+    /// the rig's delay ([`sampled_model`]) it is what the design plant approximates, so the
+    /// model error measured against it is the error the synthesis has to cover.
+    pub fn electronics_model(self, study: &Study) -> Result<StateSpace> {
+        let g0 = self.model(study)?;
+        if self == DesignModel::SysId {
+            return Ok(g0);
+        }
+        let vr = &study.config().virtual_rig;
+        let (amp, aa) = electronics(vr)?;
+        let g = lti::connect::series(&g0, &lti::weights::diagonal_weight(&aa, g0.outputs())?)?;
+        Ok(lti::connect::series(
+            &lti::weights::diagonal_weight(&amp, g0.inputs())?,
+            &g,
+        )?)
+    }
 }
 
 /// `g0` (continuous) with the sampling lag on every input and, when `amplifier_and_filter`,
@@ -99,14 +117,20 @@ pub fn with_electronics(study: &Study, g0: &StateSpace, amplifier_and_filter: bo
     let mut input = sampling_lag(study, g0.inputs())?;
     let mut g = g0.clone();
     if amplifier_and_filter {
-        let wa = 2.0 * PI * vr.amplifier_bandwidth_hz;
-        let amp = lti::weights::tf(&[1.0], &[1.0 / wa, 1.0], lti::TimeDomain::Continuous)?;
+        let (amp, aa) = electronics(vr)?;
         input = lti::connect::series(&input, &lti::weights::diagonal_weight(&amp, g.inputs())?)?;
-        let wf = 2.0 * PI * vr.anti_alias_hz;
-        let aa = lti::weights::second_order_lowpass(1.0, wf, FRAC_1_SQRT_2)?;
         g = lti::connect::series(&g, &lti::weights::diagonal_weight(&aa, g.outputs())?)?;
     }
     Ok(lti::connect::series(&input, &g)?)
+}
+
+/// The nominal first-order current amplifier and second-order Butterworth anti-alias filter
+/// (SISO, continuous).
+fn electronics(vr: &rig::VirtualRigConfig) -> Result<(StateSpace, StateSpace)> {
+    let wa = 2.0 * PI * vr.amplifier_bandwidth_hz;
+    let amp = lti::weights::tf(&[1.0], &[1.0 / wa, 1.0], lti::TimeDomain::Continuous)?;
+    let aa = lti::weights::second_order_lowpass(1.0, 2.0 * PI * vr.anti_alias_hz, FRAC_1_SQRT_2)?;
+    Ok((amp, aa))
 }
 
 /// The computation delay plus the ZOH's half sample as a first-order Pade lag per input:

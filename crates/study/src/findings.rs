@@ -20,6 +20,8 @@ pub enum Controller {
     Nominal(DesignModel),
     /// The diagnostic design on the rig's own model.
     Diagnostic,
+    /// An intelligent (CIN-weighted) H-infinity controller on a design model (seed Ch. 5).
+    Intelligent(DesignModel),
 }
 
 /// One controller's sweep.

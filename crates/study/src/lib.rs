@@ -29,6 +29,8 @@ pub mod experiments;
 pub mod fe;
 pub mod findings;
 pub mod identification;
+pub mod intelligent;
+pub mod intelligent_study;
 pub mod logs;
 pub mod nominal;
 pub mod nominal_study;

@@ -76,12 +76,18 @@ pub fn design_on(
     order: Option<usize>,
     what: &str,
 ) -> Result<Design> {
-    let cfg = study.config();
     let gp = weights
         .generalized_plant(g0)
         .map_err(|e| context(e, &format!("generalized plant around {what}")))?;
+    design_for(study, &gp, order, what)
+}
+
+/// Synthesises on the generalized plant `gp` (built around `what`), realises the controller
+/// at the rig's rate and checks it on the rig's sampled linearisation at the design speed.
+pub fn design_for(study: &Study, gp: &synthesis::GeneralizedPlant, order: Option<usize>, what: &str) -> Result<Design> {
+    let cfg = study.config();
     let hinf =
-        hinfsyn(&gp, &HinfOptions::default()).map_err(|e| context(e, &format!("H-infinity synthesis on {what}")))?;
+        hinfsyn(gp, &HinfOptions::default()).map_err(|e| context(e, &format!("H-infinity synthesis on {what}")))?;
     let realized = realize(
         &hinf.controller,
         cfg.rig.sample_time_s,
@@ -97,7 +103,7 @@ pub fn design_on(
 }
 
 /// A synthesis error with what was being done.
-fn context(e: synthesis::SynthesisError, what: &str) -> StudyError {
+pub(crate) fn context(e: synthesis::SynthesisError, what: &str) -> StudyError {
     StudyError::Experiment {
         what: what.to_string(),
         reason: e.to_string(),

@@ -144,15 +144,41 @@ impl NominalWeights {
     /// `[Wp e; Win u; W_delta (u or G0 u); e]` with `e = r - y`, `y = G0 u`.
     pub fn generalized_plant(&self, g0: &StateSpace) -> Result<GeneralizedPlant> {
         self.validate()?;
+        let wdelta = self.scalar("wdelta", &self.wdelta)?;
+        self.generalized_plant_with(g0, &wdelta, self.form)
+    }
+
+    /// The generalized plant of Fig. 3.3 with `Wp` and `Win` from `self` and the scalar
+    /// uncertainty weight `wdelta` (a stable SISO state space, e.g. a CIN-derived W_delta,
+    /// seed Fig. 5.1) in `form` in place of `self.wdelta`.
+    pub fn generalized_plant_with(
+        &self,
+        g0: &StateSpace,
+        wdelta: &StateSpace,
+        form: UncertaintyForm,
+    ) -> Result<GeneralizedPlant> {
+        self.validate()?;
+        if wdelta.inputs() != 1 || wdelta.outputs() != 1 || wdelta.domain() != TimeDomain::Continuous {
+            return Err(SynthesisError::invalid(
+                "wdelta",
+                format!("{}x{} {:?}", wdelta.outputs(), wdelta.inputs(), wdelta.domain()),
+                "a continuous-time SISO weight",
+            ));
+        }
+        if let Some(z) = lti::analysis::poles(wdelta)?.into_iter().find(|z| z.re >= 0.0) {
+            return Err(SynthesisError::invalid(
+                "wdelta",
+                format!("pole at {z:.4e}"),
+                "a stable weight (all poles in the open left half-plane)",
+            ));
+        }
         let (ny, nu) = (g0.outputs(), g0.inputs());
         let s = signals;
         let wp = diagonal_weight(&self.scalar("wp", &self.wp)?, ny)?;
         let win = diagonal_weight(&self.scalar("win", &self.win)?, nu)?;
-        let (wd_in, wd) = match self.form {
-            UncertaintyForm::Multiplicative => {
-                (s("y", ny), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, ny)?)
-            }
-            UncertaintyForm::Additive => (s("u", nu), diagonal_weight(&self.scalar("wdelta", &self.wdelta)?, nu)?),
+        let (wd_in, wd) = match form {
+            UncertaintyForm::Multiplicative => (s("y", ny), diagonal_weight(wdelta, ny)?),
+            UncertaintyForm::Additive => (s("u", nu), diagonal_weight(wdelta, nu)?),
         };
         let nz3 = wd.outputs();
         let ic = Interconnection::new()

@@ -29,13 +29,28 @@ pub struct Record<'a> {
 }
 
 /// Windowed DFT of channel `c` of `x` (stride `ch`: `(ch, c)`) over samples
-/// `from..from + len` at the normalised angular frequency `w = -2 pi f dt`.
+/// `from..from + len` at the normalised angular frequency `w = -2 pi f dt`, the segment's
+/// mean removed first: the bias currents and static offsets stand ~60 dB above the
+/// excitation's response, and the Hann window's side lobes (-31 dB at 2.5 bins) would leak
+/// them into the lowest grid frequencies (2-3 bins at 5-7 Hz).
 fn dft(x: &[f64], (ch, c): (usize, usize), from: usize, len: usize, w: f64, window: &[f64]) -> Complex64 {
+    // Least-squares line over the segment, centred time t = k - (len - 1) / 2.
+    let mid = (len as f64 - 1.0) / 2.0;
+    let (mut sx, mut stx, mut stt) = (0.0, 0.0, 0.0);
+    for k in 0..len {
+        let t = k as f64 - mid;
+        let v = x[(from + k) * ch + c];
+        sx += v;
+        stx += t * v;
+        stt += t * t;
+    }
+    let (mean, slope) = (sx / len as f64, stx / stt);
     let step = Complex64::from_polar(1.0, w);
     let mut rot = Complex64::new(1.0, 0.0);
     let mut acc = Complex64::new(0.0, 0.0);
     for k in 0..len {
-        acc += rot * (window[k] * x[(from + k) * ch + c]);
+        let trend = mean + slope * (k as f64 - mid);
+        acc += rot * (window[k] * (x[(from + k) * ch + c] - trend));
         rot *= step;
         if k % 256 == 255 {
             rot = Complex64::from_polar(1.0, w * (k + 1) as f64); // re-anchor against drift
@@ -107,4 +122,47 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
         out.push(m);
     }
     Ok(out)
+}
+
+/// Removes the least-squares sinusoid at each of `freqs_hz` from every channel of `x`
+/// (sample-major, `ch` channels, sample time `dt`): the rotor's synchronous response to
+/// unbalance is deterministic at the known harmonics of a constant speed and stands tens of
+/// dB above the excitation's response, so subtracting it over the whole record (resolution
+/// `1 / T`, 0.33 Hz for 3 s) lets the FRF be estimated a few Hz from the harmonics
+/// (harmonic removal before spectral estimation: Pintelon & Schoukens 2012, Sec. 2.4).
+/// Each frequency is fitted on its own (2 x 2 normal equations), adequate when the
+/// frequencies are many resolution bins apart; frequencies at or above Nyquist are skipped.
+pub fn remove_harmonics(x: &mut [f64], ch: usize, dt: f64, freqs_hz: &[f64]) {
+    let n = x.len() / ch.max(1);
+    for &f in freqs_hz {
+        if !(f > 0.0 && f < 0.5 / dt) {
+            continue;
+        }
+        let w = 2.0 * std::f64::consts::PI * f * dt;
+        let (mut cc, mut cs, mut ss) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let (s, c) = (w * k as f64).sin_cos();
+            cc += c * c;
+            cs += c * s;
+            ss += s * s;
+        }
+        let det = cc * ss - cs * cs;
+        if det <= 0.0 {
+            continue;
+        }
+        for c in 0..ch {
+            let (mut xc, mut xs) = (0.0, 0.0);
+            for k in 0..n {
+                let (s, co) = (w * k as f64).sin_cos();
+                xc += x[k * ch + c] * co;
+                xs += x[k * ch + c] * s;
+            }
+            let a = (ss * xc - cs * xs) / det;
+            let b = (cc * xs - cs * xc) / det;
+            for k in 0..n {
+                let (s, co) = (w * k as f64).sin_cos();
+                x[k * ch + c] -= a * co + b * s;
+            }
+        }
+    }
 }

@@ -4,7 +4,7 @@
 //! 2012, Sec. 2.6) where the direct ratio S_yu / S_uu would be biased by the feedback.
 
 use lti::Complex64;
-use uncertainty::frf::{closed_loop_frf, Record};
+use uncertainty::frf::{closed_loop_frf, remove_harmonics, Record};
 use uncertainty::weight::{finer_grid, fit_overbound, WeightFit, WeightSpec};
 
 /// A high-pass model-error bound with a resonant bump near 90 Hz (the kind the rig gives).
@@ -105,15 +105,11 @@ fn fitted_weight_is_stable_minimum_phase_and_overbounds_a_ten_times_finer_grid()
     );
 }
 
-#[test]
-fn cross_spectral_estimate_recovers_the_plant_in_closed_loop() {
-    // Plant G(z): a lightly damped second-order system at 50 Hz sampled at 1 kHz, under a
-    // proportional controller u = -0.5 y + r (r uniform, variance 1/12), with white output
-    // noise of sd 0.01. The Welch estimate's relative standard error at f is about
-    // sqrt(S_nn / (|G|^2 S_rr)) / sqrt(K) with K ~ 55 independent Hann segments; the test
-    // allows four of those plus 1% for leakage (at 20 Hz: 2%; at 200 Hz, where |G| = 0.06,
-    // 33%). A biased estimator (the direct S_yu / S_uu, pulled toward -1/0.5 by the feedback
-    // of the noise) fails this at the low frequencies.
+/// The closed loop of the FRF tests: plant G(z), a lightly damped second-order system at
+/// 50 Hz sampled at 1 kHz, under u = -0.5 y + r + bias (r uniform, variance 1/12), with white
+/// output noise of sd 0.01 and, at the sensor, `offset` plus a tone `tone.1 sin(2 pi tone.0 t)`
+/// (a static offset and a synchronous response). Returns G(z) and (u, y, r).
+fn closed_loop_record(bias: f64, offset: f64, tone: (f64, f64)) -> (lti::StateSpace, [Vec<f64>; 3]) {
     let dt = 1e-3;
     let g = lti::weights::second_order_lowpass(1.0, 2.0 * std::f64::consts::PI * 50.0, 0.2).unwrap();
     let gd = lti::discretize::c2d(&g, dt, lti::discretize::Discretization::Zoh).unwrap();
@@ -124,37 +120,77 @@ fn cross_spectral_estimate_recovers_the_plant_in_closed_loop() {
     let mut yk = [0.0];
     let mut x_out = 0.0;
     for k in 0..n {
-        let meas = x_out + 0.01 * rng.normal();
+        let t = k as f64 * dt;
+        let meas = x_out + 0.01 * rng.normal() + offset + tone.1 * (2.0 * std::f64::consts::PI * tone.0 * t).sin();
         r[k] = rng.uniform() - 0.5;
-        u[k] = -0.5 * meas + r[k];
+        u[k] = -0.5 * meas + r[k] + bias;
         y[k] = meas;
         st.step(&[u[k]], &mut yk);
         let mut next = [0.0];
         st.peek(&mut next);
         x_out = next[0];
     }
-    let freqs = [5.0, 20.0, 80.0, 200.0];
+    (gd, [u, y, r])
+}
+
+/// Relative error of the estimate at each of `freqs` against G(z), and the allowance of the
+/// FRF tests (four standard errors plus 1 % for leakage).
+fn frf_errors(gd: &lti::StateSpace, [u, y, r]: &[Vec<f64>; 3], freqs: &[f64]) -> Vec<(f64, f64, f64)> {
     let est = closed_loop_frf(
         &Record {
-            dt,
-            u: &u,
-            y: &y,
-            r: &r,
+            dt: 1e-3,
+            u,
+            y,
+            r,
             nu: 1,
             ny: 1,
         },
-        &freqs,
+        freqs,
         1000,
     )
     .unwrap();
-    for (f, e) in freqs.iter().zip(&est) {
-        let want = lti::freq::freqresp(&gd, &[2.0 * std::f64::consts::PI * f]).unwrap()[0][(0, 0)];
-        let rel = (e[(0, 0)] - want).norm() / want.norm();
-        let se = (0.01f64.powi(2) / (want.norm().powi(2) / 12.0)).sqrt() / 55f64.sqrt();
+    freqs
+        .iter()
+        .zip(&est)
+        .map(|(f, e)| {
+            let want = lti::freq::freqresp(gd, &[2.0 * std::f64::consts::PI * f]).unwrap()[0][(0, 0)];
+            let rel = (e[(0, 0)] - want).norm() / want.norm();
+            let se = (0.01f64.powi(2) / (want.norm().powi(2) / 12.0)).sqrt() / 55f64.sqrt();
+            (*f, rel, 4.0 * se + 0.01)
+        })
+        .collect()
+}
+
+#[test]
+fn cross_spectral_estimate_recovers_the_plant_in_closed_loop() {
+    // The Welch estimate's relative standard error at f is about
+    // sqrt(S_nn / (|G|^2 S_rr)) / sqrt(K) with K ~ 55 independent Hann segments; the test
+    // allows four of those plus 1% for leakage (at 20 Hz: 2%; at 200 Hz, where |G| = 0.06,
+    // 33%). A biased estimator (the direct S_yu / S_uu, pulled toward -1/0.5 by the feedback
+    // of the noise) fails this at the low frequencies.
+    let (gd, rec) = closed_loop_record(0.0, 0.0, (60.0, 0.0));
+    for (f, rel, allowed) in frf_errors(&gd, &rec, &[5.0, 20.0, 80.0, 200.0]) {
         assert!(
-            rel < 4.0 * se + 0.01,
-            "G at {f} Hz: estimate {} vs {want} ({rel:.3} relative)",
-            e.get(0, 0)
+            rel < allowed,
+            "G at {f} Hz: {rel:.3} relative error, allowed {allowed:.3}"
+        );
+    }
+}
+
+#[test]
+fn offsets_and_a_removed_synchronous_tone_do_not_bias_the_estimate() {
+    // A bias current of 1 and a sensor offset of 0.5 (100x the excitation's response) leak
+    // through the Hann window's side lobes into the lowest bins unless each segment's trend
+    // is removed; a tone of amplitude 1 at 60 Hz, removed by `remove_harmonics` over the
+    // whole record, must leave 54 and 66 Hz (6 bins away) within the same allowance as the
+    // clean loop.
+    let (gd, [mut u, mut y, r]) = closed_loop_record(1.0, 0.5, (60.0, 1.0));
+    remove_harmonics(&mut u, 1, 1e-3, &[60.0]);
+    remove_harmonics(&mut y, 1, 1e-3, &[60.0]);
+    for (f, rel, allowed) in frf_errors(&gd, &[u, y, r], &[3.0, 5.0, 54.0, 66.0]) {
+        assert!(
+            rel < allowed,
+            "G at {f} Hz with offsets and a removed tone: {rel:.3} relative error, allowed {allowed:.3}"
         );
     }
 }

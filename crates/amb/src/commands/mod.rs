@@ -2,6 +2,7 @@
 
 pub mod cin;
 pub mod ident;
+pub mod intelligent;
 pub mod lti;
 pub mod model;
 pub mod reproduce;

@@ -3,6 +3,7 @@
 pub mod analytic;
 pub mod fe;
 pub mod ident;
+pub mod intelligent;
 pub mod nominal;
 pub mod rig;
 pub mod uncertainty;
@@ -18,5 +19,6 @@ pub fn all() -> Vec<Box<dyn Stage>> {
         Box::new(ident::Ident),
         Box::new(uncertainty::Uncertainty),
         Box::new(nominal::Nominal),
+        Box::new(intelligent::Intelligent),
     ]
 }

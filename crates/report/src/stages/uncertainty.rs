@@ -90,10 +90,13 @@ impl Stage for Uncertainty {
             "The identification experiment (seed PID at {} rpm, +-{ID_EXCITATION_A} A uniform excitation, \
              {ID_DURATION_S} s) was repeated {REPORT_RUNS} times with independent noise. From each run the plant's \
              frequency response was estimated at {} frequencies (5 Hz - 1 kHz, without the bins within {} Hz of the \
-             first three rotor harmonics, where the FRF measures the unbalance response) by the closed-loop \
-             cross-spectral ratio G = S_yr S_ur^-1, which the feedback does not bias, and compared with the analytic \
-             design model sampled at the rig's rate with its computation delay: additive error sigma_max(G - G0) and \
-             multiplicative sigma_max((G - G0) G0^-1). A CIN (one Gaussian RBF neuron per two grid frequencies on \
+             first three rotor harmonics) by the closed-loop cross-spectral ratio G = S_yr S_ur^-1, which the \
+             feedback does not bias, after removing the synchronous response (least-squares sinusoids at the three \
+             harmonics over the whole record) and each Welch segment's linear trend (the bias currents and static \
+             offsets would otherwise leak into the lowest bins through the window's side lobes), and compared with \
+             the analytic design model with its nominal electronics (amplifier, anti-alias filter: the plant the \
+             controllers are designed on) sampled at the rig's rate with its computation delay: additive error \
+             sigma_max(G - G0) and multiplicative sigma_max((G - G0) G0^-1). A CIN (one Gaussian RBF neuron per two grid frequencies on \
              log10 f, target log10 e) was trained on {} runs at the 0.95 quantile with the bilinear cost (LP) and \
              calibrated by normalised split-conformal prediction to 0.999, with Mondrian bands over frequency when \
              the calibration samples allow more than one (each band needs 999); the other {} runs check the \
@@ -170,8 +173,8 @@ impl Stage for Uncertainty {
              (reference/p1-amb-mixsyn.json, W3) (seed Fig. 5.1).",
         );
         page.para(
-            "Reading: the analytic rigid-rotor model misses the levitated rotor's first bending pair (about \
-             100-110 Hz at 6 krpm) entirely, so the error peaks there by some 40 dB above its floor; the nominal \
+            "Reading: the analytic rigid-rotor model misses the levitated rotor's first bending pair (95.8 and \
+             108 Hz at 6 krpm, either side of the 100 Hz rotor harmonic) entirely, so the error peaks there by some 40 dB above its floor; the nominal \
              W_delta (5% at low frequency, crossing 1 near 300 Hz) is far below the measured multiplicative error \
              at that mode, which is the seed's motivation for learning W_delta from data. The held-out coverage \
              column is the check of \
@@ -180,10 +183,9 @@ impl Stage for Uncertainty {
              (its median meets the 2 dB aim; its maximum, at the few frequencies where the estimate is heavy-tailed \
              or the networks misfit the second bending peak, does not meet 4 dB).",
         );
-        Ok(serde_json::to_value(StudySummary::new(
-            r,
-            &report_options(DesignModel::Analytic),
-        ))?)
+        let summary = serde_json::to_value(StudySummary::new(r, &report_options(DesignModel::Analytic)))?;
+        cx.shared.uncertainty = Some(results);
+        Ok(summary)
     }
 }
 

@@ -5,8 +5,10 @@
 //! `sigma_max(G - G0)` and multiplicative `sigma_max((G - G0) G0^-1)`), a CIN over frequency
 //! for the chosen bound (default 99.9%), and a fitted W_delta (`uncertainty::weight`).
 //!
-//! The design model is compared as the controller sees it: sampled (ZOH) at the rig's rate
-//! with the rig's computation delay, so the error is model error, not sampling. The CIN
+//! The design model is compared as the controller sees it: with the loop's nominal
+//! electronics (`DesignModel::electronics_model`, the plant the controllers are synthesised
+//! on), sampled (ZOH) at the rig's rate with the rig's computation delay, so the error is
+//! model error, not sampling or electronics the design plant already has. The CIN
 //! learns `log10 e` against `log10 f` (quantiles are equivariant under the monotone log).
 //! Its bound is trained at the 0.95 quantile (many exceedances) and calibrated by
 //! normalised split-conformal prediction to the target when there are enough calibration
@@ -35,7 +37,7 @@ use lti::StateSpace;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
-use uncertainty::frf::{closed_loop_frf, Record};
+use uncertainty::frf::{closed_loop_frf, remove_harmonics, Record};
 use uncertainty::weight::MAX_ORDER;
 
 /// Allowed numbers of identification runs (a quarter is held out).
@@ -114,21 +116,29 @@ pub const GRID_LOW_HZ: f64 = 5.0;
 /// Highest grid frequency (Hz).
 pub const GRID_HIGH_HZ: f64 = 1000.0;
 /// Points of the full log grid over 5 Hz - 1 kHz (before the harmonics are removed).
-pub const GRID_POINTS: usize = 64;
-/// Frequencies within this distance of a rotor harmonic are not measured (Hz): the Hann
-/// window's main lobe is +-2 bins (+-4.9 Hz at 4096 samples and 10 kHz), and the unbalance
-/// response stands tens of dB above the excitation's, so two more bins of its side lobes
-/// are left out as well.
-pub const HARMONIC_GUARD_HZ: f64 = 10.0;
+pub const GRID_POINTS: usize = 96;
+/// Frequencies within this distance of a rotor harmonic are not measured (Hz). The
+/// synchronous components are removed from the record first ([`harmonics`],
+/// `uncertainty::frf::remove_harmonics`), so what is left there is the excitation's response
+/// and the residual of that fit; the Hann window's main lobe is +-2 bins (+-4.9 Hz at 4096
+/// samples and 10 kHz), and one more bin is kept clear.
+pub const HARMONIC_GUARD_HZ: f64 = 3.0;
+/// Rotor harmonics removed from the records and kept clear of the grid.
+pub const HARMONICS: usize = 3;
+
+/// The first [`HARMONICS`] rotor harmonics at `rpm` (Hz).
+pub fn harmonics(rpm: f64) -> Vec<f64> {
+    (1..=HARMONICS).map(|k| k as f64 * rpm / 60.0).collect()
+}
 
 /// The frequency grid: 5 Hz (two periods per 0.41 s Welch segment) to 1 kHz, without the
-/// bins within [`HARMONIC_GUARD_HZ`] of the first three rotor harmonics (deterministic 1x
-/// components, not the plant's response).
+/// bins within [`HARMONIC_GUARD_HZ`] of the rotor [`harmonics`] (deterministic components,
+/// not the plant's response).
 pub fn grid(rpm: f64) -> Vec<f64> {
-    let h = rpm / 60.0;
+    let h = harmonics(rpm);
     lti::freq::logspace(GRID_LOW_HZ.log10(), GRID_HIGH_HZ.log10(), GRID_POINTS)
         .into_iter()
-        .filter(|f| (1..=3).all(|k| (f - k as f64 * h).abs() > HARMONIC_GUARD_HZ))
+        .filter(|f| h.iter().all(|hk| (f - hk).abs() > HARMONIC_GUARD_HZ))
         .collect()
 }
 
@@ -195,10 +205,14 @@ pub fn measure(
         .into_par_iter()
         .map(|k| -> Result<Vec<CMat>> {
             let run = identification_run(cfg, plant, controller, REPEATED_RUN_STREAM + k as u64)?;
+            let (mut u, mut y) = (run.u.clone(), run.y.clone());
+            let h = harmonics(cfg.rig.design_speed_rpm);
+            remove_harmonics(&mut u, run.actuators, dt, &h);
+            remove_harmonics(&mut y, run.sensors, dt, &h);
             let rec = Record {
                 dt,
-                u: &run.u,
-                y: &run.y,
+                u: &u,
+                y: &y,
                 r: &run.excitation,
                 nu: run.actuators,
                 ny: run.sensors,
@@ -315,7 +329,7 @@ pub fn frf_quality(study: &Study, m: &Measurements) -> Result<Vec<FrfQuality>> {
 /// Error samples, CIN bounds and weights of the measurements against one design model.
 pub fn analyse(study: &Study, m: &Measurements, opt: &StudyOptions) -> Result<StudyResult> {
     opt.validate()?;
-    let g0d = sampled_model(study, &opt.model.model(study)?)?;
+    let g0d = sampled_model(study, &opt.model.electronics_model(study)?)?;
     let e = error_samples(m, &g0d)?;
     let t = exact_error(study, &m.freqs, &g0d)?;
     let train_runs = m.frfs.len() - m.frfs.len() / 4;

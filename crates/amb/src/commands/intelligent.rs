@@ -1,0 +1,121 @@
+//! `amb synth intelligent`: the seed's intelligent H-infinity controller (Ch. 5, Fig. 5.1)
+//! on one design model: the uncertainty identification on the rig (Ch. 4), the CIN-derived
+//! additive W_delta in the nominal problem, and its checks.
+
+use crate::commands::ModelArg;
+use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
+use anyhow::Result;
+use clap::Args;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use study::intelligent::{design, IntelligentSummary};
+use study::uncertainty::{report_options, run_study};
+use study::DesignModel;
+
+/// `amb synth intelligent`.
+#[derive(Args)]
+pub struct IntelligentArgs {
+    /// Design model.
+    #[arg(long, value_enum, default_value = "analytic")]
+    model: ModelArg,
+    /// Write the rig-ready discrete controller (state-space JSON, u = K y), also when it is
+    /// not stable on the rig everywhere (the summary says where it is not).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the CIN-derived W_delta (SISO state-space JSON).
+    #[arg(long)]
+    wdelta_out: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+#[derive(Serialize)]
+struct Output<'a> {
+    #[serde(flatten)]
+    summary: IntelligentSummary,
+    out: Option<&'a Path>,
+}
+
+/// Runs `amb synth intelligent`.
+pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
+    let study = a.config.study()?;
+    let model: DesignModel = a.model.into();
+    let opt = report_options(model);
+    let bar = Bar::new();
+    report::Progress::begin(&bar, "identification runs", opt.runs);
+    let r = run_study(&study, &opt, &|| report::Progress::tick(&bar));
+    bar.done();
+    let r = r?;
+    let bar = Bar::spinner(&format!(
+        "H-infinity design on the {} model with the CIN W_delta",
+        model.label()
+    ));
+    let d = design(&study, model, &r.additive);
+    bar.done();
+    let d = d?;
+    if let Some(p) = &a.out {
+        write_json(p, &d.design.realized.discrete)?;
+    }
+    if let Some(p) = &a.wdelta_out {
+        write_json(p, &d.wdelta)?;
+    }
+    let s = IntelligentSummary::from(&d);
+    if a.json.json {
+        return print_json(&Output {
+            summary: s,
+            out: a.out.as_deref(),
+        });
+    }
+    let rs = &s.robust_stability;
+    let t = &s.truth;
+    let rig = match (s.stable_on_rig, s.worst_sensitivity_db, s.worst_zone) {
+        (true, Some(db), Some(z)) => format!(
+            "stable on the rig at every test speed; worst sensitivity peak {db:.1} dB at {:.0} rpm (ISO 14839-3 zone {z})",
+            s.worst_sensitivity_rpm.unwrap_or(0.0)
+        ),
+        _ => {
+            let bad: Vec<String> = s
+                .rig_loop_over_speed
+                .iter()
+                .filter(|c| c.check.spectral_radius >= 1.0)
+                .map(|c| format!("{:.0}", c.rpm))
+                .collect();
+            format!("UNSTABLE on the rig at {} rpm", bad.join(", "))
+        }
+    };
+    say(&format!(
+        "intelligent H-infinity controller on the {} model (additive CIN W_delta of order {}, mean / max excess {:.1} \
+         / {:.1} dB over the bound): gamma_opt {:.4}, designed at {:.4}, certified norm {:.4}, order {}\nrobust \
+         stability on the design model: ||W_delta K S||_inf = {:.4}{} ({}; no controller gets \
+         ||[W_delta K S; Win K S]||_inf below {:.4})\nexact model error inside |W_delta| at \
+         {:.1}% of 5 Hz-1 kHz (worst {:+.1} dB at {:.1} Hz) and {:.1}% of 1 Hz-Nyquist (worst {:+.1} dB at {:.1} \
+         Hz)\n{rig}{}",
+        model.label(),
+        s.uncertainty.order,
+        s.uncertainty.mean_excess_db,
+        s.uncertainty.max_excess_db,
+        s.gamma_opt,
+        s.gamma,
+        s.certified_norm,
+        s.controller_order,
+        rs.norm,
+        rs.peak_hz.map_or(String::new(), |f| format!(" at {f:.1} Hz")),
+        if rs.holds {
+            "holds"
+        } else {
+            "fails: no robust-stability guarantee"
+        },
+        rs.floor,
+        100.0 * t.covered_in_band,
+        t.worst_margin_in_band_db,
+        t.worst_in_band_hz,
+        100.0 * t.covered,
+        t.worst_margin_db,
+        t.worst_hz,
+        a.out
+            .as_ref()
+            .map_or(String::new(), |p| format!("\ncontroller written to {}", p.display()))
+    ))
+}

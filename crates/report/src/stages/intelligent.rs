@@ -1,0 +1,323 @@
+//! Stage 7: the intelligent H-infinity controllers (seed Ch. 5, Fig. 5.1, Tables 5.1-5.3,
+//! Figs. 5.2-5.22): CIN-weighted designs, their robust-stability and exact-error checks, the
+//! rig loop over speed, and the 0-10 krpm sweeps without and with the 1 g test mass.
+
+use crate::error::Result;
+use crate::figures::sweep_plots;
+use crate::stage::{Stage, StageContext};
+use std::collections::BTreeMap;
+use study::findings::{Controller, Swept};
+use study::intelligent::{IntelligentDesign, IntelligentSummary, TRUTH_POINTS};
+use study::intelligent_study::{run, IntelligentStudy, TEST_MASS_G};
+use study::nominal::{check_speeds, worst_peak};
+use study::uncertainty::all_models;
+use synthesis::realize::{LoopCheck, SensitivityZone};
+
+/// The stage.
+pub struct Intelligent;
+
+impl Stage for Intelligent {
+    fn name(&self) -> &'static str {
+        "intelligent"
+    }
+
+    fn title(&self) -> &'static str {
+        "intelligent H-infinity control"
+    }
+
+    fn run(&self, cx: &mut StageContext<'_>) -> Result<serde_json::Value> {
+        let study = cx.study;
+        let progress = cx.progress;
+        let uncertainty = match cx.shared.uncertainty.take() {
+            Some(u) => u,
+            None => {
+                progress.begin("uncertainty identification runs", study::uncertainty::REPORT_RUNS);
+                all_models(study, &|| progress.tick())?.0
+            }
+        };
+        let speeds = (study.config().rig.max_speed_rpm / study::experiments::SWEEP_STEP_RPM) as usize + 1;
+        let s = run(study, &uncertainty, &|what| progress.begin(what, speeds), &|| {
+            progress.tick()
+        })?;
+        cx.shared.uncertainty = Some(uncertainty);
+        designs_section(cx, &s);
+        speed_section(cx, &s);
+        sweep_section(cx, &s, false)?;
+        sweep_section(cx, &s, true)?;
+        Ok(figures(&s))
+    }
+}
+
+fn loop_cell(c: &LoopCheck) -> String {
+    if c.spectral_radius < 1.0 {
+        format!("{:.1} dB ({})", c.sensitivity_peak_db, c.zone)
+    } else {
+        format!("UNSTABLE (|z| {:.4})", c.spectral_radius)
+    }
+}
+
+fn worst_cell(checks: &[study::nominal::SpeedCheck]) -> String {
+    if checks.iter().any(|c| c.check.spectral_radius >= 1.0) {
+        let bad: Vec<String> = checks
+            .iter()
+            .filter(|c| c.check.spectral_radius >= 1.0)
+            .map(|c| format!("{:.0}", c.rpm))
+            .collect();
+        return format!("UNSTABLE at {} rpm", bad.join(", "));
+    }
+    worst_peak(checks).map_or("-".into(), |(rpm, db)| {
+        format!(
+            "{db:.1} dB at {rpm:.0} rpm ({})",
+            SensitivityZone::of(10f64.powf(db / 20.0))
+        )
+    })
+}
+
+fn designs_section(cx: &mut StageContext<'_>, s: &IntelligentStudy) {
+    let page = &mut *cx.page;
+    page.heading("7. Intelligent H-infinity controllers (seed Ch. 5, Fig. 5.1, Tables 5.1-5.3)");
+    page.para(
+        "Each design model's nominal problem of Sec. 3.2 (same Wp and Win) with the CIN-derived W_delta of stage 5 \
+         in place of the hand-set one: the additive form G = G0 + W_delta Delta (seed Eq. 3.1), because the seed's \
+         Fig. 5.1 W_delta is additive, the additive bound is the tighter one (Table 4.1), and the multiplicative \
+         error exceeds 100 % around the rig's bending modes, where |W_delta T| < 1 would ask for a loop bandwidth \
+         below the rigid-body modes of an open-loop unstable rotor. Robust stability on the design model is the \
+         small-gain condition ||W_delta K S||_inf < 1 (S = (I + G0 K)^-1, Zhou, Doyle & Glover 1996, Thm. 9.5); it \
+         is worth as much as W_delta covers the true error, so the rig's exact additive model error (known in \
+         simulation: its sampled linearisation with the delay against the design model with its electronics) is \
+         checked against |W_delta| on a dense grid from 1 Hz to Nyquist.",
+    );
+    let rows: Vec<Vec<String>> = s
+        .designs
+        .iter()
+        .map(|(m, d)| match d {
+            Ok(d) => design_row(d, s),
+            Err(e) => vec![m.label().to_string(), format!("design failed: {e}")],
+        })
+        .collect();
+    page.table(
+        "Intelligent designs (additive CIN W_delta): synthesis, robust stability on the design model, the exact \
+         error against W_delta, and the sampled rig loop over 0-10 krpm next to the nominal controller's",
+        &[
+            "design model",
+            "W_delta order, excess over bound mean / max (dB)",
+            "gamma_opt / design gamma",
+            "||W_delta K S||_inf (small gain); floor: smallest ||[W_delta K S; Win K S]|| of any controller",
+            "exact error inside |W_delta|: 5 Hz-1 kHz / 1 Hz-Nyquist, worst margin",
+            "controller order",
+            "rig: worst sensitivity peak",
+            "nominal controller: worst sensitivity peak",
+        ],
+        &rows,
+    );
+}
+
+fn design_row(d: &IntelligentDesign, s: &IntelligentStudy) -> Vec<String> {
+    let x = IntelligentSummary::from(d);
+    let rs = &x.robust_stability;
+    let t = &x.truth;
+    let nominal = s
+        .nominal
+        .iter()
+        .find(|n| n.model == d.model)
+        .map_or("-".into(), |n| worst_cell(&n.checks));
+    vec![
+        d.model.label().to_string(),
+        format!(
+            "{}, {:.1} / {:.1}",
+            x.uncertainty.order, x.uncertainty.mean_excess_db, x.uncertainty.max_excess_db
+        ),
+        format!("{:.3} / {:.3}", x.gamma_opt, x.gamma),
+        format!(
+            "{:.3}{} ({}); floor {:.3}",
+            rs.norm,
+            rs.peak_hz.map_or(String::new(), |f| format!(" at {f:.1} Hz")),
+            if rs.holds { "holds" } else { "fails" },
+            rs.floor
+        ),
+        format!(
+            "{:.1}% / {:.1}% of {TRUTH_POINTS} points, {:+.1} dB at {:.1} Hz",
+            100.0 * t.covered_in_band,
+            100.0 * t.covered,
+            t.worst_margin_db,
+            t.worst_hz
+        ),
+        x.controller_order.to_string(),
+        worst_cell(&d.checks),
+        nominal,
+    ]
+}
+
+fn speed_section(cx: &mut StageContext<'_>, s: &IntelligentStudy) {
+    let designs: Vec<&IntelligentDesign> = s.designs.iter().filter_map(|(_, d)| d.as_ref().ok()).collect();
+    let mut header = vec!["speed (rpm)".to_string()];
+    for d in &designs {
+        header.push(format!("intelligent ({})", d.model.label()));
+        header.push(format!("nominal ({})", d.model.label()));
+    }
+    let rows: Vec<Vec<String>> = check_speeds(cx.study)
+        .iter()
+        .enumerate()
+        .map(|(j, rpm)| {
+            let mut row = vec![format!("{rpm:.0}")];
+            for d in &designs {
+                row.push(d.checks.get(j).map_or("-".into(), |c| loop_cell(&c.check)));
+                let n = s.nominal.iter().find(|n| n.model == d.model);
+                row.push(
+                    n.and_then(|n| n.checks.get(j))
+                        .map_or("-".into(), |c| loop_cell(&c.check)),
+                );
+            }
+            row
+        })
+        .collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    cx.page.table(
+        "The sampled rig loop (with its computation delay) per test speed: output-sensitivity peak and ISO 14839-3 \
+         zone, intelligent against nominal",
+        &header,
+        &rows,
+    );
+}
+
+/// Mean SSE per cycle over the speeds with a value (m^2).
+fn mean_sse(w: &Swept) -> Option<f64> {
+    let v: Vec<f64> = w.points.iter().filter_map(|p| p.sse_sum).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+fn sweep_section(cx: &mut StageContext<'_>, s: &IntelligentStudy, mass: bool) -> Result<()> {
+    let sweeps = if mass { &s.mass_sweeps } else { &s.sweeps };
+    let speeds: Vec<f64> = sweeps
+        .first()
+        .map_or(Vec::new(), |w| w.points.iter().map(|p| p.rpm).collect());
+    let mut header: Vec<String> = vec!["speed (rpm)".into()];
+    header.extend(sweeps.iter().map(|w| w.label.clone()));
+    let change = |c: Controller| match c {
+        Controller::Intelligent(m) => s.sweep(Controller::Nominal(m), mass),
+        _ => None,
+    };
+    for w in sweeps.iter().filter(|w| change(w.controller).is_some()) {
+        header.push(format!("{}: change vs nominal", w.label));
+    }
+    let rows: Vec<Vec<String>> = speeds
+        .iter()
+        .enumerate()
+        .map(|(j, rpm)| {
+            let mut row = vec![format!("{rpm}")];
+            for w in sweeps {
+                row.push(w.points.get(j).map_or("-".into(), |p| point_cell(p, mass)));
+            }
+            for w in sweeps {
+                if let Some(n) = change(w.controller) {
+                    let pct = w
+                        .points
+                        .get(j)
+                        .and_then(|p| p.sse_sum)
+                        .zip(n.points.get(j).and_then(|p| p.sse_sum));
+                    row.push(pct.map_or("n/a".into(), |(i, n)| format!("{:+.1}%", 100.0 * (i - n) / n)));
+                }
+            }
+            row
+        })
+        .collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let (caption, folder) = if mass {
+        (
+            format!(
+                "Seed Tables 5.2-5.3 on the rig: with the {TEST_MASS_G} g test mass on the balancing disk (20 mm \
+                 radius): SSE per cycle (um^2) / peak radius (um) / ISO 14839-2 zone / touchdowns per speed"
+            ),
+            "intelligent/mass",
+        )
+    } else {
+        (
+            "Seed Table 5.1 on the rig: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3) / ISO 14839-2 zone, \
+             and the intelligent controller's change against the nominal one on the same model"
+                .to_string(),
+            "intelligent/sweep",
+        )
+    };
+    cx.page.table(&caption, &header, &rows);
+    let dir = cx.dir.folder(folder)?;
+    let sensors: Vec<String> = cx.study.config().fe.sensors.iter().map(|x| x.name.clone()).collect();
+    let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> =
+        sweeps.iter().map(|w| (w.label.as_str(), w.points.as_slice())).collect();
+    for f in sweep_plots(&dir, &sensors, &curves)? {
+        cx.dir.record(&format!("{folder}/{f}"));
+        if f == "sse.svg" {
+            cx.page.figure(
+                &format!("{folder}/{f}"),
+                if mass {
+                    "SSE per cycle versus speed with the 1 g test mass (seed Figs. 5.10-5.22)."
+                } else {
+                    "SSE per cycle versus speed: PID, nominal and intelligent controllers (seed Fig. 5.2)."
+                },
+            );
+        } else if f.starts_with("orbits_") && f.contains("intelligent") {
+            cx.page.figure(
+                &format!("{folder}/{f}"),
+                "Orbits at the two sensors at four speeds (seed Figs. 5.3-5.8, 5.17-5.22); the controller is named in \
+                 the panel titles.",
+            );
+        }
+    }
+    Ok(())
+}
+
+fn point_cell(p: &rig::sweep::SpeedPoint, mass: bool) -> String {
+    let sse = p.sse_sum.map_or("n/a".into(), |v| format!("{:.4}", v * 1e12));
+    let stop = p.stop.as_ref().map_or(String::new(), |s| format!(" (stopped: {s})"));
+    if mass {
+        format!(
+            "{sse} / {:.1} / {:?} / {}{stop}",
+            p.peak_radius_m * 1e6,
+            p.zone,
+            p.touchdowns
+        )
+    } else {
+        format!("{sse} / {:?}{stop}", p.zone)
+    }
+}
+
+fn figures(s: &IntelligentStudy) -> serde_json::Value {
+    let designs: BTreeMap<String, serde_json::Value> = s
+        .designs
+        .iter()
+        .map(|(m, d)| {
+            let v = match d {
+                Ok(d) => {
+                    let x = IntelligentSummary::from(d);
+                    serde_json::json!({
+                        "gamma": x.gamma,
+                        "small_gain_norm": x.robust_stability.norm,
+                        "small_gain_floor": x.robust_stability.floor,
+                        "robust_stability_holds": x.robust_stability.holds,
+                        "exact_error_covered_in_band": x.truth.covered_in_band,
+                        "exact_error_worst_margin_db": x.truth.worst_margin_db,
+                        "stable_on_rig": x.stable_on_rig,
+                        "worst_sensitivity_db": x.worst_sensitivity_db,
+                    })
+                }
+                Err(e) => serde_json::json!({ "error": e }),
+            };
+            (m.label().to_string(), v)
+        })
+        .collect();
+    let sse = |v: &[Swept]| -> BTreeMap<String, Option<f64>> {
+        v.iter()
+            .map(|w| (w.label.clone(), mean_sse(w).map(|x| x * 1e12)))
+            .collect()
+    };
+    let touchdowns: BTreeMap<String, usize> = s
+        .mass_sweeps
+        .iter()
+        .map(|w| (w.label.clone(), w.points.iter().map(|p| p.touchdowns).sum()))
+        .collect();
+    serde_json::json!({
+        "designs": designs,
+        "mean_sse_um2": sse(&s.sweeps),
+        "mean_sse_um2_with_test_mass": sse(&s.mass_sweeps),
+        "touchdowns_with_test_mass": touchdowns,
+    })
+}

@@ -1,0 +1,71 @@
+//! Issue 16, item 1 on the rig: the intelligent (CIN-weighted) H-infinity controller on the
+//! analytic model, its robust-stability check on the design model, the exact model error
+//! against its W_delta, and the sampled rig loop over speed.
+
+use study::intelligent::{design, IntelligentSummary};
+use study::uncertainty::{report_options, run_study};
+use study::{DesignModel, RigConfig, Study};
+
+#[test]
+fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exact_error() {
+    let study = Study::new(RigConfig::load(None).unwrap());
+    let r = run_study(&study, &report_options(DesignModel::Analytic), &|| {}).unwrap();
+    let d = design(&study, DesignModel::Analytic, &r.additive).unwrap();
+    let s = IntelligentSummary::from(&d);
+    // The certificate (independent of the synthesis) holds; the robust-stability channel is
+    // one block of the certified closed loop, so its norm cannot exceed the whole one (1e-6:
+    // the certificate's own tolerance).
+    assert!(
+        s.certified_norm <= s.gamma * (1.0 + 1e-6),
+        "certificate: {} > gamma {}",
+        s.certified_norm,
+        s.gamma
+    );
+    assert!(
+        s.robust_stability.norm <= s.certified_norm * (1.0 + 1e-6) && s.robust_stability.norm > 0.0,
+        "||W_delta K S|| {} must be a sub-block of the certified norm {}",
+        s.robust_stability.norm,
+        s.certified_norm
+    );
+    assert_eq!(s.robust_stability.holds, s.robust_stability.norm < 1.0);
+    // Asking (almost) no performance cannot make the problem harder: the floor is at most the
+    // design's optimum (1e-3: the width of the bisection brackets, 1e-4 each, with room).
+    assert!(
+        s.robust_stability.floor > 0.0 && s.robust_stability.floor <= s.gamma_opt * (1.0 + 1e-3),
+        "small-gain floor {} above the design's gamma_opt {}",
+        s.robust_stability.floor,
+        s.gamma_opt
+    );
+    // W_delta is fitted over the measured band to a bound that covers the exact error there
+    // (uncertainty_rig.rs): measured 100 % of the dense grid inside |W_delta| in the band;
+    // 95 % leaves room for a narrow peak between the measured frequencies.
+    assert!(
+        s.truth.covered_in_band >= 0.95,
+        "exact error inside W_delta at only {:.1}% of 5 Hz-1 kHz (worst {:.1} dB at {:.1} Hz)",
+        100.0 * s.truth.covered_in_band,
+        s.truth.worst_margin_in_band_db,
+        s.truth.worst_in_band_hz
+    );
+    assert!(s.truth.worst_margin_db.is_finite() && s.truth.points == study::intelligent::TRUTH_POINTS);
+    // Measured: stable on the rig at all 11 test speeds, largest |z| 0.9989 (a margin of 1e-3,
+    // far above rounding); the nominal analytic controller is stable too but at a 40 dB peak.
+    assert!(
+        s.stable_on_rig,
+        "the analytic intelligent controller destabilises the rig: {:?}",
+        s.rig_loop_over_speed
+            .iter()
+            .map(|c| (c.rpm, c.check.spectral_radius))
+            .collect::<Vec<_>>()
+    );
+    let json = serde_json::to_value(&s).unwrap();
+    for key in [
+        "gamma",
+        "robust_stability",
+        "truth",
+        "stable_on_rig",
+        "worst_zone",
+        "uncertainty",
+    ] {
+        assert!(json.get(key).is_some(), "summary JSON lacks {key}");
+    }
+}
