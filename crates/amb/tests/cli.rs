@@ -216,6 +216,7 @@ fn every_subcommand_has_help() {
         vec!["cin", "predict", "--help"],
         vec!["uncertainty", "identify", "--help"],
         vec!["synth", "intelligent", "--help"],
+        vec!["uncertainty", "update", "--help"],
     ] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");
@@ -739,6 +740,7 @@ fn limits_and_refusals_are_one_line_errors_naming_the_flag_or_file() {
         (vec!["model", "fe", "--elements", "20000"], "elements"),
         (vec!["campbell", "--modes", "200"], "--modes"),
         (vec!["campbell", "--steps", "100000"], "--steps"),
+        (vec!["uncertainty", "update", "--iterations", "4"], "iterations"),
     ];
     for (args, needle) in cases {
         let (code, _, err) = amb(&args);

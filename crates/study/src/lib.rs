@@ -31,6 +31,7 @@ pub mod findings;
 pub mod identification;
 pub mod intelligent;
 pub mod intelligent_study;
+pub mod intelligent_update;
 pub mod logs;
 pub mod nominal;
 pub mod nominal_study;

@@ -1,11 +1,14 @@
-//! `amb uncertainty identify`: the intelligent uncertainty identification study on the rig
-//! (seed Ch. 4) with its plots (Figs. 4.3, 4.5, 5.1) and W_delta file.
+//! `amb uncertainty identify` and `amb uncertainty update`: the intelligent uncertainty
+//! identification study on the rig (seed Ch. 4) with its plots (Figs. 4.3, 4.5, 5.1) and
+//! W_delta file, and its update with the intelligent controller in the loop (seed Sec. 5.4).
 
 use crate::commands::ModelArg;
 use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
 use anyhow::Result;
-use clap::{Subcommand, ValueEnum};
+use clap::{Args, Subcommand, ValueEnum};
+use serde::Serialize;
 use std::path::PathBuf;
+use study::intelligent_update::{update, UpdateRow, UpdateStop};
 use study::uncertainty::{run_study, StudyOptions, StudySummary};
 
 /// `--form`.
@@ -22,46 +25,85 @@ pub enum FormArg {
 pub enum UncertaintyCommand {
     /// Repeat the identification experiment, estimate the model error over frequency against
     /// a design model, bound it with a CIN (99.9% by default) and fit W_delta.
-    Identify {
-        /// Design model the error is measured against.
-        #[arg(long, value_enum, default_value = "analytic")]
-        model: ModelArg,
-        /// Identification runs (a quarter is held out to check coverage).
-        #[arg(long, default_value_t = 40)]
-        runs: usize,
-        /// Quantile of the bound.
-        #[arg(long, default_value_t = 0.999)]
-        quantile: f64,
-        /// Largest order of the fitted W_delta (default: the lowest order with mean excess
-        /// <= 2 dB and max <= 6 dB over the bound, up to 12; the order returned is reported).
-        #[arg(long)]
-        order: Option<usize>,
-        /// CIN neurons (default: one per two grid frequencies).
-        #[arg(long)]
-        neurons: Option<usize>,
-        /// Largest number of Mondrian calibration bands over frequency (each needs
-        /// q / (1 - q) calibration samples; fewer are used when the runs do not provide them).
-        #[arg(long, default_value_t = 8)]
-        bands: usize,
-        /// Error form written to --out.
-        #[arg(long, value_enum, default_value = "additive")]
-        form: FormArg,
-        /// Write W_delta (SISO state space JSON).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Folder for the plots (seed Figs. 4.3, 4.5, 5.1).
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        #[command(flatten)]
-        config: ConfigOpt,
-        #[command(flatten)]
-        json: JsonOpt,
-    },
+    Identify(IdentifyArgs),
+    /// The updated uncertainty identification (seed Sec. 5.4, Figs. 5.23-5.27): the first
+    /// intelligent design from the PID's data, then the identification repeated with the
+    /// latest intelligent controller in the loop, the bound and W_delta re-estimated from
+    /// those runs alone, and the controller redesigned, until the bound moves less than 1 dB
+    /// everywhere or the iteration limit; one table row per iteration.
+    Update(UpdateArgs),
+}
+
+/// `amb uncertainty identify`.
+#[derive(Args)]
+pub struct IdentifyArgs {
+    /// Design model the error is measured against.
+    #[arg(long, value_enum, default_value = "analytic")]
+    model: ModelArg,
+    /// Identification runs (a quarter is held out to check coverage).
+    #[arg(long, default_value_t = 40)]
+    runs: usize,
+    /// Quantile of the bound.
+    #[arg(long, default_value_t = 0.999)]
+    quantile: f64,
+    /// Largest order of the fitted W_delta (default: the lowest order with mean excess
+    /// <= 2 dB and max <= 6 dB over the bound, up to 12; the order returned is reported).
+    #[arg(long)]
+    order: Option<usize>,
+    /// CIN neurons (default: one per two grid frequencies).
+    #[arg(long)]
+    neurons: Option<usize>,
+    /// Largest number of Mondrian calibration bands over frequency (each needs
+    /// q / (1 - q) calibration samples; fewer are used when the runs do not provide them).
+    #[arg(long, default_value_t = 8)]
+    bands: usize,
+    /// Error form written to --out.
+    #[arg(long, value_enum, default_value = "additive")]
+    form: FormArg,
+    /// Write W_delta (SISO state space JSON).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Folder for the plots (seed Figs. 4.3, 4.5, 5.1).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// `amb uncertainty update`.
+#[derive(Args)]
+pub struct UpdateArgs {
+    /// Design model.
+    #[arg(long, value_enum, default_value = "sysid")]
+    model: ModelArg,
+    /// Updates after the first design (0..=3).
+    #[arg(long, default_value_t = 3)]
+    iterations: usize,
+    /// Skip the 0-10 krpm sweep (mean SSE) of each stable design.
+    #[arg(long)]
+    no_sweep: bool,
+    /// Write the last rig-ready discrete controller (state-space JSON, u = K y).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
 }
 
 /// Runs `amb uncertainty ...`.
 pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
-    let UncertaintyCommand::Identify {
+    match cmd {
+        UncertaintyCommand::Identify(a) => identify(a),
+        UncertaintyCommand::Update(a) => update_cmd(a),
+    }
+}
+
+/// `amb uncertainty identify`.
+fn identify(a: &IdentifyArgs) -> Result<()> {
+    let IdentifyArgs {
         model,
         runs,
         quantile,
@@ -73,7 +115,7 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
         plot,
         config,
         json,
-    } = cmd;
+    } = a;
     let study = config.study()?;
     let opt = StudyOptions {
         model: (*model).into(),
@@ -131,5 +173,72 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
         },
         out.as_ref()
             .map_or(String::new(), |p| format!("; written to {}", p.display()))
+    ))
+}
+
+#[derive(Serialize)]
+struct UpdateOutput<'a> {
+    model: study::DesignModel,
+    stop: UpdateStop,
+    iterations: &'a [UpdateRow],
+    out: Option<&'a std::path::Path>,
+}
+
+/// `amb uncertainty update`.
+fn update_cmd(a: &UpdateArgs) -> Result<()> {
+    let (out, json) = (a.out.as_deref(), &a.json);
+    let study = a.config.study()?;
+    let model: study::DesignModel = a.model.into();
+    let bar = Bar::new();
+    let r = update(
+        &study,
+        model,
+        a.iterations,
+        !a.no_sweep,
+        &|what, n| report::Progress::begin(&bar, what, n),
+        &|| report::Progress::tick(&bar),
+    );
+    bar.done();
+    let r = r?;
+    if let Some(p) = out {
+        write_json(p, &r.last.design.realized.discrete)?;
+    }
+    if json.json {
+        return print_json(&UpdateOutput {
+            model,
+            stop: r.stop,
+            iterations: &r.rows,
+            out,
+        });
+    }
+    let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |x| format!("{x:.2}{unit}"));
+    let lines: Vec<String> = r
+        .rows
+        .iter()
+        .map(|w| {
+            format!(
+                "{:>2}  {:<40} gamma {:>7.3}  ||W K S|| {:>7.3}  order {:>2}  bound change {:>9}  {}  worst peak {:>9}  \
+                 mean SSE {}",
+                w.iteration,
+                w.identified_with,
+                w.gamma,
+                w.small_gain_norm,
+                w.wdelta_order,
+                opt(w.bound_change_db, " dB"),
+                if w.stable_on_rig { "stable on the rig" } else { "UNSTABLE on the rig" },
+                opt(w.worst_sensitivity_db, " dB"),
+                opt(w.mean_sse_um2, " um^2"),
+            )
+        })
+        .collect();
+    say(&format!(
+        "updated uncertainty identification on the {} model (stopped: {:?})\n{}{}",
+        model.label(),
+        r.stop,
+        lines.join("\n"),
+        out.map_or(String::new(), |p| format!(
+            "\nlast controller written to {}",
+            p.display()
+        ))
     ))
 }
