@@ -22,6 +22,9 @@ pub enum Controller {
     Diagnostic,
     /// An intelligent (CIN-weighted) H-infinity controller on a design model (seed Ch. 5).
     Intelligent(DesignModel),
+    /// The robust-first intelligent controller (performance weight scaled down until the
+    /// small-gain condition holds, `crate::intelligent::robust_first`).
+    RobustIntelligent(DesignModel),
 }
 
 /// One controller's sweep.

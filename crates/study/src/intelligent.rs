@@ -27,8 +27,10 @@ use crate::uncertainty::{exact_error, ErrorBound, FormSummary};
 use lti::StateSpace;
 use serde::Serialize;
 use std::f64::consts::PI;
+use synthesis::mixsyn::NominalWeights;
 use synthesis::mixsyn::UncertaintyForm;
 use synthesis::realize::SensitivityZone;
+use synthesis::GeneralizedPlant;
 
 /// The uncertainty form of the intelligent designs (module documentation).
 pub const INTELLIGENT_FORM: UncertaintyForm = UncertaintyForm::Additive;
@@ -84,6 +86,8 @@ pub struct TruthCheck {
 pub struct IntelligentDesign {
     /// Design model.
     pub model: DesignModel,
+    /// Scale of the performance weight `Wp` against the nominal (1: the seed's weights).
+    pub wp_scale: f64,
     /// The CIN-derived W_delta (SISO, continuous) and its fit to the bound.
     pub uncertainty: FormSummary,
     /// The W_delta itself.
@@ -108,27 +112,50 @@ impl IntelligentDesign {
 /// Designs the intelligent controller on `model` with the W_delta of `bound` (the additive
 /// bound of the uncertainty study against the same model) and checks it.
 pub fn design(study: &Study, model: DesignModel, bound: &ErrorBound) -> Result<IntelligentDesign> {
-    let weights = load_weights(None)?;
+    design_scaled(study, model, bound, 1.0)
+}
+
+/// The nominal weights with `Wp` scaled by `scale`.
+fn scaled_weights(scale: f64) -> Result<NominalWeights> {
+    let mut w = load_weights(None)?;
+    w.wp.num.iter_mut().for_each(|v| *v *= scale);
+    Ok(w)
+}
+
+/// The generalized plant around `g0` with `Wp` scaled by `wp_scale` and `wdelta`.
+fn plant_at(g0: &StateSpace, wdelta: &StateSpace, wp_scale: f64, what: &str) -> Result<GeneralizedPlant> {
+    scaled_weights(wp_scale)?
+        .generalized_plant_with(g0, wdelta, INTELLIGENT_FORM)
+        .map_err(|e| context(e, &format!("generalized plant around {what} (Wp x {wp_scale:.3e})")))
+}
+
+/// The smallest gamma on the plant with `Wp` scaled by `wp_scale`.
+fn gamma_opt_at(g0: &StateSpace, wdelta: &StateSpace, wp_scale: f64, what: &str) -> Result<f64> {
+    let gp = plant_at(g0, wdelta, wp_scale, what)?;
+    Ok(synthesis::hinfsyn(&gp, &synthesis::HinfOptions::default())
+        .map_err(|e| context(e, &format!("H-infinity synthesis on {what} (Wp x {wp_scale:.3e})")))?
+        .gamma_opt)
+}
+
+/// As [`design`] with the performance weight `Wp` scaled by `wp_scale`.
+pub fn design_scaled(
+    study: &Study,
+    model: DesignModel,
+    bound: &ErrorBound,
+    wp_scale: f64,
+) -> Result<IntelligentDesign> {
     let wdelta = bound.fit.weight.clone();
     let g0 = model.design_plant(study)?;
     let what = format!("the {} model with the CIN W_delta", model.label());
-    let gp = weights
-        .generalized_plant_with(&g0, &wdelta, INTELLIGENT_FORM)
-        .map_err(|e| context(e, &format!("generalized plant around {what}")))?;
+    let gp = plant_at(&g0, &wdelta, wp_scale, &what)?;
     let design = design_for(study, &gp, None, &what)?;
-    let mut relaxed = weights.clone();
-    relaxed.wp.num.iter_mut().for_each(|v| *v *= FLOOR_WP_SCALE);
-    let floor_plant = relaxed
-        .generalized_plant_with(&g0, &wdelta, INTELLIGENT_FORM)
-        .map_err(|e| context(e, &format!("generalized plant without performance around {what}")))?;
-    let floor = synthesis::hinfsyn(&floor_plant, &synthesis::HinfOptions::default())
-        .map_err(|e| context(e, &format!("H-infinity synthesis without performance on {what}")))?
-        .gamma_opt;
+    let floor = gamma_opt_at(&g0, &wdelta, FLOOR_WP_SCALE, &what)?;
     let robust_stability = small_gain(&gp, &design.hinf.controller, floor)?;
     let truth = truth_check(study, model, &wdelta)?;
     let checks = loop_over_speed(study, &design.realized.discrete)?;
     Ok(IntelligentDesign {
         model,
+        wp_scale,
         uncertainty: FormSummary::from(bound),
         wdelta,
         design,
@@ -138,9 +165,44 @@ pub fn design(study: &Study, model: DesignModel, bound: &ErrorBound) -> Result<I
     })
 }
 
+/// The robust-first design's bound on gamma_opt: the controller is designed 1 % above it
+/// (`synthesis::HinfOptions`), so every channel, the small-gain one included, stays below 1.
+pub const ROBUST_FIRST_GAMMA: f64 = 0.985;
+/// Bisection steps on `log10` of the `Wp` scale between [`FLOOR_WP_SCALE`] and 1 (six
+/// decades in 2^-10 steps: the scale found is within a factor 1.014 of the largest).
+pub const ROBUST_FIRST_STEPS: usize = 10;
+
+/// The robust-first design on `model`: the largest performance weight (`Wp` scaled by
+/// `s` in `[FLOOR_WP_SCALE, 1]`, bisection on `log10 s`) whose optimal gamma is at most
+/// [`ROBUST_FIRST_GAMMA`], so that the small-gain condition holds; `None` when even the floor
+/// is above it (no controller is robustly stable against this W_delta with the seed's Win).
+pub fn robust_first(study: &Study, model: DesignModel, bound: &ErrorBound) -> Result<Option<IntelligentDesign>> {
+    let wdelta = &bound.fit.weight;
+    let g0 = model.design_plant(study)?;
+    let what = format!("the {} model with the CIN W_delta", model.label());
+    if gamma_opt_at(&g0, wdelta, FLOOR_WP_SCALE, &what)? > ROBUST_FIRST_GAMMA {
+        return Ok(None);
+    }
+    let scale = if gamma_opt_at(&g0, wdelta, 1.0, &what)? <= ROBUST_FIRST_GAMMA {
+        1.0
+    } else {
+        let (mut lo, mut hi) = (FLOOR_WP_SCALE.log10(), 0.0);
+        for _ in 0..ROBUST_FIRST_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if gamma_opt_at(&g0, wdelta, 10f64.powf(mid), &what)? <= ROBUST_FIRST_GAMMA {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        10f64.powf(lo)
+    };
+    Ok(Some(design_scaled(study, model, bound, scale)?))
+}
+
 /// `||W_delta K S||_inf`: the `r -> z3` block of the closed loop of Fig. 3.3 (inputs `[r; u]`,
 /// outputs `[z1; z2; z3; e]`, `crate::nominal` wiring).
-fn small_gain(gp: &synthesis::GeneralizedPlant, k: &StateSpace, floor: f64) -> Result<RobustStability> {
+fn small_gain(gp: &GeneralizedPlant, k: &StateSpace, floor: f64) -> Result<RobustStability> {
     let cl = gp.closed_loop(k)?;
     let ny = gp.nmeas();
     let nu = gp.ncon();
@@ -211,6 +273,8 @@ pub struct IntelligentSummary {
     pub model: DesignModel,
     /// Uncertainty form.
     pub form: UncertaintyForm,
+    /// Scale of `Wp` against the nominal weights.
+    pub wp_scale: f64,
     /// W_delta and its fit to the CIN bound.
     pub uncertainty: FormSummary,
     /// Smallest gamma proven achievable.
@@ -243,6 +307,7 @@ impl From<&IntelligentDesign> for IntelligentSummary {
         IntelligentSummary {
             model: d.model,
             form: INTELLIGENT_FORM,
+            wp_scale: d.wp_scale,
             uncertainty: d.uncertainty.clone(),
             gamma_opt: d.design.hinf.gamma_opt,
             gamma: d.design.hinf.gamma,

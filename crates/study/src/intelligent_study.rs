@@ -2,6 +2,8 @@
 //! controllers of [`crate::intelligent`] next to the nominal ones and the seed's PID, swept
 //! 0-10 krpm without and with the 1 g test mass on the balancing disk.
 //!
+//! Where the small-gain floor allows it, a robust-first design (the performance weight scaled
+//! down until the small-gain condition holds, `crate::intelligent::robust_first`) is added.
 //! Only controllers stable on the rig's sampled linearisation at every test speed are swept
 //! (as in the nominal study); the others are reported with where they are unstable.
 
@@ -11,7 +13,7 @@ use crate::design::DesignModel;
 use crate::error::Result;
 use crate::experiments::{run_sweep, seed_sweep};
 use crate::findings::{Controller, Swept};
-use crate::intelligent::{design, IntelligentDesign};
+use crate::intelligent::{design, robust_first, IntelligentDesign};
 use crate::nominal::{load_weights, loop_over_speed, nominal_design, SpeedCheck};
 use crate::uncertainty::ModelResults;
 
@@ -41,6 +43,8 @@ impl NominalCheck {
 pub struct IntelligentStudy {
     /// One intelligent design per design model, or why it failed.
     pub designs: Vec<(DesignModel, std::result::Result<IntelligentDesign, String>)>,
+    /// The robust-first designs, for the models where one exists.
+    pub robust: Vec<IntelligentDesign>,
     /// The nominal controllers.
     pub nominal: Vec<NominalCheck>,
     /// Sweeps without test mass: the PID, then every nominal and intelligent controller
@@ -80,6 +84,10 @@ pub fn run(
         .iter()
         .map(|(m, r)| (*m, design(study, *m, &r.additive).map_err(|e| e.to_string())))
         .collect();
+    let robust: Vec<IntelligentDesign> = uncertainty
+        .iter()
+        .filter_map(|(m, r)| robust_first(study, *m, &r.additive).transpose())
+        .collect::<Result<_>>()?;
     let weights = load_weights(None)?;
     let nominal: Vec<NominalCheck> = DesignModel::ALL
         .iter()
@@ -110,6 +118,13 @@ pub fn run(
             ));
         }
     }
+    for d in robust.iter().filter(|d| d.stable_everywhere()) {
+        swept.push((
+            Controller::RobustIntelligent(d.model),
+            format!("robust-first intelligent H-inf ({})", d.model.label()),
+            ControllerSpec::StateSpace(Box::new(d.design.realized.discrete.clone())),
+        ));
+    }
     let plant = study.plant()?;
     let mut sweeps = Vec::new();
     let mut mass_sweeps = Vec::new();
@@ -129,6 +144,7 @@ pub fn run(
     }
     Ok(IntelligentStudy {
         designs,
+        robust,
         nominal,
         sweeps,
         mass_sweeps,

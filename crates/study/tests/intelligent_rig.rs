@@ -2,7 +2,7 @@
 //! analytic model, its robust-stability check on the design model, the exact model error
 //! against its W_delta, and the sampled rig loop over speed.
 
-use study::intelligent::{design, IntelligentSummary};
+use study::intelligent::{design, robust_first, IntelligentSummary, ROBUST_FIRST_GAMMA};
 use study::uncertainty::{report_options, run_study};
 use study::{DesignModel, RigConfig, Study};
 
@@ -57,6 +57,19 @@ fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exac
             .map(|c| (c.rpm, c.check.spectral_radius))
             .collect::<Vec<_>>()
     );
+    // The robust-first design exists exactly when the floor allows it, and then meets the
+    // small-gain condition (measured on this model: floor 2.44, none exists).
+    match robust_first(&study, DesignModel::Analytic, &r.additive).unwrap() {
+        None => assert!(s.robust_stability.floor > ROBUST_FIRST_GAMMA),
+        Some(rf) => {
+            assert!(s.robust_stability.floor <= ROBUST_FIRST_GAMMA);
+            assert!(
+                rf.robust_stability.holds && rf.wp_scale <= 1.0,
+                "{:?}",
+                rf.robust_stability
+            );
+        }
+    }
     let json = serde_json::to_value(&s).unwrap();
     for key in [
         "gamma",

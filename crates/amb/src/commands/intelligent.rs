@@ -4,11 +4,11 @@
 
 use crate::commands::ModelArg;
 use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use study::intelligent::{design, IntelligentSummary};
+use study::intelligent::{design, robust_first, IntelligentSummary, ROBUST_FIRST_GAMMA};
 use study::uncertainty::{report_options, run_study};
 use study::DesignModel;
 
@@ -25,6 +25,10 @@ pub struct IntelligentArgs {
     /// Write the CIN-derived W_delta (SISO state-space JSON).
     #[arg(long)]
     wdelta_out: Option<PathBuf>,
+    /// Scale the performance weight Wp down (bisection) until the small-gain condition holds
+    /// (gamma_opt <= 0.985); an error when no controller can meet it against this W_delta.
+    #[arg(long)]
+    robust_first: bool,
     #[command(flatten)]
     config: ConfigOpt,
     #[command(flatten)]
@@ -52,9 +56,19 @@ pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
         "H-infinity design on the {} model with the CIN W_delta",
         model.label()
     ));
-    let d = design(&study, model, &r.additive);
+    let d = if a.robust_first {
+        robust_first(&study, model, &r.additive).map(|d| d.ok_or(()))
+    } else {
+        design(&study, model, &r.additive).map(Ok)
+    };
     bar.done();
-    let d = d?;
+    let Ok(d) = d? else {
+        bail!(
+            "--robust-first: no controller meets the small-gain condition against the {} model's CIN W_delta with \
+             the seed's Win (its floor is above {ROBUST_FIRST_GAMMA}); see `amb synth intelligent` without the flag",
+            model.label()
+        );
+    };
     if let Some(p) = &a.out {
         write_json(p, &d.design.realized.discrete)?;
     }
@@ -87,7 +101,7 @@ pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
     };
     say(&format!(
         "intelligent H-infinity controller on the {} model (additive CIN W_delta of order {}, mean / max excess {:.1} \
-         / {:.1} dB over the bound): gamma_opt {:.4}, designed at {:.4}, certified norm {:.4}, order {}\nrobust \
+         / {:.1} dB over the bound; Wp x {:.3e}): gamma_opt {:.4}, designed at {:.4}, certified norm {:.4}, order {}\nrobust \
          stability on the design model: ||W_delta K S||_inf = {:.4}{} ({}; no controller gets \
          ||[W_delta K S; Win K S]||_inf below {:.4})\nexact model error inside |W_delta| at \
          {:.1}% of 5 Hz-1 kHz (worst {:+.1} dB at {:.1} Hz) and {:.1}% of 1 Hz-Nyquist (worst {:+.1} dB at {:.1} \
@@ -96,6 +110,7 @@ pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
         s.uncertainty.order,
         s.uncertainty.mean_excess_db,
         s.uncertainty.max_excess_db,
+        s.wp_scale,
         s.gamma_opt,
         s.gamma,
         s.certified_norm,

@@ -7,7 +7,7 @@ use crate::figures::sweep_plots;
 use crate::stage::{Stage, StageContext};
 use std::collections::BTreeMap;
 use study::findings::{Controller, Swept};
-use study::intelligent::{IntelligentDesign, IntelligentSummary, TRUTH_POINTS};
+use study::intelligent::{IntelligentDesign, IntelligentSummary, ROBUST_FIRST_GAMMA, TRUTH_POINTS};
 use study::intelligent_study::{run, IntelligentStudy, TEST_MASS_G};
 use study::nominal::{check_speeds, worst_peak};
 use study::uncertainty::all_models;
@@ -94,6 +94,7 @@ fn designs_section(cx: &mut StageContext<'_>, s: &IntelligentStudy) {
             Ok(d) => design_row(d, s),
             Err(e) => vec![m.label().to_string(), format!("design failed: {e}")],
         })
+        .chain(s.robust.iter().map(|d| design_row(d, s)))
         .collect();
     page.table(
         "Intelligent designs (additive CIN W_delta): synthesis, robust stability on the design model, the exact \
@@ -110,6 +111,75 @@ fn designs_section(cx: &mut StageContext<'_>, s: &IntelligentStudy) {
         ],
         &rows,
     );
+    page.para(&reading(s));
+}
+
+/// The reading of the designs table, from the numbers.
+fn reading(s: &IntelligentStudy) -> String {
+    let ok: Vec<&IntelligentDesign> = s.designs.iter().filter_map(|(_, d)| d.as_ref().ok()).collect();
+    let list = |pick: &dyn Fn(&IntelligentDesign) -> bool| {
+        let v: Vec<&str> = ok.iter().filter(|d| pick(d)).map(|d| d.model.label()).collect();
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let norms: Vec<String> = ok
+        .iter()
+        .map(|d| {
+            format!(
+                "{} {:.2} (floor {:.2}, at {})",
+                d.model.label(),
+                d.robust_stability.norm,
+                d.robust_stability.floor,
+                d.robust_stability.peak_hz.map_or("-".into(), |f| format!("{f:.0} Hz"))
+            )
+        })
+        .collect();
+    let nominal: Vec<&str> = s
+        .nominal
+        .iter()
+        .filter(|n| n.stable_everywhere())
+        .map(|n| n.model.label())
+        .collect();
+    format!(
+        "Reading: the small-gain condition holds for: {}. ||W_delta K S||_inf per design model: {}. Where the floor \
+         is above 1, no controller can be certified robustly stable against this W_delta with the seed's Win, \
+         whatever the performance weight, so the weights were kept (the issue's rule: change them only with numbers \
+         that show why); where it is below, the robust-first row scales Wp down by bisection until gamma_opt <= \
+         {ROBUST_FIRST_GAMMA} (every channel, the small-gain one included, below 1): {}. Stable on the rig's sampled \
+         linearisation at every test speed: intelligent {}; nominal {}.",
+        list(&|d| d.robust_stability.holds),
+        norms.join("; "),
+        if s.robust.is_empty() {
+            "none exists".to_string()
+        } else {
+            s.robust
+                .iter()
+                .map(|d| {
+                    format!(
+                        "{} at Wp x {:.2e}, ||W_delta K S|| {:.3}, {}",
+                        d.model.label(),
+                        d.wp_scale,
+                        d.robust_stability.norm,
+                        if d.stable_everywhere() {
+                            "stable on the rig everywhere"
+                        } else {
+                            "unstable on the rig somewhere"
+                        }
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        },
+        list(&|d| d.stable_everywhere()),
+        if nominal.is_empty() {
+            "none".to_string()
+        } else {
+            nominal.join(", ")
+        }
+    )
 }
 
 fn design_row(d: &IntelligentDesign, s: &IntelligentStudy) -> Vec<String> {
@@ -121,8 +191,13 @@ fn design_row(d: &IntelligentDesign, s: &IntelligentStudy) -> Vec<String> {
         .iter()
         .find(|n| n.model == d.model)
         .map_or("-".into(), |n| worst_cell(&n.checks));
+    let label = if d.wp_scale < 1.0 {
+        format!("{}, robust-first (Wp x {:.2e})", d.model.label(), d.wp_scale)
+    } else {
+        d.model.label().to_string()
+    };
     vec![
-        d.model.label().to_string(),
+        label,
         format!(
             "{}, {:.1} / {:.1}",
             x.uncertainty.order, x.uncertainty.mean_excess_db, x.uncertainty.max_excess_db
@@ -232,8 +307,9 @@ fn sweep_section(cx: &mut StageContext<'_>, s: &IntelligentStudy, mass: bool) ->
         )
     } else {
         (
-            "Seed Table 5.1 on the rig: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3) / ISO 14839-2 zone, \
-             and the intelligent controller's change against the nominal one on the same model"
+            "Seed Table 5.1 on the rig: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3) / ISO 14839-2 zone / \
+             RMS control current, and the intelligent controller's change in SSE against the nominal one on the same \
+             model"
                 .to_string(),
             "intelligent/sweep",
         )
@@ -276,7 +352,7 @@ fn point_cell(p: &rig::sweep::SpeedPoint, mass: bool) -> String {
             p.touchdowns
         )
     } else {
-        format!("{sse} / {:?}{stop}", p.zone)
+        format!("{sse} / {:?} / {:.3} A{stop}", p.zone, p.rms_current_a)
     }
 }
 
@@ -314,8 +390,24 @@ fn figures(s: &IntelligentStudy) -> serde_json::Value {
         .iter()
         .map(|w| (w.label.clone(), w.points.iter().map(|p| p.touchdowns).sum()))
         .collect();
+    let robust: BTreeMap<String, serde_json::Value> = s
+        .robust
+        .iter()
+        .map(|d| {
+            let x = IntelligentSummary::from(d);
+            let v = serde_json::json!({
+                "wp_scale": x.wp_scale,
+                "gamma": x.gamma,
+                "small_gain_norm": x.robust_stability.norm,
+                "stable_on_rig": x.stable_on_rig,
+                "worst_sensitivity_db": x.worst_sensitivity_db,
+            });
+            (d.model.label().to_string(), v)
+        })
+        .collect();
     serde_json::json!({
         "designs": designs,
+        "robust_first": robust,
         "mean_sse_um2": sse(&s.sweeps),
         "mean_sse_um2_with_test_mass": sse(&s.mass_sweeps),
         "touchdowns_with_test_mass": touchdowns,
