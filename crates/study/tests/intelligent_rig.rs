@@ -47,8 +47,8 @@ fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exac
         s.truth.worst_in_band_hz
     );
     assert!(s.truth.worst_margin_db.is_finite() && s.truth.points == study::intelligent::TRUTH_POINTS);
-    // Measured: stable on the rig at all 11 test speeds, largest |z| 0.9989 (a margin of 1e-3,
-    // far above rounding); the nominal analytic controller is stable too but at a 40 dB peak.
+    // Measured: stable on the rig at all 11 test speeds, largest |z| 0.9993 (a margin of 7e-4,
+    // far above rounding; worst sensitivity peak 10.8 dB, the nominal analytic controller 10.1 dB).
     assert!(
         s.stable_on_rig,
         "the analytic intelligent controller destabilises the rig: {:?}",
@@ -58,7 +58,7 @@ fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exac
             .collect::<Vec<_>>()
     );
     // The robust-first design exists exactly when the floor allows it, and then meets the
-    // small-gain condition (measured on this model: floor 2.44, none exists).
+    // small-gain condition (measured on this model: floor 1.35, none exists).
     match robust_first(&study, DesignModel::Analytic, &r.additive).unwrap() {
         None => assert!(s.robust_stability.floor > ROBUST_FIRST_GAMMA),
         Some(rf) => {

@@ -77,15 +77,28 @@ fn invalid(field: &str, value: impl ToString, allowed: &str) -> UncertaintyError
 /// Peaks of `b` on the normalised grid `wn`: `(w_r, zeta)` standing 3 dB above the minima
 /// within 0.3 decade on both sides, the most prominent first; `zeta` from the half-power
 /// width (`(w_right - w_left) / (2 w_r)`, clamped to 0.01..=0.5).
+///
+/// A gap in the grid (a step more than [`GAP_STEPS`] median steps: a rotor harmonic left
+/// unmeasured) may hide the dip between two modes, as the rig's first bending pair either side
+/// of 1x: each side of a gap is then a peak of its own when it is the local maximum on its
+/// side, with the half-power width measured on that side only.
 fn peaks(wn: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+    let n = wn.len();
+    let mut steps: Vec<f64> = wn.windows(2).map(|p| p[1] / p[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let gap = steps.get(steps.len() / 2).map_or(f64::INFINITY, |m| m.powf(GAP_STEPS));
+    let gap_before = |i: usize| i > 0 && wn[i] / wn[i - 1] > gap;
+    let gap_after = |i: usize| i + 1 < n && wn[i + 1] / wn[i] > gap;
     let mut out: Vec<(f64, f64, f64)> = Vec::new();
-    for i in 1..wn.len().saturating_sub(1) {
-        if !(b[i] > b[i - 1] && b[i] >= b[i + 1]) {
+    for i in 1..n.saturating_sub(1) {
+        let rises = b[i] > b[i - 1] || gap_before(i);
+        let falls = b[i] >= b[i + 1] || gap_after(i);
+        if !(rises && falls) {
             continue;
         }
         let near = |j: usize| (wn[j] / wn[i]).log10().abs() <= 0.3;
         let left = (0..i).filter(|&j| near(j)).map(|j| b[j]).fold(f64::INFINITY, f64::min);
-        let right = (i + 1..wn.len())
+        let right = (i + 1..n)
             .filter(|&j| near(j))
             .map(|j| b[j])
             .fold(f64::INFINITY, f64::min);
@@ -95,8 +108,10 @@ fn peaks(wn: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
         }
         let half = b[i] / 2f64.sqrt();
         let l = (0..i).rev().find(|&j| b[j] < half).map(|j| wn[j]);
-        let r = (i + 1..wn.len()).find(|&j| b[j] < half).map(|j| wn[j]);
+        let r = (i + 1..n).find(|&j| b[j] < half).map(|j| wn[j]);
         let zeta = match (l, r) {
+            (_, Some(r)) if gap_before(i) => (r - wn[i]) / wn[i],
+            (Some(l), _) if gap_after(i) => (wn[i] - l) / wn[i],
             (Some(l), Some(r)) => (r - l) / (2.0 * wn[i]),
             _ => 0.2,
         };
@@ -105,6 +120,9 @@ fn peaks(wn: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
     out.sort_by(|a, b| b.2.total_cmp(&a.2));
     out.into_iter().map(|(w, z, _)| (w, z)).collect()
 }
+
+/// A grid step larger than this many median steps is a gap (see [`peaks`]).
+const GAP_STEPS: f64 = 2.5;
 
 /// The denominator sections of one candidate: `real` poles log-spaced from `plo` to `phi`
 /// and resonant pairs at `resonances`.
