@@ -1,18 +1,7 @@
 //! End-to-end tests of the `amb` binary: outputs, JSON keys, exit codes, config errors.
 
-use std::process::Command;
-
-fn amb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_amb"))
-        .args(args)
-        .output()
-        .expect("run amb");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod common;
+use common::amb;
 
 #[test]
 fn model_analytic_json_has_matrices_and_eigenvalues() {
@@ -217,6 +206,9 @@ fn every_subcommand_has_help() {
         vec!["uncertainty", "identify", "--help"],
         vec!["synth", "intelligent", "--help"],
         vec!["uncertainty", "update", "--help"],
+        vec!["synth", "plant", "--help"],
+        vec!["synth", "sf", "--help"],
+        vec!["synth", "lpv", "--help"],
     ] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");

@@ -76,12 +76,27 @@ impl DesignModel {
 
     /// The model at the design speed, continuous, control currents to displacements.
     pub fn model(self, study: &Study) -> Result<StateSpace> {
+        match self {
+            DesignModel::SysId => Ok(study.identified()?.continuous.clone()),
+            _ => self.model_at(study, study.config().design_speed_rad_s()),
+        }
+    }
+
+    /// The model at `omega_rad_s`: the analytic and FE models are affine in the speed
+    /// (`A0 + Omega A1`, the gyroscopic term); the identified model exists at the speed of
+    /// its experiment only, so it is refused here.
+    pub fn model_at(self, study: &Study, omega_rad_s: f64) -> Result<StateSpace> {
         let cfg = study.config();
-        let w = cfg.design_speed_rad_s();
         Ok(match self {
-            DesignModel::Analytic => rotor::AnalyticModel::new(&cfg.analytic)?.state_space(w)?,
-            DesignModel::Fe => fe_model(cfg, w)?,
-            DesignModel::SysId => study.identified()?.continuous.clone(),
+            DesignModel::Analytic => rotor::AnalyticModel::new(&cfg.analytic)?.state_space(omega_rad_s)?,
+            DesignModel::Fe => fe_model(cfg, omega_rad_s)?,
+            DesignModel::SysId => {
+                return Err(crate::StudyError::invalid(
+                    "model",
+                    "sysid",
+                    "analytic or fe (the identified model exists only at the identification speed)",
+                ))
+            }
         })
     }
 
@@ -89,6 +104,12 @@ impl DesignModel {
     pub fn design_plant(self, study: &Study) -> Result<StateSpace> {
         let g0 = self.model(study)?;
         with_electronics(study, &g0, self != DesignModel::SysId)
+    }
+
+    /// The design plant at `omega_rad_s` ([`DesignModel::model_at`] with the electronics).
+    pub fn design_plant_at(self, study: &Study, omega_rad_s: f64) -> Result<StateSpace> {
+        let g0 = self.model_at(study, omega_rad_s)?;
+        with_electronics(study, &g0, true)
     }
 
     /// The design plant without its Pade lag: the model with the current amplifier and the

@@ -33,6 +33,7 @@ pub mod intelligent;
 pub mod intelligent_study;
 pub mod intelligent_update;
 pub mod logs;
+pub mod lpv;
 pub mod nominal;
 pub mod nominal_study;
 pub mod rig_study;

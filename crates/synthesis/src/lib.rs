@@ -15,6 +15,7 @@ pub mod certificate;
 pub mod error;
 pub mod hinf;
 pub mod lmi;
+pub mod lpv;
 pub mod mixsyn;
 mod normalize;
 pub mod options;
@@ -22,6 +23,7 @@ pub mod plant;
 pub mod realize;
 pub mod riccati;
 mod sdp;
+pub mod state_feedback;
 
 pub use certificate::{certify, Certificate};
 pub use error::{Assumption, Result, SynthesisError};

@@ -177,6 +177,8 @@ pub(crate) struct Sdp {
     /// caller has already chosen well-conditioned coordinates for the variables: the
     /// equilibration scales the variables unevenly and undoes that choice.
     pub equilibrate: bool,
+    /// Gap and feasibility tolerance of the solve (default 1e-10).
+    pub tolerance: f64,
 }
 
 impl Sdp {
@@ -188,6 +190,7 @@ impl Sdp {
             lmis: Vec::new(),
             linear: Vec::new(),
             equilibrate: true,
+            tolerance: 1e-10,
         }
     }
 
@@ -266,8 +269,8 @@ impl Sdp {
         }
         let settings = ConicSettings {
             max_iter: 300,
-            tol_gap: 1e-10,
-            tol_feas: 1e-10,
+            tol_gap: self.tolerance,
+            tol_feas: self.tolerance,
             equilibrate: self.equilibrate,
         };
         Ok(p.solve(what, &settings)?)

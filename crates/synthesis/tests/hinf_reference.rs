@@ -9,7 +9,7 @@
 use lti::connect::augw;
 use lti::weights::tf;
 use lti::TimeDomain;
-use synthesis::lmi::state_feedback;
+use synthesis::state_feedback::state_feedback;
 use synthesis::{hinfsyn, GeneralizedPlant, HinfOptions, Method, PlantFile};
 
 fn sp_example_2_11() -> GeneralizedPlant {
@@ -84,7 +84,7 @@ fn sp_2_11_lmi_gamma_and_certificate() {
 #[test]
 fn sp_2_11_state_feedback_is_no_worse_than_output_feedback() {
     let p = sp_example_2_11();
-    let sf = state_feedback(&p, 0.01, 1e-6).unwrap();
+    let sf = state_feedback(std::slice::from_ref(&p), 0.01, 1e-6).unwrap();
     let of = hinfsyn(&p, &HinfOptions::default()).unwrap();
     // Measuring the whole state can only help: gamma_sf <= gamma_of (up to the SDP accuracy).
     assert!(
@@ -94,9 +94,9 @@ fn sp_2_11_state_feedback_is_no_worse_than_output_feedback() {
         of.gamma_opt
     );
     assert!(
-        sf.certificate.norm <= sf.gamma * (1.0 + 1e-6),
+        sf.certificates[0].norm <= sf.gamma * (1.0 + 1e-6),
         "S&P Ex. 2.11 state-feedback certificate {:?}",
-        sf.certificate
+        sf.certificates
     );
 }
 

@@ -3,6 +3,7 @@
 pub mod cin;
 pub mod ident;
 pub mod intelligent;
+pub mod lpv;
 pub mod lti;
 pub mod model;
 pub mod reproduce;

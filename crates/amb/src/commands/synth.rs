@@ -40,6 +40,19 @@ pub enum SynthCommand {
     /// robust stability on the design model, the rig's exact model error against W_delta,
     /// and the sampled rig loop at 0, 1000, ..., 10000 rpm.
     Intelligent(crate::commands::intelligent::IntelligentArgs),
+    /// The weighted generalized plant of a design model at a speed, written as a plant file
+    /// (for `amb synth hinf|sf --plant`).
+    Plant(crate::commands::lpv::PlantArgs),
+    /// State-feedback H-infinity by LMI on a plant file (full state measured); several
+    /// --plant files are the vertices of a polytope: one gain, one Lyapunov matrix for all.
+    /// The conditioning (scalings, time scale, balancing) is done by amb. Every vertex loop
+    /// is certified.
+    Sf(crate::commands::lpv::SfArgs),
+    /// Polytopic self-scheduled LPV H-infinity controller over the rig's speed range (seed
+    /// Ch. 6; Apkarian, Gahinet & Becker 1995): vertex controllers at 0 rpm and the maximum
+    /// speed, certified at the vertices and at frozen speeds, checked on the rig's sampled
+    /// loop at 0, 1000, ..., 10000 rpm.
+    Lpv(crate::commands::lpv::LpvArgs),
 }
 
 /// `amb synth hinf`.
@@ -122,7 +135,8 @@ struct SynthOutput<'a> {
     out: Option<&'a Path>,
 }
 
-fn load_plant(path: &Path) -> Result<GeneralizedPlant> {
+/// Reads a generalized plant file, naming it in errors.
+pub fn load_plant(path: &Path) -> Result<GeneralizedPlant> {
     let f: PlantFile = read_json(
         path,
         "generalized plant {A, B1, B2, C1, C2, D11, D12, D21, D22, nmeas, ncon}",
@@ -137,6 +151,9 @@ pub fn synth(cmd: &SynthCommand) -> Result<()> {
         SynthCommand::Hinf(a) => hinf(a),
         SynthCommand::Nominal(a) => nominal(a),
         SynthCommand::Intelligent(a) => crate::commands::intelligent::intelligent(a),
+        SynthCommand::Plant(a) => crate::commands::lpv::plant(a),
+        SynthCommand::Sf(a) => crate::commands::lpv::sf(a),
+        SynthCommand::Lpv(a) => crate::commands::lpv::lpv(a),
     }
 }
 

@@ -1,0 +1,230 @@
+//! `amb synth plant`, `amb synth sf` and `amb synth lpv`: the weighted design plant at a
+//! speed as a file, state-feedback H-infinity on one plant or a polytope of plants, and the
+//! polytopic self-scheduled controller over the rig's speed range (seed Ch. 6).
+
+use crate::commands::ModelArg;
+use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use study::lpv::{LpvDesign, LpvPlant};
+use study::nominal::load_weights;
+use study::DesignModel;
+use synthesis::state_feedback::state_feedback;
+use synthesis::{HinfOptions, Method};
+
+/// `amb synth plant`.
+#[derive(Args)]
+pub struct PlantArgs {
+    /// Design model (analytic or fe: the identified model exists at one speed only).
+    #[arg(long, value_enum, default_value = "analytic")]
+    model: ModelArg,
+    /// Rotor speed (rpm, 0 to the rig's maximum; default: the design speed).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_rad_s")]
+    speed_rpm: Option<f64>,
+    /// Rotor speed in rad/s instead.
+    #[arg(long, allow_negative_numbers = true)]
+    speed_rad_s: Option<f64>,
+    /// The model alone, without the loop's electronics (amplifier, anti-alias filter,
+    /// sampling lag): the plant of the p1 problem with `--weights reference/p1-weights.toml`.
+    #[arg(long)]
+    bare_model: bool,
+    /// Weights TOML (default: the documented nominal weights).
+    #[arg(long)]
+    weights: Option<PathBuf>,
+    /// The generalized plant file to write (the format `amb synth hinf|sf --plant` reads).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// `amb synth sf`.
+#[derive(Args)]
+pub struct SfArgs {
+    /// Generalized plant file; give it several times for the vertices of a polytope (one
+    /// common gain and Lyapunov matrix for all).
+    #[arg(long, required = true)]
+    plant: Vec<PathBuf>,
+    /// Compute the gain at gamma_opt (1 + this).
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+    suboptimality: f64,
+    /// Write the gain (state-space JSON, static, u = K x).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// JSON output (gamma, gamma_opt, certified_norms, elapsed_s).
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// `--method` of `amb synth lpv`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum LpvMethod {
+    /// Polytopic self-scheduled (Apkarian, Gahinet & Becker 1995): any rate of speed change.
+    Polytopic,
+}
+
+/// `amb synth lpv`.
+#[derive(Args)]
+pub struct LpvArgs {
+    /// Design model (analytic or fe).
+    #[arg(long, value_enum, default_value = "analytic")]
+    model: ModelArg,
+    /// Synthesis method.
+    #[arg(long, value_enum, default_value = "polytopic")]
+    method: LpvMethod,
+    /// Weights TOML (default: the documented nominal weights, one set over the range).
+    #[arg(long)]
+    weights: Option<PathBuf>,
+    /// Frozen speeds at which the scheduled loop is certified (>= 2).
+    #[arg(long, default_value_t = study::lpv::FROZEN_POINTS)]
+    frozen: usize,
+    /// Write the LPV controller file (scheduling variable, range, vertex controllers, gamma).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    config: ConfigOpt,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+#[derive(Serialize)]
+struct PlantOutput<'a> {
+    model: DesignModel,
+    speed_rad_s: f64,
+    electronics: bool,
+    states: usize,
+    out: &'a Path,
+}
+
+/// Runs `amb synth plant`.
+pub fn plant(a: &PlantArgs) -> Result<()> {
+    let study = a.config.study()?;
+    let cfg = study.config();
+    let max = rotor::rpm_to_rad_s(cfg.rig.max_speed_rpm);
+    let (w, flag) = match (a.speed_rpm, a.speed_rad_s) {
+        (_, Some(w)) => (w, format!("--speed-rad-s {w}")),
+        (rpm, None) => {
+            let rpm = rpm.unwrap_or(cfg.rig.design_speed_rpm);
+            (rotor::rpm_to_rad_s(rpm), format!("--speed-rpm {rpm}"))
+        }
+    };
+    // 1e-9 relative: 10000 rpm given as 1047.1975511965977 rad/s is the maximum itself.
+    if !(w.is_finite() && w >= 0.0 && w <= max * (1.0 + 1e-9)) {
+        bail!(
+            "invalid {flag}: allowed 0 to {} rpm ({max:.4} rad/s, rig.max_speed_rpm)",
+            cfg.rig.max_speed_rpm
+        );
+    }
+    let weights = load_weights(a.weights.as_deref())?;
+    let model: DesignModel = a.model.into();
+    let g = if a.bare_model {
+        model.model_at(&study, w)?
+    } else {
+        model.design_plant_at(&study, w)?
+    };
+    let gp = weights.generalized_plant(&g)?;
+    write_json(&a.out, &gp.to_file())?;
+    let o = PlantOutput {
+        model,
+        speed_rad_s: w,
+        electronics: !a.bare_model,
+        states: gp.dims().0,
+        out: &a.out,
+    };
+    if a.json.json {
+        return print_json(&o);
+    }
+    say(&format!(
+        "generalized plant of the {} model{} at {w:.4} rad/s ({} states) written to {}",
+        model.label(),
+        if a.bare_model { " (without electronics)" } else { "" },
+        o.states,
+        a.out.display()
+    ))
+}
+
+#[derive(Serialize)]
+struct SfOutput<'a> {
+    gamma: f64,
+    gamma_opt: f64,
+    certified_norms: Vec<f64>,
+    vertices: usize,
+    elapsed_s: f64,
+    out: Option<&'a Path>,
+}
+
+/// Runs `amb synth sf`.
+pub fn sf(a: &SfArgs) -> Result<()> {
+    let plants = a
+        .plant
+        .iter()
+        .map(|p| crate::commands::synth::load_plant(p))
+        .collect::<Result<Vec<_>>>()?;
+    let t0 = std::time::Instant::now();
+    let r = state_feedback(&plants, a.suboptimality, synthesis::certificate::CERTIFICATE_TOL)
+        .context("state-feedback H-infinity")?;
+    let elapsed_s = t0.elapsed().as_secs_f64();
+    if let Some(out) = &a.out {
+        write_json(out, &lti::StateSpace::gain(r.k.clone(), lti::TimeDomain::Continuous)?)?;
+    }
+    let o = SfOutput {
+        gamma: r.gamma,
+        gamma_opt: r.gamma_opt,
+        certified_norms: r.certificates.iter().map(|c| c.norm).collect(),
+        vertices: plants.len(),
+        elapsed_s,
+        out: a.out.as_deref(),
+    };
+    if a.json.json {
+        return print_json(&o);
+    }
+    say(&format!(
+        "state-feedback H-infinity on {} plant{}: optimal gamma {:.6}, gain at gamma {:.6}; certified norms {}; \
+         {elapsed_s:.3} s{}",
+        plants.len(),
+        if plants.len() > 1 { "s (one common gain)" } else { "" },
+        r.gamma_opt,
+        r.gamma,
+        o.certified_norms
+            .iter()
+            .map(|n| format!("{n:.6}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        a.out
+            .as_ref()
+            .map(|p| format!("\ngain written to {}", p.display()))
+            .unwrap_or_default()
+    ))
+}
+
+/// Runs `amb synth lpv`.
+pub fn lpv(a: &LpvArgs) -> Result<()> {
+    let study = a.config.study()?;
+    let weights = load_weights(a.weights.as_deref())?;
+    let model: DesignModel = a.model.into();
+    let plant = LpvPlant::over_rig_range(&study, model, &weights)?;
+    let opts = HinfOptions {
+        method: Method::Lmi,
+        ..Default::default()
+    };
+    let LpvMethod::Polytopic = a.method;
+    let bar = Bar::spinner(&format!(
+        "polytopic H-infinity LMIs on the {} model (clarabel)",
+        model.label()
+    ));
+    let d = LpvDesign::new(&study, plant, &opts, a.frozen);
+    bar.done();
+    let d = d?;
+    if let Some(out) = &a.out {
+        write_json(out, &d.synthesis.controller)?;
+    }
+    let s = d.summary(a.out.as_deref());
+    if a.json.json {
+        return print_json(&s);
+    }
+    say(&s.text())
+}

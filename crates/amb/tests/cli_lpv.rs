@@ -1,0 +1,79 @@
+//! `amb synth plant`, `amb synth sf` and `amb synth lpv` end to end (issue 17).
+
+mod common;
+use common::amb;
+
+const P1: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");
+const P1_WEIGHTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-weights.toml");
+
+fn json(out: &str) -> serde_json::Value {
+    serde_json::from_str(out).unwrap_or_else(|e| panic!("not JSON ({e}): {out}"))
+}
+
+#[test]
+fn p1_rebuilt_at_627_rad_s_and_state_feedback_on_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("p627.json");
+    let (code, out, err) = amb(&[
+        "synth",
+        "plant",
+        "--bare-model",
+        "--weights",
+        P1_WEIGHTS,
+        "--speed-rad-s",
+        "627",
+        "--out",
+        p.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(json(&out)["states"], 20);
+    // The rebuilt plant is p1's: SB10AD's output-feedback optimum 2.399819 (2e-4: its own
+    // bisection tolerance and ours).
+    let (code, out, err) = amb(&["synth", "hinf", "--plant", p.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let g = json(&out)["gamma_opt"].as_f64().unwrap();
+    assert!((g / 2.399819 - 1.0).abs() < 2e-4, "p1 rebuilt: gamma_opt {g}");
+    // Issue 17: the state-feedback optimum 0.75188 within 1e-3, on the file and on the rebuild.
+    for plant in [P1, p.to_str().unwrap()] {
+        let (code, out, err) = amb(&["synth", "sf", "--plant", plant, "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let v = json(&out);
+        let g = v["gamma_opt"].as_f64().unwrap();
+        assert!(
+            (g / 0.75188 - 1.0).abs() < 1e-3,
+            "issue 17 sf on {plant}: gamma_opt {g}"
+        );
+        let norms = v["certified_norms"].as_array().unwrap();
+        assert_eq!(norms.len(), 1);
+        assert!(norms[0].as_f64().unwrap() <= v["gamma"].as_f64().unwrap() * (1.0 + 1e-6));
+        assert!(v["elapsed_s"].as_f64().unwrap() > 0.0);
+    }
+}
+
+#[test]
+fn bad_plants_and_speeds_are_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("design.json");
+    let (code, _, err) = amb(&["synth", "plant", "--out", design.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    // Vertices of different sizes (p1: 20 states, the design plant with electronics: 36).
+    let (code, _, err) = amb(&["synth", "sf", "--plant", P1, "--plant", design.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("vertex 2"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let out = dir.path().join("x.json");
+    for (args, want) in [
+        (vec!["--speed-rpm", "20000"], "--speed-rpm 20000"),
+        (vec!["--speed-rad-s", "-1"], "--speed-rad-s -1"),
+        (vec!["--model", "sysid"], "sysid"),
+    ] {
+        let mut a = vec!["synth", "plant", "--out", out.to_str().unwrap()];
+        a.extend(args);
+        let (code, _, err) = amb(&a);
+        assert_eq!(code, 2, "{a:?}: {err}");
+        assert!(err.contains(want), "{a:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    assert!(!out.exists(), "nothing written on error");
+}

@@ -1,0 +1,220 @@
+//! The optimal gamma of the output-feedback problem from the projected LMIs (controller
+//! variables eliminated), re-solved in coordinates that balance `R` and `S`.
+
+use crate::error::{Result, SynthesisError};
+use crate::plant::Blocks;
+use crate::sdp::{Lmi, Sdp};
+use lti::conic::{ConicOutcome, Inexact};
+use lti::matrix::{eye, stack_cols};
+use lti::Mat;
+
+/// Orthonormal basis of the null space of `m` (SVD; singular values below `1e-12 sigma_max`
+/// count as zero).
+fn null_basis(m: &Mat<f64>) -> Result<Mat<f64>> {
+    let svd = m.as_ref().svd().map_err(|_| lti::LtiError::Decomposition {
+        what: "SVD for a null space".into(),
+    })?;
+    let s = svd.S().column_vector();
+    let smax = if s.nrows() > 0 { s[0] } else { 0.0 };
+    let r = (0..s.nrows())
+        .filter(|&i| s[i] > 1e-12 * smax.max(f64::MIN_POSITIVE))
+        .count();
+    let nc = m.ncols();
+    Ok(svd.V().submatrix(0, r, nc, nc - r).to_owned())
+}
+
+/// Minimal gamma of the conditioned plant from the projected LMIs of Gahinet & Apkarian
+/// (1994, Thm 4.3), variables `R (= Y), S (= X)` and gamma only:
+/// `N_R^T [[A R + R A^T, R C1^T, B1], [C1 R, -gI, D11], [B1^T, D11^T, -gI]] N_R < 0` with
+/// `N_R = diag(ker [B2^T, D12^T], I)`, the dual inequality on `ker [C2, D21]`, and
+/// `[[R, I], [I, S]] >= 0`. Eliminating the controller variables removes the free directions
+/// that stall an interior-point method near the optimum. For a polytope (Apkarian, Gahinet &
+/// Becker, "Self-scheduled H-infinity control of linear parameter-varying systems",
+/// Automatica 31, 1995, Thm 4.2 / Apkarian & Gahinet, IEEE TAC 40, 1995, Thm 4.2) the two
+/// projected inequalities hold at every vertex with one `R, S`; `B2, C2, D12, D21` are the
+/// same at all vertices, so are the null spaces.
+///
+/// Objectives of one projected-LMI round and whether it converged.
+pub(crate) struct Round {
+    primal: f64,
+    dual: f64,
+    converged: bool,
+}
+
+fn projected_gamma(vertices: &[Blocks]) -> Result<(Round, Mat<f64>, Mat<f64>)> {
+    let (n, m1, _, p1, _) = vertices[0].dims();
+    let mut sdp = Sdp::new();
+    // The coordinates are chosen by `optimal_gamma` (contragredient balancing of R and S);
+    // clarabel's equilibration rescales R and S unevenly again. Measured on p1: 2.40082 without
+    // it, 2.40223 with it (Riccati 2.39982).
+    sdp.equilibrate = false;
+    let r = sdp.sym(n);
+    let s = sdp.sym(n);
+    let g = sdp.scalar();
+    sdp.c[g] = 1.0;
+    // Primal inequality on ker [B2^T, D12^T] (the (x, z) rows), then its dual on ker [C2, D21].
+    let b0 = &vertices[0];
+    let nr = null_basis(&stack_cols(b0.b2.transpose(), b0.d12.transpose()))?;
+    let ns = null_basis(&stack_cols(b0.c2.as_ref(), b0.d21.as_ref()))?;
+    for (basis, var, a, bin, cout, d, nin) in vertices.iter().flat_map(|b| {
+        [
+            (
+                &nr,
+                r,
+                b.a.clone(),
+                b.c1.transpose().to_owned(),
+                b.b1.clone(),
+                b.d11.transpose().to_owned(),
+                p1,
+            ),
+            (
+                &ns,
+                s,
+                b.a.transpose().to_owned(),
+                b.b1.clone(),
+                b.c1.transpose().to_owned(),
+                b.d11.clone(),
+                m1,
+            ),
+        ]
+    }) {
+        // Generic form: N^T [[a V + V a^T, V bin, cout], [bin^T V, -gI, d^T], [cout^T, d, -gI]] N
+        // with N = diag(basis, I); basis splits into the state part nx and the nin part nz.
+        let k = basis.ncols();
+        let nout = cout.ncols();
+        let nx = basis.as_ref().subrows(0, n).to_owned();
+        let nz = basis.as_ref().subrows(n, nin).to_owned();
+        let mut l = Lmi::new(k + nout);
+        let nxt_a = nx.transpose() * &a;
+        l.term((0, 0), Some(nxt_a.as_ref()), var, Some(nx.as_ref()), -1.0, true);
+        let nzt_bint = nz.transpose() * bin.transpose();
+        l.term((0, 0), Some(nzt_bint.as_ref()), var, Some(nx.as_ref()), -1.0, true);
+        l.scalar_matrix(0, 0, g, (nz.transpose() * &nz).as_ref(), 1.0, false);
+        let off = nx.transpose() * &cout + nz.transpose() * d.transpose();
+        l.constant(0, k, off.as_ref(), -1.0, true);
+        l.scalar_identity(k, nout, g, 1.0);
+        sdp.add(l);
+    }
+    let mut c = Lmi::new(2 * n);
+    c.term((0, 0), None, r, None, 1.0, false);
+    c.term((n, n), None, s, None, 1.0, false);
+    c.constant(n, 0, eye(n).as_ref(), 1.0, true);
+    sdp.add(c);
+    let what = "H-infinity LMI (projected), minimal gamma";
+    let (sol, converged) = match sdp.solve(what)? {
+        ConicOutcome::Solved(sol) => (sol, true),
+        // Reduced accuracy counts as a converged round: the gamma found is only a target for
+        // the controller SDP, whose result is certified independently on the plant.
+        ConicOutcome::Inexact {
+            solution,
+            reason: Inexact::ReducedAccuracy,
+        } => (solution, true),
+        // Iteration limit or numerical stall: the last iterate still gives coordinates for the
+        // next balancing round, but its gamma is not used.
+        ConicOutcome::Inexact { solution, .. } => (solution, false),
+        other @ ConicOutcome::Infeasible { .. } => {
+            return Err(SynthesisError::Solver {
+                what: what.into(),
+                status: other.status_text(),
+            })
+        }
+    };
+    let (rv, sv) = (r.value(&sol.x), s.value(&sol.x));
+    Ok((
+        Round {
+            primal: sol.primal_objective,
+            dual: sol.dual_objective,
+            converged,
+        },
+        rv,
+        sv,
+    ))
+}
+
+/// Symmetric eigendecomposition `M = U diag(l) U^T`.
+fn sym_eig(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    let e = lti::matrix::symmetrize(m.as_ref())
+        .as_ref()
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| lti::LtiError::Decomposition {
+            what: "symmetric eigendecomposition".into(),
+        })?;
+    let n = m.nrows();
+    Ok(((0..n).map(|i| e.S().column_vector()[i]).collect(), e.U().to_owned()))
+}
+
+/// Contragredient transformation `T` with `T^T S T = T^-1 R T^-T = Sigma` (diagonal), from
+/// `R^1/2 S R^1/2 = W Sigma^2 W^T`: `T = R^1/2 W Sigma^-1/2` (Laub, Heath, Paige & Ward,
+/// IEEE TAC 32, 1987, the balancing of two Gramians). `None` unless both are positive
+/// definite.
+fn contragredient(r: &Mat<f64>, s: &Mat<f64>) -> Result<Option<Mat<f64>>> {
+    let n = r.nrows();
+    let (lr, ur) = sym_eig(r)?;
+    if lr.iter().any(|&v| !(v > 0.0)) {
+        return Ok(None);
+    }
+    let rh = Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| ur[(i, k)] * lr[k].sqrt() * ur[(j, k)]).sum::<f64>()
+    });
+    let (l2, w) = sym_eig(&(&rh * s * &rh))?;
+    if l2.iter().any(|&v| !(v > 0.0)) {
+        return Ok(None);
+    }
+    Ok(Some(Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| rh[(i, k)] * w[(k, j)]).sum::<f64>() / l2[j].sqrt().sqrt()
+    })))
+}
+
+/// The optimal gamma by the projected LMIs, re-solved in the coordinates that balance the
+/// previous round's `R` and `S` (at most four rounds, until gamma moves by less than 1e-5).
+/// Near the optimum `R` and `S` span many decades on a badly scaled plant and the interior-
+/// point method stalls; after one contragredient balancing both are close to the identity.
+/// Returns `(primal, dual, vertices in the final coordinates)`.
+pub(crate) fn optimal_gamma(vertices: &[Blocks]) -> Result<(f64, f64, Vec<Blocks>)> {
+    let mut cur = vertices.to_vec();
+    // (primal, dual, coordinates) of the best converged round.
+    let mut best: Option<(f64, f64, Vec<Blocks>)> = None;
+    let mut first: Option<(f64, f64)> = None;
+    for _round in 0..5 {
+        let (sol, r, s) = projected_gamma(&cur)?;
+        let (p, d) = (sol.primal, sol.dual);
+        first.get_or_insert((p, d));
+        if sol.converged {
+            match &best {
+                // Worse than the best round: the last balancing overshot; stop there.
+                Some((bp, _, _)) if p >= *bp * (1.0 - 1e-5) => break,
+                _ => best = Some((p, d, cur.clone())),
+            }
+        }
+        match contragredient(&r, &s)? {
+            Some(t) => cur = cur.iter().map(|b| transform_blocks(b, &t)).collect::<Result<_>>()?,
+            None => break,
+        }
+    }
+    match best {
+        Some(b) => Ok(b),
+        None => {
+            let (p, _) = first.expect("one round");
+            Err(SynthesisError::Solver {
+                what: "H-infinity LMI (projected), minimal gamma".into(),
+                status: format!("no round converged (last primal objective {p:.6e})"),
+            })
+        }
+    }
+}
+
+/// State transformation `x = T x~` of the blocks.
+fn transform_blocks(b: &Blocks, t: &Mat<f64>) -> Result<Blocks> {
+    let ti = lti::matrix::inverse("state transformation of the LMI conditioning", t.as_ref())?;
+    Ok(Blocks {
+        a: &ti * &b.a * t,
+        b1: &ti * &b.b1,
+        b2: &ti * &b.b2,
+        c1: &b.c1 * t,
+        c2: &b.c2 * t,
+        d11: b.d11.clone(),
+        d12: b.d12.clone(),
+        d21: b.d21.clone(),
+        d22: b.d22.clone(),
+    })
+}
