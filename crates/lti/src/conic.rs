@@ -315,7 +315,16 @@ impl ConicProgram {
             .map_err(|e| solver_error("settings", format!("{e:?}")))?;
         let mut solver = DefaultSolver::new(&p, &self.objective, &a, &self.b, &cones, s)
             .map_err(|e| solver_error("set-up", format!("{e:?}")))?;
+        let t0 = std::time::Instant::now();
         solver.solve();
+        if std::env::var("AMB_CONIC_TRACE").is_ok() {
+            eprintln!(
+                "TRACE {what}: {:?} {} iterations n {n} m {m} {:?}",
+                solver.solution.status,
+                solver.solution.iterations,
+                t0.elapsed()
+            );
+        }
         let sol = &solver.solution;
         let solution = || ConicSolution {
             x: sol.x.clone(),

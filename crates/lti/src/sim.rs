@@ -33,9 +33,6 @@ impl DiscreteStepper {
             });
         }
         let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
-        let top = crate::matrix::stack_cols(sys.c().as_ref(), sys.d().as_ref());
-        let bottom = crate::matrix::stack_cols(sys.a().as_ref(), sys.b().as_ref());
-        let all = crate::matrix::stack_rows(top.as_ref(), bottom.as_ref());
         #[cfg(target_arch = "x86_64")]
         let fused = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
         #[cfg(not(target_arch = "x86_64"))]
@@ -44,7 +41,7 @@ impl DiscreteStepper {
             n,
             m,
             p,
-            mat: crate::matrix::to_col_major(all.as_ref()),
+            mat: fused_matrix(sys),
             xu: vec![0.0; n + m],
             out: vec![0.0; n + p],
             fused,
@@ -110,6 +107,15 @@ impl DiscreteStepper {
         y.copy_from_slice(&self.out[..p]);
         self.xu[..n].copy_from_slice(&self.out[p..]);
     }
+}
+
+/// The fused matrix `[[C, D], [A, B]]` of a system, column-major (`(p + n) x (n + m)`):
+/// one pass of column AXPYs over `[x; u]` gives `[y; x+]` (the layout of
+/// [`DiscreteStepper`], of the `runtime` crate and of `amb export`).
+pub fn fused_matrix(sys: &StateSpace) -> Vec<f64> {
+    let top = crate::matrix::stack_cols(sys.c().as_ref(), sys.d().as_ref());
+    let bottom = crate::matrix::stack_cols(sys.a().as_ref(), sys.b().as_ref());
+    crate::matrix::to_col_major(crate::matrix::stack_rows(top.as_ref(), bottom.as_ref()).as_ref())
 }
 
 /// `out = M x` for column-major `M` (rows = out.len()), as column AXPYs; `FUSED` selects

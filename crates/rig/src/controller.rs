@@ -10,8 +10,9 @@
 //! `gain KD 1e6 = -9 A s/m` of damping.
 
 use crate::error::{Result, RigError};
-use lti::sim::DiscreteStepper;
 use lti::StateSpace;
+use runtime::pid::{PidChannel, PidParams};
+use runtime::state_space::{Controller, Dims};
 
 /// A sampled controller: `u[k] = K(y[k], ...)`, called once per sample.
 pub trait DiscreteController: Send {
@@ -54,14 +55,13 @@ impl PidGains {
     }
 }
 
-/// Decentralised PID: one independent loop per channel (`y_k -> u_k`).
+/// Decentralised PID: one independent loop per channel (`y_k -> u_k`), each a
+/// [`runtime::pid::PidChannel`] (what is deployed is what the rig runs).
 #[derive(Debug, Clone)]
 pub struct DecentralizedPid {
     gains: PidGains,
     dt: f64,
-    integ: Vec<f64>,
-    prev_e: Vec<f64>,
-    deriv: Vec<f64>,
+    channels: Vec<PidChannel<f64>>,
 }
 
 impl DecentralizedPid {
@@ -81,12 +81,24 @@ impl DecentralizedPid {
                 allowed: ">= 0 s".into(),
             });
         }
+        let params = PidParams {
+            kp: gains.kp,
+            ki: gains.ki,
+            kd: gains.kd,
+            total_gain: gains.total_gain,
+            derivative_filter_s: gains.derivative_filter_s,
+            dt,
+            error_scale: 1e6,
+        };
+        let channel = PidChannel::new(&params, None).map_err(|e| RigError::InvalidParameter {
+            field: "PID gains".into(),
+            value: format!("{gains:?}"),
+            allowed: e.to_string(),
+        })?;
         Ok(DecentralizedPid {
             gains,
             dt,
-            integ: vec![0.0; channels],
-            prev_e: vec![0.0; channels],
-            deriv: vec![0.0; channels],
+            channels: vec![channel; channels],
         })
     }
 }
@@ -97,7 +109,7 @@ impl DecentralizedPid {
     /// [`DiscreteController::step`] and this realisation give the same sequence.
     pub fn state_space(&self) -> Result<StateSpace> {
         let g = self.gains;
-        let (n, dt, tau) = (self.integ.len(), self.dt, g.derivative_filter_s);
+        let (n, dt, tau) = (self.channels.len(), self.dt, g.derivative_filter_s);
         let (a_d, b_d) = (tau / (tau + dt), 1.0 / (tau + dt));
         let mut a = lti::Mat::<f64>::zeros(3 * n, 3 * n);
         let mut b = lti::Mat::<f64>::zeros(3 * n, n);
@@ -122,35 +134,27 @@ impl DecentralizedPid {
 
 impl DiscreteController for DecentralizedPid {
     fn inputs(&self) -> usize {
-        self.integ.len()
+        self.channels.len()
     }
     fn outputs(&self) -> usize {
-        self.integ.len()
+        self.channels.len()
     }
     fn step(&mut self, y: &[f64], _speed_rad_s: f64, u: &mut [f64]) {
-        let g = self.gains;
-        let (dt, tau) = (self.dt, g.derivative_filter_s);
-        for k in 0..self.integ.len() {
-            let e = y[k] * 1e6; // e = (y - r) in um, r = 0
-            self.integ[k] += e * dt; // backward Euler
-                                     // Filtered derivative, backward Euler of tau d' + d = e'.
-            self.deriv[k] = (tau * self.deriv[k] + (e - self.prev_e[k])) / (tau + dt);
-            self.prev_e[k] = e;
-            u[k] = g.total_gain * (g.kp * e + g.ki * self.integ[k] + g.kd * self.deriv[k]);
+        for ((c, &yk), uk) in self.channels.iter_mut().zip(y).zip(u.iter_mut()) {
+            *uk = c.step(yk).0;
         }
     }
     fn reset(&mut self) {
-        for v in [&mut self.integ, &mut self.prev_e, &mut self.deriv] {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
+        self.channels.iter_mut().for_each(|c| c.reset());
     }
 }
 
 /// A discrete state-space controller `x+ = A x + B y, u = C x + D y` (sign: `u` is the
-/// current command, `y` the measured displacement).
+/// current command, `y` the measured displacement), stepped by
+/// [`runtime::state_space::Controller`].
 #[derive(Debug, Clone)]
 pub struct StateSpaceController {
-    stepper: DiscreteStepper,
+    runtime: Controller<f64, Vec<f64>, Vec<f64>>,
     m: usize,
     p: usize,
 }
@@ -168,11 +172,27 @@ impl StateSpaceController {
                 })
             }
         }
-        Ok(StateSpaceController {
-            stepper: DiscreteStepper::new(k)?,
-            m: k.inputs(),
-            p: k.outputs(),
-        })
+        let (n, m, p) = (k.order(), k.inputs(), k.outputs());
+        let dims = Dims {
+            states: n,
+            inputs: m,
+            outputs: p,
+        };
+        let runtime = Controller::new(
+            dims,
+            lti::sim::fused_matrix(k),
+            None,
+            None,
+            vec![0.0; n + m],
+            vec![0.0; p + n],
+            vec![0.0; p],
+        )
+        .map_err(|e| RigError::InvalidParameter {
+            field: "controller matrices".into(),
+            value: format!("{n} states, {m} inputs, {p} outputs"),
+            allowed: e.to_string(),
+        })?;
+        Ok(StateSpaceController { runtime, m, p })
     }
 
     /// Checks the controller fits a plant with `sensors` outputs and `actuators` inputs.
@@ -203,9 +223,9 @@ impl DiscreteController for StateSpaceController {
         self.p
     }
     fn step(&mut self, y: &[f64], _speed_rad_s: f64, u: &mut [f64]) {
-        self.stepper.step(y, u);
+        self.runtime.step(y, u);
     }
     fn reset(&mut self) {
-        self.stepper.reset();
+        self.runtime.reset();
     }
 }
