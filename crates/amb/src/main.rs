@@ -5,7 +5,7 @@ mod commands;
 mod output;
 
 use clap::{Parser, Subcommand};
-use commands::{cin, ident, lti, model, reproduce, rig, synth, uncertainty};
+use commands::{cin, export, ident, lti, model, reproduce, rig, synth, uncertainty};
 use std::process::ExitCode;
 
 /// amb: robust control of rotors on active magnetic bearings.
@@ -46,6 +46,9 @@ enum Command {
     /// Confidence Interval Networks (seed Ch. 4): quantile bounds learned from data.
     #[command(subcommand)]
     Cin(cin::CinCommand),
+    /// Export a discrete controller for the machine: C99 source (no malloc, static state),
+    /// a MATLAB MAT file, or JSON; saturation and observer anti-windup as the rig's runtime.
+    Export(export::ExportArgs),
     /// Run every stage of the study and write the HTML report.
     Reproduce(reproduce::ReproduceArgs),
 }
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Rig(c) => rig::rig(c),
         Command::Synth(c) => synth::synth(c),
         Command::Certify(a) => synth::certify_cmd(a),
+        Command::Export(a) => export::export(a),
         Command::Campbell(a) => model::campbell(a),
         Command::Identify(a) => ident::identify(a),
         Command::Validate(a) => ident::validate(a),

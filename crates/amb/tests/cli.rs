@@ -209,6 +209,7 @@ fn every_subcommand_has_help() {
         vec!["synth", "plant", "--help"],
         vec!["synth", "sf", "--help"],
         vec!["synth", "lpv", "--help"],
+        vec!["export", "--help"],
     ] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");

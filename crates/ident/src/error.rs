@@ -45,6 +45,14 @@ pub enum IdentError {
         /// What is wrong.
         reason: String,
     },
+    /// A MAT log that cannot be used: the variable and why.
+    #[error("MAT log variable {variable}: {reason}")]
+    MatLog {
+        /// The variable (`t`, `u`, `y`, `r` or the file).
+        variable: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The regression is rank deficient (e.g. no excitation).
     #[error("rank-deficient regression: {what}")]
     RankDeficient {

@@ -11,6 +11,7 @@
 pub mod arx;
 pub mod data;
 pub mod error;
+pub mod mat;
 pub mod realize;
 pub mod validate;
 

@@ -78,8 +78,19 @@ impl IdentRequest {
     }
 }
 
-/// Reads a CSV log by column names (defaults: every `u<k>` and `y<k>`).
+/// Reads a log: a CSV file by column names (defaults: every `u<k>` and `y<k>`), or a MAT
+/// file (`.mat`) with variables `t`, `u`, `y` (and `r`), see [`ident::mat`].
 pub fn read_log(path: &Path, inputs: &[String], outputs: &[String]) -> Result<IoData> {
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat")) {
+        if !inputs.is_empty() || !outputs.is_empty() {
+            return Err(StudyError::file(
+                "data log",
+                path,
+                "column names (--inputs, --outputs) apply to CSV logs; a MAT log has variables t, u, y",
+            ));
+        }
+        return ident::mat::read_mat_log(path).map_err(|e| StudyError::file("data log", path, e));
+    }
     let text = std::fs::read_to_string(path).map_err(|e| StudyError::file("data log", path, e))?;
     let cols = Columns {
         inputs: inputs.to_vec(),

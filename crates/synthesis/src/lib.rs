@@ -13,6 +13,7 @@
 
 pub mod certificate;
 pub mod error;
+pub mod export;
 pub mod hinf;
 pub mod lmi;
 pub mod lpv;

@@ -33,7 +33,8 @@ pub enum ReductionArg {
 /// `amb identify`.
 #[derive(Args)]
 pub struct IdentifyArgs {
-    /// CSV log: the rig's format (t,u1..,y1..[,r1..]) or any CSV with named columns.
+    /// Log: CSV in the rig's format (t,u1..,y1..[,r1..]) or with named columns, or a MAT
+    /// file (.mat) with variables t (N), u (N x inputs), y (N x outputs) [, r].
     #[arg(long)]
     data: PathBuf,
     /// Input columns, comma separated (default: every u<k>).
@@ -82,7 +83,7 @@ pub struct ValidateArgs {
     /// Model JSON {"a","b","c","d","dt"} (continuous models are sampled at the data's rate).
     #[arg(long)]
     model: PathBuf,
-    /// CSV log.
+    /// Log: CSV (t,u1..,y1..) or MAT (.mat with t, u, y).
     #[arg(long)]
     data: PathBuf,
     /// Horizons, comma separated.

@@ -1,6 +1,7 @@
 //! The subcommands, one file per group.
 
 pub mod cin;
+pub mod export;
 pub mod ident;
 pub mod intelligent;
 pub mod lpv;
