@@ -20,6 +20,9 @@ use clarabel::solver::{
     ZeroConeT,
 };
 
+/// Environment variable that turns on one stderr line per solve (see [`ConicProgram::solve`]).
+pub const TRACE_VAR: &str = "AMB_CONIC_TRACE";
+
 /// Scale of the off-diagonal entries of a PSD-triangle block (clarabel's `svec`).
 pub const PSD_OFF_DIAGONAL_SCALE: f64 = std::f64::consts::SQRT_2;
 
@@ -317,9 +320,12 @@ impl ConicProgram {
             .map_err(|e| solver_error("set-up", format!("{e:?}")))?;
         let t0 = std::time::Instant::now();
         solver.solve();
-        if std::env::var("AMB_CONIC_TRACE").is_ok() {
+        // Diagnostics for measuring the LMI syntheses (issue 17, item 5): with
+        // AMB_CONIC_TRACE set, one line per solve on stderr (status, iterations, variables,
+        // constraint rows, wall time). Off by default; never part of a result.
+        if std::env::var_os(TRACE_VAR).is_some() {
             eprintln!(
-                "TRACE {what}: {:?} {} iterations n {n} m {m} {:?}",
+                "conic trace, {what}: {:?}, {} iterations, {n} variables, {m} rows, {:?}",
                 solver.solution.status,
                 solver.solution.iterations,
                 t0.elapsed()

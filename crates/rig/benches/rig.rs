@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
         });
         g.bench_function(format!("ss30_{name}"), |b| {
             b.iter(|| {
-                let mut k: Box<dyn DiscreteController> = Box::new(StateSpaceController::new(&k30, DT).unwrap());
+                let mut k: Box<dyn DiscreteController> = Box::new(StateSpaceController::<f64>::new(&k30, DT).unwrap());
                 let r = sim.run(k.as_mut(), spec).unwrap();
                 assert!(r.levitated());
                 r

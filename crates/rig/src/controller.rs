@@ -151,15 +151,18 @@ impl DiscreteController for DecentralizedPid {
 
 /// A discrete state-space controller `x+ = A x + B y, u = C x + D y` (sign: `u` is the
 /// current command, `y` the measured displacement), stepped by
-/// [`runtime::state_space::Controller`].
+/// [`runtime::state_space::Controller`] in `T` arithmetic (`f64`, or `f32` as on a
+/// single-precision target: matrices, measurements and commands rounded to `f32`).
 #[derive(Debug, Clone)]
-pub struct StateSpaceController {
-    runtime: Controller<f64, Vec<f64>, Vec<f64>>,
+pub struct StateSpaceController<T = f64> {
+    runtime: Controller<T, Vec<T>, Vec<T>>,
+    y: Vec<T>,
+    u: Vec<T>,
     m: usize,
     p: usize,
 }
 
-impl StateSpaceController {
+impl<T: runtime::Real> StateSpaceController<T> {
     /// Wraps a discrete system whose sample time must equal the rig's `dt`.
     pub fn new(k: &StateSpace, dt: f64) -> Result<Self> {
         match k.domain().sample_time() {
@@ -178,21 +181,28 @@ impl StateSpaceController {
             inputs: m,
             outputs: p,
         };
+        let fused: Vec<T> = lti::sim::fused_matrix(k).into_iter().map(T::from_f64).collect();
         let runtime = Controller::new(
             dims,
-            lti::sim::fused_matrix(k),
+            fused,
             None,
             None,
-            vec![0.0; n + m],
-            vec![0.0; p + n],
-            vec![0.0; p],
+            vec![T::ZERO; n + m],
+            vec![T::ZERO; p + n],
+            vec![T::ZERO; p],
         )
         .map_err(|e| RigError::InvalidParameter {
             field: "controller matrices".into(),
             value: format!("{n} states, {m} inputs, {p} outputs"),
             allowed: e.to_string(),
         })?;
-        Ok(StateSpaceController { runtime, m, p })
+        Ok(StateSpaceController {
+            runtime,
+            y: vec![T::ZERO; m],
+            u: vec![T::ZERO; p],
+            m,
+            p,
+        })
     }
 
     /// Checks the controller fits a plant with `sensors` outputs and `actuators` inputs.
@@ -215,7 +225,7 @@ impl StateSpaceController {
     }
 }
 
-impl DiscreteController for StateSpaceController {
+impl<T: runtime::Real + Send> DiscreteController for StateSpaceController<T> {
     fn inputs(&self) -> usize {
         self.m
     }
@@ -223,7 +233,13 @@ impl DiscreteController for StateSpaceController {
         self.p
     }
     fn step(&mut self, y: &[f64], _speed_rad_s: f64, u: &mut [f64]) {
-        self.runtime.step(y, u);
+        for (t, &v) in self.y.iter_mut().zip(y) {
+            *t = T::from_f64(v);
+        }
+        self.runtime.step(&self.y, &mut self.u);
+        for (o, &v) in u.iter_mut().zip(&self.u) {
+            *o = v.to_f64();
+        }
     }
     fn reset(&mut self) {
         self.runtime.reset();

@@ -153,7 +153,7 @@ fn bad_input_gives_typed_errors() {
         lti::TimeDomain::Discrete(DT),
     )
     .unwrap();
-    let mut k3 = StateSpaceController::new(&k3, DT).unwrap();
+    let mut k3 = StateSpaceController::<f64>::new(&k3, DT).unwrap();
     assert!(matches!(
         sim.run(&mut k3, &RunSpec::constant(1000.0, 0.1)),
         Err(RigError::DimensionMismatch {

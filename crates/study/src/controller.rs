@@ -67,10 +67,10 @@ impl ControllerSpec {
                 }))
             }
             ControllerSpec::StateSpace(k) => {
-                StateSpaceController::new(k, dt)?.check_dims(ns, na)?;
+                StateSpaceController::<f64>::new(k, dt)?.check_dims(ns, na)?;
                 let k = k.clone();
                 Ok(Box::new(move || {
-                    Ok(Box::new(StateSpaceController::new(&k, dt)?) as Box<dyn DiscreteController>)
+                    Ok(Box::new(StateSpaceController::<f64>::new(&k, dt)?) as Box<dyn DiscreteController>)
                 }))
             }
         }

@@ -32,9 +32,17 @@ pub struct LpvPlant {
 const AFFINE_TOL: f64 = 1e-9;
 
 impl LpvPlant {
-    /// The LPV plant of `model` over `[lo, hi]` rad/s with `weights`; checks that the plant at
-    /// the middle speed is the mean of the vertices (the affinity the polytope relies on).
-    pub fn new(study: &Study, model: DesignModel, weights: &NominalWeights, (lo, hi): (f64, f64)) -> Result<Self> {
+    /// The LPV plant of `model` over `[lo, hi]` rad/s with `weights`, with the loop's
+    /// electronics (`electronics`, the design plant of [`crate::design`]) or the bare model;
+    /// checks that the plant at the middle speed is the mean of the vertices (the affinity
+    /// the polytope relies on).
+    pub fn new(
+        study: &Study,
+        model: DesignModel,
+        weights: &NominalWeights,
+        (lo, hi): (f64, f64),
+        electronics: bool,
+    ) -> Result<Self> {
         if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
             return Err(StudyError::invalid(
                 "speed range",
@@ -42,8 +50,14 @@ impl LpvPlant {
                 "0 <= p_min < p_max, finite",
             ));
         }
-        let at =
-            |w: f64| -> Result<GeneralizedPlant> { Ok(weights.generalized_plant(&model.design_plant_at(study, w)?)?) };
+        let at = |w: f64| -> Result<GeneralizedPlant> {
+            let g = if electronics {
+                model.design_plant_at(study, w)?
+            } else {
+                model.model_at(study, w)?
+            };
+            Ok(weights.generalized_plant(&g)?)
+        };
         let plant = LpvPlant {
             model,
             range_rad_s: (lo, hi),
@@ -63,9 +77,14 @@ impl LpvPlant {
     }
 
     /// The LPV plant over the rig's speed range, 0 to `rig.max_speed_rpm`.
-    pub fn over_rig_range(study: &Study, model: DesignModel, weights: &NominalWeights) -> Result<Self> {
+    pub fn over_rig_range(
+        study: &Study,
+        model: DesignModel,
+        weights: &NominalWeights,
+        electronics: bool,
+    ) -> Result<Self> {
         let hi = rotor::rpm_to_rad_s(study.config().rig.max_speed_rpm);
-        Self::new(study, model, weights, (0.0, hi))
+        Self::new(study, model, weights, (0.0, hi), electronics)
     }
 
     /// The plant at speed `p` (rad/s), interpolated between the vertices; a speed outside the

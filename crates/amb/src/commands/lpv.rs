@@ -79,6 +79,14 @@ pub struct LpvArgs {
     /// Weights TOML (default: the documented nominal weights, one set over the range).
     #[arg(long)]
     weights: Option<PathBuf>,
+    /// Design on the model alone, without the loop's electronics (20 instead of 36 states
+    /// for the analytic model with the nominal weights: the LMIs take about a minute instead
+    /// of more than ten); the rig check still runs on the rig with its electronics.
+    #[arg(long)]
+    bare_model: bool,
+    /// Design the vertex controllers at gamma_opt (1 + this).
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    suboptimality: f64,
     /// Frozen speeds at which the scheduled loop is certified (>= 2).
     #[arg(long, default_value_t = study::lpv::FROZEN_POINTS)]
     frozen: usize,
@@ -206,9 +214,10 @@ pub fn lpv(a: &LpvArgs) -> Result<()> {
     let study = a.config.study()?;
     let weights = load_weights(a.weights.as_deref())?;
     let model: DesignModel = a.model.into();
-    let plant = LpvPlant::over_rig_range(&study, model, &weights)?;
+    let plant = LpvPlant::over_rig_range(&study, model, &weights, !a.bare_model)?;
     let opts = HinfOptions {
         method: Method::Lmi,
+        suboptimality: a.suboptimality,
         ..Default::default()
     };
     let LpvMethod::Polytopic = a.method;
