@@ -53,10 +53,25 @@ fn samples(name: &str, (rows, cols, values): (usize, usize, Vec<f64>), n: usize)
     }
 }
 
+/// `matrw::load_matfile`, with its panics on malformed files (`unimplemented!` for some
+/// element types, found by fuzzing) turned into an error; the default panic message is
+/// suppressed meanwhile so the user sees one line.
+fn load(p: &str) -> Result<matrw::MatFile> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = std::panic::catch_unwind(|| matrw::load_matfile(p));
+    std::panic::set_hook(hook);
+    match r {
+        Ok(Ok(f)) => Ok(f),
+        Ok(Err(e)) => Err(bad("file", e.to_string())),
+        Err(_) => Err(bad("file", "malformed MAT file (the MAT reader could not parse it)")),
+    }
+}
+
 /// Reads a MAT log into [`IoData`].
 pub fn read_mat_log(path: &Path) -> Result<IoData> {
     let p = path.to_str().ok_or_else(|| bad("file", "not a UTF-8 path"))?;
-    let f = matrw::load_matfile(p).map_err(|e| bad("file", e.to_string()))?;
+    let f = load(p)?;
     let (tr, tc, t) = numeric(&f, "t")?.ok_or_else(|| bad("t", "missing (need t, u, y)"))?;
     if tr != 1 && tc != 1 {
         return Err(bad("t", format!("size {tr} x {tc}, expected a vector")));
