@@ -116,3 +116,40 @@ fn bad_controllers_and_mat_logs_are_one_line_errors() {
     assert!(err.contains("log.mat") && err.contains("variable y"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+#[test]
+fn an_lpv_controller_file_exports_its_vertex_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = controller_json(None, 4).replace("0.5,0.1],[0.0,0.3", "-200.0,10.0],[0.0,-300.0");
+    let file = dir.path().join("k_lpv.json");
+    std::fs::write(
+        &file,
+        format!(
+            "{{\"scheduling\":\"rotor speed (rad/s)\",\"range\":[0.0,1047.0],\"vertices\":[{k},{k}],\
+             \"gamma\":1.5,\"gamma_opt\":1.4,\"rate_bound\":null}}"
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("fw");
+    for format in ["c", "mat"] {
+        let (code, stdout, err) = amb(&[
+            "export",
+            "--controller",
+            file.to_str().unwrap(),
+            "--format",
+            format,
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{format}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(v["states"], 2);
+    }
+    let c = std::fs::read_to_string(out.join("amb_controller.c")).unwrap();
+    assert!(
+        c.contains("fused0") && c.contains("fused1"),
+        "vertex matrices in the C source"
+    );
+    assert!(out.join("amb_controller.mat").exists());
+}

@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use synthesis::export::{c_source, write_mat, ExportedController, Precision};
+use synthesis::export::{c_source, c_source_lpv, write_mat, write_mat_lpv, ExportedController, ExportedLpv, Precision};
 use synthesis::ControllerFile;
 
 /// `--format`.
@@ -33,7 +33,8 @@ pub enum PrecisionArg {
 #[derive(Args)]
 pub struct ExportArgs {
     /// Controller: a discrete state-space JSON (`amb synth nominal --out`, rig convention
-    /// u = K y) or a continuous controller file with --tustin.
+    /// u = K y), a continuous controller file with --tustin, or an LPV controller file
+    /// (`amb synth lpv --out`: both vertices discretised by Tustin, interpolated each step).
     #[arg(long)]
     controller: PathBuf,
     /// Output format.
@@ -102,9 +103,86 @@ fn check_replaceable(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Writes one file atomically (temp name in the same folder, then rename) with `write`.
+fn atomic(dir: &Path, target: &Path, write: impl FnOnce(&Path) -> synthesis::Result<()>) -> Result<()> {
+    if target.exists() {
+        bail!(
+            "{} exists; not replaced (choose another --out or --name)",
+            target.display()
+        );
+    }
+    let tmp = dir.join(format!(
+        ".{}.partial-{}",
+        target.file_name().map(|n| n.to_string_lossy()).unwrap_or_default(),
+        std::process::id()
+    ));
+    if let Err(err) = write(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err.into());
+    }
+    std::fs::rename(&tmp, target)?;
+    Ok(())
+}
+
+fn precision(a: &ExportArgs) -> Precision {
+    match a.precision {
+        PrecisionArg::F32 => Precision::F32,
+        PrecisionArg::F64 => Precision::F64,
+    }
+}
+
+/// The LPV branch of `amb export`.
+fn export_lpv(a: &ExportArgs, cfg: &study::RigConfig, k: &synthesis::lpv::LpvController) -> Result<Vec<PathBuf>> {
+    let e = ExportedLpv::new(
+        k,
+        cfg.rig.sample_time_s,
+        (cfg.sensor_channels(), cfg.actuator_channels()),
+    )
+    .with_context(|| format!("--controller {}", a.controller.display()))?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create --out {}", a.out.display()))?;
+    let at = |ext: &str| a.out.join(format!("{}.{ext}", a.name));
+    Ok(match a.format {
+        FormatArg::C => {
+            let (h, c) = c_source_lpv(&e, &a.name, precision(a))?;
+            let (hp, cp) = (at("h"), at("c"));
+            check_replaceable(&hp)?;
+            check_replaceable(&cp)?;
+            write_file(&hp, h.as_bytes())?;
+            write_file(&cp, c.as_bytes())?;
+            vec![hp, cp]
+        }
+        FormatArg::Mat => {
+            let p = at("mat");
+            atomic(&a.out, &p, |tmp| write_mat_lpv(&e, tmp))?;
+            vec![p]
+        }
+        FormatArg::Json => bail!("--format json: an LPV controller file is JSON already; use c or mat"),
+    })
+}
+
 /// Runs `amb export`.
 pub fn export(a: &ExportArgs) -> Result<()> {
     let cfg = a.config.load()?;
+    let text = std::fs::read_to_string(&a.controller)
+        .with_context(|| format!("cannot read --controller {}", a.controller.display()))?;
+    if let Ok(lpv) = serde_json::from_str::<synthesis::lpv::LpvController>(&text) {
+        let files = export_lpv(a, &cfg, &lpv)?;
+        if a.json.json {
+            return print_json(&serde_json::json!({ "files": files, "states": lpv.vertices[0].order() }));
+        }
+        return say(&format!(
+            "{}-state LPV controller exported (vertices at {} and {} rad/s, Tustin at {} s): {}",
+            lpv.vertices[0].order(),
+            lpv.range[0],
+            lpv.range[1],
+            cfg.rig.sample_time_s,
+            files
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     let mut k = load(&a.controller)?;
     if a.tustin {
         if !k.domain().is_continuous() {
@@ -124,10 +202,7 @@ pub fn export(a: &ExportArgs) -> Result<()> {
         }
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create --out {}", a.out.display()))?;
-    let precision = match a.precision {
-        PrecisionArg::F32 => Precision::F32,
-        PrecisionArg::F64 => Precision::F64,
-    };
+    let precision = precision(a);
     let at = |ext: &str| a.out.join(format!("{}.{ext}", a.name));
     let files = match a.format {
         FormatArg::C => {
@@ -141,17 +216,7 @@ pub fn export(a: &ExportArgs) -> Result<()> {
         }
         FormatArg::Mat => {
             let p = at("mat");
-            if p.exists() {
-                bail!("{} exists; not replaced (choose another --out or --name)", p.display());
-            }
-            // Atomic: written under a temporary name, checked, renamed.
-            let tmp = a.out.join(format!(".{}.mat.partial-{}", a.name, std::process::id()));
-            let r = write_mat(&e, &tmp);
-            if let Err(err) = r {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(err.into());
-            }
-            std::fs::rename(&tmp, &p)?;
+            atomic(&a.out, &p, |tmp| write_mat(&e, tmp))?;
             vec![p]
         }
         FormatArg::Json => {
