@@ -77,3 +77,56 @@ fn bad_plants_and_speeds_are_one_line_errors() {
     }
     assert!(!out.exists(), "nothing written on error");
 }
+
+#[test]
+fn an_lpv_controller_file_runs_on_the_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("p.json");
+    let k = dir.path().join("k.json");
+    let (code, _, err) = amb(&["synth", "plant", "--out", p.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = amb(&[
+        "synth",
+        "hinf",
+        "--plant",
+        p.to_str().unwrap(),
+        "--out",
+        k.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // Both vertices the nominal analytic controller: a scheduled file the rig must run as it
+    // runs that controller.
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&k).unwrap()).unwrap();
+    let c = f["controller"].to_string();
+    let lpv = dir.path().join("k_lpv.json");
+    std::fs::write(
+        &lpv,
+        format!(
+            "{{\"scheduling\":\"rotor speed (rad/s)\",\"range\":[0.0,1047.2],\"vertices\":[{c},{c}],\
+             \"gamma\":{g},\"gamma_opt\":{g},\"rate_bound\":null}}",
+            g = f["gamma"]
+        ),
+    )
+    .unwrap();
+    let (code, out, err) = amb(&[
+        "rig",
+        "run",
+        "--controller",
+        lpv.to_str().unwrap(),
+        "--speed-rpm",
+        "3000",
+        "--ramp-to-rpm",
+        "6000",
+        "--duration",
+        "0.3",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Levitated through the ramp, as the LTI controller does (zone A, 7 um, measured).
+    assert!(
+        v["stopped"].is_null() && v["touchdowns"].as_array().unwrap().is_empty(),
+        "{v}"
+    );
+    assert!(matches!(v["iso_14839_2_zone"].as_str(), Some("A" | "B")), "{v}");
+}

@@ -245,3 +245,76 @@ impl<T: runtime::Real + Send> DiscreteController for StateSpaceController<T> {
         self.runtime.reset();
     }
 }
+
+/// A controller scheduled on the measured rotor speed, stepped by
+/// [`runtime::lpv::LpvController`]: the fused matrices of two discrete vertex controllers
+/// (same state coordinates, rig convention `u = K y`) interpolated at the speed every
+/// sample. A speed outside the range is clamped to it and counted
+/// ([`ScheduledController::clamped_samples`]).
+#[derive(Debug, Clone)]
+pub struct ScheduledController {
+    runtime: runtime::lpv::LpvController<f64, Vec<f64>, Vec<f64>>,
+    m: usize,
+    p: usize,
+    clamped: usize,
+}
+
+impl ScheduledController {
+    /// From two discrete vertex controllers at the rig's `dt` and the speed range (rad/s).
+    pub fn new(vertices: [&StateSpace; 2], range_rad_s: (f64, f64), dt: f64) -> Result<Self> {
+        for v in vertices {
+            StateSpaceController::<f64>::new(v, dt)?;
+        }
+        let [k0, k1] = vertices;
+        let (n, m, p) = (k0.order(), k0.inputs(), k0.outputs());
+        let runtime = runtime::lpv::LpvController::new(
+            Dims {
+                states: n,
+                inputs: m,
+                outputs: p,
+            },
+            [lti::sim::fused_matrix(k0), lti::sim::fused_matrix(k1)],
+            range_rad_s,
+            vec![0.0; n + m],
+            vec![0.0; p + n],
+        )
+        .map_err(|e| RigError::InvalidParameter {
+            field: "scheduled controller".into(),
+            value: format!(
+                "vertices {:?} and {:?} (states, inputs, outputs)",
+                (n, m, p),
+                (k1.order(), k1.inputs(), k1.outputs())
+            ),
+            allowed: e.to_string(),
+        })?;
+        Ok(ScheduledController {
+            runtime,
+            m,
+            p,
+            clamped: 0,
+        })
+    }
+
+    /// Samples at which the speed was outside the controller's range (clamped).
+    pub fn clamped_samples(&self) -> usize {
+        self.clamped
+    }
+}
+
+impl DiscreteController for ScheduledController {
+    fn inputs(&self) -> usize {
+        self.m
+    }
+    fn outputs(&self) -> usize {
+        self.p
+    }
+    fn step(&mut self, y: &[f64], speed_rad_s: f64, u: &mut [f64]) {
+        if self.runtime.step(y, speed_rad_s, u).schedule_clamped {
+            self.clamped += 1;
+        }
+    }
+    fn reset(&mut self) {
+        self.runtime.reset();
+        self.clamped = 0;
+    }
+}

@@ -2,7 +2,7 @@
 
 use crate::config::RigConfig;
 use crate::error::{Result, StudyError};
-use rig::controller::{DecentralizedPid, DiscreteController, PidGains, StateSpaceController};
+use rig::controller::{DecentralizedPid, DiscreteController, PidGains, ScheduledController, StateSpaceController};
 use std::path::Path;
 
 /// Builds fresh controllers for the rig (sweeps build one per speed).
@@ -15,13 +15,35 @@ pub enum ControllerSpec {
     SeedPid,
     /// A discrete state-space controller `u = K y` at the rig's sample time.
     StateSpace(Box<lti::StateSpace>),
+    /// A controller scheduled on the rotor speed: two discrete vertex controllers (rig
+    /// convention) and the speed range (rad/s), from an LPV controller file.
+    Scheduled {
+        /// The vertex controllers at the ends of the range.
+        vertices: Box<[lti::StateSpace; 2]>,
+        /// Speed range (rad/s).
+        range_rad_s: (f64, f64),
+    },
 }
 
 impl ControllerSpec {
-    /// Reads a discrete state-space controller from a JSON file (`{"a", "b", "c", "d",
-    /// "dt"}`, as `amb synth nominal --out` writes it).
-    pub fn from_file(path: &Path) -> Result<Self> {
+    /// Reads a controller file: a discrete state-space JSON (`{"a", "b", "c", "d", "dt"}`,
+    /// as `amb synth nominal --out` writes it), or an LPV controller file (`amb synth lpv
+    /// --out`; its continuous vertices are discretised by Tustin at `dt` and turned to the
+    /// rig's convention, as `amb export` does).
+    pub fn from_file(path: &Path, dt: f64) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| StudyError::file("controller", path, e))?;
+        if let Ok(k) = serde_json::from_str::<synthesis::lpv::LpvController>(&text) {
+            k.validate().map_err(|e| StudyError::file("controller", path, e))?;
+            let d = |v: &lti::StateSpace| -> Result<lti::StateSpace> {
+                Ok(synthesis::realize::realize(v, dt, None, None)
+                    .map_err(|e| StudyError::file("controller", path, e))?
+                    .discrete)
+            };
+            return Ok(ControllerSpec::Scheduled {
+                vertices: Box::new([d(&k.vertices[0])?, d(&k.vertices[1])?]),
+                range_rad_s: (k.range[0], k.range[1]),
+            });
+        }
         let k: lti::StateSpace = serde_json::from_str(&text).map_err(|e| StudyError::file("controller", path, e))?;
         Ok(ControllerSpec::StateSpace(Box::new(k)))
     }
@@ -31,6 +53,12 @@ impl ControllerSpec {
         match self {
             ControllerSpec::SeedPid => "seed PID".into(),
             ControllerSpec::StateSpace(k) => format!("state space ({} states)", k.order()),
+            ControllerSpec::Scheduled { vertices, range_rad_s } => format!(
+                "scheduled on speed ({} states, {:.0}-{:.0} rad/s)",
+                vertices[0].order(),
+                range_rad_s.0,
+                range_rad_s.1
+            ),
         }
     }
 
@@ -44,6 +72,11 @@ impl ControllerSpec {
                 )
             }
             ControllerSpec::StateSpace(k) => Ok((**k).clone()),
+            ControllerSpec::Scheduled { .. } => Err(StudyError::invalid(
+                "controller",
+                "a scheduled controller",
+                "a single state space (a scheduled controller has one per speed)",
+            )),
         }
     }
 
@@ -73,6 +106,14 @@ impl ControllerSpec {
                     Ok(Box::new(StateSpaceController::<f64>::new(&k, dt)?) as Box<dyn DiscreteController>)
                 }))
             }
+            ControllerSpec::Scheduled { vertices, range_rad_s } => {
+                StateSpaceController::<f64>::new(&vertices[0], dt)?.check_dims(ns, na)?;
+                ScheduledController::new([&vertices[0], &vertices[1]], *range_rad_s, dt)?;
+                let (v, r) = (vertices.clone(), *range_rad_s);
+                Ok(Box::new(move || {
+                    Ok(Box::new(ScheduledController::new([&v[0], &v[1]], r, dt)?) as Box<dyn DiscreteController>)
+                }))
+            }
         }
     }
 }
@@ -85,7 +126,7 @@ mod tests {
     fn bad_controller_files_name_the_file() {
         let dir = tempfile::tempdir().unwrap();
         let missing = dir.path().join("missing.json");
-        let e = ControllerSpec::from_file(&missing).unwrap_err();
+        let e = ControllerSpec::from_file(&missing, 1e-4).unwrap_err();
         assert!(matches!(e, StudyError::File { what: "controller", .. }), "{e:?}");
         assert!(e.to_string().contains("missing.json"), "{e}");
         let bad = dir.path().join("bad.json");
@@ -94,7 +135,7 @@ mod tests {
             r#"{"a": [[1, 2]], "b": [[1]], "c": [[1]], "d": [[0]], "dt": 1e-4}"#,
         )
         .unwrap();
-        let e = ControllerSpec::from_file(&bad).unwrap_err().to_string();
+        let e = ControllerSpec::from_file(&bad, 1e-4).unwrap_err().to_string();
         assert!(e.starts_with("controller ") && e.contains("bad.json"), "{e}");
     }
 

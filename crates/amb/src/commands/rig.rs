@@ -115,12 +115,13 @@ pub struct SweepArgs {
     json: JsonOpt,
 }
 
-/// `--controller pid|FILE`.
-pub fn controller_spec(arg: &str) -> Result<ControllerSpec> {
+/// `--controller pid|FILE` (a discrete state-space file or an LPV controller file,
+/// discretised at the rig's sample time `dt`).
+pub fn controller_spec(arg: &str, dt: f64) -> Result<ControllerSpec> {
     if arg == "pid" {
         return Ok(ControllerSpec::SeedPid);
     }
-    Ok(ControllerSpec::from_file(Path::new(arg))?)
+    Ok(ControllerSpec::from_file(Path::new(arg), dt)?)
 }
 
 /// Runs `amb rig ...`.
@@ -146,7 +147,8 @@ fn run(a: &RunArgs) -> Result<()> {
         test_mass_g: a.imbalance_g,
         excitation_a: a.excitation_a,
     };
-    let controller = controller_spec(&a.controller).with_context(|| format!("--controller {}", a.controller))?;
+    let controller = controller_spec(&a.controller, cfg.rig.sample_time_s)
+        .with_context(|| format!("--controller {}", a.controller))?;
     let bar = Bar::spinner(&format!("simulating {} s on the virtual rig", a.duration));
     let result = run_once(cfg, study.plant()?, &controller, &req);
     bar.done();
@@ -218,7 +220,8 @@ fn sweep(a: &SweepArgs) -> Result<()> {
     cfg.check_speed("from_rpm", a.from_rpm)?;
     cfg.check_speed("to_rpm", a.to_rpm)?;
     let plant = study.plant()?;
-    let controller = controller_spec(&a.controller).with_context(|| format!("--controller {}", a.controller))?;
+    let controller = controller_spec(&a.controller, cfg.rig.sample_time_s)
+        .with_context(|| format!("--controller {}", a.controller))?;
     let spec = rig::sweep::SweepSpec {
         speeds_rpm: rig::sweep::SweepSpec::speeds(a.from_rpm, a.to_rpm, a.step_rpm)?,
         settle_s: a.settle_s,
