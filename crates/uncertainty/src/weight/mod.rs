@@ -316,3 +316,39 @@ pub fn finer_grid(freqs_hz: &[f64], factor: usize) -> Vec<f64> {
         _ => freqs_hz.to_vec(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::peaks;
+
+    /// `|sum of two lightly damped resonances|` at `w`.
+    fn two_modes(w: f64) -> f64 {
+        let mode = |wr: f64, z: f64| {
+            let x = w / wr;
+            1.0 / ((1.0 - x * x).powi(2) + (2.0 * z * x).powi(2)).sqrt()
+        };
+        mode(0.95, 0.03) + mode(1.07, 0.03)
+    }
+
+    #[test]
+    fn each_side_of_a_grid_gap_is_a_peak_of_its_own() {
+        // 60 log points over 0.1..10 with the stretch 0.9..1.12 left unmeasured (a rotor
+        // harmonic): both modes (0.95, 1.07) and the dip between them lie in the gap, as the
+        // rig's first bending pair either side of 1x.
+        let wn: Vec<f64> = (0..60)
+            .map(|k| 10f64.powf(-1.0 + 2.0 * k as f64 / 59.0))
+            .filter(|w| !(0.9..1.12).contains(w))
+            .collect();
+        let b: Vec<f64> = wn.iter().map(|&w| two_modes(w)).collect();
+        let before = wn.iter().rposition(|&w| w < 0.9).unwrap();
+        let found = peaks(&wn, &b);
+        // Both edges of the gap are the maxima of their sides (the curve rises towards the gap
+        // from both sides): two peaks, one each side, with widths measured on their own side.
+        for edge in [wn[before], wn[before + 1]] {
+            let p = found.iter().find(|(w, _)| *w == edge);
+            assert!(p.is_some(), "gap edge {edge} not a peak: {found:?}");
+            let z = p.unwrap().1;
+            assert!(z > 0.01 && z < 0.5, "gap edge {edge}: zeta {z} at a clamp");
+        }
+    }
+}
