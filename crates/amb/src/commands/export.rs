@@ -131,6 +131,17 @@ fn precision(a: &ExportArgs) -> Precision {
     }
 }
 
+/// Writes the header and source `NAME.h`, `NAME.c` into `--out` (each replaced only if amb
+/// wrote it).
+fn write_c(a: &ExportArgs, (h, c): (String, String)) -> Result<Vec<PathBuf>> {
+    let (hp, cp) = (a.out.join(format!("{}.h", a.name)), a.out.join(format!("{}.c", a.name)));
+    check_replaceable(&hp)?;
+    check_replaceable(&cp)?;
+    write_file(&hp, h.as_bytes())?;
+    write_file(&cp, c.as_bytes())?;
+    Ok(vec![hp, cp])
+}
+
 /// The LPV branch of `amb export`.
 fn export_lpv(a: &ExportArgs, cfg: &study::RigConfig, k: &synthesis::lpv::LpvController) -> Result<Vec<PathBuf>> {
     let e = ExportedLpv::new(
@@ -142,15 +153,7 @@ fn export_lpv(a: &ExportArgs, cfg: &study::RigConfig, k: &synthesis::lpv::LpvCon
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create --out {}", a.out.display()))?;
     let at = |ext: &str| a.out.join(format!("{}.{ext}", a.name));
     Ok(match a.format {
-        FormatArg::C => {
-            let (h, c) = c_source_lpv(&e, &a.name, precision(a))?;
-            let (hp, cp) = (at("h"), at("c"));
-            check_replaceable(&hp)?;
-            check_replaceable(&cp)?;
-            write_file(&hp, h.as_bytes())?;
-            write_file(&cp, c.as_bytes())?;
-            vec![hp, cp]
-        }
+        FormatArg::C => write_c(a, c_source_lpv(&e, &a.name, precision(a))?)?,
         FormatArg::Mat => {
             let p = at("mat");
             atomic(&a.out, &p, |tmp| write_mat_lpv(&e, tmp))?;
@@ -205,15 +208,7 @@ pub fn export(a: &ExportArgs) -> Result<()> {
     let precision = precision(a);
     let at = |ext: &str| a.out.join(format!("{}.{ext}", a.name));
     let files = match a.format {
-        FormatArg::C => {
-            let (h, c) = c_source(&e, &a.name, precision)?;
-            let (hp, cp) = (at("h"), at("c"));
-            check_replaceable(&hp)?;
-            check_replaceable(&cp)?;
-            write_file(&hp, h.as_bytes())?;
-            write_file(&cp, c.as_bytes())?;
-            vec![hp, cp]
-        }
+        FormatArg::C => write_c(a, c_source(&e, &a.name, precision)?)?,
         FormatArg::Mat => {
             let p = at("mat");
             atomic(&a.out, &p, |tmp| write_mat(&e, tmp))?;
