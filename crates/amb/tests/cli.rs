@@ -869,3 +869,70 @@ fn cin_train_refuses_a_bound_it_cannot_calibrate() {
         assert!(!out.exists(), "no model written for {extra:?}");
     }
 }
+
+#[test]
+fn uncertainty_identify_from_logs_of_rig_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args: Vec<String> = vec!["uncertainty".into(), "identify".into()];
+    for k in 0..4 {
+        let p = dir.path().join(format!("id{k}.csv"));
+        let (code, _, err) = amb(&[
+            "rig",
+            "run",
+            "--speed-rpm",
+            "6000",
+            "--duration",
+            "3",
+            "--excitation-a",
+            "0.05",
+            "--stream",
+            &(2000 + k).to_string(),
+            "--out",
+            p.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        args.extend(["--log".into(), p.to_str().unwrap().into()]);
+    }
+    // Different streams, different records.
+    let a = std::fs::read_to_string(dir.path().join("id0.csv")).unwrap();
+    let b = std::fs::read_to_string(dir.path().join("id1.csv")).unwrap();
+    assert_ne!(a.lines().nth(10), b.lines().nth(10));
+    args.extend(["--order".into(), "2".into(), "--json".into()]);
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, stdout, err) = amb(&argv);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["runs"], 4, "{v}");
+    assert!(
+        v["additive"]["truth_coverage"].is_null(),
+        "no exact error for logs: {v}"
+    );
+    assert!(v["additive"]["mean_excess_db"].as_f64().unwrap() >= 0.0);
+    // Too few logs, --runs with --log, and a log without the excitation: one-line errors.
+    let (code, _, err) = amb(&argv[..6]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--log given 2 times"), "{err}");
+    let mut with_runs = argv.clone();
+    with_runs.extend(["--runs", "8"]);
+    let (code, _, err) = amb(&with_runs);
+    assert_eq!(code, 2);
+    assert!(err.contains("--runs") && err.contains("--log"), "{err}");
+    let plain = dir.path().join("plain.csv");
+    let (code, _, err) = amb(&[
+        "rig",
+        "run",
+        "--speed-rpm",
+        "6000",
+        "--duration",
+        "3",
+        "--out",
+        plain.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut bad = argv.clone();
+    bad[3] = plain.to_str().unwrap();
+    let (code, _, err) = amb(&bad);
+    assert_ne!(code, 0);
+    assert!(err.contains("plain.csv") && err.contains("excitation"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

@@ -194,10 +194,12 @@ pub fn uncertainty_plots(dir: &Path, r: &StudyResult) -> Result<Vec<String>> {
             label: "CIN bound".into(),
             points: bound.clone(),
         });
-        series.push(Series {
-            label: "exact error (rig linearisation)".into(),
-            points: lf.iter().zip(&b.truth).map(|(x, v)| (*x, db(*v))).collect(),
-        });
+        if let Some(truth) = &b.truth {
+            series.push(Series {
+                label: "exact error (rig linearisation)".into(),
+                points: lf.iter().zip(truth).map(|(x, v)| (*x, db(*v))).collect(),
+            });
+        }
         let f = format!("{name}_samples.svg");
         let panel = Panel {
             title: format!("{name} model error, multiple-time sampled data (seed Fig. 4.3)"),

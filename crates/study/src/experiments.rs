@@ -285,6 +285,9 @@ pub struct RunRequest {
     pub test_mass_g: f64,
     /// Uniform excitation on every control current (A).
     pub excitation_a: f64,
+    /// Noise stream of the rig's seed: runs with different streams draw independent sensor
+    /// noise and excitation, the same stream the same, bit for bit.
+    pub stream: u64,
 }
 
 impl RunRequest {
@@ -331,7 +334,7 @@ pub fn run_once(
         duration_s: req.duration_s,
         unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, req.test_mass_g)?,
         excitation_a: req.excitation_a,
-        stream: 0,
+        stream: req.stream,
     };
     let sim = simulator(cfg, plant)?;
     let mut k = controller.factory(cfg)?()?;

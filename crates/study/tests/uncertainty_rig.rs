@@ -59,7 +59,12 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
         );
         // The exact model error (rig linearisation vs the sampled design model) is inside
         // the bound at every grid frequency (measured: smallest margin 0.3-0.7 dB).
-        assert_eq!(b.truth_coverage(), 1.0, "{form}: margins {:?}", b.truth_margin_db());
+        assert_eq!(
+            b.truth_coverage(),
+            Some(1.0),
+            "{form}: margins {:?}",
+            b.truth_margin_db()
+        );
         // Tightness: the issue's target is a median excess over the largest held-out run of
         // <= 2 dB (measured 1.1-1.6 dB with 10 held-out runs). Its max <= 4 dB target is not
         // met (measured 20-35 dB, at the low-frequency points where the FRF estimate is
@@ -110,7 +115,7 @@ fn four_hundred_fresh_runs() {
         let bands = b.cin.calibration.as_ref().map_or(0, |c| c.bands.len());
         eprintln!(
             "{form}: coverage {:.5}, bound over the largest of {} held-out runs median {median:.2} dB max {max:.2} \
-             dB, {bands} bands, truth coverage {}, W_delta order {} excess {:.2} / {:.2} dB",
+             dB, {bands} bands, truth coverage {:?}, W_delta order {} excess {:.2} / {:.2} dB",
             b.coverage,
             400 - r.train_runs,
             b.truth_coverage(),

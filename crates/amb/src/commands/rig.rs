@@ -70,6 +70,11 @@ pub struct RunArgs {
     /// excitation).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     excitation_a: f64,
+    /// Noise stream: runs with different streams draw independent sensor noise and
+    /// excitation from the rig's seed (repeated identification experiments), the same stream
+    /// the same record.
+    #[arg(long, default_value_t = 0)]
+    stream: u64,
     /// Write the log as CSV (t, u1..u4, y1..y4 [, r1..r4]; header with units and config hash).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -146,6 +151,7 @@ fn run(a: &RunArgs) -> Result<()> {
         duration_s: a.duration,
         test_mass_g: a.imbalance_g,
         excitation_a: a.excitation_a,
+        stream: a.stream,
     };
     let controller = controller_spec(&a.controller, cfg.rig.sample_time_s)
         .with_context(|| format!("--controller {}", a.controller))?;
@@ -155,8 +161,8 @@ fn run(a: &RunArgs) -> Result<()> {
     let (log, _spec, summary) = result?;
     if let Some(path) = &a.out {
         let comment = vec![format!(
-            "speed {} rpm at t = 0, {} rpm at the end; duration {} s; test mass {} g; excitation {} A",
-            summary.from_rpm, summary.to_rpm, a.duration, a.imbalance_g, a.excitation_a
+            "speed {} rpm at t = 0, {} rpm at the end; duration {} s; test mass {} g; excitation {} A; noise stream {}",
+            summary.from_rpm, summary.to_rpm, a.duration, a.imbalance_g, a.excitation_a, a.stream
         )];
         write_file(path, rig::log::to_csv(&log, &summary.config_hash, &comment).as_bytes())?;
     }

@@ -9,7 +9,8 @@ use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
 use study::intelligent_update::{update, UpdateRow, UpdateStop};
-use study::uncertainty::{run_study, StudyOptions, StudySummary};
+use study::logs::read_log;
+use study::uncertainty::{analyse, measure_logs, run_study, StudyOptions, StudySummary};
 
 /// `--form`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -40,9 +41,16 @@ pub struct IdentifyArgs {
     /// Design model the error is measured against.
     #[arg(long, value_enum, default_value = "analytic")]
     model: ModelArg,
-    /// Identification runs (a quarter is held out to check coverage).
-    #[arg(long, default_value_t = 40)]
+    /// Identification runs on the virtual rig (a quarter is held out to check coverage).
+    #[arg(long, default_value_t = 40, conflicts_with = "log")]
     runs: usize,
+    /// A log of the identification experiment on a rig, one per run, repeated (4..=1000
+    /// logs; the last quarter is held out): CSV (t,u1..,y1..,r1.. as `amb rig run
+    /// --excitation-a` writes it) or MAT (t, u, y, r), with the excitation r, at the config's
+    /// design speed and sample time. Replaces the virtual rig's runs; the exact model error
+    /// is then unknown and not reported.
+    #[arg(long, value_name = "FILE")]
+    log: Vec<PathBuf>,
     /// Quantile of the bound.
     #[arg(long, default_value_t = 0.999)]
     quantile: f64,
@@ -106,6 +114,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
     let IdentifyArgs {
         model,
         runs,
+        log,
         quantile,
         order,
         neurons,
@@ -116,21 +125,42 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         config,
         json,
     } = a;
+    let range = study::uncertainty::RUNS_RANGE;
+    if !log.is_empty() && !range.contains(&log.len()) {
+        anyhow::bail!(
+            "--log given {} times: {}..={} logs needed, one per identification run (a quarter is held out)",
+            log.len(),
+            range.start(),
+            range.end()
+        );
+    }
     let study = config.study()?;
     let opt = StudyOptions {
         model: (*model).into(),
-        runs: *runs,
+        runs: if log.is_empty() { *runs } else { log.len() },
         quantile: *quantile,
         order: *order,
         neurons: *neurons,
         bands: *bands,
     };
     opt.validate()?;
-    let bar = Bar::new();
-    report::Progress::begin(&bar, "identification runs", *runs);
-    let r = run_study(&study, &opt, &|| report::Progress::tick(&bar));
-    bar.done();
-    let r = r?;
+    let r = if log.is_empty() {
+        let bar = Bar::new();
+        report::Progress::begin(&bar, "identification runs", *runs);
+        let r = run_study(&study, &opt, &|| report::Progress::tick(&bar));
+        bar.done();
+        r?
+    } else {
+        let logs = log
+            .iter()
+            .map(|p| Ok((p.clone(), read_log(p, &[], &[])?)))
+            .collect::<Result<Vec<_>>>()?;
+        let bar = Bar::new();
+        report::Progress::begin(&bar, "identification logs", logs.len());
+        let m = measure_logs(&study, &logs, &|| report::Progress::tick(&bar));
+        bar.done();
+        analyse(&study, &m?, &opt)?
+    };
     let chosen = match form {
         FormArg::Additive => &r.additive,
         FormArg::Multiplicative => &r.multiplicative,
@@ -147,9 +177,11 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
     }
     let summary = study::uncertainty::FormSummary::from(chosen);
     say(&format!(
-        "{runs} runs ({} for training) against the {} model, {} frequencies; {quantile} bound {}: held-out coverage \
-         raw {:.4} / bound {:.4}; bound over the largest held-out run {:.2} dB median, {:.2} dB max; covers the exact \
-         error at {:.1}% of the grid; W_delta order {} overbounds it with mean excess {:.2} dB (max {:.2} dB{}){}",
+        "{} {} ({} for training) against the {} model, {} frequencies; {quantile} bound {}: held-out coverage \
+         raw {:.4} / bound {:.4}; bound over the largest held-out run {:.2} dB median, {:.2} dB max; {}; W_delta \
+         order {} overbounds it with mean excess {:.2} dB (max {:.2} dB{}){}",
+        opt.runs,
+        if log.is_empty() { "runs" } else { "logs" },
         r.train_runs,
         opt.model.label(),
         r.freqs.len(),
@@ -162,7 +194,12 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         summary.coverage_held_out,
         summary.bound_over_runs_db.median,
         summary.bound_over_runs_db.max,
-        100.0 * summary.truth_coverage,
+        summary
+            .truth_coverage
+            .map_or("exact error unknown (logs)".into(), |c| format!(
+                "covers the exact error at {:.1}% of the grid",
+                100.0 * c
+            )),
         summary.order,
         summary.mean_excess_db,
         summary.max_excess_db,

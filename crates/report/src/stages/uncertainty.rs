@@ -44,7 +44,7 @@ fn row(name: &str, training: usize, b: &ErrorBound) -> Vec<String> {
         format!("{:.4}", f.raw_coverage_held_out),
         format!("{:.4}", f.coverage_held_out),
         format!("{:.2} / {:.2}", f.bound_over_runs_db.median, f.bound_over_runs_db.max),
-        format!("{:.3}", f.truth_coverage),
+        f.truth_coverage.map_or("-".into(), |c| format!("{c:.3}")),
         format!("{}", f.order),
         format!(
             "{:.2} / {:.2}{}",

@@ -41,8 +41,8 @@ pub struct ErrorBound {
     /// Coverage of the (calibrated) bound on the held-out runs.
     pub coverage: f64,
     /// The exact model error on the grid (the rig's sampled linearisation against the
-    /// sampled design model).
-    pub truth: Vec<f64>,
+    /// sampled design model), when it is known (simulated runs, not logs).
+    pub truth: Option<Vec<f64>>,
     /// The fitted weight.
     pub fit: WeightFit,
 }
@@ -69,15 +69,17 @@ impl ErrorBound {
             .collect()
     }
 
-    /// The bound over the exact error per frequency (dB; >= 0 where it covers).
-    pub fn truth_margin_db(&self) -> Vec<f64> {
-        self.bound.iter().zip(&self.truth).map(|(b, t)| db(b / t)).collect()
+    /// The bound over the exact error per frequency (dB; >= 0 where it covers), when the
+    /// exact error is known.
+    pub fn truth_margin_db(&self) -> Option<Vec<f64>> {
+        let t = self.truth.as_ref()?;
+        Some(self.bound.iter().zip(t).map(|(b, t)| db(b / t)).collect())
     }
 
-    /// Fraction of grid frequencies where the bound covers the exact error.
-    pub fn truth_coverage(&self) -> f64 {
-        let m = self.truth_margin_db();
-        m.iter().filter(|v| **v >= 0.0).count() as f64 / m.len().max(1) as f64
+    /// Fraction of grid frequencies where the bound covers the exact error, when it is known.
+    pub fn truth_coverage(&self) -> Option<f64> {
+        let m = self.truth_margin_db()?;
+        Some(m.iter().filter(|v| **v >= 0.0).count() as f64 / m.len().max(1) as f64)
     }
 }
 
@@ -115,12 +117,12 @@ pub fn median_max(v: &[f64]) -> (f64, f64) {
     (med, s.last().copied().unwrap_or(0.0))
 }
 
-/// Trains the CIN on the first `train_runs` runs of `samples`, checks it on the rest, and
-/// fits W_delta to its bound on a finer grid. Returns the bound and whether it is
+/// Trains the CIN on the first `train_runs` runs of `samples`, checks it on the rest (and on
+/// the exact error `truth` when it is known), and fits W_delta to its bound on a finer grid. Returns the bound and whether it is
 /// calibrated (enough calibration samples for the quantile).
 pub fn bound_for(
     samples: &[Vec<f64>],
-    truth: &[f64],
+    truth: Option<&[f64]>,
     freqs: &[f64],
     train_runs: usize,
     opt: &StudyOptions,
@@ -195,7 +197,7 @@ pub fn bound_for(
             bound,
             raw_coverage,
             coverage,
-            truth: truth.to_vec(),
+            truth: truth.map(<[f64]>::to_vec),
             fit,
         },
         calibrated,

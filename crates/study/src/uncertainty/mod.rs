@@ -22,22 +22,22 @@
 //! exact response are reported ([`frf_quality`]).
 
 mod bound;
+mod measure;
 mod summary;
 
 pub use bound::{bound_for, log_log_interpolation, median_max, ErrorBound, CHECK_DENSITY, FIT_DENSITY};
+pub use measure::{measure, measure_logs, Measurements};
 pub use summary::{FormSummary, MedianMax, StudySummary};
 
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::{sampled_model, DesignModel};
 use crate::error::{Result, StudyError};
-use crate::experiments::{identification_run, REPEATED_RUN_STREAM};
 use lti::matrix::{complex_right_divide, complex_sigma_max, CMat};
 use lti::StateSpace;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
-use uncertainty::frf::{closed_loop_frf, remove_harmonics, Record};
 use uncertainty::weight::MAX_ORDER;
 
 /// Allowed numbers of identification runs (a quarter is held out).
@@ -172,59 +172,6 @@ pub fn nominal_wdelta() -> Result<StateSpace> {
     )?)
 }
 
-/// The measured frequency responses of the repeated identification experiment.
-#[derive(Debug, Clone)]
-pub struct Measurements {
-    /// Frequency grid (Hz).
-    pub freqs: Vec<f64>,
-    /// `G(jw)` per run, per frequency.
-    pub frfs: Vec<Vec<CMat>>,
-}
-
-/// Runs the identification experiment with `controller` in the loop `runs` times (in
-/// parallel; stream [`REPEATED_RUN_STREAM`] + k, so the result does not depend on the thread
-/// count) and estimates `G(jw)` from each run; `progress` is called once per run.
-pub fn measure(
-    study: &Study,
-    controller: &ControllerSpec,
-    runs: usize,
-    progress: &(dyn Fn() + Sync),
-) -> Result<Measurements> {
-    if !RUNS_RANGE.contains(&runs) {
-        return Err(StudyError::invalid(
-            "runs",
-            runs,
-            format!("{}..={} (a quarter is held out)", RUNS_RANGE.start(), RUNS_RANGE.end()),
-        ));
-    }
-    let cfg = study.config();
-    let dt = cfg.rig.sample_time_s;
-    let plant = study.plant()?;
-    let freqs = grid(cfg.rig.design_speed_rpm);
-    let frfs = (0..runs)
-        .into_par_iter()
-        .map(|k| -> Result<Vec<CMat>> {
-            let run = identification_run(cfg, plant, controller, REPEATED_RUN_STREAM + k as u64)?;
-            let (mut u, mut y) = (run.u.clone(), run.y.clone());
-            let h = harmonics(cfg.rig.design_speed_rpm);
-            remove_harmonics(&mut u, run.actuators, dt, &h);
-            remove_harmonics(&mut y, run.sensors, dt, &h);
-            let rec = Record {
-                dt,
-                u: &u,
-                y: &y,
-                r: &run.excitation,
-                nu: run.actuators,
-                ny: run.sensors,
-            };
-            let g = closed_loop_frf(&rec, &freqs, WELCH_SEGMENT)?;
-            progress();
-            Ok(g)
-        })
-        .collect::<Result<_>>()?;
-    Ok(Measurements { freqs, frfs })
-}
-
 /// Model-error samples per run and frequency.
 #[derive(Debug, Clone)]
 pub struct ErrorSamples {
@@ -275,6 +222,7 @@ pub fn exact_error(study: &Study, freqs: &[f64], g0d: &StateSpace) -> Result<Err
     let m = Measurements {
         freqs: freqs.to_vec(),
         frfs: vec![exact_response(study, freqs)?],
+        simulated: true,
     };
     error_samples(&m, g0d)
 }
@@ -326,15 +274,25 @@ pub fn frf_quality(study: &Study, m: &Measurements) -> Result<Vec<FrfQuality>> {
         .collect()
 }
 
-/// Error samples, CIN bounds and weights of the measurements against one design model.
+/// Error samples, CIN bounds and weights of the measurements against one design model (the
+/// bounds are checked against the exact model error when the measurements are simulated).
 pub fn analyse(study: &Study, m: &Measurements, opt: &StudyOptions) -> Result<StudyResult> {
     opt.validate()?;
     let g0d = sampled_model(study, &opt.model.electronics_model(study)?)?;
     let e = error_samples(m, &g0d)?;
-    let t = exact_error(study, &m.freqs, &g0d)?;
+    // The exact model error is known only for runs of this study's virtual rig.
+    let t = if m.simulated {
+        Some(exact_error(study, &m.freqs, &g0d)?)
+    } else {
+        None
+    };
     let train_runs = m.frfs.len() - m.frfs.len() / 4;
-    let (additive, calibrated) = bound_for(&e.additive, &t.additive[0], &m.freqs, train_runs, opt)?;
-    let (multiplicative, _) = bound_for(&e.multiplicative, &t.multiplicative[0], &m.freqs, train_runs, opt)?;
+    let (add_truth, mul_truth) = match &t {
+        Some(t) => (Some(t.additive[0].as_slice()), Some(t.multiplicative[0].as_slice())),
+        None => (None, None),
+    };
+    let (additive, calibrated) = bound_for(&e.additive, add_truth, &m.freqs, train_runs, opt)?;
+    let (multiplicative, _) = bound_for(&e.multiplicative, mul_truth, &m.freqs, train_runs, opt)?;
     Ok(StudyResult {
         freqs: m.freqs.clone(),
         train_runs,

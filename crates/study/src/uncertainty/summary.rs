@@ -22,10 +22,12 @@ pub struct FormSummary {
     pub coverage_held_out: f64,
     /// The bound over the largest held-out run per frequency (dB).
     pub bound_over_runs_db: MedianMax,
-    /// Fraction of grid frequencies where the bound covers the exact model error.
-    pub truth_coverage: f64,
-    /// Smallest margin of the bound over the exact error (dB; negative where it misses).
-    pub truth_min_margin_db: f64,
+    /// Fraction of grid frequencies where the bound covers the exact model error (`null` for
+    /// logs, where it is not known).
+    pub truth_coverage: Option<f64>,
+    /// Smallest margin of the bound over the exact error (dB; negative where it misses;
+    /// `null` for logs).
+    pub truth_min_margin_db: Option<f64>,
     /// Mean W_delta excess over the bound on the check grid (dB).
     pub mean_excess_db: f64,
     /// Largest W_delta excess over the bound on the check grid (dB).
@@ -48,7 +50,7 @@ impl From<&ErrorBound> for FormSummary {
             coverage_held_out: b.coverage,
             bound_over_runs_db: MedianMax { median, max },
             truth_coverage: b.truth_coverage(),
-            truth_min_margin_db: b.truth_margin_db().into_iter().fold(f64::INFINITY, f64::min),
+            truth_min_margin_db: b.truth_margin_db().map(|m| m.into_iter().fold(f64::INFINITY, f64::min)),
             mean_excess_db: b.fit.mean_excess_db,
             max_excess_db: b.fit.max_excess_db,
             meets_excess_target: b.fit.meets_target,
