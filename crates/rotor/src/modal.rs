@@ -96,27 +96,25 @@ fn mode_of(l: Complex64, whirl: Whirl) -> Mode {
     }
 }
 
-/// Stiffness and damping of the rotor on its bearings and coupling.
-pub fn supported_matrices(rotor: &FeRotor) -> Result<(Mat<f64>, Mat<f64>)> {
-    if rotor.k_bearings.norm_max() == 0.0 && rotor.k_coupling.norm_max() == 0.0 {
+/// Mass, stiffness and damping of the rotor on its bearings and coupling at `omega_rad_s`
+/// (speed-dependent bearings at that speed); an error for an unsupported rotor.
+pub fn supported_matrices(rotor: &FeRotor, omega_rad_s: f64) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
+    if !rotor.is_supported() {
         return Err(RotorError::Unsupported {
             what: "supported modes".into(),
             reason: "the rotor has no bearings or coupling ([[fe.bearings]]): it is unconstrained; use free-free modes"
                 .into(),
         });
     }
-    Ok((
-        &rotor.k_shaft + &rotor.k_bearings + &rotor.k_coupling,
-        rotor.c_bearings.clone(),
-    ))
+    rotor.supported_at(omega_rad_s)
 }
 
 /// Modes of the supported rotor at `omega_rad_s` from the full model, sorted by damped
 /// frequency; only oscillatory modes (Im > 0) are returned.
 pub fn supported_modes(rotor: &FeRotor, omega_rad_s: f64) -> Result<Vec<Mode>> {
-    let (k, c) = supported_matrices(rotor)?;
+    let (m, k, c) = supported_matrices(rotor, omega_rad_s)?;
     let n = rotor.ndof();
-    let a = first_order(&rotor.m, &k, &(&c + &rotor.g * lti::matrix::scale(omega_rad_s)))?;
+    let a = first_order(&m, &k, &(&c + &rotor.g * lti::matrix::scale(omega_rad_s)))?;
     let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
     let mut modes: Vec<Mode> = ev
         .iter()
@@ -129,6 +127,16 @@ pub fn supported_modes(rotor: &FeRotor, omega_rad_s: f64) -> Result<Vec<Mode>> {
         .collect();
     modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     Ok(modes)
+}
+
+/// The `count` modes of smallest eigenvalue magnitude, sorted by damped frequency: ROSS's
+/// selection in `Rotor.run_modal` (a shift-invert eigensolver about 0), which leaves out
+/// heavily damped high modes that sorting by damped frequency alone would list first.
+pub fn lowest_modes(mut modes: Vec<Mode>, count: usize) -> Vec<Mode> {
+    modes.sort_by(|a, b| a.natural_frequency_hz.total_cmp(&b.natural_frequency_hz));
+    modes.truncate(count);
+    modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    modes
 }
 
 /// `[[0, I], [-M^-1 K, -M^-1 D]]`.
@@ -181,24 +189,30 @@ pub struct CriticalSpeed {
 }
 
 /// Modal basis for the per-speed solves: lowest `count` undamped non-rotating modes of the
-/// supported rotor, and the projected matrices.
+/// supported rotor (at standstill).
 struct ReducedBasis {
     phi: Mat<f64>,
-    kr: Mat<f64>,
-    cr: Mat<f64>,
     gr: Mat<f64>,
+    /// Projected `(M, K, C)` at standstill, reused at every speed when no bearing depends
+    /// on speed.
+    fixed: Option<(Mat<f64>, Mat<f64>, Mat<f64>)>,
 }
 
 fn reduced_basis(rotor: &FeRotor, count: usize) -> Result<ReducedBasis> {
-    let (k, c) = supported_matrices(rotor)?;
-    let (_, v) = symmetric_generalized_eigen(k.as_ref(), rotor.m.as_ref())?;
+    let (m, k, _) = supported_matrices(rotor, 0.0)?;
+    let (_, v) = symmetric_generalized_eigen(k.as_ref(), m.as_ref())?;
     let r = count.min(rotor.ndof());
     let phi = v.as_ref().subcols(0, r).to_owned();
     let p = |x: &Mat<f64>| phi.transpose() * x * &phi;
+    let fixed = if rotor.speed_bearings.is_empty() {
+        let (_, _, c) = supported_matrices(rotor, 0.0)?;
+        Some((p(&m), p(&k), p(&c)))
+    } else {
+        None
+    };
     Ok(ReducedBasis {
-        kr: p(&k),
-        cr: p(&c),
         gr: p(&rotor.g),
+        fixed,
         phi,
     })
 }
@@ -250,7 +264,16 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
 
 fn reduced_modes(rotor: &FeRotor, b: &ReducedBasis, omega: f64) -> Result<Vec<Mode>> {
     let r = b.phi.ncols();
-    let a = first_order(&eye(r), &b.kr, &(&b.cr + &b.gr * lti::matrix::scale(omega)))?;
+    // The speed's matrices in the basis (the bearings may depend on speed).
+    let (mr, kr, cr) = match &b.fixed {
+        Some(f) => f.clone(),
+        None => {
+            let (m, k, c) = supported_matrices(rotor, omega)?;
+            let p = |x: &Mat<f64>| b.phi.transpose() * x * &b.phi;
+            (p(&m), p(&k), p(&c))
+        }
+    };
+    let a = first_order(&mr, &kr, &(&cr + &b.gr * lti::matrix::scale(omega)))?;
     let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
     let n = rotor.ndof();
     let mut modes: Vec<Mode> = ev

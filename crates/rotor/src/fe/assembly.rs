@@ -9,6 +9,7 @@
 
 use super::config::FeRotorConfig;
 use super::element::{annulus_inertia, rotary_mass, stiffness, translational_mass, BeamSection, Mat4};
+use super::table::{SpeedBearing, TableRange};
 use crate::error::{Result, RotorError};
 use lti::Mat;
 
@@ -51,6 +52,14 @@ pub struct FeRotor {
     pub c_sensors: Mat<f64>,
     /// Total polar moment of inertia (kg m^2).
     pub polar_inertia: f64,
+    /// Shaft damping (proportional, `alpha M_e + beta K_e` per element; zero for the
+    /// `[fe]` description, which has none).
+    pub c_shaft: Mat<f64>,
+    /// Bearings and seals whose coefficients depend on speed (imported rotors); the
+    /// constant bearings are in `k_bearings`, `c_bearings`.
+    pub speed_bearings: Vec<SpeedBearing>,
+    /// What a speed outside a coefficient table's range does.
+    pub table_range: TableRange,
 }
 
 /// Rigid-body properties derived from the mass matrix.
@@ -106,7 +115,7 @@ fn node_at(nodes: &[f64], z: f64, field: &str) -> Result<usize> {
         })
 }
 
-fn add4(m: &mut Mat<f64>, dofs: [usize; 4], e: &Mat4, s: f64) {
+pub(crate) fn add4(m: &mut Mat<f64>, dofs: [usize; 4], e: &Mat4, s: f64) {
     for (a, &i) in dofs.iter().enumerate() {
         for (b, &j) in dofs.iter().enumerate() {
             m[(i, j)] += s * e[a][b];
@@ -114,7 +123,7 @@ fn add4(m: &mut Mat<f64>, dofs: [usize; 4], e: &Mat4, s: f64) {
     }
 }
 
-fn add4_cross(m: &mut Mat<f64>, rows: [usize; 4], cols: [usize; 4], e: &Mat4, s: f64) {
+pub(crate) fn add4_cross(m: &mut Mat<f64>, rows: [usize; 4], cols: [usize; 4], e: &Mat4, s: f64) {
     for (a, &i) in rows.iter().enumerate() {
         for (b, &j) in cols.iter().enumerate() {
             m[(i, j)] += s * e[a][b];
@@ -277,6 +286,9 @@ impl FeRotor {
             b_current: bu,
             c_sensors: cs,
             polar_inertia: polar,
+            c_shaft: Mat::zeros(nd, nd),
+            speed_bearings: Vec::new(),
+            table_range: TableRange::default(),
         })
     }
 

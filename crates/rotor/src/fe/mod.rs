@@ -5,7 +5,11 @@
 pub mod assembly;
 pub mod config;
 pub mod element;
+pub mod elements;
+pub mod ross;
+pub mod table;
 
 pub use assembly::{FeRotor, RigidBody};
 pub use config::FeRotorConfig;
 pub use element::ShearCoefficient;
+pub use table::{SpeedBearing, TableRange};

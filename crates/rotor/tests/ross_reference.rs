@@ -1,0 +1,156 @@
+//! ROSS 2.3.0 (`../shared/reference/ross/`): rotors saved by `Rotor.save` and ROSS's natural
+//! frequencies from `Rotor.run_modal(speed, num_modes=24)` at 0 and 500 rad/s (12 modes per
+//! speed, undamped `wn_hz` and damped `wd_hz`).
+//!
+//! ROSS's list holds the 12 eigenvalue pairs of smallest magnitude (shift-invert about 0),
+//! sorted by damped frequency, including its axial and torsional modes (whirl "None"), which
+//! amb does not model; amb's list is selected the same way ([`lowest_modes`]) from its lateral
+//! modes and compared with ROSS's lateral ones in order.
+
+use rotor::fe::{ross, FeRotor, TableRange};
+use rotor::modal::{lowest_modes, supported_modes, Mode, Whirl};
+
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/ross");
+
+/// ROSS's modes of one rotor at one speed: `(wn, wd, whirl)`.
+fn ross_modes(rotor: &str, speed: &str) -> Vec<(f64, f64, String)> {
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{DIR}/ross_frequencies.json")).unwrap()).unwrap();
+    let m = &r["rotors"][rotor]["modal"][speed];
+    let f = |k: &str| -> Vec<f64> { m[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect() };
+    let w: Vec<String> = m["whirl"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    f("wn_hz")
+        .into_iter()
+        .zip(f("wd_hz"))
+        .zip(w)
+        .map(|((a, b), c)| (a, b, c))
+        .collect()
+}
+
+fn import(name: &str, range: TableRange) -> FeRotor {
+    let text = std::fs::read_to_string(format!("{DIR}/{name}.toml")).unwrap();
+    ross::from_toml(&text, range).unwrap().0
+}
+
+/// amb's lateral modes against ROSS's lateral ones at `speed` (rad/s): the largest relative
+/// differences of the natural and the damped frequencies, and the amb modes.
+fn compare(rotor: &FeRotor, name: &str, speed: &str) -> (f64, f64, Vec<(Mode, String)>) {
+    let ross: Vec<_> = ross_modes(name, speed).into_iter().filter(|m| m.2 != "None").collect();
+    let amb = lowest_modes(supported_modes(rotor, speed.parse().unwrap()).unwrap(), ross.len());
+    let (mut dn, mut dd) = (0.0_f64, 0.0_f64);
+    let mut pairs = Vec::new();
+    for (a, (wn, wd, whirl)) in amb.iter().zip(&ross) {
+        dn = dn.max(((a.natural_frequency_hz - wn) / wn).abs());
+        dd = dd.max(((a.frequency_hz - wd) / wd).abs());
+        pairs.push((*a, whirl.clone()));
+    }
+    (dn, dd, pairs)
+}
+
+#[test]
+fn constant_bearing_rotors_agree_with_ross_to_rounding() {
+    for name in ["rotor_example", "rotor_example_with_damping"] {
+        let rotor = import(name, TableRange::Refuse);
+        for speed in ["0.0", "500.0"] {
+            let (dn, dd, pairs) = compare(&rotor, name, speed);
+            // Measured: at most 2.4e-9 (the damped rotor's 151.5 Hz mode at 500 rad/s), the
+            // undamped one 1e-11. 1e-8 leaves the margin of two eigensolvers' rounding on a
+            // 136-state problem; a modelling difference (shear, rotary inertia, proportional
+            // damping, gyroscopics) shows at 1e-4 or more.
+            assert!(
+                dn <= 1e-8 && dd <= 1e-8,
+                "ROSS 2.3.0 {name} at {speed} rad/s: natural frequencies differ by {dn:e}, damped by {dd:e}"
+            );
+            if speed == "500.0" {
+                for (m, w) in &pairs {
+                    let want = match w.as_str() {
+                        "Forward" => Some(Whirl::Forward),
+                        "Backward" => Some(Whirl::Backward),
+                        _ => None,
+                    };
+                    if let Some(want) = want {
+                        assert_eq!(
+                            m.whirl, want,
+                            "ROSS 2.3.0 {name} at 500 rad/s: whirl of the {:.3} Hz mode",
+                            m.frequency_hz
+                        );
+                    }
+                }
+            }
+        }
+        // ROSS's modes amb does not have are speed-independent (axial and torsional
+        // motion, decoupled from the gyroscopic lateral modes).
+        let none = |s| -> Vec<f64> {
+            ross_modes(name, s)
+                .into_iter()
+                .filter(|m| m.2 == "None")
+                .map(|m| m.0)
+                .collect()
+        };
+        let (a, b) = (none("0.0"), none("500.0"));
+        assert!(!a.is_empty() && a.len() == b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                ((x - y) / x).abs() < 1e-9,
+                "ROSS {name}: non-lateral mode {x} Hz at 0, {y} Hz at 500 rad/s"
+            );
+        }
+    }
+}
+
+#[test]
+fn compressor_with_tabulated_seals_agrees_with_ross_within_its_spline_difference() {
+    let name = "compressor_example";
+    // At 500 rad/s every table (bearings from 419 rad/s, seals from 209 or 419) covers the
+    // speed. ROSS interpolates with scipy's smoothing UnivariateSpline (FITPACK knots of its
+    // own choosing), amb with the not-a-knot interpolating spline: both pass through the table
+    // points but differ between them, and these frequencies are sensitive to the two fluid
+    // bearings' coefficients (linear interpolation instead of either spline moves them by up
+    // to 1e-3 and the heavily damped first mode's damped frequency by 4 %). Measured:
+    // natural frequencies within 2.1e-5, damped within 2.1e-5 except the first mode
+    // (damping ratio 0.97: 81.5 Hz damped of 313.8 Hz natural), 1.3e-4. The 1e-6 is
+    // not met for this rotor; the bounds below are the measured values with 50 % margin.
+    let rotor = import(name, TableRange::Refuse);
+    let (dn, dd, pairs) = compare(&rotor, name, "500.0");
+    assert!(
+        dn <= 3.2e-5,
+        "ROSS 2.3.0 {name} at 500 rad/s: natural frequencies differ by {dn:e}"
+    );
+    assert!(
+        dd <= 2e-4,
+        "ROSS 2.3.0 {name} at 500 rad/s: damped frequencies differ by {dd:e}"
+    );
+    let ross: Vec<f64> = ross_modes(name, "500.0")
+        .into_iter()
+        .filter(|m| m.2 != "None")
+        .map(|m| m.1)
+        .collect();
+    let dd_rest = pairs
+        .iter()
+        .zip(&ross)
+        .skip(1)
+        .map(|(a, b)| ((a.0.frequency_hz - b) / b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        dd_rest <= 3.2e-5,
+        "ROSS 2.3.0 {name} at 500 rad/s: damped frequencies of modes 2.. differ by {dd_rest:e}"
+    );
+
+    // At standstill every table is 209-419 rad/s below its first point: ROSS extrapolates the
+    // splines there. Extrapolating amb's splines the same way agrees within 1e-3 (measured
+    // 9.3e-4: the two splines' difference grows outside the data); clamping (amb's default)
+    // gives other bearings and other modes; refusing names the bearing.
+    let extrapolated = import(name, TableRange::Extrapolate);
+    let (dn, dd, _) = compare(&extrapolated, name, "0.0");
+    assert!(
+        dn <= 1.5e-3 && dd <= 1.5e-3,
+        "ROSS 2.3.0 {name} at 0 rad/s (extrapolated): {dn:e} / {dd:e}"
+    );
+    let e = supported_modes(&rotor, 0.0).unwrap_err().to_string();
+    assert!(e.contains("Bearing") && e.contains("rad/s"), "{e}");
+}
