@@ -5,7 +5,7 @@ mod commands;
 mod output;
 
 use clap::{Parser, Subcommand};
-use commands::{cin, export, ident, lti, model, reproduce, rig, synth, uncertainty};
+use commands::{cin, export, fe, ident, lti, model, reproduce, rig, synth, uncertainty};
 use std::process::ExitCode;
 
 /// amb: robust control of rotors on active magnetic bearings.
@@ -34,7 +34,7 @@ enum Command {
     /// ||F_l(P, K)||_inf <= gamma (1 + 1e-6). Exits with status 2 when it fails.
     Certify(synth::CertifyArgs),
     /// Campbell diagram of the FE rotor on its (PID-equivalent) bearings, with critical speeds.
-    Campbell(model::CampbellArgs),
+    Campbell(fe::CampbellArgs),
     /// Identify a state-space model from a CSV log (seed Sec. 2.3: MIMO ARX, realisation,
     /// reduction with the unstable poles kept, input delay).
     Identify(ident::IdentifyArgs),
@@ -62,7 +62,7 @@ fn main() -> ExitCode {
         Command::Synth(c) => synth::synth(c),
         Command::Certify(a) => synth::certify_cmd(a),
         Command::Export(a) => export::export(a),
-        Command::Campbell(a) => model::campbell(a),
+        Command::Campbell(a) => fe::campbell(a),
         Command::Identify(a) => ident::identify(a),
         Command::Validate(a) => ident::validate(a),
         Command::Uncertainty(c) => uncertainty::uncertainty(c),

@@ -5,6 +5,7 @@
 use crate::context::Study;
 use crate::design::FE_DESIGN_MODES;
 use crate::error::{Result, StudyError};
+use crate::rotor_models::{LoadedRotor, SpeedArg};
 use lti::Complex64;
 use rotor::fe::{FeRotor, RigidBody};
 use rotor::modal::{campbell, free_free_hz, Campbell, CampbellOptions};
@@ -62,9 +63,9 @@ pub struct FeStudy {
     pub actuator_hz: f64,
 }
 
-/// A Campbell diagram of the config's FE rotor from `from` to `to` rpm at `steps` speeds,
-/// tracking `modes` modes.
-pub fn campbell_of(study: &Study, from: f64, to: f64, steps: usize, modes: usize) -> Result<Campbell> {
+/// A Campbell diagram of `rotor` from `from` to `to` rpm at `steps` speeds, tracking
+/// `modes` modes.
+pub fn campbell_of(rotor: &FeRotor, from: f64, to: f64, steps: usize, modes: usize) -> Result<Campbell> {
     if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from) {
         return Err(StudyError::invalid(
             "from_rpm",
@@ -88,7 +89,6 @@ pub fn campbell_of(study: &Study, from: f64, to: f64, steps: usize, modes: usize
             "1..=40 (the reduced basis holds 4 times as many)",
         ));
     }
-    let rotor = FeRotor::new(&study.config().fe)?;
     let speeds: Vec<f64> = (0..steps)
         .map(|k| from + (to - from) * k as f64 / (steps - 1) as f64)
         .collect();
@@ -96,7 +96,7 @@ pub fn campbell_of(study: &Study, from: f64, to: f64, steps: usize, modes: usize
         modes,
         basis_modes: Some(CAMPBELL_BASIS_MODES.max(4 * modes)),
     };
-    Ok(campbell(&rotor, &speeds, opt)?)
+    Ok(campbell(rotor, &speeds, opt)?)
 }
 
 /// Eigenvalues of the full (unreduced) FE model on its AMBs at `w` rad/s.
@@ -190,7 +190,7 @@ pub fn run(study: &Study) -> Result<FeStudy> {
         mesh_study,
         reduction,
         reduced_models,
-        campbell: campbell_of(study, 0.0, cfg.rig.max_speed_rpm, CAMPBELL_SPEEDS, CAMPBELL_MODES)?,
+        campbell: campbell_of(&rotor, 0.0, cfg.rig.max_speed_rpm, CAMPBELL_SPEEDS, CAMPBELL_MODES)?,
         actuator_hz: lti::analysis::poles(&crate::DesignModel::Fe.model(study)?)?
             .iter()
             .filter(|z| z.re > 1e-6 * z.norm())
@@ -213,7 +213,7 @@ pub struct RigidBodySummary {
 }
 
 /// The FE rotor at one speed (`amb model fe`): mesh, rigid body, free-free and supported
-/// modes, and the reduced plant with its eigenvalues.
+/// modes, and the reduced plant with its eigenvalues when the rotor has AMBs and sensors.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct FeModelSummary {
     /// Elements.
@@ -224,47 +224,87 @@ pub struct FeModelSummary {
     pub dofs: usize,
     /// Speed (rpm).
     pub speed_rpm: f64,
+    /// Speed (rad/s).
+    pub speed_rad_s: f64,
     /// Rigid-body properties.
     pub rigid_body: RigidBodySummary,
-    /// Lowest free-free frequencies (Hz).
+    /// Lowest free-free frequencies (Hz), each distinct frequency once; the first ones at
+    /// 0 Hz are the rigid-body modes (translation and tilt).
     pub free_free_hz: Vec<f64>,
-    /// Lowest supported modes at the speed.
+    /// Free-free rigid-body modes at the head of `free_free_hz`.
+    pub rigid_body_modes: usize,
+    /// The lowest supported modes at the speed (smallest eigenvalue magnitude, sorted by
+    /// damped frequency), with damped and natural frequency, damping ratio and whirl.
     pub modes: Vec<rotor::modal::Mode>,
-    /// Modes kept in the reduced plant.
+    /// What a ROSS import read.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ross: Option<rotor::fe::ross::RossSummary>,
+    /// Modes kept in the reduced plant (0 without a plant).
     pub reduced_modes: usize,
-    /// The reduced plant.
+    /// The reduced plant (absent for a rotor without AMBs and sensors).
     #[serde(flatten)]
-    pub reduced: lti::StateSpace,
+    pub reduced: Option<lti::StateSpace>,
     /// Its eigenvalues as `[re, im]`, sorted.
     pub reduced_eigenvalues: Vec<[f64; 2]>,
 }
 
-/// The FE rotor at `rpm` with `elements` target elements (the config's when `None`) and a
-/// reduced plant of `modes` modes.
-pub fn model_summary(study: &Study, elements: Option<usize>, rpm: f64, modes: usize) -> Result<FeModelSummary> {
-    let cfg = study.config();
-    cfg.check_speed("speed_rpm", rpm)?;
-    let rotor = FeRotor::with_elements(&cfg.fe, elements.unwrap_or(cfg.fe.elements))?;
+/// Modes listed per speed by `amb model fe`.
+pub const SUMMARY_MODES: usize = 12;
+
+/// `loaded` at `speed` with `elements` target elements (the description's when `None`; not for ROSS rotors, whose
+/// mesh is the file's) and a reduced plant of `modes` modes when the rotor has one.
+pub fn model_summary(
+    loaded: &LoadedRotor,
+    elements: Option<usize>,
+    speed: SpeedArg,
+    modes: usize,
+) -> Result<FeModelSummary> {
+    loaded.check_speed(&speed)?;
+    let omega = speed.rad_s;
+    let rotor = match (elements, &loaded.fe) {
+        (Some(n), Some(fe)) => FeRotor::with_elements(fe, n)?,
+        (Some(_), None) => {
+            return Err(StudyError::invalid(
+                "elements",
+                "given",
+                "a ROSS rotor keeps the file's elements",
+            ))
+        }
+        (None, _) => loaded.rotor.clone(),
+    };
     let rb = rotor.rigid_body();
-    let w = rotor::rpm_to_rad_s(rpm);
-    let ss = ReducedPlant::new(&rotor, modes)?.state_space(w)?;
-    let mut ev = lti::analysis::poles(&ss)?;
-    ev.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    let (reduced, ev) = if loaded.has_plant() {
+        let ss = ReducedPlant::new(&rotor, modes)?.state_space(omega)?;
+        let mut ev = lti::analysis::poles(&ss)?;
+        ev.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        (Some(ss), ev)
+    } else {
+        (None, Vec::new())
+    };
+    let free_free: Vec<f64> = free_free_hz(&rotor)?.into_iter().take(SUMMARY_MODES).collect();
+    let supported = if rotor.is_supported() {
+        rotor::modal::lowest_modes(rotor::modal::supported_modes(&rotor, omega)?, SUMMARY_MODES)
+    } else {
+        Vec::new()
+    };
     Ok(FeModelSummary {
         elements: rotor.nodes.len() - 1,
         nodes: rotor.nodes.len(),
         dofs: rotor.ndof(),
-        speed_rpm: rpm,
+        speed_rpm: omega * 30.0 / std::f64::consts::PI,
+        speed_rad_s: omega,
         rigid_body: RigidBodySummary {
             mass_kg: rb.mass,
             z_cm_m: rb.z_cm,
             transverse_inertia_kg_m2: rb.transverse_inertia,
             polar_inertia_kg_m2: rb.polar_inertia,
         },
-        free_free_hz: free_free_hz(&rotor)?.into_iter().take(12).collect(),
-        modes: rotor::modal::supported_modes(&rotor, w)?.into_iter().take(12).collect(),
-        reduced_modes: modes,
-        reduced: ss,
+        rigid_body_modes: free_free.iter().take_while(|f| **f == 0.0).count(),
+        free_free_hz: free_free,
+        modes: supported,
+        ross: loaded.ross.clone(),
+        reduced_modes: if reduced.is_some() { modes } else { 0 },
+        reduced,
         reduced_eigenvalues: ev.iter().map(|z| [z.re, z.im]).collect(),
     })
 }

@@ -37,6 +37,7 @@ pub mod lpv;
 pub mod nominal;
 pub mod nominal_study;
 pub mod rig_study;
+pub mod rotor_models;
 pub mod uncertainty;
 
 pub use config::{ConfigError, RigConfig};

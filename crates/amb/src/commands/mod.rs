@@ -2,6 +2,7 @@
 
 pub mod cin;
 pub mod export;
+pub mod fe;
 pub mod ident;
 pub mod intelligent;
 pub mod lpv;

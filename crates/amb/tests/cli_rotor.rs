@@ -1,0 +1,133 @@
+//! Issue 20 on the command line: `amb model fe` and `amb campbell` on a ROSS rotor and on a
+//! rotor-only `[fe]` file.
+
+mod common;
+use common::amb;
+
+const ROSS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/ross");
+
+/// A rotor-only description: shaft, material, two bearings, one disk; no rig sections.
+const ROTOR_ONLY: &str = r#"
+[fe]
+shear = "cowper"
+elements = 12
+
+[[fe.materials]]
+name = "steel"
+e_pa = 2.11e11
+rho_kg_m3 = 7810.0
+g_pa = 8.12e10
+
+[[fe.shaft]]
+length_m = 1.5
+outer_diameter_m = 0.05
+material = "steel"
+
+[[fe.disks]]
+name = "disk"
+position_m = 0.5
+lumped = { mass_kg = 32.59, id_kg_m2 = 0.178, ip_kg_m2 = 0.330 }
+
+[[fe.bearings]]
+name = "left"
+position_m = 0.0
+kxx = 1e6
+kyy = 8e5
+
+[[fe.bearings]]
+name = "right"
+position_m = 1.5
+kxx = 1e6
+kyy = 8e5
+"#;
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let (code, out, err) = amb(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn model_fe_and_campbell_of_a_ross_rotor() {
+    let file = format!("{ROSS}/rotor_example.toml");
+    let v = json(&["model", "fe", "--ross", &file, "--speed-rad-s", "500", "--json"]);
+    let m = &v["modes"][0];
+    // ROSS 2.3.0 run_modal at 500 rad/s: 14.57228241165687 Hz (ross_frequencies.json).
+    let wn = m["natural_frequency_hz"].as_f64().unwrap();
+    assert!((wn - 14.57228241165687).abs() < 1e-6, "{m}");
+    assert!(
+        m["frequency_hz"].is_f64() && m["damping_ratio"].is_f64() && m["whirl"].is_string(),
+        "{m}"
+    );
+    assert_eq!(v["ross"]["shaft_elements"], 6);
+    assert!(v.get("a").is_none(), "no AMBs, no reduced plant: {v}");
+    assert_eq!(v["rigid_body_modes"], 2);
+    let c = json(&[
+        "campbell",
+        "--ross",
+        &file,
+        "--to-rad-s",
+        "1000",
+        "--steps",
+        "5",
+        "--modes",
+        "4",
+        "--json",
+    ]);
+    assert_eq!(c["speeds_rpm"].as_array().unwrap().len(), 5);
+    assert!(c["modes"][4][0]["whirl"].is_string());
+    let (code, out, err) = amb(&[
+        "campbell",
+        "--ross",
+        &file,
+        "--to-rad-s",
+        "1000",
+        "--steps",
+        "3",
+        "--modes",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("mode1_hz") && out.contains(" B") && out.contains("rad_s"),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_rotor_only_file_is_enough_for_model_fe_and_campbell() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("rotor.toml");
+    std::fs::write(&p, ROTOR_ONLY).unwrap();
+    let ps = p.to_str().unwrap();
+    let v = json(&["model", "fe", "--config", ps, "--speed-rpm", "3000", "--json"]);
+    assert!(v["modes"].as_array().unwrap().len() >= 4, "{v}");
+    assert!(v.get("a").is_none());
+    let c = json(&["campbell", "--config", ps, "--to-rpm", "9000", "--steps", "4", "--json"]);
+    assert_eq!(c["speeds_rpm"].as_array().unwrap().len(), 4);
+}
+
+#[test]
+fn bad_rotor_inputs_are_one_line_errors() {
+    let ross = format!("{ROSS}/compressor_example.toml");
+    for (args, want) in [
+        (vec!["model", "fe", "--ross", "/nonexistent/r.toml"], "r.toml"),
+        (vec!["model", "fe", "--ross", &ross, "--elements", "10"], "elements"),
+        (
+            vec!["model", "fe", "--ross", &ross, "--table-range", "refuse"],
+            "Bearing 0",
+        ),
+        (
+            vec!["model", "fe", "--ross", &ross, "--speed-rad-s", "1e9"],
+            "--speed-rad-s",
+        ),
+        (vec!["model", "fe", "--speed-rpm", "1e6"], "--speed-rpm"),
+    ] {
+        let (code, _, err) = amb(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    }
+    let (code, _, err) = amb(&["model", "fe", "--ross", &ross, "--config", "x.toml"]);
+    assert_eq!(code, 2, "{err}");
+}
