@@ -5,7 +5,7 @@ mod commands;
 mod output;
 
 use clap::{Parser, Subcommand};
-use commands::{cin, export, fe, ident, lti, model, reproduce, rig, synth, uncertainty};
+use commands::{cin, export, fe, ident, lti, model, reproduce, response, rig, synth, uncertainty};
 use std::process::ExitCode;
 
 /// amb: robust control of rotors on active magnetic bearings.
@@ -35,6 +35,11 @@ enum Command {
     Certify(synth::CertifyArgs),
     /// Campbell diagram of the FE rotor on its (PID-equivalent) bearings, with critical speeds.
     Campbell(fe::CampbellArgs),
+    /// Steady-state response to unbalances over a speed range at named nodes (amplitude and
+    /// phase; Bode and polar plots).
+    Unbalance(response::UnbalanceArgs),
+    /// Frequency response between two nodes' x or y at a fixed rotor speed (Bode plot).
+    FreqResponse(response::FreqResponseArgs),
     /// Identify a state-space model from a CSV log (seed Sec. 2.3: MIMO ARX, realisation,
     /// reduction with the unstable poles kept, input delay).
     Identify(ident::IdentifyArgs),
@@ -63,6 +68,8 @@ fn main() -> ExitCode {
         Command::Certify(a) => synth::certify_cmd(a),
         Command::Export(a) => export::export(a),
         Command::Campbell(a) => fe::campbell(a),
+        Command::Unbalance(a) => response::unbalance(a),
+        Command::FreqResponse(a) => response::freq_response(a),
         Command::Identify(a) => ident::identify(a),
         Command::Validate(a) => ident::validate(a),
         Command::Uncertainty(c) => uncertainty::uncertainty(c),

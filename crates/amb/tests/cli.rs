@@ -210,6 +210,8 @@ fn every_subcommand_has_help() {
         vec!["synth", "sf", "--help"],
         vec!["synth", "lpv", "--help"],
         vec!["export", "--help"],
+        vec!["unbalance", "--help"],
+        vec!["freq-response", "--help"],
     ] {
         let (code, out, _) = amb(&args);
         assert_eq!(code, 0, "{args:?}");

@@ -131,3 +131,99 @@ fn bad_rotor_inputs_are_one_line_errors() {
     let (code, _, err) = amb(&["model", "fe", "--ross", &ross, "--config", "x.toml"]);
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn unbalance_and_frequency_response_of_a_ross_rotor() {
+    let file = format!("{ROSS}/rotor_example.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("u.csv");
+    let plots = dir.path().join("plots");
+    let v = json(&[
+        "unbalance",
+        "--ross",
+        &file,
+        "--unbalance",
+        "3:0.001:0",
+        "--at",
+        "2,3",
+        "--to-rad-s",
+        "1000",
+        "--steps",
+        "51",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+        "--json",
+    ]);
+    // ROSS 2.3.0 at node 3, x, 100 rad/s: 2.026251377501771e-4 m, phase pi.
+    let z = &v["x"][1][5];
+    let (re, im) = (z[0].as_f64().unwrap(), z[1].as_f64().unwrap());
+    assert!((re + 2.026251377501771e-4).abs() < 1e-12 && im.abs() < 1e-12, "{z}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 52);
+    assert!(text.starts_with("speed_rad_s,speed_rpm,node2_x_amplitude_m"));
+    assert!(plots.join("bode.svg").exists() && plots.join("polar.svg").exists());
+    let f = json(&[
+        "freq-response",
+        "--ross",
+        &file,
+        "--input",
+        "3:x",
+        "--output",
+        "2:y",
+        "--speed-rad-s",
+        "300",
+        "--points",
+        "50",
+        "--json",
+    ]);
+    assert_eq!(f["response"].as_array().unwrap().len(), 50);
+    for (args, want) in [
+        (
+            vec!["unbalance", "--ross", &file, "--unbalance", "3", "--at", "2"],
+            "NODE:KG_M",
+        ),
+        (
+            vec!["unbalance", "--ross", &file, "--unbalance", "30:0.1", "--at", "2"],
+            "0..=6",
+        ),
+        (
+            vec![
+                "unbalance",
+                "--ross",
+                &file,
+                "--unbalance",
+                "3:0.1",
+                "--at",
+                "2",
+                "--steps",
+                "1",
+            ],
+            "--steps",
+        ),
+        (
+            vec!["freq-response", "--ross", &file, "--input", "3:z", "--output", "2:x"],
+            "--input",
+        ),
+        (
+            vec![
+                "freq-response",
+                "--ross",
+                &file,
+                "--input",
+                "3:x",
+                "--output",
+                "2:x",
+                "--from-hz",
+                "0",
+            ],
+            "--from-hz",
+        ),
+    ] {
+        let (code, _, err) = amb(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    }
+}

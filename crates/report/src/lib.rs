@@ -13,6 +13,7 @@ pub mod files;
 pub mod html;
 pub mod plot;
 pub mod reproduce;
+pub mod response_figures;
 pub mod stage;
 pub mod stages;
 pub mod tables;

@@ -11,6 +11,7 @@ pub mod error;
 pub mod fe;
 pub mod modal;
 pub mod reduction;
+pub mod response;
 
 pub use analytic::{AnalyticModel, AnalyticParams, CouplingSign};
 pub use error::RotorError;

@@ -154,3 +154,50 @@ fn compressor_with_tabulated_seals_agrees_with_ross_within_its_spline_difference
     let e = supported_modes(&rotor, 0.0).unwrap_err().to_string();
     assert!(e.contains("Bearing") && e.contains("rad/s"), "{e}");
 }
+
+/// ROSS 2.3.0 `run_unbalance_response(node=3, 0.001 kg m, phase 0, 0..1000 rad/s, 51
+/// points)` on rotor_example: amplitude and phase of x and y at nodes 2, 3, 4.
+#[test]
+fn unbalance_response_agrees_with_ross() {
+    use rotor::response::{unbalance_response, Unbalance};
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{DIR}/rotor_example_unbalance.json")).unwrap()).unwrap();
+    let v = |x: &serde_json::Value| -> Vec<f64> { x.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect() };
+    let speeds = v(&r["frequency_rad_s"]);
+    let rotor = import("rotor_example", TableRange::Refuse);
+    let u = Unbalance {
+        node: 3,
+        magnitude_kg_m: 0.001,
+        phase_rad: 0.0,
+    };
+    let resp = unbalance_response(&rotor, &[u], &speeds, &[2, 3, 4]).unwrap();
+    let mut worst = (0.0_f64, String::new());
+    for (k, node) in ["2", "3", "4"].iter().enumerate() {
+        for (dir, amp) in [("x", &resp.x[k]), ("y", &resp.y[k])] {
+            let abs = v(&r["nodes"][node][format!("{dir}_abs_m")]);
+            let phase = v(&r["nodes"][node][format!("{dir}_phase_rad")]);
+            let peak = abs.iter().copied().fold(0.0, f64::max);
+            for (s, z) in amp.iter().enumerate() {
+                let z = lti::Complex64::new(z[0], z[1]);
+                let want = lti::Complex64::from_polar(abs[s], phase[s]);
+                // Relative to the amplitude there, floored at 1e-6 of the curve's peak (at
+                // standstill both are 0).
+                let d = (z - want).norm() / abs[s].max(1e-6 * peak);
+                if d > worst.0 {
+                    worst = (
+                        d,
+                        format!("node {node} {dir} at {} rad/s: amb {z}, ROSS {want}", speeds[s]),
+                    );
+                }
+            }
+        }
+    }
+    // Measured: 1.7e-12 (the complex amplitude, so phase errors count too). 1e-6 is the
+    // issue's bound; an error in the force convention or the gyroscopic sign is O(1).
+    assert!(
+        worst.0 <= 1e-6,
+        "ROSS 2.3.0 rotor_example unbalance response: {:e} at {}",
+        worst.0,
+        worst.1
+    );
+}

@@ -46,7 +46,8 @@ pub struct RotorOpt {
 }
 
 impl RotorOpt {
-    fn load(&self) -> Result<LoadedRotor> {
+    /// The rotor, read and assembled.
+    pub fn load(&self) -> Result<LoadedRotor> {
         let source = match &self.ross {
             Some(path) => RotorSource::Ross {
                 path: path.clone(),

@@ -9,6 +9,7 @@ pub mod lpv;
 pub mod lti;
 pub mod model;
 pub mod reproduce;
+pub mod response;
 pub mod rig;
 pub mod synth;
 pub mod uncertainty;
