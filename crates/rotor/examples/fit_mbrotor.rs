@@ -61,6 +61,7 @@ fn build(p: &[f64]) -> FeRotorConfig {
         actuators: vec![],
         sensors: vec![],
         coupling: None,
+        table_range: Default::default(),
     }
 }
 

@@ -94,3 +94,79 @@ fn bad_files_name_the_element() {
         assert!(e.contains(name) && e.contains(what), "expected {name} / {what}: {e}");
     }
 }
+
+/// Issue 20 item 3: a bearing table over speed in amb's own `[fe]` description gives the
+/// same rotor as the same table imported from a ROSS file.
+#[test]
+fn bearing_tables_in_amb_toml_match_the_ross_import() {
+    let amb_toml = r#"
+[fe]
+shear = "cowper"
+elements = 2
+[[fe.materials]]
+name = "steel"
+e_pa = 211e9
+rho_kg_m3 = 7810.0
+g_pa = 81.2e9
+[[fe.shaft]]
+length_m = 0.5
+outer_diameter_m = 0.05
+material = "steel"
+[[fe.bearings]]
+name = "left"
+position_m = 0.0
+[fe.bearings.table]
+speeds_rad_s = [100.0, 200.0, 400.0, 800.0, 1600.0]
+kxx = [1e6, 1.2e6, 1.5e6, 1.9e6, 2.5e6]
+kyy = [8e5, 9e5, 1.1e6, 1.4e6, 1.9e6]
+kxy = [1e4, 3e4, 8e4, 1.5e5, 3e5]
+kyx = [-1e4, -3e4, -8e4, -1.5e5, -3e5]
+cxx = [200.0, 210.0, 230.0, 260.0, 300.0]
+cyy = [200.0, 210.0, 230.0, 260.0, 300.0]
+[[fe.bearings]]
+name = "right"
+position_m = 0.5
+kxx_n_per_m = 1e6
+kyy_n_per_m = 1e6
+"#;
+    let cfg = rotor::fe::FeRotorConfig::from_rig_toml(amb_toml).unwrap();
+    let a = rotor::fe::FeRotor::new(&cfg).unwrap();
+    let ross_toml = format!(
+        "{}{}\n[\"BearingElement_left\"]\nn = 0\nfrequency = [100.0, 200.0, 400.0, 800.0, 1600.0]\n\
+         kxx = [1e6, 1.2e6, 1.5e6, 1.9e6, 2.5e6]\nkyy = [8e5, 9e5, 1.1e6, 1.4e6, 1.9e6]\n\
+         kxy = [1e4, 3e4, 8e4, 1.5e5, 3e5]\nkyx = [-1e4, -3e4, -8e4, -1.5e5, -3e5]\n\
+         cxx = [200.0, 210.0, 230.0, 260.0, 300.0]\ncyy = [200.0, 210.0, 230.0, 260.0, 300.0]\n\
+         [\"BearingElement_right\"]\nn = 2\nkxx = 1e6\nkyy = 1e6\n",
+        shaft("S0", 0, 0.25),
+        shaft("S1", 1, 0.25)
+    );
+    let (b, _) = ross::from_toml(&ross_toml, TableRange::Clamp).unwrap();
+    assert_eq!(a.nodes, b.nodes);
+    for w in [0.0, 150.0, 700.0, 3000.0] {
+        let ma = rotor::modal::supported_modes(&a, w).unwrap();
+        let mb = rotor::modal::supported_modes(&b, w).unwrap();
+        for (x, y) in ma.iter().zip(&mb).take(6) {
+            let d = (x.natural_frequency_hz - y.natural_frequency_hz).abs() / y.natural_frequency_hz;
+            assert!(
+                d < 1e-9,
+                "at {w} rad/s: {} vs {} Hz",
+                x.natural_frequency_hz,
+                y.natural_frequency_hz
+            );
+        }
+    }
+    // Coefficients changing with speed change the modes.
+    let m0 = rotor::modal::supported_modes(&a, 100.0).unwrap()[0].natural_frequency_hz;
+    let m1 = rotor::modal::supported_modes(&a, 1600.0).unwrap()[0].natural_frequency_hz;
+    assert!(m1 > m0 * 1.05, "{m0} -> {m1}");
+    // Both constants and a table, or a table of the wrong length: errors naming the bearing.
+    let both = amb_toml.replace(
+        "name = \"left\"\nposition_m = 0.0\n",
+        "name = \"left\"\nposition_m = 0.0\nkxx = 5.0\n",
+    );
+    let e = rotor::fe::FeRotorConfig::from_rig_toml(&both).unwrap_err().to_string();
+    assert!(e.contains("left") && e.contains("not both"), "{e}");
+    let short = amb_toml.replace("cyy = [200.0, 210.0, 230.0, 260.0, 300.0]", "cyy = [200.0, 210.0]");
+    let e = rotor::fe::FeRotorConfig::from_rig_toml(&short).unwrap_err().to_string();
+    assert!(e.contains("left") && e.contains("cyy"), "{e}");
+}

@@ -10,6 +10,7 @@
 use super::config::FeRotorConfig;
 use super::element::{annulus_inertia, rotary_mass, stiffness, translational_mass, BeamSection, Mat4};
 use super::table::{SpeedBearing, TableRange};
+
 use crate::error::{Result, RotorError};
 use lti::Mat;
 
@@ -240,8 +241,13 @@ impl FeRotor {
             polar += ip;
         }
         let (mut kb, mut cb, mut kc, mut ka) = (z(), z(), z(), z());
+        let mut speed_bearings = Vec::new();
         for (i, b) in cfg.bearings.iter().enumerate() {
             let n = node_at(&nodes, b.position_m, &format!("fe.bearings[{i}].position_m"))?;
+            if let Some(t) = &b.table {
+                speed_bearings.push(t.speed_bearing(&b.name, n, &format!("fe.bearings[{i}] ({})", b.name))?);
+                continue;
+            }
             let (x, y) = (dof(n, X), dof(n, Y));
             for (mm, vals) in [
                 (&mut kb, [b.kxx, b.kxy, b.kyx, b.kyy]),
@@ -287,8 +293,8 @@ impl FeRotor {
             c_sensors: cs,
             polar_inertia: polar,
             c_shaft: Mat::zeros(nd, nd),
-            speed_bearings: Vec::new(),
-            table_range: TableRange::default(),
+            speed_bearings,
+            table_range: cfg.table_range,
         })
     }
 

@@ -109,7 +109,8 @@ pub struct AddedMass {
     pub material: String,
 }
 
-/// A linear bearing (or spring-damper to ground) at a node.
+/// A linear bearing (or spring-damper to ground) at a node: constant coefficients, or a
+/// [`BearingTable`] over speed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Bearing {
@@ -118,27 +119,102 @@ pub struct Bearing {
     /// Axial position (m).
     pub position_m: f64,
     /// Direct stiffness x (N/m).
+    #[serde(default, alias = "kxx_n_per_m")]
     pub kxx: f64,
     /// Direct stiffness y (N/m).
+    #[serde(default, alias = "kyy_n_per_m")]
     pub kyy: f64,
     /// Cross stiffness (N/m).
-    #[serde(default)]
+    #[serde(default, alias = "kxy_n_per_m")]
     pub kxy: f64,
     /// Cross stiffness (N/m).
-    #[serde(default)]
+    #[serde(default, alias = "kyx_n_per_m")]
     pub kyx: f64,
     /// Direct damping x (N s/m).
-    #[serde(default)]
+    #[serde(default, alias = "cxx_n_s_per_m")]
     pub cxx: f64,
     /// Direct damping y (N s/m).
-    #[serde(default)]
+    #[serde(default, alias = "cyy_n_s_per_m")]
     pub cyy: f64,
     /// Cross damping (N s/m).
-    #[serde(default)]
+    #[serde(default, alias = "cxy_n_s_per_m")]
     pub cxy: f64,
     /// Cross damping (N s/m).
-    #[serde(default)]
+    #[serde(default, alias = "cyx_n_s_per_m")]
     pub cyx: f64,
+    /// Coefficients over speed instead of the constants above (interpolated as ROSS does,
+    /// see [`super::table`]).
+    #[serde(default)]
+    pub table: Option<BearingTable>,
+}
+
+/// Bearing coefficients tabulated over rotor speed, with cross-coupled terms; a coefficient
+/// left out is zero.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingTable {
+    /// Speeds (rad/s), strictly increasing.
+    pub speeds_rad_s: Vec<f64>,
+    /// Direct stiffness x (N/m) per speed.
+    #[serde(default)]
+    pub kxx: Vec<f64>,
+    /// Cross stiffness (N/m).
+    #[serde(default)]
+    pub kxy: Vec<f64>,
+    /// Cross stiffness (N/m).
+    #[serde(default)]
+    pub kyx: Vec<f64>,
+    /// Direct stiffness y (N/m).
+    #[serde(default)]
+    pub kyy: Vec<f64>,
+    /// Direct damping x (N s/m).
+    #[serde(default)]
+    pub cxx: Vec<f64>,
+    /// Cross damping (N s/m).
+    #[serde(default)]
+    pub cxy: Vec<f64>,
+    /// Cross damping (N s/m).
+    #[serde(default)]
+    pub cyx: Vec<f64>,
+    /// Direct damping y (N s/m).
+    #[serde(default)]
+    pub cyy: Vec<f64>,
+}
+
+impl BearingTable {
+    /// The table as a speed-dependent bearing at `node`; `field` names it in errors.
+    pub fn speed_bearing(&self, name: &str, node: usize, field: &str) -> Result<super::table::SpeedBearing> {
+        use super::table::Coefficient;
+        let x = &self.speeds_rad_s;
+        let coef = |key: &str, v: &Vec<f64>| -> Result<Coefficient> {
+            if v.is_empty() {
+                return Ok(Coefficient::Constant(0.0));
+            }
+            let c = Coefficient::table(&format!("{field}.table.{key}"), x, v)?;
+            if v.len() == 1 && x.len() != 1 {
+                return Err(bad(format!("{field}.table.{key}"), "1 value", "one value per speed"));
+            }
+            Ok(c)
+        };
+        let zero = || Coefficient::Constant(0.0);
+        Ok(super::table::SpeedBearing {
+            name: name.to_string(),
+            node,
+            k: [
+                coef("kxx", &self.kxx)?,
+                coef("kxy", &self.kxy)?,
+                coef("kyx", &self.kyx)?,
+                coef("kyy", &self.kyy)?,
+            ],
+            c: [
+                coef("cxx", &self.cxx)?,
+                coef("cxy", &self.cxy)?,
+                coef("cyx", &self.cyx)?,
+                coef("cyy", &self.cyy)?,
+            ],
+            m: [zero(), zero(), zero(), zero()],
+        })
+    }
 }
 
 /// A radial AMB linearised at the bearing centre: `f = -ks_eff x + ki i` is written
@@ -206,6 +282,9 @@ pub struct FeRotorConfig {
     /// Drive coupling.
     #[serde(default)]
     pub coupling: Option<Coupling>,
+    /// What a speed outside a bearing table's range does (default: clamp).
+    #[serde(default)]
+    pub table_range: super::table::TableRange,
 }
 
 fn bad(field: String, value: impl ToString, allowed: impl Into<String>) -> RotorError {
@@ -363,6 +442,20 @@ impl FeRotorConfig {
                 ("cyx", b.cyx),
             ] {
                 check_range(&f(n), v, -1e13, 1e13, "|value| <= 1e13")?;
+            }
+            if let Some(t) = &b.table {
+                let constants = [b.kxx, b.kyy, b.kxy, b.kyx, b.cxx, b.cyy, b.cxy, b.cyx];
+                if constants.iter().any(|v| *v != 0.0) {
+                    return Err(bad(
+                        f("table"),
+                        "given with constant coefficients",
+                        "the coefficients either as numbers or in the table, not both",
+                    ));
+                }
+                if t.speeds_rad_s.is_empty() {
+                    return Err(bad(f("table.speeds_rad_s"), "[]", "at least one speed"));
+                }
+                t.speed_bearing(&b.name, 0, &format!("{section}.bearings[{i}] ({})", b.name))?;
             }
         }
         for (i, a) in self.actuators.iter().enumerate() {

@@ -12,10 +12,10 @@
 //! bearing.
 
 use crate::error::{Result, RotorError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What a speed outside a coefficient table's range does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TableRange {
     /// The coefficient at the nearest end of the table.
