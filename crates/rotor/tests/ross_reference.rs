@@ -104,52 +104,31 @@ fn constant_bearing_rotors_agree_with_ross_to_rounding() {
 }
 
 #[test]
-fn compressor_with_tabulated_seals_agrees_with_ross_within_its_spline_difference() {
+fn compressor_with_tabulated_seals_agrees_with_ross() {
     let name = "compressor_example";
     // At 500 rad/s every table (bearings from 419 rad/s, seals from 209 or 419) covers the
-    // speed. ROSS interpolates with scipy's smoothing UnivariateSpline (FITPACK knots of its
-    // own choosing), amb with the not-a-knot interpolating spline: both pass through the table
-    // points but differ between them, and these frequencies are sensitive to the two fluid
-    // bearings' coefficients (linear interpolation instead of either spline moves them by up
-    // to 1e-3 and the heavily damped first mode's damped frequency by 4 %). Measured:
-    // natural frequencies within 2.1e-5, damped within 2.1e-5 except the first mode
-    // (damping ratio 0.97: 81.5 Hz damped of 313.8 Hz natural), 1.3e-4. The 1e-6 is
-    // not met for this rotor; the bounds below are the measured values with 50 % margin.
+    // speed. These frequencies are sensitive to how the two fluid bearings' tables are
+    // interpolated: the not-a-knot interpolating spline instead of FITPACK's smoothing spline
+    // (ROSS's UnivariateSpline, amb's rotor::fe::smoothing) misses by up to 2e-5 (1.3e-4 on
+    // the damped frequency of the first, critically damped mode), linear interpolation by
+    // 1e-3. Measured with the smoothing spline: natural 1.2e-9, damped 3.1e-8. Bound: the
+    // issue's 1e-6.
     let rotor = import(name, TableRange::Refuse);
-    let (dn, dd, pairs) = compare(&rotor, name, "500.0");
+    let (dn, dd, _) = compare(&rotor, name, "500.0");
     assert!(
-        dn <= 3.2e-5,
-        "ROSS 2.3.0 {name} at 500 rad/s: natural frequencies differ by {dn:e}"
+        dn <= 1e-6 && dd <= 1e-6,
+        "ROSS 2.3.0 {name} at 500 rad/s: natural frequencies differ by {dn:e}, damped by {dd:e}"
     );
-    assert!(
-        dd <= 2e-4,
-        "ROSS 2.3.0 {name} at 500 rad/s: damped frequencies differ by {dd:e}"
-    );
-    let ross: Vec<f64> = ross_modes(name, "500.0")
-        .into_iter()
-        .filter(|m| m.2 != "None")
-        .map(|m| m.1)
-        .collect();
-    let dd_rest = pairs
-        .iter()
-        .zip(&ross)
-        .skip(1)
-        .map(|(a, b)| ((a.0.frequency_hz - b) / b).abs())
-        .fold(0.0, f64::max);
-    assert!(
-        dd_rest <= 3.2e-5,
-        "ROSS 2.3.0 {name} at 500 rad/s: damped frequencies of modes 2.. differ by {dd_rest:e}"
-    );
-
-    // At standstill every table is 209-419 rad/s below its first point: ROSS extrapolates the
-    // splines there. Extrapolating amb's splines the same way agrees within 1e-3 (measured
-    // 9.3e-4: the two splines' difference grows outside the data); clamping (amb's default)
-    // gives other bearings and other modes; refusing names the bearing.
+    // At standstill every table is 209-419 rad/s below its first point and ROSS
+    // extrapolates the splines: with TableRange::Extrapolate amb does the same (measured
+    // 1.6e-7 natural, 1.1e-7 damped; most likely the extrapolated end pieces amplifying a
+    // smoothing parameter that FITPACK finds only to 0.1 % of s). Clamping (the default) gives
+    // other bearings and so other modes; refusing names the bearing.
     let extrapolated = import(name, TableRange::Extrapolate);
     let (dn, dd, _) = compare(&extrapolated, name, "0.0");
     assert!(
-        dn <= 1.5e-3 && dd <= 1.5e-3,
-        "ROSS 2.3.0 {name} at 0 rad/s (extrapolated): {dn:e} / {dd:e}"
+        dn <= 1e-6 && dd <= 1e-6,
+        "ROSS 2.3.0 {name} at 0 rad/s (extrapolated tables): natural {dn:e}, damped {dd:e}"
     );
     let e = supported_modes(&rotor, 0.0).unwrap_err().to_string();
     assert!(e.contains("Bearing") && e.contains("rad/s"), "{e}");

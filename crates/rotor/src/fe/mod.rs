@@ -7,6 +7,7 @@ pub mod config;
 pub mod element;
 pub mod elements;
 pub mod ross;
+pub mod smoothing;
 pub mod table;
 
 pub use assembly::{FeRotor, RigidBody};

@@ -1,10 +1,9 @@
 //! Bearing and seal coefficients that depend on the rotor speed: tables over speed (rad/s),
 //! interpolated as ROSS 2.3 does (`BearingElement._process_coefficient`): a constant for one
-//! value, the straight line through two points, the parabola through three, and a cubic
-//! spline through four or more. ROSS fits scipy's `UnivariateSpline` with its default
-//! smoothing `s = m` (a residual of order 1 N/m, N s/m on coefficients of 1e2-1e8); amb
-//! interpolates (the not-a-knot cubic spline, FITPACK's knots for `s = 0`), so the two agree
-//! at the table points to that residual and between them to a few times it.
+//! value, the straight line through two points, the parabola through three, and for four or
+//! more scipy's `UnivariateSpline` with its default smoothing `s = m` (FITPACK's smoothing
+//! cubic spline, [`super::smoothing`]), which passes within about 1 N/m (N s/m) of each
+//! table point and chooses its own knots.
 //!
 //! Outside a table's range the speed is clamped to the range by default (a cubic extrapolated
 //! hundreds of rad/s beyond its data can change sign); [`TableRange::Extrapolate`] continues
@@ -32,8 +31,16 @@ pub enum TableRange {
 pub enum Coefficient {
     /// The same at every speed.
     Constant(f64),
-    /// Piecewise polynomial through `(x, y)`: `pieces[i]` are the coefficients of
-    /// `y(x) = p0 + p1 t + p2 t^2 + p3 t^3`, `t = x - x[i]`, on `[x[i], x[i + 1]]`.
+    /// FITPACK's smoothing spline through four or more points.
+    Spline {
+        /// Speeds (rad/s), strictly increasing.
+        x: Vec<f64>,
+        /// The spline.
+        spline: super::smoothing::CubicSpline,
+    },
+    /// Piecewise polynomial through two or three points `(x, y)`: `pieces[i]` are the
+    /// coefficients of `y(x) = p0 + p1 t + p2 t^2 + p3 t^3`, `t = x - x[i]`, on
+    /// `[x[i], x[i + 1]]`.
     Table {
         /// Speeds (rad/s), strictly increasing.
         x: Vec<f64>,
@@ -74,7 +81,13 @@ impl Coefficient {
         let pieces = match x.len() {
             2 => vec![[y[0], (y[1] - y[0]) / (x[1] - x[0]), 0.0, 0.0]],
             3 => parabola(x, y),
-            _ => not_a_knot(x, y)?,
+            m => {
+                return Ok(Coefficient::Spline {
+                    x: x.to_vec(),
+                    // scipy's default smoothing factor for unit weights: s = m.
+                    spline: super::smoothing::smoothing_spline(x, y, m as f64)?,
+                });
+            }
         };
         Ok(Coefficient::Table {
             x: x.to_vec(),
@@ -87,7 +100,7 @@ impl Coefficient {
     pub fn range(&self) -> Option<(f64, f64)> {
         match self {
             Coefficient::Constant(_) => None,
-            Coefficient::Table { x, .. } => Some((x[0], x[x.len() - 1])),
+            Coefficient::Table { x, .. } | Coefficient::Spline { x, .. } => Some((x[0], x[x.len() - 1])),
         }
     }
 
@@ -95,6 +108,7 @@ impl Coefficient {
     pub fn at(&self, w: f64) -> f64 {
         match self {
             Coefficient::Constant(v) => *v,
+            Coefficient::Spline { spline, .. } => spline.at(w),
             Coefficient::Table { x, pieces, .. } => {
                 let i = x.partition_point(|&xi| xi <= w).clamp(1, x.len() - 1) - 1;
                 let p = &pieces[i.min(pieces.len() - 1)];
@@ -118,43 +132,6 @@ fn parabola(x: &[f64], y: &[f64]) -> Vec<[f64; 4]> {
         [v, s, d2, 0.0]
     };
     vec![piece(x[0]), piece(x[1])]
-}
-
-/// The not-a-knot cubic spline through `m >= 4` points (de Boor, *A Practical Guide to
-/// Splines*, 1978, ch. IV): second derivatives `s_i` from the continuity of the first
-/// derivative at the interior points and equal third derivatives across `x[1]` and
-/// `x[m - 2]`.
-fn not_a_knot(x: &[f64], y: &[f64]) -> Result<Vec<[f64; 4]>> {
-    let m = x.len();
-    let h: Vec<f64> = (0..m - 1).map(|i| x[i + 1] - x[i]).collect();
-    let d: Vec<f64> = (0..m - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
-    let mut a = lti::Mat::<f64>::zeros(m, m);
-    let mut rhs = lti::Mat::<f64>::zeros(m, 1);
-    // Not-a-knot at x[1]: (s1 - s0) / h0 = (s2 - s1) / h1.
-    a[(0, 0)] = h[1];
-    a[(0, 1)] = -(h[0] + h[1]);
-    a[(0, 2)] = h[0];
-    for i in 1..m - 1 {
-        a[(i, i - 1)] = h[i - 1];
-        a[(i, i)] = 2.0 * (h[i - 1] + h[i]);
-        a[(i, i + 1)] = h[i];
-        rhs[(i, 0)] = 6.0 * (d[i] - d[i - 1]);
-    }
-    a[(m - 1, m - 3)] = h[m - 2];
-    a[(m - 1, m - 2)] = -(h[m - 3] + h[m - 2]);
-    a[(m - 1, m - 1)] = h[m - 3];
-    let s = lti::matrix::solve("coefficient table spline", a.as_ref(), rhs.as_ref())?;
-    Ok((0..m - 1)
-        .map(|i| {
-            let (s0, s1) = (s[(i, 0)], s[(i + 1, 0)]);
-            [
-                y[i],
-                d[i] - h[i] * (2.0 * s0 + s1) / 6.0,
-                s0 / 2.0,
-                (s1 - s0) / (6.0 * h[i]),
-            ]
-        })
-        .collect())
 }
 
 /// A bearing (or seal) whose coefficients depend on speed: `f = -K q - C q' - M q''` on the
