@@ -227,3 +227,34 @@ fn unbalance_and_frequency_response_of_a_ross_rotor() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
     }
 }
+
+#[test]
+fn campbell_csv_has_whirl_at_every_point_and_speeds_are_checked_against_the_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("c.csv");
+    let file = format!("{ROSS}/rotor_example.toml");
+    let (code, _, err) = amb(&[
+        "campbell",
+        "--ross",
+        &file,
+        "--to-rad-s",
+        "800",
+        "--steps",
+        "3",
+        "--modes",
+        "2",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4);
+    assert!(
+        lines[0].contains("mode2_whirl") && lines[2].contains("Backward") && lines[2].contains("Forward"),
+        "{text}"
+    );
+    let (code, _, err) = amb(&["campbell", "--to-rpm", "20000"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--to-rpm") && err.contains("max_speed_rpm"), "{err}");
+}

@@ -62,6 +62,7 @@ fn build(p: &[f64]) -> FeRotorConfig {
         sensors: vec![],
         coupling: None,
         table_range: Default::default(),
+        nodes_m: None,
     }
 }
 

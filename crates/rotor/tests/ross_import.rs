@@ -170,3 +170,53 @@ kyy_n_per_m = 1e6
     let e = rotor::fe::FeRotorConfig::from_rig_toml(&short).unwrap_err().to_string();
     assert!(e.contains("left") && e.contains("cyy"), "{e}");
 }
+
+/// Issue 20 item 1: an explicit mesh gives exactly its elements; a mesh missing a feature
+/// is refused naming it; the target count's meaning is the documented one.
+#[test]
+fn an_explicit_node_list_is_the_mesh() {
+    let base = r#"
+[fe]
+shear = "cowper"
+elements = 4
+[[fe.materials]]
+name = "steel"
+e_pa = 211e9
+rho_kg_m3 = 7810.0
+g_pa = 81.2e9
+[[fe.shaft]]
+length_m = 1.5
+outer_diameter_m = 0.05
+material = "steel"
+[[fe.bearings]]
+name = "left"
+position_m = 0.0
+kxx = 1e6
+kyy = 1e6
+[[fe.bearings]]
+name = "right"
+position_m = 1.4
+kxx = 1e6
+kyy = 1e6
+"#;
+    // Target 4 elements of 0.375 m plus the node at the bearing at 1.4 m: 5 elements.
+    let cfg = rotor::fe::FeRotorConfig::from_rig_toml(base).unwrap();
+    assert_eq!(rotor::fe::FeRotor::new(&cfg).unwrap().nodes.len() - 1, 5);
+    let nodes: Vec<String> = (0..=14).map(|i| format!("{}", i as f64 * 0.1)).collect();
+    let exact = base.replace(
+        "elements = 4\n",
+        &format!("elements = 4\nnodes_m = [{}, 1.5]\n", nodes.join(", ")),
+    );
+    let cfg = rotor::fe::FeRotorConfig::from_rig_toml(&exact).unwrap();
+    assert_eq!(rotor::fe::FeRotor::new(&cfg).unwrap().nodes.len() - 1, 15);
+    let missing = base.replace("elements = 4\n", "elements = 4\nnodes_m = [0.0, 0.5, 1.0, 1.5]\n");
+    let e = rotor::fe::FeRotorConfig::from_rig_toml(&missing)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nodes_m") && e.contains("right") && e.contains("1.4"), "{e}");
+    let unordered = base.replace("elements = 4\n", "elements = 4\nnodes_m = [0.0, 1.4, 1.0, 1.5]\n");
+    let e = rotor::fe::FeRotorConfig::from_rig_toml(&unordered)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nodes_m[2]") && e.contains("increasing"), "{e}");
+}

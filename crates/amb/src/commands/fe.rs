@@ -119,6 +119,10 @@ pub struct CampbellArgs {
     /// Write the diagram as SVG.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Write the diagram as CSV (per speed: each mode's damped and natural frequency,
+    /// damping ratio and whirl).
+    #[arg(long)]
+    out: Option<PathBuf>,
     #[command(flatten)]
     json: JsonOpt,
 }
@@ -202,12 +206,28 @@ pub fn campbell(a: &CampbellArgs) -> Result<()> {
     let to_rpm = |w: f64| w * 30.0 / std::f64::consts::PI;
     let from = a.from_rad_s.map_or(a.from_rpm, to_rpm);
     let to = a.to_rad_s.map_or(a.to_rpm, to_rpm);
+    let arg = |rad_s: Option<f64>, rpm: f64, flags: [&'static str; 2]| match rad_s {
+        Some(w) => SpeedArg {
+            flag: flags[1],
+            given: w,
+            rad_s: w,
+        },
+        None => SpeedArg {
+            flag: flags[0],
+            ..SpeedArg::rpm(rpm)
+        },
+    };
+    loaded.check_speed(&arg(a.from_rad_s, a.from_rpm, ["from_rpm", "from_rad_s"]))?;
+    loaded.check_speed(&arg(a.to_rad_s, a.to_rpm, ["to_rpm", "to_rad_s"]))?;
     let bar = crate::output::Bar::spinner("Campbell diagram");
     let c = study::fe::campbell_of(&loaded.rotor, from, to, a.steps, a.modes);
     bar.done();
     let c = c?;
     if let Some(p) = &a.plot {
         report::figures::campbell_svg(&c, p)?;
+    }
+    if let Some(p) = &a.out {
+        crate::output::write_file(p, campbell_csv(&c, a.modes).as_bytes())?;
     }
     if a.json.json {
         return print_json(&c);
@@ -227,4 +247,30 @@ pub fn campbell(a: &CampbellArgs) -> Result<()> {
         t += &format!("\n  {:.1} rpm, mode {} ({:?})", cs.speed_rpm, cs.mode + 1, cs.whirl);
     }
     say(&t)
+}
+
+fn campbell_csv(c: &rotor::modal::Campbell, modes: usize) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("speed_rpm,speed_rad_s");
+    for k in 1..=modes {
+        let _ = write!(s, ",mode{k}_hz,mode{k}_natural_hz,mode{k}_damping_ratio,mode{k}_whirl");
+    }
+    s.push('\n');
+    for (rpm, ms) in c.speeds_rpm.iter().zip(&c.modes) {
+        let _ = write!(s, "{rpm},{}", rpm * std::f64::consts::PI / 30.0);
+        for k in 0..modes {
+            match ms.get(k) {
+                Some(m) => {
+                    let _ = write!(
+                        s,
+                        ",{},{},{:e},{:?}",
+                        m.frequency_hz, m.natural_frequency_hz, m.damping_ratio, m.whirl
+                    );
+                }
+                None => s.push_str(",,,,"),
+            }
+        }
+        s.push('\n');
+    }
+    s
 }

@@ -138,12 +138,20 @@ pub(crate) fn add4_cross(m: &mut Mat<f64>, rows: [usize; 4], cols: [usize; 4], e
 pub const MAX_ELEMENTS: usize = 500;
 
 impl FeRotor {
-    /// Meshes and assembles `cfg` with its own target element count.
+    /// Meshes and assembles `cfg` with its own mesh (`nodes_m`, else its target element
+    /// count).
     pub fn new(cfg: &FeRotorConfig) -> Result<Self> {
-        Self::with_elements(cfg, cfg.elements)
+        match &cfg.nodes_m {
+            Some(nodes) => {
+                cfg.validate("fe")?;
+                Self::assemble(cfg, nodes.clone())
+            }
+            None => Self::with_elements(cfg, cfg.elements),
+        }
     }
 
-    /// Meshes with a given target element count (for mesh studies) and assembles.
+    /// Meshes with a given target element count (for mesh studies; `nodes_m` is not used)
+    /// and assembles.
     pub fn with_elements(cfg: &FeRotorConfig, elements: usize) -> Result<Self> {
         cfg.validate("fe")?;
         if !(1..=MAX_ELEMENTS).contains(&elements) {
@@ -161,7 +169,11 @@ impl FeRotor {
                 ),
             });
         }
-        let nodes = mesh(cfg, elements);
+        Self::assemble(cfg, mesh(cfg, elements))
+    }
+
+    /// Assembles `cfg` on the mesh `nodes` (a node at every feature).
+    fn assemble(cfg: &FeRotorConfig, nodes: Vec<f64>) -> Result<Self> {
         let nn = nodes.len();
         let nd = 4 * nn;
         let z = || Mat::<f64>::zeros(nd, nd);

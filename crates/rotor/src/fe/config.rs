@@ -258,8 +258,15 @@ pub struct Coupling {
 pub struct FeRotorConfig {
     /// Shear coefficient choice for the Timoshenko elements.
     pub shear: ShearCoefficient,
-    /// Target number of shaft elements (the mesh also has a node at every feature).
+    /// Target number of shaft elements: elements of about shaft length / `elements`, and a
+    /// node at every feature (section end, disk, sleeve end, bearing, actuator, sensor,
+    /// coupling), so the mesh has at least this many elements (48 gives 50 on the MBRotor).
+    /// Give `nodes_m` for an exact mesh.
     pub elements: usize,
+    /// An explicit mesh instead: node positions (m) from 0 to the shaft length, strictly
+    /// increasing, with a node at every feature.
+    #[serde(default)]
+    pub nodes_m: Option<Vec<f64>>,
     /// Materials.
     pub materials: Vec<Material>,
     /// Shaft sections from left to right.
@@ -374,6 +381,46 @@ impl FeRotorConfig {
             self.material(&f("material"), &s.material)?;
         }
         let len = self.length();
+        if let Some(nodes) = &self.nodes_m {
+            let f = format!("{section}.nodes_m");
+            let tol = 1e-9 * len;
+            if nodes.len() < 2 || nodes.len() - 1 > super::assembly::MAX_ELEMENTS {
+                let allowed = format!("2..={} nodes", super::assembly::MAX_ELEMENTS + 1);
+                return Err(bad(f, format!("{} nodes", nodes.len()), &allowed));
+            }
+            if (nodes[0]).abs() > tol || (nodes[nodes.len() - 1] - len).abs() > tol {
+                return Err(bad(
+                    f,
+                    format!("{} .. {}", nodes[0], nodes[nodes.len() - 1]),
+                    format!("first node at 0, last at the shaft length {len} m"),
+                ));
+            }
+            if let Some(i) = (1..nodes.len()).find(|&i| !(nodes[i] > nodes[i - 1])) {
+                return Err(bad(format!("{f}[{i}]"), nodes[i], "strictly increasing positions"));
+            }
+            let mut features: Vec<(String, f64)> = Vec::new();
+            let mut z = 0.0;
+            for (i, sct) in self.shaft.iter().enumerate() {
+                z += sct.length_m;
+                features.push((format!("{section}.shaft[{i}] end"), z));
+            }
+            features.extend(self.disks.iter().map(|d| (d.name.clone(), d.position_m)));
+            features.extend(
+                self.added_masses
+                    .iter()
+                    .flat_map(|a| [(a.name.clone(), a.start_m), (a.name.clone(), a.end_m)]),
+            );
+            features.extend(self.bearings.iter().map(|b| (b.name.clone(), b.position_m)));
+            features.extend(self.actuators.iter().map(|a| (a.name.clone(), a.position_m)));
+            features.extend(self.sensors.iter().map(|s| (s.name.clone(), s.position_m)));
+            features.extend(self.coupling.iter().map(|c| ("coupling".to_string(), c.position_m)));
+            if let Some((name, z)) = features
+                .iter()
+                .find(|(_, z)| !nodes.iter().any(|n| (n - z).abs() <= tol))
+            {
+                return Err(bad(f, format!("no node at {z} m ({name})"), "a node at every feature"));
+            }
+        }
         let pos =
             |field: String, z: f64| check_range(&field, z, 0.0, len, &format!("0 <= position <= shaft length {len} m"));
         for (i, d) in self.disks.iter().enumerate() {
