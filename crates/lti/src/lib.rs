@@ -14,6 +14,7 @@
 
 pub mod analysis;
 pub mod balred;
+pub mod banded;
 pub mod conic;
 pub mod connect;
 pub mod discretize;
