@@ -211,6 +211,7 @@ fn every_subcommand_has_help() {
         vec!["synth", "lpv", "--help"],
         vec!["export", "--help"],
         vec!["unbalance", "--help"],
+        vec!["model", "convert", "--help"],
         vec!["freq-response", "--help"],
     ] {
         let (code, out, _) = amb(&args);

@@ -258,3 +258,31 @@ fn campbell_csv_has_whirl_at_every_point_and_speeds_are_checked_against_the_rig(
     assert_ne!(code, 0);
     assert!(err.contains("--to-rpm") && err.contains("max_speed_rpm"), "{err}");
 }
+
+#[test]
+fn model_convert_writes_an_fe_file_that_model_fe_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("compressor.toml");
+    let os = out.to_str().unwrap();
+    let file = format!("{ROSS}/compressor_example.toml");
+    let v = json(&["model", "convert", "--ross", &file, "--out", os, "--json"]);
+    assert_eq!(v["bearings"], 14, "{v}");
+    // The converted file gives ROSS's first mode at 500 rad/s (ross_frequencies.json:
+    // natural 313.778634990 Hz, the critically damped first mode).
+    let m = json(&["model", "fe", "--config", os, "--speed-rad-s", "500", "--json"]);
+    let wn = m["modes"][0]["natural_frequency_hz"].as_f64().unwrap();
+    assert!((wn / 313.778634990 - 1.0).abs() < 1e-6, "{wn}");
+    // Replaced when amb wrote it, refused otherwise; the damped rotor is refused by name.
+    let (code, _, err) = amb(&["model", "convert", "--ross", &file, "--out", os]);
+    assert_eq!(code, 0, "{err}");
+    let mine = dir.path().join("mine.toml");
+    std::fs::write(&mine, "my notes\n").unwrap();
+    let (code, _, err) = amb(&["model", "convert", "--ross", &file, "--out", mine.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("not replaced"), "{err}");
+    assert_eq!(std::fs::read_to_string(&mine).unwrap(), "my notes\n");
+    let damped = format!("{ROSS}/rotor_example_with_damping.toml");
+    let (code, _, err) = amb(&["model", "convert", "--ross", &damped, "--out", os]);
+    assert_ne!(code, 0);
+    assert!(err.contains("alpha"), "{err}");
+}

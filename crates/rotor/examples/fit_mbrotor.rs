@@ -33,6 +33,7 @@ fn build(p: &[f64]) -> FeRotorConfig {
         outer_diameter_m: dj,
         inner_diameter_m: d,
         material: "steel".into(),
+        as_element: false,
     };
     let disk = |name: &str, z: f64, od: f64| Disk {
         name: name.into(),

@@ -180,3 +180,39 @@ fn unbalance_response_agrees_with_ross() {
         worst.1
     );
 }
+
+/// The converter to amb's `[fe]` TOML (`amb model convert`), through the TOML text:
+/// rotor_example, and the compressor with its sleeve elements as added masses modelled as
+/// elements of their own, keep ROSS's frequencies; the damped rotor's proportional damping
+/// is refused.
+#[test]
+fn converted_rotors_keep_ross_frequencies() {
+    use rotor::fe::{ross_convert, FeRotorConfig};
+    let load = |name: &str| {
+        let text = std::fs::read_to_string(format!("{DIR}/{name}.toml")).unwrap();
+        let (cfg, notes) = ross_convert::to_fe_config(&text).unwrap();
+        // Through the TOML text, as a user would read it back.
+        #[derive(serde::Serialize)]
+        struct File<'a> {
+            fe: &'a FeRotorConfig,
+        }
+        let text = toml::to_string(&File { fe: &cfg }).unwrap();
+        let back = FeRotorConfig::from_rig_toml(&text).unwrap();
+        (FeRotor::new(&back).unwrap(), notes)
+    };
+    let (r, notes) = load("rotor_example");
+    assert!(notes.is_empty(), "{notes:?}");
+    let (dn, dd, _) = compare(&r, "rotor_example", "500.0");
+    assert!(dn <= 1e-8 && dd <= 1e-8, "converted rotor_example: {dn:e} / {dd:e}");
+    let (r, notes) = load("compressor_example");
+    assert!(!notes.is_empty() && notes[0].contains("added mass"), "{notes:?}");
+    let (dn, dd, _) = compare(&r, "compressor_example", "500.0");
+    eprintln!("converted compressor at 500 rad/s: natural {dn:e}, damped {dd:e}");
+    assert!(
+        dn <= 1e-6 && dd <= 1e-6,
+        "converted compressor at 500 rad/s: {dn:e} / {dd:e}"
+    );
+    let text = std::fs::read_to_string(format!("{DIR}/rotor_example_with_damping.toml")).unwrap();
+    let e = ross_convert::to_fe_config(&text).unwrap_err().to_string();
+    assert!(e.contains("alpha") && e.contains("--ross"), "{e}");
+}

@@ -2,7 +2,7 @@
 //! a rotor saved by ROSS) at a speed and over a speed range.
 
 use crate::output::{print_json, say, JsonOpt};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use rotor::modal::Whirl;
 use std::path::PathBuf;
@@ -273,4 +273,71 @@ fn campbell_csv(c: &rotor::modal::Campbell, modes: usize) -> String {
         s.push('\n');
     }
     s
+}
+
+/// `amb model convert`.
+#[derive(Args)]
+pub struct ConvertArgs {
+    /// The ROSS rotor file (`Rotor.save`, TOML).
+    #[arg(long, value_name = "FILE")]
+    ross: PathBuf,
+    /// Where to write amb's rotor-only `[fe]` TOML (an existing file is replaced only if
+    /// amb wrote it).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    json: JsonOpt,
+}
+
+/// First line of a converted rotor file (marks files amb may replace).
+const CONVERTED_MARKER: &str = "# amb rotor description converted from a ROSS file";
+
+/// Runs `amb model convert`.
+pub fn convert(a: &ConvertArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&a.ross).with_context(|| format!("--ross {}", a.ross.display()))?;
+    let (fe, notes) =
+        rotor::fe::ross_convert::to_fe_config(&text).with_context(|| format!("--ross {}", a.ross.display()))?;
+    if let Ok(old) = std::fs::read_to_string(&a.out) {
+        if !old.starts_with(CONVERTED_MARKER) {
+            anyhow::bail!(
+                "--out {}: the file exists and was not written by amb model convert; not replaced",
+                a.out.display()
+            );
+        }
+    } else if a.out.exists() {
+        anyhow::bail!(
+            "--out {}: exists and is not a readable text file; not replaced",
+            a.out.display()
+        );
+    }
+    #[derive(serde::Serialize)]
+    struct File<'a> {
+        fe: &'a rotor::fe::FeRotorConfig,
+    }
+    let mut out = format!("{CONVERTED_MARKER} ({}) by amb model convert\n", a.ross.display());
+    for n in &notes {
+        out += &format!("# {n}\n");
+    }
+    out += &toml::to_string(&File { fe: &fe })?;
+    crate::output::write_file(&a.out, out.as_bytes())?;
+    if a.json.json {
+        return print_json(&serde_json::json!({
+            "out": a.out,
+            "nodes": fe.nodes_m.as_ref().map_or(0, Vec::len),
+            "sections": fe.shaft.len(),
+            "disks": fe.disks.len(),
+            "bearings": fe.bearings.len(),
+            "added_masses": fe.added_masses.len(),
+            "notes": notes,
+        }));
+    }
+    say(&format!(
+        "{} converted to amb's [fe] ({} sections, {} disks, {} bearings, {} sleeves as elements of their own): {}",
+        a.ross.display(),
+        fe.shaft.len(),
+        fe.disks.len(),
+        fe.bearings.len(),
+        fe.added_masses.len(),
+        a.out.display()
+    ))
 }

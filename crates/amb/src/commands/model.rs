@@ -14,6 +14,8 @@ pub enum ModelCommand {
     Analytic(AnalyticArgs),
     /// The finite-element rotor: free-free modes, supported modes at speed, reduced plant.
     Fe(crate::commands::fe::FeArgs),
+    /// Convert a rotor saved by ROSS (Rotor.save) into amb's rotor-only [fe] TOML.
+    Convert(crate::commands::fe::ConvertArgs),
 }
 
 /// `amb model analytic`.
@@ -44,6 +46,7 @@ pub fn model(cmd: &ModelCommand) -> Result<()> {
     match cmd {
         ModelCommand::Analytic(a) => analytic(a),
         ModelCommand::Fe(a) => crate::commands::fe::fe(a),
+        ModelCommand::Convert(a) => crate::commands::fe::convert(a),
     }
 }
 

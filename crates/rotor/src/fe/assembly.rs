@@ -207,7 +207,7 @@ impl FeRotor {
             let xd = [dof(e, X), dof(e, TX), dof(e + 1, X), dof(e + 1, TX)];
             let yd = [dof(e, Y), dof(e, TY), dof(e + 1, Y), dof(e + 1, TY)];
             let ke = stiffness(&bs, phi);
-            let mut add_inertia = |rho_a: f64, rho_i: f64| {
+            let mut add_inertia = |rho_a: f64, rho_i: f64, phi: f64| {
                 let mt = translational_mass(rho_a, bs.length, phi);
                 let mr = rotary_mass(rho_i, bs.length, phi);
                 for d in [xd, yd] {
@@ -219,13 +219,29 @@ impl FeRotor {
                 add4_cross(&mut g, yd, xd, &mr, -2.0);
                 2.0 * rho_i * bs.length
             };
-            polar += add_inertia(bs.rho * bs.area(), bs.rho * bs.inertia());
+            polar += add_inertia(bs.rho * bs.area(), bs.rho * bs.inertia(), phi);
             for sl in &cfg.added_masses {
                 if mid > sl.start_m && mid < sl.end_m {
                     let sm = cfg.material("added_masses.material", &sl.material)?;
-                    let a = std::f64::consts::PI / 4.0 * (sl.outer_diameter_m.powi(2) - sl.inner_diameter_m.powi(2));
-                    let i = std::f64::consts::PI / 64.0 * (sl.outer_diameter_m.powi(4) - sl.inner_diameter_m.powi(4));
-                    polar += add_inertia(sm.rho_kg_m3 * a, sm.rho_kg_m3 * i);
+                    let sb = BeamSection {
+                        outer_diameter: sl.outer_diameter_m,
+                        inner_diameter: sl.inner_diameter_m,
+                        e: sm.e_pa,
+                        g: sm.shear_modulus(),
+                        rho: sm.rho_kg_m3,
+                        ..bs
+                    };
+                    if sl.as_element {
+                        // A Timoshenko element of its own (ROSS's second element on a node
+                        // pair): its own shear parameter and bending stiffness.
+                        let sphi = sb.phi(cfg.shear);
+                        polar += add_inertia(sb.rho * sb.area(), sb.rho * sb.inertia(), sphi);
+                        for d in [xd, yd] {
+                            add4(&mut k, d, &stiffness(&sb, sphi), 1.0);
+                        }
+                    } else {
+                        polar += add_inertia(sb.rho * sb.area(), sb.rho * sb.inertia(), phi);
+                    }
                 }
             }
             for d in [xd, yd] {

@@ -107,6 +107,11 @@ pub struct AddedMass {
     pub inner_diameter_m: f64,
     /// Material name.
     pub material: String,
+    /// Model it as a beam element of its own material (its own shear parameter and bending
+    /// stiffness, as ROSS models a second element on the same nodes) instead of mass and
+    /// inertia carried with the shaft's shear parameter (default).
+    #[serde(default)]
+    pub as_element: bool,
 }
 
 /// A linear bearing (or spring-damper to ground) at a node: constant coefficients, or a

@@ -7,6 +7,7 @@ pub mod config;
 pub mod element;
 pub mod elements;
 pub mod ross;
+pub mod ross_convert;
 pub mod smoothing;
 pub mod table;
 

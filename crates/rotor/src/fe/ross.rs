@@ -20,7 +20,7 @@ use crate::error::{Result, RotorError};
 use toml::{Table, Value};
 
 /// Bearing-like element types read by their saved coefficients.
-const BEARING_TYPES: [&str; 5] = [
+pub(crate) const BEARING_TYPES: [&str; 5] = [
     "BearingElement",
     "SealElement",
     "BallBearingElement",
@@ -90,7 +90,7 @@ fn node(t: &Table, el: &str) -> Result<usize> {
 }
 
 /// A coefficient: a number, or a list of numbers (one per `frequency`).
-fn list(t: &Table, el: &str, key: &str) -> Result<Vec<f64>> {
+pub(crate) fn list(t: &Table, el: &str, key: &str) -> Result<Vec<f64>> {
     match t.get(key) {
         None => Ok(vec![0.0]),
         Some(Value::Array(a)) => a
@@ -219,9 +219,34 @@ fn bearing(name: &str, t: &Table) -> Result<SpeedBearing> {
     })
 }
 
+/// A ROSS file read into amb's elements.
+pub(crate) struct Parsed {
+    /// The TOML document.
+    pub doc: Table,
+    /// Shaft elements, sorted by node.
+    pub shaft: Vec<ShaftElement>,
+    /// Disks.
+    pub disks: Vec<NodeInertia>,
+    /// Disk tags, in `disks` order.
+    pub disk_names: Vec<String>,
+    /// Bearings.
+    pub bearings: Vec<SpeedBearing>,
+    /// Node positions (m).
+    pub nodes: Vec<f64>,
+    /// What was read.
+    pub summary: RossSummary,
+}
+
 /// Reads a ROSS rotor file's text into an FE rotor; `range` is what a speed outside a
 /// coefficient table does.
 pub fn from_toml(text: &str, range: TableRange) -> Result<(FeRotor, RossSummary)> {
+    let p = parse(text)?;
+    let rotor = FeRotor::from_elements(p.nodes, &p.shaft, &p.disks, p.bearings, range)?;
+    Ok((rotor, p.summary))
+}
+
+/// Reads and checks a ROSS rotor file's text.
+pub(crate) fn parse(text: &str) -> Result<Parsed> {
     let doc: Table = text.parse().map_err(|e: toml::de::Error| {
         invalid(
             "ROSS file".into(),
@@ -234,6 +259,7 @@ pub fn from_toml(text: &str, range: TableRange) -> Result<(FeRotor, RossSummary)
         ..RossSummary::default()
     };
     let (mut shaft, mut disks, mut bearings) = (Vec::new(), Vec::new(), Vec::new());
+    let mut disk_names = Vec::new();
     for (name, v) in &doc {
         let Value::Table(t) = v else { continue };
         if name == "parameters" {
@@ -257,6 +283,7 @@ pub fn from_toml(text: &str, range: TableRange) -> Result<(FeRotor, RossSummary)
                     ));
                 }
                 disks.push(d);
+                disk_names.push(name.clone());
             }
             k if BEARING_TYPES.contains(&k) => {
                 bearings.push(bearing(name, t)?);
@@ -307,6 +334,13 @@ pub fn from_toml(text: &str, range: TableRange) -> Result<(FeRotor, RossSummary)
     summary.disks = disks.len();
     summary.bearings = bearings.len();
     summary.nodes = nodes.len();
-    let rotor = FeRotor::from_elements(nodes, &shaft, &disks, bearings, range)?;
-    Ok((rotor, summary))
+    Ok(Parsed {
+        doc,
+        shaft,
+        disks,
+        disk_names,
+        bearings,
+        nodes,
+        summary,
+    })
 }
