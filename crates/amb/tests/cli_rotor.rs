@@ -4,7 +4,7 @@
 mod common;
 use common::amb;
 
-const ROSS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/ross");
+const ROSS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/ross");
 
 /// A rotor-only description: shaft, material, two bearings, one disk; no rig sections.
 const ROTOR_ONLY: &str = r#"

@@ -1,4 +1,5 @@
-//! Issue 20's performance targets on the ROSS rotors (`../shared/reference/ross/`): the
+//! Issue 20's performance targets on the ROSS rotors (`reference/ross/`, copied from the
+//! project's `shared/reference/ross/`): the
 //! 21-speed Campbell diagram of the imported compressor (91 elements, 14 tabulated bearings
 //! and seals; peer: ROSS's `run_campbell` on the same file, `benches/peers.py`), and the
 //! unbalance response of `rotor_example` and of the compressor over 1000 speeds.
@@ -9,10 +10,7 @@ use rotor::modal::{campbell, CampbellOptions};
 use rotor::response::{unbalance_response, Unbalance};
 
 fn import(name: &str) -> FeRotor {
-    let path = format!(
-        "{}/../../../shared/reference/ross/{name}.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
+    let path = format!("{}/../../reference/ross/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     ross::from_toml(&std::fs::read_to_string(path).unwrap(), TableRange::Extrapolate)
         .unwrap()
         .0

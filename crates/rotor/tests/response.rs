@@ -4,10 +4,7 @@
 use rotor::fe::{ross, TableRange};
 use rotor::response::{frequency_response, unbalance_response, Direction, Unbalance};
 
-const FILE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/ross/rotor_example.toml"
-);
+const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/ross/rotor_example.toml");
 
 #[test]
 fn unbalance_response_is_the_frequency_responses_at_one_x() {

@@ -1,4 +1,5 @@
-//! ROSS 2.3.0 (`../shared/reference/ross/`): rotors saved by `Rotor.save` and ROSS's natural
+//! ROSS 2.3.0 (`reference/ross/`, copied from the project's `shared/reference/ross/`):
+//! rotors saved by `Rotor.save` and ROSS's natural
 //! frequencies from `Rotor.run_modal(speed, num_modes=24)` at 0 and 500 rad/s (12 modes per
 //! speed, undamped `wn_hz` and damped `wd_hz`).
 //!
@@ -10,7 +11,7 @@
 use rotor::fe::{ross, FeRotor, TableRange};
 use rotor::modal::{lowest_modes, supported_modes, Mode, Whirl};
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/ross");
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/ross");
 
 /// ROSS's modes of one rotor at one speed: `(wn, wd, whirl)`.
 fn ross_modes(rotor: &str, speed: &str) -> Vec<(f64, f64, String)> {

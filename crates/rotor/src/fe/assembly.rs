@@ -76,34 +76,6 @@ pub struct RigidBody {
     pub polar_inertia: f64,
 }
 
-fn mesh(cfg: &FeRotorConfig, elements: usize) -> Vec<f64> {
-    let len = cfg.length();
-    let mut pts = vec![0.0];
-    let mut z = 0.0;
-    for s in &cfg.shaft {
-        z += s.length_m;
-        pts.push(z);
-    }
-    pts.extend(cfg.disks.iter().map(|d| d.position_m));
-    pts.extend(cfg.added_masses.iter().flat_map(|a| [a.start_m, a.end_m]));
-    pts.extend(cfg.bearings.iter().map(|b| b.position_m));
-    pts.extend(cfg.actuators.iter().map(|a| a.position_m));
-    pts.extend(cfg.sensors.iter().map(|s| s.position_m));
-    pts.extend(cfg.coupling.iter().map(|c| c.position_m));
-    pts.sort_by(f64::total_cmp);
-    let tol = 1e-9 * len;
-    pts.dedup_by(|a, b| (*a - *b).abs() <= tol);
-    let h = len / elements as f64;
-    let mut nodes = vec![pts[0]];
-    for w in pts.windows(2) {
-        let n = ((w[1] - w[0]) / h - 1e-9).ceil().max(1.0) as usize;
-        for k in 1..=n {
-            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / n as f64);
-        }
-    }
-    nodes
-}
-
 fn node_at(nodes: &[f64], z: f64, field: &str) -> Result<usize> {
     let len = nodes.last().copied().unwrap_or(1.0);
     nodes
@@ -169,7 +141,7 @@ impl FeRotor {
                 ),
             });
         }
-        Self::assemble(cfg, mesh(cfg, elements))
+        Self::assemble(cfg, super::mesh::mesh(cfg, elements))
     }
 
     /// Assembles `cfg` on the mesh `nodes` (a node at every feature).

@@ -3,6 +3,7 @@
 //! actuators, sensors and the drive coupling. Positions are axial coordinates in metres
 //! from the left end of the shaft. Validated with errors that name the item.
 
+pub use super::bearing_config::{Bearing, BearingTable};
 use super::element::ShearCoefficient;
 use crate::error::{check_range, Result, RotorError};
 use serde::{Deserialize, Serialize};
@@ -114,114 +115,6 @@ pub struct AddedMass {
     pub as_element: bool,
 }
 
-/// A linear bearing (or spring-damper to ground) at a node: constant coefficients, or a
-/// [`BearingTable`] over speed.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Bearing {
-    /// Name.
-    pub name: String,
-    /// Axial position (m).
-    pub position_m: f64,
-    /// Direct stiffness x (N/m).
-    #[serde(default, alias = "kxx_n_per_m")]
-    pub kxx: f64,
-    /// Direct stiffness y (N/m).
-    #[serde(default, alias = "kyy_n_per_m")]
-    pub kyy: f64,
-    /// Cross stiffness (N/m).
-    #[serde(default, alias = "kxy_n_per_m")]
-    pub kxy: f64,
-    /// Cross stiffness (N/m).
-    #[serde(default, alias = "kyx_n_per_m")]
-    pub kyx: f64,
-    /// Direct damping x (N s/m).
-    #[serde(default, alias = "cxx_n_s_per_m")]
-    pub cxx: f64,
-    /// Direct damping y (N s/m).
-    #[serde(default, alias = "cyy_n_s_per_m")]
-    pub cyy: f64,
-    /// Cross damping (N s/m).
-    #[serde(default, alias = "cxy_n_s_per_m")]
-    pub cxy: f64,
-    /// Cross damping (N s/m).
-    #[serde(default, alias = "cyx_n_s_per_m")]
-    pub cyx: f64,
-    /// Coefficients over speed instead of the constants above (interpolated as ROSS does,
-    /// see [`super::table`]).
-    #[serde(default)]
-    pub table: Option<BearingTable>,
-}
-
-/// Bearing coefficients tabulated over rotor speed, with cross-coupled terms; a coefficient
-/// left out is zero.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BearingTable {
-    /// Speeds (rad/s), strictly increasing.
-    pub speeds_rad_s: Vec<f64>,
-    /// Direct stiffness x (N/m) per speed.
-    #[serde(default)]
-    pub kxx: Vec<f64>,
-    /// Cross stiffness (N/m).
-    #[serde(default)]
-    pub kxy: Vec<f64>,
-    /// Cross stiffness (N/m).
-    #[serde(default)]
-    pub kyx: Vec<f64>,
-    /// Direct stiffness y (N/m).
-    #[serde(default)]
-    pub kyy: Vec<f64>,
-    /// Direct damping x (N s/m).
-    #[serde(default)]
-    pub cxx: Vec<f64>,
-    /// Cross damping (N s/m).
-    #[serde(default)]
-    pub cxy: Vec<f64>,
-    /// Cross damping (N s/m).
-    #[serde(default)]
-    pub cyx: Vec<f64>,
-    /// Direct damping y (N s/m).
-    #[serde(default)]
-    pub cyy: Vec<f64>,
-}
-
-impl BearingTable {
-    /// The table as a speed-dependent bearing at `node`; `field` names it in errors.
-    pub fn speed_bearing(&self, name: &str, node: usize, field: &str) -> Result<super::table::SpeedBearing> {
-        use super::table::Coefficient;
-        let x = &self.speeds_rad_s;
-        let coef = |key: &str, v: &Vec<f64>| -> Result<Coefficient> {
-            if v.is_empty() {
-                return Ok(Coefficient::Constant(0.0));
-            }
-            let c = Coefficient::table(&format!("{field}.table.{key}"), x, v)?;
-            if v.len() == 1 && x.len() != 1 {
-                return Err(bad(format!("{field}.table.{key}"), "1 value", "one value per speed"));
-            }
-            Ok(c)
-        };
-        let zero = || Coefficient::Constant(0.0);
-        Ok(super::table::SpeedBearing {
-            name: name.to_string(),
-            node,
-            k: [
-                coef("kxx", &self.kxx)?,
-                coef("kxy", &self.kxy)?,
-                coef("kyx", &self.kyx)?,
-                coef("kyy", &self.kyy)?,
-            ],
-            c: [
-                coef("cxx", &self.cxx)?,
-                coef("cxy", &self.cxy)?,
-                coef("cyx", &self.cyx)?,
-                coef("cyy", &self.cyy)?,
-            ],
-            m: [zero(), zero(), zero(), zero()],
-        })
-    }
-}
-
 /// A radial AMB linearised at the bearing centre: `f = -ks_eff x + ki i` is written
 /// `f = ki i - ks x` with the seed's sign convention `ks < 0` entering the stiffness as `ks`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -299,7 +192,7 @@ pub struct FeRotorConfig {
     pub table_range: super::table::TableRange,
 }
 
-fn bad(field: String, value: impl ToString, allowed: impl Into<String>) -> RotorError {
+pub(crate) fn bad(field: String, value: impl ToString, allowed: impl Into<String>) -> RotorError {
     RotorError::InvalidParameter {
         field,
         value: value.to_string(),
@@ -386,46 +279,7 @@ impl FeRotorConfig {
             self.material(&f("material"), &s.material)?;
         }
         let len = self.length();
-        if let Some(nodes) = &self.nodes_m {
-            let f = format!("{section}.nodes_m");
-            let tol = 1e-9 * len;
-            if nodes.len() < 2 || nodes.len() - 1 > super::assembly::MAX_ELEMENTS {
-                let allowed = format!("2..={} nodes", super::assembly::MAX_ELEMENTS + 1);
-                return Err(bad(f, format!("{} nodes", nodes.len()), &allowed));
-            }
-            if (nodes[0]).abs() > tol || (nodes[nodes.len() - 1] - len).abs() > tol {
-                return Err(bad(
-                    f,
-                    format!("{} .. {}", nodes[0], nodes[nodes.len() - 1]),
-                    format!("first node at 0, last at the shaft length {len} m"),
-                ));
-            }
-            if let Some(i) = (1..nodes.len()).find(|&i| !(nodes[i] > nodes[i - 1])) {
-                return Err(bad(format!("{f}[{i}]"), nodes[i], "strictly increasing positions"));
-            }
-            let mut features: Vec<(String, f64)> = Vec::new();
-            let mut z = 0.0;
-            for (i, sct) in self.shaft.iter().enumerate() {
-                z += sct.length_m;
-                features.push((format!("{section}.shaft[{i}] end"), z));
-            }
-            features.extend(self.disks.iter().map(|d| (d.name.clone(), d.position_m)));
-            features.extend(
-                self.added_masses
-                    .iter()
-                    .flat_map(|a| [(a.name.clone(), a.start_m), (a.name.clone(), a.end_m)]),
-            );
-            features.extend(self.bearings.iter().map(|b| (b.name.clone(), b.position_m)));
-            features.extend(self.actuators.iter().map(|a| (a.name.clone(), a.position_m)));
-            features.extend(self.sensors.iter().map(|s| (s.name.clone(), s.position_m)));
-            features.extend(self.coupling.iter().map(|c| ("coupling".to_string(), c.position_m)));
-            if let Some((name, z)) = features
-                .iter()
-                .find(|(_, z)| !nodes.iter().any(|n| (n - z).abs() <= tol))
-            {
-                return Err(bad(f, format!("no node at {z} m ({name})"), "a node at every feature"));
-            }
-        }
+        super::mesh::check_nodes(self, section)?;
         let pos =
             |field: String, z: f64| check_range(&field, z, 0.0, len, &format!("0 <= position <= shaft length {len} m"));
         for (i, d) in self.disks.iter().enumerate() {

@@ -3,9 +3,11 @@
 //! 2010, ch. 5; the seed's Sec. 2.2 used ANSYS solid elements instead).
 
 pub mod assembly;
+pub mod bearing_config;
 pub mod config;
 pub mod element;
 pub mod elements;
+mod mesh;
 pub mod ross;
 pub mod ross_convert;
 pub mod smoothing;
