@@ -67,7 +67,7 @@ pub fn free_free_hz(rotor: &FeRotor) -> Result<Vec<f64>> {
         .collect())
 }
 
-fn whirl_of(v: &[Complex64], nnodes: usize) -> Whirl {
+pub(crate) fn whirl_of(v: &[Complex64], nnodes: usize) -> Whirl {
     // Sum over nodes of Im(conj(X) Y): negative for x -> y (counter-clockwise, the spin's
     // sense) orbits of X e^{i w t} with w > 0.
     let (mut s, mut norm) = (0.0, 0.0);
@@ -85,7 +85,7 @@ fn whirl_of(v: &[Complex64], nnodes: usize) -> Whirl {
     }
 }
 
-fn mode_of(l: Complex64, whirl: Whirl) -> Mode {
+pub(crate) fn mode_of(l: Complex64, whirl: Whirl) -> Mode {
     let tau = 2.0 * std::f64::consts::PI;
     Mode {
         eigenvalue: [l.re, l.im],

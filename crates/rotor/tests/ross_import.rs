@@ -51,9 +51,9 @@ fn bad_files_name_the_element() {
             "not modelled",
         ),
         (
-            two.replace("odr = 0.05\nn = 1", "odr = 0.04\nn = 1"),
+            two.replace("odr = 0.05\nn = 1", "odr = 0.0\nn = 1"),
             "ShaftElement_S1",
-            "tapered",
+            "0 <= idr < odr",
         ),
         (
             format!("{}{}", shaft("S0", 0, 0.25), shaft("S2", 2, 0.25)),

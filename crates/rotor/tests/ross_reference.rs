@@ -8,15 +8,23 @@
 //! amb does not model; amb's list is selected the same way ([`lowest_modes`]) from its lateral
 //! modes and compared with ROSS's lateral ones in order.
 
+use rotor::fe::table::Coefficient;
 use rotor::fe::{ross, FeRotor, TableRange};
 use rotor::modal::{lowest_modes, supported_modes, Mode, Whirl};
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/ross");
 
-/// ROSS's modes of one rotor at one speed: `(wn, wd, whirl)`.
+/// ROSS's modes of one rotor at one speed: `(wn, wd, whirl)`, from the project's file or,
+/// for the conical and the AMB rotor, from `ross_frequencies_more.json` (written by
+/// `scripts/ross_reference.py` with ROSS 2.3.0).
 fn ross_modes(rotor: &str, speed: &str) -> Vec<(f64, f64, String)> {
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(format!("{DIR}/ross_frequencies.json")).unwrap()).unwrap();
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(format!("{DIR}/{f}")).unwrap()).unwrap()
+    };
+    let mut r = read("ross_frequencies.json");
+    if r["rotors"][rotor].is_null() {
+        r = read("ross_frequencies_more.json");
+    }
     let m = &r["rotors"][rotor]["modal"][speed];
     let f = |k: &str| -> Vec<f64> { m[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect() };
     let w: Vec<String> = m["whirl"]
@@ -216,4 +224,173 @@ fn converted_rotors_keep_ross_frequencies() {
     let text = std::fs::read_to_string(format!("{DIR}/rotor_example_with_damping.toml")).unwrap();
     let e = ross_convert::to_fe_config(&text).unwrap_err().to_string();
     assert!(e.contains("alpha") && e.contains("--ross"), "{e}");
+}
+
+/// A conical, partly hollow shaft (8 elements, outer diameter 50 -> 90 -> 50 mm, bore 0 ->
+/// 10 -> 20 mm), a disk and two 1 MN/m bearings: ROSS 2.3.0's Genta-Gugliotta element against
+/// amb's (rotor::fe::taper).
+#[test]
+fn conical_elements_agree_with_ross() {
+    let rotor = import("tapered_example", TableRange::Refuse);
+    for speed in ["0.0", "500.0"] {
+        let (dn, dd, _) = compare(&rotor, "tapered_example", speed);
+        // The same tolerance as the uniform rotors: the same formulas, so rounding only; a
+        // wrong geometric coefficient or mid-section shear parameter shows at 1e-4 or more.
+        assert!(
+            dn <= 1e-8 && dd <= 1e-8,
+            "ROSS 2.3.0 tapered_example at {speed} rad/s: natural {dn:e}, damped {dd:e}"
+        );
+    }
+}
+
+/// The conical shaft on two ROSS `MagneticBearingElement`s with PID gains
+/// (`scripts/ross_reference.py`): amb's linearisation and PID give ROSS's saved equivalent
+/// coefficients; the modes from those coefficients agree with ROSS at 500 rad/s; the closed
+/// loop with the PID's own states is stable, and its modes are near the equivalent-coefficient
+/// modes evaluated at each mode's own frequency.
+#[test]
+fn magnetic_bearings_agree_with_ross() {
+    use rotor::fe::ross_amb::closed_loop_modes;
+    let text = std::fs::read_to_string(format!("{DIR}/amb_example.toml")).unwrap();
+    let (rotor, summary) = ross::from_toml(&text, TableRange::Refuse).unwrap();
+    assert_eq!((summary.magnetic_bearings, summary.ambs.len()), (2, 2));
+    let doc: toml::Table = text.parse().unwrap();
+    let mut worst = 0.0_f64;
+    for amb in &summary.ambs {
+        let t = doc[&amb.name].as_table().unwrap();
+        let v = |k: &str| -> Vec<f64> { t[k].as_array().unwrap().iter().map(|x| x.as_float().unwrap()).collect() };
+        let (w, kxx, cxx) = (v("frequency"), v("kxx"), v("cxx"));
+        for i in 0..w.len() {
+            let (k, c) = amb.equivalent(w[i]);
+            worst = worst
+                .max(((k - kxx[i]) / kxx[i]).abs())
+                .max(((c - cxx[i]) / cxx[i]).abs());
+        }
+    }
+    // Measured: 4.1e-15. ROSS computes the same closed forms through python-control's
+    // frequency response, so rounding only; a wrong cos(alpha) or mu0 shows at 1e-2 or more.
+    assert!(
+        worst <= 1e-9,
+        "ROSS 2.3.0 amb_example: k, c from g0..n_f differ from the saved table by {worst:e}"
+    );
+    // At 500 rad/s (inside the 1..1e4 rad/s tables). Not at standstill: the integral term
+    // makes c(w) ~ -ki ki_pid / w^2 unbounded as w -> 0, and ROSS evaluates its spline
+    // extrapolated to 0 rad/s, a number of no physical meaning.
+    let (dn, dd, _) = compare(&rotor, "amb_example", "500.0");
+    assert!(
+        dn <= 1e-6 && dd <= 1e-6,
+        "ROSS 2.3.0 amb_example at 500 rad/s: natural {dn:e}, damped {dd:e}"
+    );
+    let cl = closed_loop_modes(&rotor, &summary.ambs, 500.0).unwrap();
+    assert!(cl.iter().all(|m| m.eigenvalue[0] < 0.0), "closed loop unstable: {cl:?}");
+    // Each lightly damped closed-loop mode against the rotor with ROSS's coefficients taken
+    // at that mode's own frequency (constant): the equivalent-coefficient model is exact for
+    // s = jw, so the two differ by the mode's damping times how fast C(jw) changes over the
+    // mode's bandwidth. Measured: 8.6e-4 at 31 Hz (zeta 0.19), 5.5e-3 at 644 Hz (zeta 0.08,
+    // near the 796 Hz derivative-filter corner), 9.2e-4 at 1161 Hz (zeta 0.026): at most
+    // 0.07 zeta. Bound 0.1 zeta; a wrong sign or gain in the PID states is O(1).
+    let mut checked = 0;
+    for m in cl
+        .iter()
+        .filter(|m| m.damping_ratio < 0.3 && m.frequency_hz > 5.0 && m.frequency_hz < 1500.0)
+    {
+        let w = 2.0 * std::f64::consts::PI * m.frequency_hz;
+        let mut frozen = rotor.clone();
+        for b in frozen.speed_bearings.iter_mut() {
+            let amb = summary.ambs.iter().find(|a| a.name == b.name).unwrap();
+            let (k, c) = amb.equivalent(w);
+            b.k = [
+                Coefficient::Constant(k),
+                Coefficient::Constant(0.0),
+                Coefficient::Constant(0.0),
+                Coefficient::Constant(k),
+            ];
+            b.c = [
+                Coefficient::Constant(c),
+                Coefficient::Constant(0.0),
+                Coefficient::Constant(0.0),
+                Coefficient::Constant(c),
+            ];
+        }
+        let eq = supported_modes(&frozen, 500.0).unwrap();
+        let near = eq
+            .iter()
+            .map(|e| ((e.frequency_hz - m.frequency_hz) / m.frequency_hz).abs())
+            .fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "closed loop {:.3} Hz zeta {:.4}: equivalent-coefficient mode within {near:.2e}",
+            m.frequency_hz, m.damping_ratio
+        );
+        assert!(
+            near <= 0.1 * m.damping_ratio,
+            "amb_example: closed-loop mode {:.3} Hz (zeta {:.3}) has no equivalent-coefficient mode within {near:e}",
+            m.frequency_hz,
+            m.damping_ratio
+        );
+        checked += 1;
+    }
+    assert!(
+        checked >= 4,
+        "amb_example: only {checked} lightly damped closed-loop modes"
+    );
+}
+
+/// The AMB rotor through the converter: its magnetic bearings become actuators with
+/// collocated sensors (the AMB plant) beside their coefficient tables (the modes, as ROSS),
+/// and the PID is named in a note.
+#[test]
+fn converted_amb_rotor_keeps_plant_and_modes() {
+    use rotor::fe::ross_convert;
+    let text = std::fs::read_to_string(format!("{DIR}/amb_example.toml")).unwrap();
+    let e = ross_convert::to_fe_config(&text).unwrap_err().to_string();
+    // The AMB rotor's shaft is conical, which [fe] cannot describe: refused by name.
+    assert!(e.contains("conical") && e.contains("ShaftElement"), "{e}");
+    // The same AMBs on a uniform shaft: convert and compare with the import.
+    let uniform = std::fs::read_to_string(format!("{DIR}/rotor_example.toml")).unwrap();
+    let doc: toml::Table = text.parse().unwrap();
+    let mut extra = String::new();
+    for (name, v) in &doc {
+        if name.starts_with("BearingElement_amb") {
+            let mut t = v.as_table().unwrap().clone();
+            t.insert(
+                "n".into(),
+                toml::Value::Integer(if name.ends_with('0') { 0 } else { 6 }),
+            );
+            let mut one = toml::Table::new();
+            one.insert(name.clone(), toml::Value::Table(t));
+            extra += &toml::to_string(&one).unwrap();
+        }
+    }
+    let mut base: toml::Table = uniform.parse().unwrap();
+    base.retain(|k, _| !k.starts_with("BearingElement"));
+    let file = format!("{}\n{extra}", toml::to_string(&base).unwrap());
+    let (imported, summary) = ross::from_toml(&file, TableRange::Clamp).unwrap();
+    let (cfg, notes) = ross_convert::to_fe_config(&file).unwrap();
+    assert_eq!((cfg.actuators.len(), cfg.sensors.len(), summary.ambs.len()), (2, 2, 2));
+    assert!(notes.iter().any(|n| n.contains("PID")), "{notes:?}");
+    let converted = FeRotor::new(&cfg).unwrap();
+    for (a, b) in [
+        (&imported.k_actuators, &converted.k_actuators),
+        (&imported.b_current, &converted.b_current),
+        (&imported.c_sensors, &converted.c_sensors),
+    ] {
+        let d = (a - b).norm_max() / a.norm_max();
+        assert!(
+            d <= 1e-12,
+            "converted AMB rotor: actuator/sensor matrices differ by {d:e}"
+        );
+    }
+    let (ma, mb) = (
+        supported_modes(&imported, 500.0).unwrap(),
+        supported_modes(&converted, 500.0).unwrap(),
+    );
+    for (x, y) in ma.iter().zip(&mb).take(12) {
+        let d = ((x.frequency_hz - y.frequency_hz) / x.frequency_hz).abs();
+        assert!(
+            d <= 1e-9,
+            "converted AMB rotor at 500 rad/s: {} vs {} Hz",
+            x.frequency_hz,
+            y.frequency_hz
+        );
+    }
 }

@@ -239,6 +239,11 @@ pub struct FeModelSummary {
     /// What a ROSS import read.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ross: Option<rotor::fe::ross::RossSummary>,
+    /// For a ROSS rotor on magnetic bearings: the lowest modes with the AMBs' PIDs in closed
+    /// loop (integrator and derivative filter as states), where `modes` uses ROSS's
+    /// equivalent coefficients evaluated at the spin speed for every mode.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub closed_loop_modes: Vec<rotor::modal::Mode>,
     /// Modes kept in the reduced plant (0 without a plant).
     pub reduced_modes: usize,
     /// The reduced plant (absent for a rotor without AMBs and sensors).
@@ -287,7 +292,15 @@ pub fn model_summary(
     } else {
         Vec::new()
     };
+    let closed_loop_modes = match &loaded.ross {
+        Some(r) if !r.ambs.is_empty() => rotor::modal::lowest_modes(
+            rotor::fe::ross_amb::closed_loop_modes(&rotor, &r.ambs, omega)?,
+            SUMMARY_MODES,
+        ),
+        _ => Vec::new(),
+    };
     Ok(FeModelSummary {
+        closed_loop_modes,
         elements: rotor.nodes.len() - 1,
         nodes: rotor.nodes.len(),
         dofs: rotor.ndof(),

@@ -81,9 +81,7 @@ impl LoadedRotor {
 
     /// Whether the rotor has AMB actuators and sensors (a control plant exists).
     pub fn has_plant(&self) -> bool {
-        self.fe
-            .as_ref()
-            .is_some_and(|f| !f.actuators.is_empty() && !f.sensors.is_empty())
+        self.rotor.b_current.ncols() > 0 && self.rotor.c_sensors.nrows() > 0
     }
 
     /// Checks a speed against the rig's range when there is a rig, else against a generous

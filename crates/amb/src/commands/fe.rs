@@ -185,6 +185,29 @@ pub fn fe(a: &FeArgs) -> Result<()> {
             m.frequency_hz, m.natural_frequency_hz, m.damping_ratio, m.whirl
         );
     }
+    if let Some(r) = out.ross.as_ref().filter(|r| !r.ambs.is_empty()) {
+        t += "\nmagnetic bearings (ROSS parameters): node, ks N/m, ki N/A, PID kp, ki 1/s, kd s, filter rad/s";
+        for a in &r.ambs {
+            t += &format!(
+                "\n  {} node {}: ks {:.4e}, ki {:.4}, kp {:.4e}, ki {:.4e}, kd {:.4e}, n_f {:.1}",
+                a.name,
+                a.node,
+                a.ks(),
+                a.ki(),
+                a.kp,
+                a.ki_pid,
+                a.kd,
+                a.n_f
+            );
+        }
+        t += "\nclosed loop with the PIDs (the modes above use ROSS's coefficients at the spin speed): damped Hz, natural Hz, damping ratio, whirl";
+        for m in &out.closed_loop_modes {
+            t += &format!(
+                "\n  {:>10.4} Hz  {:>10.4} Hz  zeta {:>7.4}  {:?}",
+                m.frequency_hz, m.natural_frequency_hz, m.damping_ratio, m.whirl
+            );
+        }
+    }
     if let Some(ss) = &out.reduced {
         t += &format!(
             "\nreduced plant ({} modes, {} states) eigenvalues:",

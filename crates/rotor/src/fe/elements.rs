@@ -6,20 +6,25 @@
 //! (ROSS's `ShaftElement.C`).
 
 use super::assembly::{add4, add4_cross, dof, FeRotor, TX, TY, X, Y};
-use super::element::{rotary_mass, stiffness, translational_mass, BeamSection, ShearCoefficient};
+use super::element::{rotary_mass, stiffness, translational_mass, BeamSection, Mat4, ShearCoefficient};
 use super::table::{SpeedBearing, TableRange};
+use super::taper::TaperedSection;
 use crate::error::{Result, RotorError};
 use lti::Mat;
 
-/// A uniform shaft element between nodes `node` and `node + 1`.
+/// A shaft element between nodes `node` and `node + 1`: uniform, or conical when `taper`
+/// gives the right end's diameters (then `section` holds the left end's).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShaftElement {
     /// Name (for errors).
     pub name: String,
     /// Left node.
     pub node: usize,
-    /// Geometry and material.
+    /// Geometry and material (of the left end for a conical element).
     pub section: BeamSection,
+    /// Outer and inner diameter (m) at the right end of a conical element
+    /// ([`super::taper`]); `None` for a uniform element.
+    pub taper: Option<(f64, f64)>,
     /// Shear deformation.
     pub shear: ShearCoefficient,
     /// Whether the rotary inertia `M_R` is included.
@@ -50,6 +55,35 @@ fn bad(field: String, value: impl ToString, allowed: &str) -> RotorError {
         field,
         value: value.to_string(),
         allowed: allowed.into(),
+    }
+}
+
+/// One plane's stiffness, translational and rotary mass of an element, and its polar
+/// moment of inertia: Friswell's uniform element or the conical one of [`super::taper`].
+fn element_matrices(el: &ShaftElement) -> (Mat4, Mat4, Mat4, f64) {
+    let bs = &el.section;
+    match el.taper {
+        None => {
+            let phi = bs.phi(el.shear);
+            (
+                stiffness(bs, phi),
+                translational_mass(bs.rho * bs.area(), bs.length, phi),
+                rotary_mass(bs.rho * bs.inertia(), bs.length, phi),
+                2.0 * bs.rho * bs.inertia() * bs.length,
+            )
+        }
+        Some(right) => {
+            let t = TaperedSection {
+                length: bs.length,
+                left: (bs.outer_diameter, bs.inner_diameter),
+                right,
+                e: bs.e,
+                g: bs.g,
+                rho: bs.rho,
+            };
+            let m = t.matrices(el.shear);
+            (m.k, m.mt, m.mr, m.polar)
+        }
     }
 }
 
@@ -92,13 +126,9 @@ impl FeRotor {
                     &format!("the spacing of nodes {e} and {} ({span} m)", e + 1),
                 ));
             }
-            let bs = &el.section;
-            let phi = bs.phi(el.shear);
+            let (ke, mt, mr, el_polar) = element_matrices(el);
             let xd = [dof(e, X), dof(e, TX), dof(e + 1, X), dof(e + 1, TX)];
             let yd = [dof(e, Y), dof(e, TY), dof(e + 1, Y), dof(e + 1, TY)];
-            let ke = stiffness(bs, phi);
-            let mt = translational_mass(bs.rho * bs.area(), bs.length, phi);
-            let mr = rotary_mass(bs.rho * bs.inertia(), bs.length, phi);
             for d in [xd, yd] {
                 add4(&mut k, d, &ke, 1.0);
                 add4(&mut m, d, &mt, 1.0);
@@ -114,7 +144,7 @@ impl FeRotor {
                 add4_cross(&mut g, xd, yd, &mr, 2.0);
                 add4_cross(&mut g, yd, xd, &mr, -2.0);
             }
-            polar += 2.0 * bs.rho * bs.inertia() * bs.length;
+            polar += el_polar;
         }
         for d in disks {
             if d.node >= nn {
@@ -167,6 +197,23 @@ impl FeRotor {
             }
         }
         Ok((m, k, c))
+    }
+
+    /// Makes the AMBs actuators (ks on both axes, ki as the current gain) with collocated
+    /// sensors, replacing any actuators and sensors: the open-loop AMB plant.
+    pub fn set_ambs(&mut self, ambs: &[super::ross_amb::RossAmb]) {
+        let (nd, na) = (self.ndof(), ambs.len());
+        self.k_actuators = Mat::zeros(nd, nd);
+        self.b_current = Mat::zeros(nd, 2 * na);
+        self.c_sensors = Mat::zeros(2 * na, nd);
+        for (i, a) in ambs.iter().enumerate() {
+            for (axis, col) in [(X, i), (Y, na + i)] {
+                let d = dof(a.node, axis);
+                self.k_actuators[(d, d)] += a.ks();
+                self.b_current[(d, col)] = a.ki();
+                self.c_sensors[(col, d)] = 1.0;
+            }
+        }
     }
 
     /// Whether anything holds the rotor (bearings or coupling).

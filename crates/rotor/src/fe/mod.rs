@@ -9,9 +9,11 @@ pub mod element;
 pub mod elements;
 mod mesh;
 pub mod ross;
+pub mod ross_amb;
 pub mod ross_convert;
 pub mod smoothing;
 pub mod table;
+pub mod taper;
 
 pub use assembly::{FeRotor, RigidBody};
 pub use config::FeRotorConfig;

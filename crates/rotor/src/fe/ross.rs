@@ -1,20 +1,23 @@
 //! Rotors saved by ROSS (`Rotor.save`, TOML; ross-rotordynamics 2.3): one table per
-//! element named `"<Type>_<tag>"`. Read here: `ShaftElement` (uniform; `L, idl, odl, idr,
+//! element named `"<Type>_<tag>"`. Read here: `ShaftElement` (uniform or conical, [`super::taper`]; `L, idl, odl, idr,
 //! odr, n`, a `material` table `rho, E, G_s`, proportional damping `alpha, beta`, the shear,
 //! rotary-inertia and gyroscopic switches), `DiskElement` (`n, m, Id, Ip`), and
 //! `BearingElement`, `SealElement`, `BallBearingElement`, `RollerBearingElement` and
 //! `MagneticBearingElement` by their saved coefficients (`kxx .. myy`, scalars or tables
 //! over `frequency`, rad/s; ROSS reads them back "as-is without recomputation" too, and
-//! evaluates them at the rotor speed). Only lateral motion is modelled: ROSS's axial and
+//! evaluates them at the rotor speed); a magnetic bearing's electromagnet and PID
+//! parameters also make it an AMB actuator and collocated sensor ([`super::ross_amb`]). Only lateral motion is modelled: ROSS's axial and
 //! torsional DOFs (`kzz, czz, mzz`, and the modes they give) have no counterpart.
 //!
-//! Refused with an error naming the element: tapered shaft elements, axial load or torque,
+//! Refused with an error naming the element: axial load or torque,
 //! a shear method other than Cowper's, bearings linked to another node (`n_link`), element
 //! types amb does not model, and node numbering with gaps or disagreeing lengths.
 
 use super::element::{BeamSection, ShearCoefficient};
 use super::elements::{NodeInertia, ShaftElement};
+use super::ross_amb::RossAmb;
 use super::table::{Coefficient, SpeedBearing, TableRange};
+use super::taper::TaperedSection;
 use super::FeRotor;
 use crate::error::{Result, RotorError};
 use toml::{Table, Value};
@@ -29,7 +32,7 @@ pub(crate) const BEARING_TYPES: [&str; 5] = [
 ];
 
 /// What an import read.
-#[derive(Debug, Clone, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct RossSummary {
     /// ROSS version of the file, if it says.
     pub ross_version: Option<String>,
@@ -41,8 +44,11 @@ pub struct RossSummary {
     pub bearings: usize,
     /// Of which seals.
     pub seals: usize,
-    /// Of which magnetic bearings (imported by their saved equivalent coefficients).
+    /// Of which magnetic bearings (modal analysis by their saved equivalent coefficients,
+    /// as ROSS; the AMB plant and the closed loop from their parameters, `ambs`).
     pub magnetic_bearings: usize,
+    /// The magnetic bearings' electromagnet and PID parameters, where the file has them.
+    pub ambs: Vec<RossAmb>,
     /// Nodes.
     pub nodes: usize,
 }
@@ -108,15 +114,6 @@ pub(crate) fn list(t: &Table, el: &str, key: &str) -> Result<Vec<f64>> {
 fn shaft_element(name: &str, t: &Table) -> Result<ShaftElement> {
     let f = |k: &str| num(t, name, k);
     let (l, idl, odl, idr, odr) = (f("L")?, f("idl")?, f("odl")?, f("idr")?, f("odr")?);
-    if idl != idr || odl != odr {
-        return Err(RotorError::Unsupported {
-            what: format!("\"{name}\""),
-            reason: format!(
-                "tapered shaft element (idl {idl}, idr {idr}, odl {odl}, odr {odr} m): amb models uniform elements; \
-                 split it into uniform ones"
-            ),
-        });
-    }
     for key in ["axial_force", "torque"] {
         let v = num_or(t, name, key, 0.0)?;
         if v != 0.0 {
@@ -127,11 +124,19 @@ fn shaft_element(name: &str, t: &Table) -> Result<ShaftElement> {
             ));
         }
     }
-    if !(l > 0.0 && odl > 0.0 && idl >= 0.0 && idl < odl) {
+    let ends = TaperedSection {
+        length: l,
+        left: (odl, idl),
+        right: (odr, idr),
+        e: 1.0,
+        g: 1.0,
+        rho: 1.0,
+    };
+    if !ends.is_valid() {
         return Err(invalid(
-            format!("\"{name}\".L/idl/odl"),
-            format!("{l}/{idl}/{odl}"),
-            "L > 0, 0 <= idl < odl",
+            format!("\"{name}\".L/idl/odl/idr/odr"),
+            format!("{l}/{idl}/{odl}/{idr}/{odr}"),
+            "L > 0, 0 <= idl < odl, 0 <= idr < odr",
         ));
     }
     let shear = if flag(t, name, "shear_effects")? {
@@ -178,6 +183,7 @@ fn shaft_element(name: &str, t: &Table) -> Result<ShaftElement> {
             g,
             rho,
         },
+        taper: (idl != idr || odl != odr).then_some((odr, idr)),
         shear,
         rotary_inertia: flag(t, name, "rotary_inertia")?,
         gyroscopic: flag(t, name, "gyroscopic")?,
@@ -241,7 +247,8 @@ pub(crate) struct Parsed {
 /// coefficient table does.
 pub fn from_toml(text: &str, range: TableRange) -> Result<(FeRotor, RossSummary)> {
     let p = parse(text)?;
-    let rotor = FeRotor::from_elements(p.nodes, &p.shaft, &p.disks, p.bearings, range)?;
+    let mut rotor = FeRotor::from_elements(p.nodes, &p.shaft, &p.disks, p.bearings, range)?;
+    rotor.set_ambs(&p.summary.ambs);
     Ok((rotor, p.summary))
 }
 
@@ -286,9 +293,12 @@ pub(crate) fn parse(text: &str) -> Result<Parsed> {
                 disk_names.push(name.clone());
             }
             k if BEARING_TYPES.contains(&k) => {
-                bearings.push(bearing(name, t)?);
+                let b = bearing(name, t)?;
+                let amb = RossAmb::from_table(name, b.node, t)?;
                 summary.seals += usize::from(k == "SealElement");
-                summary.magnetic_bearings += usize::from(k == "MagneticBearingElement");
+                summary.magnetic_bearings += usize::from(k == "MagneticBearingElement" || amb.is_some());
+                summary.ambs.extend(amb);
+                bearings.push(b);
             }
             other => {
                 return Err(RotorError::Unsupported {

@@ -8,7 +8,9 @@
 //! damping, elements without rotary inertia or gyroscopics, mixed shear models, bearing mass
 //! coefficients.
 
-use super::config::{AddedMass, Bearing, BearingTable, Disk, FeRotorConfig, Lumped, Material, ShaftSection};
+use super::config::{
+    Actuator, AddedMass, Bearing, BearingTable, Disk, FeRotorConfig, Lumped, Material, Sensor, ShaftSection,
+};
 use super::ross::{list, parse, BEARING_TYPES};
 use crate::error::{Result, RotorError};
 use toml::Value;
@@ -53,6 +55,12 @@ pub fn to_fe_config(text: &str) -> Result<(FeRotorConfig, Vec<String>)> {
             }
             if !e.rotary_inertia || !e.gyroscopic {
                 return Err(refuse(&e.name, "an element without rotary inertia or gyroscopic terms"));
+            }
+            if e.taper.is_some() {
+                return Err(refuse(
+                    &e.name,
+                    "a conical element (the [fe] shaft sections are uniform)",
+                ));
             }
             if e.shear != shear {
                 return Err(refuse(&e.name, "shear effects on some elements and not on others"));
@@ -154,6 +162,27 @@ pub fn to_fe_config(text: &str) -> Result<(FeRotorConfig, Vec<String>)> {
             }),
         });
     }
+    // Magnetic bearings: their equivalent tables stay bearings (the modes, as ROSS), and
+    // their electromagnets become actuators with collocated sensors (the AMB plant).
+    let mut actuators = Vec::new();
+    let mut sensors = Vec::new();
+    for a in &p.summary.ambs {
+        actuators.push(Actuator {
+            name: a.name.clone(),
+            position_m: p.nodes[a.node],
+            ks_n_per_m: a.ks(),
+            ki_n_per_a: a.ki(),
+        });
+        sensors.push(Sensor {
+            name: a.name.clone(),
+            position_m: p.nodes[a.node],
+        });
+        notes.push(format!(
+            "{}: the PID (kp {}, ki {}, kd {}, n_f {} rad/s, k_amp {}, k_sense {}) is a controller, not part of [fe]; \
+             `amb model fe --ross` closes the loop with it",
+            a.name, a.kp, a.ki_pid, a.kd, a.n_f, a.k_amp, a.k_sense
+        ));
+    }
     let cfg = FeRotorConfig {
         shear,
         elements: p.nodes.len() - 1,
@@ -163,8 +192,8 @@ pub fn to_fe_config(text: &str) -> Result<(FeRotorConfig, Vec<String>)> {
         disks,
         added_masses: added,
         bearings,
-        actuators: Vec::new(),
-        sensors: Vec::new(),
+        actuators,
+        sensors,
         coupling: None,
         table_range: Default::default(),
     };
