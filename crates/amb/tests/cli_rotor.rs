@@ -94,6 +94,32 @@ fn model_fe_and_campbell_of_a_ross_rotor() {
     );
 }
 
+/// A conical shaft on ROSS magnetic bearings (`scripts/ross_reference.py`): the AMBs are
+/// listed with their electromagnet and PID, closed-loop modes beside ROSS's
+/// equivalent-coefficient ones, and the open-loop AMB plant is reduced.
+#[test]
+fn model_fe_of_a_ross_rotor_on_magnetic_bearings() {
+    let file = format!("{ROSS}/amb_example.toml");
+    let v = json(&["model", "fe", "--ross", &file, "--speed-rad-s", "500", "--json"]);
+    let ambs = v["ross"]["ambs"].as_array().unwrap();
+    assert_eq!(ambs.len(), 2, "{v}");
+    assert_eq!(ambs[0]["kp"], 16000.0);
+    assert!(!v["closed_loop_modes"].as_array().unwrap().is_empty(), "{v}");
+    assert!(v["a"].is_array(), "AMB actuators and sensors give a reduced plant: {v}");
+    // ROSS 2.3.0 at 500 rad/s: first damped frequency 32.2333 Hz (ross_frequencies_more.json).
+    let wd = v["modes"][0]["frequency_hz"].as_f64().unwrap();
+    assert!((wd - 32.2333).abs() < 1e-3, "{wd}");
+    let (code, out, err) = amb(&["model", "fe", "--ross", &file, "--speed-rad-s", "500"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("magnetic bearings") && out.contains("closed loop with the PIDs") && out.contains("ks -3.3436e5"),
+        "{out}"
+    );
+    let conical = format!("{ROSS}/tapered_example.toml");
+    let v = json(&["model", "fe", "--ross", &conical, "--json"]);
+    assert_eq!(v["ross"]["shaft_elements"], 8);
+}
+
 #[test]
 fn a_rotor_only_file_is_enough_for_model_fe_and_campbell() {
     let dir = tempfile::tempdir().unwrap();
@@ -285,4 +311,42 @@ fn model_convert_writes_an_fe_file_that_model_fe_reads() {
     let (code, _, err) = amb(&["model", "convert", "--ross", &damped, "--out", os]);
     assert_ne!(code, 0);
     assert!(err.contains("alpha"), "{err}");
+}
+
+/// Issue 20 item 5: a speed in rad/s wherever a speed is taken, converted to the rpm the
+/// rig's configuration uses; the two flags for one speed conflict.
+#[test]
+fn speeds_in_rad_s_beside_rpm() {
+    let w = 6000.0 * std::f64::consts::PI / 30.0;
+    let ws = format!("{w}");
+    let v = json(&["model", "analytic", "--speed-rad-s", &ws, "--json"]);
+    assert!(
+        (v["speed_rpm"].as_f64().unwrap() - 6000.0).abs() < 1e-9,
+        "{}",
+        v["speed_rpm"]
+    );
+    let v = json(&[
+        "rig",
+        "run",
+        "--speed-rad-s",
+        &ws,
+        "--ramp-to-rad-s",
+        "0",
+        "--duration",
+        "0.02",
+        "--json",
+    ]);
+    let (from, to) = (v["from_rpm"].as_f64().unwrap(), v["to_rpm"].as_f64().unwrap());
+    assert!((from - 6000.0).abs() < 1e-9 && to == 0.0, "{v}");
+    for args in [
+        vec!["model", "analytic", "--speed-rad-s", "1", "--speed-rpm", "1"],
+        vec!["rig", "run", "--speed-rad-s", "1", "--speed-rpm", "1"],
+        vec!["rig", "sweep", "--from-rad-s", "1", "--from-rpm", "1"],
+        vec!["identify", "--speed-rad-s", "1", "--speed-rpm", "1", "--data", "x.csv"],
+    ] {
+        let (code, _, err) = common::amb(&args);
+        assert!(code != 0 && err.contains("cannot be used with"), "{args:?}: {err}");
+    }
+    let (code, _, err) = common::amb(&["rig", "run", "--speed-rad-s", "1e4"]);
+    assert!(code != 0 && err.lines().count() == 1 && err.contains("rpm"), "{err}");
 }

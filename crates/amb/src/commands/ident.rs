@@ -68,8 +68,11 @@ pub struct IdentifyArgs {
     #[arg(long, default_value_t = 5)]
     max_delay: usize,
     /// Rotor speed (rpm) of the log: adds once-per-revolution disturbance terms.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_rad_s")]
     speed_rpm: Option<f64>,
+    /// Rotor speed (rad/s) of the log, instead of --speed-rpm.
+    #[arg(long, allow_negative_numbers = true)]
+    speed_rad_s: Option<f64>,
     /// Write the model (discrete, the data's sample time, with its input delay) as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -93,8 +96,11 @@ pub struct ValidateArgs {
     #[arg(long)]
     lowpass_hz: Option<f64>,
     /// Rotor speed (rpm) of the log: the predictor estimates 1x disturbances.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_rad_s")]
     speed_rpm: Option<f64>,
+    /// Rotor speed (rad/s) of the log, instead of --speed-rpm.
+    #[arg(long, allow_negative_numbers = true)]
+    speed_rad_s: Option<f64>,
     /// Folder for the orbit plot (measured vs predicted).
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -127,7 +133,7 @@ pub fn identify(a: &IdentifyArgs) -> Result<()> {
             ReductionArg::Balanced => ident::realize::ModelReduction::Balanced,
         },
         max_delay: a.max_delay,
-        speed_rpm: a.speed_rpm,
+        speed_rpm: super::rpm_of(a.speed_rpm, a.speed_rad_s),
     };
     let bar = Bar::spinner(&format!("identifying from {} samples", data.len()));
     let result = identify_log(&data, &req);
@@ -172,7 +178,13 @@ struct ValidateOut {
 pub fn validate(a: &ValidateArgs) -> Result<()> {
     let data = read_log(&a.data, &[], &[])?;
     let model = read_model(&a.model, data.dt)?;
-    let (data, preds) = validate_log(&model, &data, &a.k, a.lowpass_hz, a.speed_rpm)?;
+    let (data, preds) = validate_log(
+        &model,
+        &data,
+        &a.k,
+        a.lowpass_hz,
+        super::rpm_of(a.speed_rpm, a.speed_rad_s),
+    )?;
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir)?;
         if data.ny >= 4 {

@@ -37,3 +37,8 @@ impl From<ModelArg> for DesignModel {
         }
     }
 }
+
+/// A speed given by its rpm flag or its rad/s flag (clap makes them conflict), in rpm.
+pub(crate) fn rpm_of(rpm: Option<f64>, rad_s: Option<f64>) -> Option<f64> {
+    rad_s.map(|w| w * 30.0 / std::f64::consts::PI).or(rpm)
+}

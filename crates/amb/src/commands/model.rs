@@ -22,8 +22,11 @@ pub enum ModelCommand {
 #[derive(Args)]
 pub struct AnalyticArgs {
     /// Rotor speed in rpm (default: the rig's design speed).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_rad_s")]
     speed_rpm: Option<f64>,
+    /// Rotor speed in rad/s (instead of --speed-rpm).
+    #[arg(long, allow_negative_numbers = true)]
+    speed_rad_s: Option<f64>,
     #[command(flatten)]
     config: ConfigOpt,
     /// JSON output (keys a, b, c, d, dt, eigenvalues as [re, im]).
@@ -52,7 +55,7 @@ pub fn model(cmd: &ModelCommand) -> Result<()> {
 
 fn analytic(a: &AnalyticArgs) -> Result<()> {
     let study = a.config.study()?;
-    let rpm = a.speed_rpm.unwrap_or(study.config().rig.design_speed_rpm);
+    let rpm = super::rpm_of(a.speed_rpm, a.speed_rad_s).unwrap_or(study.config().rig.design_speed_rpm);
     let (model, ev) = study::analytic::model_at(&study, rpm)?;
     let out = AnalyticOutput {
         speed_rpm: rpm,

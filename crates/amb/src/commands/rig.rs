@@ -50,11 +50,22 @@ pub struct RunArgs {
     #[arg(long, default_value = "pid")]
     controller: String,
     /// Rotor speed (rpm); the start speed of a ramp.
-    #[arg(long, allow_negative_numbers = true, required_unless_present = "speed_table")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present_any = ["speed_table", "speed_rad_s"],
+        conflicts_with = "speed_rad_s"
+    )]
     speed_rpm: Option<f64>,
-    /// Ramp linearly from --speed-rpm to this speed over the run (rpm).
+    /// Rotor speed (rad/s), instead of --speed-rpm.
     #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_table")]
+    speed_rad_s: Option<f64>,
+    /// Ramp linearly from the start speed to this speed over the run (rpm).
+    #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["speed_table", "ramp_to_rad_s"])]
     ramp_to_rpm: Option<f64>,
+    /// Ramp end speed (rad/s), instead of --ramp-to-rpm.
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "speed_table")]
+    ramp_to_rad_s: Option<f64>,
     /// Speed profile as CSV lines `t_s,rpm` (piecewise linear; `#` comments and a header
     /// line allowed); replaces --speed-rpm.
     #[arg(long)]
@@ -94,14 +105,38 @@ pub struct SweepArgs {
     #[arg(long, default_value = "pid")]
     controller: String,
     /// First speed (rpm).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_negative_numbers = true,
+        conflicts_with = "from_rad_s"
+    )]
     from_rpm: f64,
     /// Last speed (rpm).
-    #[arg(long, default_value_t = 10000.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 10000.0,
+        allow_negative_numbers = true,
+        conflicts_with = "to_rad_s"
+    )]
     to_rpm: f64,
     /// Speed step (rpm).
-    #[arg(long, default_value_t = 500.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 500.0,
+        allow_negative_numbers = true,
+        conflicts_with = "step_rad_s"
+    )]
     step_rpm: f64,
+    /// First speed (rad/s), instead of --from-rpm.
+    #[arg(long, allow_negative_numbers = true)]
+    from_rad_s: Option<f64>,
+    /// Last speed (rad/s), instead of --to-rpm.
+    #[arg(long, allow_negative_numbers = true)]
+    to_rad_s: Option<f64>,
+    /// Speed step (rad/s), instead of --step-rpm.
+    #[arg(long, allow_negative_numbers = true)]
+    step_rad_s: Option<f64>,
     /// Test mass (g) on the balancing disk.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     imbalance_g: f64,
@@ -141,10 +176,11 @@ pub fn rig(cmd: &RigCommand) -> Result<()> {
 fn run(a: &RunArgs) -> Result<()> {
     let study = a.config.study()?;
     let cfg = study.config();
-    let profile = match (&a.speed_table, a.speed_rpm) {
+    let ramp_to = super::rpm_of(a.ramp_to_rpm, a.ramp_to_rad_s);
+    let profile = match (&a.speed_table, super::rpm_of(a.speed_rpm, a.speed_rad_s)) {
         (Some(path), _) => read_speed_table(path)?,
-        (None, Some(rpm)) => RunRequest::speeds(cfg, rpm, a.ramp_to_rpm, a.duration)?,
-        (None, None) => anyhow::bail!("give --speed-rpm or --speed-table"),
+        (None, Some(rpm)) => RunRequest::speeds(cfg, rpm, ramp_to, a.duration)?,
+        (None, None) => anyhow::bail!("give --speed-rpm, --speed-rad-s or --speed-table"),
     };
     let req = RunRequest {
         profile,
@@ -223,13 +259,30 @@ fn run(a: &RunArgs) -> Result<()> {
 fn sweep(a: &SweepArgs) -> Result<()> {
     let study = a.config.study()?;
     let cfg = study.config();
-    cfg.check_speed("from_rpm", a.from_rpm)?;
-    cfg.check_speed("to_rpm", a.to_rpm)?;
+    let from_rpm = super::rpm_of(Some(a.from_rpm), a.from_rad_s).unwrap_or(a.from_rpm);
+    let to_rpm = super::rpm_of(Some(a.to_rpm), a.to_rad_s).unwrap_or(a.to_rpm);
+    let step_rpm = super::rpm_of(Some(a.step_rpm), a.step_rad_s).unwrap_or(a.step_rpm);
+    cfg.check_speed(
+        if a.from_rad_s.is_some() {
+            "from_rad_s (in rpm)"
+        } else {
+            "from_rpm"
+        },
+        from_rpm,
+    )?;
+    cfg.check_speed(
+        if a.to_rad_s.is_some() {
+            "to_rad_s (in rpm)"
+        } else {
+            "to_rpm"
+        },
+        to_rpm,
+    )?;
     let plant = study.plant()?;
     let controller = controller_spec(&a.controller, cfg.rig.sample_time_s)
         .with_context(|| format!("--controller {}", a.controller))?;
     let spec = rig::sweep::SweepSpec {
-        speeds_rpm: rig::sweep::SweepSpec::speeds(a.from_rpm, a.to_rpm, a.step_rpm)?,
+        speeds_rpm: rig::sweep::SweepSpec::speeds(from_rpm, to_rpm, step_rpm)?,
         settle_s: a.settle_s,
         cycles: a.cycles,
         unbalance: rig::profile::rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, a.imbalance_g)?,
