@@ -22,6 +22,7 @@ pub mod eig;
 pub mod error;
 pub mod freq;
 pub mod interconnect;
+pub mod krylov;
 mod lapack;
 pub mod lyap;
 pub mod matrix;

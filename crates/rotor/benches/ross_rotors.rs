@@ -23,24 +23,29 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     // ROSS's run_campbell default grid: 21 speeds, here 0-1000 rad/s in rpm.
     let speeds: Vec<f64> = (0..21).map(|k| 50.0 * k as f64 * 30.0 / std::f64::consts::PI).collect();
-    for (label, basis) in [
-        ("campbell_21_speeds_compressor_full", None),
-        ("campbell_21_speeds_compressor_basis40", Some(40)),
-    ] {
-        g.bench_function(label, |b| {
-            b.iter(|| {
-                campbell(
-                    &compressor,
-                    &speeds,
-                    CampbellOptions {
-                        modes: 12,
-                        basis_modes: basis,
-                    },
-                )
-                .unwrap()
-            })
-        });
-    }
+    // amb campbell's path for a rotor with tabulated bearings: shift-invert Arnoldi per
+    // speed (rotor::shift_invert), and the dense eigenproblem per speed it replaces.
+    g.bench_function("campbell_21_speeds_compressor_arnoldi", |b| {
+        b.iter(|| {
+            campbell(
+                &compressor,
+                &speeds,
+                CampbellOptions {
+                    modes: 12,
+                    basis_modes: Some(40),
+                },
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("campbell_21_speeds_compressor_dense", |b| {
+        b.iter(|| {
+            speeds
+                .iter()
+                .map(|s| rotor::modal::supported_modes(&compressor, rotor::rpm_to_rad_s(*s)).unwrap())
+                .collect::<Vec<_>>()
+        })
+    });
     let w: Vec<f64> = (0..1000).map(|k| k as f64).collect();
     let u = |node| Unbalance {
         node,

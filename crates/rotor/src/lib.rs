@@ -12,6 +12,7 @@ pub mod fe;
 pub mod modal;
 pub mod reduction;
 pub mod response;
+pub mod shift_invert;
 
 pub use analytic::{AnalyticModel, AnalyticParams, CouplingSign};
 pub use error::RotorError;

@@ -193,9 +193,9 @@ pub struct CriticalSpeed {
 struct ReducedBasis {
     phi: Mat<f64>,
     gr: Mat<f64>,
-    /// Projected `(M, K, C)` at standstill, reused at every speed when no bearing depends
-    /// on speed.
-    fixed: Option<(Mat<f64>, Mat<f64>, Mat<f64>)>,
+    /// Projected `(M, K, C)`, the same at every speed (only rotors whose bearings do not
+    /// depend on speed are solved in the basis).
+    fixed: (Mat<f64>, Mat<f64>, Mat<f64>),
 }
 
 fn reduced_basis(rotor: &FeRotor, count: usize) -> Result<ReducedBasis> {
@@ -204,27 +204,37 @@ fn reduced_basis(rotor: &FeRotor, count: usize) -> Result<ReducedBasis> {
     let r = count.min(rotor.ndof());
     let phi = v.as_ref().subcols(0, r).to_owned();
     let p = |x: &Mat<f64>| phi.transpose() * x * &phi;
-    let fixed = if rotor.speed_bearings.is_empty() {
-        let (_, _, c) = supported_matrices(rotor, 0.0)?;
-        Some((p(&m), p(&k), p(&c)))
-    } else {
-        None
-    };
+    let (_, _, c) = supported_matrices(rotor, 0.0)?;
     Ok(ReducedBasis {
         gr: p(&rotor.g),
-        fixed,
+        fixed: (p(&m), p(&k), p(&c)),
         phi,
     })
 }
 
-/// Campbell diagram over `speeds_rpm`, in parallel over speeds.
+/// Campbell diagram over `speeds_rpm`, in parallel over speeds. A rotor with bearings that
+/// depend on speed is not solved in the basis whatever `opt.basis_modes` says: a basis of
+/// standstill modes misses bearings whose stiffness changes by orders of magnitude over the
+/// speed range (measured on ROSS's compressor: 9 % frequency error with 40 basis modes, 5 %
+/// with 120). Its lowest modes come from shift-invert Arnoldi on the full model
+/// ([`crate::shift_invert`]), or the full eigenproblem when Arnoldi cannot show it has them all.
 pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Result<Campbell> {
-    let basis = opt.basis_modes.map(|k| reduced_basis(rotor, k)).transpose()?;
+    let basis = opt
+        .basis_modes
+        .filter(|_| rotor.speed_bearings.is_empty())
+        .map(|k| reduced_basis(rotor, k))
+        .transpose()?;
     let modes: Vec<Vec<Mode>> = speeds_rpm
         .par_iter()
         .map(|&rpm| {
             let w = crate::rpm_to_rad_s(rpm);
             let mut ms = match &basis {
+                None if !rotor.speed_bearings.is_empty() => {
+                    match crate::shift_invert::first_resonant_modes(rotor, w, opt.modes, CRITICAL_DAMPING_LIMIT)? {
+                        Some(ms) => ms,
+                        None => supported_modes(rotor, w)?,
+                    }
+                }
                 None => supported_modes(rotor, w)?,
                 Some(b) => reduced_modes(rotor, b, w)?,
             };
@@ -264,16 +274,8 @@ pub fn campbell(rotor: &FeRotor, speeds_rpm: &[f64], opt: CampbellOptions) -> Re
 
 fn reduced_modes(rotor: &FeRotor, b: &ReducedBasis, omega: f64) -> Result<Vec<Mode>> {
     let r = b.phi.ncols();
-    // The speed's matrices in the basis (the bearings may depend on speed).
-    let (mr, kr, cr) = match &b.fixed {
-        Some(f) => f.clone(),
-        None => {
-            let (m, k, c) = supported_matrices(rotor, omega)?;
-            let p = |x: &Mat<f64>| b.phi.transpose() * x * &b.phi;
-            (p(&m), p(&k), p(&c))
-        }
-    };
-    let a = first_order(&mr, &kr, &(&cr + &b.gr * lti::matrix::scale(omega)))?;
+    let (mr, kr, cr) = &b.fixed;
+    let a = first_order(mr, kr, &(cr + &b.gr * lti::matrix::scale(omega)))?;
     let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
     let n = rotor.ndof();
     let mut modes: Vec<Mode> = ev

@@ -220,3 +220,59 @@ kyy = 1e6
         .to_string();
     assert!(e.contains("nodes_m[2]") && e.contains("increasing"), "{e}");
 }
+
+/// Issue 20: names are optional in `[fe]` (numbered by kind and position; the only material
+/// needs none), and the unnamed rotor is the named one.
+#[test]
+fn names_are_optional() {
+    let named = r#"
+[fe]
+shear = "cowper"
+elements = 6
+[[fe.materials]]
+name = "steel"
+e_pa = 211e9
+rho_kg_m3 = 7810.0
+g_pa = 81.2e9
+[[fe.shaft]]
+length_m = 1.2
+outer_diameter_m = 0.05
+material = "steel"
+[[fe.disks]]
+name = "d"
+position_m = 0.6
+lumped = { mass_kg = 10.0, id_kg_m2 = 0.05, ip_kg_m2 = 0.1 }
+[[fe.bearings]]
+name = "left"
+position_m = 0.0
+kxx = 1e6
+kyy = 1e6
+[[fe.bearings]]
+name = "right"
+position_m = 1.2
+kxx = 1e6
+kyy = 1e6
+"#;
+    let unnamed: String = named
+        .lines()
+        .filter(|l| !l.starts_with("name =") && !l.starts_with("material ="))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let a = rotor::fe::FeRotorConfig::from_rig_toml(named).unwrap();
+    let b = rotor::fe::FeRotorConfig::from_rig_toml(&unnamed).unwrap();
+    assert_eq!(b.bearings[1].name, "bearing 2");
+    assert_eq!(b.disks[0].name, "disk 1");
+    let (ra, rb) = (
+        rotor::fe::FeRotor::new(&a).unwrap(),
+        rotor::fe::FeRotor::new(&b).unwrap(),
+    );
+    assert_eq!((&ra.m - &rb.m).norm_max(), 0.0);
+    assert_eq!((&ra.k_bearings - &rb.k_bearings).norm_max(), 0.0);
+    // Two materials: a section must say which.
+    let two = unnamed.replace(
+        "[[fe.shaft]]",
+        "[[fe.materials]]\nname = \"alu\"\ne_pa = 70e9\nrho_kg_m3 = 2700.0\ng_pa = 26e9\n[[fe.shaft]]",
+    );
+    let e = rotor::fe::FeRotorConfig::from_rig_toml(&two).unwrap_err().to_string();
+    assert!(e.contains("material"), "{e}");
+}

@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Bearing {
-    /// Name.
+    /// Name (optional: "bearing 1", .. by position in the list when left out).
+    #[serde(default)]
     pub name: String,
     /// Axial position (m).
     pub position_m: f64,

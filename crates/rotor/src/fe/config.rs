@@ -12,7 +12,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
-    /// Name referenced by shaft sections, disks and sleeves.
+    /// Name referenced by shaft sections, disks and sleeves (optional for the only one).
+    #[serde(default)]
     pub name: String,
     /// Young's modulus (Pa).
     pub e_pa: f64,
@@ -45,7 +46,8 @@ pub struct ShaftSection {
     /// Inner diameter (m), default 0 (solid).
     #[serde(default)]
     pub inner_diameter_m: f64,
-    /// Material name.
+    /// Material name (optional when there is one material).
+    #[serde(default)]
     pub material: String,
 }
 
@@ -53,7 +55,8 @@ pub struct ShaftSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Annulus {
-    /// Material name.
+    /// Material name (optional when there is one material).
+    #[serde(default)]
     pub material: String,
     /// Outer diameter (m).
     pub outer_diameter_m: f64,
@@ -79,7 +82,8 @@ pub struct Lumped {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Disk {
-    /// Name (e.g. "balancing disk 1").
+    /// Name, e.g. "balancing disk 1" (optional: "disk 1", "disk 2", .. by position).
+    #[serde(default)]
     pub name: String,
     /// Axial position of its centre (m).
     pub position_m: f64,
@@ -96,7 +100,8 @@ pub struct Disk {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AddedMass {
-    /// Name.
+    /// Name (optional: numbered by position in the list when left out).
+    #[serde(default)]
     pub name: String,
     /// Start (m).
     pub start_m: f64,
@@ -106,7 +111,8 @@ pub struct AddedMass {
     pub outer_diameter_m: f64,
     /// Inner diameter (m), normally the shaft diameter.
     pub inner_diameter_m: f64,
-    /// Material name.
+    /// Material name (optional when there is one material).
+    #[serde(default)]
     pub material: String,
     /// Model it as a beam element of its own material (its own shear parameter and bending
     /// stiffness, as ROSS models a second element on the same nodes) instead of mass and
@@ -120,7 +126,8 @@ pub struct AddedMass {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Actuator {
-    /// Name ("A", "B").
+    /// Name, e.g. "A", "B" (optional: "actuator 1", .. by position).
+    #[serde(default)]
     pub name: String,
     /// Axial position of the actuator centre (m).
     pub position_m: f64,
@@ -134,7 +141,8 @@ pub struct Actuator {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sensor {
-    /// Name.
+    /// Name (optional: numbered by position in the list when left out).
+    #[serde(default)]
     pub name: String,
     /// Axial position (m).
     pub position_m: f64,
@@ -214,8 +222,27 @@ impl FeRotorConfig {
                 value: e.to_string().split_whitespace().collect::<Vec<_>>().join(" "),
                 allowed: "a valid [fe] table".into(),
             })?;
-        f.fe.validate("fe")?;
-        Ok(f.fe)
+        let mut fe = f.fe;
+        fe.name_unnamed();
+        fe.validate("fe")?;
+        Ok(fe)
+    }
+
+    /// Gives every disk, added mass, bearing, actuator and sensor left without a name one
+    /// by its kind and position in its list ("bearing 2").
+    pub fn name_unnamed(&mut self) {
+        fn fill<'a>(kind: &str, names: impl Iterator<Item = &'a mut String>) {
+            for (i, n) in names.enumerate() {
+                if n.is_empty() {
+                    *n = format!("{kind} {}", i + 1);
+                }
+            }
+        }
+        fill("disk", self.disks.iter_mut().map(|d| &mut d.name));
+        fill("added mass", self.added_masses.iter_mut().map(|d| &mut d.name));
+        fill("bearing", self.bearings.iter_mut().map(|d| &mut d.name));
+        fill("actuator", self.actuators.iter_mut().map(|d| &mut d.name));
+        fill("sensor", self.sensors.iter_mut().map(|d| &mut d.name));
     }
 
     /// Total shaft length (m).
@@ -223,8 +250,18 @@ impl FeRotorConfig {
         self.shaft.iter().map(|s| s.length_m).sum()
     }
 
-    /// Looks a material up by name.
+    /// Looks a material up by name; an empty name is the only material when there is one.
     pub fn material(&self, field: &str, name: &str) -> Result<&Material> {
+        if name.is_empty() {
+            return match self.materials.as_slice() {
+                [only] => Ok(only),
+                all => Err(RotorError::InvalidParameter {
+                    field: field.to_string(),
+                    value: "none given".into(),
+                    allowed: format!("the name of one of the {} materials", all.len()),
+                }),
+            };
+        }
         self.materials
             .iter()
             .find(|m| m.name == name)
