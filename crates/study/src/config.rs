@@ -83,6 +83,7 @@ impl RigConfig {
             message: e.to_string().split_whitespace().collect::<Vec<_>>().join(" "),
         })?;
         cfg.source_text = text.to_string();
+        cfg.fe.name_unnamed();
         cfg.validate(origin)?;
         Ok(cfg)
     }
