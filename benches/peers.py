@@ -2,7 +2,8 @@
 closing note can report ratios: scipy solve_continuous_are (n = 50, 200, 400), python-control
 linfnorm via slycot AB13DD (n = 20, 100, 400), scipy dlsim (28 states, 4 inputs, 1e5 steps).
 
-Usage: python3 benches/peers.py   (needs scipy, slycot, control from PyPI)
+Usage: python3 benches/peers.py [ross]   (needs scipy, slycot, control from PyPI; `ross` runs
+only the ROSS rotors, which need ross-rotordynamics 2.3.0)
 """
 import time
 
@@ -78,6 +79,47 @@ def hinfsyn_p1():
     print(f"python-control hinfsyn (SB10AD) p1-amb-mixsyn, 20 states: {t * 1e3:.1f} ms, gamma {out['r'][2]:.6f}")
 
 
+def ross_rotors():
+    """ROSS 2.3.0 on the rotors of reference/ross/ (compare: cargo bench -p rotor --bench
+    ross_rotors): run_campbell on the compressor over 0-1000 rad/s at 21 speeds (ROSS's
+    default grid size), and run_unbalance_response over 1000 speeds."""
+    import os
+    import warnings
+
+    try:
+        import ross as rs
+    except ImportError:
+        print("ross-rotordynamics not installed (pip install ross-rotordynamics==2.3.0 'plotly<6'): ROSS skipped")
+        return
+    warnings.filterwarnings("ignore")
+    d = os.path.join(os.path.dirname(__file__), "..", "reference", "ross")
+    # ROSS caches run_modal's results on the rotor object, so every repetition loads the
+    # rotor afresh and times only the run (the first repetition also pays numba's JIT).
+    def fresh(name, run, reps):
+        ts = []
+        for _ in range(reps):
+            rotor = rs.Rotor.load(os.path.join(d, name))
+            t0 = time.perf_counter()
+            run(rotor)
+            ts.append(time.perf_counter() - t0)
+        return min(ts)
+
+    speeds = np.linspace(0, 1000, 21)
+    t = fresh("compressor_example.toml", lambda r: r.run_campbell(speeds, frequencies=12), 3)
+    print(f"ROSS run_campbell compressor_example 21 speeds, 12 frequencies: {t * 1e3:.0f} ms")
+    w = np.arange(1000.0)
+    t = fresh("rotor_example.toml", lambda r: r.run_unbalance_response(3, 0.001, 0.0, w), 3)
+    print(f"ROSS run_unbalance_response rotor_example 1000 speeds: {t * 1e3:.0f} ms")
+    t = fresh("compressor_example.toml", lambda r: r.run_unbalance_response(20, 0.001, 0.0, w), 1)
+    print(f"ROSS run_unbalance_response compressor_example 1000 speeds: {t * 1e3:.0f} ms")
+
+
 if __name__ == "__main__":
-    hinfsyn_p1()
-    main()
+    import sys
+
+    if sys.argv[1:] == ["ross"]:
+        ross_rotors()
+    else:
+        hinfsyn_p1()
+        main()
+        ross_rotors()

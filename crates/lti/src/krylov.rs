@@ -57,22 +57,41 @@ pub fn arnoldi(
         ));
     }
     let m_max = steps.clamp(1, n.saturating_sub(b).max(1));
-    let mut v: Vec<Vec<f64>> = Vec::with_capacity(m_max + b);
-    let orthogonalize = |v: &[Vec<f64>], w: &mut Vec<f64>, coef: &mut [f64]| {
+    // The basis as the columns of one matrix, so that the Gram-Schmidt projections are two
+    // matrix-vector products (faer's kernels) per pass.
+    let mut basis = Mat::<f64>::zeros(n, m_max + b);
+    let mut count = 0;
+    // Classical Gram-Schmidt twice against the first `count` columns; coefficients added to
+    // `coef`; returns the norm left.
+    let orthogonalize = |basis: &Mat<f64>, count: usize, w: &mut [f64], coef: &mut [f64]| {
+        let vk = basis.as_ref().subcols(0, count);
+        let mut c = vec![0.0; count];
         for _pass in 0..2 {
-            for (i, vi) in v.iter().enumerate() {
-                let c = dot(vi, w);
-                coef[i] += c;
-                w.iter_mut().zip(vi).for_each(|(x, y)| *x -= c * y);
-            }
+            faer::linalg::matmul::matmul(
+                faer::ColMut::from_slice_mut(&mut c).as_mat_mut(),
+                faer::Accum::Replace,
+                vk.transpose(),
+                faer::ColRef::from_slice(w).as_mat(),
+                1.0,
+                faer::Par::Seq,
+            );
+            faer::linalg::matmul::matmul(
+                faer::ColMut::from_slice_mut(w).as_mat_mut(),
+                faer::Accum::Add,
+                vk,
+                faer::ColRef::from_slice(&c).as_mat(),
+                -1.0,
+                faer::Par::Seq,
+            );
+            coef.iter_mut().zip(&c).for_each(|(a, x)| *a += x);
         }
         dot(w, w).sqrt()
     };
     for s in starts {
         let mut w = s.clone();
         let norm0 = dot(&w, &w).sqrt();
-        let mut scratch = vec![0.0; v.len()];
-        let beta = orthogonalize(&v, &mut w, &mut scratch);
+        let mut scratch = vec![0.0; count];
+        let beta = orthogonalize(&basis, count, &mut w, &mut scratch);
         if !(beta.is_finite() && beta > 1e-10 * norm0) {
             return Err(LtiError::invalid(
                 "Arnoldi start block",
@@ -80,14 +99,21 @@ pub fn arnoldi(
                 "independent vectors",
             ));
         }
-        v.push(w.iter().map(|x| x / beta).collect());
+        for (r, x) in w.iter().enumerate() {
+            basis[(r, count)] = x / beta;
+        }
+        count += 1;
     }
     let mut h = Mat::<f64>::zeros(m_max + b, m_max);
+    let mut x = vec![0.0; n];
     let mut w = vec![0.0; n];
     let mut coef = vec![0.0; m_max + b];
     let mut m = m_max;
     for j in 0..m_max {
-        op(&v[j], &mut w)?;
+        for (r, e) in x.iter_mut().enumerate() {
+            *e = basis[(r, j)];
+        }
+        op(&x, &mut w)?;
         if w.iter().any(|x| !x.is_finite()) {
             return Err(LtiError::invalid(
                 "Arnoldi operator",
@@ -95,10 +121,9 @@ pub fn arnoldi(
                 "finite values",
             ));
         }
-        let mut wv = w.clone();
         coef.iter_mut().for_each(|c| *c = 0.0);
-        let beta = orthogonalize(&v, &mut wv, &mut coef[..v.len()]);
-        for (i, c) in coef.iter().enumerate().take(v.len()) {
+        let beta = orthogonalize(&basis, count, &mut w, &mut coef[..count]);
+        for (i, c) in coef.iter().enumerate().take(count) {
             h[(i, j)] = *c;
         }
         h[(j + b, j)] = beta;
@@ -109,7 +134,10 @@ pub fn arnoldi(
             break;
         }
         if j + 1 < m_max {
-            v.push(wv.iter().map(|x| x / beta).collect());
+            for (r, e) in w.iter().enumerate() {
+                basis[(r, count)] = e / beta;
+            }
+            count += 1;
         }
     }
     let hm = h.as_ref().submatrix(0, 0, m, m).to_owned();
@@ -131,12 +159,7 @@ pub fn arnoldi(
             .sum();
         residuals.push(r.sqrt());
     }
-    let mut basis = Mat::<f64>::zeros(n, m);
-    for (k, vk) in v.iter().take(m).enumerate() {
-        for (r, x) in vk.iter().enumerate() {
-            basis[(r, k)] = *x;
-        }
-    }
+    let basis = basis.as_ref().subcols(0, m).to_owned();
     Ok(Ritz {
         values,
         residuals,

@@ -15,6 +15,7 @@
 pub mod analysis;
 pub mod balred;
 pub mod banded;
+pub mod banded_real;
 pub mod conic;
 pub mod connect;
 pub mod discretize;

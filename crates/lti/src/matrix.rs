@@ -281,29 +281,6 @@ pub fn solve(what: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f
     Ok(x)
 }
 
-/// The LU factors (partial pivoting) of a square matrix, for many solves with it; built
-/// with the same singularity check as [`solve`].
-pub struct LuFactor(faer::linalg::solvers::PartialPivLu<f64>);
-
-impl LuFactor {
-    /// Factors `a`; an error naming `what` when it is not square or numerically singular.
-    pub fn new(what: &str, a: MatRef<'_, f64>) -> Result<Self> {
-        check_square(what, a)?;
-        let lu = a.partial_piv_lu();
-        pivot_ratio(what, (0..a.nrows()).map(|i| lu.U()[(i, i)].abs()))?;
-        Ok(LuFactor(lu))
-    }
-
-    /// `A^-1 b` written into `x`.
-    pub fn solve_into(&self, b: &[f64], x: &mut [f64]) {
-        use faer::linalg::solvers::Solve;
-        let sol = self.0.solve(faer::ColRef::from_slice(b));
-        for (i, v) in x.iter_mut().enumerate() {
-            *v = sol[i];
-        }
-    }
-}
-
 /// Least-squares solution of `A X ~ B` (`A` tall, full column rank) by Householder QR
 /// (Golub & Van Loan, 4th ed., Sec. 5.3.3; never the normal equations). Errors when
 /// `min |R_ii| / max |R_ii|` is below `1e-12`, a cheap indicator of rank deficiency.

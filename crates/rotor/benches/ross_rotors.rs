@@ -24,7 +24,8 @@ fn bench(c: &mut Criterion) {
     // ROSS's run_campbell default grid: 21 speeds, here 0-1000 rad/s in rpm.
     let speeds: Vec<f64> = (0..21).map(|k| 50.0 * k as f64 * 30.0 / std::f64::consts::PI).collect();
     // amb campbell's path for a rotor with tabulated bearings: shift-invert Arnoldi per
-    // speed (rotor::shift_invert), and the dense eigenproblem per speed it replaces.
+    // speed (rotor::shift_invert; the dense eigenproblem it replaces takes about 0.3 s per
+    // speed, and the accuracy is compared in rotor/tests/shift_invert.rs).
     g.bench_function("campbell_21_speeds_compressor_arnoldi", |b| {
         b.iter(|| {
             campbell(
@@ -36,14 +37,6 @@ fn bench(c: &mut Criterion) {
                 },
             )
             .unwrap()
-        })
-    });
-    g.bench_function("campbell_21_speeds_compressor_dense", |b| {
-        b.iter(|| {
-            speeds
-                .iter()
-                .map(|s| rotor::modal::supported_modes(&compressor, rotor::rpm_to_rad_s(*s)).unwrap())
-                .collect::<Vec<_>>()
         })
     });
     let w: Vec<f64> = (0..1000).map(|k| k as f64).collect();

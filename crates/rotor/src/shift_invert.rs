@@ -1,8 +1,8 @@
 //! The modes of smallest eigenvalue magnitude of a supported FE rotor without solving the
 //! full eigenproblem: Arnoldi's method ([`lti::krylov`]) on the shift-invert operator about 0
 //! of the first-order form `x' = A x`, `x = [q; v]`, as ROSS's `run_modal` does through
-//! ARPACK. With `D = C + Omega G`, `A^-1 [y1; y2] = [-K^-1 (M y2 + D y1); y1]`: one LU of the
-//! supported stiffness `K` per speed and products with `M` and `D`, all real.
+//! ARPACK. With `D = C + Omega G`, `A^-1 [y1; y2] = [-K^-1 (M y2 + D y1); y1]`: one banded LU
+//! of the supported stiffness `K` per speed and banded products with `M` and `D`, all real.
 //!
 //! Every returned eigenvalue has converged (Ritz residual below 1e-12 of its magnitude;
 //! Saad 2011, Prop. 6.8); when too few have, `None` tells the caller to solve in full.
@@ -10,7 +10,7 @@
 use crate::error::Result;
 use crate::fe::FeRotor;
 use crate::modal::{mode_of, supported_matrices, whirl_of, Mode};
-use lti::matrix::LuFactor;
+use lti::banded_real::{BandMatrix, BandedLu};
 use lti::Complex64;
 
 /// Relative Ritz residual accepted as converged.
@@ -28,24 +28,25 @@ pub fn lowest_supported_modes(rotor: &FeRotor, omega_rad_s: f64, count: usize) -
     }
     let (m, k, c) = supported_matrices(rotor, omega_rad_s)?;
     let d = &c + &rotor.g * lti::matrix::scale(omega_rad_s);
-    let lu = LuFactor::new("supported stiffness K (shift-invert about 0)", k.as_ref())?;
-    let mut rhs = vec![0.0; n];
-    let mut u = vec![0.0; n];
+    // FE matrices are banded (four DOFs per node, elements between neighbours): the LU of K
+    // and the products with M and D cost O(n) per step.
+    let lu = BandedLu::new("supported stiffness K (shift-invert about 0)", k.as_ref())?;
+    let (mb, db) = (
+        BandMatrix::new("mass matrix", m.as_ref())?,
+        BandMatrix::new("damping and gyroscopic matrix", d.as_ref())?,
+    );
     // Velocities scaled by a frequency of the rotor, sqrt(|K| / |M|), so that both halves of
     // the state have one size (the operator is then far closer to normal).
     let w0 = (k.norm_max() / m.norm_max()).sqrt().max(1.0);
     let op = |x: &[f64], y: &mut [f64]| -> lti::Result<()> {
         let (x1, x2) = x.split_at(n);
-        for i in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += m[(i, j)] * x2[j] * w0 + d[(i, j)] * x1[j];
-            }
-            rhs[i] = -s;
-        }
-        lu.solve_into(&rhs, &mut u);
-        y[..n].copy_from_slice(&u);
-        y[n..].iter_mut().zip(x1).for_each(|(a, b)| *a = b / w0);
+        let (u, v) = y.split_at_mut(n);
+        // u = -K^-1 (D x1 + w0 M x2), v = x1 / w0.
+        u.iter_mut().for_each(|e| *e = 0.0);
+        db.mul_add(-1.0, x1, u);
+        mb.mul_add(-w0, x2, u);
+        lu.solve_in_place(u)?;
+        v.iter_mut().zip(x1).for_each(|(a, b)| *a = b / w0);
         Ok(())
     };
     // A fixed, generic block of two start vectors (deterministic): two, because the planes
@@ -87,7 +88,7 @@ pub fn lowest_supported_modes(rotor: &FeRotor, omega_rad_s: f64, count: usize) -
 /// converged radius exceeds `sqrt(2)` times the last listed damped frequency.
 pub fn first_resonant_modes(rotor: &FeRotor, omega_rad_s: f64, count: usize, limit: f64) -> Result<Option<Vec<Mode>>> {
     let tau = 2.0 * std::f64::consts::PI;
-    let mut wanted = 2 * count.max(1);
+    let mut wanted = count.max(1) + 4;
     for _ in 0..3 {
         if let Some((modes, radius)) = lowest_supported_modes(rotor, omega_rad_s, wanted)? {
             let mut resonant: Vec<Mode> = modes.into_iter().filter(|m| m.damping_ratio <= limit).collect();
