@@ -45,6 +45,7 @@ pub fn campbell_svg(c: &Campbell, path: &Path) -> Result<()> {
     let panel = Panel {
         title: "Campbell diagram".into(),
         x_label: "rotor speed (rpm)".into(),
+        log_x: false,
         y_label: "damped natural frequency (Hz)".into(),
         series,
     };
@@ -70,6 +71,7 @@ pub fn sweep_plots(dir: &Path, sensors: &[String], curves: &[(&str, &[SpeedPoint
     let panel = Panel {
         title: "SSE per rotor cycle, both bearings (seed Eq. 3.3)".into(),
         x_label: "rotor speed (rpm)".into(),
+        log_x: false,
         y_label: "SSE (um^2)".into(),
         series: sse_series,
     };
@@ -88,6 +90,7 @@ pub fn sweep_plots(dir: &Path, sensors: &[String], curves: &[(&str, &[SpeedPoint
             .map(|(s, name)| Panel {
                 title: format!("{label}: orbit at sensor {name}"),
                 x_label: "x (um)".into(),
+                log_x: false,
                 y_label: "y (um)".into(),
                 series: pick
                     .iter()
@@ -146,6 +149,7 @@ pub fn orbit_panel(title: &str, data: &IoData, preds: &[&Prediction], x: usize, 
     Panel {
         title: title.into(),
         x_label: "x (um)".into(),
+        log_x: false,
         y_label: "y (um)".into(),
         series,
     }
@@ -161,7 +165,8 @@ fn magnitude(sys: &lti::StateSpace, freqs: &[f64]) -> Result<Vec<f64>> {
 /// the samples with the empirical quantile and the bound (seed Fig. 4.3) and the bound with
 /// W_delta (Figs. 4.5, 5.1; the nominal W_delta with the multiplicative form).
 pub fn uncertainty_plots(dir: &Path, r: &StudyResult) -> Result<Vec<String>> {
-    let lf: Vec<f64> = r.freqs.iter().map(|f| f.log10()).collect();
+    // Frequencies in Hz on a logarithmic axis.
+    let lf: Vec<f64> = r.freqs.clone();
     let db = |v: f64| 20.0 * v.log10();
     let mut files = Vec::new();
     for (name, b) in [("additive", &r.additive), ("multiplicative", &r.multiplicative)] {
@@ -203,7 +208,8 @@ pub fn uncertainty_plots(dir: &Path, r: &StudyResult) -> Result<Vec<String>> {
         let f = format!("{name}_samples.svg");
         let panel = Panel {
             title: format!("{name} model error, multiple-time sampled data (seed Fig. 4.3)"),
-            x_label: "log10 frequency (Hz)".into(),
+            x_label: "frequency (Hz)".into(),
+            log_x: true,
             y_label: "dB".into(),
             series,
         };
@@ -237,7 +243,8 @@ pub fn uncertainty_plots(dir: &Path, r: &StudyResult) -> Result<Vec<String>> {
         let f = format!("{name}_wdelta.svg");
         let panel = Panel {
             title: format!("{name}: CIN bound (seed Fig. 4.5) and W_delta (Fig. 5.1)"),
-            x_label: "log10 frequency (Hz)".into(),
+            x_label: "frequency (Hz)".into(),
+            log_x: true,
             y_label: "dB".into(),
             series: s2,
         };
@@ -255,6 +262,7 @@ pub fn run_orbit_svg(path: &Path, sensors: &[String], orbits: &[Vec<(f64, f64)>]
         .map(|(o, name)| Panel {
             title: format!("orbit at sensor {name}"),
             x_label: "x (um)".into(),
+            log_x: false,
             y_label: "y (um)".into(),
             series: vec![Series {
                 label: label.to_string(),

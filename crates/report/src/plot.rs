@@ -34,6 +34,9 @@ pub struct Panel {
     pub title: String,
     /// x-axis label.
     pub x_label: String,
+    /// Logarithmic x axis (frequencies; the points' x in the axis's units, > 0), ticks at
+    /// the data's values.
+    pub log_x: bool,
     /// y-axis label.
     pub y_label: String,
     /// Curves.
@@ -66,6 +69,24 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     (pad(x0, x1), pad(y0, y1))
 }
 
+/// The positive x range of a log-axis panel, padded by 5 % in ratio.
+fn log_bounds(panel: &Panel) -> (f64, f64) {
+    let xs = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .filter(|x| *x > 0.0 && x.is_finite());
+    let (lo, hi) = xs.fold((f64::INFINITY, 0.0_f64), |(a, b), x| (a.min(x), b.max(x)));
+    if !lo.is_finite() {
+        return (1.0, 10.0);
+    }
+    if hi > lo {
+        (lo / 1.05, hi * 1.05)
+    } else {
+        (lo / 2.0, lo * 2.0)
+    }
+}
+
 /// Writes a figure of side-by-side line-plot panels to an SVG file (atomically).
 pub fn line_panels_svg(path: &Path, panels: &[Panel], width: u32, height: u32) -> Result<()> {
     ensure_font()?;
@@ -76,36 +97,49 @@ pub fn line_panels_svg(path: &Path, panels: &[Panel], width: u32, height: u32) -
         let areas = root.split_evenly((1, panels.len().max(1)));
         for (panel, area) in panels.iter().zip(areas.iter()) {
             let ((x0, x1), (y0, y1)) = bounds(panel);
-            let mut chart = ChartBuilder::on(area)
+            let mut builder = ChartBuilder::on(area);
+            builder
                 .caption(&panel.title, ("sans-serif", 18))
                 .margin(12)
                 .x_label_area_size(40)
-                .y_label_area_size(60)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(plot_err)?;
-            chart
-                .configure_mesh()
-                .x_desc(&panel.x_label)
-                .y_desc(&panel.y_label)
-                .label_style(("sans-serif", 12))
-                .draw()
-                .map_err(plot_err)?;
-            for (k, s) in panel.series.iter().enumerate() {
-                let color = Palette99::pick(k).to_rgba();
-                chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))
-                    .map_err(plot_err)?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+                .y_label_area_size(60);
+            // The same drawing on a linear or a logarithmic x axis (different chart types).
+            macro_rules! draw {
+                ($chart:expr) => {{
+                    let mut chart = $chart.map_err(plot_err)?;
+                    chart
+                        .configure_mesh()
+                        .x_desc(&panel.x_label)
+                        .y_desc(&panel.y_label)
+                        .label_style(("sans-serif", 12))
+                        .draw()
+                        .map_err(plot_err)?;
+                    for (k, s) in panel.series.iter().enumerate() {
+                        let color = Palette99::pick(k).to_rgba();
+                        let pts = s.points.iter().copied().filter(|(x, _)| !panel.log_x || *x > 0.0);
+                        chart
+                            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                            .map_err(plot_err)?
+                            .label(s.label.clone())
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+                    }
+                    if panel.series.len() > 1 {
+                        chart
+                            .configure_series_labels()
+                            .position(SeriesLabelPosition::LowerLeft)
+                            .background_style(WHITE.mix(0.8))
+                            .border_style(BLACK)
+                            .label_font(("sans-serif", 12))
+                            .draw()
+                            .map_err(plot_err)?;
+                    }
+                }};
             }
-            if panel.series.len() > 1 {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 12))
-                    .draw()
-                    .map_err(plot_err)?;
+            if panel.log_x {
+                let (lo, hi) = log_bounds(panel);
+                draw!(builder.build_cartesian_2d((lo..hi).log_scale(), y0..y1));
+            } else {
+                draw!(builder.build_cartesian_2d(x0..x1, y0..y1));
             }
         }
         root.present().map_err(plot_err)?;

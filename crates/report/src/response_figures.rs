@@ -38,6 +38,7 @@ pub fn unbalance_svgs(dir: &Path, r: &UnbalanceResponse) -> Result<Vec<String>> 
     let panel = |title: &str, x: &str, y: &str, series| Panel {
         title: title.into(),
         x_label: x.into(),
+        log_x: false,
         y_label: y.into(),
         series,
     };
@@ -73,12 +74,14 @@ pub fn frequency_response_svg(path: &Path, freqs_hz: &[f64], h: &[[f64; 2]], lab
             Panel {
                 title: "frequency response: amplitude".into(),
                 x_label: "frequency (Hz)".into(),
+                log_x: true,
                 y_label: "log10 amplitude (m/N)".into(),
                 series: vec![s(&a.iter().map(|v| v.max(1e-300).log10()).collect::<Vec<_>>())],
             },
             Panel {
                 title: "frequency response: phase".into(),
                 x_label: "frequency (Hz)".into(),
+                log_x: true,
                 y_label: "phase (deg)".into(),
                 series: vec![s(&p)],
             },

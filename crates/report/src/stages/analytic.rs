@@ -102,12 +102,14 @@ impl Stage for Analytic {
             Panel {
                 title: "Real part of the poles".into(),
                 x_label: "rotor speed (rpm)".into(),
+                log_x: false,
                 y_label: "Re (rad/s)".into(),
                 series: re,
             },
             Panel {
                 title: "Imaginary part (gyroscopic split)".into(),
                 x_label: "rotor speed (rpm)".into(),
+                log_x: false,
                 y_label: "Im (rad/s)".into(),
                 series: im,
             },

@@ -184,13 +184,14 @@ impl Stage for Ident {
             .iter()
             .map(|(m, pts)| Series {
                 label: label(*m).to_string(),
-                points: pts.iter().map(|(f, db)| (f.log10(), *db)).collect(),
+                points: pts.clone(),
             })
             .collect();
         let f = "ident/sigma_overlay.svg";
         let panel = Panel {
             title: "Largest singular value, currents to displacements".into(),
-            x_label: "log10 frequency (Hz)".into(),
+            x_label: "frequency (Hz)".into(),
+            log_x: true,
             y_label: "dB (m/A)".into(),
             series,
         };

@@ -183,12 +183,14 @@ fn speed_section(cx: &mut StageContext<'_>, s: &NominalStudy) -> Result<()> {
         Panel {
             title: "Sampled rig loop: largest closed-loop |z| (stable below 1)".into(),
             x_label: "speed (rpm)".into(),
+            log_x: false,
             y_label: "max |z|".into(),
             series: radius,
         },
         Panel {
             title: "Output-sensitivity peak where stable (zones: 9.5 / 12 / 14 dB)".into(),
             x_label: "speed (rpm)".into(),
+            log_x: false,
             y_label: "dB".into(),
             series: peak,
         },

@@ -238,6 +238,7 @@ fn synthetic(cx: &mut StageContext<'_>) -> Result<()> {
     let panel = Panel {
         title: "Online training, fixed rate: weight w_1 after burn-in (seed App. E.2)".into(),
         x_label: "w_1".into(),
+        log_x: false,
         y_label: "fraction of samples".into(),
         series,
     };
