@@ -69,6 +69,37 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     (pad(x0, x1), pad(y0, y1))
 }
 
+/// The corner of the panel with the fewest points in its outer third (each axis), so the
+/// legend covers as little of the curves as it can.
+fn legend_corner(panel: &Panel) -> SeriesLabelPosition {
+    let ((x0, x1), (y0, y1)) = bounds(panel);
+    let (lx0, lx1) = log_bounds(panel);
+    let fx = |x: f64| {
+        if panel.log_x {
+            (x.max(lx0).ln() - lx0.ln()) / (lx1.ln() - lx0.ln())
+        } else {
+            (x - x0) / (x1 - x0)
+        }
+    };
+    let mut counts = [0usize; 4]; // upper left, upper right, lower left, lower right
+    for &(x, y) in panel.series.iter().flat_map(|s| s.points.iter()) {
+        let (u, v) = (fx(x), (y - y0) / (y1 - y0));
+        let (left, right, low, high) = (u < 0.35, u > 0.65, v < 0.35, v > 0.65);
+        counts[0] += usize::from(left && high);
+        counts[1] += usize::from(right && high);
+        counts[2] += usize::from(left && low);
+        counts[3] += usize::from(right && low);
+    }
+    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(1);
+    [
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::LowerLeft,
+        SeriesLabelPosition::LowerRight,
+    ][best]
+        .clone()
+}
+
 /// The positive x range of a log-axis panel, padded by 5 % in ratio.
 fn log_bounds(panel: &Panel) -> (f64, f64) {
     let xs = panel
@@ -126,7 +157,7 @@ pub fn line_panels_svg(path: &Path, panels: &[Panel], width: u32, height: u32) -
                     if panel.series.len() > 1 {
                         chart
                             .configure_series_labels()
-                            .position(SeriesLabelPosition::LowerLeft)
+                            .position(legend_corner(panel))
                             .background_style(WHITE.mix(0.8))
                             .border_style(BLACK)
                             .label_font(("sans-serif", 12))
@@ -210,4 +241,38 @@ pub fn orbit_3d_svg(path: &Path, title: &str, orbits: &[SpeedOrbit], width: u32,
         root.present().map_err(plot_err)?;
     }
     crate::files::write_atomic(path, svg.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A curve falling from the upper left to the lower right leaves the other two corners
+    /// free; a legend goes to one of them, on linear and log axes.
+    #[test]
+    fn the_legend_avoids_the_curves() {
+        for log_x in [false, true] {
+            let pts: Vec<(f64, f64)> = (1..=100).map(|i| (10f64.powf(i as f64 / 25.0), -(i as f64))).collect();
+            let pts = if log_x {
+                pts
+            } else {
+                pts.iter().map(|&(x, y)| (x.log10(), y)).collect()
+            };
+            let panel = Panel {
+                title: String::new(),
+                x_label: String::new(),
+                log_x,
+                y_label: String::new(),
+                series: vec![Series {
+                    label: "a".into(),
+                    points: pts,
+                }],
+            };
+            let c = legend_corner(&panel);
+            assert!(
+                matches!(c, SeriesLabelPosition::UpperRight | SeriesLabelPosition::LowerLeft),
+                "log_x {log_x}: legend in a corner the curve passes through"
+            );
+        }
+    }
 }
