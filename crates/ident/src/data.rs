@@ -130,26 +130,66 @@ fn numbered(header: &[String], prefix: char) -> Vec<String> {
     v.into_iter().map(|x| x.1).collect()
 }
 
-/// Header line number, column names, and the numbered data lines.
-type HeaderAndLines<'a> = (usize, Vec<String>, Vec<(usize, &'a str)>);
+/// Header line number, column names, and the numbered data records.
+type HeaderAndLines = (usize, Vec<String>, Vec<(usize, csv::StringRecord)>);
 
-/// The header (line number, names) and the data lines of a CSV text (`#` comments and
-/// blank lines skipped).
-fn header_and_lines(text: &str) -> Result<HeaderAndLines<'_>> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) = lines.next().ok_or(IdentError::Csv {
-        line: 1,
+/// The header (line number, names) and the data records of a CSV text, read by the `csv`
+/// crate (quoting, a UTF-8 byte-order mark, `#` comment lines and blank lines handled;
+/// cells trimmed); duplicate column names are an error naming both columns.
+fn header_and_lines(text: &str) -> Result<HeaderAndLines> {
+    let csv_err = |line: usize, e: csv::Error| IdentError::Csv {
+        line,
         column: "-".into(),
-        reason: "no header line".into(),
-    })?;
-    Ok((
-        hline + 1,
-        header.split(',').map(|s| s.trim().to_string()).collect(),
-        lines.map(|(i, l)| (i + 1, l)).collect(),
-    ))
+        reason: e.to_string(),
+    };
+    let mut rd = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    // Line numbers from byte offsets (the reader's own line count leaves out comment lines).
+    let line_at = |p: Option<&csv::Position>| {
+        p.map_or(0, |p| {
+            let b = (p.byte() as usize).min(text.len());
+            text.as_bytes()[..b].iter().filter(|c| **c == b'\n').count() + 1
+        })
+    };
+    let header = rd.headers().map_err(|e| csv_err(1, e))?.clone();
+    // The header is the first line that is neither blank nor a comment.
+    let hline = text
+        .lines()
+        .position(|l| {
+            let l = l.trim_start_matches('\u{feff}').trim();
+            !l.is_empty() && !l.starts_with('#')
+        })
+        .map_or(1, |i| i + 1);
+    if header.is_empty() || header.iter().all(str::is_empty) {
+        return Err(IdentError::Csv {
+            line: hline,
+            column: "-".into(),
+            reason: "no header line".into(),
+        });
+    }
+    let names: Vec<String> = header.iter().map(str::to_string).collect();
+    for (j, n) in names.iter().enumerate() {
+        if let Some(k) = names[..j].iter().position(|m| m == n) {
+            return Err(IdentError::Csv {
+                line: hline,
+                column: n.clone(),
+                reason: format!("duplicate column name (columns {} and {})", k + 1, j + 1),
+            });
+        }
+    }
+    let mut records = Vec::new();
+    for r in rd.records() {
+        let r = r.map_err(|e| csv_err(line_at(e.position()), e))?;
+        // A line of empty cells (e.g. only commas) carries no sample.
+        if r.iter().all(str::is_empty) {
+            continue;
+        }
+        records.push((line_at(r.position()), r));
+    }
+    Ok((hline, names, records))
 }
 
 /// The index of column `name`, or a typed error naming it.
@@ -161,13 +201,18 @@ fn find(header: &[String], hline: usize, name: &str) -> Result<usize> {
     })
 }
 
-/// The values of columns `idx` of every data line (one vector per index) and the lines'
-/// numbers; ragged rows, non-numbers and non-finite values are errors naming line and column.
-fn read_rows(header: &[String], lines: &[(usize, &str)], idx: &[usize]) -> Result<(Vec<usize>, Vec<Vec<f64>>)> {
+/// The values of columns `idx` of every data record (one vector per index) and the records'
+/// line numbers; ragged rows, non-numbers and non-finite values are errors naming line and
+/// column.
+fn read_rows(
+    header: &[String],
+    lines: &[(usize, csv::StringRecord)],
+    idx: &[usize],
+) -> Result<(Vec<usize>, Vec<Vec<f64>>)> {
     let mut cols = vec![Vec::with_capacity(lines.len()); idx.len()];
     let mut numbers = Vec::with_capacity(lines.len());
-    for &(ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+    for (ln, cells) in lines {
+        let ln = *ln;
         if cells.len() != header.len() {
             return Err(IdentError::Csv {
                 line: ln,
@@ -179,7 +224,7 @@ fn read_rows(header: &[String], lines: &[(usize, &str)], idx: &[usize]) -> Resul
             let v: f64 = cells[j].parse().map_err(|_| IdentError::Csv {
                 line: ln,
                 column: header[j].clone(),
-                reason: format!("not a number: {:?}", cells[j]),
+                reason: format!("not a number: {:?}", &cells[j]),
             })?;
             if !v.is_finite() {
                 return Err(IdentError::Csv {

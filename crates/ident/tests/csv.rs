@@ -57,3 +57,19 @@ fn errors_name_line_and_column() {
     assert_eq!(col, "t");
     assert!(reason.contains("non-uniform") && line >= 3, "{line} {reason}");
 }
+
+/// Issue 19: the `csv` crate reads what the hand-written splitter did not: a UTF-8
+/// byte-order mark, quoted cells, blank lines; duplicate column names are an error naming the
+/// column, and line numbers count the comment lines.
+#[test]
+fn byte_order_mark_quotes_and_duplicate_columns() {
+    let text = "\u{feff}# log\n\"t\",\"u1\",y1\n0,\"1\",2\n\n0.1,1,3\n";
+    let d = parse_csv(text, &Columns::default()).unwrap();
+    assert_eq!((d.nu, d.ny, d.len()), (1, 1, 2));
+    assert_eq!(d.y, vec![2.0, 3.0]);
+    let (line, col, reason) = csv_err("# a comment\nt,u1,u1,y1\n0,1,2,3\n");
+    assert_eq!((line, col.as_str()), (2, "u1"));
+    assert!(reason.contains("duplicate"), "{reason}");
+    let (line, col, _) = csv_err("# a comment\n# another\nt,u1,y1\n0,1,2\n0.1,x,2\n");
+    assert_eq!((line, col.as_str()), (5, "u1"));
+}

@@ -242,12 +242,23 @@ pub fn read_speed_table(path: &Path) -> Result<SpeedProfile> {
     let text = std::fs::read_to_string(path).map_err(|e| StudyError::file("speed table", path, e))?;
     let mut pts = Vec::new();
     let mut first_data_line = true;
-    for (i, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.is_empty() || l.starts_with('#') {
+    // Read by the csv crate: quoting, a byte-order mark, `#` comments and blank lines.
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    for rec in rd.records() {
+        let rec = rec.map_err(|e| StudyError::file("speed table", path, e.to_string()))?;
+        let line = rec.position().map_or(0, |p| {
+            let b = (p.byte() as usize).min(text.len());
+            text.as_bytes()[..b].iter().filter(|c| **c == b'\n').count() + 1
+        });
+        let cells: Vec<&str> = rec.iter().collect();
+        if cells.iter().all(|c| c.is_empty()) {
             continue;
         }
-        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
         let parsed: Option<(f64, f64)> = match cells.as_slice() {
             [t, r] => t.parse().ok().zip(r.parse().ok()),
             _ => None,
@@ -259,7 +270,10 @@ pub fn read_speed_table(path: &Path) -> Result<SpeedProfile> {
                 return Err(StudyError::file(
                     "speed table",
                     path,
-                    format!("line {}: expected `t_s,rpm` (two numbers), found {l:?}", i + 1),
+                    format!(
+                        "line {line}: expected `t_s,rpm` (two numbers), found {:?}",
+                        cells.join(",")
+                    ),
                 ))
             }
         }
