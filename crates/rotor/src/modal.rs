@@ -115,6 +115,12 @@ pub fn supported_modes(rotor: &FeRotor, omega_rad_s: f64) -> Result<Vec<Mode>> {
     let (m, k, c) = supported_matrices(rotor, omega_rad_s)?;
     let n = rotor.ndof();
     let a = first_order(&m, &k, &(&c + &rotor.g * lti::matrix::scale(omega_rad_s)))?;
+    first_order_modes(&a, n, rotor.nodes.len())
+}
+
+/// The oscillatory modes (Im > 0) of a first-order state matrix whose first `n` states are
+/// the rotor's DOFs (whirl from them), sorted by damped frequency.
+pub(crate) fn first_order_modes(a: &Mat<f64>, n: usize, nnodes: usize) -> Result<Vec<Mode>> {
     let (ev, vecs) = lti::eig::eigenvectors(a.as_ref())?;
     let mut modes: Vec<Mode> = ev
         .iter()
@@ -122,7 +128,7 @@ pub fn supported_modes(rotor: &FeRotor, omega_rad_s: f64) -> Result<Vec<Mode>> {
         .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1.0))
         .map(|(j, &l)| {
             let v: Vec<Complex64> = (0..n).map(|i| vecs[(i, j)]).collect();
-            mode_of(l, whirl_of(&v, rotor.nodes.len()))
+            mode_of(l, whirl_of(&v, nnodes))
         })
         .collect();
     modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));

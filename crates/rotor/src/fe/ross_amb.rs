@@ -18,7 +18,7 @@
 
 use super::assembly::{dof, FeRotor, X, Y};
 use crate::error::{Result, RotorError};
-use crate::modal::{first_order, mode_of, whirl_of, Mode};
+use crate::modal::{first_order, first_order_modes, Mode};
 use lti::{Complex64, Mat};
 use serde::Serialize;
 use toml::{Table, Value};
@@ -189,16 +189,5 @@ pub fn closed_loop_modes(rotor: &FeRotor, ambs: &[RossAmb], omega: f64) -> Resul
         a_cl[(z2, dd)] = -a.k_sense;
         a_cl[(z2, z2)] = -a.n_f;
     }
-    let (ev, vecs) = lti::eig::eigenvectors(a_cl.as_ref())?;
-    let mut modes: Vec<Mode> = ev
-        .iter()
-        .enumerate()
-        .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1.0))
-        .map(|(j, &l)| {
-            let v: Vec<Complex64> = (0..n).map(|i| vecs[(i, j)]).collect();
-            mode_of(l, whirl_of(&v, rotor.nodes.len()))
-        })
-        .collect();
-    modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-    Ok(modes)
+    first_order_modes(&a_cl, n, rotor.nodes.len())
 }
