@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Installs the system packages amb needs on Debian (OpenBLAS provides BLAS + LAPACK for the
-# `lapack` crate and clarabel). Idempotent; uses sudo only when not root.
+# `lapack` crate and clarabel); with `--test` also Chromium, which renders the report
+# headless in the test suite. Idempotent; uses sudo only when not root.
 set -euo pipefail
 need=()
-for pkg in libopenblas-dev pkg-config; do
+pkgs=(libopenblas-dev pkg-config)
+if [ "${1:-}" = "--test" ]; then pkgs+=(chromium); fi
+for pkg in "${pkgs[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then

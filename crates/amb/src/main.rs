@@ -58,8 +58,50 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
 }
 
+/// Negative numbers are values wherever a value is expected (`--suboptimality -0.5` is a
+/// value out of range, not an unknown flag `-0`), in every subcommand.
+fn negative_numbers_are_values(cmd: clap::Command) -> clap::Command {
+    cmd.allow_negative_numbers(true)
+        .mut_subcommands(negative_numbers_are_values)
+}
+
+/// Parses the command line; a usage error is one line naming the flag, with the subcommand's
+/// `--help` to read (help and version requests print as clap prints them).
+fn parse() -> Result<Cli, ExitCode> {
+    use clap::{error::ErrorKind, CommandFactory, FromArgMatches};
+    let one_line = |e: clap::Error| {
+        if matches!(
+            e.kind(),
+            ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        ) {
+            e.exit()
+        }
+        let text = e.render().to_string();
+        let first = text.split("\n\n").next().unwrap_or_default();
+        // The subcommand typed (every amb argument is a flag, so the words before the first
+        // flag name it).
+        let mut path: Vec<String> = std::env::args().skip(1).take_while(|a| !a.starts_with('-')).collect();
+        if e.kind() == ErrorKind::InvalidSubcommand {
+            path.pop();
+        }
+        let help = std::iter::once("amb".to_string())
+            .chain(path)
+            .collect::<Vec<_>>()
+            .join(" ");
+        eprintln!("{} (see `{help} --help`)", output::compact_numbers(first));
+        ExitCode::from(2)
+    };
+    let matches = negative_numbers_are_values(Cli::command())
+        .try_get_matches()
+        .map_err(one_line)?;
+    Cli::from_arg_matches(&matches).map_err(one_line)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse() {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
     let res = match &cli.command {
         Command::Model(c) => model::model(c),
         Command::Lti(c) => lti::lti_cmd(c),

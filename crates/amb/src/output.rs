@@ -83,16 +83,82 @@ pub fn describe(e: &anyhow::Error) -> String {
             _ => None,
         });
     if let Some(StudyError::InvalidArgument { name, value, allowed }) = study {
-        return format!("invalid --{} {value}: allowed {allowed}", name.replace('_', "-"));
+        return compact_numbers(&format!(
+            "invalid --{} {value}: allowed {allowed}",
+            name.replace('_', "-")
+        ));
     }
-    // A CIN option checked by the uncertainty crate, named by its field (= the flag).
-    if let Some(uncertainty::UncertaintyError::InvalidParameter { field, value, allowed }) = e.downcast_ref() {
-        if field.chars().all(|c| c.is_ascii_lowercase() || c == '_') {
-            return format!("invalid --{} {value}: allowed {allowed}", field.replace('_', "-"));
+    // An option checked by a library crate, named by its field: a bare name (no section, no
+    // dot) is the flag's (CIN options, `--elements`); file fields are dotted paths.
+    let flag = |field: &str, value: &str, allowed: &str| {
+        field.chars().all(|c| c.is_ascii_lowercase() || c == '_').then(|| {
+            compact_numbers(&format!(
+                "invalid --{} {value}: allowed {allowed}",
+                field.replace('_', "-")
+            ))
+        })
+    };
+    // (Directly or inside a study error: `#[error(transparent)]` hides it from the chain.)
+    let cin = e.downcast_ref::<uncertainty::UncertaintyError>().or(match study {
+        Some(StudyError::Uncertainty(u)) => Some(u),
+        _ => None,
+    });
+    if let Some(uncertainty::UncertaintyError::InvalidParameter { field, value, allowed }) = cin {
+        if let Some(t) = flag(field, value, allowed) {
+            return t;
         }
     }
-    let text = format!("{e:#}");
-    text.split_whitespace().collect::<Vec<_>>().join(" ")
+    let fe = e.downcast_ref::<rotor::RotorError>().or(match study {
+        Some(StudyError::Rotor(r)) => Some(r),
+        _ => None,
+    });
+    if let Some(rotor::RotorError::InvalidParameter { field, value, allowed }) = fe {
+        if let Some(t) = flag(field, value, allowed) {
+            return t;
+        }
+    }
+    compact_numbers(&format!("{e:#}"))
+}
+
+/// One line with long numbers in short form: `1e308` for the 309 digits Rust's `Display`
+/// writes for it (values given by the user are echoed in errors). Whitespace is collapsed.
+pub fn compact_numbers(text: &str) -> String {
+    text.split_whitespace()
+        .map(|word| {
+            // A number with trailing punctuation (`= 1e308:`) keeps the punctuation.
+            let core = word.trim_end_matches([':', ',', ';', ')', '.']);
+            let tail = &word[core.len()..];
+            let lead = core.len() - core.trim_start_matches(['(', '[']).len();
+            let (head, num) = core.split_at(lead);
+            match num.parse::<f64>() {
+                Ok(v)
+                    if v.is_finite()
+                        && num.len() > 16
+                        && num.bytes().all(|b| b.is_ascii_digit() || b"-+.".contains(&b)) =>
+                {
+                    format!("{head}{}{tail}", short(v))
+                }
+                _ => word.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A number in at most 7 significant digits: plain when moderate, else in exponent form.
+pub fn short(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e7).contains(&v.abs()) {
+        format!("{}", (v * 1e6).round() / 1e6)
+    } else {
+        let t = format!("{v:.6e}");
+        let (m, e) = t.split_once('e').unwrap_or((&t, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        format!("{m}e{e}")
+    }
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

@@ -35,6 +35,17 @@ pub enum LtiError {
         /// Column of the first bad entry.
         col: usize,
     },
+    /// Input data beyond the range the computations are done in (`range`).
+    #[error(
+        "{what} = {value:e} is out of the range amb computes in (zero or 1e-100 <= |x| <= 1e100, \
+         so that products of entries neither overflow nor underflow): rescale the units"
+    )]
+    OutOfRange {
+        /// The entry or number.
+        what: String,
+        /// Its value.
+        value: f64,
+    },
     /// A numeric argument outside its allowed range.
     #[error("invalid {what} = {value}: allowed {allowed}")]
     InvalidArgument {

@@ -28,6 +28,7 @@ mod lapack;
 pub mod lyap;
 pub mod matrix;
 pub mod norms;
+pub mod range;
 pub mod riccati;
 pub mod rng;
 pub mod sim;

@@ -19,6 +19,7 @@ use crate::lyap::{dlyap, lyap};
 use crate::matrix::{block, eye, norm_fro, singular_values, solve};
 use crate::ss::{StateSpace, TimeDomain};
 use faer::Scale;
+use num_complex::Complex64;
 
 /// A peak gain and where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,13 +84,16 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
     let anorm =
         norm_fro(faer::Mat::from_fn(sys.order(), sys.order(), |i, j| sys.a()[(i, j)] * dbal[j] / dbal[i]).as_ref())
             .max(1.0);
-    if let Some(z) = pl
-        .iter()
-        .find(|z| z.re.abs() <= 1e-12 * z.norm() + 10.0 * f64::EPSILON * anorm)
-    {
+    let axis_tol = |z: &Complex64| 1e-12 * z.norm() + 10.0 * f64::EPSILON * anorm;
+    if let Some(z) = pl.iter().find(|z| z.re.abs() <= axis_tol(z)) {
         return Err(LtiError::invalid(
             "system for the L-infinity norm",
-            format!("pole {z} on the imaginary axis"),
+            format!(
+                "pole {:.4e}{:+.4e}i on the imaginary axis (|Re| <= {:.1e}, the rounding level of the poles)",
+                z.re,
+                z.im,
+                axis_tol(z)
+            ),
             "no poles on the imaginary axis",
         ));
     }

@@ -322,6 +322,13 @@ impl TryFrom<StateSpaceJson> for StateSpace {
             None => TimeDomain::Continuous,
             Some(t) => TimeDomain::Discrete(t),
         };
+        // A file's data must lie in the range the computations are done in.
+        for (name, m) in [("a", &a), ("b", &b), ("c", &c), ("d", &d)] {
+            crate::range::check_entries(name, m.as_ref())?;
+        }
+        if let Some(t) = j.dt {
+            crate::range::check_value("dt", t)?;
+        }
         StateSpace::new(a, b, c, d, domain)?.with_names(SignalNames {
             inputs: j.input_names.unwrap_or_default(),
             outputs: j.output_names.unwrap_or_default(),

@@ -36,6 +36,14 @@ pub enum ReportError {
     /// JSON encoding.
     #[error("JSON encoding: {0}")]
     Json(#[from] serde_json::Error),
+    /// A CSV table could not be written.
+    #[error("CSV table {what}: {source}")]
+    Csv {
+        /// Which table.
+        what: String,
+        /// The csv crate's error.
+        source: csv::Error,
+    },
     /// Linear systems (numbers computed for a figure).
     #[error(transparent)]
     Lti(#[from] lti::LtiError),

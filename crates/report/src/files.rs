@@ -65,6 +65,30 @@ fn alive(pid: u32) -> bool {
     }
 }
 
+/// `.NAME.TAG-PID` next to `path` for this process.
+fn sibling(path: &Path, tag: &str) -> PathBuf {
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    parent.join(format!(".{name}.{tag}-{}", std::process::id()))
+}
+
+/// Undoes this process's unfinished report destined for `path` (for a signal handler): the
+/// partial folder is removed, and an earlier report moved aside by [`ReportDir::finish`] is
+/// put back if the new one is not yet in place.
+pub fn abandon(path: &Path) {
+    let _ = std::fs::remove_dir_all(sibling(path, "partial"));
+    let old = sibling(path, "old");
+    if old.exists() && !path.exists() {
+        let _ = std::fs::rename(&old, path);
+    }
+}
+
 /// A report folder built under a temporary name (`.NAME.partial-PID` next to it) and
 /// renamed into place by [`ReportDir::finish`]. A failed run removes its partial folder and
 /// leaves any previous report untouched; partial folders of earlier runs whose process has
@@ -111,7 +135,7 @@ impl ReportDir {
             .to_string_lossy()
             .to_string();
         Self::remove_stale(parent, &name);
-        let work = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        let work = sibling(path, "partial");
         if work.exists() {
             std::fs::remove_dir_all(&work).map_err(|e| ReportError::io(&work, e))?;
         }
@@ -140,11 +164,6 @@ impl ReportDir {
                 }
             }
         }
-    }
-
-    /// The temporary folder (for signal handlers that must remove it).
-    pub fn work_path(&self) -> &Path {
-        &self.work
     }
 
     /// Path of a file inside the (temporary) report folder; creates sub-folders. The file
@@ -188,11 +207,7 @@ impl ReportDir {
     pub fn finish(mut self) -> Result<PathBuf> {
         let fp = self.final_path.clone();
         if fp.exists() {
-            let old = fp.with_file_name(format!(
-                ".{}.old-{}",
-                fp.file_name().unwrap_or_default().to_string_lossy(),
-                std::process::id()
-            ));
+            let old = sibling(&fp, "old");
             std::fs::rename(&fp, &old).map_err(|e| ReportError::io(&fp, e))?;
             std::fs::rename(&self.work, &fp).map_err(|e| ReportError::io(&fp, e))?;
             let _ = std::fs::remove_dir_all(&old);
@@ -215,6 +230,21 @@ impl Drop for ReportDir {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_abandoned_report_leaves_the_earlier_one_in_place() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("r");
+        // Interrupted while building: the partial folder goes.
+        std::fs::create_dir_all(sibling(&out, "partial").join("fe")).unwrap();
+        abandon(&out);
+        assert!(!sibling(&out, "partial").exists());
+        // Interrupted between moving the earlier report aside and renaming the new one in.
+        std::fs::create_dir_all(sibling(&out, "old")).unwrap();
+        std::fs::write(sibling(&out, "old").join(MANIFEST), "{}").unwrap();
+        abandon(&out);
+        assert!(out.join(MANIFEST).exists() && !sibling(&out, "old").exists());
+    }
 
     #[test]
     fn a_report_replaces_only_an_earlier_report() {

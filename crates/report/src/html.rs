@@ -1,5 +1,6 @@
 //! A small HTML page builder: sections of paragraphs, tables, figures and preformatted
-//! blocks, written as one self-contained `index.html` next to its SVG figures.
+//! blocks, written as one self-contained `index.html` next to its SVG figures, with a table
+//! of contents linking the sections and every figure linking its full-size file.
 
 /// Escapes text for HTML.
 pub fn esc(s: &str) -> String {
@@ -14,6 +15,7 @@ pub fn esc(s: &str) -> String {
 pub struct Page {
     title: String,
     body: String,
+    sections: Vec<String>,
 }
 
 impl Page {
@@ -21,12 +23,13 @@ impl Page {
     pub fn new(title: &str) -> Self {
         Page {
             title: title.to_string(),
-            body: String::new(),
+            ..Self::default()
         }
     }
-    /// Section heading.
+    /// Section heading (listed in the table of contents, anchor `s1`, `s2`, ...).
     pub fn heading(&mut self, text: &str) {
-        self.body += &format!("<h2>{}</h2>\n", esc(text));
+        self.sections.push(text.to_string());
+        self.body += &format!("<h2 id=\"s{}\">{}</h2>\n", self.sections.len(), esc(text));
     }
     /// Sub-heading.
     pub fn subheading(&mut self, text: &str) {
@@ -55,10 +58,9 @@ impl Page {
     /// A figure referencing a file relative to the report folder.
     pub fn figure(&mut self, src: &str, caption: &str) {
         self.body += &format!(
-            "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n",
-            esc(src),
-            esc(caption),
-            esc(caption)
+            "<figure><a href=\"{s}\"><img src=\"{s}\" alt=\"{c}\"></a><figcaption>{c}</figcaption></figure>\n",
+            s = esc(src),
+            c = esc(caption)
         );
     }
     /// Preformatted text.
@@ -67,12 +69,23 @@ impl Page {
     }
     /// The finished HTML document.
     pub fn html(&self) -> String {
+        let contents: String = self
+            .sections
+            .iter()
+            .enumerate()
+            .map(|(k, t)| format!("<li><a href=\"#s{}\">{}</a></li>", k + 1, esc(t)))
+            .collect();
+        let nav = if contents.is_empty() {
+            String::new()
+        } else {
+            format!("<nav><h2>Contents</h2><ul>{contents}</ul></nav>\n")
+        };
         format!(
             "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>\
 body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}\
 table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}\
 caption{{font-weight:bold;text-align:left;padding:4px 0}}figure{{margin:1em 0}}img{{max-width:100%}}\
-pre{{background:#f6f6f6;padding:8px;overflow-x:auto}}</style></head><body>\n<h1>{t}</h1>\n{b}</body></html>\n",
+pre{{background:#f6f6f6;padding:8px;overflow-x:auto}}</style></head><body>\n<h1>{t}</h1>\n{nav}{b}</body></html>\n",
             t = esc(&self.title),
             b = self.body
         )

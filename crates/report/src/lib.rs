@@ -7,6 +7,7 @@
 
 #![warn(missing_docs)]
 
+pub mod csv_table;
 pub mod error;
 pub mod figures;
 pub mod files;

@@ -170,7 +170,7 @@ impl<T: runtime::Real> StateSpaceController<T> {
             other => {
                 return Err(RigError::InvalidParameter {
                     field: "controller dt".into(),
-                    value: format!("{other:?}"),
+                    value: other.map_or("none (a continuous-time system)".into(), |t| format!("{t} s")),
                     allowed: format!("a discrete controller with dt = {dt} s"),
                 })
             }

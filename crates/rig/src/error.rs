@@ -28,6 +28,10 @@ pub enum RigError {
     /// A linear-systems failure underneath.
     #[error(transparent)]
     Lti(#[from] lti::LtiError),
+    /// Writing a log as CSV (the csv crate's message; its error type is neither `Clone` nor
+    /// `PartialEq`).
+    #[error("writing the CSV log: {0}")]
+    Csv(String),
 }
 
 /// Result alias for `rig`.

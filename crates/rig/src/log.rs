@@ -3,6 +3,7 @@
 //! speed and the hash of the rig config the data came from. Identification (`amb identify`)
 //! reads the same format, so logs of a real rig in this layout replace the virtual one.
 
+use crate::error::Result;
 use crate::sim::RunResult;
 use std::fmt::Write;
 
@@ -18,46 +19,59 @@ pub fn config_hash(text: &str) -> String {
 
 /// The CSV text of a run; `comment` lines are written after the header comment, each
 /// prefixed with `# `. Columns: `t` (s), `u1..` (A), `y1..` (m), then `r1..` (A, the injected
-/// excitation) if the run had one.
-pub fn to_csv(run: &RunResult, config_hash: &str, comment: &[String]) -> String {
+/// excitation) if the run had one. Written with the `csv` crate (the readers in `ident` and
+/// `study` use it too); numbers in fixed formats (t to 0.1 us, signals to 10 digits).
+pub fn to_csv(run: &RunResult, config_hash: &str, comment: &[String]) -> Result<String> {
     let samples = run.samples();
-    let mut s = String::with_capacity(samples * 16 * (1 + run.actuators + run.sensors));
+    let mut s = String::new();
     let _ = writeln!(
         s,
         "# amb virtual rig log: t in s, u = control currents in A, y = sensor displacements in m, r \
         = injected excitation in A; rig config hash {config_hash}"
     );
     for c in comment {
-        let _ = writeln!(s, "# {c}");
-    }
-    s.push('t');
-    for i in 0..run.actuators {
-        let _ = write!(s, ",u{}", i + 1);
-    }
-    for i in 0..run.sensors {
-        let _ = write!(s, ",y{}", i + 1);
+        // One comment line per line of text: a newline inside would end the comment.
+        for line in c.lines() {
+            let _ = writeln!(s, "# {line}");
+        }
     }
     let excited = !run.excitation.is_empty();
+    let mut header = vec!["t".to_string()];
+    header.extend((1..=run.actuators).map(|i| format!("u{i}")));
+    header.extend((1..=run.sensors).map(|i| format!("y{i}")));
     if excited {
-        for i in 0..run.actuators {
-            let _ = write!(s, ",r{}", i + 1);
-        }
+        header.extend((1..=run.actuators).map(|i| format!("r{i}")));
     }
-    s.push('\n');
-    for k in 0..samples {
-        let _ = write!(s, "{:.7}", k as f64 * run.dt);
-        for v in &run.u[k * run.actuators..(k + 1) * run.actuators] {
-            let _ = write!(s, ",{v:.9e}");
-        }
-        for v in &run.y[k * run.sensors..(k + 1) * run.sensors] {
-            let _ = write!(s, ",{v:.9e}");
-        }
-        if excited {
-            for v in &run.excitation[k * run.actuators..(k + 1) * run.actuators] {
-                let _ = write!(s, ",{v:.9e}");
+    let csv_err = |e: csv::Error| crate::RigError::Csv(e.to_string());
+    let mut bytes = s.into_bytes();
+    bytes.reserve(samples * 16 * header.len());
+    {
+        let mut w = csv::Writer::from_writer(&mut bytes);
+        w.write_record(&header).map_err(csv_err)?;
+        // One field buffer for the whole log: no allocation per number.
+        let mut field = String::with_capacity(32);
+        let mut put = |w: &mut csv::Writer<&mut Vec<u8>>, v: std::fmt::Arguments<'_>| -> Result<()> {
+            field.clear();
+            let _ = field.write_fmt(v);
+            w.write_field(&field).map_err(csv_err)
+        };
+        for k in 0..samples {
+            put(&mut w, format_args!("{:.7}", k as f64 * run.dt))?;
+            for v in &run.u[k * run.actuators..(k + 1) * run.actuators] {
+                put(&mut w, format_args!("{v:.9e}"))?;
             }
+            for v in &run.y[k * run.sensors..(k + 1) * run.sensors] {
+                put(&mut w, format_args!("{v:.9e}"))?;
+            }
+            if excited {
+                for v in &run.excitation[k * run.actuators..(k + 1) * run.actuators] {
+                    put(&mut w, format_args!("{v:.9e}"))?;
+                }
+            }
+            w.write_record(None::<&[u8]>).map_err(csv_err)?;
         }
-        s.push('\n');
+        w.flush().map_err(|e| csv_err(e.into()))?;
     }
-    s
+    // Every byte written is ASCII or the caller's UTF-8 comment text.
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
 }

@@ -86,12 +86,16 @@ pub enum Stop {
         /// Radial displacement reached (m), possibly non-finite.
         radius_m: f64,
     },
-    /// The controller wrote a non-finite command.
+    /// The controller wrote a non-finite command, or one beyond [`DIVERGED_COMMAND_FACTOR`]
+    /// times the amplifier limit (its state diverged; the amplifier would saturate, but the
+    /// controller's numbers are no longer meaningful).
     ControllerOutput {
         /// Time (s).
         t_s: f64,
         /// Command channel.
         channel: usize,
+        /// The command (A), possibly non-finite.
+        value_a: f64,
     },
 }
 
@@ -107,14 +111,22 @@ impl std::fmt::Display for Stop {
                 "diverged at t = {t_s:.4} s: radial \
                 displacement {radius_m:.3e} m at actuator {actuator} left the air gap"
             ),
-            Stop::ControllerOutput { t_s, channel } => write!(
+            Stop::ControllerOutput { t_s, channel, value_a } if value_a.is_finite() => write!(
                 f,
-                "controller wrote a non-finite command on channel \
+                "the controller diverged: command {value_a:.3e} A on channel {channel} at t = {t_s:.4} s \
+                 (beyond {DIVERGED_COMMAND_FACTOR:.0e} times the amplifier limit)"
+            ),
+            Stop::ControllerOutput { t_s, channel, .. } => write!(
+                f,
+                "the controller diverged: non-finite command on channel \
                 {channel} at t = {t_s:.4} s"
             ),
         }
     }
 }
+
+/// A command beyond this many times the amplifier limit stops the run as diverged.
+pub const DIVERGED_COMMAND_FACTOR: f64 = 1e6;
 
 /// Most touchdown events kept per run (a rotor resting on its touchdown bearings bounces
 /// indefinitely; the count goes on in [`RunResult::contact_samples`]).
@@ -354,8 +366,13 @@ impl<'a> Simulator<'a> {
                 ymeas[s] = val;
             }
             controller.step(&ymeas, omega_now, &mut ucmd);
-            if let Some(ch) = ucmd.iter().position(|x| !x.is_finite()) {
-                out.stop = Some(Stop::ControllerOutput { t_s: t, channel: ch });
+            let diverged = DIVERGED_COMMAND_FACTOR * vr.amplifier_limit_a;
+            if let Some(ch) = ucmd.iter().position(|x| !(x.abs() <= diverged)) {
+                out.stop = Some(Stop::ControllerOutput {
+                    t_s: t,
+                    channel: ch,
+                    value_a: ucmd[ch],
+                });
                 return Ok(out);
             }
             if spec.excitation_a > 0.0 {

@@ -138,6 +138,52 @@ fn non_finite_controller_output_stops_the_run_and_keeps_the_data() {
 }
 
 #[test]
+fn a_diverging_controller_stops_the_run_before_its_numbers_overflow() {
+    let vr = VirtualRigConfig {
+        fe_elements: 48,
+        ..VirtualRigConfig::default()
+    };
+    let p = plant(&vr);
+    let sim = Simulator::new(&p, &vr, DT, 10000.0).unwrap();
+    // The PID plus an unstable internal mode on channel 0 that doubles every sample.
+    struct Doubling(DecentralizedPid, f64);
+    impl DiscreteController for Doubling {
+        fn inputs(&self) -> usize {
+            4
+        }
+        fn outputs(&self) -> usize {
+            4
+        }
+        fn step(&mut self, y: &[f64], w: f64, u: &mut [f64]) {
+            self.0.step(y, w, u);
+            self.1 *= 2.0;
+            u[0] += self.1;
+        }
+        fn reset(&mut self) {}
+    }
+    let run = sim
+        .run(&mut Doubling(pid(), 1e-3), &RunSpec::constant(0.0, 0.1))
+        .unwrap();
+    let limit = rig::sim::DIVERGED_COMMAND_FACTOR * vr.amplifier_limit_a;
+    match run.stop {
+        Some(Stop::ControllerOutput {
+            channel: 0, value_a, ..
+        }) => {
+            assert!(value_a.is_finite() && value_a.abs() > limit, "{value_a}")
+        }
+        other => panic!("expected a diverged controller, got {other:?}"),
+    }
+    // 1e-3 * 2^k passes 3e6 A after about 32 samples: stopped long before the 1000 of the run.
+    assert!((25..40).contains(&run.samples()), "{} samples", run.samples());
+    assert!(
+        run.u.iter().all(|v| v.abs() <= limit),
+        "the log holds only commands below the limit"
+    );
+    let text = run.stop.unwrap().to_string();
+    assert!(text.contains("diverged") && text.contains("channel 0"), "{text}");
+}
+
+#[test]
 fn bad_input_gives_typed_errors() {
     let vr = VirtualRigConfig {
         fe_elements: 48,

@@ -313,19 +313,39 @@ impl RunRequest {
             None => SpeedProfile::Constant(speed_rpm),
             Some(to) => {
                 cfg.check_speed("ramp_to_rpm", to)?;
-                check_duration(duration_s)?;
+                check_duration(cfg, duration_s)?;
                 SpeedProfile::ramp(speed_rpm, to, duration_s)?
             }
         })
     }
 }
 
-fn check_duration(d: f64) -> Result<()> {
-    if !(d > 0.0 && d <= MAX_RUN_S) {
+/// A run lasts at least one sample period and at most [`MAX_RUN_S`].
+fn check_duration(cfg: &RigConfig, d: f64) -> Result<()> {
+    let dt = cfg.rig.sample_time_s;
+    if !(d >= dt && d <= MAX_RUN_S) {
         return Err(StudyError::invalid(
             "duration",
             d,
-            format!("0 < duration <= {MAX_RUN_S} s"),
+            format!("one sample period ({dt} s) <= duration <= {MAX_RUN_S} s"),
+        ));
+    }
+    Ok(())
+}
+
+/// The options of a run checked by the names the user gave them (the rig checks them again
+/// in its own terms).
+fn check_run_options(cfg: &RigConfig, req: &RunRequest) -> Result<()> {
+    check_duration(cfg, req.duration_s)?;
+    if !(0.0..=1000.0).contains(&req.test_mass_g) {
+        return Err(StudyError::invalid("imbalance_g", req.test_mass_g, "0 to 1000 g"));
+    }
+    let limit = cfg.virtual_rig.amplifier_limit_a;
+    if !(0.0..=limit).contains(&req.excitation_a) {
+        return Err(StudyError::invalid(
+            "excitation_a",
+            req.excitation_a,
+            format!("0 to the amplifier limit virtual_rig.amplifier_limit_a = {limit} A"),
         ));
     }
     Ok(())
@@ -342,7 +362,7 @@ pub fn run_once(
     let (lo, hi) = req.profile.range();
     cfg.check_speed("speed_rpm", lo)?;
     cfg.check_speed("speed_rpm", hi)?;
-    check_duration(req.duration_s)?;
+    check_run_options(cfg, req)?;
     let spec = RunSpec {
         profile: req.profile.clone(),
         duration_s: req.duration_s,

@@ -56,6 +56,16 @@ pub enum UpdateStop {
     UnstableInLoop,
 }
 
+impl std::fmt::Display for UpdateStop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            UpdateStop::Settled => "the bound settled",
+            UpdateStop::IterationLimit => "iteration limit reached",
+            UpdateStop::UnstableInLoop => "the last controller is unstable on the rig at the design speed",
+        })
+    }
+}
+
 /// The updates' results.
 #[derive(Debug, Clone)]
 pub struct Update {

@@ -46,7 +46,7 @@ fn logs_of_the_identification_experiment_give_the_virtual_rigs_frequency_respons
         // Half the logs as CSV (the rig's log format, 10 significant digits), half as MAT.
         let p = if k % 2 == 0 {
             let p = dir.path().join(format!("run{k}.csv"));
-            std::fs::write(&p, rig::log::to_csv(&run, "test", &[])).unwrap();
+            std::fs::write(&p, rig::log::to_csv(&run, "test", &[]).unwrap()).unwrap();
             p
         } else {
             let p = dir.path().join(format!("run{k}.mat"));

@@ -136,6 +136,8 @@ impl NominalWeights {
                 "finite coefficients of a proper transfer function (len(num) <= len(den), den[0] != 0)",
             ));
         }
+        lti::range::check_slice(&format!("weights.{name}.num"), &w.num)?;
+        lti::range::check_slice(&format!("weights.{name}.den"), &w.den)?;
         Ok(tf(&w.num, &w.den, TimeDomain::Continuous)?)
     }
 

@@ -253,7 +253,10 @@ impl PlantFile {
                     found: format!("{}x{found_c} (or ragged rows)", rows.len()),
                 });
             }
-            Ok(from_rows(name, rows)?)
+            let m = from_rows(name, rows)?;
+            // A file's data must lie in the range the computations are done in.
+            lti::range::check_entries(&format!("plant file block {name}"), m.as_ref())?;
+            Ok(m)
         };
         for (name, want, got) in [("n", self.n, n), ("nw", self.nw, m1), ("nz", self.nz, p1)] {
             if let Some(w) = want {

@@ -130,8 +130,8 @@ impl CinModelFile {
         ];
         if self.cin.lower.is_none() && self.cin.upper.is_none() {
             return Err(UncertaintyError::InvalidParameter {
-                field: "cin".into(),
-                value: "no lower and no upper network".into(),
+                field: "cin.lower / cin.upper".into(),
+                value: "none".into(),
                 allowed: "a network for at least one bound".into(),
             });
         }

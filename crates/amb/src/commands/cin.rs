@@ -141,11 +141,14 @@ pub fn cin(cmd: &CinCommand) -> Result<()> {
                         .collect::<Vec<_>>(),
                 );
             }
-            let mut t = String::from("lower,upper");
+            // A bound the model does not have is an empty field, never -inf or inf.
+            let field = |v: f64| if v.is_finite() { v.to_string() } else { String::new() };
+            let mut t = report::csv_table::CsvTable::new("CIN bounds", vec!["lower".into(), "upper".into()]);
             for (l, u) in b {
-                t += &format!("\n{l},{u}");
+                t.row(vec![field(l), field(u)]);
             }
-            say(&t)
+            let text = String::from_utf8_lossy(&t.to_bytes()?).into_owned();
+            say(text.trim_end())
         }
     }
 }

@@ -250,7 +250,7 @@ pub fn campbell(a: &CampbellArgs) -> Result<()> {
         report::figures::campbell_svg(&c, p)?;
     }
     if let Some(p) = &a.out {
-        crate::output::write_file(p, campbell_csv(&c, a.modes).as_bytes())?;
+        crate::output::write_file(p, &campbell_csv(&c, a.modes)?)?;
     }
     if a.json.json {
         return print_json(&c);
@@ -272,30 +272,35 @@ pub fn campbell(a: &CampbellArgs) -> Result<()> {
     say(&t)
 }
 
-fn campbell_csv(c: &rotor::modal::Campbell, modes: usize) -> String {
-    use std::fmt::Write;
-    let mut s = String::from("speed_rpm,speed_rad_s");
+/// The Campbell diagram as CSV: one row per speed, four columns per mode (empty where a
+/// speed has fewer modes).
+fn campbell_csv(c: &rotor::modal::Campbell, modes: usize) -> Result<Vec<u8>> {
+    let mut header = vec!["speed_rpm".to_string(), "speed_rad_s".to_string()];
     for k in 1..=modes {
-        let _ = write!(s, ",mode{k}_hz,mode{k}_natural_hz,mode{k}_damping_ratio,mode{k}_whirl");
+        header.extend([
+            format!("mode{k}_hz"),
+            format!("mode{k}_natural_hz"),
+            format!("mode{k}_damping_ratio"),
+            format!("mode{k}_whirl"),
+        ]);
     }
-    s.push('\n');
+    let mut t = report::csv_table::CsvTable::new("Campbell diagram", header);
     for (rpm, ms) in c.speeds_rpm.iter().zip(&c.modes) {
-        let _ = write!(s, "{rpm},{}", rpm * std::f64::consts::PI / 30.0);
+        let mut row = vec![rpm.to_string(), (rpm * std::f64::consts::PI / 30.0).to_string()];
         for k in 0..modes {
             match ms.get(k) {
-                Some(m) => {
-                    let _ = write!(
-                        s,
-                        ",{},{},{:e},{:?}",
-                        m.frequency_hz, m.natural_frequency_hz, m.damping_ratio, m.whirl
-                    );
-                }
-                None => s.push_str(",,,,"),
+                Some(m) => row.extend([
+                    m.frequency_hz.to_string(),
+                    m.natural_frequency_hz.to_string(),
+                    format!("{:e}", m.damping_ratio),
+                    format!("{:?}", m.whirl),
+                ]),
+                None => row.extend(std::iter::repeat_n(String::new(), 4)),
             }
         }
-        s.push('\n');
+        t.row(row);
     }
-    s
+    Ok(t.to_bytes()?)
 }
 
 /// `amb model convert`.

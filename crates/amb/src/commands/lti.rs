@@ -77,7 +77,12 @@ pub fn lti_cmd(cmd: &LtiCommand) -> Result<()> {
         LtiCommand::Care { problem, json } => {
             let p: CareProblem = read_json(problem, "CARE problem")?;
             let m = |name: &str, rows: &[Vec<f64>]| {
-                from_rows(name, rows).with_context(|| format!("CARE problem {}", problem.display()))
+                let m = from_rows(name, rows)?;
+                lti::range::check_entries(name, m.as_ref())?;
+                Ok::<_, lti::LtiError>(m)
+            };
+            let m = |name: &str, rows: &[Vec<f64>]| {
+                m(name, rows).with_context(|| format!("CARE problem {}", problem.display()))
             };
             let (a, b, q, r) = (m("a", &p.a)?, m("b", &p.b)?, m("q", &p.q)?, m("r", &p.r)?);
             let s = lti::riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())

@@ -23,6 +23,17 @@ pub struct ReproduceArgs {
 /// Runs `amb reproduce`.
 pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
     let study = a.config.study()?;
+    // Interrupted (Ctrl-C, SIGTERM, SIGHUP): remove the partial folder, leave any previous
+    // report as it was, and exit 130 as a shell does.
+    let out = a.out.clone();
+    let _ = ctrlc::set_handler(move || {
+        report::files::abandon(&out);
+        eprintln!(
+            "\ninterrupted: the unfinished report was removed; {} is as it was",
+            out.display()
+        );
+        std::process::exit(130);
+    });
     let bar = Bar::new();
     let result = report::reproduce(&study, &a.out, &a.config.label(), &bar);
     bar.done();

@@ -144,7 +144,7 @@ pub fn unbalance(a: &UnbalanceArgs) -> Result<()> {
     let speeds = grid(a.from_rad_s, a.to_rad_s, a.steps, "from-rad-s / --to-rad-s / --steps")?;
     let r = unbalance_response(&loaded.rotor, &unbalances, &speeds, &a.at)?;
     if let Some(p) = &a.out {
-        write_file(p, csv(&r).as_bytes())?;
+        write_file(p, &csv(&r)?)?;
     }
     if let Some(d) = &a.plot {
         std::fs::create_dir_all(d).with_context(|| format!("--plot {}", d.display()))?;
@@ -184,25 +184,26 @@ pub fn unbalance(a: &UnbalanceArgs) -> Result<()> {
     say(&t)
 }
 
-fn csv(r: &UnbalanceResponse) -> String {
-    let mut s = String::from("speed_rad_s,speed_rpm");
+/// The unbalance response as CSV: amplitude (m) and phase (deg) of x and y per node.
+fn csv(r: &UnbalanceResponse) -> Result<Vec<u8>> {
+    let mut header = vec!["speed_rad_s".to_string(), "speed_rpm".to_string()];
     for n in &r.nodes {
         for d in ["x", "y"] {
-            let _ = write!(s, ",node{n}_{d}_amplitude_m,node{n}_{d}_phase_deg");
+            header.extend([format!("node{n}_{d}_amplitude_m"), format!("node{n}_{d}_phase_deg")]);
         }
     }
-    s.push('\n');
+    let mut t = report::csv_table::CsvTable::new("unbalance response", header);
     for (i, w) in r.speeds_rad_s.iter().enumerate() {
-        let _ = write!(s, "{w},{}", w * 30.0 / std::f64::consts::PI);
+        let mut row = vec![w.to_string(), (w * 30.0 / std::f64::consts::PI).to_string()];
         for k in 0..r.nodes.len() {
             for z in [r.x[k][i], r.y[k][i]] {
                 let (a, p) = amp_phase(z);
-                let _ = write!(s, ",{a:e},{p}");
+                row.extend([format!("{a:e}"), p.to_string()]);
             }
         }
-        s.push('\n');
+        t.row(row);
     }
-    s
+    Ok(t.to_bytes()?)
 }
 
 #[derive(Serialize)]
@@ -233,12 +234,17 @@ pub fn freq_response(a: &FreqResponseArgs) -> Result<()> {
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let h = frequency_response(&loaded.rotor, a.speed_rad_s, input, output, &w)?;
     if let Some(p) = &a.out {
-        let mut s = String::from("frequency_hz,amplitude_m_per_n,phase_deg\n");
+        let mut t = report::csv_table::CsvTable::new(
+            "frequency response",
+            ["frequency_hz", "amplitude_m_per_n", "phase_deg"]
+                .map(String::from)
+                .to_vec(),
+        );
         for (f, v) in hz.iter().zip(&h) {
             let (amp, ph) = amp_phase(*v);
-            let _ = writeln!(s, "{f},{amp:e},{ph}");
+            t.row(vec![f.to_string(), format!("{amp:e}"), ph.to_string()]);
         }
-        write_file(p, s.as_bytes())?;
+        write_file(p, &t.to_bytes()?)?;
     }
     if let Some(p) = &a.plot {
         let label = format!("{}:{:?} -> {}:{:?}", input.0, input.1, output.0, output.1);

@@ -156,12 +156,16 @@ pub struct SweepArgs {
 }
 
 /// `--controller pid|FILE` (a discrete state-space file or an LPV controller file,
-/// discretised at the rig's sample time `dt`).
-pub fn controller_spec(arg: &str, dt: f64) -> Result<ControllerSpec> {
-    if arg == "pid" {
-        return Ok(ControllerSpec::SeedPid);
-    }
-    Ok(ControllerSpec::from_file(Path::new(arg), dt)?)
+/// discretised at the rig's sample time), checked against the rig.
+pub fn controller_spec(arg: &str, cfg: &study::RigConfig) -> Result<ControllerSpec> {
+    let spec = if arg == "pid" {
+        ControllerSpec::SeedPid
+    } else {
+        ControllerSpec::from_file(Path::new(arg), cfg.rig.sample_time_s)?
+    };
+    // Checked against the rig (channels, sample time) before any simulation starts.
+    let _ = spec.factory(cfg)?;
+    Ok(spec)
 }
 
 /// Runs `amb rig ...`.
@@ -189,8 +193,7 @@ fn run(a: &RunArgs) -> Result<()> {
         excitation_a: a.excitation_a,
         stream: a.stream,
     };
-    let controller = controller_spec(&a.controller, cfg.rig.sample_time_s)
-        .with_context(|| format!("--controller {}", a.controller))?;
+    let controller = controller_spec(&a.controller, cfg).with_context(|| format!("--controller {}", a.controller))?;
     let bar = Bar::spinner(&format!("simulating {} s on the virtual rig", a.duration));
     let result = run_once(cfg, study.plant()?, &controller, &req);
     bar.done();
@@ -200,7 +203,7 @@ fn run(a: &RunArgs) -> Result<()> {
             "speed {} rpm at t = 0, {} rpm at the end; duration {} s; test mass {} g; excitation {} A; noise stream {}",
             summary.from_rpm, summary.to_rpm, a.duration, a.imbalance_g, a.excitation_a, a.stream
         )];
-        write_file(path, rig::log::to_csv(&log, &summary.config_hash, &comment).as_bytes())?;
+        write_file(path, rig::log::to_csv(&log, &summary.config_hash, &comment)?.as_bytes())?;
     }
     if let Some(path) = &a.plot {
         let orbits = rig::metrics::orbit(&log, orbit_plot_samples(&log, summary.to_rpm));
@@ -279,8 +282,7 @@ fn sweep(a: &SweepArgs) -> Result<()> {
         to_rpm,
     )?;
     let plant = study.plant()?;
-    let controller = controller_spec(&a.controller, cfg.rig.sample_time_s)
-        .with_context(|| format!("--controller {}", a.controller))?;
+    let controller = controller_spec(&a.controller, cfg).with_context(|| format!("--controller {}", a.controller))?;
     let spec = rig::sweep::SweepSpec {
         speeds_rpm: rig::sweep::SweepSpec::speeds(from_rpm, to_rpm, step_rpm)?,
         settle_s: a.settle_s,

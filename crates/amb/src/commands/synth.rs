@@ -3,7 +3,7 @@
 //! controller file.
 
 use crate::commands::ModelArg;
-use crate::output::{print_json, read_json, say, write_json, Bar, ConfigOpt, JsonOpt};
+use crate::output::{print_json, read_json, say, short, write_json, Bar, ConfigOpt, JsonOpt};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
@@ -334,7 +334,9 @@ pub fn certify_cmd(a: &CertifyArgs) -> Result<()> {
         return print_json(&c);
     }
     say(&format!(
-        "certified: closed loop stable (spectral abscissa {:.4e}), ||F_l(P, K)||_inf = {:.6} <= gamma = {:.6}",
-        c.spectral_abscissa, c.norm, c.gamma
+        "certified: closed loop stable (spectral abscissa {:.4e}), ||F_l(P, K)||_inf = {} <= gamma = {}",
+        c.spectral_abscissa,
+        short(c.norm),
+        short(c.gamma)
     ))
 }

@@ -269,7 +269,7 @@ fn update_cmd(a: &UpdateArgs) -> Result<()> {
         })
         .collect();
     say(&format!(
-        "updated uncertainty identification on the {} model (stopped: {:?})\n{}{}",
+        "updated uncertainty identification on the {} model (stopped: {})\n{}{}",
         model.label(),
         r.stop,
         lines.join("\n"),

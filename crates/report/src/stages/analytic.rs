@@ -76,7 +76,10 @@ impl Stage for Analytic {
             "analytic/model_design_speed.json",
             serde_json::to_string_pretty(&s.at_design_speed)?.as_bytes(),
         )?;
-        let mut csv = String::from("speed_rpm,pole,re,im\n");
+        let mut csv = crate::csv_table::CsvTable::new(
+            "analytic/poles_vs_speed.csv",
+            ["speed_rpm", "pole", "re", "im"].map(String::from).to_vec(),
+        );
         let n = s.poles_vs_speed.first().map_or(0, |p| p.1.len());
         let mut re: Vec<Series> = (0..n)
             .map(|k| Series {
@@ -92,12 +95,12 @@ impl Stage for Analytic {
             .collect();
         for (rpm, poles) in &s.poles_vs_speed {
             for (k, z) in poles.iter().enumerate() {
-                csv += &format!("{rpm},{k},{},{}\n", z.re, z.im);
+                csv.row(vec![rpm.to_string(), k.to_string(), z.re.to_string(), z.im.to_string()]);
                 re[k].points.push((*rpm, z.re));
                 im[k].points.push((*rpm, z.im));
             }
         }
-        cx.dir.write("analytic/poles_vs_speed.csv", csv.as_bytes())?;
+        cx.dir.write("analytic/poles_vs_speed.csv", &csv.to_bytes()?)?;
         let panels = [
             Panel {
                 title: "Real part of the poles".into(),

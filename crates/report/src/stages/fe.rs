@@ -107,20 +107,19 @@ impl Stage for Fe {
              them where the mesh study shows.",
         );
         let mut rows = Vec::new();
-        let mut csv = String::from("mode,impact_test_hz");
-        for (ne, _) in &s.mesh_study {
-            csv += &format!(",target_{ne}_elements_hz");
-        }
-        csv.push('\n');
+        let mut csv_header = vec!["mode".to_string(), "impact_test_hz".to_string()];
+        csv_header.extend(s.mesh_study.iter().map(|(ne, _)| format!("target_{ne}_elements_hz")));
+        let mut csv = crate::csv_table::CsvTable::new("fe/mesh_study.csv", csv_header);
         for (k, imp) in IMPACT_TEST_HZ.iter().enumerate() {
             let mut row = vec![format!("bending pair {}", k + 1), format!("{imp}")];
-            csv += &format!("{},{imp}", k + 1);
+            let mut csv_row = vec![(k + 1).to_string(), imp.to_string()];
             for (_, c) in &s.mesh_study {
-                let f = c.get(k).copied().unwrap_or(f64::NAN);
-                row.push(format!("{f:.1} ({})", pct(f, *imp)));
-                csv += &format!(",{f}");
+                // A mesh that found fewer modes leaves the field empty.
+                let f = c.get(k).copied();
+                row.push(f.map_or("n/a".into(), |f| format!("{f:.1} ({})", pct(f, *imp))));
+                csv_row.push(f.map_or(String::new(), |f| f.to_string()));
             }
-            csv.push('\n');
+            csv.row(csv_row);
             rows.push(row);
         }
         let mut header = vec!["mode".to_string(), "impact test (Hz)".to_string()];
@@ -131,7 +130,7 @@ impl Stage for Fe {
             &hdr,
             &rows,
         );
-        cx.dir.write("fe/mesh_study.csv", csv.as_bytes())?;
+        cx.dir.write("fe/mesh_study.csv", &csv.to_bytes()?)?;
         page.para(
             "Unlike the seed's ANSYS solid meshes (Table 2.1: 439 Hz at 187 nodes down to 114 Hz at 2496 nodes), \
              beam elements converge from above within a few elements; the mesh also has a node at every disk, \

@@ -202,7 +202,9 @@ impl Stage for Rig {
         )];
         cx.dir.write(
             "rig/identification_6krpm.csv",
-            rig::log::to_csv(run, &hash, &comment).as_bytes(),
+            rig::log::to_csv(run, &hash, &comment)
+                .map_err(study::StudyError::from)?
+                .as_bytes(),
         )?;
         cx.dir.write(
             "rig/true_linearisation_6krpm.json",

@@ -1,0 +1,229 @@
+//! `amb reproduce` end to end: the report's files and numbers, the safety of its output folder,
+//! and the report in a real browser (headless Chromium, installed by `scripts/deps.sh`).
+
+mod common;
+use common::amb;
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn reproduce_writes_a_complete_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let (code, stdout, err) = amb(&["reproduce", "--out", out.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let m: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(m["complete"], true);
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("Eq. (2.4)") && html.contains("poles_vs_speed.svg"));
+    let svg = std::fs::read_to_string(out.join("analytic/poles_vs_speed.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("rotor speed (rpm)"));
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("analytic/model_design_speed.json")).unwrap()).unwrap();
+    assert_eq!(model["a"].as_array().unwrap().len(), 8);
+    // The rig stage: the seed PID levitates at every speed of the sweep, the loop is stable,
+    // and the identification data set has the rig's log header and 3 s at 10 kHz.
+    let rig = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "rig")
+        .unwrap();
+    assert_eq!(rig["figures"]["pid_all_speeds_levitated"], true, "{rig}");
+    assert!(rig["figures"]["pid_max_closed_loop_spectral_radius"].as_f64().unwrap() < 1.0);
+    let id = std::fs::read_to_string(out.join("rig/identification_6krpm.csv")).unwrap();
+    assert_eq!(id.lines().filter(|l| !l.starts_with('#')).count(), 1 + 30_000);
+    assert!(html.contains("Table 3.1 layout") && out.join("rig/sse.svg").exists());
+    // The identification stage: Table 2.2, four unstable poles, the model file.
+    let id = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "ident")
+        .unwrap();
+    assert_eq!(
+        id["figures"]["sysid_unstable_poles_hz"].as_array().unwrap().len(),
+        4,
+        "{id}"
+    );
+    assert!(html.contains("Table 2.2 on the rig") && out.join("ident/sysid_model.json").exists());
+    // The uncertainty stage: a calibrated 99.9% bound, Table 4.1, both weights.
+    let un = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "uncertainty")
+        .unwrap();
+    assert_eq!(un["figures"]["calibrated"], true, "{un}");
+    assert!(html.contains("Table 4.1 on the rig") && out.join("uncertainty/wdelta_additive.json").exists());
+    // No temporary folders left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty());
+    // A failing run (bad config) leaves the previous complete report untouched.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[rig]\nname = 'x'\n").unwrap();
+    let (code, _, _) = amb(&[
+        "reproduce",
+        "--out",
+        out.to_str().unwrap(),
+        "--config",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(out.join("index.html").exists() && out.join("manifest.json").exists());
+    // The report in a real browser (issue 19 item 4).
+    browser_check(&out);
+}
+
+#[test]
+fn an_interrupted_reproduce_leaves_no_partial_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_amb"))
+        .args(["reproduce", "--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run has started its partial folder, then stop it as a user would.
+    let started = std::time::Instant::now();
+    let partial = dir.path().join(format!(".report.partial-{}", child.id()));
+    while !partial.exists() && started.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(partial.exists(), "reproduce did not start");
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+/// The harness page: loads the report in an iframe (same origin with
+/// `--allow-file-access-from-files`), waits for every image, and logs one `AMB-CHECK` line
+/// with the images, the broken ones, the links and the page height.
+const HARNESS: &str = r#"<!doctype html><html><body>
+<iframe id="f" src="report/index.html" style="width:1280px;height:900px"></iframe>
+<script>
+const f = document.getElementById('f');
+f.addEventListener('load', () => {
+  const d = f.contentDocument;
+  if (!d) { console.log('AMB-CHECK null'); return; }
+  const imgs = [...d.images];
+  const wait = imgs.map(i => i.complete ? Promise.resolve() : new Promise(r => { i.onload = r; i.onerror = r; }));
+  Promise.all(wait).then(() => {
+    const broken = imgs.filter(i => !(i.naturalWidth > 0)).map(i => i.getAttribute('src'));
+    const links = [...d.querySelectorAll('a[href]')].map(a => a.getAttribute('href'));
+    const anchors = links.filter(h => h.startsWith('#') && !d.getElementById(h.slice(1)));
+    console.log('AMB-CHECK ' + JSON.stringify({images: imgs.length, broken, links, anchors,
+      height: d.documentElement.scrollHeight}));
+  });
+});
+</script></body></html>"#;
+
+fn chromium() -> Command {
+    let mut c = Command::new("chromium");
+    c.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--hide-scrollbars",
+        "--allow-file-access-from-files",
+        "--enable-logging=stderr",
+        "--v=0",
+        "--virtual-time-budget=20000",
+    ]);
+    c
+}
+
+/// Renders the report headless: fails on console messages (the report has no scripts, so
+/// any message is an error), images that do not load, links to missing files or anchors;
+/// keeps a full-page screenshot in the test's target folder.
+fn browser_check(report: &Path) {
+    let parent = report.parent().unwrap();
+    assert_eq!(
+        report.file_name().unwrap(),
+        "report",
+        "the harness loads report/index.html"
+    );
+    let harness = parent.join("browser-check.html");
+    std::fs::write(&harness, HARNESS).unwrap();
+    let run = chromium()
+        .arg("--dump-dom")
+        .arg(format!("file://{}", harness.display()))
+        .output()
+        .expect("chromium not found: run scripts/deps.sh (it installs Debian's chromium)");
+    let log = String::from_utf8_lossy(&run.stderr);
+    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    let check = console
+        .iter()
+        .find_map(|l| l.split_once("\"AMB-CHECK ").map(|(_, r)| r))
+        .and_then(|r| r.rsplit_once("\", source:").map(|(j, _)| j))
+        .unwrap_or_else(|| panic!("the harness did not report; chromium's log:\n{log}"));
+    let errors: Vec<&&str> = console.iter().filter(|l| !l.contains("AMB-CHECK")).collect();
+    assert!(
+        errors.is_empty(),
+        "console messages while rendering the report: {errors:#?}"
+    );
+    let v: serde_json::Value = serde_json::from_str(check).unwrap();
+    assert!(v["images"].as_u64().unwrap() >= 10, "{v}");
+    // The table of contents and the figures' links to their files.
+    assert!(
+        v["links"].as_array().unwrap().len() >= v["images"].as_u64().unwrap() as usize + 5,
+        "{v}"
+    );
+    assert_eq!(
+        v["broken"].as_array().unwrap().len(),
+        0,
+        "images that did not load: {}",
+        v["broken"]
+    );
+    assert_eq!(
+        v["anchors"].as_array().unwrap().len(),
+        0,
+        "links to missing anchors: {}",
+        v["anchors"]
+    );
+    for href in v["links"].as_array().unwrap().iter().map(|h| h.as_str().unwrap()) {
+        if href.starts_with('#') || href.contains("://") || href.starts_with("mailto:") {
+            continue;
+        }
+        let file = href.split('#').next().unwrap();
+        assert!(report.join(file).exists(), "link to a missing file: {href}");
+    }
+    // Full page: the window as tall as the page. Chromium's screenshots are limited to
+    // 16384 device pixels, so a taller page is drawn at a device scale below 1 to fit whole.
+    let height = v["height"].as_u64().unwrap().max(600);
+    let scale = (16000.0 / height as f64).min(1.0);
+    let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-screenshot.png");
+    let _ = std::fs::remove_file(&shot);
+    let run = chromium()
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("--window-size=1280,{height}"))
+        .arg(format!("--force-device-scale-factor={scale:.3}"))
+        .arg(format!("file://{}", report.join("index.html").display()))
+        .output()
+        .unwrap();
+    let size = std::fs::metadata(&shot).map(|m| m.len()).unwrap_or(0);
+    assert!(
+        size > 50_000,
+        "no full-page screenshot ({size} bytes at {}): {}",
+        shot.display(),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    eprintln!(
+        "report screenshot (1280 x {height} CSS px at scale {scale:.3}) kept at {}",
+        shot.display()
+    );
+}
