@@ -244,7 +244,7 @@ fn rig_run_csv_json_and_bad_controller() {
     assert!(err.contains("--speed-rpm"), "{err}");
     let (code, _, err) = amb(&["rig", "run", "--speed-rpm", "6000", "--excitation-a", "50"]);
     assert_eq!(code, 2);
-    assert!(err.contains("excitation_a"), "{err}");
+    assert!(err.contains("--excitation-a"), "{err}");
 }
 
 #[test]
@@ -727,10 +727,20 @@ fn a_destabilising_controller_stops_the_run_and_exits_non_zero() {
         !out.contains("inf") && !err.contains("inf A"),
         "no infinite result printed: {out} {err}"
     );
-    assert!(
-        std::fs::read_to_string(&log).unwrap().lines().count() > 100,
-        "the log up to the stop is kept"
-    );
+    // The log keeps every sample up to the stop: as many data rows as the message counts.
+    let samples: usize = err
+        .split("after ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no sample count in: {err}"));
+    assert!(err.contains("diverged") && samples > 10, "{err}");
+    let rows = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .count();
+    assert_eq!(rows, 1 + samples, "the log up to the stop is kept (header + samples)");
 }
 
 #[test]
