@@ -44,6 +44,14 @@ fn usage_errors_are_one_line_with_the_help_to_read_and_negative_numbers_are_valu
     );
     let err = one_line_error(&["synth", "sf", "--plant", "x.json", "--suboptimality", "-0.5"], &[]);
     assert!(!err.contains("unexpected argument"), "{err}");
+    // Options the library checks are named by the user's flag, not the library's field.
+    let p1 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");
+    for (flag, value) in [("--suboptimality", "-0.5"), ("--gamma-tol", "0"), ("--gamma", "-1")] {
+        one_line_error(
+            &["synth", "hinf", "--plant", p1, flag, value],
+            &[&format!("invalid {flag} {value}")],
+        );
+    }
 }
 
 #[test]

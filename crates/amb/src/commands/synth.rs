@@ -170,6 +170,15 @@ fn hinf(a: &HinfArgs) -> Result<()> {
         target_gamma: a.gamma,
         ..Default::default()
     };
+    // Options are the user's flags: name them so (the library names its fields).
+    if let Err(synthesis::SynthesisError::InvalidArgument { what, value, allowed }) = opts.validate() {
+        let flag = if what == "target_gamma" {
+            "gamma".into()
+        } else {
+            what.replace('_', "-")
+        };
+        bail!("invalid --{flag} {value}: allowed {allowed}");
+    }
     let t0 = std::time::Instant::now();
     // The LMI method takes seconds (interior-point SDPs): show that it works.
     let bar = matches!(a.method, MethodArg::Lmi).then(|| Bar::spinner("solving the H-infinity SDPs (clarabel)"));
