@@ -132,12 +132,20 @@ f.addEventListener('load', () => {
 });
 </script></body></html>"#;
 
-fn chromium() -> Command {
+/// Headless Chromium with a fresh profile in `profile` and no background networking (the
+/// machine's network is closed: Chromium's own connections would fail, and wait).
+fn chromium(profile: &Path) -> Command {
     let mut c = Command::new("chromium");
+    c.arg(format!("--user-data-dir={}", profile.display()));
     c.args([
         "--headless",
         "--no-sandbox",
         "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
         "--hide-scrollbars",
         "--allow-file-access-from-files",
         "--enable-logging=stderr",
@@ -159,7 +167,8 @@ fn browser_check(report: &Path) {
     );
     let harness = parent.join("browser-check.html");
     std::fs::write(&harness, HARNESS).unwrap();
-    let run = chromium()
+    let profile = tempfile::tempdir().unwrap();
+    let run = chromium(profile.path())
         .arg("--dump-dom")
         .arg(format!("file://{}", harness.display()))
         .output()
@@ -208,7 +217,7 @@ fn browser_check(report: &Path) {
     let scale = (16000.0 / height as f64).min(1.0);
     let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-screenshot.png");
     let _ = std::fs::remove_file(&shot);
-    let run = chromium()
+    let run = chromium(profile.path())
         .arg(format!("--screenshot={}", shot.display()))
         .arg(format!("--window-size=1280,{height}"))
         .arg(format!("--force-device-scale-factor={scale:.3}"))

@@ -26,6 +26,7 @@ pub struct FrequencyEvaluator {
     domain: TimeDomain,
     work: Vec<Complex64>,
     x: Vec<Complex64>,
+    g: CMat, // the last response of `sigma_max` (p x m), kept to allocate nothing per point
 }
 
 impl FrequencyEvaluator {
@@ -52,6 +53,7 @@ impl FrequencyEvaluator {
             domain: sys.domain(),
             work: vec![Complex64::new(0.0, 0.0); n * n],
             x: vec![Complex64::new(0.0, 0.0); n * m],
+            g: CMat::zeros(p, m),
         })
     }
 
@@ -81,7 +83,9 @@ impl FrequencyEvaluator {
         // Gaussian elimination with partial pivoting on the upper Hessenberg matrix: only
         // rows k and k+1 compete at step k.
         for k in 0..n {
-            if k + 1 < n && self.work[k + 1 + k * n].norm() > self.work[k + k * n].norm() {
+            // Pivot by |re| + |im| (LAPACK's cabs1, as izamax): no square roots.
+            let cabs1 = |z: Complex64| z.re.abs() + z.im.abs();
+            if k + 1 < n && cabs1(self.work[k + 1 + k * n]) > cabs1(self.work[k + k * n]) {
                 for j in k..n {
                     self.work.swap(k + j * n, k + 1 + j * n);
                 }
@@ -90,7 +94,7 @@ impl FrequencyEvaluator {
                 }
             }
             let piv = self.work[k + k * n];
-            if piv.norm() == 0.0 {
+            if piv == Complex64::new(0.0, 0.0) {
                 return Err(LtiError::Singular {
                     what: format!("sI - A at s = {s}"),
                     rcond: 0.0,
@@ -98,7 +102,7 @@ impl FrequencyEvaluator {
             }
             if k + 1 < n {
                 let l = self.work[k + 1 + k * n] / piv;
-                if l.norm() != 0.0 {
+                if l != Complex64::new(0.0, 0.0) {
                     for j in (k + 1)..n {
                         let v = self.work[k + j * n];
                         self.work[k + 1 + j * n] -= l * v;
@@ -110,14 +114,18 @@ impl FrequencyEvaluator {
                 }
             }
         }
-        // Back substitution (upper triangular now).
-        for j in 0..m {
-            for i in (0..n).rev() {
-                let mut acc = self.x[i + j * n];
-                for l in (i + 1)..n {
-                    acc -= self.work[i + l * n] * self.x[l + j * n];
+        // Back substitution (upper triangular now), by columns of U: each step is an axpy on
+        // contiguous memory, one reciprocal per pivot for all right-hand sides.
+        for l in (0..n).rev() {
+            let col = &self.work[l * n..l * n + l];
+            let inv = Complex64::new(1.0, 0.0) / self.work[l + l * n];
+            for j in 0..m {
+                let xj = &mut self.x[j * n..(j + 1) * n];
+                let xl = xj[l] * inv;
+                xj[l] = xl;
+                for (xi, u) in xj[..l].iter_mut().zip(col) {
+                    *xi -= *u * xl;
                 }
-                self.x[i + j * n] = acc / self.work[i + i * n];
             }
         }
         for i in 0..p {
@@ -140,9 +148,11 @@ impl FrequencyEvaluator {
 
     /// Largest singular value of `G(jw)` (or `G(e^{jwT})`).
     pub fn sigma_max(&mut self, w: f64) -> Result<f64> {
-        let mut out = CMat::zeros(self.p, self.m);
-        self.eval(w, &mut out)?;
-        complex_sigma_max(out.as_ref())
+        let mut g = std::mem::replace(&mut self.g, CMat::zeros(0, 0));
+        let r = self.eval(w, &mut g);
+        self.g = g;
+        r?;
+        complex_sigma_max(self.g.as_ref())
     }
 }
 

@@ -356,8 +356,12 @@ pub fn complex_singular_values(m: MatRef<'_, Complex64>) -> Result<Vec<f64>> {
     })
 }
 
-/// Largest singular value of a complex matrix (0 for an empty one).
+/// Largest singular value of a complex matrix (0 for an empty one): by the Gram matrix and
+/// Jacobi when its shorter side is at most [`crate::hermitian::MAX_GRAM`], else by the SVD.
 pub fn complex_sigma_max(m: MatRef<'_, Complex64>) -> Result<f64> {
+    if let Some(s) = crate::hermitian::sigma_max_small(m) {
+        return Ok(s);
+    }
     Ok(complex_singular_values(m)?.first().copied().unwrap_or(0.0))
 }
 
