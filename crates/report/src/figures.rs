@@ -156,7 +156,7 @@ pub fn orbit_panel(title: &str, data: &IoData, preds: &[&Prediction], x: usize, 
 }
 
 /// `|W(jw)|` of a SISO weight at `freqs` (Hz).
-fn magnitude(sys: &lti::StateSpace, freqs: &[f64]) -> Result<Vec<f64>> {
+pub fn magnitude(sys: &lti::StateSpace, freqs: &[f64]) -> Result<Vec<f64>> {
     let w: Vec<f64> = freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     Ok(lti::freq::freqresp(sys, &w)?.iter().map(|h| h[(0, 0)].norm()).collect())
 }

@@ -15,6 +15,7 @@ pub mod html;
 pub mod plot;
 pub mod reproduce;
 pub mod response_figures;
+pub mod speed_figures;
 pub mod stage;
 pub mod stages;
 pub mod tables;

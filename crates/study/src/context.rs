@@ -41,6 +41,21 @@ impl Study {
         }
     }
 
+    /// The same rig with its design speed at `rpm` (checked against the rig's range; `name`
+    /// is the option that gave it): the experiments of the new study run at that speed and
+    /// its design models are taken there. The rig as built is shared, not rebuilt; the
+    /// identification data set and the identified model are the new speed's own.
+    pub fn at_speed(&self, name: &'static str, rpm: f64) -> Result<Study> {
+        self.cfg.check_speed(name, rpm)?;
+        let mut cfg = self.cfg.clone();
+        cfg.rig.design_speed_rpm = rpm;
+        let at = Study::new(cfg);
+        if let Some(p) = self.plant.get() {
+            let _ = at.plant.set(p.clone());
+        }
+        Ok(at)
+    }
+
     /// The rig configuration.
     pub fn config(&self) -> &RigConfig {
         &self.cfg

@@ -117,35 +117,37 @@ pub fn median_max(v: &[f64]) -> (f64, f64) {
     (med, s.last().copied().unwrap_or(0.0))
 }
 
-/// Trains the CIN on the first `train_runs` runs of `samples`, checks it on the rest (and on
-/// the exact error `truth` when it is known), and fits W_delta to its bound on a finer grid. Returns the bound and whether it is
-/// calibrated (enough calibration samples for the quantile).
-pub fn bound_for(
+/// The CIN's training points of `runs` of `samples` on `freqs`: input `log10 f` followed by
+/// `extra` (e.g. the speed), target `log10 e`.
+pub fn training_points(
     samples: &[Vec<f64>],
-    truth: Option<&[f64]>,
     freqs: &[f64],
-    train_runs: usize,
-    opt: &StudyOptions,
-) -> Result<(ErrorBound, bool)> {
-    let pts = |runs: std::ops::Range<usize>| -> (Vec<Vec<f64>>, Vec<f64>) {
-        let mut x = Vec::new();
-        let mut y = Vec::new();
-        for r in runs {
-            for (f, e) in freqs.iter().zip(&samples[r]) {
-                x.push(vec![f.log10()]);
-                y.push(e.max(1e-300).log10());
-            }
+    runs: std::ops::Range<usize>,
+    extra: &[f64],
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    for r in runs {
+        for (f, e) in freqs.iter().zip(&samples[r]) {
+            let mut row = vec![f.log10()];
+            row.extend_from_slice(extra);
+            x.push(row);
+            y.push(e.max(1e-300).log10());
         }
-        (x, y)
-    };
-    let (x, y) = pts(0..train_runs);
-    let (xh, yh) = pts(train_runs..samples.len());
+    }
+    (x, y)
+}
+
+/// Trains the bound's CIN on `(x, y)` with `neurons` basis functions: at the 0.95 quantile
+/// and conformally calibrated to `opt.quantile` (normalised scores, Mondrian bands over the
+/// first input) when the points hold enough calibration scores for it, else at the target
+/// quantile uncalibrated. Returns the network and whether it is calibrated.
+pub fn train_bound_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOptions) -> Result<(Cin, bool)> {
     let needed = (opt.quantile / (1.0 - opt.quantile)).ceil();
     let fraction = (needed + 1.0) / x.len() as f64;
     let calibrated = fraction <= 0.7;
-    let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2)).min(x.len() / 4).max(1);
     let placement = Placement {
-        neurons,
+        neurons: neurons.min(x.len() / 4).max(1),
         overlap: 1.0,
         seed: 1,
     };
@@ -174,12 +176,31 @@ pub fn bound_for(
             seed: 2,
         }
     };
-    let cin = Cin::train(&x, &y, &spec)?;
-    let at = |f: &f64| 10f64.powf(cin.bounds(&[f.log10()]).1);
-    let bound: Vec<f64> = freqs.iter().map(at).collect();
-    let raw_coverage =
-        xh.iter().zip(&yh).filter(|(v, t)| **t <= cin.raw_bounds(v).1).count() as f64 / xh.len().max(1) as f64;
-    let coverage = cin.coverage(&xh, &yh);
+    Ok((Cin::train(x, y, &spec)?, calibrated))
+}
+
+/// The bound of a trained `cin` on `freqs` (its input at `f` is `input(f)`), checked on the
+/// held-out runs of `samples` (from `train_runs` on) and against `truth` when it is known,
+/// and W_delta fitted to it on a finer grid.
+pub fn check_and_fit(
+    samples: &[Vec<f64>],
+    truth: Option<&[f64]>,
+    freqs: &[f64],
+    train_runs: usize,
+    cin: Cin,
+    input: &dyn Fn(f64) -> Vec<f64>,
+    opt: &StudyOptions,
+) -> Result<ErrorBound> {
+    let bound: Vec<f64> = freqs.iter().map(|&f| 10f64.powf(cin.bounds(&input(f)).1)).collect();
+    let (mut held, mut covered_raw, mut covered) = (0usize, 0usize, 0usize);
+    for s in &samples[train_runs..] {
+        for (&f, e) in freqs.iter().zip(s) {
+            let (v, t) = (input(f), e.max(1e-300).log10());
+            held += 1;
+            covered_raw += usize::from(t <= cin.raw_bounds(&v).1);
+            covered += usize::from(t <= cin.bounds(&v).1);
+        }
+    }
     let fit_hz = finer_measured_grid(freqs, FIT_DENSITY);
     let check_hz = finer_measured_grid(freqs, FIT_DENSITY * CHECK_DENSITY);
     let fit_b = log_log_interpolation(freqs, &bound, &fit_hz);
@@ -189,17 +210,32 @@ pub fn bound_for(
         ..WeightSpec::default()
     };
     let fit = fit_overbound(&fit_hz, &fit_b, &check_hz, &check_b, &wspec)?;
-    Ok((
-        ErrorBound {
-            samples: samples.to_vec(),
-            train_runs,
-            cin,
-            bound,
-            raw_coverage,
-            coverage,
-            truth: truth.map(<[f64]>::to_vec),
-            fit,
-        },
-        calibrated,
-    ))
+    Ok(ErrorBound {
+        samples: samples.to_vec(),
+        train_runs,
+        cin,
+        bound,
+        raw_coverage: covered_raw as f64 / held.max(1) as f64,
+        coverage: covered as f64 / held.max(1) as f64,
+        truth: truth.map(<[f64]>::to_vec),
+        fit,
+    })
+}
+
+/// Trains the CIN on the first `train_runs` runs of `samples` (one neuron per two grid
+/// frequencies unless `opt.neurons`), checks it on the rest (and on the exact error `truth`
+/// when it is known), and fits W_delta to its bound on a finer grid. Returns the bound and
+/// whether it is calibrated (enough calibration samples for the quantile).
+pub fn bound_for(
+    samples: &[Vec<f64>],
+    truth: Option<&[f64]>,
+    freqs: &[f64],
+    train_runs: usize,
+    opt: &StudyOptions,
+) -> Result<(ErrorBound, bool)> {
+    let (x, y) = training_points(samples, freqs, 0..train_runs, &[]);
+    let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2));
+    let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
+    let b = check_and_fit(samples, truth, freqs, train_runs, cin, &|f| vec![f.log10()], opt)?;
+    Ok((b, calibrated))
 }

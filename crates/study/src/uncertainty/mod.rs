@@ -23,11 +23,15 @@
 
 mod bound;
 mod measure;
+pub mod speeds;
 mod summary;
 
-pub use bound::{bound_for, log_log_interpolation, median_max, ErrorBound, CHECK_DENSITY, FIT_DENSITY};
+pub use bound::{
+    bound_for, check_and_fit, log_log_interpolation, median_max, train_bound_cin, training_points, ErrorBound,
+    CHECK_DENSITY, FIT_DENSITY,
+};
 pub use measure::{measure, measure_logs, Measurements};
-pub use summary::{FormSummary, MedianMax, StudySummary};
+pub use summary::{FormSummary, MedianMax, SpeedSliceSummary, SpeedStudySummary, StudySummary};
 
 use crate::context::Study;
 use crate::controller::ControllerSpec;

@@ -97,3 +97,62 @@ impl StudySummary {
         }
     }
 }
+
+/// One speed of the study over speed (JSON).
+#[derive(Debug, Clone, Serialize)]
+pub struct SpeedSliceSummary {
+    /// Speed (rpm).
+    pub rpm: f64,
+    /// Grid frequencies at this speed.
+    pub frequencies: usize,
+    /// Additive error: the surface's slice at this speed, its W_delta.
+    pub additive: FormSummary,
+    /// Multiplicative error.
+    pub multiplicative: FormSummary,
+}
+
+/// The study over speed's summary (JSON).
+#[derive(Debug, Clone, Serialize)]
+pub struct SpeedStudySummary {
+    /// Design model.
+    pub model: DesignModel,
+    /// Runs per speed.
+    pub runs: usize,
+    /// Training runs per speed.
+    pub train_runs: usize,
+    /// Bound quantile.
+    pub quantile: f64,
+    /// Whether the surface is calibrated.
+    pub calibrated: bool,
+    /// Per speed, ascending.
+    pub speeds: Vec<SpeedSliceSummary>,
+    /// The single-speed study at the design speed, when it is on the grid.
+    pub single_speed: Option<StudySummary>,
+    /// The design speed's slice against the single-speed bound (dB), when it is on the grid.
+    pub design_speed_agreement: Option<super::speeds::SliceAgreement>,
+}
+
+impl SpeedStudySummary {
+    /// The summary of `r` made with `opt`.
+    pub fn new(r: &super::speeds::SpeedStudyResult, opt: &StudyOptions) -> Self {
+        SpeedStudySummary {
+            model: opt.model,
+            runs: opt.runs,
+            train_runs: r.train_runs,
+            quantile: opt.quantile,
+            calibrated: r.calibrated,
+            speeds: r
+                .slices
+                .iter()
+                .map(|s| SpeedSliceSummary {
+                    rpm: s.rpm,
+                    frequencies: s.freqs.len(),
+                    additive: (&s.additive).into(),
+                    multiplicative: (&s.multiplicative).into(),
+                })
+                .collect(),
+            single_speed: r.single.as_ref().map(|s| StudySummary::new(s, opt)),
+            design_speed_agreement: r.agreement,
+        }
+    }
+}

@@ -18,6 +18,7 @@ mod lp;
 
 use crate::error::{Result, UncertaintyError};
 use lti::StateSpace;
+use rayon::prelude::*;
 
 /// What the fit must achieve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -261,33 +262,43 @@ pub fn fit_overbound(
     let mut best: Option<WeightFit> = None;
     let mut last_err = None;
     for &o in &orders {
-        let mut best_here: Option<WeightFit> = None;
-        for k in 0..=resonances.len().min(o / 2) {
-            let real = o - 2 * k;
-            let placements: Vec<(f64, f64)> = if real == 0 {
-                vec![(1.0, 1.0)]
-            } else {
-                factors
-                    .iter()
-                    .flat_map(|&a| factors.iter().map(move |&b| (a, b)))
-                    .collect()
-            };
-            for (a, b) in placements {
-                let secs = sections(real, lo * a, hi * b, &resonances[..k]);
-                let result = refine(&wn, &bn, &secs)
+        // Every split into real and resonant sections, each with its real-pole placements;
+        // the candidates are fitted in parallel and compared in this order, so the choice
+        // does not depend on the thread count.
+        let candidates: Vec<(usize, f64, f64)> = (0..=resonances.len().min(o / 2))
+            .flat_map(|k| {
+                let places: Vec<(f64, f64)> = if o == 2 * k {
+                    vec![(1.0, 1.0)]
+                } else {
+                    factors
+                        .iter()
+                        .flat_map(|&a| factors.iter().map(move |&b| (a, b)))
+                        .collect()
+                };
+                places.into_iter().map(move |(a, b)| (k, a, b))
+            })
+            .collect();
+        let fits: Vec<Result<WeightFit>> = candidates
+            .par_iter()
+            .map(|&(k, a, b)| {
+                let secs = sections(o - 2 * k, lo * a, hi * b, &resonances[..k]);
+                refine(&wn, &bn, &secs)
                     .and_then(|r| factor::spectral_factor(&r.num, &r.den, w0))
-                    .and_then(|unit| score(unit, &check_w, check_bound, spec));
-                match result {
-                    Ok(f) => {
-                        let better = best_here
-                            .as_ref()
-                            .is_none_or(|x| (f.meets_target, -f.mean_excess_db) > (x.meets_target, -x.mean_excess_db));
-                        if better {
-                            best_here = Some(f);
-                        }
+                    .and_then(|unit| score(unit, &check_w, check_bound, spec))
+            })
+            .collect();
+        let mut best_here: Option<WeightFit> = None;
+        for result in fits {
+            match result {
+                Ok(f) => {
+                    let better = best_here
+                        .as_ref()
+                        .is_none_or(|x| (f.meets_target, -f.mean_excess_db) > (x.meets_target, -x.mean_excess_db));
+                    if better {
+                        best_here = Some(f);
                     }
-                    Err(e) => last_err = Some(e),
                 }
+                Err(e) => last_err = Some(e),
             }
         }
         if let Some(f) = best_here {

@@ -1,0 +1,216 @@
+//! Bounds over speed (the Ch. 6 analogue of the seed's Fig. 6.2): the identification
+//! experiment repeated at every speed of a grid (the seed's PID in the loop, the same noise
+//! streams at every speed), the model error at each speed against the design model at that
+//! speed (the analytic and FE models with their gyroscopic term at that speed, the SysId
+//! model identified from that speed's own identification run), one CIN over
+//! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted
+//! to the surface's slice at that speed (for the LPV design).
+//!
+//! The surface's CIN is [`train_bound_cin`] on the pooled training runs of every speed, so
+//! its conformal correction is one Mondrian correction per frequency band pooled over the
+//! speeds: the guarantee is per band over the speed grid (a fresh run at a grid speed, at a
+//! frequency of the band, drawn uniformly), not per speed. Each slice is checked per speed on
+//! its held-out runs and against the exact model error at that speed. At the rig's design
+//! speed the slice is compared with the single-speed study ([`super::analyse`]) on the same
+//! runs ([`SliceAgreement`]).
+
+use super::{
+    analyse, check_and_fit, error_samples, exact_error, measure, median_max, train_bound_cin, training_points,
+    ErrorBound, ErrorSamples, Measurements, MedianMax, StudyOptions, StudyResult,
+};
+use crate::context::Study;
+use crate::controller::ControllerSpec;
+use crate::design::sampled_model;
+use crate::error::{Result, StudyError};
+use rayon::prelude::*;
+
+/// Largest number of speeds in a grid.
+pub const MAX_SPEEDS: usize = 41;
+/// The speed input of the surface's CIN is `rpm / SPEED_SCALE_RPM` (the network normalises
+/// its inputs; this only keeps the stored model readable).
+pub const SPEED_SCALE_RPM: f64 = 1000.0;
+/// Largest number of basis functions of the surface's CIN by default (the LP that trains it
+/// grows with neurons x points).
+pub const SURFACE_NEURONS_MAX: usize = 150;
+
+/// The speeds `from, from + step, ...` up to `to` (rpm, inclusive within rounding); errors
+/// name `option`.
+pub fn speed_grid(option: &'static str, from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
+    if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && to >= from) {
+        return Err(StudyError::invalid(
+            option,
+            format!("{from}:{to}:{step}"),
+            "FROM:TO:STEP in rpm with FROM <= TO and STEP > 0",
+        ));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
+    if n > MAX_SPEEDS {
+        return Err(StudyError::invalid(
+            option,
+            format!("{from}:{to}:{step} ({n} speeds)"),
+            format!("at most {MAX_SPEEDS} speeds"),
+        ));
+    }
+    Ok((0..n).map(|k| from + k as f64 * step).collect())
+}
+
+/// One speed's slice of the surface.
+#[derive(Debug, Clone)]
+pub struct SpeedSlice {
+    /// Speed (rpm).
+    pub rpm: f64,
+    /// Frequency grid at this speed (Hz; without its rotor harmonics).
+    pub freqs: Vec<f64>,
+    /// Additive error and its slice of the surface.
+    pub additive: ErrorBound,
+    /// Multiplicative error and its slice of the surface.
+    pub multiplicative: ErrorBound,
+}
+
+/// The surface's slice at the design speed against the single-speed study on the same runs:
+/// `|20 log10(slice / single)|` over the grid.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SliceAgreement {
+    /// Speed (rpm).
+    pub rpm: f64,
+    /// Additive bound.
+    pub additive_db: MedianMax,
+    /// Multiplicative bound.
+    pub multiplicative_db: MedianMax,
+}
+
+/// The study over speed.
+#[derive(Debug, Clone)]
+pub struct SpeedStudyResult {
+    /// Slices, by ascending speed.
+    pub slices: Vec<SpeedSlice>,
+    /// Runs per speed that trained the surface (the rest are held out).
+    pub train_runs: usize,
+    /// Whether the surface is conformally calibrated.
+    pub calibrated: bool,
+    /// The single-speed study at the design speed, when it is on the grid.
+    pub single: Option<StudyResult>,
+    /// The design speed's slice against it.
+    pub agreement: Option<SliceAgreement>,
+}
+
+/// One speed's measurements and errors.
+struct AtSpeed {
+    rpm: f64,
+    study: Study,
+    m: Measurements,
+    e: ErrorSamples,
+    truth: ErrorSamples,
+}
+
+fn measure_at(study: &Study, rpm: f64, opt: &StudyOptions, progress: &(dyn Fn() + Sync)) -> Result<AtSpeed> {
+    let at = study.at_speed("speeds", rpm)?;
+    let m = measure(&at, &ControllerSpec::SeedPid, opt.runs, progress)?;
+    let g0d = sampled_model(&at, &opt.model.electronics_model(&at)?)?;
+    let e = error_samples(&m, &g0d)?;
+    let truth = exact_error(&at, &m.freqs, &g0d)?;
+    Ok(AtSpeed {
+        rpm,
+        study: at,
+        m,
+        e,
+        truth,
+    })
+}
+
+fn db_gap(a: &[f64], b: &[f64]) -> MedianMax {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (20.0 * (x / y).log10()).abs()).collect();
+    let (median, max) = median_max(&d);
+    MedianMax { median, max }
+}
+
+/// The surface's CIN for one form and its slices (`pick` chooses the form's samples).
+fn form_surface(
+    at: &[AtSpeed],
+    train_runs: usize,
+    opt: &StudyOptions,
+    pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
+) -> Result<(Vec<ErrorBound>, bool)> {
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for a in at {
+        let (xs, ys) = training_points(pick(&a.e), &a.m.freqs, 0..train_runs, &[a.rpm / SPEED_SCALE_RPM]);
+        x.extend(xs);
+        y.extend(ys);
+    }
+    let per_speed = at.iter().map(|a| a.m.freqs.len()).max().unwrap_or(1);
+    let neurons = opt
+        .neurons
+        .unwrap_or((per_speed.div_ceil(2) * at.len().div_ceil(2)).min(SURFACE_NEURONS_MAX));
+    let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
+    let slices = at
+        .par_iter()
+        .map(|a| {
+            let s = a.rpm / SPEED_SCALE_RPM;
+            let truth = Some(pick(&a.truth)[0].as_slice());
+            check_and_fit(
+                pick(&a.e),
+                truth,
+                &a.m.freqs,
+                train_runs,
+                cin.clone(),
+                &|f| vec![f.log10(), s],
+                opt,
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((slices, calibrated))
+}
+
+/// Measures at every speed of `speeds_rpm` (`opt.runs` runs each; `progress` once per run),
+/// trains the surface for both error forms, and compares the design speed's slice with the
+/// single-speed study.
+pub fn run_speed_study(
+    study: &Study,
+    opt: &StudyOptions,
+    speeds_rpm: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Result<SpeedStudyResult> {
+    opt.validate()?;
+    if speeds_rpm.len() < 2 || speeds_rpm.len() > MAX_SPEEDS || speeds_rpm.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(StudyError::invalid(
+            "speeds",
+            format!("{} speeds", speeds_rpm.len()),
+            format!("2..={MAX_SPEEDS} ascending speeds (one speed: leave --speeds out)"),
+        ));
+    }
+    let at = speeds_rpm
+        .iter()
+        .map(|&rpm| measure_at(study, rpm, opt, progress))
+        .collect::<Result<Vec<_>>>()?;
+    let train_runs = opt.runs - opt.runs / 4;
+    let (add, mul) = rayon::join(
+        || form_surface(&at, train_runs, opt, &|e| &e.additive),
+        || form_surface(&at, train_runs, opt, &|e| &e.multiplicative),
+    );
+    let ((add, calibrated), (mul, _)) = (add?, mul?);
+    let design = study.config().rig.design_speed_rpm;
+    let k = at.iter().position(|a| (a.rpm - design).abs() < 1e-6);
+    let single = k.map(|k| analyse(&at[k].study, &at[k].m, opt)).transpose()?;
+    let agreement = k.zip(single.as_ref()).map(|(k, s)| SliceAgreement {
+        rpm: design,
+        additive_db: db_gap(&add[k].bound, &s.additive.bound),
+        multiplicative_db: db_gap(&mul[k].bound, &s.multiplicative.bound),
+    });
+    let slices = at
+        .into_iter()
+        .zip(add.into_iter().zip(mul))
+        .map(|(a, (additive, multiplicative))| SpeedSlice {
+            rpm: a.rpm,
+            freqs: a.m.freqs,
+            additive,
+            multiplicative,
+        })
+        .collect();
+    Ok(SpeedStudyResult {
+        slices,
+        train_runs,
+        calibrated,
+        single,
+        agreement,
+    })
+}
