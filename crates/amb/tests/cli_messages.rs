@@ -248,3 +248,28 @@ fn csv_outputs_read_back_with_a_csv_reader() {
         .flat_map(|r| r.iter().map(|f| f.parse::<f64>().unwrap()))
         .all(f64::is_finite));
 }
+
+#[test]
+fn a_speed_grid_that_is_not_one_or_leaves_the_rig_is_refused_naming_speeds() {
+    for (grid, needle) in [
+        ("5000:1000:1000", "FROM <= TO"),
+        ("0:10000:0", "STEP > 0"),
+        ("0:10000", "FROM:TO:STEP"),
+        ("a:b:c", "FROM:TO:STEP"),
+        ("0:10000:100", "at most"),
+        ("0:20000:5000", "max_speed_rpm"),
+        ("6000:6000:1000", "at least 2"),
+    ] {
+        let (code, out, err) = amb(&["uncertainty", "identify", "--speeds", grid, "--runs", "4"]);
+        assert_ne!(code, 0, "--speeds {grid}: {out}");
+        assert_eq!(err.trim().lines().count(), 1, "--speeds {grid}: one line: {err}");
+        assert!(
+            err.contains("--speeds") && err.contains(needle),
+            "--speeds {grid}: {err}"
+        );
+    }
+    // Logs are measured at the config's design speed: not with a speed grid.
+    let (code, _, err) = amb(&["uncertainty", "identify", "--speeds", "0:10000:1000", "--log", "x.csv"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--speeds") || err.contains("--log"), "{err}");
+}

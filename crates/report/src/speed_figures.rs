@@ -35,7 +35,11 @@ pub fn speed_plots(dir: &Path, r: &SpeedStudyResult) -> Result<Vec<String>> {
             });
         }
         for (suffix, title, series) in [
-            ("bound_surface", "CIN bound over frequency and speed (Fig. 6.2 analogue)", bounds),
+            (
+                "bound_surface",
+                "CIN bound over frequency and speed (Fig. 6.2 analogue)",
+                bounds,
+            ),
             ("wdelta_over_speed", "W_delta fitted to each speed's slice", weights),
         ] {
             let f = format!("{name}_{suffix}.svg");

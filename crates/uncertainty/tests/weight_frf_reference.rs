@@ -194,3 +194,35 @@ fn offsets_and_a_removed_synchronous_tone_do_not_bias_the_estimate() {
         );
     }
 }
+
+/// A bound falling with frequency past a resonant peak (the rig's additive model error).
+fn falling_bound(freqs: &[f64]) -> Vec<f64> {
+    freqs
+        .iter()
+        .map(|f| {
+            let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
+            let lp = 1e-4 / ((s / (2.0 * std::f64::consts::PI * 100.0)) + 1.0).powi(2);
+            let bump = 1.0 + 3.0 * (-((f / 100.0f64).ln() / 0.2).powi(2)).exp();
+            lp.norm() * bump
+        })
+        .collect()
+}
+
+#[test]
+fn every_order_fits_a_bound_that_falls_with_frequency_down_to_the_first() {
+    // A first-order |W|^2 = c0 + c1 / (w^2 + p^2) must keep c0 >= 0 (|W(j inf)|^2) and be
+    // nonnegative at w = 0: without both, the LP's best first-order fit of a falling bound
+    // crossed zero outside the grid and had no spectral factor (`--order 1` failed on the rig).
+    let freqs = lti::freq::logspace(0.7, 3.0, 80);
+    let check = finer_grid(&freqs, 10);
+    let (bound, check_bound) = (falling_bound(&freqs), falling_bound(&check));
+    for order in [1usize, 2, 3] {
+        let spec = WeightSpec {
+            order: Some(order),
+            ..WeightSpec::default()
+        };
+        let fit = fit_overbound(&freqs, &bound, &check, &check_bound, &spec)
+            .unwrap_or_else(|e| panic!("order {order} on a falling bound: {e}"));
+        check_weight(&fit, &check, &check_bound, &format!("falling bound, order {order}"));
+    }
+}

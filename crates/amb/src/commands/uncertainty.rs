@@ -268,6 +268,9 @@ fn identify_over_speed(
     json: bool,
 ) -> Result<()> {
     let speeds = parse_speeds(grid)?;
+    if speeds.len() < 2 {
+        anyhow::bail!("--speeds {grid}: one speed; at least 2 are needed (leave --speeds out for one speed)");
+    }
     for &rpm in &speeds {
         study.config().check_speed("--speeds", rpm)?;
     }

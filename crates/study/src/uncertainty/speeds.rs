@@ -214,3 +214,32 @@ pub fn run_speed_study(
         agreement,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{speed_grid, MAX_SPEEDS};
+
+    #[test]
+    fn the_grid_holds_both_ends_and_refuses_what_is_not_a_grid() {
+        let g = speed_grid("speeds", 0.0, 10_000.0, 1000.0).unwrap();
+        assert_eq!(g.len(), 11);
+        assert_eq!((g[0], g[10]), (0.0, 10_000.0));
+        // An end that is not on a step is left out, never exceeded.
+        assert_eq!(
+            speed_grid("speeds", 0.0, 2500.0, 1000.0).unwrap(),
+            vec![0.0, 1000.0, 2000.0]
+        );
+        assert_eq!(speed_grid("speeds", 6000.0, 6000.0, 1.0).unwrap(), vec![6000.0]);
+        for (from, to, step) in [
+            (0.0, 1000.0, 0.0),
+            (0.0, 1000.0, -1.0),
+            (2000.0, 1000.0, 100.0),
+            (f64::NAN, 1000.0, 100.0),
+            (0.0, f64::INFINITY, 100.0),
+            (0.0, 10_000.0, 10_000.0 / MAX_SPEEDS as f64),
+        ] {
+            let e = speed_grid("--speeds", from, to, step).unwrap_err().to_string();
+            assert!(e.contains("--speeds"), "{from}:{to}:{step}: {e}");
+        }
+    }
+}

@@ -8,7 +8,8 @@
 //! and both the mean and the largest excess are pushed down (a log-Chebyshev term as in
 //! Boyd & Vandenberghe's magnitude fitting, *Convex Optimization* 2004, Sec. 6.5.4, kept
 //! linear by fixing the denominator). `|W|^2 >= 0` is also imposed on a grid two decades
-//! beyond the band each side; the spectral factor checks it exactly afterwards.
+//! beyond the band each side, at `w = 0` and at `w = infinity`; the spectral factor checks it
+//! exactly afterwards.
 
 use super::factor::{eval_poly, mul_poly};
 use crate::error::Result;
@@ -79,13 +80,19 @@ pub(crate) fn fit_sections(
         .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
     let wide = lti::freq::logspace((lo / 100.0).log10(), (hi * 100.0).log10(), 200);
     let bmin = bn.iter().cloned().fold(f64::INFINITY, f64::min);
-    for v in wide {
+    // Also at w = 0, and at w = infinity, where only c_0 (= |W(j inf)|^2 = D^2 of the
+    // proper factor) is left: without them a first-order fit can cross zero below or above
+    // the grid and has no spectral factor.
+    for v in std::iter::once(0.0).chain(wide) {
         for (k, p) in basis(v * v).iter().enumerate() {
             entries.push((row, k, -p / (bmin * bmin)));
         }
         rhs.push(0.0);
         row += 1;
     }
+    entries.push((row, 0, -1.0));
+    rhs.push(0.0);
+    row += 1;
     for (k, qk) in q.iter().enumerate() {
         lp.set_objective(k, *qk)?;
     }

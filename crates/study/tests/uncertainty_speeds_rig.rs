@@ -1,0 +1,96 @@
+//! Issue 15 item 5 on the rig: the CIN over (frequency, speed), its slices and the W_delta
+//! per speed, and the design speed's slice against the single-speed study on the same runs.
+
+use study::uncertainty::speeds::{run_speed_study, SpeedStudyResult};
+use study::uncertainty::{finer_measured_grid, log_log_interpolation, report_options, CHECK_DENSITY, FIT_DENSITY};
+use study::{DesignModel, RigConfig, Study};
+
+/// Runs per speed: 9 train (2430 points over three speeds, enough to calibrate 0.999), 3 are
+/// held out.
+const RUNS: usize = 12;
+
+fn speed_study() -> SpeedStudyResult {
+    let s = Study::new(RigConfig::load(None).unwrap());
+    let mut opt = report_options(DesignModel::Analytic);
+    opt.runs = RUNS;
+    // One order keeps the fits within the suite's budget; the order search is the
+    // single-speed study's (tests/uncertainty_rig.rs).
+    opt.order = Some(6);
+    run_speed_study(&s, &opt, &[2000.0, 6000.0, 10_000.0], &|| {}).unwrap()
+}
+
+#[test]
+fn the_surface_covers_fresh_runs_and_the_exact_error_at_every_speed_and_its_w_delta_overbounds_each_slice() {
+    let r = speed_study();
+    assert!(r.calibrated, "three speeds of nine training runs calibrate 0.999");
+    for (form, pick) in [
+        (
+            "additive",
+            (|s| &s.additive) as fn(&study::uncertainty::speeds::SpeedSlice) -> &_,
+        ),
+        ("multiplicative", |s| &s.multiplicative),
+    ] {
+        // The calibration guarantee is per frequency band pooled over the speeds: the pooled
+        // held-out coverage at least 0.999 less two standard deviations of sampling error.
+        let (mut n, mut covered) = (0.0, 0.0);
+        for s in &r.slices {
+            let b = pick(s);
+            let held = ((RUNS - r.train_runs) * s.freqs.len()) as f64;
+            n += held;
+            covered += b.coverage * held;
+            // The exact error at this speed (the rig's linearisation there against the design
+            // model there) is inside the bound.
+            let c = b.truth_coverage().unwrap();
+            assert!(
+                c >= 0.99,
+                "{form} at {} rpm: covers the exact error at {c} of the grid",
+                s.rpm
+            );
+            // W_delta: stable, minimum phase, above the slice on the check grid.
+            let w = &b.fit.weight;
+            assert!(
+                lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
+                "{form} {} rpm: stable",
+                s.rpm
+            );
+            assert!(
+                lti::analysis::transmission_zeros(w).unwrap().iter().all(|z| z.re < 0.0),
+                "{form} {} rpm: minimum phase",
+                s.rpm
+            );
+            let check = finer_measured_grid(&s.freqs, FIT_DENSITY * CHECK_DENSITY);
+            let bound = log_log_interpolation(&s.freqs, &b.bound, &check);
+            let omegas: Vec<f64> = check.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+            let worst = lti::freq::freqresp(w, &omegas)
+                .unwrap()
+                .iter()
+                .zip(&bound)
+                .map(|(h, b)| h.get(0, 0).norm() / b)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                worst >= 1.0 - 1e-9,
+                "{form} {} rpm: W_delta under the slice by {worst}",
+                s.rpm
+            );
+        }
+        let q = 0.999;
+        let two_sd = 2.0 * (q * (1.0 - q) / n).sqrt();
+        assert!(
+            covered / n >= q - two_sd,
+            "{form}: pooled held-out coverage {}",
+            covered / n
+        );
+    }
+    // The design speed's slice against the single-speed study on the same runs: the median
+    // over the grid within 2 dB (measured 0.8 dB; the largest gap is where one of the two
+    // networks misfits a narrow peak, reported, not asserted).
+    let a = r.agreement.expect("6000 rpm is on the grid");
+    assert!(r.single.is_some());
+    for (form, g) in [("additive", a.additive_db), ("multiplicative", a.multiplicative_db)] {
+        assert!(
+            g.median <= 2.0,
+            "{form}: design slice {} dB (median) from the single-speed bound",
+            g.median
+        );
+    }
+}
