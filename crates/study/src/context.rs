@@ -89,12 +89,13 @@ impl Study {
     }
 
     /// The options of the seed's identification (Eq. 2.22): the defaults of `ident` with an
-    /// offset and once-per-revolution terms at the design speed.
+    /// offset and once-per-revolution terms at the design speed (none for a rotor at rest).
     pub fn ident_options(&self) -> IdentOptions {
+        let rpm = self.cfg.rig.design_speed_rpm;
         IdentOptions {
             disturbances: Disturbances {
                 offset: true,
-                sync_hz: Some(self.cfg.rig.design_speed_rpm / 60.0),
+                sync_hz: (rpm > 0.0).then_some(rpm / 60.0),
             },
             ..IdentOptions::default()
         }

@@ -6,9 +6,11 @@
 //! affine in `p` and the polytope of its two end points contains the plant at every speed
 //! in between: `P(p) = (1 - l) P(p_min) + l P(p_max)`, `l = (p - p_min) / (p_max - p_min)`.
 //!
-//! The weights are one set for the whole range (the nominal weights, or a `--weights` file;
-//! issue 17 asks for a W_delta over speed, which the uncertainty identification does not
-//! produce yet: it measures at the design speed only).
+//! The weights are one set for the whole range (the nominal weights, or a `--weights` file).
+//! The uncertainty identification over speed (`crate::uncertainty::speeds`, `amb uncertainty
+//! identify --speeds`) now gives a W_delta per speed, but each is fitted on its own (own poles,
+//! own order), so their realisations are not affine in the speed and would break the exact
+//! two-vertex polytope; the LPV plant does not take them yet.
 
 use crate::context::Study;
 use crate::design::DesignModel;

@@ -301,8 +301,10 @@ impl Cin {
         b.max(self.spread_floor)
     }
 
-    /// Conformity score of a sample (positive = outside the raw bound).
-    fn score(&self, x: &[f64], y: f64) -> f64 {
+    /// Conformity score of a sample (positive = outside the raw bound; divided by the local
+    /// spread when the CIN has a median network): what [`Calibration::fit`] takes, e.g. to
+    /// calibrate several CINs on their pooled scores.
+    pub fn score(&self, x: &[f64], y: f64) -> f64 {
         let s = if self.median.is_some() { self.spread(x) } else { 1.0 };
         let up = self.upper.as_ref().map(|u| y - u.predict(x));
         let lo = self.lower.as_ref().map(|l| l.predict(x) - y);

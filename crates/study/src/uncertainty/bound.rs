@@ -138,6 +138,11 @@ pub fn training_points(
     (x, y)
 }
 
+/// Largest fraction of the training points set aside to calibrate the bound (the rest train
+/// the networks); fewer points than the calibration needs at this fraction leave the bound
+/// uncalibrated.
+pub const CALIBRATION_FRACTION_MAX: f64 = 0.7;
+
 /// Trains the bound's CIN on `(x, y)` with `neurons` basis functions: at the 0.95 quantile
 /// and conformally calibrated to `opt.quantile` (normalised scores, Mondrian bands over the
 /// first input) when the points hold enough calibration scores for it, else at the target
@@ -145,7 +150,7 @@ pub fn training_points(
 pub fn train_bound_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOptions) -> Result<(Cin, bool)> {
     let needed = (opt.quantile / (1.0 - opt.quantile)).ceil();
     let fraction = (needed + 1.0) / x.len() as f64;
-    let calibrated = fraction <= 0.7;
+    let calibrated = fraction <= CALIBRATION_FRACTION_MAX;
     let placement = Placement {
         neurons: neurons.min(x.len() / 4).max(1),
         overlap: 1.0,

@@ -28,7 +28,7 @@ mod summary;
 
 pub use bound::{
     bound_for, check_and_fit, log_log_interpolation, median_max, train_bound_cin, training_points, ErrorBound,
-    CHECK_DENSITY, FIT_DENSITY,
+    CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
 };
 pub use measure::{measure, measure_logs, Measurements};
 pub use summary::{FormSummary, MedianMax, SpeedSliceSummary, SpeedStudySummary, StudySummary};

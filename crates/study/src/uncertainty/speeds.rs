@@ -6,33 +6,40 @@
 //! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted
 //! to the surface's slice at that speed (for the LPV design).
 //!
-//! The surface's CIN is [`train_bound_cin`] on the pooled training runs of every speed, so
-//! its conformal correction is one Mondrian correction per frequency band pooled over the
-//! speeds: the guarantee is per band over the speed grid (a fresh run at a grid speed, at a
-//! frequency of the band, drawn uniformly), not per speed. Each slice is checked per speed on
-//! its held-out runs and against the exact model error at that speed. At the rig's design
-//! speed the slice is compared with the single-speed study ([`super::analyse`]) on the same
-//! runs ([`SliceAgreement`]).
+//! The CIN over (frequency, speed) is indexed by the speed grid: at each speed its own 0.95
+//! and median networks over `log10 f` (as the single-speed study's, from that speed's runs),
+//! and one normalised conformal calibration for all of them, Mondrian over frequency bands,
+//! from the scores of every speed's calibration runs pooled (the last [`calibration_runs`] of
+//! each speed's training runs; the others train the networks). The guarantee is per
+//! frequency band pooled over the grid speeds (a fresh run at a grid speed drawn uniformly, at
+//! a frequency of the band), under runs exchangeable within each speed (Vovk et al. 2005).
+//! Pooling gives the calibration eleven times the scores of one speed, so more and narrower
+//! bands. Between grid speeds the surface is to be read linearly in dB (what an LPV design on
+//! the grid interpolates); off the grid nothing was measured. Each slice is checked per speed
+//! on its held-out runs and against the exact model error at that speed; at the rig's design
+//! speed it is compared with the single-speed study ([`super::analyse`]) on the same runs
+//! ([`SliceAgreement`]).
+//!
+//! One Gaussian network over `(log10 f, speed)` was tried first: 150 k-means-placed neurons
+//! cannot follow bending-mode peaks that move with speed; its slices sat 14-34 dB above the
+//! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
+//! model it overshot by five decades at a mode, where no W_delta LP was feasible.
 
 use super::{
-    analyse, check_and_fit, error_samples, exact_error, measure, median_max, train_bound_cin, training_points,
-    ErrorBound, ErrorSamples, Measurements, MedianMax, StudyOptions, StudyResult,
+    analyse, check_and_fit, error_samples, exact_error, measure, median_max, training_points, ErrorBound, ErrorSamples,
+    Measurements, MedianMax, StudyOptions, StudyResult,
 };
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::sampled_model;
 use crate::error::{Result, StudyError};
 use rayon::prelude::*;
+use uncertainty::cin::{Cin, CinSpec, Training};
+use uncertainty::conformal::Calibration;
+use uncertainty::rbf::Placement;
 
 /// Largest number of speeds in a grid.
 pub const MAX_SPEEDS: usize = 41;
-/// The speed input of the surface's CIN is `rpm / SPEED_SCALE_RPM` (the network normalises
-/// its inputs; this only keeps the stored model readable).
-pub const SPEED_SCALE_RPM: f64 = 1000.0;
-/// Largest number of basis functions of the surface's CIN by default (the LP that trains it
-/// grows with neurons x points).
-pub const SURFACE_NEURONS_MAX: usize = 150;
-
 /// The speeds `from, from + step, ...` up to `to` (rpm, inclusive within rounding); errors
 /// name `option`.
 pub fn speed_grid(option: &'static str, from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
@@ -86,8 +93,6 @@ pub struct SpeedStudyResult {
     pub slices: Vec<SpeedSlice>,
     /// Runs per speed that trained the surface (the rest are held out).
     pub train_runs: usize,
-    /// Whether the surface is conformally calibrated.
-    pub calibrated: bool,
     /// The single-speed study at the design speed, when it is on the grid.
     pub single: Option<StudyResult>,
     /// The design speed's slice against it.
@@ -124,41 +129,79 @@ fn db_gap(a: &[f64], b: &[f64]) -> MedianMax {
     MedianMax { median, max }
 }
 
-/// The surface's CIN for one form and its slices (`pick` chooses the form's samples).
+/// Runs of each speed's training runs that calibrate the surface (the last ones; the others
+/// train that speed's networks): three tenths, at least one.
+pub fn calibration_runs(train_runs: usize) -> usize {
+    ((3 * train_runs) / 10).max(1)
+}
+
+/// The surface for one form and its slices (`pick` chooses the form's samples): per speed,
+/// the 0.95 and median networks over `log10 f` from that speed's network runs; one Mondrian
+/// calibration over frequency bands from the normalised scores of every speed's calibration
+/// runs, pooled; each speed's slice checked on its held-out runs and W_delta fitted to it.
 fn form_surface(
     at: &[AtSpeed],
     train_runs: usize,
     opt: &StudyOptions,
     pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
-) -> Result<(Vec<ErrorBound>, bool)> {
-    let (mut x, mut y) = (Vec::new(), Vec::new());
-    for a in at {
-        let (xs, ys) = training_points(pick(&a.e), &a.m.freqs, 0..train_runs, &[a.rpm / SPEED_SCALE_RPM]);
-        x.extend(xs);
-        y.extend(ys);
-    }
-    let per_speed = at.iter().map(|a| a.m.freqs.len()).max().unwrap_or(1);
-    let neurons = opt
-        .neurons
-        .unwrap_or((per_speed.div_ceil(2) * at.len().div_ceil(2)).min(SURFACE_NEURONS_MAX));
-    let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
-    let slices = at
+) -> Result<Vec<ErrorBound>> {
+    let net_runs = train_runs - calibration_runs(train_runs);
+    let spec = CinSpec {
+        lower_q: None,
+        upper_q: Some(0.95_f64.min(opt.quantile)),
+        placement: Placement {
+            neurons: 1,
+            overlap: 1.0,
+            seed: 1,
+        },
+        training: Training::Batch,
+        calibrate: 0.0,
+        normalised: opt.quantile > 0.95,
+        target: None,
+        bands: 1,
+        seed: 2,
+    };
+    let mut cins = at
         .par_iter()
         .map(|a| {
-            let s = a.rpm / SPEED_SCALE_RPM;
+            let (x, y) = training_points(pick(&a.e), &a.m.freqs, 0..net_runs, &[]);
+            let neurons = opt
+                .neurons
+                .unwrap_or(a.m.freqs.len().div_ceil(2))
+                .min(x.len() / 4)
+                .max(1);
+            let mut sp = spec;
+            sp.placement.neurons = neurons;
+            Ok(Cin::train(&x, &y, &sp)?)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (mut keys, mut scores) = (Vec::new(), Vec::new());
+    for (a, cin) in at.iter().zip(&cins) {
+        let (x, y) = training_points(pick(&a.e), &a.m.freqs, net_runs..train_runs, &[]);
+        for (xi, yi) in x.iter().zip(&y) {
+            keys.push(xi[0]);
+            scores.push(cin.score(xi, *yi));
+        }
+    }
+    let cal = Calibration::fit(&keys, &scores, opt.quantile, spec.normalised, opt.bands)?;
+    for c in &mut cins {
+        c.calibration = Some(cal.clone());
+    }
+    at.par_iter()
+        .zip(cins)
+        .map(|(a, cin)| {
             let truth = Some(pick(&a.truth)[0].as_slice());
             check_and_fit(
                 pick(&a.e),
                 truth,
                 &a.m.freqs,
                 train_runs,
-                cin.clone(),
-                &|f| vec![f.log10(), s],
+                cin,
+                &|f| vec![f.log10()],
                 opt,
             )
         })
-        .collect::<Result<Vec<_>>>()?;
-    Ok((slices, calibrated))
+        .collect()
 }
 
 /// Measures at every speed of `speeds_rpm` (`opt.runs` runs each; `progress` once per run),
@@ -178,16 +221,38 @@ pub fn run_speed_study(
             format!("2..={MAX_SPEEDS} ascending speeds (one speed: leave --speeds out)"),
         ));
     }
+    // The surface is always calibrated: the pooled calibration runs must hold the scores the
+    // target coverage needs (`ceil(q / (1 - q))`). Checked before any run is made.
+    let train_runs = opt.runs - opt.runs / 4;
+    let points: usize = speeds_rpm.iter().map(|&rpm| super::grid(rpm).len()).sum();
+    let needed = uncertainty::conformal::needed_scores(opt.quantile);
+    if calibration_runs(train_runs) * points < needed {
+        let mut runs = opt.runs;
+        while calibration_runs(runs - runs / 4) * points < needed {
+            runs += 1;
+        }
+        return Err(StudyError::invalid(
+            "runs",
+            opt.runs,
+            format!(
+                "at least {runs} per speed: calibrating the {} bound over {} speeds needs {needed} calibration \
+                 scores ({} with {})",
+                opt.quantile,
+                speeds_rpm.len(),
+                calibration_runs(train_runs) * points,
+                opt.runs
+            ),
+        ));
+    }
     let at = speeds_rpm
         .iter()
         .map(|&rpm| measure_at(study, rpm, opt, progress))
         .collect::<Result<Vec<_>>>()?;
-    let train_runs = opt.runs - opt.runs / 4;
     let (add, mul) = rayon::join(
         || form_surface(&at, train_runs, opt, &|e| &e.additive),
         || form_surface(&at, train_runs, opt, &|e| &e.multiplicative),
     );
-    let ((add, calibrated), (mul, _)) = (add?, mul?);
+    let (add, mul) = (add?, mul?);
     let design = study.config().rig.design_speed_rpm;
     let k = at.iter().position(|a| (a.rpm - design).abs() < 1e-6);
     let single = k.map(|k| analyse(&at[k].study, &at[k].m, opt)).transpose()?;
@@ -209,7 +274,6 @@ pub fn run_speed_study(
     Ok(SpeedStudyResult {
         slices,
         train_runs,
-        calibrated,
         single,
         agreement,
     })

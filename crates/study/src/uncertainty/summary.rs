@@ -122,8 +122,6 @@ pub struct SpeedStudySummary {
     pub train_runs: usize,
     /// Bound quantile.
     pub quantile: f64,
-    /// Whether the surface is calibrated.
-    pub calibrated: bool,
     /// Per speed, ascending.
     pub speeds: Vec<SpeedSliceSummary>,
     /// The single-speed study at the design speed, when it is on the grid.
@@ -140,7 +138,6 @@ impl SpeedStudySummary {
             runs: opt.runs,
             train_runs: r.train_runs,
             quantile: opt.quantile,
-            calibrated: r.calibrated,
             speeds: r
                 .slices
                 .iter()

@@ -310,11 +310,19 @@ pub fn fit_overbound(
             }
         }
     }
-    best.ok_or_else(|| {
-        last_err.unwrap_or(UncertaintyError::Solver {
-            what: "weight fit".into(),
-            status: "no candidate succeeded".into(),
-        })
+    best.ok_or_else(|| UncertaintyError::Solver {
+        what: format!(
+            "W_delta fit of order {}",
+            match spec.order {
+                Some(o) => o.to_string(),
+                None => format!("1..={}", spec.max_order),
+            }
+        ),
+        status: format!(
+            "no candidate overbounds the bound (the last: {}); another order, or a smoother bound \
+             (more runs), may",
+            last_err.map_or("none tried".into(), |e| e.to_string())
+        ),
     })
 }
 
