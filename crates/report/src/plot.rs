@@ -148,11 +148,15 @@ pub fn line_panels_svg(path: &Path, panels: &[Panel], width: u32, height: u32) -
                     for (k, s) in panel.series.iter().enumerate() {
                         let color = Palette99::pick(k).to_rgba();
                         let pts = s.points.iter().copied().filter(|(x, _)| !panel.log_x || *x > 0.0);
-                        chart
+                        let drawn = chart
                             .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                            .map_err(plot_err)?
-                            .label(s.label.clone())
-                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+                            .map_err(plot_err)?;
+                        // A series without a label (one of a family) has no legend row.
+                        if !s.label.is_empty() {
+                            drawn.label(s.label.clone()).legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                            });
+                        }
                     }
                     if panel.series.len() > 1 {
                         chart
