@@ -81,8 +81,9 @@ fn the_surface_covers_fresh_runs_and_the_exact_error_at_every_speed_and_its_w_de
         );
     }
     // The design speed's slice against the single-speed study on the same runs: the median
-    // over the grid within 2 dB (measured 1.2 dB; the largest gap is where one of the two
-    // networks misfits a narrow peak, reported, not asserted).
+    // over the grid within 2 dB (measured 1.2 dB here; 0.26-0.61 dB with 40 runs per speed
+    // over 11 speeds; the largest gap, 6-17 dB, is where one of the two networks misfits a
+    // narrow peak: reported, not asserted).
     let a = r.agreement.expect("6000 rpm is on the grid");
     assert!(r.single.is_some());
     for (form, g) in [("additive", a.additive_db), ("multiplicative", a.multiplicative_db)] {
