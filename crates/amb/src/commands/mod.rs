@@ -13,6 +13,7 @@ pub mod response;
 pub mod rig;
 pub mod synth;
 pub mod uncertainty;
+pub mod uncertainty_speeds;
 
 use clap::ValueEnum;
 use study::DesignModel;

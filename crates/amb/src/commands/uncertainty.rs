@@ -52,9 +52,10 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "FILE")]
     log: Vec<PathBuf>,
     /// Repeat the study at the speeds FROM:TO:STEP (rpm, e.g. 0:10000:1000): `--runs` runs
-    /// at each speed against the design model at that speed, one CIN over (frequency, speed)
-    /// and a W_delta per speed (--out writes them all); the design speed's slice is compared
-    /// with the single-speed study on the same runs.
+    /// at each speed against the design model at that speed, a CIN over (frequency, speed)
+    /// (networks per speed, one calibration pooled over the speeds) and a W_delta per speed
+    /// (--out writes them all, --plot the bound surface); the design speed's slice is
+    /// compared with the single-speed study on the same runs.
     #[arg(long, value_name = "FROM:TO:STEP", conflicts_with = "log")]
     speeds: Option<String>,
     /// Quantile of the bound.
@@ -152,7 +153,15 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
     };
     opt.validate()?;
     if let Some(grid) = speeds {
-        return identify_over_speed(&study, &opt, grid, *form, out.as_deref(), plot.as_deref(), json.json);
+        return super::uncertainty_speeds::identify_over_speed(
+            &study,
+            &opt,
+            grid,
+            *form,
+            out.as_deref(),
+            plot.as_deref(),
+            json.json,
+        );
     }
     let r = if log.is_empty() {
         let bar = Bar::new();
@@ -221,120 +230,6 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         out.as_ref()
             .map_or(String::new(), |p| format!("; written to {}", p.display()))
     ))
-}
-
-/// `--speeds FROM:TO:STEP` parsed (rpm).
-fn parse_speeds(text: &str) -> Result<Vec<f64>> {
-    let parts: Vec<&str> = text.split(':').collect();
-    let nums: Option<Vec<f64>> = parts.iter().map(|p| p.trim().parse::<f64>().ok()).collect();
-    match nums.as_deref() {
-        Some(&[from, to, step]) => Ok(study::uncertainty::speeds::speed_grid("--speeds", from, to, step)?),
-        _ => anyhow::bail!("--speeds {text}: expected FROM:TO:STEP in rpm, e.g. 0:10000:1000"),
-    }
-}
-
-/// One speed's W_delta in the `--speeds --out` file.
-#[derive(Serialize)]
-struct SpeedWeight<'a> {
-    rpm: f64,
-    weight: &'a lti::StateSpace,
-}
-
-/// The `--speeds --out` file: W_delta per speed for the LPV design.
-#[derive(Serialize)]
-struct SpeedWeights<'a> {
-    form: &'static str,
-    model: study::DesignModel,
-    quantile: f64,
-    speeds: Vec<SpeedWeight<'a>>,
-}
-
-/// `form`'s bound of a speed's slice.
-fn pick(form: FormArg, s: &study::uncertainty::speeds::SpeedSlice) -> &study::uncertainty::ErrorBound {
-    match form {
-        FormArg::Additive => &s.additive,
-        FormArg::Multiplicative => &s.multiplicative,
-    }
-}
-
-/// `amb uncertainty identify --speeds`.
-fn identify_over_speed(
-    study: &study::Study,
-    opt: &StudyOptions,
-    grid: &str,
-    form: FormArg,
-    out: Option<&std::path::Path>,
-    plot: Option<&std::path::Path>,
-    json: bool,
-) -> Result<()> {
-    let speeds = parse_speeds(grid)?;
-    if speeds.len() < 2 {
-        anyhow::bail!("--speeds {grid}: one speed; at least 2 are needed (leave --speeds out for one speed)");
-    }
-    for &rpm in &speeds {
-        study.config().check_speed("--speeds", rpm)?;
-    }
-    let bar = Bar::new();
-    report::Progress::begin(&bar, "identification runs over speed", opt.runs * speeds.len());
-    let r = study::uncertainty::speeds::run_speed_study(study, opt, &speeds, &|| report::Progress::tick(&bar));
-    bar.done();
-    let r = r?;
-    if let Some(p) = out {
-        let file = SpeedWeights {
-            form: match form {
-                FormArg::Additive => "additive",
-                FormArg::Multiplicative => "multiplicative",
-            },
-            model: opt.model,
-            quantile: opt.quantile,
-            speeds: r
-                .slices
-                .iter()
-                .map(|s| SpeedWeight {
-                    rpm: s.rpm,
-                    weight: &pick(form, s).fit.weight,
-                })
-                .collect(),
-        };
-        write_json(p, &file)?;
-    }
-    if let Some(d) = plot {
-        std::fs::create_dir_all(d)?;
-        report::speed_figures::speed_plots(d, &r)?;
-    }
-    let summary = study::uncertainty::SpeedStudySummary::new(&r, opt);
-    if json {
-        return print_json(&summary);
-    }
-    for s in &summary.speeds {
-        let f = match form {
-            FormArg::Additive => &s.additive,
-            FormArg::Multiplicative => &s.multiplicative,
-        };
-        say(&format!(
-            "{:>6.0} rpm: held-out coverage {:.4}, bound over the largest held-out run {:.2} dB median / {:.2} dB max, \
-             covers the exact error at {:.1}% of the grid, W_delta order {} with mean / max excess {:.2} / {:.2} dB",
-            s.rpm,
-            f.coverage_held_out,
-            f.bound_over_runs_db.median,
-            f.bound_over_runs_db.max,
-            100.0 * f.truth_coverage.unwrap_or(0.0),
-            f.order,
-            f.mean_excess_db,
-            f.max_excess_db
-        ))?;
-    }
-    if let Some(a) = &r.agreement {
-        let g = match form {
-            FormArg::Additive => a.additive_db,
-            FormArg::Multiplicative => a.multiplicative_db,
-        };
-        say(&format!(
-            "{:.0} rpm slice against the single-speed bound on the same runs: {:.2} dB median, {:.2} dB max apart",
-            a.rpm, g.median, g.max
-        ))?;
-    }
-    Ok(())
 }
 
 #[derive(Serialize)]
