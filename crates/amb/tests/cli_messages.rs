@@ -277,3 +277,19 @@ fn a_speed_grid_that_is_not_one_or_leaves_the_rig_is_refused_naming_speeds() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--speeds") || err.contains("--log"), "{err}");
 }
+
+#[test]
+fn time_domain_route_options_out_of_range_are_one_line_errors_naming_the_flag() {
+    for (flag, value) in [
+        ("--lags", "0"),
+        ("--lag-step", "0"),
+        ("--coverage", "1"),
+        ("--runs", "2"),
+        ("--max-train-points", "5"),
+    ] {
+        let (code, out, err) = amb(&["uncertainty", "time-domain", flag, value]);
+        assert_ne!(code, 0, "{flag} {value}: {out}");
+        assert_eq!(err.trim().lines().count(), 1, "{flag} {value}: one line: {err}");
+        assert!(err.contains(flag), "{flag} {value}: {err}");
+    }
+}

@@ -272,3 +272,37 @@ pub fn run_orbit_svg(path: &Path, sensors: &[String], orbits: &[Vec<(f64, f64)>]
         .collect();
     line_panels_svg(path, &panels, 500 * panels.len().max(1) as u32, 480)
 }
+
+/// Writes `time_domain_error.svg` (seed Fig. 4.4 analogue): a window of the first held-out
+/// run's model-error signal on sensor channel 0 with the calibrated CIN bounds from the
+/// non-recurrent network; returns the file name.
+pub fn time_domain_plot(dir: &Path, r: &study::uncertainty::time_domain::TimeDomainResult) -> Result<String> {
+    let t = &r.trace;
+    let ms = |v: &[f64]| -> Vec<(f64, f64)> { t.t_s.iter().zip(v).map(|(a, b)| (1e3 * a, *b)).collect() };
+    let panel = Panel {
+        title: format!(
+            "model-error signal and its {} CIN bounds (held-out run, channel 0)",
+            r.options.coverage
+        ),
+        x_label: "time (ms)".into(),
+        log_x: false,
+        y_label: "um".into(),
+        series: vec![
+            Series {
+                label: "y_rig - y_model".into(),
+                points: ms(&t.error_um),
+            },
+            Series {
+                label: "lower bound".into(),
+                points: ms(&t.lower_um),
+            },
+            Series {
+                label: "upper bound".into(),
+                points: ms(&t.upper_um),
+            },
+        ],
+    };
+    let f = "time_domain_error.svg".to_string();
+    line_panels_svg(&dir.join(&f), &[panel], 900, 420)?;
+    Ok(f)
+}

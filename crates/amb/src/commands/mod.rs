@@ -14,6 +14,7 @@ pub mod rig;
 pub mod synth;
 pub mod uncertainty;
 pub mod uncertainty_speeds;
+pub mod uncertainty_time;
 
 use clap::ValueEnum;
 use study::DesignModel;

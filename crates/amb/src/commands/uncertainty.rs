@@ -33,6 +33,12 @@ pub enum UncertaintyCommand {
     /// those runs alone, and the controller redesigned, until the bound moves less than 1 dB
     /// everywhere or the iteration limit; one table row per iteration.
     Update(UpdateArgs),
+    /// The seed's time-domain route (Sec. 4.4, Fig. 4.4): a non-recurrent RBF network from
+    /// the rig's past inputs and outputs to the model-error signal y_rig - y_model (the design
+    /// model in closed loop with the seed PID on the same excitation), with conformally
+    /// calibrated CIN bounds per sensor channel, checked on held-out runs and compared with
+    /// the FRF route on the same runs. The FRF route is the one that feeds W_delta.
+    TimeDomain(crate::commands::uncertainty_time::TimeDomainArgs),
 }
 
 /// `amb uncertainty identify`.
@@ -70,7 +76,7 @@ pub struct IdentifyArgs {
     neurons: Option<usize>,
     /// Largest number of Mondrian calibration bands over frequency (each needs
     /// q / (1 - q) calibration samples; fewer are used when the runs do not provide them).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = study::uncertainty::DEFAULT_BANDS)]
     bands: usize,
     /// Error form written to --out.
     #[arg(long, value_enum, default_value = "additive")]
@@ -113,6 +119,7 @@ pub fn uncertainty(cmd: &UncertaintyCommand) -> Result<()> {
     match cmd {
         UncertaintyCommand::Identify(a) => identify(a),
         UncertaintyCommand::Update(a) => update_cmd(a),
+        UncertaintyCommand::TimeDomain(a) => crate::commands::uncertainty_time::time_domain(a),
     }
 }
 

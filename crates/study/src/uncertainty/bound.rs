@@ -184,6 +184,30 @@ pub fn train_bound_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOpt
     Ok((Cin::train(x, y, &spec)?, calibrated))
 }
 
+/// Coverage `(raw, calibrated)` of the upper bound of `cin` over the held-out runs of
+/// `samples` (from `train_runs` on; its input at `f` is `input(f)`).
+pub fn held_out_coverage(
+    samples: &[Vec<f64>],
+    freqs: &[f64],
+    train_runs: usize,
+    cin: &Cin,
+    input: &dyn Fn(f64) -> Vec<f64>,
+) -> (f64, f64) {
+    let (mut held, mut covered_raw, mut covered) = (0usize, 0usize, 0usize);
+    for s in &samples[train_runs..] {
+        for (&f, e) in freqs.iter().zip(s) {
+            let (v, t) = (input(f), e.max(1e-300).log10());
+            held += 1;
+            covered_raw += usize::from(t <= cin.raw_bounds(&v).1);
+            covered += usize::from(t <= cin.bounds(&v).1);
+        }
+    }
+    (
+        covered_raw as f64 / held.max(1) as f64,
+        covered as f64 / held.max(1) as f64,
+    )
+}
+
 /// The bound of a trained `cin` on `freqs` (its input at `f` is `input(f)`), checked on the
 /// held-out runs of `samples` (from `train_runs` on) and against `truth` when it is known,
 /// and W_delta fitted to it on a finer grid.
@@ -197,15 +221,7 @@ pub fn check_and_fit(
     opt: &StudyOptions,
 ) -> Result<ErrorBound> {
     let bound: Vec<f64> = freqs.iter().map(|&f| 10f64.powf(cin.bounds(&input(f)).1)).collect();
-    let (mut held, mut covered_raw, mut covered) = (0usize, 0usize, 0usize);
-    for s in &samples[train_runs..] {
-        for (&f, e) in freqs.iter().zip(s) {
-            let (v, t) = (input(f), e.max(1e-300).log10());
-            held += 1;
-            covered_raw += usize::from(t <= cin.raw_bounds(&v).1);
-            covered += usize::from(t <= cin.bounds(&v).1);
-        }
-    }
+    let (raw_coverage, coverage) = held_out_coverage(samples, freqs, train_runs, &cin, input);
     let fit_hz = finer_measured_grid(freqs, FIT_DENSITY);
     let check_hz = finer_measured_grid(freqs, FIT_DENSITY * CHECK_DENSITY);
     let fit_b = log_log_interpolation(freqs, &bound, &fit_hz);
@@ -220,8 +236,8 @@ pub fn check_and_fit(
         train_runs,
         cin,
         bound,
-        raw_coverage: covered_raw as f64 / held.max(1) as f64,
-        coverage: covered as f64 / held.max(1) as f64,
+        raw_coverage,
+        coverage,
         truth: truth.map(<[f64]>::to_vec),
         fit,
     })

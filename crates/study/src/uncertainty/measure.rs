@@ -39,7 +39,7 @@ fn check_runs(runs: usize, what: &'static str) -> Result<()> {
 /// `G(jw)` on `freqs` of one record at `rpm` (the first rotor harmonics removed from `u` and
 /// `y` first: they are the unbalance response, not the excitation's).
 #[allow(clippy::too_many_arguments)]
-fn record_frf(
+pub(super) fn record_frf(
     dt: f64,
     rpm: f64,
     u: &[f64],

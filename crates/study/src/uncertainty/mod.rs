@@ -25,10 +25,11 @@ mod bound;
 mod measure;
 pub mod speeds;
 mod summary;
+pub mod time_domain;
 
 pub use bound::{
-    bound_for, check_and_fit, log_log_interpolation, median_max, train_bound_cin, training_points, ErrorBound,
-    CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
+    bound_for, check_and_fit, held_out_coverage, log_log_interpolation, median_max, train_bound_cin, training_points,
+    ErrorBound, CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
 };
 pub use measure::{measure, measure_logs, Measurements};
 pub use summary::{FormSummary, MedianMax, SpeedSliceSummary, SpeedStudySummary, StudySummary};
@@ -43,6 +44,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
 use uncertainty::weight::MAX_ORDER;
+
+/// Default largest number of Mondrian calibration bands over frequency.
+pub const DEFAULT_BANDS: usize = 8;
 
 /// Allowed numbers of identification runs (a quarter is held out).
 pub const RUNS_RANGE: std::ops::RangeInclusive<usize> = 4..=1000;
@@ -325,7 +329,7 @@ pub fn report_options(model: DesignModel) -> StudyOptions {
         quantile: 0.999,
         order: None,
         neurons: None,
-        bands: 8,
+        bands: DEFAULT_BANDS,
     }
 }
 
