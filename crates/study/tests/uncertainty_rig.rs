@@ -1,46 +1,14 @@
 //! Issue 15 on the rig: the calibrated CIN bound of the model error against fresh runs and
 //! against the exact model error (known in simulation), and the W_delta fitted to it.
 
-use study::uncertainty::{
-    analyse, frf_quality, log_log_interpolation, measure, median_max, report_options, ErrorBound, StudyResult,
-    CHECK_DENSITY, FIT_DENSITY, REPORT_RUNS,
-};
+use study::uncertainty::{analyse, frf_quality, measure, median_max, report_options, REPORT_RUNS};
 use study::{ControllerSpec, DesignModel, RigConfig, Study};
+
+mod common;
+use common::{check_weight, two_sd};
 
 fn study() -> Study {
     Study::new(RigConfig::load(None).unwrap())
-}
-
-/// Two standard deviations of a coverage estimate from `n` points at level `q`.
-fn two_sd(q: f64, n: usize) -> f64 {
-    2.0 * (q * (1.0 - q) / n as f64).sqrt()
-}
-
-fn check_weight(b: &ErrorBound, r: &StudyResult, what: &str) {
-    let w = &b.fit.weight;
-    assert!(
-        lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
-        "{what}: W_delta stable"
-    );
-    assert!(
-        lti::analysis::transmission_zeros(w).unwrap().iter().all(|z| z.re < 0.0),
-        "{what}: W_delta minimum phase"
-    );
-    // Above the bound on the check grid (10x finer than the fit grid), not only at the fit
-    // points.
-    let check = study::uncertainty::finer_measured_grid(&r.freqs, FIT_DENSITY * CHECK_DENSITY);
-    let bound = log_log_interpolation(&r.freqs, &b.bound, &check);
-    let omegas: Vec<f64> = check.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-    let h = lti::freq::freqresp(w, &omegas).unwrap();
-    let worst = h
-        .iter()
-        .zip(&bound)
-        .map(|(h, b)| h.get(0, 0).norm() / b)
-        .fold(f64::INFINITY, f64::min);
-    assert!(
-        worst >= 1.0 - 1e-9,
-        "{what}: W_delta under the bound by {worst} on the check grid"
-    );
 }
 
 #[test]
@@ -75,7 +43,7 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
             median <= 2.0,
             "{form}: bound over runs median {median:.2} dB (max {max:.2})"
         );
-        check_weight(b, &r, form);
+        check_weight(b, &r.freqs, form);
         // W_delta: the issue's target is mean <= 2 dB, max <= 6 dB; measured 3.4 / 11.2 dB
         // (additive) and 6.5 / 17.1 dB (multiplicative) at order 12: the target is missed
         // and the fit says so. Asserted: within 8 dB mean of the bound (the 12-neuron CIN

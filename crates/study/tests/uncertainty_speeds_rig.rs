@@ -1,9 +1,12 @@
 //! Issue 15 item 5 on the rig: the CIN over (frequency, speed), its slices and the W_delta
 //! per speed, and the design speed's slice against the single-speed study on the same runs.
 
+use study::uncertainty::report_options;
 use study::uncertainty::speeds::{run_speed_study, SpeedStudyResult};
-use study::uncertainty::{finer_measured_grid, log_log_interpolation, report_options, CHECK_DENSITY, FIT_DENSITY};
 use study::{DesignModel, RigConfig, Study};
+
+mod common;
+use common::{check_weight, two_sd};
 
 /// Runs per speed: 14 train (4 of them calibrate: 1056 scores over three speeds, enough for
 /// 0.999), 4 are held out.
@@ -46,36 +49,10 @@ fn the_surface_covers_fresh_runs_and_the_exact_error_at_every_speed_and_its_w_de
                 s.rpm
             );
             // W_delta: stable, minimum phase, above the slice on the check grid.
-            let w = &b.fit.weight;
-            assert!(
-                lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
-                "{form} {} rpm: stable",
-                s.rpm
-            );
-            assert!(
-                lti::analysis::transmission_zeros(w).unwrap().iter().all(|z| z.re < 0.0),
-                "{form} {} rpm: minimum phase",
-                s.rpm
-            );
-            let check = finer_measured_grid(&s.freqs, FIT_DENSITY * CHECK_DENSITY);
-            let bound = log_log_interpolation(&s.freqs, &b.bound, &check);
-            let omegas: Vec<f64> = check.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-            let worst = lti::freq::freqresp(w, &omegas)
-                .unwrap()
-                .iter()
-                .zip(&bound)
-                .map(|(h, b)| h.get(0, 0).norm() / b)
-                .fold(f64::INFINITY, f64::min);
-            assert!(
-                worst >= 1.0 - 1e-9,
-                "{form} {} rpm: W_delta under the slice by {worst}",
-                s.rpm
-            );
+            check_weight(b, &s.freqs, &format!("{form} {} rpm", s.rpm));
         }
-        let q = 0.999;
-        let two_sd = 2.0 * (q * (1.0 - q) / n).sqrt();
         assert!(
-            covered / n >= q - two_sd,
+            covered / n >= 0.999 - two_sd(0.999, n as usize),
             "{form}: pooled held-out coverage {}",
             covered / n
         );

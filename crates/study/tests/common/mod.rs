@@ -1,0 +1,35 @@
+//! Checks shared by the uncertainty tests on the rig (each test file includes this module).
+
+use study::uncertainty::{finer_measured_grid, log_log_interpolation, ErrorBound, CHECK_DENSITY, FIT_DENSITY};
+
+/// Two standard deviations of a coverage estimate from `n` points at level `q`.
+pub fn two_sd(q: f64, n: usize) -> f64 {
+    2.0 * (q * (1.0 - q) / n as f64).sqrt()
+}
+
+/// W_delta of `b` (its bound on `freqs`) is stable, minimum phase and above the bound on the
+/// check grid (10x finer than the fit grid), not only at the fit points; `what` names it.
+pub fn check_weight(b: &ErrorBound, freqs: &[f64], what: &str) {
+    let w = &b.fit.weight;
+    assert!(
+        lti::analysis::poles(w).unwrap().iter().all(|p| p.re < 0.0),
+        "{what}: W_delta stable"
+    );
+    assert!(
+        lti::analysis::transmission_zeros(w).unwrap().iter().all(|z| z.re < 0.0),
+        "{what}: W_delta minimum phase"
+    );
+    let check = finer_measured_grid(freqs, FIT_DENSITY * CHECK_DENSITY);
+    let bound = log_log_interpolation(freqs, &b.bound, &check);
+    let omegas: Vec<f64> = check.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+    let worst = lti::freq::freqresp(w, &omegas)
+        .unwrap()
+        .iter()
+        .zip(&bound)
+        .map(|(h, b)| h.get(0, 0).norm() / b)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        worst >= 1.0 - 1e-9,
+        "{what}: W_delta under the bound by {worst} on the check grid"
+    );
+}
