@@ -56,6 +56,11 @@ fn reproduce_writes_a_complete_report() {
         .unwrap();
     assert_eq!(un["figures"]["calibrated"], true, "{un}");
     assert!(html.contains("Table 4.1 on the rig") && out.join("uncertainty/wdelta_additive.json").exists());
+    // The time-domain route (Fig. 4.4) beside the FRF route, per sensor channel.
+    let td = &un["figures"]["time_domain"];
+    assert_eq!(td["channels"].as_array().unwrap().len(), 4, "{td}");
+    assert!(td["feeds_wdelta"].as_str().unwrap().starts_with("FRF route"), "{td}");
+    assert!(out.join("uncertainty/time_domain_error.svg").exists() && html.contains("The two routes on the same runs"));
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -6,6 +6,7 @@ use crate::figures::uncertainty_plots;
 use crate::plot::{line_panels_svg, Panel, Series};
 use crate::stage::{Stage, StageContext};
 use study::experiments::{ID_DURATION_S, ID_EXCITATION_A};
+use study::uncertainty::time_domain::{run_time_domain, TimeDomainOptions};
 use study::uncertainty::{all_models, report_options, ErrorBound, FormSummary, StudySummary, REPORT_RUNS};
 use study::DesignModel;
 
@@ -183,10 +184,89 @@ impl Stage for Uncertainty {
              (its median meets the 2 dB aim; its maximum, at the few frequencies where the estimate is heavy-tailed \
              or the networks misfit the second bending peak, does not meet 4 dB).",
         );
-        let summary = serde_json::to_value(StudySummary::new(r, &report_options(DesignModel::Analytic)))?;
+        let mut summary = serde_json::to_value(StudySummary::new(r, &report_options(DesignModel::Analytic)))?;
+        summary["time_domain"] = time_domain(cx)?;
         cx.shared.uncertainty = Some(results);
         Ok(summary)
     }
+}
+
+/// Runs of the time-domain comparison: 18 train the FRF route's bound (enough points to
+/// calibrate it to 0.999), 6 are held out.
+const TIME_DOMAIN_RUNS: usize = 24;
+
+/// The seed's time-domain route (Sec. 4.4, Fig. 4.4) beside the FRF route on the same runs.
+fn time_domain(cx: &mut StageContext<'_>) -> Result<serde_json::Value> {
+    cx.progress.begin("time-domain route runs", TIME_DOMAIN_RUNS);
+    let progress = cx.progress;
+    let opt = TimeDomainOptions::new(DesignModel::Analytic, TIME_DOMAIN_RUNS);
+    let r = run_time_domain(cx.study, &opt, &|| progress.tick())?;
+    let folder = cx.dir.folder("uncertainty")?;
+    let f = crate::figures::time_domain_plot(&folder, &r)?;
+    cx.dir.record(&format!("uncertainty/{f}"));
+    let (train, cal, held) = r.runs;
+    let page = &mut *cx.page;
+    page.para(&format!(
+        "The seed's time-domain route (Sec. 4.4, Fig. 4.4) on {TIME_DOMAIN_RUNS} fresh identification runs: the \
+         model-error signal e = y_rig - y_model, y_model the analytic design model (sampled, with its delay) in \
+         closed loop with the seed PID on the run's excitation, rotor harmonics removed; per sensor channel a \
+         non-recurrent Gaussian RBF network ({} neurons) from the measured e(t-1) and u(t-1) of every channel \
+         ({} inputs) to e(t), at the 0.05 and 0.95 quantiles, calibrated by split conformal prediction on {cal} runs \
+         that did not train it ({train} did) to a {} interval, and checked on {held} held-out runs. The FRF route \
+         (the CIN above) is run on the same runs for comparison.",
+        opt.neurons, r.inputs, opt.coverage
+    ));
+    let mut rows: Vec<Vec<String>> = r
+        .channels
+        .iter()
+        .map(|c| {
+            vec![
+                format!("time domain, channel {}", c.channel),
+                format!("{:.4} / {:.4}", c.raw_coverage, c.coverage),
+                format!("{:.3} / {:.3}", c.mean_width_um, c.constant_band_um),
+                format!("{:.3}", c.explained_variance),
+                format!("{:.3}", c.error_rms_um),
+                "-".into(),
+            ]
+        })
+        .collect();
+    rows.push(vec![
+        "FRF route (additive, all channels)".into(),
+        format!(
+            "- / {:.4}{}",
+            r.frf.coverage,
+            if r.frf.calibrated { "" } else { " (uncalibrated)" }
+        ),
+        "-".into(),
+        "-".into(),
+        "-".into(),
+        format!("{:.2} (time domain {:.2})", r.frf.seconds, r.seconds),
+    ]);
+    page.table(
+        "The two routes on the same runs: held-out coverage, interval width against the best constant band that knows \
+         the held-out data, the error variance the network predicts, and cost",
+        &[
+            "route",
+            "held-out coverage raw / calibrated",
+            "mean width / constant band (um)",
+            "explained variance",
+            "error RMS (um)",
+            "time (s)",
+        ],
+        &rows,
+    );
+    page.figure(
+        &format!("uncertainty/{f}"),
+        "A held-out window of the model-error signal (channel 0) with the calibrated time-domain CIN bounds (seed \
+         Fig. 4.4 analogue).",
+    );
+    page.para(&format!(
+        "Which route feeds W_delta: {}. The time-domain bound is the tighter description of this experiment's \
+         error (it predicts most of it from one step of history), but it is a one-step-ahead bound of a signal, not \
+         a bound of the operator that robust stability needs.",
+        r.feeds_wdelta
+    ));
+    Ok(serde_json::to_value(&r)?)
 }
 
 /// The CIN's convergence claims on synthetic data (study::cin_synthetic).
