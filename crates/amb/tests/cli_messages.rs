@@ -293,3 +293,29 @@ fn time_domain_route_options_out_of_range_are_one_line_errors_naming_the_flag() 
         assert!(err.contains(flag), "{flag} {value}: {err}");
     }
 }
+
+#[test]
+fn location_scale_bound_with_too_few_runs_or_over_speed_is_refused_naming_the_flag() {
+    // Whole calibration runs: 999 scores at 0.999 need 11 runs of the 94-point grid.
+    let (code, _, err) = amb(&[
+        "uncertainty",
+        "identify",
+        "--estimator",
+        "location-scale",
+        "--runs",
+        "16",
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains("--runs") && err.contains("at least 22"), "{err}");
+    let (code, _, err) = amb(&[
+        "uncertainty",
+        "identify",
+        "--estimator",
+        "location-scale",
+        "--speeds",
+        "0:10000:5000",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--estimator") || err.contains("--speeds"), "{err}");
+}

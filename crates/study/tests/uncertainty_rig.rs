@@ -80,7 +80,7 @@ fn four_hundred_fresh_runs() {
     let mut misses = Vec::new();
     for (form, b) in [("additive", &r.additive), ("multiplicative", &r.multiplicative)] {
         let (median, max) = median_max(&b.bound_over_runs_db());
-        let bands = b.cin.calibration.as_ref().map_or(0, |c| c.bands.len());
+        let bands = b.model.calibration().map_or(0, |c| c.bands.len());
         eprintln!(
             "{form}: coverage {:.5}, bound over the largest of {} held-out runs median {median:.2} dB max {max:.2} \
              dB, {bands} bands, truth coverage {:?}, W_delta order {} excess {:.2} / {:.2} dB",

@@ -21,6 +21,15 @@ pub enum FormArg {
     Multiplicative,
 }
 
+/// `--estimator`.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum EstimatorArg {
+    /// The seed's CIN over log10 f, conformally calibrated.
+    Cin,
+    /// Location and scale per grid frequency, conformally calibrated on whole runs.
+    LocationScale,
+}
+
 /// `amb uncertainty ...`.
 #[derive(Subcommand)]
 pub enum UncertaintyCommand {
@@ -78,6 +87,11 @@ pub struct IdentifyArgs {
     /// q / (1 - q) calibration samples; fewer are used when the runs do not provide them).
     #[arg(long, default_value_t = study::uncertainty::DEFAULT_BANDS)]
     bands: usize,
+    /// What the bound is computed from: the seed's CIN (RBF networks over log f, default),
+    /// or location and scale per grid frequency (follows narrow peaks; needs enough runs
+    /// for whole calibration runs). Not with --speeds.
+    #[arg(long, value_enum, conflicts_with = "speeds")]
+    estimator: Option<EstimatorArg>,
     /// Error form written to --out.
     #[arg(long, value_enum, default_value = "additive")]
     form: FormArg,
@@ -134,6 +148,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         order,
         neurons,
         bands,
+        estimator,
         form,
         out,
         plot,
@@ -157,6 +172,10 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         order: *order,
         neurons: *neurons,
         bands: *bands,
+        estimator: match estimator {
+            Some(EstimatorArg::LocationScale) => study::uncertainty::BoundEstimator::LocationScale,
+            Some(EstimatorArg::Cin) | None => study::uncertainty::BoundEstimator::Cin,
+        },
     };
     opt.validate()?;
     if let Some(grid) = speeds {

@@ -14,7 +14,8 @@
 //! `P(fresh run covered at a frequency drawn from the band's grid points) >= q` per band
 //! (Vovk et al. 2005, Mondrian conformal prediction), under exchangeable runs.
 
-use super::{finer_measured_grid, StudyOptions};
+use super::location_scale::{fit_location_scale, LocationScale};
+use super::{finer_measured_grid, BoundEstimator, StudyOptions};
 use crate::error::Result;
 use uncertainty::cin::{Cin, CinSpec, Training};
 use uncertainty::rbf::Placement;
@@ -32,8 +33,8 @@ pub struct ErrorBound {
     pub samples: Vec<Vec<f64>>,
     /// Runs that trained (and calibrated) the CIN; the rest are held out.
     pub train_runs: usize,
-    /// The CIN (on log10 f -> log10 e).
-    pub cin: Cin,
+    /// The bound's model: the CIN (on log10 f -> log10 e) or the location-scale fit.
+    pub model: BoundModel,
     /// The bound on the grid.
     pub bound: Vec<f64>,
     /// Coverage of the raw network on the held-out runs.
@@ -45,6 +46,37 @@ pub struct ErrorBound {
     pub truth: Option<Vec<f64>>,
     /// The fitted weight.
     pub fit: WeightFit,
+}
+
+/// What a bound is computed from.
+#[derive(Debug, Clone)]
+pub enum BoundModel {
+    /// A CIN over `log10 f` (its input at `f` is given by the caller).
+    Cin(Box<Cin>),
+    /// A location-scale fit per grid frequency ([`super::location_scale`]).
+    LocationScale(LocationScale),
+}
+
+impl BoundModel {
+    /// `(raw, calibrated)` upper bounds of `log10 e` at grid point `i` (frequency `f`,
+    /// CIN input `input(f)`).
+    pub fn upper(&self, i: usize, f: f64, input: &dyn Fn(f64) -> Vec<f64>) -> (f64, f64) {
+        match self {
+            BoundModel::Cin(c) => {
+                let x = input(f);
+                (c.raw_bounds(&x).1, c.bounds(&x).1)
+            }
+            BoundModel::LocationScale(l) => l.upper(i, f),
+        }
+    }
+
+    /// The conformal calibration, if the bound is calibrated.
+    pub fn calibration(&self) -> Option<&uncertainty::cin::Calibration> {
+        match self {
+            BoundModel::Cin(c) => c.calibration.as_ref(),
+            BoundModel::LocationScale(l) => Some(&l.calibration),
+        }
+    }
 }
 
 fn db(v: f64) -> f64 {
@@ -184,22 +216,27 @@ pub fn train_bound_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOpt
     Ok((Cin::train(x, y, &spec)?, calibrated))
 }
 
-/// Coverage `(raw, calibrated)` of the upper bound of `cin` over the held-out runs of
+/// Coverage `(raw, calibrated)` of the upper bound of `model` over the held-out runs of
 /// `samples` (from `train_runs` on; its input at `f` is `input(f)`).
 pub fn held_out_coverage(
     samples: &[Vec<f64>],
     freqs: &[f64],
     train_runs: usize,
-    cin: &Cin,
+    model: &BoundModel,
     input: &dyn Fn(f64) -> Vec<f64>,
 ) -> (f64, f64) {
+    let upper: Vec<(f64, f64)> = freqs
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| model.upper(i, f, input))
+        .collect();
     let (mut held, mut covered_raw, mut covered) = (0usize, 0usize, 0usize);
     for s in &samples[train_runs..] {
-        for (&f, e) in freqs.iter().zip(s) {
-            let (v, t) = (input(f), e.max(1e-300).log10());
+        for (&(raw, cal), e) in upper.iter().zip(s) {
+            let t = e.max(1e-300).log10();
             held += 1;
-            covered_raw += usize::from(t <= cin.raw_bounds(&v).1);
-            covered += usize::from(t <= cin.bounds(&v).1);
+            covered_raw += usize::from(t <= raw);
+            covered += usize::from(t <= cal);
         }
     }
     (
@@ -208,20 +245,24 @@ pub fn held_out_coverage(
     )
 }
 
-/// The bound of a trained `cin` on `freqs` (its input at `f` is `input(f)`), checked on the
-/// held-out runs of `samples` (from `train_runs` on) and against `truth` when it is known,
-/// and W_delta fitted to it on a finer grid.
+/// The bound of a fitted `model` on `freqs` (a CIN's input at `f` is `input(f)`), checked on
+/// the held-out runs of `samples` (from `train_runs` on) and against `truth` when it is
+/// known, and W_delta fitted to it on a finer grid.
 pub fn check_and_fit(
     samples: &[Vec<f64>],
     truth: Option<&[f64]>,
     freqs: &[f64],
     train_runs: usize,
-    cin: Cin,
+    model: BoundModel,
     input: &dyn Fn(f64) -> Vec<f64>,
     opt: &StudyOptions,
 ) -> Result<ErrorBound> {
-    let bound: Vec<f64> = freqs.iter().map(|&f| 10f64.powf(cin.bounds(&input(f)).1)).collect();
-    let (raw_coverage, coverage) = held_out_coverage(samples, freqs, train_runs, &cin, input);
+    let bound: Vec<f64> = freqs
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| 10f64.powf(model.upper(i, f, input).1))
+        .collect();
+    let (raw_coverage, coverage) = held_out_coverage(samples, freqs, train_runs, &model, input);
     let fit_hz = finer_measured_grid(freqs, FIT_DENSITY);
     let check_hz = finer_measured_grid(freqs, FIT_DENSITY * CHECK_DENSITY);
     let fit_b = log_log_interpolation(freqs, &bound, &fit_hz);
@@ -234,7 +275,7 @@ pub fn check_and_fit(
     Ok(ErrorBound {
         samples: samples.to_vec(),
         train_runs,
-        cin,
+        model,
         bound,
         raw_coverage,
         coverage,
@@ -243,10 +284,11 @@ pub fn check_and_fit(
     })
 }
 
-/// Trains the CIN on the first `train_runs` runs of `samples` (one neuron per two grid
-/// frequencies unless `opt.neurons`), checks it on the rest (and on the exact error `truth`
-/// when it is known), and fits W_delta to its bound on a finer grid. Returns the bound and
-/// whether it is calibrated (enough calibration samples for the quantile).
+/// Fits the bound on the first `train_runs` runs of `samples` (`opt.estimator`: the CIN
+/// with one neuron per two grid frequencies unless `opt.neurons`, or the location-scale fit),
+/// checks it on the rest (and on the exact error `truth` when it is known), and fits
+/// W_delta to it on a finer grid. Returns the bound and whether it is calibrated (enough
+/// calibration samples for the quantile; the location-scale fit refuses too few runs).
 pub fn bound_for(
     samples: &[Vec<f64>],
     truth: Option<&[f64]>,
@@ -254,9 +296,18 @@ pub fn bound_for(
     train_runs: usize,
     opt: &StudyOptions,
 ) -> Result<(ErrorBound, bool)> {
-    let (x, y) = training_points(samples, freqs, 0..train_runs, &[]);
-    let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2));
-    let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
-    let b = check_and_fit(samples, truth, freqs, train_runs, cin, &|f| vec![f.log10()], opt)?;
+    let (model, calibrated) = match opt.estimator {
+        BoundEstimator::Cin => {
+            let (x, y) = training_points(samples, freqs, 0..train_runs, &[]);
+            let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2));
+            let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
+            (BoundModel::Cin(Box::new(cin)), calibrated)
+        }
+        BoundEstimator::LocationScale => (
+            BoundModel::LocationScale(fit_location_scale(samples, freqs, train_runs, opt)?),
+            true,
+        ),
+    };
+    let b = check_and_fit(samples, truth, freqs, train_runs, model, &|f| vec![f.log10()], opt)?;
     Ok((b, calibrated))
 }

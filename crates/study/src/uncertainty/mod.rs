@@ -22,6 +22,7 @@
 //! exact response are reported ([`frf_quality`]).
 
 mod bound;
+pub mod location_scale;
 mod measure;
 pub mod speeds;
 mod summary;
@@ -29,7 +30,7 @@ pub mod time_domain;
 
 pub use bound::{
     bound_for, check_and_fit, held_out_coverage, log_log_interpolation, median_max, train_bound_cin, training_points,
-    ErrorBound, CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
+    BoundModel, ErrorBound, CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
 };
 pub use measure::{measure, measure_logs, Measurements};
 pub use summary::{FormSummary, MedianMax, SpeedSliceSummary, SpeedStudySummary, StudySummary};
@@ -68,6 +69,20 @@ pub struct StudyOptions {
     pub neurons: Option<usize>,
     /// Largest number of Mondrian calibration bands over frequency.
     pub bands: usize,
+    /// What the bound is computed from.
+    pub estimator: BoundEstimator,
+}
+
+/// What the bound of the model error is computed from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoundEstimator {
+    /// The seed's CIN: RBF networks over `log10 f` at the 0.95 quantile and the median,
+    /// conformally calibrated ([`bound`]).
+    Cin,
+    /// Location and scale per grid frequency, conformally calibrated
+    /// ([`location_scale`]).
+    LocationScale,
 }
 
 impl StudyOptions {
@@ -330,6 +345,7 @@ pub fn report_options(model: DesignModel) -> StudyOptions {
         order: None,
         neurons: None,
         bands: DEFAULT_BANDS,
+        estimator: BoundEstimator::Cin,
     }
 }
 
@@ -340,10 +356,32 @@ pub type ModelResults = Vec<(DesignModel, StudyResult)>;
 /// [`REPORT_RUNS`] measurements (the seed's PID in the loop), and the quality of those
 /// measurements against the rig's exact response.
 pub fn all_models(study: &Study, progress: &(dyn Fn() + Sync)) -> Result<(ModelResults, Vec<FrfQuality>)> {
+    let (results, quality, _) = all_models_and_location_scale(study, false, progress)?;
+    Ok((results, quality))
+}
+
+/// [`all_models`], and with `location_scale` also the analytic model's bound by the
+/// location-scale estimator on the same runs (in the same parallel batch).
+pub fn all_models_and_location_scale(
+    study: &Study,
+    location_scale: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<(ModelResults, Vec<FrfQuality>, Option<StudyResult>)> {
     let m = measure(study, &ControllerSpec::SeedPid, REPORT_RUNS, progress)?;
-    let results = DesignModel::ALL
+    let mut jobs: Vec<(DesignModel, StudyOptions)> = DesignModel::ALL.iter().map(|&d| (d, report_options(d))).collect();
+    if location_scale {
+        jobs.push((
+            DesignModel::Analytic,
+            StudyOptions {
+                estimator: BoundEstimator::LocationScale,
+                ..report_options(DesignModel::Analytic)
+            },
+        ));
+    }
+    let mut results = jobs
         .par_iter()
-        .map(|&d| Ok((d, analyse(study, &m, &report_options(d))?)))
+        .map(|(d, o)| Ok((*d, analyse(study, &m, o)?)))
         .collect::<Result<Vec<_>>>()?;
-    Ok((results, frf_quality(study, &m)?))
+    let ls = location_scale.then(|| results.pop().map(|(_, r)| r)).flatten();
+    Ok((results, frf_quality(study, &m)?, ls))
 }

@@ -196,7 +196,7 @@ fn form_surface(
                 truth,
                 &a.m.freqs,
                 train_runs,
-                cin,
+                super::BoundModel::Cin(Box::new(cin)),
                 &|f| vec![f.log10()],
                 opt,
             )

@@ -56,7 +56,7 @@ impl From<&ErrorBound> for FormSummary {
             meets_excess_target: b.fit.meets_target,
             order: b.fit.weight.order(),
             check_points: b.fit.check_points,
-            calibration: b.cin.calibration.clone(),
+            calibration: b.model.calibration().cloned(),
         }
     }
 }
@@ -76,6 +76,8 @@ pub struct StudySummary {
     pub quantile: f64,
     /// Whether the bounds are calibrated.
     pub calibrated: bool,
+    /// What the bounds are computed from.
+    pub estimator: super::BoundEstimator,
     /// Additive error.
     pub additive: FormSummary,
     /// Multiplicative error.
@@ -92,6 +94,7 @@ impl StudySummary {
             frequencies: r.freqs.len(),
             quantile: opt.quantile,
             calibrated: r.calibrated,
+            estimator: opt.estimator,
             additive: (&r.additive).into(),
             multiplicative: (&r.multiplicative).into(),
         }

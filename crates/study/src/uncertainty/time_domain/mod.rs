@@ -29,7 +29,7 @@
 //! (coverage on held-out runs, how much of the error the network predicts, cost).
 
 use super::{error_samples, grid, train_bound_cin, training_points, Measurements, StudyOptions, RUNS_RANGE};
-use super::{harmonics, held_out_coverage, measure::record_frf, speeds::calibration_runs};
+use super::{harmonics, held_out_coverage, measure::record_frf, speeds::calibration_runs, BoundModel};
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::{sampled_model, DesignModel};
@@ -293,10 +293,13 @@ fn frf_route(study: &Study, records: &[RunResult], train_runs: usize, opt: &Time
         order: None,
         neurons: None,
         bands: super::DEFAULT_BANDS,
+        estimator: super::BoundEstimator::Cin,
     };
     let (x, y) = training_points(&samples, &m.freqs, 0..train_runs, &[]);
     let (cin, calibrated) = train_bound_cin(&x, &y, m.freqs.len().div_ceil(2), &sopt)?;
-    let (_, coverage) = held_out_coverage(&samples, &m.freqs, train_runs, &cin, &|f| vec![f.log10()]);
+    let (_, coverage) = held_out_coverage(&samples, &m.freqs, train_runs, &BoundModel::Cin(Box::new(cin)), &|f| {
+        vec![f.log10()]
+    });
     Ok(FrfRoute {
         coverage,
         calibrated,
