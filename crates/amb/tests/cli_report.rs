@@ -56,6 +56,8 @@ fn reproduce_writes_a_complete_report() {
         .unwrap();
     assert_eq!(un["figures"]["calibrated"], true, "{un}");
     assert!(html.contains("Table 4.1 on the rig") && out.join("uncertainty/wdelta_additive.json").exists());
+    // The location-scale bound on the same runs (issue 15 item 1).
+    assert_eq!(un["figures"]["location_scale"]["estimator"], "location-scale", "{un}");
     // The time-domain route (Fig. 4.4) beside the FRF route, per sensor channel.
     let td = &un["figures"]["time_domain"];
     assert_eq!(td["channels"].as_array().unwrap().len(), 4, "{td}");

@@ -7,7 +7,9 @@ use crate::plot::{line_panels_svg, Panel, Series};
 use crate::stage::{Stage, StageContext};
 use study::experiments::{ID_DURATION_S, ID_EXCITATION_A};
 use study::uncertainty::time_domain::{run_time_domain, TimeDomainOptions};
-use study::uncertainty::{all_models, report_options, ErrorBound, FormSummary, StudySummary, REPORT_RUNS};
+use study::uncertainty::{
+    all_models_and_location_scale, report_options, ErrorBound, FormSummary, StudySummary, REPORT_RUNS,
+};
 use study::DesignModel;
 
 /// The stage.
@@ -71,7 +73,7 @@ impl Stage for Uncertainty {
         let cfg = study.config();
         cx.progress.begin("uncertainty identification runs", REPORT_RUNS);
         let progress = cx.progress;
-        let (results, quality) = all_models(study, &|| progress.tick())?;
+        let (results, quality, location_scale) = all_models_and_location_scale(study, true, &|| progress.tick())?;
         let (_, r) = &results[0];
         let folder = cx.dir.folder("uncertainty")?;
         for f in uncertainty_plots(&folder, r)? {
@@ -135,6 +137,19 @@ impl Stage for Uncertainty {
             &TABLE_4_1_HEADER,
             &rows,
         );
+        if let Some(ls) = &location_scale {
+            page.table(
+                "The same data, analytic model, with the location-scale bound (amb uncertainty identify --estimator \
+                 location-scale: mean and scale per grid frequency, the scale the largest deviation of the frequency \
+                 and its neighbours, calibrated on whole runs, raw bound m + 1.645 s; it follows the narrow peaks the \
+                 networks smooth over)",
+                &TABLE_4_1_HEADER,
+                &[
+                    row("analytic, additive, location-scale", training, &ls.additive),
+                    row("analytic, multiplicative, location-scale", training, &ls.multiplicative),
+                ],
+            );
+        }
         let pick = |f: fn(&study::uncertainty::FrfQuality) -> f64| {
             study::uncertainty::median_max(&quality.iter().map(f).collect::<Vec<_>>())
         };
@@ -185,6 +200,13 @@ impl Stage for Uncertainty {
              or the networks misfit the second bending peak, does not meet 4 dB).",
         );
         let mut summary = serde_json::to_value(StudySummary::new(r, &report_options(DesignModel::Analytic)))?;
+        if let Some(ls) = &location_scale {
+            let opt = study::uncertainty::StudyOptions {
+                estimator: study::uncertainty::BoundEstimator::LocationScale,
+                ..report_options(DesignModel::Analytic)
+            };
+            summary["location_scale"] = serde_json::to_value(StudySummary::new(ls, &opt))?;
+        }
         summary["time_domain"] = time_domain(cx)?;
         cx.shared.uncertainty = Some(results);
         Ok(summary)
