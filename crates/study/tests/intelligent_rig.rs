@@ -82,3 +82,25 @@ fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exac
         assert!(json.get(key).is_some(), "summary JSON lacks {key}");
     }
 }
+
+/// Issue 16 item 5 with the location-scale bound (issue 15, `--estimator location-scale`):
+/// W_delta fitted to a bound that follows the bending-mode peaks gives the analytic
+/// intelligent controller zone B at every test speed. Measured: worst output-sensitivity
+/// peak 10.0 dB, largest |z| 0.9994, gamma 1.68 (the CIN-bound design: 12.7 dB, zone C).
+#[test]
+fn with_the_location_scale_bound_the_analytic_intelligent_controller_meets_the_sensitivity_target() {
+    let study = Study::new(RigConfig::load(None).unwrap());
+    let opt = study::uncertainty::StudyOptions {
+        estimator: study::uncertainty::BoundEstimator::LocationScale,
+        ..report_options(DesignModel::Analytic)
+    };
+    let r = run_study(&study, &opt, &|| {}).unwrap();
+    let s = IntelligentSummary::from(&design(&study, DesignModel::Analytic, &r.additive).unwrap());
+    assert!(s.stable_on_rig, "unstable on the rig somewhere");
+    let worst = s.worst_sensitivity_db.unwrap();
+    assert!(
+        worst <= 12.0,
+        "worst sensitivity peak {worst:.2} dB at {:?} rpm (target 12 dB, ISO 14839-3 zone A/B)",
+        s.worst_sensitivity_rpm
+    );
+}

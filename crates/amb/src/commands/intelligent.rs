@@ -2,6 +2,7 @@
 //! on one design model: the uncertainty identification on the rig (Ch. 4), the CIN-derived
 //! additive W_delta in the nominal problem, and its checks.
 
+use crate::commands::uncertainty::EstimatorArg;
 use crate::commands::ModelArg;
 use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
 use anyhow::{bail, Result};
@@ -9,7 +10,7 @@ use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use study::intelligent::{design, robust_first, IntelligentSummary, ROBUST_FIRST_GAMMA};
-use study::uncertainty::{report_options, run_study};
+use study::uncertainty::{report_options, run_study, StudyOptions};
 use study::DesignModel;
 
 /// `amb synth intelligent`.
@@ -22,13 +23,17 @@ pub struct IntelligentArgs {
     /// not stable on the rig everywhere (the summary says where it is not).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Write the CIN-derived W_delta (SISO state-space JSON).
+    /// Write the W_delta the design used (SISO state-space JSON).
     #[arg(long)]
     wdelta_out: Option<PathBuf>,
     /// Scale the performance weight Wp down (bisection) until the small-gain condition holds
     /// (gamma_opt <= 0.985); an error when no controller can meet it against this W_delta.
     #[arg(long)]
     robust_first: bool,
+    /// What the bound W_delta is fitted to is computed from (as `amb uncertainty identify
+    /// --estimator`): the seed's CIN or location and scale per grid frequency.
+    #[arg(long, value_enum, default_value = "cin")]
+    estimator: EstimatorArg,
     #[command(flatten)]
     config: ConfigOpt,
     #[command(flatten)]
@@ -46,7 +51,10 @@ struct Output<'a> {
 pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
     let study = a.config.study()?;
     let model: DesignModel = a.model.into();
-    let opt = report_options(model);
+    let opt = StudyOptions {
+        estimator: a.estimator.into(),
+        ..report_options(model)
+    };
     let bar = Bar::new();
     report::Progress::begin(&bar, "identification runs", opt.runs);
     let r = run_study(&study, &opt, &|| report::Progress::tick(&bar));
@@ -64,9 +72,13 @@ pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
     bar.done();
     let Ok(d) = d? else {
         bail!(
-            "--robust-first: no controller meets the small-gain condition against the {} model's CIN W_delta with \
-             the seed's Win (its floor is above {ROBUST_FIRST_GAMMA}); see `amb synth intelligent` without the flag",
-            model.label()
+            "--robust-first: no controller meets the small-gain condition against the {} model's W_delta ({} bound) \
+             with the seed's Win (its floor is above {ROBUST_FIRST_GAMMA}); see `amb synth intelligent` without the flag",
+            model.label(),
+            match a.estimator {
+                EstimatorArg::Cin => "CIN",
+                EstimatorArg::LocationScale => "location-scale",
+            }
         );
     };
     if let Some(p) = &a.out {

@@ -35,8 +35,9 @@ pub enum SynthCommand {
     /// A controller that destabilises the rig at the design speed is not written.
     Nominal(NominalArgs),
     /// The seed's intelligent H-infinity controller (Ch. 5, Fig. 5.1) on one design model:
-    /// the uncertainty identification on the rig (40 runs, seed Ch. 4), the CIN-derived
-    /// additive W_delta in place of the nominal one (same Wp, Win), the small-gain check of
+    /// the uncertainty identification on the rig (40 runs, seed Ch. 4), the additive W_delta
+    /// fitted to its bound (CIN, or --estimator location-scale) in place of the nominal one
+    /// (same Wp, Win), the small-gain check of
     /// robust stability on the design model, the rig's exact model error against W_delta,
     /// and the sampled rig loop at 0, 1000, ..., 10000 rpm.
     Intelligent(crate::commands::intelligent::IntelligentArgs),

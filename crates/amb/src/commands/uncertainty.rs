@@ -30,6 +30,15 @@ pub enum EstimatorArg {
     LocationScale,
 }
 
+impl From<EstimatorArg> for study::uncertainty::BoundEstimator {
+    fn from(e: EstimatorArg) -> Self {
+        match e {
+            EstimatorArg::Cin => study::uncertainty::BoundEstimator::Cin,
+            EstimatorArg::LocationScale => study::uncertainty::BoundEstimator::LocationScale,
+        }
+    }
+}
+
 /// `amb uncertainty ...`.
 #[derive(Subcommand)]
 pub enum UncertaintyCommand {
@@ -172,10 +181,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         order: *order,
         neurons: *neurons,
         bands: *bands,
-        estimator: match estimator {
-            Some(EstimatorArg::LocationScale) => study::uncertainty::BoundEstimator::LocationScale,
-            Some(EstimatorArg::Cin) | None => study::uncertainty::BoundEstimator::Cin,
-        },
+        estimator: estimator.unwrap_or(EstimatorArg::Cin).into(),
     };
     opt.validate()?;
     if let Some(grid) = speeds {
