@@ -48,7 +48,8 @@ fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exac
     );
     assert!(s.truth.worst_margin_db.is_finite() && s.truth.points == study::intelligent::TRUTH_POINTS);
     // Measured: stable on the rig at all 11 test speeds, largest |z| 0.9993 (a margin of 7e-4,
-    // far above rounding; worst sensitivity peak 10.8 dB, the nominal analytic controller 10.1 dB).
+    // far above rounding; worst sensitivity peak 12.7 dB on main at 62a8f4c, zone C; 10.8 dB
+    // when this test was written).
     assert!(
         s.stable_on_rig,
         "the analytic intelligent controller destabilises the rig: {:?}",
