@@ -292,6 +292,10 @@ fn time_domain_route_options_out_of_range_are_one_line_errors_naming_the_flag() 
         assert_eq!(err.trim().lines().count(), 1, "{flag} {value}: one line: {err}");
         assert!(err.contains(flag), "{flag} {value}: {err}");
     }
+    // Too few calibration points for the coverage: refused before any run.
+    let (code, _, err) = amb(&["uncertainty", "time-domain", "--runs", "4", "--decimation", "1000"]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("--runs") && err.contains("--decimation"), "{err}");
 }
 
 #[test]

@@ -34,7 +34,7 @@ use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::{sampled_model, DesignModel};
 use crate::error::{Result, StudyError};
-use crate::experiments::{identification_run, REPEATED_RUN_STREAM};
+use crate::experiments::{identification_run, ID_DURATION_S, REPEATED_RUN_STREAM};
 mod signals;
 
 use rayon::prelude::*;
@@ -43,6 +43,7 @@ use serde::Serialize;
 use signals::{gather, history, points, regressor, signals, RunPoints};
 use std::time::Instant;
 use uncertainty::cin::{Calibration, Cin, CinSpec, Training};
+use uncertainty::conformal::needed_scores;
 use uncertainty::rbf::Placement;
 
 /// Samples dropped at the start of each run (the rig's and the model's start transients).
@@ -308,6 +309,28 @@ fn frf_route(study: &Study, records: &[RunResult], train_runs: usize, opt: &Time
     })
 }
 
+/// Refuses, before any run, options whose calibration runs hold fewer points than the
+/// coverage needs (`ceil(q / (1 - q))` scores).
+fn check_calibration_points(opt: &TimeDomainOptions, dt: f64) -> Result<()> {
+    let steps = (ID_DURATION_S / dt).round() as usize;
+    let first = ((SETTLE_S / dt).round() as usize).max(history(opt));
+    let per_run = steps.saturating_sub(first).div_ceil(opt.decimation);
+    let cal = calibration_runs(opt.runs - opt.runs / 4);
+    let needed = needed_scores(opt.coverage);
+    if cal * per_run >= needed {
+        return Ok(());
+    }
+    Err(StudyError::invalid(
+        "runs",
+        opt.runs,
+        format!(
+            "enough calibration samples for {}: {cal} calibration runs x {per_run} points (--decimation {}) < \
+             {needed}; more runs or a smaller --decimation",
+            opt.coverage, opt.decimation
+        ),
+    ))
+}
+
 /// Samples of the plotted window (50 ms at 10 kHz).
 const TRACE_SAMPLES: usize = 500;
 
@@ -322,6 +345,7 @@ pub fn run_time_domain(
     opt.validate()?;
     let cfg = study.config();
     let plant = study.plant()?;
+    check_calibration_points(opt, cfg.rig.sample_time_s)?;
     let records = (0..opt.runs)
         .into_par_iter()
         .map(|k| -> Result<RunResult> {
