@@ -12,9 +12,10 @@
 //! Guarantee: as the CIN's, per band, under exchangeable runs.
 //!
 //! Measured on the rig (analytic model, 30 training runs, 19 fit and 11 calibrate), against
-//! the largest of 400 fresh runs: bound excess median 0.18 / max 3.38 dB (additive), 0.14 /
-//! 3.91 dB (multiplicative), held-out coverage 0.9988 / 0.9986; the CIN on the same runs
-//! 14.8 / 15.1 dB max. Without the neighbour maximum: max 4.75 / 8.72 dB.
+//! the largest of 400 fresh runs: bound excess median 0.18 / max 3.38 dB (additive), 0.13 /
+//! 3.91 dB (multiplicative), held-out coverage 0.9988 / 0.9986; without the neighbour
+//! maximum: max 4.75 / 8.72 dB. Against the 10 held-out runs of a 40-run study: max 6.0 /
+//! 7.2 dB, the CIN on the same runs 14.8 / 15.1 dB.
 
 use super::{median_max, StudyOptions};
 use crate::error::{Result, StudyError};
