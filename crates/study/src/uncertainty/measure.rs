@@ -2,7 +2,7 @@
 //! identification run, from the virtual rig ([`measure`]) or from a user's logs of the
 //! experiment on a real rig ([`measure_logs`], `amb uncertainty identify --log`).
 
-use super::{grid, harmonics, RUNS_RANGE, WELCH_SEGMENT};
+use super::{check_runs, grid, harmonics, WELCH_SEGMENT};
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::error::{Result, StudyError};
@@ -23,17 +23,6 @@ pub struct Measurements {
     /// Whether the runs are this study's virtual rig, whose exact model error is known (the
     /// bounds are checked against it); `false` for logs.
     pub simulated: bool,
-}
-
-fn check_runs(runs: usize, what: &'static str) -> Result<()> {
-    if RUNS_RANGE.contains(&runs) {
-        return Ok(());
-    }
-    Err(StudyError::invalid(
-        what,
-        runs,
-        format!("{}..={} (a quarter is held out)", RUNS_RANGE.start(), RUNS_RANGE.end()),
-    ))
 }
 
 /// `G(jw)` on `freqs` of one record at `rpm` (the first rotor harmonics removed from `u` and

@@ -54,6 +54,18 @@ pub const RUNS_RANGE: std::ops::RangeInclusive<usize> = 4..=1000;
 /// Welch segment length of the FRF estimates (samples).
 pub const WELCH_SEGMENT: usize = 4096;
 
+/// Checks a number of runs (or logs, named by `what`) against [`RUNS_RANGE`].
+pub(crate) fn check_runs(runs: usize, what: &'static str) -> Result<()> {
+    if RUNS_RANGE.contains(&runs) {
+        return Ok(());
+    }
+    Err(StudyError::invalid(
+        what,
+        runs,
+        format!("{}..={} (a quarter is held out)", RUNS_RANGE.start(), RUNS_RANGE.end()),
+    ))
+}
+
 /// Study options.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StudyOptions {
@@ -88,13 +100,7 @@ pub enum BoundEstimator {
 impl StudyOptions {
     /// Checks the options; errors name the option.
     pub fn validate(&self) -> Result<()> {
-        if !RUNS_RANGE.contains(&self.runs) {
-            return Err(StudyError::invalid(
-                "runs",
-                self.runs,
-                format!("{}..={} (a quarter is held out)", RUNS_RANGE.start(), RUNS_RANGE.end()),
-            ));
-        }
+        check_runs(self.runs, "runs")?;
         if !(self.quantile > 0.5 && self.quantile < 1.0) {
             return Err(StudyError::invalid(
                 "quantile",

@@ -28,8 +28,8 @@
 //! route is the seed's identification of the error signal, reported for comparison
 //! (coverage on held-out runs, how much of the error the network predicts, cost).
 
-use super::{error_samples, grid, train_bound_cin, training_points, Measurements, StudyOptions, RUNS_RANGE};
-use super::{harmonics, held_out_coverage, measure::record_frf, speeds::calibration_runs, BoundModel};
+use super::{check_runs, harmonics, held_out_coverage, measure::record_frf, speeds::calibration_runs, BoundModel};
+use super::{error_samples, grid, train_bound_cin, training_points, Measurements, StudyOptions};
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::{sampled_model, DesignModel};
@@ -95,13 +95,7 @@ impl TimeDomainOptions {
 
     /// Checks the options; errors name the option.
     pub fn validate(&self) -> Result<()> {
-        if !RUNS_RANGE.contains(&self.runs) {
-            return Err(StudyError::invalid(
-                "runs",
-                self.runs,
-                format!("{}..={} (a quarter is held out)", RUNS_RANGE.start(), RUNS_RANGE.end()),
-            ));
-        }
+        check_runs(self.runs, "runs")?;
         if !(1..=16).contains(&self.lags) {
             return Err(StudyError::invalid("lags", self.lags, "1..=16"));
         }
