@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the issue-2 hot spots: CARE (n = 50, 200, 400), H-infinity norm
 //! (n = 20, 100, 400) and lsim (28 states, 4 inputs, 1e5 steps). Problems are seeded random
-//! and well conditioned (stable A), the same kind the peers were timed on.
+//! and well conditioned (stable A), the same kind the peers were timed on. And the dense LP
+//! of the W_delta fit against clarabel.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use lti::{Mat, StateSpace};
@@ -56,5 +57,43 @@ fn lsim(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, care, hinf, lsim);
+/// A program of the W_delta fit's shape (14 variables, 950 inequalities), seeded random
+/// and bounded by a box: the dense interior-point method against clarabel, its peer and
+/// fallback, on the same data.
+fn dense_lp(c: &mut Criterion) {
+    use lti::conic::{Cone, ConicProgram, ConicSettings};
+    let (n, m_extra) = (14usize, 922usize);
+    let mut rng = lti::rng::Xorshift64::new(3);
+    let cost: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+    let (mut gm, mut h) = (Vec::new(), Vec::new());
+    for j in 0..n {
+        for sign in [1.0, -1.0] {
+            gm.extend((0..n).map(|k| if k == j { sign } else { 0.0 }));
+            h.push(10.0);
+        }
+    }
+    for _ in 0..m_extra {
+        gm.extend((0..n).map(|_| rng.normal()));
+        h.push(1.0 + rng.normal().abs());
+    }
+    let m = h.len();
+    let mut g = c.benchmark_group("dense_lp_14x950");
+    g.bench_function("dense_ipm", |b| {
+        b.iter(|| lti::lp::solve_dense_lp("bench", &cost, &gm, &h).unwrap())
+    });
+    g.bench_function("clarabel", |b| {
+        b.iter(|| {
+            let mut lp = ConicProgram::new(n);
+            for (j, cj) in cost.iter().enumerate() {
+                lp.set_objective(j, *cj).unwrap();
+            }
+            let entries: Vec<(usize, usize, f64)> = (0..m * n).map(|k| (k / n, k % n, gm[k])).collect();
+            lp.add_block(Cone::Nonnegative(m), &entries, &h).unwrap();
+            lp.solve("bench", &ConicSettings::default()).unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, care, hinf, lsim, dense_lp);
 criterion_main!(benches);

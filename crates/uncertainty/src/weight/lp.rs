@@ -55,26 +55,28 @@ pub(crate) fn fit_sections(
     };
     let nv = terms.len() + 1;
     let t = nv;
+    let cols = nv + 1;
     let n = wn.len();
-    let mut lp = ConicProgram::new(nv + 1);
-    let mut q = vec![0.0; nv];
-    let mut entries = Vec::new();
-    let mut rhs = Vec::new();
-    let mut row = 0;
+    // G x <= h, row-major over the columns (c, t).
+    let mut g = Vec::with_capacity((2 * n + 203) * cols);
+    let mut h = Vec::with_capacity(2 * n + 203);
+    let mut objective = vec![0.0; cols];
     let wsum: f64 = weights.map_or(n as f64, |w| w.iter().sum());
     for (i, (v, b)) in wn.iter().zip(bn).enumerate() {
         let phi = basis(v * v);
         let b2 = b * b;
         let wi = weights.map_or(1.0, |w| w[i]) / wsum;
         for k in 0..nv {
-            q[k] += wi * phi[k] / b2;
-            entries.push((row, k, -phi[k] / b2)); // r_i >= 1
-            entries.push((row + 1, k, phi[k] / b2)); // r_i <= t
+            objective[k] += wi * phi[k] / b2;
         }
-        entries.push((row + 1, t, -1.0));
-        rhs.extend([-1.0, 0.0]);
-        row += 2;
+        g.extend(phi.iter().map(|p| -p / b2)); // r_i >= 1
+        g.push(0.0);
+        h.push(-1.0);
+        g.extend(phi.iter().map(|p| p / b2)); // r_i <= t
+        g.push(-1.0);
+        h.push(0.0);
     }
+    objective[t] = t_weight;
     let (lo, hi) = wn
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
@@ -84,26 +86,17 @@ pub(crate) fn fit_sections(
     // proper factor) is left: without them a first-order fit can cross zero below or above
     // the grid and has no spectral factor.
     for v in std::iter::once(0.0).chain(wide) {
-        for (k, p) in basis(v * v).iter().enumerate() {
-            entries.push((row, k, -p / (bmin * bmin)));
-        }
-        rhs.push(0.0);
-        row += 1;
+        g.extend(basis(v * v).iter().map(|p| -p / (bmin * bmin)));
+        g.push(0.0);
+        h.push(0.0);
     }
-    entries.push((row, 0, -1.0));
-    rhs.push(0.0);
-    row += 1;
-    for (k, qk) in q.iter().enumerate() {
-        lp.set_objective(k, *qk)?;
-    }
-    lp.set_objective(t, t_weight)?;
-    lp.add_block(Cone::Nonnegative(row), &entries, &rhs)?;
-    // A reduced-accuracy solution is accepted with small residuals: the caller checks the
-    // fit on a grid ten times finer and scales it to overbound exactly.
-    let sol = lp
-        .solve("W_delta LP", &ConicSettings::default())?
-        .solved_within("W_delta LP", 1e-6)?;
-    let c = &sol.x;
+    g.extend((0..cols).map(|k| if k == 0 { -1.0 } else { 0.0 }));
+    h.push(0.0);
+    let x = match lti::lp::solve_dense_lp("W_delta LP", &objective, &g, &h) {
+        Ok(sol) => sol.x,
+        Err(_) => conic_fallback(&objective, &g, &h)?,
+    };
+    let c = &x;
     let cmax = c[..nv].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let used: Vec<usize> = (0..sections.len())
         .filter(|&j| {
@@ -135,4 +128,27 @@ pub(crate) fn fit_sections(
         }
     }
     Ok(Rational { num, den })
+}
+
+/// The same program by the general conic solver, for the rare program the dense
+/// interior-point method does not finish.
+fn conic_fallback(objective: &[f64], g: &[f64], h: &[f64]) -> Result<Vec<f64>> {
+    let cols = objective.len();
+    let mut lp = ConicProgram::new(cols);
+    for (k, v) in objective.iter().enumerate() {
+        lp.set_objective(k, *v)?;
+    }
+    let entries: Vec<(usize, usize, f64)> = g
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| **v != 0.0)
+        .map(|(k, v)| (k / cols, k % cols, *v))
+        .collect();
+    lp.add_block(Cone::Nonnegative(h.len()), &entries, h)?;
+    // A reduced-accuracy solution is accepted with small residuals: the caller checks the
+    // fit on a grid ten times finer and scales it to overbound exactly.
+    Ok(lp
+        .solve("W_delta LP", &ConicSettings::default())?
+        .solved_within("W_delta LP", 1e-6)?
+        .x)
 }

@@ -1,0 +1,460 @@
+//! Dense linear programs with few variables and many inequalities,
+//! `min c^T x  s.t.  G x <= h` (`x` free), by a primal-dual interior-point method with
+//! Mehrotra's predictor-corrector (Mehrotra, SIAM J. Optim. 2, 1992; the steps as in
+//! Nocedal & Wright, *Numerical Optimization* 2006, Alg. 14.3, written for the inequality
+//! form with slacks `s = h - G x` and multipliers `z`).
+//!
+//! The Newton system is reduced to the `n x n` normal matrix `G^T (Z/S) G`, factorised
+//! densely: `O(m n^2)` per iteration, against a sparse LDL of the `(m + n)`-square KKT
+//! matrix in a general conic solver, which the dense columns of such a `G` fill. The
+//! problem is equilibrated first (rows of `G` and `h` by the row norms of `G`, columns by
+//! the column norms), which changes neither the feasible set nor the solution.
+//!
+//! Used for the W_delta fit (a dozen coefficients, a thousand frequency constraints, many
+//! thousand programs per study); a program that does not converge here is reported as an
+//! error, so the caller can fall back on [`crate::conic`].
+
+use crate::error::{LtiError, Result};
+
+/// The solution of a dense LP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LpSolution {
+    /// Primal variables.
+    pub x: Vec<f64>,
+    /// Multipliers of the inequalities (`>= 0`).
+    pub z: Vec<f64>,
+    /// `c^T x`.
+    pub objective: f64,
+    /// Interior-point iterations.
+    pub iterations: usize,
+}
+
+/// Iteration limit.
+const MAX_ITER: usize = 100;
+/// Relative primal and dual residual tolerance (of the equilibrated problem; clarabel's
+/// default feasibility tolerance).
+const TOL_FEAS: f64 = 1e-8;
+/// Duality gap tolerance, relative to the objective.
+const TOL_GAP: f64 = 1e-9;
+/// The worst of the three relative measures accepted when the full tolerance is not reached
+/// (the normal matrix's conditioning limits the dual residual): the reduced accuracy the
+/// conic solver's callers accept.
+const REDUCED: f64 = 1e-6;
+/// Iterations without a better iterate after which the method stops.
+const STALL: usize = 20;
+/// Fraction of the step to the boundary taken.
+const STEP: f64 = 0.99;
+
+/// Solves `min c^T x s.t. G x <= h`; `g` is `G` row-major (`h.len()` rows, `c.len()`
+/// columns). Errors: mismatched sizes, non-finite data, or no convergence in the iteration
+/// limit (an infeasible or unbounded program ends there too).
+pub fn solve_dense_lp(what: &str, c: &[f64], g: &[f64], h: &[f64]) -> Result<LpSolution> {
+    let (n, m) = (c.len(), h.len());
+    if n == 0 || m == 0 || g.len() != m * n {
+        return Err(LtiError::DimensionMismatch {
+            what: format!("{what}: G"),
+            expected: format!("{m}x{n} (non-empty)"),
+            found: format!("{} entries", g.len()),
+        });
+    }
+    if let Some(k) = c.iter().chain(g).chain(h).position(|v| !v.is_finite()) {
+        return Err(LtiError::NonFinite {
+            what: format!("{what}: c, G or h"),
+            row: k,
+            col: 0,
+        });
+    }
+    // Equilibration: G~ = R G C, h~ = R h, c~ = C c; x = C x~, z = R z~.
+    let r: Vec<f64> = (0..m)
+        .map(|i| inverse_norm(g[i * n..(i + 1) * n].iter().copied()))
+        .collect();
+    let col: Vec<f64> = (0..n)
+        .map(|j| inverse_norm((0..m).map(|i| g[i * n + j] * r[i])))
+        .collect();
+    let gs: Vec<f64> = (0..m * n).map(|k| g[k] * r[k / n] * col[k % n]).collect();
+    let hs: Vec<f64> = h.iter().zip(&r).map(|(v, ri)| v * ri).collect();
+    let cs: Vec<f64> = c.iter().zip(&col).map(|(v, cj)| v * cj).collect();
+    let mut ipm = Ipm::new(&gs, &hs, &cs, what)?;
+    let iterations = ipm.run(what)?;
+    let x: Vec<f64> = ipm.x.iter().zip(&col).map(|(v, cj)| v * cj).collect();
+    let z: Vec<f64> = ipm.z.iter().zip(&r).map(|(v, ri)| v * ri).collect();
+    let objective = c.iter().zip(&x).map(|(a, b)| a * b).sum();
+    Ok(LpSolution {
+        x,
+        z,
+        objective,
+        iterations,
+    })
+}
+
+fn inverse_norm(v: impl Iterator<Item = f64>) -> f64 {
+    let s = v.map(|a| a * a).sum::<f64>().sqrt();
+    if s > 0.0 {
+        1.0 / s
+    } else {
+        1.0
+    }
+}
+
+/// The equilibrated program, its iterate and the work vectors, allocated once: the
+/// iterations allocate nothing.
+struct Ipm<'a> {
+    g: &'a [f64],
+    h: &'a [f64],
+    c: &'a [f64],
+    x: Vec<f64>,
+    s: Vec<f64>,
+    z: Vec<f64>,
+    /// The normal matrix, then its Cholesky factor (lower, row-major).
+    normal: Vec<f64>,
+    rp: Vec<f64>,
+    rd: Vec<f64>,
+    /// `z / s`.
+    w: Vec<f64>,
+    /// Complementarity target.
+    rc: Vec<f64>,
+    /// Work of length `m` and `n`.
+    tm: Vec<f64>,
+    tn: Vec<f64>,
+    aff: Direction,
+    cor: Direction,
+}
+
+/// One Newton direction.
+struct Direction {
+    dx: Vec<f64>,
+    ds: Vec<f64>,
+    dz: Vec<f64>,
+}
+
+impl Direction {
+    fn zeros(n: usize, m: usize) -> Self {
+        Direction {
+            dx: vec![0.0; n],
+            ds: vec![0.0; m],
+            dz: vec![0.0; m],
+        }
+    }
+}
+
+/// `G v` for row-major `g` with `v.len()` columns.
+fn mul(g: &[f64], v: &[f64], out: &mut [f64]) {
+    for (o, row) in out.iter_mut().zip(g.chunks_exact(v.len())) {
+        *o = row.iter().zip(v).map(|(a, b)| a * b).sum();
+    }
+}
+
+/// `G^T v` for row-major `g` with `out.len()` columns.
+fn mul_t(g: &[f64], v: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (vi, row) in v.iter().zip(g.chunks_exact(out.len())) {
+        for (o, a) in out.iter_mut().zip(row) {
+            *o += a * vi;
+        }
+    }
+}
+
+/// `y <- (L L^T)^{-1} y` for the row-major lower factor `l`.
+fn back(l: &[f64], y: &mut [f64]) {
+    let n = y.len();
+    for i in 0..n {
+        for k in 0..i {
+            y[i] -= l[i * n + k] * y[k];
+        }
+        y[i] /= l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            y[i] -= l[k * n + i] * y[k];
+        }
+        y[i] /= l[i * n + i];
+    }
+}
+
+/// Euclidean norm.
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
+
+/// Inner product.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl<'a> Ipm<'a> {
+    /// The starting point of CVXOPT's `lp` (Vandenberghe, *The CVXOPT linear and quadratic
+    /// cone program solvers*, 2010): least-squares `x`, least-norm `z` with `G^T z = -c`,
+    /// both `s` and `z` shifted into the interior.
+    fn new(g: &'a [f64], h: &'a [f64], c: &'a [f64], what: &str) -> Result<Self> {
+        let (n, m) = (c.len(), h.len());
+        let mut ipm = Ipm {
+            g,
+            h,
+            c,
+            x: vec![0.0; n],
+            s: vec![0.0; m],
+            z: vec![0.0; m],
+            normal: vec![0.0; n * n],
+            rp: vec![0.0; m],
+            rd: vec![0.0; n],
+            w: vec![1.0; m],
+            rc: vec![0.0; m],
+            tm: vec![0.0; m],
+            tn: vec![0.0; n],
+            aff: Direction::zeros(n, m),
+            cor: Direction::zeros(n, m),
+        };
+        ipm.factor(what)?;
+        mul_t(g, h, &mut ipm.x);
+        back(&ipm.normal, &mut ipm.x);
+        mul(g, &ipm.x, &mut ipm.tm);
+        for ((s, hi), gx) in ipm.s.iter_mut().zip(h).zip(&ipm.tm) {
+            *s = hi - gx;
+        }
+        ipm.tn.copy_from_slice(c);
+        back(&ipm.normal, &mut ipm.tn);
+        mul(g, &ipm.tn, &mut ipm.z);
+        ipm.z.iter_mut().for_each(|v| *v = -*v);
+        for v in [&mut ipm.s, &mut ipm.z] {
+            let lowest = v.iter().copied().fold(f64::INFINITY, f64::min);
+            if lowest <= 0.0 {
+                v.iter_mut().for_each(|a| *a += 1.0 - lowest);
+            }
+        }
+        Ok(ipm)
+    }
+
+    /// Cholesky factor (lower, in place) of `G^T diag(w) G`, regularised at rounding level.
+    fn factor(&mut self, what: &str) -> Result<()> {
+        let n = self.c.len();
+        let a = &mut self.normal;
+        a.iter_mut().for_each(|v| *v = 0.0);
+        for (wi, row) in self.w.iter().zip(self.g.chunks_exact(n)) {
+            for p in 0..n {
+                let rp = wi * row[p];
+                for (q, rq) in row[..=p].iter().enumerate() {
+                    a[p * n + q] += rp * rq;
+                }
+            }
+        }
+        let trace: f64 = (0..n).map(|p| a[p * n + p]).sum();
+        let reg = 1e-13 * trace / n as f64;
+        for p in 0..n {
+            a[p * n + p] += reg;
+        }
+        for j in 0..n {
+            let d = a[j * n + j] - (0..j).map(|k| a[j * n + k] * a[j * n + k]).sum::<f64>();
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(LtiError::Solver {
+                    what: what.to_string(),
+                    status: format!("dense LP: normal matrix not positive definite at column {j}"),
+                });
+            }
+            let d = d.sqrt();
+            a[j * n + j] = d;
+            for i in j + 1..n {
+                let v = a[i * n + j] - (0..j).map(|k| a[i * n + k] * a[j * n + k]).sum::<f64>();
+                a[i * n + j] = v / d;
+            }
+        }
+        Ok(())
+    }
+
+    /// The direction for the complementarity target `self.rc` (`s dz + z ds = rc`), into
+    /// `self.cor` (`corrector`) or `self.aff`.
+    fn direction(&mut self, corrector: bool) {
+        let m = self.h.len();
+        for i in 0..m {
+            self.tm[i] = self.w[i] * self.rp[i] + self.rc[i] / self.s[i];
+        }
+        let d = if corrector { &mut self.cor } else { &mut self.aff };
+        mul_t(self.g, &self.tm, &mut d.dx);
+        for (a, b) in d.dx.iter_mut().zip(&self.rd) {
+            *a = -*a - b;
+        }
+        back(&self.normal, &mut d.dx);
+        mul(self.g, &d.dx, &mut d.dz);
+        for i in 0..m {
+            d.dz[i] = self.w[i] * (d.dz[i] + self.rp[i]) + self.rc[i] / self.s[i];
+            d.ds[i] = (self.rc[i] - self.s[i] * d.dz[i]) / self.z[i];
+        }
+    }
+
+    /// Largest step in `(0, 1]` keeping `s + a ds, z + a dz >= 0`.
+    fn max_step(&self, d: &Direction) -> f64 {
+        let mut a = 1.0f64;
+        for (v, dv) in self.s.iter().zip(&d.ds).chain(self.z.iter().zip(&d.dz)) {
+            if *dv < 0.0 {
+                a = a.min(-v / dv);
+            }
+        }
+        a
+    }
+
+    /// Iterates to the tolerance; returns the iteration count. Keeps the best iterate (the
+    /// smallest worst relative measure) for a program that stalls short of the tolerance.
+    fn run(&mut self, what: &str) -> Result<usize> {
+        let (n, m) = (self.c.len(), self.h.len());
+        let hn = 1.0f64.max(norm(self.h));
+        let cn = 1.0f64.max(norm(self.c));
+        let (mut best, mut best_it) = (f64::INFINITY, 0usize);
+        let (mut best_x, mut best_z) = (vec![0.0; n], vec![0.0; m]);
+        for it in 0..MAX_ITER {
+            mul(self.g, &self.x, &mut self.rp);
+            for i in 0..m {
+                self.rp[i] += self.s[i] - self.h[i];
+            }
+            mul_t(self.g, &self.z, &mut self.rd);
+            for j in 0..n {
+                self.rd[j] += self.c[j];
+            }
+            let gap = dot(&self.s, &self.z);
+            let rgap = gap / 1.0f64.max(dot(self.c, &self.x).abs());
+            let (pres, dres) = (norm(&self.rp) / hn, norm(&self.rd) / cn);
+            if !(pres.is_finite() && dres.is_finite() && rgap.is_finite()) {
+                break;
+            }
+            if pres <= TOL_FEAS && dres <= TOL_FEAS && rgap <= TOL_GAP {
+                return Ok(it);
+            }
+            let worst = pres.max(dres).max(rgap);
+            if worst < best {
+                (best, best_it) = (worst, it);
+                best_x.copy_from_slice(&self.x);
+                best_z.copy_from_slice(&self.z);
+            } else if it >= best_it + STALL {
+                break;
+            }
+            for i in 0..m {
+                self.w[i] = self.z[i] / self.s[i];
+                self.rc[i] = -self.s[i] * self.z[i];
+            }
+            if self.factor(what).is_err() {
+                break;
+            }
+            let mu = gap / m as f64;
+            self.direction(false);
+            let a = self.max_step(&self.aff);
+            let d = &self.aff;
+            let mu_aff = (0..m)
+                .map(|i| (self.s[i] + a * d.ds[i]) * (self.z[i] + a * d.dz[i]))
+                .sum::<f64>()
+                / m as f64;
+            let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+            for i in 0..m {
+                self.rc[i] = -self.s[i] * self.z[i] - d.ds[i] * d.dz[i] + sigma * mu;
+            }
+            self.direction(true);
+            let a = (STEP * self.max_step(&self.cor)).min(1.0);
+            let d = &self.cor;
+            for j in 0..n {
+                self.x[j] += a * d.dx[j];
+            }
+            for i in 0..m {
+                self.s[i] += a * d.ds[i];
+                self.z[i] += a * d.dz[i];
+            }
+        }
+        if best <= REDUCED {
+            self.x.copy_from_slice(&best_x);
+            self.z.copy_from_slice(&best_z);
+            return Ok(best_it);
+        }
+        Err(LtiError::Solver {
+            what: what.to_string(),
+            status: format!("dense LP stopped at relative residual / gap {best:.1e} (tolerance {REDUCED:.0e})"),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve_dense_lp;
+    use crate::conic::{Cone, ConicProgram, ConicSettings};
+    use crate::rng::Xorshift64;
+
+    /// A box `|x_j| <= u_j`: the optimum of `c^T x` is `-sum |c_j| u_j`, at `x = -sign(c) u`.
+    #[test]
+    fn box_constrained_lp_reaches_its_analytic_optimum() {
+        let (c, u) = ([1.0, -2.0, 0.5], [3.0, 1e3, 1e-3]);
+        let mut g = Vec::new();
+        let mut h = Vec::new();
+        for j in 0..3 {
+            for sign in [1.0, -1.0] {
+                let mut row = [0.0; 3];
+                row[j] = sign;
+                g.extend(row);
+                h.push(u[j]);
+            }
+        }
+        let sol = solve_dense_lp("box", &c, &g, &h).unwrap();
+        let best: f64 = -c.iter().zip(&u).map(|(a, b): (&f64, &f64)| a.abs() * b).sum::<f64>();
+        assert!(
+            (sol.objective - best).abs() <= 1e-7 * best.abs(),
+            "{} vs {best}",
+            sol.objective
+        );
+        // Each coordinate to the tolerance its share of the objective allows (the gap is
+        // relative to the objective, 2000 here; x[2]'s share is 5e-4).
+        for j in 0..3 {
+            let err = c[j].abs() * (sol.x[j] + c[j].signum() * u[j]).abs();
+            assert!(err <= 1e-7 * best.abs(), "x[{j}] = {}", sol.x[j]);
+        }
+    }
+
+    /// Random bounded programs (a box keeps them bounded, random rows cut it): the optimum
+    /// agrees with clarabel's on the same data, relative to the objective's size.
+    #[test]
+    fn random_lps_agree_with_the_conic_solver() {
+        let mut rng = Xorshift64::new(11);
+        for case in 0..20 {
+            let (n, extra) = (2 + case % 12, 40 + 30 * case);
+            let c: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let (mut g, mut h) = (Vec::new(), Vec::new());
+            for j in 0..n {
+                for sign in [1.0, -1.0] {
+                    let mut row = vec![0.0; n];
+                    row[j] = sign;
+                    g.extend(row);
+                    h.push(10.0);
+                }
+            }
+            for _ in 0..extra {
+                g.extend((0..n).map(|_| rng.normal() * 10f64.powi(case as i32 % 5 - 2)));
+                h.push(1.0 + rng.normal().abs());
+            }
+            let m = h.len();
+            let ours = solve_dense_lp("random", &c, &g, &h).unwrap();
+            let mut lp = ConicProgram::new(n);
+            for (j, cj) in c.iter().enumerate() {
+                lp.set_objective(j, *cj).unwrap();
+            }
+            let entries: Vec<(usize, usize, f64)> = (0..m * n).map(|k| (k / n, k % n, g[k])).collect();
+            lp.add_block(Cone::Nonnegative(m), &entries, &h).unwrap();
+            let theirs = lp
+                .solve("random", &ConicSettings::default())
+                .unwrap()
+                .solved_within("random", 1e-7)
+                .unwrap();
+            let scale = 1.0 + theirs.primal_objective.abs();
+            assert!(
+                (ours.objective - theirs.primal_objective).abs() <= 1e-6 * scale,
+                "case {case} ({n} variables, {m} rows): {} vs clarabel {}",
+                ours.objective,
+                theirs.primal_objective
+            );
+            let worst = (0..m)
+                .map(|i| (0..n).map(|j| g[i * n + j] * ours.x[j]).sum::<f64>() - h[i])
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(worst <= 1e-7, "case {case}: constraint violated by {worst}");
+        }
+    }
+
+    #[test]
+    fn an_unbounded_program_and_bad_data_are_errors() {
+        // min -x s.t. -x <= 0: unbounded.
+        assert!(solve_dense_lp("unbounded", &[-1.0], &[-1.0], &[0.0]).is_err());
+        assert!(solve_dense_lp("shape", &[1.0, 1.0], &[1.0], &[1.0]).is_err());
+        assert!(solve_dense_lp("nan", &[1.0], &[f64::NAN], &[1.0]).is_err());
+    }
+}
