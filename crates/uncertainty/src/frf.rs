@@ -28,12 +28,13 @@ pub struct Record<'a> {
     pub ny: usize,
 }
 
-/// Windowed DFT of channel `c` of `x` (stride `ch`: `(ch, c)`) over samples
-/// `from..from + len` at the normalised angular frequency `w = -2 pi f dt`, the segment's
-/// mean removed first: the bias currents and static offsets stand ~60 dB above the
-/// excitation's response, and the Hann window's side lobes (-31 dB at 2.5 bins) would leak
-/// them into the lowest grid frequencies (2-3 bins at 5-7 Hz).
-fn dft(x: &[f64], (ch, c): (usize, usize), from: usize, len: usize, w: f64, window: &[f64]) -> Complex64 {
+/// Channel `c` of `x` (stride `ch`: `(ch, c)`) over samples `from..from + len`, its
+/// least-squares line removed and Hann-windowed, written to `out[k * stride]`: the bias
+/// currents and static offsets stand ~60 dB above the excitation's response, and the
+/// window's side lobes (-31 dB at 2.5 bins) would leak them into the lowest grid
+/// frequencies (2-3 bins at 5-7 Hz).
+fn detrend_window(x: &[f64], (ch, c): (usize, usize), from: usize, window: &[f64], out: &mut [f64], stride: usize) {
+    let len = window.len();
     // Least-squares line over the segment, centred time t = k - (len - 1) / 2.
     let mid = (len as f64 - 1.0) / 2.0;
     let (mut sx, mut stx, mut stt) = (0.0, 0.0, 0.0);
@@ -45,18 +46,28 @@ fn dft(x: &[f64], (ch, c): (usize, usize), from: usize, len: usize, w: f64, wind
         stt += t * t;
     }
     let (mean, slope) = (sx / len as f64, stx / stt);
-    let step = Complex64::from_polar(1.0, w);
-    let mut rot = Complex64::new(1.0, 0.0);
-    let mut acc = Complex64::new(0.0, 0.0);
     for k in 0..len {
         let trend = mean + slope * (k as f64 - mid);
-        acc += rot * (window[k] * (x[(from + k) * ch + c] - trend));
+        out[k * stride] = window[k] * (x[(from + k) * ch + c] - trend);
+    }
+}
+
+/// The DFT at the normalised angular frequency `w = -2 pi f dt` of every channel of one
+/// prepared segment (`seg`: sample-major, `acc.len()` channels), into `acc`.
+fn segment_dft(seg: &[f64], w: f64, acc: &mut [Complex64]) {
+    let nch = acc.len();
+    acc.iter_mut().for_each(|a| *a = Complex64::new(0.0, 0.0));
+    let step = Complex64::from_polar(1.0, w);
+    let mut rot = Complex64::new(1.0, 0.0);
+    for (k, row) in seg.chunks_exact(nch).enumerate() {
+        for (a, v) in acc.iter_mut().zip(row) {
+            *a += rot * v;
+        }
         rot *= step;
         if k % 256 == 255 {
             rot = Complex64::from_polar(1.0, w * (k + 1) as f64); // re-anchor against drift
         }
     }
-    acc
 }
 
 /// `G(jw)` (ny x nu) at each frequency (Hz) from a closed-loop record, Welch segments of
@@ -96,16 +107,28 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
         .map(|s| s * segment / 2)
         .take_while(|&s| s + segment <= n)
         .collect();
+    // Every segment of every channel detrended and windowed once (channels r, y, u side by
+    // side per sample), then transformed at each frequency.
+    let nch = 2 * nu + ny;
+    let mut segs = vec![0.0; starts.len() * segment * nch];
+    for (seg, &s) in segs.chunks_exact_mut(segment * nch).zip(&starts) {
+        for (offset, x, ch) in [(0, rec.r, nu), (nu, rec.y, ny), (nu + ny, rec.u, nu)] {
+            for c in 0..ch {
+                detrend_window(x, (ch, c), s, &window, &mut seg[offset + c..], nch);
+            }
+        }
+    }
+    let mut acc = vec![Complex64::new(0.0, 0.0); nch];
     let mut out = Vec::with_capacity(freqs_hz.len());
     for &f in freqs_hz {
         let w = -2.0 * std::f64::consts::PI * f * rec.dt;
         // S_xr = sum over segments of X R^H.
         let mut syr = CMat::zeros(ny, nu);
         let mut sur = CMat::zeros(nu, nu);
-        for &s in &starts {
-            let rs: Vec<Complex64> = (0..nu).map(|c| dft(rec.r, (nu, c), s, segment, w, &window)).collect();
-            let ys: Vec<Complex64> = (0..ny).map(|c| dft(rec.y, (ny, c), s, segment, w, &window)).collect();
-            let us: Vec<Complex64> = (0..nu).map(|c| dft(rec.u, (nu, c), s, segment, w, &window)).collect();
+        for seg in segs.chunks_exact(segment * nch) {
+            segment_dft(seg, w, &mut acc);
+            let (rs, rest) = acc.split_at(nu);
+            let (ys, us) = rest.split_at(ny);
             for i in 0..ny {
                 for j in 0..nu {
                     syr[(i, j)] += ys[i] * rs[j].conj();
