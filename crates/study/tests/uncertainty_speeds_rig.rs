@@ -71,3 +71,47 @@ fn the_surface_covers_fresh_runs_and_the_exact_error_at_every_speed_and_its_w_de
         );
     }
 }
+
+/// Runs per speed for the location-scale surface: 18 train (11 calibrate: 999 scores of one
+/// speed's 94-96 frequencies; 7 fit), 6 are held out.
+const LS_RUNS: usize = 24;
+
+#[test]
+fn the_location_scale_surface_is_calibrated_per_speed_tight_and_its_design_slice_is_the_single_speed_bound() {
+    let s = Study::new(RigConfig::load(None).unwrap());
+    let mut opt = report_options(DesignModel::Analytic);
+    opt.runs = LS_RUNS;
+    opt.estimator = study::uncertainty::BoundEstimator::LocationScale;
+    opt.order = Some(6);
+    let r = run_speed_study(&s, &opt, &[2000.0, 6000.0, 10_000.0], &|| {}).unwrap();
+    for sl in &r.slices {
+        for (form, b) in [("additive", &sl.additive), ("multiplicative", &sl.multiplicative)] {
+            let what = format!("location-scale {form} at {} rpm", sl.rpm);
+            // Each speed its own calibration: conformal coverage >= 0.999 in expectation over
+            // calibration draws; one calibration set of 999+ scores has a realised coverage
+            // with an sd of ~0.001 (and the held-out 6 x 95 points add sqrt(0.001 / 570) =
+            // 0.0013), so the limit is 0.999 less about two of the combined sd.
+            assert!(b.coverage >= 0.995, "{what}: held-out coverage {}", b.coverage);
+            let c = b.truth_coverage().unwrap();
+            assert!(c >= 0.99, "{what}: covers the exact error at {c} of the grid");
+            // Tight: the bound's median excess over the largest held-out run (measured
+            // 0.4-0.6 dB with 40 runs; the CIN surface 0.55-2.2 dB).
+            let (median, _) = study::uncertainty::median_max(&b.bound_over_runs_db());
+            assert!(
+                median <= 2.0,
+                "{what}: bound {median} dB (median) over the largest held-out run"
+            );
+            check_weight(b, &sl.freqs, &what);
+        }
+    }
+    // The design speed's slice is the single-speed study on the same runs (the same
+    // estimator, the same calibration runs): equal up to rounding.
+    let a = r.agreement.expect("6000 rpm is on the grid");
+    for (form, g) in [("additive", a.additive_db), ("multiplicative", a.multiplicative_db)] {
+        assert!(
+            g.max <= 1e-6,
+            "{form}: design slice {} dB from the single-speed bound",
+            g.max
+        );
+    }
+}

@@ -56,14 +56,10 @@ pub fn location_scale_calibration_runs(quantile: f64, points: usize, train_runs:
     needed_scores(quantile).div_ceil(points.max(1)).max(3 * train_runs / 10)
 }
 
-/// Fits the bound on the first `train_runs` runs of `samples` (per run, per grid frequency).
-pub fn fit_location_scale(
-    samples: &[Vec<f64>],
-    freqs: &[f64],
-    train_runs: usize,
-    opt: &StudyOptions,
-) -> Result<LocationScale> {
-    let nf = freqs.len();
+/// The calibration runs of a location-scale bound of `nf` grid frequencies on `train_runs`
+/// training runs; too few runs for whole calibration runs and [`MIN_FIT_RUNS`] fitting runs
+/// are refused naming `runs`.
+pub(crate) fn checked_calibration_runs(opt: &StudyOptions, nf: usize, train_runs: usize) -> Result<usize> {
     let cal = location_scale_calibration_runs(opt.quantile, nf, train_runs);
     if train_runs < cal + MIN_FIT_RUNS {
         let total = (4 * (cal + MIN_FIT_RUNS)).div_ceil(3);
@@ -77,30 +73,73 @@ pub fn fit_location_scale(
             ),
         ));
     }
-    let fit = train_runs - cal;
-    let lg = |r: usize, i: usize| samples[r][i].max(1e-300).log10();
+    Ok(cal)
+}
+
+/// `log10` of a sample (floored at the smallest positive double).
+fn lg(v: f64) -> f64 {
+    v.max(1e-300).log10()
+}
+
+/// `(m, s)` per grid frequency from runs `0..fit` of `samples`: the mean and the
+/// neighbour-maximum standard deviation of `log10 e`, floored at a quarter of the median.
+fn location_and_scale(samples: &[Vec<f64>], nf: usize, fit: usize) -> (Vec<f64>, Vec<f64>) {
     let (mut location, mut sd) = (vec![0.0; nf], vec![0.0; nf]);
     for i in 0..nf {
-        let m = (0..fit).map(|r| lg(r, i)).sum::<f64>() / fit as f64;
-        let v = (0..fit).map(|r| (lg(r, i) - m).powi(2)).sum::<f64>() / (fit - 1) as f64;
+        let m = (0..fit).map(|r| lg(samples[r][i])).sum::<f64>() / fit as f64;
+        let v = (0..fit).map(|r| (lg(samples[r][i]) - m).powi(2)).sum::<f64>() / (fit - 1) as f64;
         location[i] = m;
         sd[i] = v.sqrt();
     }
     let floor = 0.25 * median_max(&sd).0;
-    let scale: Vec<f64> = (0..nf)
+    let scale = (0..nf)
         .map(|i| {
             let (lo, hi) = (i.saturating_sub(1), (i + 1).min(nf - 1));
             sd[lo..=hi].iter().copied().fold(floor, f64::max).max(1e-12)
         })
         .collect();
-    let (mut key, mut scores) = (Vec::new(), Vec::new());
-    for r in fit..train_runs {
+    (location, scale)
+}
+
+/// Appends the normalised scores `(log10 e - m) / s` of `runs` of `samples` to `scores`,
+/// keyed by `log10 f` in `keys`.
+fn push_scores(
+    samples: &[Vec<f64>],
+    freqs: &[f64],
+    runs: std::ops::Range<usize>,
+    (location, scale): (&[f64], &[f64]),
+    keys: &mut Vec<f64>,
+    scores: &mut Vec<f64>,
+) {
+    for r in runs {
         for (i, f) in freqs.iter().enumerate() {
-            key.push(f.log10());
-            scores.push((lg(r, i) - location[i]) / scale[i]);
+            keys.push(f.log10());
+            scores.push((lg(samples[r][i]) - location[i]) / scale[i]);
         }
     }
-    let calibration = Calibration::fit(&key, &scores, opt.quantile, true, opt.bands)?;
+}
+
+/// Fits the bound on the first `train_runs` runs of `samples` (per run, per grid frequency).
+pub fn fit_location_scale(
+    samples: &[Vec<f64>],
+    freqs: &[f64],
+    train_runs: usize,
+    opt: &StudyOptions,
+) -> Result<LocationScale> {
+    let nf = freqs.len();
+    let cal = checked_calibration_runs(opt, nf, train_runs)?;
+    let fit = train_runs - cal;
+    let (location, scale) = location_and_scale(samples, nf, fit);
+    let (mut keys, mut scores) = (Vec::new(), Vec::new());
+    push_scores(
+        samples,
+        freqs,
+        fit..train_runs,
+        (&location, &scale),
+        &mut keys,
+        &mut scores,
+    );
+    let calibration = Calibration::fit(&keys, &scores, opt.quantile, true, opt.bands)?;
     Ok(LocationScale {
         location,
         scale,

@@ -20,14 +20,25 @@
 //! speed it is compared with the single-speed study ([`super::analyse`]) on the same runs
 //! ([`SliceAgreement`]).
 //!
+//! With `--estimator location-scale` ([`super::location_scale`]) each speed has the
+//! single-speed location-scale bound of its own runs, calibrated on its own calibration runs
+//! (per speed, per band, under runs exchangeable within the speed): one pooled calibration
+//! was tried and undercovered at every speed, because run `k` has the same noise streams at
+//! every speed and the pooled scores are not independent.
+//!
+//! The CIN surface's pooled calibration shares that dependence; its held-out coverage
+//! (0.9936-1.0 per speed, 40 runs) is held up by the networks' conservatism, not by the
+//! independence the pooled guarantee assumes.
+//!
 //! One Gaussian network over `(log10 f, speed)` was tried first: 150 k-means-placed neurons
 //! cannot follow bending-mode peaks that move with speed; its slices sat 14-34 dB above the
 //! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
 //! model it overshot by five decades at a mode, where no W_delta LP was feasible.
 
+use super::location_scale::{checked_calibration_runs, fit_location_scale};
 use super::{
-    analyse, check_and_fit, error_samples, exact_error, measure, median_max, training_points, ErrorBound, ErrorSamples,
-    Measurements, MedianMax, StudyOptions, StudyResult,
+    analyse, check_and_fit, error_samples, exact_error, measure, median_max, training_points, BoundEstimator,
+    ErrorBound, ErrorSamples, Measurements, MedianMax, StudyOptions, StudyResult,
 };
 use crate::context::Study;
 use crate::controller::ControllerSpec;
@@ -135,11 +146,53 @@ pub fn calibration_runs(train_runs: usize) -> usize {
     ((3 * train_runs) / 10).max(1)
 }
 
-/// The surface for one form and its slices (`pick` chooses the form's samples): per speed,
+/// The surface for one form and its slices by `opt.estimator` (`pick` chooses the form's
+/// samples).
+fn form_surface(
+    at: &[AtSpeed],
+    train_runs: usize,
+    opt: &StudyOptions,
+    pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
+) -> Result<Vec<ErrorBound>> {
+    match opt.estimator {
+        BoundEstimator::Cin => cin_surface(at, train_runs, opt, pick),
+        BoundEstimator::LocationScale => location_scale_surface(at, train_runs, opt, pick),
+    }
+}
+
+/// The location-scale surface: at each speed the single-speed estimator on that speed's
+/// runs, its own calibration included. Not pooled over the speeds: run `k` has the same
+/// noise streams at every speed, so pooled scores are not independent (measured, 40 runs,
+/// 11 speeds, one pooled calibration: held-out coverage 0.991-0.997 at every speed).
+fn location_scale_surface(
+    at: &[AtSpeed],
+    train_runs: usize,
+    opt: &StudyOptions,
+    pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
+) -> Result<Vec<ErrorBound>> {
+    at.par_iter()
+        .map(|a| {
+            let ls = fit_location_scale(pick(&a.e), &a.m.freqs, train_runs, opt)?;
+            let truth = Some(pick(&a.truth)[0].as_slice());
+            let model = super::BoundModel::LocationScale(ls);
+            check_and_fit(
+                pick(&a.e),
+                truth,
+                &a.m.freqs,
+                train_runs,
+                model,
+                &|f| vec![f.log10()],
+                opt,
+            )
+        })
+        .collect()
+}
+
+/// The CIN surface for one form and its slices (`pick` chooses the form's samples): per speed,
 /// the 0.95 and median networks over `log10 f` from that speed's network runs; one Mondrian
 /// calibration over frequency bands from the normalised scores of every speed's calibration
 /// runs, pooled; each speed's slice checked on its held-out runs and W_delta fitted to it.
-fn form_surface(
+fn cin_surface(
     at: &[AtSpeed],
     train_runs: usize,
     opt: &StudyOptions,
@@ -204,6 +257,32 @@ fn form_surface(
         .collect()
 }
 
+/// The CIN surface's pooled calibration runs must hold the scores the target coverage needs
+/// (`ceil(q / (1 - q))`); refused naming `runs` otherwise.
+fn check_pooled_scores(opt: &StudyOptions, speeds_rpm: &[f64], train_runs: usize) -> Result<()> {
+    let points: usize = speeds_rpm.iter().map(|&rpm| super::grid(rpm).len()).sum();
+    let needed = uncertainty::conformal::needed_scores(opt.quantile);
+    if calibration_runs(train_runs) * points >= needed {
+        return Ok(());
+    }
+    let mut runs = opt.runs;
+    while calibration_runs(runs - runs / 4) * points < needed {
+        runs += 1;
+    }
+    Err(StudyError::invalid(
+        "runs",
+        opt.runs,
+        format!(
+            "at least {runs} per speed: calibrating the {} bound over {} speeds needs {needed} calibration \
+             scores ({} with {})",
+            opt.quantile,
+            speeds_rpm.len(),
+            calibration_runs(train_runs) * points,
+            opt.runs
+        ),
+    ))
+}
+
 /// Measures at every speed of `speeds_rpm` (`opt.runs` runs each; `progress` once per run),
 /// trains the surface for both error forms, and compares the design speed's slice with the
 /// single-speed study.
@@ -221,28 +300,16 @@ pub fn run_speed_study(
             format!("2..={MAX_SPEEDS} ascending speeds (one speed: leave --speeds out)"),
         ));
     }
-    // The surface is always calibrated: the pooled calibration runs must hold the scores the
-    // target coverage needs (`ceil(q / (1 - q))`). Checked before any run is made.
+    // The surface is always calibrated: checked before any run is made.
     let train_runs = opt.runs - opt.runs / 4;
-    let points: usize = speeds_rpm.iter().map(|&rpm| super::grid(rpm).len()).sum();
-    let needed = uncertainty::conformal::needed_scores(opt.quantile);
-    if calibration_runs(train_runs) * points < needed {
-        let mut runs = opt.runs;
-        while calibration_runs(runs - runs / 4) * points < needed {
-            runs += 1;
+    let design = study.config().rig.design_speed_rpm;
+    match opt.estimator {
+        BoundEstimator::LocationScale => {
+            for &rpm in speeds_rpm {
+                checked_calibration_runs(opt, super::grid(rpm).len(), train_runs)?;
+            }
         }
-        return Err(StudyError::invalid(
-            "runs",
-            opt.runs,
-            format!(
-                "at least {runs} per speed: calibrating the {} bound over {} speeds needs {needed} calibration \
-                 scores ({} with {})",
-                opt.quantile,
-                speeds_rpm.len(),
-                calibration_runs(train_runs) * points,
-                opt.runs
-            ),
-        ));
+        BoundEstimator::Cin => check_pooled_scores(opt, speeds_rpm, train_runs)?,
     }
     let at = speeds_rpm
         .iter()
@@ -253,7 +320,6 @@ pub fn run_speed_study(
         || form_surface(&at, train_runs, opt, &|e| &e.multiplicative),
     );
     let (add, mul) = (add?, mul?);
-    let design = study.config().rig.design_speed_rpm;
     let k = at.iter().position(|a| (a.rpm - design).abs() < 1e-6);
     let single = k.map(|k| analyse(&at[k].study, &at[k].m, opt)).transpose()?;
     let agreement = k.zip(single.as_ref()).map(|(k, s)| SliceAgreement {

@@ -125,6 +125,8 @@ pub struct SpeedStudySummary {
     pub train_runs: usize,
     /// Bound quantile.
     pub quantile: f64,
+    /// What the bound is computed from.
+    pub estimator: super::BoundEstimator,
     /// Per speed, ascending.
     pub speeds: Vec<SpeedSliceSummary>,
     /// The single-speed study at the design speed, when it is on the grid.
@@ -141,6 +143,7 @@ impl SpeedStudySummary {
             runs: opt.runs,
             train_runs: r.train_runs,
             quantile: opt.quantile,
+            estimator: opt.estimator,
             speeds: r
                 .slices
                 .iter()
