@@ -299,7 +299,7 @@ fn time_domain_route_options_out_of_range_are_one_line_errors_naming_the_flag() 
 }
 
 #[test]
-fn location_scale_bound_with_too_few_runs_or_over_speed_is_refused_naming_the_flag() {
+fn location_scale_bound_with_too_few_runs_is_refused_naming_the_flag() {
     // Whole calibration runs: 999 scores at 0.999 need 11 runs of the 94-point grid.
     let (code, _, err) = amb(&[
         "uncertainty",
@@ -319,7 +319,46 @@ fn location_scale_bound_with_too_few_runs_or_over_speed_is_refused_naming_the_fl
         "location-scale",
         "--speeds",
         "0:10000:5000",
+        "--runs",
+        "16",
     ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--estimator") || err.contains("--speeds"), "{err}");
+    // Over speed each speed is calibrated on its own runs: refused before any run.
+    assert_ne!(code, 0, "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains("--runs") && err.contains("at least 22"), "{err}");
+}
+
+#[test]
+fn a_wdelta_file_that_is_not_a_stable_continuous_siso_weight_is_refused_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, json, needle) in [
+        (
+            "unstable",
+            r#"{"a":[[1.0]],"b":[[1.0]],"c":[[1.0]],"d":[[0.0]],"dt":null}"#,
+            "stable",
+        ),
+        (
+            "mimo",
+            r#"{"a":[[-1.0]],"b":[[1.0, 1.0]],"c":[[1.0]],"d":[[0.0, 0.0]],"dt":null}"#,
+            "SISO",
+        ),
+        (
+            "discrete",
+            r#"{"a":[[0.5]],"b":[[1.0]],"c":[[1.0]],"d":[[0.0]],"dt":0.001}"#,
+            "continuous",
+        ),
+    ] {
+        let p = dir.path().join(format!("{name}.json"));
+        std::fs::write(&p, json).unwrap();
+        let err = one_line_error(
+            &["synth", "intelligent", "--wdelta", p.to_str().unwrap()],
+            &["--wdelta", needle],
+        );
+        assert!(!err.contains("identification"), "{name}: refused before any run: {err}");
+    }
+    let missing = dir.path().join("missing.json");
+    one_line_error(
+        &["synth", "intelligent", "--wdelta", missing.to_str().unwrap()],
+        &["missing.json"],
+    );
 }

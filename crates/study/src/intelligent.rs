@@ -21,7 +21,7 @@
 
 use crate::context::Study;
 use crate::design::{sampled_model, DesignModel};
-use crate::error::Result;
+use crate::error::{Result, StudyError};
 use crate::nominal::{context, design_for, load_weights, loop_over_speed, worst_peak, Design, SpeedCheck};
 use crate::uncertainty::{exact_error, ErrorBound, FormSummary};
 use lti::StateSpace;
@@ -88,8 +88,8 @@ pub struct IntelligentDesign {
     pub model: DesignModel,
     /// Scale of the performance weight `Wp` against the nominal (1: the seed's weights).
     pub wp_scale: f64,
-    /// The CIN-derived W_delta (SISO, continuous) and its fit to the bound.
-    pub uncertainty: FormSummary,
+    /// The fit of W_delta to the bound of the uncertainty study (`None`: W_delta was given).
+    pub uncertainty: Option<FormSummary>,
     /// The W_delta itself.
     pub wdelta: StateSpace,
     /// Synthesis, realisation and the rig loop at the design speed.
@@ -109,10 +109,59 @@ impl IntelligentDesign {
     }
 }
 
-/// Designs the intelligent controller on `model` with the W_delta of `bound` (the additive
-/// bound of the uncertainty study against the same model) and checks it.
-pub fn design(study: &Study, model: DesignModel, bound: &ErrorBound) -> Result<IntelligentDesign> {
-    design_scaled(study, model, bound, 1.0)
+/// The additive W_delta a design uses: fitted to a bound of the uncertainty study, or given
+/// (a file of the user's).
+#[derive(Debug, Clone)]
+pub struct DesignWeight {
+    /// W_delta (SISO, continuous, stable).
+    pub wdelta: StateSpace,
+    /// Its fit to the bound, when it was fitted to one.
+    pub fit: Option<FormSummary>,
+}
+
+impl DesignWeight {
+    /// The W_delta fitted to `bound` (the additive bound of the uncertainty study against the
+    /// design model).
+    pub fn from_bound(bound: &ErrorBound) -> Self {
+        DesignWeight {
+            wdelta: bound.fit.weight.clone(),
+            fit: Some(FormSummary::from(bound)),
+        }
+    }
+
+    /// A given W_delta, checked: SISO, continuous and stable (the weights of an H-infinity
+    /// design must be); errors name `wdelta`.
+    pub fn given(wdelta: StateSpace) -> Result<Self> {
+        let (p, m) = (wdelta.outputs(), wdelta.inputs());
+        if (p, m) != (1, 1) {
+            return Err(StudyError::invalid(
+                "wdelta",
+                format!("{p}x{m} system"),
+                "a SISO (1x1) W_delta",
+            ));
+        }
+        if !wdelta.domain().is_continuous() {
+            return Err(StudyError::invalid(
+                "wdelta",
+                "a discrete system",
+                "a continuous W_delta",
+            ));
+        }
+        let poles = lti::analysis::poles(&wdelta)?;
+        if let Some(p) = poles.iter().find(|p| p.re >= 0.0) {
+            return Err(StudyError::invalid(
+                "wdelta",
+                format!("a pole at {:.3e}{:+.3e}j", p.re, p.im),
+                "a stable W_delta (every pole in the open left half-plane)",
+            ));
+        }
+        Ok(DesignWeight { wdelta, fit: None })
+    }
+}
+
+/// Designs the intelligent controller on `model` with the additive W_delta `w` and checks it.
+pub fn design(study: &Study, model: DesignModel, w: &DesignWeight) -> Result<IntelligentDesign> {
+    design_scaled(study, model, w, 1.0)
 }
 
 /// The nominal weights with `Wp` scaled by `scale`.
@@ -138,15 +187,10 @@ fn gamma_opt_at(g0: &StateSpace, wdelta: &StateSpace, wp_scale: f64, what: &str)
 }
 
 /// As [`design`] with the performance weight `Wp` scaled by `wp_scale`.
-pub fn design_scaled(
-    study: &Study,
-    model: DesignModel,
-    bound: &ErrorBound,
-    wp_scale: f64,
-) -> Result<IntelligentDesign> {
-    let wdelta = bound.fit.weight.clone();
+pub fn design_scaled(study: &Study, model: DesignModel, w: &DesignWeight, wp_scale: f64) -> Result<IntelligentDesign> {
+    let wdelta = w.wdelta.clone();
     let g0 = model.design_plant(study)?;
-    let what = format!("the {} model with the CIN W_delta", model.label());
+    let what = format!("the {} model with its W_delta", model.label());
     let gp = plant_at(&g0, &wdelta, wp_scale, &what)?;
     let design = design_for(study, &gp, None, &what)?;
     let floor = gamma_opt_at(&g0, &wdelta, FLOOR_WP_SCALE, &what)?;
@@ -156,7 +200,7 @@ pub fn design_scaled(
     Ok(IntelligentDesign {
         model,
         wp_scale,
-        uncertainty: FormSummary::from(bound),
+        uncertainty: w.fit.clone(),
         wdelta,
         design,
         robust_stability,
@@ -176,10 +220,10 @@ pub const ROBUST_FIRST_STEPS: usize = 10;
 /// `s` in `[FLOOR_WP_SCALE, 1]`, bisection on `log10 s`) whose optimal gamma is at most
 /// [`ROBUST_FIRST_GAMMA`], so that the small-gain condition holds; `None` when even the floor
 /// is above it (no controller is robustly stable against this W_delta with the seed's Win).
-pub fn robust_first(study: &Study, model: DesignModel, bound: &ErrorBound) -> Result<Option<IntelligentDesign>> {
-    let wdelta = &bound.fit.weight;
+pub fn robust_first(study: &Study, model: DesignModel, w: &DesignWeight) -> Result<Option<IntelligentDesign>> {
+    let wdelta = &w.wdelta;
     let g0 = model.design_plant(study)?;
-    let what = format!("the {} model with the CIN W_delta", model.label());
+    let what = format!("the {} model with its W_delta", model.label());
     if gamma_opt_at(&g0, wdelta, FLOOR_WP_SCALE, &what)? > ROBUST_FIRST_GAMMA {
         return Ok(None);
     }
@@ -197,7 +241,7 @@ pub fn robust_first(study: &Study, model: DesignModel, bound: &ErrorBound) -> Re
         }
         10f64.powf(lo)
     };
-    Ok(Some(design_scaled(study, model, bound, scale)?))
+    Ok(Some(design_scaled(study, model, w, scale)?))
 }
 
 /// `||W_delta K S||_inf`: the `r -> z3` block of the closed loop of Fig. 3.3 (inputs `[r; u]`,
@@ -275,8 +319,8 @@ pub struct IntelligentSummary {
     pub form: UncertaintyForm,
     /// Scale of `Wp` against the nominal weights.
     pub wp_scale: f64,
-    /// W_delta and its fit to the CIN bound.
-    pub uncertainty: FormSummary,
+    /// W_delta's fit to the bound of the uncertainty study (`None`: W_delta was given).
+    pub uncertainty: Option<FormSummary>,
     /// Smallest gamma proven achievable.
     pub gamma_opt: f64,
     /// Design gamma.

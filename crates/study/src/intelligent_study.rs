@@ -13,7 +13,7 @@ use crate::design::DesignModel;
 use crate::error::Result;
 use crate::experiments::{run_sweep, seed_sweep};
 use crate::findings::{Controller, Swept};
-use crate::intelligent::{design, robust_first, IntelligentDesign};
+use crate::intelligent::{design, robust_first, DesignWeight, IntelligentDesign};
 use crate::nominal::{load_weights, loop_over_speed, nominal_design, SpeedCheck};
 use crate::uncertainty::ModelResults;
 
@@ -82,11 +82,16 @@ pub fn run(
     let cfg = study.config();
     let designs: Vec<(DesignModel, std::result::Result<IntelligentDesign, String>)> = uncertainty
         .iter()
-        .map(|(m, r)| (*m, design(study, *m, &r.additive).map_err(|e| e.to_string())))
+        .map(|(m, r)| {
+            (
+                *m,
+                design(study, *m, &DesignWeight::from_bound(&r.additive)).map_err(|e| e.to_string()),
+            )
+        })
         .collect();
     let robust: Vec<IntelligentDesign> = uncertainty
         .iter()
-        .filter_map(|(m, r)| robust_first(study, *m, &r.additive).transpose())
+        .filter_map(|(m, r)| robust_first(study, *m, &DesignWeight::from_bound(&r.additive)).transpose())
         .collect::<Result<_>>()?;
     let weights = load_weights(None)?;
     let nominal: Vec<NominalCheck> = DesignModel::ALL

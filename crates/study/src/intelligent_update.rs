@@ -12,7 +12,7 @@ use crate::controller::ControllerSpec;
 use crate::design::DesignModel;
 use crate::error::{Result, StudyError};
 use crate::experiments::{run_sweep, seed_sweep};
-use crate::intelligent::{design, IntelligentDesign, IntelligentSummary};
+use crate::intelligent::{design, DesignWeight, IntelligentDesign, IntelligentSummary};
 use crate::uncertainty::{analyse, measure, report_options, ErrorBound};
 use serde::Serialize;
 
@@ -115,7 +115,7 @@ pub fn update(
         progress(&format!("identification runs, iteration {iteration}"), opt.runs);
         let m = measure(study, &controller, opt.runs, tick)?;
         let bound = analyse(study, &m, &opt)?.additive;
-        let d = design(study, model, &bound)?;
+        let d = design(study, model, &DesignWeight::from_bound(&bound))?;
         let change = previous.as_ref().map(|(b, _)| bound_change_db(&bound.bound, &b.bound));
         let s = IntelligentSummary::from(&d);
         let k = ControllerSpec::StateSpace(Box::new(d.design.realized.discrete.clone()));
@@ -134,7 +134,7 @@ pub fn update(
             identified_with: in_loop.clone(),
             gamma: s.gamma,
             small_gain_norm: s.robust_stability.norm,
-            wdelta_order: s.uncertainty.order,
+            wdelta_order: d.wdelta.order(),
             bound_change_db: change,
             stable_on_rig: s.stable_on_rig,
             worst_sensitivity_db: s.worst_sensitivity_db,

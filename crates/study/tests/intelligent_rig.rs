@@ -2,7 +2,7 @@
 //! analytic model, its robust-stability check on the design model, the exact model error
 //! against its W_delta, and the sampled rig loop over speed.
 
-use study::intelligent::{design, robust_first, IntelligentSummary, ROBUST_FIRST_GAMMA};
+use study::intelligent::{design, robust_first, DesignWeight, IntelligentSummary, ROBUST_FIRST_GAMMA};
 use study::uncertainty::{report_options, run_study};
 use study::{DesignModel, RigConfig, Study};
 
@@ -10,7 +10,7 @@ use study::{DesignModel, RigConfig, Study};
 fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exact_error() {
     let study = Study::new(RigConfig::load(None).unwrap());
     let r = run_study(&study, &report_options(DesignModel::Analytic), &|| {}).unwrap();
-    let d = design(&study, DesignModel::Analytic, &r.additive).unwrap();
+    let d = design(&study, DesignModel::Analytic, &DesignWeight::from_bound(&r.additive)).unwrap();
     let s = IntelligentSummary::from(&d);
     // The certificate (independent of the synthesis) holds; the robust-stability channel is
     // one block of the certified closed loop, so its norm cannot exceed the whole one (1e-6:
@@ -60,7 +60,7 @@ fn the_analytic_intelligent_controller_is_certified_and_checked_against_the_exac
     );
     // The robust-first design exists exactly when the floor allows it, and then meets the
     // small-gain condition (measured on this model: floor 1.35, none exists).
-    match robust_first(&study, DesignModel::Analytic, &r.additive).unwrap() {
+    match robust_first(&study, DesignModel::Analytic, &DesignWeight::from_bound(&r.additive)).unwrap() {
         None => assert!(s.robust_stability.floor > ROBUST_FIRST_GAMMA),
         Some(rf) => {
             assert!(s.robust_stability.floor <= ROBUST_FIRST_GAMMA);
@@ -96,7 +96,9 @@ fn with_the_location_scale_bound_the_analytic_intelligent_controller_meets_the_s
         ..report_options(DesignModel::Analytic)
     };
     let r = run_study(&study, &opt, &|| {}).unwrap();
-    let s = IntelligentSummary::from(&design(&study, DesignModel::Analytic, &r.additive).unwrap());
+    let s = IntelligentSummary::from(
+        &design(&study, DesignModel::Analytic, &DesignWeight::from_bound(&r.additive)).unwrap(),
+    );
     assert!(s.stable_on_rig, "unstable on the rig somewhere");
     let worst = s.worst_sensitivity_db.unwrap();
     assert!(

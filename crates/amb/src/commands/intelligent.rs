@@ -4,12 +4,12 @@
 
 use crate::commands::uncertainty::EstimatorArg;
 use crate::commands::ModelArg;
-use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
-use anyhow::{bail, Result};
+use crate::output::{print_json, read_json, say, write_json, Bar, ConfigOpt, JsonOpt};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use study::intelligent::{design, robust_first, IntelligentSummary, ROBUST_FIRST_GAMMA};
+use study::intelligent::{design, robust_first, DesignWeight, IntelligentSummary, ROBUST_FIRST_GAMMA};
 use study::uncertainty::{report_options, run_study, StudyOptions};
 use study::DesignModel;
 
@@ -32,8 +32,13 @@ pub struct IntelligentArgs {
     robust_first: bool,
     /// What the bound W_delta is fitted to is computed from (as `amb uncertainty identify
     /// --estimator`): the seed's CIN or location and scale per grid frequency.
-    #[arg(long, value_enum, default_value = "cin")]
+    #[arg(long, value_enum, default_value = "cin", conflicts_with = "wdelta")]
     estimator: EstimatorArg,
+    /// Use this additive W_delta (SISO continuous state-space JSON, as `amb uncertainty
+    /// identify --form additive --out` or `--wdelta-out` writes it; stable) instead of
+    /// running the uncertainty identification.
+    #[arg(long, value_name = "FILE")]
+    wdelta: Option<PathBuf>,
     #[command(flatten)]
     config: ConfigOpt,
     #[command(flatten)]
@@ -51,33 +56,41 @@ struct Output<'a> {
 pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
     let study = a.config.study()?;
     let model: DesignModel = a.model.into();
-    let opt = StudyOptions {
-        estimator: a.estimator.into(),
-        ..report_options(model)
+    let weight = match &a.wdelta {
+        Some(p) => {
+            DesignWeight::given(read_json(p, "W_delta")?).with_context(|| format!("--wdelta {}", p.display()))?
+        }
+        None => {
+            let opt = StudyOptions {
+                estimator: a.estimator.into(),
+                ..report_options(model)
+            };
+            let bar = Bar::new();
+            report::Progress::begin(&bar, "identification runs", opt.runs);
+            let r = run_study(&study, &opt, &|| report::Progress::tick(&bar));
+            bar.done();
+            DesignWeight::from_bound(&r?.additive)
+        }
     };
-    let bar = Bar::new();
-    report::Progress::begin(&bar, "identification runs", opt.runs);
-    let r = run_study(&study, &opt, &|| report::Progress::tick(&bar));
-    bar.done();
-    let r = r?;
     let bar = Bar::spinner(&format!(
-        "H-infinity design on the {} model with the CIN W_delta",
+        "H-infinity design on the {} model with its W_delta",
         model.label()
     ));
     let d = if a.robust_first {
-        robust_first(&study, model, &r.additive).map(|d| d.ok_or(()))
+        robust_first(&study, model, &weight).map(|d| d.ok_or(()))
     } else {
-        design(&study, model, &r.additive).map(Ok)
+        design(&study, model, &weight).map(Ok)
     };
     bar.done();
     let Ok(d) = d? else {
         bail!(
-            "--robust-first: no controller meets the small-gain condition against the {} model's W_delta ({} bound) \
+            "--robust-first: no controller meets the small-gain condition against the {} model's W_delta ({}) \
              with the seed's Win (its floor is above {ROBUST_FIRST_GAMMA}); see `amb synth intelligent` without the flag",
             model.label(),
-            match a.estimator {
-                EstimatorArg::Cin => "CIN",
-                EstimatorArg::LocationScale => "location-scale",
+            match (&a.wdelta, a.estimator) {
+                (Some(p), _) => format!("--wdelta {}", p.display()),
+                (None, EstimatorArg::Cin) => "CIN bound".into(),
+                (None, EstimatorArg::LocationScale) => "location-scale bound".into(),
             }
         );
     };
@@ -111,17 +124,25 @@ pub fn intelligent(a: &IntelligentArgs) -> Result<()> {
             format!("UNSTABLE on the rig at {} rpm", bad.join(", "))
         }
     };
+    let source = match (&s.uncertainty, &a.wdelta) {
+        (Some(u), _) => format!(
+            "additive W_delta of order {}, mean / max excess {:.1} / {:.1} dB over the bound",
+            u.order, u.mean_excess_db, u.max_excess_db
+        ),
+        (None, p) => format!(
+            "additive W_delta of order {} from {}",
+            d.wdelta.order(),
+            p.as_deref().map_or(String::new(), |p| p.display().to_string())
+        ),
+    };
     say(&format!(
-        "intelligent H-infinity controller on the {} model (additive CIN W_delta of order {}, mean / max excess {:.1} \
-         / {:.1} dB over the bound; Wp x {:.3e}): gamma_opt {:.4}, designed at {:.4}, certified norm {:.4}, order {}\nrobust \
+        "intelligent H-infinity controller on the {} model ({source}; Wp x {:.3e}): gamma_opt {:.4}, designed at \
+         {:.4}, certified norm {:.4}, order {}\nrobust \
          stability on the design model: ||W_delta K S||_inf = {:.4}{} ({}; no controller gets \
          ||[W_delta K S; Win K S]||_inf below {:.4})\nexact model error inside |W_delta| at \
          {:.1}% of 5 Hz-1 kHz (worst {:+.1} dB at {:.1} Hz) and {:.1}% of 1 Hz-Nyquist (worst {:+.1} dB at {:.1} \
          Hz)\n{rig}{}",
         model.label(),
-        s.uncertainty.order,
-        s.uncertainty.mean_excess_db,
-        s.uncertainty.max_excess_db,
         s.wp_scale,
         s.gamma_opt,
         s.gamma,

@@ -198,9 +198,9 @@ fn design_row(d: &IntelligentDesign, s: &IntelligentStudy) -> Vec<String> {
     };
     vec![
         label,
-        format!(
-            "{}, {:.1} / {:.1}",
-            x.uncertainty.order, x.uncertainty.mean_excess_db, x.uncertainty.max_excess_db
+        x.uncertainty.as_ref().map_or_else(
+            || "given".to_string(),
+            |u| format!("{}, {:.1} / {:.1}", u.order, u.mean_excess_db, u.max_excess_db),
         ),
         format!("{:.3} / {:.3}", x.gamma_opt, x.gamma),
         format!(
