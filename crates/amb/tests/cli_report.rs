@@ -63,6 +63,37 @@ fn reproduce_writes_a_complete_report() {
     assert_eq!(td["channels"].as_array().unwrap().len(), 4, "{td}");
     assert!(td["feeds_wdelta"].as_str().unwrap().starts_with("FRF route"), "{td}");
     assert!(out.join("uncertainty/time_domain_error.svg").exists() && html.contains("The two routes on the same runs"));
+    // The bounds over speed (Fig. 6.2 analogue, issue 15 item 5): 11 speeds, each calibrated
+    // (held-out coverage of 6 runs x ~95 points: >= 0.99 leaves ~2 sd of the sampling of
+    // those points and of one calibration set), the exact error covered, the design slice
+    // the single-speed study's, a W_delta per speed in the LPV file.
+    let sp = m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "uncertainty_speeds")
+        .unwrap();
+    let speeds = sp["figures"]["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), 11, "{sp}");
+    for s in speeds {
+        for form in ["additive", "multiplicative"] {
+            let f = &s[form];
+            assert!(f["coverage_held_out"].as_f64().unwrap() >= 0.99, "{form} {s}");
+            assert!(f["truth_coverage"].as_f64().unwrap() >= 0.99, "{form} {s}");
+        }
+    }
+    assert!(
+        sp["figures"]["design_speed_agreement"]["additive_db"]["max"]
+            .as_f64()
+            .unwrap()
+            <= 1e-6
+    );
+    let lpv: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("uncertainty_speed/wdelta_additive_speeds.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(lpv["speeds"].as_array().unwrap().len(), 11);
+    assert!(out.join("uncertainty_speed/additive_bound_surface.svg").exists() && html.contains("5b. Uncertainty"));
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -1,5 +1,5 @@
 //! The bounds over speed (`amb uncertainty identify --speeds --plot`; the Ch. 6 analogue of
-//! the seed's Fig. 6.2): the CIN bound surface as one curve over frequency per speed, and the
+//! the seed's Fig. 6.2): the bound surface as one curve over frequency per speed, and the
 //! W_delta fitted to each speed's slice.
 
 use crate::error::Result;
@@ -37,7 +37,7 @@ pub fn speed_plots(dir: &Path, r: &SpeedStudyResult) -> Result<Vec<String>> {
         for (suffix, title, series) in [
             (
                 "bound_surface",
-                "CIN bound over frequency and speed (Fig. 6.2 analogue)",
+                "calibrated bound over frequency and speed (Fig. 6.2 analogue)",
                 bounds,
             ),
             ("wdelta_over_speed", "W_delta fitted to each speed's slice", weights),

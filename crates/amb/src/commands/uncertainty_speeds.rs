@@ -4,7 +4,7 @@
 use super::uncertainty::FormArg;
 use crate::output::{print_json, say, write_json, Bar};
 use anyhow::Result;
-use serde::Serialize;
+use study::uncertainty::speeds::SpeedWeights;
 use study::uncertainty::StudyOptions;
 
 /// `--speeds FROM:TO:STEP` parsed (rpm).
@@ -14,30 +14,6 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>> {
     match nums.as_deref() {
         Some(&[from, to, step]) => Ok(study::uncertainty::speeds::speed_grid("--speeds", from, to, step)?),
         _ => anyhow::bail!("--speeds {text}: expected FROM:TO:STEP in rpm, e.g. 0:10000:1000"),
-    }
-}
-
-/// One speed's W_delta in the `--speeds --out` file.
-#[derive(Serialize)]
-struct SpeedWeight<'a> {
-    rpm: f64,
-    weight: &'a lti::StateSpace,
-}
-
-/// The `--speeds --out` file: W_delta per speed for the LPV design.
-#[derive(Serialize)]
-struct SpeedWeights<'a> {
-    form: &'static str,
-    model: study::DesignModel,
-    quantile: f64,
-    speeds: Vec<SpeedWeight<'a>>,
-}
-
-/// `form`'s bound of a speed's slice.
-fn pick(form: FormArg, s: &study::uncertainty::speeds::SpeedSlice) -> &study::uncertainty::ErrorBound {
-    match form {
-        FormArg::Additive => &s.additive,
-        FormArg::Multiplicative => &s.multiplicative,
     }
 }
 
@@ -64,22 +40,7 @@ pub fn identify_over_speed(
     bar.done();
     let r = r?;
     if let Some(p) = out {
-        let file = SpeedWeights {
-            form: match form {
-                FormArg::Additive => "additive",
-                FormArg::Multiplicative => "multiplicative",
-            },
-            model: opt.model,
-            quantile: opt.quantile,
-            speeds: r
-                .slices
-                .iter()
-                .map(|s| SpeedWeight {
-                    rpm: s.rpm,
-                    weight: &pick(form, s).fit.weight,
-                })
-                .collect(),
-        };
+        let file = SpeedWeights::new(&r, opt, matches!(form, FormArg::Multiplicative));
         write_json(p, &file)?;
     }
     if let Some(d) = plot {

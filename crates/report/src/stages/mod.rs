@@ -7,6 +7,7 @@ pub mod intelligent;
 pub mod nominal;
 pub mod rig;
 pub mod uncertainty;
+pub mod uncertainty_speeds;
 
 use crate::stage::Stage;
 
@@ -18,6 +19,7 @@ pub fn all() -> Vec<Box<dyn Stage>> {
         Box::new(rig::Rig),
         Box::new(ident::Ident),
         Box::new(uncertainty::Uncertainty),
+        Box::new(uncertainty_speeds::UncertaintySpeeds),
         Box::new(nominal::Nominal),
         Box::new(intelligent::Intelligent),
     ]

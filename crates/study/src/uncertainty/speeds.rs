@@ -110,6 +110,55 @@ pub struct SpeedStudyResult {
     pub agreement: Option<SliceAgreement>,
 }
 
+/// One speed's W_delta in a W_delta-over-speed file.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SpeedWeight<'a> {
+    /// Speed (rpm).
+    pub rpm: f64,
+    /// W_delta fitted to that speed's slice.
+    pub weight: &'a lti::StateSpace,
+}
+
+/// The W_delta-over-speed file (`amb uncertainty identify --speeds --out`, the report's
+/// `uncertainty_speed/wdelta_*_speeds.json`): one W_delta per speed for the LPV design.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SpeedWeights<'a> {
+    /// Error form (`additive` or `multiplicative`).
+    pub form: &'static str,
+    /// Design model.
+    pub model: crate::DesignModel,
+    /// Bound quantile.
+    pub quantile: f64,
+    /// What the bound was computed from.
+    pub estimator: BoundEstimator,
+    /// By ascending speed.
+    pub speeds: Vec<SpeedWeight<'a>>,
+}
+
+impl<'a> SpeedWeights<'a> {
+    /// The `multiplicative` (or additive) W_delta of every slice of `r`, made with `opt`.
+    pub fn new(r: &'a SpeedStudyResult, opt: &StudyOptions, multiplicative: bool) -> Self {
+        SpeedWeights {
+            form: if multiplicative { "multiplicative" } else { "additive" },
+            model: opt.model,
+            quantile: opt.quantile,
+            estimator: opt.estimator,
+            speeds: r
+                .slices
+                .iter()
+                .map(|s| SpeedWeight {
+                    rpm: s.rpm,
+                    weight: if multiplicative {
+                        &s.multiplicative.fit.weight
+                    } else {
+                        &s.additive.fit.weight
+                    },
+                })
+                .collect(),
+        }
+    }
+}
+
 /// One speed's measurements and errors.
 struct AtSpeed {
     rpm: f64,
