@@ -15,6 +15,7 @@
 //! error, so the caller can fall back on [`crate::conic`].
 
 use crate::error::{LtiError, Result};
+use faer::Mat;
 
 /// The solution of a dense LP.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,13 +66,21 @@ pub fn solve_dense_lp(what: &str, c: &[f64], g: &[f64], h: &[f64]) -> Result<LpS
         });
     }
     // Equilibration: G~ = R G C, h~ = R h, c~ = C c; x = C x~, z = R z~.
-    let r: Vec<f64> = (0..m)
-        .map(|i| inverse_norm(g[i * n..(i + 1) * n].iter().copied()))
-        .collect();
-    let col: Vec<f64> = (0..n)
-        .map(|j| inverse_norm((0..m).map(|i| g[i * n + j] * r[i])))
-        .collect();
-    let gs: Vec<f64> = (0..m * n).map(|k| g[k] * r[k / n] * col[k % n]).collect();
+    let r: Vec<f64> = g.chunks_exact(n).map(|row| inverse_norm(row.iter().copied())).collect();
+    let mut col = vec![0.0; n];
+    for (row, ri) in g.chunks_exact(n).zip(&r) {
+        for (cj, v) in col.iter_mut().zip(row) {
+            *cj += (v * ri) * (v * ri);
+        }
+    }
+    col.iter_mut()
+        .for_each(|v| *v = if *v > 0.0 { 1.0 / v.sqrt() } else { 1.0 });
+    let mut gs = g.to_vec();
+    for (row, ri) in gs.chunks_exact_mut(n).zip(&r) {
+        for (v, cj) in row.iter_mut().zip(&col) {
+            *v *= ri * cj;
+        }
+    }
     let hs: Vec<f64> = h.iter().zip(&r).map(|(v, ri)| v * ri).collect();
     let cs: Vec<f64> = c.iter().zip(&col).map(|(v, cj)| v * cj).collect();
     let mut ipm = Ipm::new(&gs, &hs, &cs, what)?;
@@ -107,6 +116,9 @@ struct Ipm<'a> {
     z: Vec<f64>,
     /// The normal matrix, then its Cholesky factor (lower, row-major).
     normal: Vec<f64>,
+    /// `diag(sqrt w) G`, column-major, and `G^T diag(w) G` from it (faer's kernel).
+    scaled: Mat<f64>,
+    product: Mat<f64>,
     rp: Vec<f64>,
     rd: Vec<f64>,
     /// `z / s`.
@@ -195,6 +207,8 @@ impl<'a> Ipm<'a> {
             s: vec![0.0; m],
             z: vec![0.0; m],
             normal: vec![0.0; n * n],
+            scaled: Mat::zeros(m, n),
+            product: Mat::zeros(n, n),
             rp: vec![0.0; m],
             rd: vec![0.0; n],
             w: vec![1.0; m],
@@ -227,14 +241,24 @@ impl<'a> Ipm<'a> {
     /// Cholesky factor (lower, in place) of `G^T diag(w) G`, regularised at rounding level.
     fn factor(&mut self, what: &str) -> Result<()> {
         let n = self.c.len();
+        for (i, (wi, row)) in self.w.iter().zip(self.g.chunks_exact(n)).enumerate() {
+            let sw = wi.sqrt();
+            for (j, v) in row.iter().enumerate() {
+                self.scaled[(i, j)] = sw * v;
+            }
+        }
+        faer::linalg::matmul::matmul(
+            self.product.as_mut(),
+            faer::Accum::Replace,
+            self.scaled.as_ref().transpose(),
+            self.scaled.as_ref(),
+            1.0,
+            faer::Par::Seq,
+        );
         let a = &mut self.normal;
-        a.iter_mut().for_each(|v| *v = 0.0);
-        for (wi, row) in self.w.iter().zip(self.g.chunks_exact(n)) {
-            for p in 0..n {
-                let rp = wi * row[p];
-                for (q, rq) in row[..=p].iter().enumerate() {
-                    a[p * n + q] += rp * rq;
-                }
+        for p in 0..n {
+            for q in 0..=p {
+                a[p * n + q] = self.product[(p, q)];
             }
         }
         let trace: f64 = (0..n).map(|p| a[p * n + p]).sum();
