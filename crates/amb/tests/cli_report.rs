@@ -94,6 +94,21 @@ fn reproduce_writes_a_complete_report() {
     .unwrap();
     assert_eq!(lpv["speeds"].as_array().unwrap().len(), 11);
     assert!(out.join("uncertainty_speed/additive_bound_surface.svg").exists() && html.contains("5b. Uncertainty"));
+    // Ch. 5 with the location-scale W_delta (issue 16 item 5 for the analytic model): stable
+    // on the rig at every test speed, worst sensitivity peak <= 12 dB (measured 10.0 dB), no
+    // touchdown with the 1 g test mass.
+    let ch5 = &m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "intelligent")
+        .unwrap()["figures"];
+    let ls = &ch5["location_scale"]["analytic"];
+    assert_eq!(ls["estimator"], "location-scale", "{ls}");
+    assert_eq!(ls["stable_on_rig"], true, "{ls}");
+    assert!(ls["worst_sensitivity_db"].as_f64().unwrap() <= 12.0, "{ls}");
+    let td = &ch5["touchdowns_with_test_mass"]["intelligent H-inf, location-scale W_delta (analytic)"];
+    assert_eq!(td.as_u64(), Some(0), "{ch5}");
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

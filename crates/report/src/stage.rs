@@ -27,6 +27,8 @@ impl Progress for Quiet {
 pub struct Shared {
     /// The uncertainty identification against every design model (the uncertainty stage's).
     pub uncertainty: Option<study::uncertainty::ModelResults>,
+    /// The location-scale bounds the uncertainty stage computed (analytic model).
+    pub location_scale: study::uncertainty::ModelResults,
 }
 
 /// What a stage works with.

@@ -25,6 +25,9 @@ pub enum Controller {
     /// The robust-first intelligent controller (performance weight scaled down until the
     /// small-gain condition holds, `crate::intelligent::robust_first`).
     RobustIntelligent(DesignModel),
+    /// The intelligent controller whose W_delta is fitted to the location-scale bound
+    /// (`crate::uncertainty::location_scale`) instead of the CIN.
+    LocationScaleIntelligent(DesignModel),
 }
 
 /// One controller's sweep.

@@ -23,7 +23,7 @@ use crate::context::Study;
 use crate::design::{sampled_model, DesignModel};
 use crate::error::{Result, StudyError};
 use crate::nominal::{context, design_for, load_weights, loop_over_speed, worst_peak, Design, SpeedCheck};
-use crate::uncertainty::{exact_error, ErrorBound, FormSummary};
+use crate::uncertainty::{exact_error, BoundEstimator, BoundModel, ErrorBound, FormSummary};
 use lti::StateSpace;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -90,6 +90,8 @@ pub struct IntelligentDesign {
     pub wp_scale: f64,
     /// The fit of W_delta to the bound of the uncertainty study (`None`: W_delta was given).
     pub uncertainty: Option<FormSummary>,
+    /// What that bound was computed from (`None`: W_delta was given).
+    pub estimator: Option<BoundEstimator>,
     /// The W_delta itself.
     pub wdelta: StateSpace,
     /// Synthesis, realisation and the rig loop at the design speed.
@@ -117,6 +119,8 @@ pub struct DesignWeight {
     pub wdelta: StateSpace,
     /// Its fit to the bound, when it was fitted to one.
     pub fit: Option<FormSummary>,
+    /// What that bound was computed from, when it was fitted to one.
+    pub estimator: Option<BoundEstimator>,
 }
 
 impl DesignWeight {
@@ -126,6 +130,10 @@ impl DesignWeight {
         DesignWeight {
             wdelta: bound.fit.weight.clone(),
             fit: Some(FormSummary::from(bound)),
+            estimator: Some(match bound.model {
+                BoundModel::Cin(_) => BoundEstimator::Cin,
+                BoundModel::LocationScale(_) => BoundEstimator::LocationScale,
+            }),
         }
     }
 
@@ -155,7 +163,11 @@ impl DesignWeight {
                 "a stable W_delta (every pole in the open left half-plane)",
             ));
         }
-        Ok(DesignWeight { wdelta, fit: None })
+        Ok(DesignWeight {
+            wdelta,
+            fit: None,
+            estimator: None,
+        })
     }
 }
 
@@ -201,6 +213,7 @@ pub fn design_scaled(study: &Study, model: DesignModel, w: &DesignWeight, wp_sca
         model,
         wp_scale,
         uncertainty: w.fit.clone(),
+        estimator: w.estimator,
         wdelta,
         design,
         robust_stability,
@@ -321,6 +334,8 @@ pub struct IntelligentSummary {
     pub wp_scale: f64,
     /// W_delta's fit to the bound of the uncertainty study (`None`: W_delta was given).
     pub uncertainty: Option<FormSummary>,
+    /// What that bound was computed from (`None`: W_delta was given).
+    pub estimator: Option<BoundEstimator>,
     /// Smallest gamma proven achievable.
     pub gamma_opt: f64,
     /// Design gamma.
@@ -353,6 +368,7 @@ impl From<&IntelligentDesign> for IntelligentSummary {
             form: INTELLIGENT_FORM,
             wp_scale: d.wp_scale,
             uncertainty: d.uncertainty.clone(),
+            estimator: d.estimator,
             gamma_opt: d.design.hinf.gamma_opt,
             gamma: d.design.hinf.gamma,
             certified_norm: d.design.hinf.certificate.norm,

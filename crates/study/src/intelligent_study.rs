@@ -45,6 +45,8 @@ pub struct IntelligentStudy {
     pub designs: Vec<(DesignModel, std::result::Result<IntelligentDesign, String>)>,
     /// The robust-first designs, for the models where one exists.
     pub robust: Vec<IntelligentDesign>,
+    /// The designs on the location-scale bound's W_delta, for the models it was given for.
+    pub location_scale: Vec<IntelligentDesign>,
     /// The nominal controllers.
     pub nominal: Vec<NominalCheck>,
     /// Sweeps without test mass: the PID, then every nominal and intelligent controller
@@ -71,11 +73,13 @@ impl IntelligentStudy {
 }
 
 /// Runs the study on the uncertainty results `uncertainty` (one per design model, from
-/// `crate::uncertainty::all_models`); `progress(label)` when each sweep starts, `tick` per
-/// speed.
+/// `crate::uncertainty::all_models`) and the location-scale results `location_scale` (any
+/// models, `crate::uncertainty::all_models_and_location_scale`); `progress(label)` when
+/// each sweep starts, `tick` per speed.
 pub fn run(
     study: &Study,
     uncertainty: &ModelResults,
+    location_scale: &ModelResults,
     progress: &dyn Fn(&str),
     tick: &(dyn Fn() + Sync),
 ) -> Result<IntelligentStudy> {
@@ -92,6 +96,10 @@ pub fn run(
     let robust: Vec<IntelligentDesign> = uncertainty
         .iter()
         .filter_map(|(m, r)| robust_first(study, *m, &DesignWeight::from_bound(&r.additive)).transpose())
+        .collect::<Result<_>>()?;
+    let location_scale: Vec<IntelligentDesign> = location_scale
+        .iter()
+        .map(|(m, r)| design(study, *m, &DesignWeight::from_bound(&r.additive)))
         .collect::<Result<_>>()?;
     let weights = load_weights(None)?;
     let nominal: Vec<NominalCheck> = DesignModel::ALL
@@ -130,6 +138,13 @@ pub fn run(
             ControllerSpec::StateSpace(Box::new(d.design.realized.discrete.clone())),
         ));
     }
+    for d in location_scale.iter().filter(|d| d.stable_everywhere()) {
+        swept.push((
+            Controller::LocationScaleIntelligent(d.model),
+            format!("intelligent H-inf, location-scale W_delta ({})", d.model.label()),
+            ControllerSpec::StateSpace(Box::new(d.design.realized.discrete.clone())),
+        ));
+    }
     let plant = study.plant()?;
     let mut sweeps = Vec::new();
     let mut mass_sweeps = Vec::new();
@@ -150,6 +165,7 @@ pub fn run(
     Ok(IntelligentStudy {
         designs,
         robust,
+        location_scale,
         nominal,
         sweeps,
         mass_sweeps,

@@ -36,9 +36,15 @@ impl Stage for Intelligent {
             }
         };
         let speeds = (study.config().rig.max_speed_rpm / study::experiments::SWEEP_STEP_RPM) as usize + 1;
-        let s = run(study, &uncertainty, &|what| progress.begin(what, speeds), &|| {
-            progress.tick()
-        })?;
+        let location_scale = std::mem::take(&mut cx.shared.location_scale);
+        let s = run(
+            study,
+            &uncertainty,
+            &location_scale,
+            &|what| progress.begin(what, speeds),
+            &|| progress.tick(),
+        )?;
+        cx.shared.location_scale = location_scale;
         cx.shared.uncertainty = Some(uncertainty);
         designs_section(cx, &s);
         speed_section(cx, &s);
@@ -95,6 +101,7 @@ fn designs_section(cx: &mut StageContext<'_>, s: &IntelligentStudy) {
             Err(e) => vec![m.label().to_string(), format!("design failed: {e}")],
         })
         .chain(s.robust.iter().map(|d| design_row(d, s)))
+        .chain(s.location_scale.iter().map(|d| design_row(d, s)))
         .collect();
     page.table(
         "Intelligent designs (additive CIN W_delta): synthesis, robust stability on the design model, the exact \
@@ -112,6 +119,26 @@ fn designs_section(cx: &mut StageContext<'_>, s: &IntelligentStudy) {
         &rows,
     );
     page.para(&reading(s));
+    for d in &s.location_scale {
+        let x = IntelligentSummary::from(d);
+        page.para(&format!(
+            "With the W_delta fitted to the location-scale bound (stage 5, the tighter bound) the {} design is {}; \
+             ||W_delta K S||_inf = {:.3} against the floor {:.3} ({}). Its sweeps are in the tables below.",
+            d.model.label(),
+            match (x.stable_on_rig, x.worst_sensitivity_db, x.worst_zone) {
+                (true, Some(db), Some(z)) =>
+                    format!("stable on the rig at every test speed, worst sensitivity peak {db:.1} dB (zone {z})"),
+                _ => worst_cell(&d.checks),
+            },
+            x.robust_stability.norm,
+            x.robust_stability.floor,
+            if x.robust_stability.holds {
+                "the small-gain condition holds"
+            } else {
+                "no small-gain guarantee"
+            }
+        ));
+    }
 }
 
 /// The reading of the designs table, from the numbers.
@@ -193,6 +220,8 @@ fn design_row(d: &IntelligentDesign, s: &IntelligentStudy) -> Vec<String> {
         .map_or("-".into(), |n| worst_cell(&n.checks));
     let label = if d.wp_scale < 1.0 {
         format!("{}, robust-first (Wp x {:.2e})", d.model.label(), d.wp_scale)
+    } else if d.estimator == Some(study::uncertainty::BoundEstimator::LocationScale) {
+        format!("{}, location-scale bound", d.model.label())
     } else {
         d.model.label().to_string()
     };
@@ -356,27 +385,31 @@ fn point_cell(p: &rig::sweep::SpeedPoint, mass: bool) -> String {
     }
 }
 
+/// The headline numbers of one design.
+fn design_json(d: &IntelligentDesign) -> serde_json::Value {
+    let x = IntelligentSummary::from(d);
+    serde_json::json!({
+        "wp_scale": x.wp_scale,
+        "estimator": x.estimator,
+        "gamma": x.gamma,
+        "small_gain_norm": x.robust_stability.norm,
+        "small_gain_floor": x.robust_stability.floor,
+        "robust_stability_holds": x.robust_stability.holds,
+        "exact_error_covered_in_band": x.truth.covered_in_band,
+        "exact_error_worst_margin_db": x.truth.worst_margin_db,
+        "stable_on_rig": x.stable_on_rig,
+        "worst_sensitivity_db": x.worst_sensitivity_db,
+    })
+}
+
 fn figures(s: &IntelligentStudy) -> serde_json::Value {
     let designs: BTreeMap<String, serde_json::Value> = s
         .designs
         .iter()
         .map(|(m, d)| {
-            let v = match d {
-                Ok(d) => {
-                    let x = IntelligentSummary::from(d);
-                    serde_json::json!({
-                        "gamma": x.gamma,
-                        "small_gain_norm": x.robust_stability.norm,
-                        "small_gain_floor": x.robust_stability.floor,
-                        "robust_stability_holds": x.robust_stability.holds,
-                        "exact_error_covered_in_band": x.truth.covered_in_band,
-                        "exact_error_worst_margin_db": x.truth.worst_margin_db,
-                        "stable_on_rig": x.stable_on_rig,
-                        "worst_sensitivity_db": x.worst_sensitivity_db,
-                    })
-                }
-                Err(e) => serde_json::json!({ "error": e }),
-            };
+            let v = d
+                .as_ref()
+                .map_or_else(|e| serde_json::json!({ "error": e }), design_json);
             (m.label().to_string(), v)
         })
         .collect();
@@ -390,24 +423,15 @@ fn figures(s: &IntelligentStudy) -> serde_json::Value {
         .iter()
         .map(|w| (w.label.clone(), w.points.iter().map(|p| p.touchdowns).sum()))
         .collect();
-    let robust: BTreeMap<String, serde_json::Value> = s
-        .robust
-        .iter()
-        .map(|d| {
-            let x = IntelligentSummary::from(d);
-            let v = serde_json::json!({
-                "wp_scale": x.wp_scale,
-                "gamma": x.gamma,
-                "small_gain_norm": x.robust_stability.norm,
-                "stable_on_rig": x.stable_on_rig,
-                "worst_sensitivity_db": x.worst_sensitivity_db,
-            });
-            (d.model.label().to_string(), v)
-        })
-        .collect();
+    let by_model = |v: &[IntelligentDesign]| -> BTreeMap<String, serde_json::Value> {
+        v.iter()
+            .map(|d| (d.model.label().to_string(), design_json(d)))
+            .collect()
+    };
     serde_json::json!({
         "designs": designs,
-        "robust_first": robust,
+        "robust_first": by_model(&s.robust),
+        "location_scale": by_model(&s.location_scale),
         "mean_sse_um2": sse(&s.sweeps),
         "mean_sse_um2_with_test_mass": sse(&s.mass_sweeps),
         "touchdowns_with_test_mass": touchdowns,

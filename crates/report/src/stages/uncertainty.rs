@@ -209,6 +209,10 @@ impl Stage for Uncertainty {
         }
         summary["time_domain"] = time_domain(cx)?;
         cx.shared.uncertainty = Some(results);
+        cx.shared.location_scale = location_scale
+            .into_iter()
+            .map(|ls| (DesignModel::Analytic, ls))
+            .collect();
         Ok(summary)
     }
 }
