@@ -35,10 +35,10 @@
 //! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
 //! model it overshot by five decades at a mode, where no W_delta LP was feasible.
 
-use super::location_scale::{checked_calibration_runs, fit_location_scale};
+use super::location_scale::checked_calibration_runs;
 use super::{
-    analyse, check_and_fit, error_samples, exact_error, measure, median_max, training_points, BoundEstimator,
-    ErrorBound, ErrorSamples, Measurements, MedianMax, StudyOptions, StudyResult,
+    analyse, bound_for, check_and_fit, error_samples, exact_error, measure, median_max, training_points,
+    BoundEstimator, ErrorBound, ErrorSamples, Measurements, MedianMax, StudyOptions, StudyResult,
 };
 use crate::context::Study;
 use crate::controller::ControllerSpec;
@@ -221,18 +221,8 @@ fn location_scale_surface(
 ) -> Result<Vec<ErrorBound>> {
     at.par_iter()
         .map(|a| {
-            let ls = fit_location_scale(pick(&a.e), &a.m.freqs, train_runs, opt)?;
             let truth = Some(pick(&a.truth)[0].as_slice());
-            let model = super::BoundModel::LocationScale(ls);
-            check_and_fit(
-                pick(&a.e),
-                truth,
-                &a.m.freqs,
-                train_runs,
-                model,
-                &|f| vec![f.log10()],
-                opt,
-            )
+            Ok(bound_for(pick(&a.e), truth, &a.m.freqs, train_runs, opt)?.0)
         })
         .collect()
 }
