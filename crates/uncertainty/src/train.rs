@@ -13,8 +13,12 @@
 //! around the optimum as `eta` shrinks (Appendix E.2). Batch training minimises the empirical
 //! cost exactly: regularised least squares for the quadratic cost, and for the bilinear cost
 //! the linear program `min sum c1 u_i + c2 v_i  s.t.  Phi w + u - v = y, u, v >= 0`
-//! (Koenker & Bassett 1978), solved by Clarabel's interior-point method (Goulart & Chen,
-//! arXiv:2405.12762, 2024).
+//! (Koenker & Bassett 1978). It is solved in its dual form, `max y^T d  s.t.  Phi^T d = 0,
+//! -c2 <= d <= c1`, by the Frisch-Newton interior point (Portnoy & Koenker, Statistical
+//! Science 12, 1997; [`lti::lp::solve_bounded_lp`]), whose Newton systems are `m x m` for
+//! `m` weights; the network weights are the multipliers of `Phi^T d = 0`. Clarabel's
+//! interior-point method (Goulart & Chen, arXiv:2405.12762, 2024) on the primal LP is the
+//! fallback for a program the dual method does not finish.
 
 use crate::error::{Result, UncertaintyError};
 use crate::rbf::RbfNetwork;
@@ -186,34 +190,56 @@ pub fn train_batch(net: &mut RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost, 
             net.weights = (0..m).map(|j| w[(j, 0)]).collect();
         }
         Cost::Bilinear { c1, c2 } => {
-            // Variables [w (m, free); u (n >= 0); v (n >= 0)].
-            let nv = m + 2 * n;
-            let mut q = vec![0.0; nv];
-            q[m..m + n].iter_mut().for_each(|v| *v = c1);
-            q[m + n..].iter_mut().for_each(|v| *v = c2);
-            // Rows 0..n: Phi w + u - v = y (zero cone); rows n..3n: -u <= 0, -v <= 0.
-            let mut lp = ConicProgram::new(nv);
-            for (k, qk) in q.iter().enumerate() {
-                lp.set_objective(k, *qk)?;
-            }
-            let mut eq = Vec::with_capacity(n * (m + 2));
-            for (i, phi) in phis.iter().enumerate() {
-                eq.extend(phi.iter().enumerate().map(|(j, p)| (i, j, *p)));
-                eq.push((i, m + i, 1.0));
-                eq.push((i, m + n + i, -1.0));
-            }
-            lp.add_block(Cone::Zero(n), &eq, y)?;
-            let signs: Vec<(usize, usize, f64)> = (0..2 * n).map(|i| (i, m + i, -1.0)).collect();
-            lp.add_block(Cone::Nonnegative(2 * n), &signs, &vec![0.0; 2 * n])?;
-            // Reduced accuracy is accepted with small residuals: the quantile of the trained
-            // network is what the calibration step measures and corrects.
-            let sol = lp
-                .solve("quantile LP", &ConicSettings::default())?
-                .solved_within("quantile LP", 1e-6)?;
-            net.weights = sol.x[..m].to_vec();
+            net.weights = match quantile_dual(&phis, y, c1, c2) {
+                Ok(w) => w,
+                Err(_) => quantile_primal(&phis, y, c1, c2)?,
+            };
         }
     }
     Ok(())
+}
+
+/// The bilinear-cost weights from the dual LP with `x = d + c2` in `[0, c1 + c2]`:
+/// `min -y^T x  s.t.  Phi^T x = c2 Phi^T 1`, started at `x = c2 1` (feasible and interior);
+/// the weights are minus the multipliers of the equality (Portnoy & Koenker 1997, Sec. 3).
+fn quantile_dual(phis: &[Vec<f64>], y: &[f64], c1: f64, c2: f64) -> Result<Vec<f64>> {
+    let m = phis.first().map_or(0, Vec::len);
+    let at: Vec<f64> = phis.iter().flatten().copied().collect();
+    let mut b = vec![0.0; m];
+    for phi in phis {
+        b.iter_mut().zip(phi).for_each(|(bk, p)| *bk += c2 * p);
+    }
+    let cost: Vec<f64> = y.iter().map(|v| -v).collect();
+    let (upper, start) = (vec![c1 + c2; y.len()], vec![c2; y.len()]);
+    let sol = lti::lp::solve_bounded_lp("quantile LP (dual)", &cost, &at, &b, &upper, Some(&start))?;
+    Ok(sol.y.iter().map(|v| -v).collect())
+}
+
+/// The bilinear-cost weights from the primal LP by the conic solver (the fallback).
+fn quantile_primal(phis: &[Vec<f64>], y: &[f64], c1: f64, c2: f64) -> Result<Vec<f64>> {
+    let (n, m) = (y.len(), phis.first().map_or(0, Vec::len));
+    // Variables [w (m, free); u (n >= 0); v (n >= 0)].
+    let nv = m + 2 * n;
+    let mut lp = ConicProgram::new(nv);
+    for k in m..nv {
+        lp.set_objective(k, if k < m + n { c1 } else { c2 })?;
+    }
+    // Rows 0..n: Phi w + u - v = y (zero cone); rows n..3n: -u <= 0, -v <= 0.
+    let mut eq = Vec::with_capacity(n * (m + 2));
+    for (i, phi) in phis.iter().enumerate() {
+        eq.extend(phi.iter().enumerate().map(|(j, p)| (i, j, *p)));
+        eq.push((i, m + i, 1.0));
+        eq.push((i, m + n + i, -1.0));
+    }
+    lp.add_block(Cone::Zero(n), &eq, y)?;
+    let signs: Vec<(usize, usize, f64)> = (0..2 * n).map(|i| (i, m + i, -1.0)).collect();
+    lp.add_block(Cone::Nonnegative(2 * n), &signs, &vec![0.0; 2 * n])?;
+    // Reduced accuracy is accepted with small residuals: the quantile of the trained
+    // network is what the calibration step measures and corrects.
+    let sol = lp
+        .solve("quantile LP", &ConicSettings::default())?
+        .solved_within("quantile LP", 1e-6)?;
+    Ok(sol.x[..m].to_vec())
 }
 
 /// Mean cost of the network on a data set.
@@ -223,4 +249,43 @@ pub fn mean_cost(net: &RbfNetwork, x: &[Vec<f64>], y: &[f64], cost: Cost) -> f64
         .map(|(r, t)| cost.value(t - net.predict(r)))
         .sum::<f64>()
         / x.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{quantile_dual, quantile_primal, Cost};
+    use crate::rbf::{Placement, RbfNetwork};
+
+    /// The dual (Frisch-Newton) and the primal (conic) quantile LPs reach the same empirical
+    /// cost on heteroscedastic, skewed data, at the quantiles the CINs train.
+    #[test]
+    fn the_dual_quantile_lp_reaches_the_primal_optimum() {
+        let mut r = lti::rng::Xorshift64::new(9);
+        let x: Vec<Vec<f64>> = (0..1500).map(|_| vec![10.0 * r.uniform()]).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| v[0].sin() + (0.1 + 0.1 * v[0]) * r.normal().exp())
+            .collect();
+        let place = Placement {
+            neurons: 12,
+            overlap: 1.0,
+            seed: 1,
+        };
+        let net = RbfNetwork::place(&x, &y, &place).unwrap();
+        let phis = super::design(&net, &x);
+        for q in [0.01, 0.5, 0.95, 0.999] {
+            let cost = Cost::quantile(q).unwrap();
+            let mean = |w: &[f64]| {
+                let mut n = net.clone();
+                n.weights = w.to_vec();
+                super::mean_cost(&n, &x, &y, cost)
+            };
+            let dual = mean(&quantile_dual(&phis, &y, q, 1.0 - q).unwrap());
+            let primal = mean(&quantile_primal(&phis, &y, q, 1.0 - q).unwrap());
+            assert!(
+                (dual - primal).abs() <= 1e-6 * primal.abs().max(1e-3),
+                "Koenker & Bassett LP at q = {q}: dual {dual} vs primal {primal}"
+            );
+        }
+    }
 }

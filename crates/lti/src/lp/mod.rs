@@ -15,7 +15,12 @@
 //! error, so the caller can fall back on [`crate::conic`].
 
 use crate::error::{LtiError, Result};
-use faer::Mat;
+use normal::{dot, inverse_norm, mul, mul_t, norm, Normal};
+
+mod bounded;
+mod normal;
+
+pub use bounded::{solve_bounded_lp, BoundedLpSolution};
 
 /// The solution of a dense LP.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,15 +101,6 @@ pub fn solve_dense_lp(what: &str, c: &[f64], g: &[f64], h: &[f64]) -> Result<LpS
     })
 }
 
-fn inverse_norm(v: impl Iterator<Item = f64>) -> f64 {
-    let s = v.map(|a| a * a).sum::<f64>().sqrt();
-    if s > 0.0 {
-        1.0 / s
-    } else {
-        1.0
-    }
-}
-
 /// The equilibrated program, its iterate and the work vectors, allocated once: the
 /// iterations allocate nothing.
 struct Ipm<'a> {
@@ -114,11 +110,8 @@ struct Ipm<'a> {
     x: Vec<f64>,
     s: Vec<f64>,
     z: Vec<f64>,
-    /// The normal matrix, then its Cholesky factor (lower, row-major).
-    normal: Vec<f64>,
-    /// `diag(sqrt w) G`, column-major, and `G^T diag(w) G` from it (faer's kernel).
-    scaled: Mat<f64>,
-    product: Mat<f64>,
+    /// The normal matrix `G^T (Z/S) G` and its factor.
+    normal: Normal,
     rp: Vec<f64>,
     rd: Vec<f64>,
     /// `z / s`.
@@ -149,50 +142,6 @@ impl Direction {
     }
 }
 
-/// `G v` for row-major `g` with `v.len()` columns.
-fn mul(g: &[f64], v: &[f64], out: &mut [f64]) {
-    for (o, row) in out.iter_mut().zip(g.chunks_exact(v.len())) {
-        *o = row.iter().zip(v).map(|(a, b)| a * b).sum();
-    }
-}
-
-/// `G^T v` for row-major `g` with `out.len()` columns.
-fn mul_t(g: &[f64], v: &[f64], out: &mut [f64]) {
-    out.iter_mut().for_each(|o| *o = 0.0);
-    for (vi, row) in v.iter().zip(g.chunks_exact(out.len())) {
-        for (o, a) in out.iter_mut().zip(row) {
-            *o += a * vi;
-        }
-    }
-}
-
-/// `y <- (L L^T)^{-1} y` for the row-major lower factor `l`.
-fn back(l: &[f64], y: &mut [f64]) {
-    let n = y.len();
-    for i in 0..n {
-        for k in 0..i {
-            y[i] -= l[i * n + k] * y[k];
-        }
-        y[i] /= l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        for k in i + 1..n {
-            y[i] -= l[k * n + i] * y[k];
-        }
-        y[i] /= l[i * n + i];
-    }
-}
-
-/// Euclidean norm.
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|a| a * a).sum::<f64>().sqrt()
-}
-
-/// Inner product.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 impl<'a> Ipm<'a> {
     /// The starting point of CVXOPT's `lp` (Vandenberghe, *The CVXOPT linear and quadratic
     /// cone program solvers*, 2010): least-squares `x`, least-norm `z` with `G^T z = -c`,
@@ -206,9 +155,7 @@ impl<'a> Ipm<'a> {
             x: vec![0.0; n],
             s: vec![0.0; m],
             z: vec![0.0; m],
-            normal: vec![0.0; n * n],
-            scaled: Mat::zeros(m, n),
-            product: Mat::zeros(n, n),
+            normal: Normal::new(m, n),
             rp: vec![0.0; m],
             rd: vec![0.0; n],
             w: vec![1.0; m],
@@ -218,15 +165,15 @@ impl<'a> Ipm<'a> {
             aff: Direction::zeros(n, m),
             cor: Direction::zeros(n, m),
         };
-        ipm.factor(what)?;
+        ipm.normal.factor(g, &ipm.w, what)?;
         mul_t(g, h, &mut ipm.x);
-        back(&ipm.normal, &mut ipm.x);
+        ipm.normal.solve(&mut ipm.x);
         mul(g, &ipm.x, &mut ipm.tm);
         for ((s, hi), gx) in ipm.s.iter_mut().zip(h).zip(&ipm.tm) {
             *s = hi - gx;
         }
         ipm.tn.copy_from_slice(c);
-        back(&ipm.normal, &mut ipm.tn);
+        ipm.normal.solve(&mut ipm.tn);
         mul(g, &ipm.tn, &mut ipm.z);
         ipm.z.iter_mut().for_each(|v| *v = -*v);
         for v in [&mut ipm.s, &mut ipm.z] {
@@ -236,52 +183,6 @@ impl<'a> Ipm<'a> {
             }
         }
         Ok(ipm)
-    }
-
-    /// Cholesky factor (lower, in place) of `G^T diag(w) G`, regularised at rounding level.
-    fn factor(&mut self, what: &str) -> Result<()> {
-        let n = self.c.len();
-        for (i, (wi, row)) in self.w.iter().zip(self.g.chunks_exact(n)).enumerate() {
-            let sw = wi.sqrt();
-            for (j, v) in row.iter().enumerate() {
-                self.scaled[(i, j)] = sw * v;
-            }
-        }
-        faer::linalg::matmul::matmul(
-            self.product.as_mut(),
-            faer::Accum::Replace,
-            self.scaled.as_ref().transpose(),
-            self.scaled.as_ref(),
-            1.0,
-            faer::Par::Seq,
-        );
-        let a = &mut self.normal;
-        for p in 0..n {
-            for q in 0..=p {
-                a[p * n + q] = self.product[(p, q)];
-            }
-        }
-        let trace: f64 = (0..n).map(|p| a[p * n + p]).sum();
-        let reg = 1e-13 * trace / n as f64;
-        for p in 0..n {
-            a[p * n + p] += reg;
-        }
-        for j in 0..n {
-            let d = a[j * n + j] - (0..j).map(|k| a[j * n + k] * a[j * n + k]).sum::<f64>();
-            if !(d > 0.0 && d.is_finite()) {
-                return Err(LtiError::Solver {
-                    what: what.to_string(),
-                    status: format!("dense LP: normal matrix not positive definite at column {j}"),
-                });
-            }
-            let d = d.sqrt();
-            a[j * n + j] = d;
-            for i in j + 1..n {
-                let v = a[i * n + j] - (0..j).map(|k| a[i * n + k] * a[j * n + k]).sum::<f64>();
-                a[i * n + j] = v / d;
-            }
-        }
-        Ok(())
     }
 
     /// The direction for the complementarity target `self.rc` (`s dz + z ds = rc`), into
@@ -296,7 +197,7 @@ impl<'a> Ipm<'a> {
         for (a, b) in d.dx.iter_mut().zip(&self.rd) {
             *a = -*a - b;
         }
-        back(&self.normal, &mut d.dx);
+        self.normal.solve(&mut d.dx);
         mul(self.g, &d.dx, &mut d.dz);
         for i in 0..m {
             d.dz[i] = self.w[i] * (d.dz[i] + self.rp[i]) + self.rc[i] / self.s[i];
@@ -353,7 +254,7 @@ impl<'a> Ipm<'a> {
                 self.w[i] = self.z[i] / self.s[i];
                 self.rc[i] = -self.s[i] * self.z[i];
             }
-            if self.factor(what).is_err() {
+            if self.normal.factor(self.g, &self.w, what).is_err() {
                 break;
             }
             let mu = gap / m as f64;
@@ -392,93 +293,4 @@ impl<'a> Ipm<'a> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::solve_dense_lp;
-    use crate::conic::{Cone, ConicProgram, ConicSettings};
-    use crate::rng::Xorshift64;
-
-    /// A box `|x_j| <= u_j`: the optimum of `c^T x` is `-sum |c_j| u_j`, at `x = -sign(c) u`.
-    #[test]
-    fn box_constrained_lp_reaches_its_analytic_optimum() {
-        let (c, u) = ([1.0, -2.0, 0.5], [3.0, 1e3, 1e-3]);
-        let mut g = Vec::new();
-        let mut h = Vec::new();
-        for j in 0..3 {
-            for sign in [1.0, -1.0] {
-                let mut row = [0.0; 3];
-                row[j] = sign;
-                g.extend(row);
-                h.push(u[j]);
-            }
-        }
-        let sol = solve_dense_lp("box", &c, &g, &h).unwrap();
-        let best: f64 = -c.iter().zip(&u).map(|(a, b): (&f64, &f64)| a.abs() * b).sum::<f64>();
-        assert!(
-            (sol.objective - best).abs() <= 1e-7 * best.abs(),
-            "{} vs {best}",
-            sol.objective
-        );
-        // Each coordinate to the tolerance its share of the objective allows (the gap is
-        // relative to the objective, 2000 here; x[2]'s share is 5e-4).
-        for j in 0..3 {
-            let err = c[j].abs() * (sol.x[j] + c[j].signum() * u[j]).abs();
-            assert!(err <= 1e-7 * best.abs(), "x[{j}] = {}", sol.x[j]);
-        }
-    }
-
-    /// Random bounded programs (a box keeps them bounded, random rows cut it): the optimum
-    /// agrees with clarabel's on the same data, relative to the objective's size.
-    #[test]
-    fn random_lps_agree_with_the_conic_solver() {
-        let mut rng = Xorshift64::new(11);
-        for case in 0..20 {
-            let (n, extra) = (2 + case % 12, 40 + 30 * case);
-            let c: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
-            let (mut g, mut h) = (Vec::new(), Vec::new());
-            for j in 0..n {
-                for sign in [1.0, -1.0] {
-                    let mut row = vec![0.0; n];
-                    row[j] = sign;
-                    g.extend(row);
-                    h.push(10.0);
-                }
-            }
-            for _ in 0..extra {
-                g.extend((0..n).map(|_| rng.normal() * 10f64.powi(case as i32 % 5 - 2)));
-                h.push(1.0 + rng.normal().abs());
-            }
-            let m = h.len();
-            let ours = solve_dense_lp("random", &c, &g, &h).unwrap();
-            let mut lp = ConicProgram::new(n);
-            for (j, cj) in c.iter().enumerate() {
-                lp.set_objective(j, *cj).unwrap();
-            }
-            let entries: Vec<(usize, usize, f64)> = (0..m * n).map(|k| (k / n, k % n, g[k])).collect();
-            lp.add_block(Cone::Nonnegative(m), &entries, &h).unwrap();
-            let theirs = lp
-                .solve("random", &ConicSettings::default())
-                .unwrap()
-                .solved_within("random", 1e-7)
-                .unwrap();
-            let scale = 1.0 + theirs.primal_objective.abs();
-            assert!(
-                (ours.objective - theirs.primal_objective).abs() <= 1e-6 * scale,
-                "case {case} ({n} variables, {m} rows): {} vs clarabel {}",
-                ours.objective,
-                theirs.primal_objective
-            );
-            let worst = (0..m)
-                .map(|i| (0..n).map(|j| g[i * n + j] * ours.x[j]).sum::<f64>() - h[i])
-                .fold(f64::NEG_INFINITY, f64::max);
-            assert!(worst <= 1e-7, "case {case}: constraint violated by {worst}");
-        }
-    }
-
-    #[test]
-    fn an_unbounded_program_and_bad_data_are_errors() {
-        // min -x s.t. -x <= 0: unbounded.
-        assert!(solve_dense_lp("unbounded", &[-1.0], &[-1.0], &[0.0]).is_err());
-        assert!(solve_dense_lp("shape", &[1.0, 1.0], &[1.0], &[1.0]).is_err());
-        assert!(solve_dense_lp("nan", &[1.0], &[f64::NAN], &[1.0]).is_err());
-    }
-}
+mod tests;

@@ -1,0 +1,126 @@
+//! What both interior-point methods share: the weighted normal matrix `R^T diag(w) R` of a
+//! tall row-major matrix `R` (rows many, columns few), its Cholesky factor, and the dense
+//! vector kernels. Allocated once per program: the iterations allocate nothing.
+
+use crate::error::{LtiError, Result};
+use faer::Mat;
+
+/// The normal matrix of a tall matrix and its Cholesky factor.
+pub(super) struct Normal {
+    /// `diag(sqrt w) R`, column-major, and `R^T diag(w) R` from it (faer's kernel).
+    scaled: Mat<f64>,
+    product: Mat<f64>,
+    /// The Cholesky factor (lower, row-major).
+    factor: Vec<f64>,
+}
+
+impl Normal {
+    /// Work for a `rows x cols` matrix `R`.
+    pub(super) fn new(rows: usize, cols: usize) -> Self {
+        Normal {
+            scaled: Mat::zeros(rows, cols),
+            product: Mat::zeros(cols, cols),
+            factor: vec![0.0; cols * cols],
+        }
+    }
+
+    /// Factors `R^T diag(w) R` (regularised at rounding level) for row-major `r`.
+    pub(super) fn factor(&mut self, r: &[f64], w: &[f64], what: &str) -> Result<()> {
+        let n = self.product.ncols();
+        for (i, (wi, row)) in w.iter().zip(r.chunks_exact(n)).enumerate() {
+            let sw = wi.sqrt();
+            for (j, v) in row.iter().enumerate() {
+                self.scaled[(i, j)] = sw * v;
+            }
+        }
+        faer::linalg::matmul::matmul(
+            self.product.as_mut(),
+            faer::Accum::Replace,
+            self.scaled.as_ref().transpose(),
+            self.scaled.as_ref(),
+            1.0,
+            faer::Par::Seq,
+        );
+        let a = &mut self.factor;
+        for p in 0..n {
+            for q in 0..=p {
+                a[p * n + q] = self.product[(p, q)];
+            }
+        }
+        let trace: f64 = (0..n).map(|p| a[p * n + p]).sum();
+        let reg = 1e-13 * trace / n as f64;
+        for p in 0..n {
+            a[p * n + p] += reg;
+        }
+        for j in 0..n {
+            let d = a[j * n + j] - (0..j).map(|k| a[j * n + k] * a[j * n + k]).sum::<f64>();
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(LtiError::Solver {
+                    what: what.to_string(),
+                    status: format!("interior point: normal matrix not positive definite at column {j}"),
+                });
+            }
+            let d = d.sqrt();
+            a[j * n + j] = d;
+            for i in j + 1..n {
+                let v = a[i * n + j] - (0..j).map(|k| a[i * n + k] * a[j * n + k]).sum::<f64>();
+                a[i * n + j] = v / d;
+            }
+        }
+        Ok(())
+    }
+
+    /// `y <- (R^T diag(w) R)^{-1} y` with the last factor.
+    pub(super) fn solve(&self, y: &mut [f64]) {
+        let (n, l) = (y.len(), &self.factor);
+        for i in 0..n {
+            for k in 0..i {
+                y[i] -= l[i * n + k] * y[k];
+            }
+            y[i] /= l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            for k in i + 1..n {
+                y[i] -= l[k * n + i] * y[k];
+            }
+            y[i] /= l[i * n + i];
+        }
+    }
+}
+
+/// `R v` for row-major `r` with `v.len()` columns.
+pub(super) fn mul(r: &[f64], v: &[f64], out: &mut [f64]) {
+    for (o, row) in out.iter_mut().zip(r.chunks_exact(v.len())) {
+        *o = row.iter().zip(v).map(|(a, b)| a * b).sum();
+    }
+}
+
+/// `R^T v` for row-major `r` with `out.len()` columns.
+pub(super) fn mul_t(r: &[f64], v: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (vi, row) in v.iter().zip(r.chunks_exact(out.len())) {
+        for (o, a) in out.iter_mut().zip(row) {
+            *o += a * vi;
+        }
+    }
+}
+
+/// Euclidean norm.
+pub(super) fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
+
+/// Inner product.
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `1 / ||v||` (1 for a zero vector): an equilibration factor.
+pub(super) fn inverse_norm(v: impl Iterator<Item = f64>) -> f64 {
+    let s = v.map(|a| a * a).sum::<f64>().sqrt();
+    if s > 0.0 {
+        1.0 / s
+    } else {
+        1.0
+    }
+}
