@@ -1,7 +1,8 @@
 //! The updated uncertainty identification (seed Sec. 5.4, Figs. 5.23-5.27): the
 //! identification experiment repeated with the intelligent controller in the loop instead of
-//! the PID, the CIN bound and W_delta re-estimated from those runs alone (the previous bound
-//! is not used: no leakage), the controller redesigned, until the bound moves less than
+//! the PID, the bound (the seed's CIN, or location and scale per grid frequency) and W_delta
+//! re-estimated from those runs alone (the previous bound is not used: no leakage), the
+//! controller redesigned, until the bound moves less than
 //! [`BOUND_TOLERANCE_DB`] at every grid frequency or [`MAX_UPDATES`] updates were made.
 //!
 //! The loop stops early when the controller in the loop is not stable on the rig's sampled
@@ -13,7 +14,7 @@ use crate::design::DesignModel;
 use crate::error::{Result, StudyError};
 use crate::experiments::{run_sweep, seed_sweep};
 use crate::intelligent::{design, DesignWeight, IntelligentDesign, IntelligentSummary};
-use crate::uncertainty::{analyse, measure, report_options, ErrorBound};
+use crate::uncertainty::{analyse, measure, report_options, BoundEstimator, ErrorBound, StudyOptions};
 use serde::Serialize;
 
 /// Largest number of updates (seed: the identification was repeated until the bound settled).
@@ -86,11 +87,12 @@ pub fn bound_change_db(b: &[f64], prev: &[f64]) -> f64 {
 }
 
 /// Runs the first design on the PID's data and up to `updates` (<= [`MAX_UPDATES`]) updates
-/// on `model`; with `sweep`, every design stable on the rig everywhere is swept 0-10 krpm for
+/// on `model`, every bound by `estimator` on the report's run count; with `sweep`, every design stable on the rig everywhere is swept 0-10 krpm for
 /// its mean SSE. `progress(label)` when a step starts, `tick` per run or speed.
 pub fn update(
     study: &Study,
     model: DesignModel,
+    estimator: BoundEstimator,
     updates: usize,
     sweep: bool,
     progress: &dyn Fn(&str, usize),
@@ -99,7 +101,11 @@ pub fn update(
     if updates > MAX_UPDATES {
         return Err(StudyError::invalid("iterations", updates, format!("0..={MAX_UPDATES}")));
     }
-    let opt = report_options(model);
+    let opt = StudyOptions {
+        estimator,
+        ..report_options(model)
+    };
+    opt.validate()?;
     let mut controller = ControllerSpec::SeedPid;
     let mut in_loop = "seed PID".to_string();
     let mut rows = Vec::new();

@@ -4,13 +4,23 @@
 //! `cargo test --release -p study --test intelligent_update_rig -- --ignored`.
 
 use study::intelligent_update::{update, UpdateStop, BOUND_TOLERANCE_DB, MAX_UPDATES};
+use study::uncertainty::BoundEstimator;
 use study::{DesignModel, RigConfig, Study};
 
 #[test]
 #[ignore]
 fn the_update_loop_stops_by_its_rule() {
     let study = Study::new(RigConfig::load(None).unwrap());
-    let u = update(&study, DesignModel::SysId, MAX_UPDATES, false, &|_, _| {}, &|| {}).unwrap();
+    let u = update(
+        &study,
+        DesignModel::SysId,
+        BoundEstimator::Cin,
+        MAX_UPDATES,
+        false,
+        &|_, _| {},
+        &|| {},
+    )
+    .unwrap();
     for r in &u.rows {
         eprintln!("{r:?}");
     }

@@ -127,6 +127,10 @@ pub struct UpdateArgs {
     /// Updates after the first design (0..=3).
     #[arg(long, default_value_t = 3)]
     iterations: usize,
+    /// What every iteration's bound is computed from (as `amb uncertainty identify
+    /// --estimator`).
+    #[arg(long, value_enum, default_value = "cin")]
+    estimator: EstimatorArg,
     /// Skip the 0-10 krpm sweep (mean SSE) of each stable design.
     #[arg(long)]
     no_sweep: bool,
@@ -269,6 +273,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
 #[derive(Serialize)]
 struct UpdateOutput<'a> {
     model: study::DesignModel,
+    estimator: study::uncertainty::BoundEstimator,
     stop: UpdateStop,
     iterations: &'a [UpdateRow],
     out: Option<&'a std::path::Path>,
@@ -280,9 +285,11 @@ fn update_cmd(a: &UpdateArgs) -> Result<()> {
     let study = a.config.study()?;
     let model: study::DesignModel = a.model.into();
     let bar = Bar::new();
+    let estimator = a.estimator.into();
     let r = update(
         &study,
         model,
+        estimator,
         a.iterations,
         !a.no_sweep,
         &|what, n| report::Progress::begin(&bar, what, n),
@@ -296,6 +303,7 @@ fn update_cmd(a: &UpdateArgs) -> Result<()> {
     if json.json {
         return print_json(&UpdateOutput {
             model,
+            estimator,
             stop: r.stop,
             iterations: &r.rows,
             out,
@@ -322,8 +330,12 @@ fn update_cmd(a: &UpdateArgs) -> Result<()> {
         })
         .collect();
     say(&format!(
-        "updated uncertainty identification on the {} model (stopped: {})\n{}{}",
+        "updated uncertainty identification on the {} model, {} bound (stopped: {})\n{}{}",
         model.label(),
+        match a.estimator {
+            EstimatorArg::Cin => "CIN",
+            EstimatorArg::LocationScale => "location-scale",
+        },
         r.stop,
         lines.join("\n"),
         out.map_or(String::new(), |p| format!(
