@@ -157,14 +157,17 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
 /// frequencies are many resolution bins apart; frequencies at or above Nyquist are skipped.
 pub fn remove_harmonics(x: &mut [f64], ch: usize, dt: f64, freqs_hz: &[f64]) {
     let n = x.len() / ch.max(1);
+    // The sinusoid of one frequency, tabulated once and used by every channel.
+    let mut table = vec![(0.0, 0.0); n];
     for &f in freqs_hz {
         if !(f > 0.0 && f < 0.5 / dt) {
             continue;
         }
         let w = 2.0 * std::f64::consts::PI * f * dt;
         let (mut cc, mut cs, mut ss) = (0.0, 0.0, 0.0);
-        for k in 0..n {
+        for (k, t) in table.iter_mut().enumerate() {
             let (s, c) = (w * k as f64).sin_cos();
+            *t = (s, c);
             cc += c * c;
             cs += c * s;
             ss += s * s;
@@ -175,16 +178,14 @@ pub fn remove_harmonics(x: &mut [f64], ch: usize, dt: f64, freqs_hz: &[f64]) {
         }
         for c in 0..ch {
             let (mut xc, mut xs) = (0.0, 0.0);
-            for k in 0..n {
-                let (s, co) = (w * k as f64).sin_cos();
-                xc += x[k * ch + c] * co;
-                xs += x[k * ch + c] * s;
+            for (row, &(s, co)) in x.chunks_exact(ch).zip(&table) {
+                xc += row[c] * co;
+                xs += row[c] * s;
             }
             let a = (ss * xc - cs * xs) / det;
             let b = (cc * xs - cs * xc) / det;
-            for k in 0..n {
-                let (s, co) = (w * k as f64).sin_cos();
-                x[k * ch + c] -= a * co + b * s;
+            for (row, &(s, co)) in x.chunks_exact_mut(ch).zip(&table) {
+                row[c] -= a * co + b * s;
             }
         }
     }
