@@ -87,8 +87,9 @@ pub fn bound_change_db(b: &[f64], prev: &[f64]) -> f64 {
 }
 
 /// Runs the first design on the PID's data and up to `updates` (<= [`MAX_UPDATES`]) updates
-/// on `model`, every bound by `estimator` on the report's run count; with `sweep`, every design stable on the rig everywhere is swept 0-10 krpm for
-/// its mean SSE. `progress(label)` when a step starts, `tick` per run or speed.
+/// on `model`, every bound by `estimator` on the report's run count; with `sweep`, every
+/// design stable on the rig everywhere is swept 0-10 krpm for its mean SSE.
+/// `progress(label)` when a step starts, `tick` per run or speed.
 pub fn update(
     study: &Study,
     model: DesignModel,

@@ -10,7 +10,8 @@
 //! algorithm of Portnoy & Koenker (Statistical Science 12, 1997), which solves it from the
 //! interior point `x = (1 - q) 1` that the quantile problem hands it.
 
-use super::normal::{dot, inverse_norm, mul, mul_t, norm, Normal};
+use super::normal::{dot, inverse_norm, max_step, mul, mul_t, norm, Normal};
+use super::{MAX_ITER, TOL_FEAS, TOL_GAP};
 use crate::error::{LtiError, Result};
 
 /// The solution of a bounded standard-form LP.
@@ -26,12 +27,6 @@ pub struct BoundedLpSolution {
     pub iterations: usize,
 }
 
-/// Iteration limit.
-const MAX_ITER: usize = 100;
-/// Relative primal and dual residual tolerance (clarabel's default feasibility tolerance).
-const TOL_FEAS: f64 = 1e-8;
-/// Duality gap tolerance, relative to the objective.
-const TOL_GAP: f64 = 1e-9;
 /// Fraction of the step to the boundary taken (Portnoy & Koenker 1997 take 0.99995).
 const STEP: f64 = 0.99995;
 
@@ -149,11 +144,6 @@ impl Direction {
             dw: vec![0.0; n],
         }
     }
-}
-
-/// Largest step in `(0, 1]` keeping `v + a dv >= 0` for every pair.
-fn max_step<'v>(pairs: impl Iterator<Item = (&'v f64, f64)>) -> f64 {
-    pairs.fold(1.0f64, |a, (v, dv)| if dv < 0.0 { a.min(-v / dv) } else { a })
 }
 
 impl<'a> Ipm<'a> {

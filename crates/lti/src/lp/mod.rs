@@ -15,7 +15,7 @@
 //! error, so the caller can fall back on [`crate::conic`].
 
 use crate::error::{LtiError, Result};
-use normal::{dot, inverse_norm, mul, mul_t, norm, Normal};
+use normal::{dot, inverse_norm, max_step, mul, mul_t, norm, Normal};
 
 mod bounded;
 mod normal;
@@ -35,12 +35,12 @@ pub struct LpSolution {
     pub iterations: usize,
 }
 
-/// Iteration limit.
+/// Iteration limit (both LP solvers).
 const MAX_ITER: usize = 100;
-/// Relative primal and dual residual tolerance (of the equilibrated problem; clarabel's
-/// default feasibility tolerance).
+/// Relative primal and dual residual tolerance of the equilibrated problem, both LP solvers
+/// (clarabel's default feasibility tolerance).
 const TOL_FEAS: f64 = 1e-8;
-/// Duality gap tolerance, relative to the objective.
+/// Duality gap tolerance, relative to the objective (both LP solvers).
 const TOL_GAP: f64 = 1e-9;
 /// The worst of the three relative measures accepted when the full tolerance is not reached
 /// (the normal matrix's conditioning limits the dual residual): the reduced accuracy the
@@ -207,13 +207,12 @@ impl<'a> Ipm<'a> {
 
     /// Largest step in `(0, 1]` keeping `s + a ds, z + a dz >= 0`.
     fn max_step(&self, d: &Direction) -> f64 {
-        let mut a = 1.0f64;
-        for (v, dv) in self.s.iter().zip(&d.ds).chain(self.z.iter().zip(&d.dz)) {
-            if *dv < 0.0 {
-                a = a.min(-v / dv);
-            }
-        }
-        a
+        max_step(
+            self.s
+                .iter()
+                .zip(d.ds.iter().copied())
+                .chain(self.z.iter().zip(d.dz.iter().copied())),
+        )
     }
 
     /// Iterates to the tolerance; returns the iteration count. Keeps the best iterate (the

@@ -115,6 +115,12 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// Largest step in `(0, 1]` keeping `v + a dv >= 0` for every pair `(v, dv)`: the step to
+/// the boundary of the positive orthant.
+pub(super) fn max_step<'v>(pairs: impl Iterator<Item = (&'v f64, f64)>) -> f64 {
+    pairs.fold(1.0f64, |a, (v, dv)| if dv < 0.0 { a.min(-v / dv) } else { a })
+}
+
 /// `1 / ||v||` (1 for a zero vector): an equilibration factor.
 pub(super) fn inverse_norm(v: impl Iterator<Item = f64>) -> f64 {
     let s = v.map(|a| a * a).sum::<f64>().sqrt();
