@@ -118,20 +118,42 @@ pub fn fused_matrix(sys: &StateSpace) -> Vec<f64> {
     crate::matrix::to_col_major(crate::matrix::stack_rows(top.as_ref(), bottom.as_ref()).as_ref())
 }
 
-/// `out = M x` for column-major `M` (rows = out.len()), as column AXPYs; `FUSED` selects
-/// `mul_add` (one rounding per term), which is fast only where FMA is enabled.
+/// `out = M x` for column-major `M` (rows = out.len()); `FUSED` selects `mul_add` (one
+/// rounding per term), which is fast only where FMA is enabled. Each output is summed over
+/// the columns in order, as column AXPYs would sum it, but a block of rows at a time in
+/// registers (16, then 8, 4 and 1 for the rest): `out` is written once instead of loaded and
+/// stored once per column (the column-AXPY form was store-bound; the rig's 0.2 s at 6 krpm,
+/// 76 x 73 matrix, 7.25 -> 4.96 ms with blocks of 16 alone).
 #[inline(always)]
 fn matvec_impl<const FUSED: bool>(mat: &[f64], x: &[f64], out: &mut [f64]) {
     let rows = out.len();
-    out.iter_mut().for_each(|o| *o = 0.0);
     if rows == 0 {
         return;
     }
-    for (col, &xj) in mat.chunks_exact(rows).zip(x) {
-        for (o, &c) in out.iter_mut().zip(col) {
-            *o = if FUSED { c.mul_add(xj, *o) } else { *o + c * xj };
+    let mut r0 = 0;
+    r0 = row_blocks::<16, FUSED>(mat, x, out, r0);
+    r0 = row_blocks::<8, FUSED>(mat, x, out, r0);
+    r0 = row_blocks::<4, FUSED>(mat, x, out, r0);
+    row_blocks::<1, FUSED>(mat, x, out, r0);
+}
+
+/// Rows `r0..` of `out = M x` in blocks of `B` while a whole block fits; returns the first
+/// row left.
+#[inline(always)]
+fn row_blocks<const B: usize, const FUSED: bool>(mat: &[f64], x: &[f64], out: &mut [f64], mut r0: usize) -> usize {
+    let rows = out.len();
+    while r0 + B <= rows {
+        let mut acc = [0.0f64; B];
+        for (col, &xj) in mat.chunks_exact(rows).zip(x) {
+            let block: &[f64; B] = col[r0..r0 + B].try_into().expect("block inside the column");
+            for (a, &c) in acc.iter_mut().zip(block) {
+                *a = if FUSED { c.mul_add(xj, *a) } else { *a + c * xj };
+            }
         }
+        out[r0..r0 + B].copy_from_slice(&acc);
+        r0 += B;
     }
+    r0
 }
 
 fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
@@ -206,6 +228,33 @@ pub fn lsim(sys: &StateSpace, u: &[f64], dt: f64, x0: Option<&[f64]>) -> Result<
                 ));
             }
             lsim_discrete(sys, u, x0)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::matvec_impl;
+
+    /// The row-blocked kernel sums each output over the columns in order, as column AXPYs
+    /// do: equal to the last bit to that reference at every row count that exercises the
+    /// blocks of 16, 8, 4 and the single rows (portable arithmetic, no fused multiply-add).
+    #[test]
+    fn row_blocks_sum_as_column_axpys_do() {
+        let mut rng = crate::rng::Xorshift64::new(5);
+        for rows in [1, 3, 4, 7, 8, 13, 16, 17, 29, 31, 76] {
+            let cols = 9;
+            let mat: Vec<f64> = (0..rows * cols).map(|_| rng.normal()).collect();
+            let x: Vec<f64> = (0..cols).map(|_| rng.normal()).collect();
+            let mut want = vec![0.0; rows];
+            for (col, &xj) in mat.chunks_exact(rows).zip(&x) {
+                for (o, &c) in want.iter_mut().zip(col) {
+                    *o += c * xj;
+                }
+            }
+            let mut got = vec![f64::NAN; rows];
+            matvec_impl::<false>(&mat, &x, &mut got);
+            assert_eq!(got, want, "{rows} rows");
         }
     }
 }

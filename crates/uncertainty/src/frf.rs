@@ -5,7 +5,7 @@
 //! & Schoukens, *System Identification: A Frequency Domain Approach*, 2012, Sec. 2.6).
 //! Welch averaging: Hann-windowed segments with 50% overlap; the DFT is evaluated directly at
 //! the requested frequencies (a log grid for uncertainty weights), one complex sum per
-//! segment, channel and frequency.
+//! segment, channel and frequency, a block of frequencies per pass over the segment.
 
 use crate::error::{Result, UncertaintyError};
 use lti::matrix::{complex_right_divide, CMat};
@@ -52,20 +52,57 @@ fn detrend_window(x: &[f64], (ch, c): (usize, usize), from: usize, window: &[f64
     }
 }
 
-/// The DFT at the normalised angular frequency `w = -2 pi f dt` of every channel of one
-/// prepared segment (`seg`: sample-major, `acc.len()` channels), into `acc`.
-fn segment_dft(seg: &[f64], w: f64, acc: &mut [Complex64]) {
-    let nch = acc.len();
-    acc.iter_mut().for_each(|a| *a = Complex64::new(0.0, 0.0));
-    let step = Complex64::from_polar(1.0, w);
-    let mut rot = Complex64::new(1.0, 0.0);
-    for (k, row) in seg.chunks_exact(nch).enumerate() {
-        for (a, v) in acc.iter_mut().zip(row) {
-            *a += rot * v;
+/// Frequencies transformed together in one pass over a segment: the segments (5.8 MB for a
+/// 3 s record of 12 channels) are read once per block instead of once per frequency, and
+/// the block's accumulators stay in the first-level cache.
+const FREQ_BLOCK: usize = 8;
+
+/// The DFT at the normalised angular frequencies `ws` (`w = -2 pi f dt`, at most
+/// [`FREQ_BLOCK`]) of every channel of one prepared segment (`seg`: sample-major, `nch`
+/// channels), into `re` and `im` (`ws.len() x nch`, frequency-major). Each sum is the
+/// one-frequency recurrence `acc += rot v; rot *= e^{jw}`, re-anchored every 256 samples
+/// against drift, run for the block side by side.
+fn segment_dft(seg: &[f64], nch: usize, ws: &[f64], re: &mut [f64], im: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU reports AVX2.
+            return unsafe { segment_dft_avx2(seg, nch, ws, re, im) };
         }
-        rot *= step;
-        if k % 256 == 255 {
-            rot = Complex64::from_polar(1.0, w * (k + 1) as f64); // re-anchor against drift
+    }
+    segment_dft_impl(seg, nch, ws, re, im)
+}
+
+/// [`segment_dft_impl`] compiled for AVX2: four channels per instruction. Multiplies and
+/// adds stay separate (no fused multiply-add), so the sums are the portable kernel's to the
+/// last bit.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn segment_dft_avx2(seg: &[f64], nch: usize, ws: &[f64], re: &mut [f64], im: &mut [f64]) {
+    segment_dft_impl(seg, nch, ws, re, im)
+}
+
+#[inline(always)]
+fn segment_dft_impl(seg: &[f64], nch: usize, ws: &[f64], re: &mut [f64], im: &mut [f64]) {
+    re.iter_mut().chain(im.iter_mut()).for_each(|a| *a = 0.0);
+    let mut step = [Complex64::new(1.0, 0.0); FREQ_BLOCK];
+    for (s, &w) in step.iter_mut().zip(ws) {
+        *s = Complex64::from_polar(1.0, w);
+    }
+    let mut rot = [Complex64::new(1.0, 0.0); FREQ_BLOCK];
+    for (k, row) in seg.chunks_exact(nch).enumerate() {
+        let sums = re.chunks_exact_mut(nch).zip(im.chunks_exact_mut(nch));
+        for ((r, i), z) in sums.zip(&rot) {
+            for ((rc, ic), &v) in r.iter_mut().zip(i.iter_mut()).zip(row) {
+                *rc += z.re * v;
+                *ic += z.im * v;
+            }
+        }
+        for (f, (z, s)) in rot.iter_mut().zip(&step).take(ws.len()).enumerate() {
+            *z *= s;
+            if k % 256 == 255 {
+                *z = Complex64::from_polar(1.0, ws[f] * (k + 1) as f64); // re-anchor against drift
+            }
         }
     }
 }
@@ -118,31 +155,37 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
             }
         }
     }
-    let mut acc = vec![Complex64::new(0.0, 0.0); nch];
+    let (mut re, mut im) = (vec![0.0; FREQ_BLOCK * nch], vec![0.0; FREQ_BLOCK * nch]);
     let mut out = Vec::with_capacity(freqs_hz.len());
-    for &f in freqs_hz {
-        let w = -2.0 * std::f64::consts::PI * f * rec.dt;
-        // S_xr = sum over segments of X R^H.
-        let mut syr = CMat::zeros(ny, nu);
-        let mut sur = CMat::zeros(nu, nu);
+    for block in freqs_hz.chunks(FREQ_BLOCK) {
+        let ws: Vec<f64> = block.iter().map(|f| -2.0 * std::f64::consts::PI * f * rec.dt).collect();
+        // S_xr = sum over segments of X R^H, per frequency.
+        let mut syr = vec![CMat::zeros(ny, nu); block.len()];
+        let mut sur = vec![CMat::zeros(nu, nu); block.len()];
         for seg in segs.chunks_exact(segment * nch) {
-            segment_dft(seg, w, &mut acc);
-            let (rs, rest) = acc.split_at(nu);
-            let (ys, us) = rest.split_at(ny);
-            for i in 0..ny {
+            let (re, im) = (&mut re[..block.len() * nch], &mut im[..block.len() * nch]);
+            segment_dft(seg, nch, &ws, re, im);
+            for (f, (syr, sur)) in syr.iter_mut().zip(sur.iter_mut()).enumerate() {
+                let x = |c: usize| Complex64::new(re[f * nch + c], im[f * nch + c]);
                 for j in 0..nu {
-                    syr[(i, j)] += ys[i] * rs[j].conj();
-                }
-            }
-            for i in 0..nu {
-                for j in 0..nu {
-                    sur[(i, j)] += us[i] * rs[j].conj();
+                    let rj = x(j).conj();
+                    for i in 0..ny {
+                        syr[(i, j)] += x(nu + i) * rj;
+                    }
+                    for i in 0..nu {
+                        sur[(i, j)] += x(nu + ny + i) * rj;
+                    }
                 }
             }
         }
         // G = S_yr S_ur^-1.
-        let m = complex_right_divide("excitation cross-spectrum S_ur", syr.as_ref(), sur.as_ref())?;
-        out.push(m);
+        for (syr, sur) in syr.iter().zip(&sur) {
+            out.push(complex_right_divide(
+                "excitation cross-spectrum S_ur",
+                syr.as_ref(),
+                sur.as_ref(),
+            )?);
+        }
     }
     Ok(out)
 }

@@ -10,7 +10,7 @@
 //! algorithm of Portnoy & Koenker (Statistical Science 12, 1997), which solves it from the
 //! interior point `x = (1 - q) 1` that the quantile problem hands it.
 
-use super::normal::{dot, inverse_norm, max_step, mul, mul_t, norm, Normal};
+use super::normal::{column_major, dot, inverse_norm, max_step, mul, mul_t, norm, Normal};
 use super::{MAX_ITER, TOL_FEAS, TOL_GAP};
 use crate::error::{LtiError, Result};
 
@@ -104,6 +104,8 @@ pub fn solve_bounded_lp(
 /// The equilibrated program, its iterate and the work vectors, allocated once.
 struct Ipm<'a> {
     at: &'a [f64],
+    /// The same matrix column-major (for [`mul`]).
+    at_cols: Vec<f64>,
     b: &'a [f64],
     c: &'a [f64],
     u: &'a [f64],
@@ -156,6 +158,7 @@ impl<'a> Ipm<'a> {
         let s: Vec<f64> = u.iter().zip(&x).map(|(ub, xi)| ub - xi).collect();
         let mut ipm = Ipm {
             at,
+            at_cols: column_major(at, m),
             b,
             c,
             u,
@@ -174,10 +177,10 @@ impl<'a> Ipm<'a> {
             aff: Direction::zeros(n, m),
             cor: Direction::zeros(n, m),
         };
-        ipm.normal.factor(at, &ipm.theta, what)?;
+        ipm.normal.factor(&ipm.at_cols, &ipm.theta, what)?;
         mul_t(at, c, &mut ipm.y);
         ipm.normal.solve(&mut ipm.y);
-        mul(at, &ipm.y, &mut ipm.tn);
+        mul(&ipm.at_cols, &ipm.y, &mut ipm.tn);
         let mut size = 0.0;
         for (j, (cj, tj)) in c.iter().zip(&ipm.tn).enumerate() {
             let r = cj - tj;
@@ -204,7 +207,7 @@ impl<'a> Ipm<'a> {
             *a += r;
         }
         self.normal.solve(&mut d.dy);
-        mul(self.at, &d.dy, &mut d.dx);
+        mul(&self.at_cols, &d.dy, &mut d.dx);
         for j in 0..n {
             let dx = self.theta[j] * d.dx[j] - self.tn[j];
             d.dx[j] = dx;
@@ -241,7 +244,7 @@ impl<'a> Ipm<'a> {
             for k in 0..m {
                 self.rb[k] = self.b[k] - self.rb[k];
             }
-            mul(self.at, &self.y, &mut self.rc);
+            mul(&self.at_cols, &self.y, &mut self.rc);
             for j in 0..n {
                 self.rc[j] = self.c[j] - self.rc[j] - self.z[j] + self.w[j];
             }
@@ -260,7 +263,7 @@ impl<'a> Ipm<'a> {
                 self.r1[j] = -self.x[j] * self.z[j];
                 self.r2[j] = -self.s[j] * self.w[j];
             }
-            if self.normal.factor(self.at, &self.theta, what).is_err() {
+            if self.normal.factor(&self.at_cols, &self.theta, what).is_err() {
                 break;
             }
             let mu = gap / (2 * n) as f64;

@@ -15,7 +15,7 @@
 //! error, so the caller can fall back on [`crate::conic`].
 
 use crate::error::{LtiError, Result};
-use normal::{dot, inverse_norm, max_step, mul, mul_t, norm, Normal};
+use normal::{column_major, dot, inverse_norm, max_step, mul, mul_t, norm, Normal};
 
 mod bounded;
 mod normal;
@@ -89,7 +89,7 @@ pub fn solve_dense_lp(what: &str, c: &[f64], g: &[f64], h: &[f64]) -> Result<LpS
     let hs: Vec<f64> = h.iter().zip(&r).map(|(v, ri)| v * ri).collect();
     let cs: Vec<f64> = c.iter().zip(&col).map(|(v, cj)| v * cj).collect();
     let mut ipm = Ipm::new(&gs, &hs, &cs, what)?;
-    let iterations = ipm.run(what)?;
+    let iterations = ipm.iterate(what)?;
     let x: Vec<f64> = ipm.x.iter().zip(&col).map(|(v, cj)| v * cj).collect();
     let z: Vec<f64> = ipm.z.iter().zip(&r).map(|(v, ri)| v * ri).collect();
     let objective = c.iter().zip(&x).map(|(a, b)| a * b).sum();
@@ -105,6 +105,8 @@ pub fn solve_dense_lp(what: &str, c: &[f64], g: &[f64], h: &[f64]) -> Result<LpS
 /// iterations allocate nothing.
 struct Ipm<'a> {
     g: &'a [f64],
+    /// The same matrix column-major (for [`mul`]).
+    g_cols: Vec<f64>,
     h: &'a [f64],
     c: &'a [f64],
     x: Vec<f64>,
@@ -150,6 +152,7 @@ impl<'a> Ipm<'a> {
         let (n, m) = (c.len(), h.len());
         let mut ipm = Ipm {
             g,
+            g_cols: column_major(g, n),
             h,
             c,
             x: vec![0.0; n],
@@ -165,16 +168,16 @@ impl<'a> Ipm<'a> {
             aff: Direction::zeros(n, m),
             cor: Direction::zeros(n, m),
         };
-        ipm.normal.factor(g, &ipm.w, what)?;
+        ipm.normal.factor(&ipm.g_cols, &ipm.w, what)?;
         mul_t(g, h, &mut ipm.x);
         ipm.normal.solve(&mut ipm.x);
-        mul(g, &ipm.x, &mut ipm.tm);
+        mul(&ipm.g_cols, &ipm.x, &mut ipm.tm);
         for ((s, hi), gx) in ipm.s.iter_mut().zip(h).zip(&ipm.tm) {
             *s = hi - gx;
         }
         ipm.tn.copy_from_slice(c);
         ipm.normal.solve(&mut ipm.tn);
-        mul(g, &ipm.tn, &mut ipm.z);
+        mul(&ipm.g_cols, &ipm.tn, &mut ipm.z);
         ipm.z.iter_mut().for_each(|v| *v = -*v);
         for v in [&mut ipm.s, &mut ipm.z] {
             let lowest = v.iter().copied().fold(f64::INFINITY, f64::min);
@@ -187,6 +190,7 @@ impl<'a> Ipm<'a> {
 
     /// The direction for the complementarity target `self.rc` (`s dz + z ds = rc`), into
     /// `self.cor` (`corrector`) or `self.aff`.
+    #[inline(always)]
     fn direction(&mut self, corrector: bool) {
         let m = self.h.len();
         for i in 0..m {
@@ -198,7 +202,7 @@ impl<'a> Ipm<'a> {
             *a = -*a - b;
         }
         self.normal.solve(&mut d.dx);
-        mul(self.g, &d.dx, &mut d.dz);
+        mul(&self.g_cols, &d.dx, &mut d.dz);
         for i in 0..m {
             d.dz[i] = self.w[i] * (d.dz[i] + self.rp[i]) + self.rc[i] / self.s[i];
             d.ds[i] = (self.rc[i] - self.s[i] * d.dz[i]) / self.z[i];
@@ -206,6 +210,7 @@ impl<'a> Ipm<'a> {
     }
 
     /// Largest step in `(0, 1]` keeping `s + a ds, z + a dz >= 0`.
+    #[inline(always)]
     fn max_step(&self, d: &Direction) -> f64 {
         max_step(
             self.s
@@ -215,8 +220,29 @@ impl<'a> Ipm<'a> {
         )
     }
 
+    /// [`Ipm::run`], compiled for AVX2 where the CPU has it: the row loops four wide. Only
+    /// the vector width changes (no fused multiply-add), so the iterates are the portable
+    /// build's to the last bit.
+    fn iterate(&mut self, what: &str) -> Result<usize> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU reports AVX2.
+                return unsafe { self.run_avx2(what) };
+            }
+        }
+        self.run(what)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&mut self, what: &str) -> Result<usize> {
+        self.run(what)
+    }
+
     /// Iterates to the tolerance; returns the iteration count. Keeps the best iterate (the
     /// smallest worst relative measure) for a program that stalls short of the tolerance.
+    #[inline(always)]
     fn run(&mut self, what: &str) -> Result<usize> {
         let (n, m) = (self.c.len(), self.h.len());
         let hn = 1.0f64.max(norm(self.h));
@@ -224,7 +250,7 @@ impl<'a> Ipm<'a> {
         let (mut best, mut best_it) = (f64::INFINITY, 0usize);
         let (mut best_x, mut best_z) = (vec![0.0; n], vec![0.0; m]);
         for it in 0..MAX_ITER {
-            mul(self.g, &self.x, &mut self.rp);
+            mul(&self.g_cols, &self.x, &mut self.rp);
             for i in 0..m {
                 self.rp[i] += self.s[i] - self.h[i];
             }
@@ -253,7 +279,7 @@ impl<'a> Ipm<'a> {
                 self.w[i] = self.z[i] / self.s[i];
                 self.rc[i] = -self.s[i] * self.z[i];
             }
-            if self.normal.factor(self.g, &self.w, what).is_err() {
+            if self.normal.factor(&self.g_cols, &self.w, what).is_err() {
                 break;
             }
             let mu = gap / m as f64;

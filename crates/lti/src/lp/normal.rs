@@ -10,6 +10,8 @@ pub(super) struct Normal {
     /// `diag(sqrt w) R`, column-major, and `R^T diag(w) R` from it (faer's kernel).
     scaled: Mat<f64>,
     product: Mat<f64>,
+    /// `sqrt w`.
+    sqrt_w: Vec<f64>,
     /// The Cholesky factor (lower, row-major).
     factor: Vec<f64>,
 }
@@ -20,17 +22,25 @@ impl Normal {
         Normal {
             scaled: Mat::zeros(rows, cols),
             product: Mat::zeros(cols, cols),
+            sqrt_w: vec![0.0; rows],
             factor: vec![0.0; cols * cols],
         }
     }
 
-    /// Factors `R^T diag(w) R` (regularised at rounding level) for row-major `r`.
-    pub(super) fn factor(&mut self, r: &[f64], w: &[f64], what: &str) -> Result<()> {
+    /// Factors `R^T diag(w) R` (regularised at rounding level) for `R` stored column-major
+    /// (`cols`, from [`column_major`]): `diag(sqrt w) R` is formed a contiguous column at a
+    /// time.
+    #[inline(always)]
+    pub(super) fn factor(&mut self, cols: &[f64], w: &[f64], what: &str) -> Result<()> {
         let n = self.product.ncols();
-        for (i, (wi, row)) in w.iter().zip(r.chunks_exact(n)).enumerate() {
-            let sw = wi.sqrt();
-            for (j, v) in row.iter().enumerate() {
-                self.scaled[(i, j)] = sw * v;
+        let rows = w.len();
+        for (i, wi) in w.iter().enumerate() {
+            self.sqrt_w[i] = wi.sqrt();
+        }
+        for (j, col) in cols.chunks_exact(rows).enumerate().take(n) {
+            let dst = self.scaled.col_as_slice_mut(j);
+            for ((d, v), sw) in dst.iter_mut().zip(col).zip(&self.sqrt_w) {
+                *d = sw * v;
             }
         }
         faer::linalg::matmul::matmul(
@@ -71,6 +81,7 @@ impl Normal {
     }
 
     /// `y <- (R^T diag(w) R)^{-1} y` with the last factor.
+    #[inline(always)]
     pub(super) fn solve(&self, y: &mut [f64]) {
         let (n, l) = (y.len(), &self.factor);
         for i in 0..n {
@@ -88,14 +99,33 @@ impl Normal {
     }
 }
 
-/// `R v` for row-major `r` with `v.len()` columns.
-pub(super) fn mul(r: &[f64], v: &[f64], out: &mut [f64]) {
-    for (o, row) in out.iter_mut().zip(r.chunks_exact(v.len())) {
-        *o = row.iter().zip(v).map(|(a, b)| a * b).sum();
+/// `R v` from `cols`, `R` stored column-major ([`column_major`]; `out.len()` rows): column
+/// AXPYs, which vectorise over the rows, where row-major dot products are a chain of
+/// dependent adds per row. Each `out[i]` is still summed over the columns in order.
+#[inline(always)]
+pub(super) fn mul(cols: &[f64], v: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (col, vj) in cols.chunks_exact(out.len()).zip(v) {
+        for (o, a) in out.iter_mut().zip(col) {
+            *o += a * vj;
+        }
     }
 }
 
+/// The column-major copy of row-major `r` with `cols` columns (for [`mul`]).
+pub(super) fn column_major(r: &[f64], cols: usize) -> Vec<f64> {
+    let rows = r.len() / cols.max(1);
+    let mut out = vec![0.0; r.len()];
+    for (i, row) in r.chunks_exact(cols).enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            out[j * rows + i] = *v;
+        }
+    }
+    out
+}
+
 /// `R^T v` for row-major `r` with `out.len()` columns.
+#[inline(always)]
 pub(super) fn mul_t(r: &[f64], v: &[f64], out: &mut [f64]) {
     out.iter_mut().for_each(|o| *o = 0.0);
     for (vi, row) in v.iter().zip(r.chunks_exact(out.len())) {
@@ -106,17 +136,20 @@ pub(super) fn mul_t(r: &[f64], v: &[f64], out: &mut [f64]) {
 }
 
 /// Euclidean norm.
+#[inline(always)]
 pub(super) fn norm(v: &[f64]) -> f64 {
     v.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
 
 /// Inner product.
+#[inline(always)]
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Largest step in `(0, 1]` keeping `v + a dv >= 0` for every pair `(v, dv)`: the step to
 /// the boundary of the positive orthant.
+#[inline(always)]
 pub(super) fn max_step<'v>(pairs: impl Iterator<Item = (&'v f64, f64)>) -> f64 {
     pairs.fold(1.0f64, |a, (v, dv)| if dv < 0.0 { a.min(-v / dv) } else { a })
 }

@@ -48,12 +48,15 @@ pub(crate) fn fit_sections(
         .enumerate()
         .flat_map(|(j, d)| (0..d.len() as i32 - 1).map(move |m| (j, m)))
         .collect();
-    let basis = |x: f64| -> Vec<f64> {
-        std::iter::once(1.0)
-            .chain(terms.iter().map(|&(j, m)| x.powi(m) / eval_poly(&sections[j], x)))
-            .collect()
-    };
     let nv = terms.len() + 1;
+    // The basis at x into one buffer (no allocation per grid point).
+    let mut phi = vec![0.0; nv];
+    let basis = |x: f64, phi: &mut [f64]| {
+        phi[0] = 1.0;
+        for (p, &(j, m)) in phi[1..].iter_mut().zip(&terms) {
+            *p = x.powi(m) / eval_poly(&sections[j], x);
+        }
+    };
     let t = nv;
     let cols = nv + 1;
     let n = wn.len();
@@ -63,7 +66,7 @@ pub(crate) fn fit_sections(
     let mut objective = vec![0.0; cols];
     let wsum: f64 = weights.map_or(n as f64, |w| w.iter().sum());
     for (i, (v, b)) in wn.iter().zip(bn).enumerate() {
-        let phi = basis(v * v);
+        basis(v * v, &mut phi);
         let b2 = b * b;
         let wi = weights.map_or(1.0, |w| w[i]) / wsum;
         for k in 0..nv {
@@ -86,7 +89,8 @@ pub(crate) fn fit_sections(
     // proper factor) is left: without them a first-order fit can cross zero below or above
     // the grid and has no spectral factor.
     for v in std::iter::once(0.0).chain(wide) {
-        g.extend(basis(v * v).iter().map(|p| -p / (bmin * bmin)));
+        basis(v * v, &mut phi);
+        g.extend(phi.iter().map(|p| -p / (bmin * bmin)));
         g.push(0.0);
         h.push(0.0);
     }
