@@ -59,9 +59,7 @@ const FREQ_BLOCK: usize = 8;
 
 /// The DFT at the normalised angular frequencies `ws` (`w = -2 pi f dt`, at most
 /// [`FREQ_BLOCK`]) of every channel of one prepared segment (`seg`: sample-major, `nch`
-/// channels), into `re` and `im` (`ws.len() x nch`, frequency-major). Each sum is the
-/// one-frequency recurrence `acc += rot v; rot *= e^{jw}`, re-anchored every 256 samples
-/// against drift, run for the block side by side.
+/// channels), into `re` and `im` (`ws.len() x nch`, frequency-major).
 fn segment_dft(seg: &[f64], nch: usize, ws: &[f64], re: &mut [f64], im: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -82,29 +80,74 @@ unsafe fn segment_dft_avx2(seg: &[f64], nch: usize, ws: &[f64], re: &mut [f64], 
     segment_dft_impl(seg, nch, ws, re, im)
 }
 
+/// The block in tiles of [`DFT_TILE_FREQS`] frequencies by [`DFT_TILE_CHANNELS`] channels
+/// (then narrower tiles for what is left), each tile's sums in registers over the whole
+/// segment: per sample the tile loads its channels once and stores nothing.
 #[inline(always)]
 fn segment_dft_impl(seg: &[f64], nch: usize, ws: &[f64], re: &mut [f64], im: &mut [f64]) {
-    re.iter_mut().chain(im.iter_mut()).for_each(|a| *a = 0.0);
-    let mut step = [Complex64::new(1.0, 0.0); FREQ_BLOCK];
-    for (s, &w) in step.iter_mut().zip(ws) {
-        *s = Complex64::from_polar(1.0, w);
+    let mut f0 = 0;
+    while f0 < ws.len() {
+        let q = (ws.len() - f0).min(DFT_TILE_FREQS);
+        let mut c0 = 0;
+        while c0 < nch {
+            let width = nch - c0;
+            let out = (&mut *re, &mut *im);
+            c0 += match (q, width) {
+                (DFT_TILE_FREQS, DFT_TILE_CHANNELS..) => {
+                    dft_tile::<DFT_TILE_FREQS, DFT_TILE_CHANNELS>(seg, nch, (f0, c0), ws, out)
+                }
+                (DFT_TILE_FREQS, 4..) => dft_tile::<DFT_TILE_FREQS, 4>(seg, nch, (f0, c0), ws, out),
+                (DFT_TILE_FREQS, _) => dft_tile::<DFT_TILE_FREQS, 1>(seg, nch, (f0, c0), ws, out),
+                (_, DFT_TILE_CHANNELS..) => dft_tile::<1, DFT_TILE_CHANNELS>(seg, nch, (f0, c0), ws, out),
+                (_, 4..) => dft_tile::<1, 4>(seg, nch, (f0, c0), ws, out),
+                _ => dft_tile::<1, 1>(seg, nch, (f0, c0), ws, out),
+            };
+        }
+        f0 += q;
     }
-    let mut rot = [Complex64::new(1.0, 0.0); FREQ_BLOCK];
+}
+
+/// Frequencies of a full tile.
+const DFT_TILE_FREQS: usize = 2;
+/// Channels of a full tile (three AVX2 vectors).
+const DFT_TILE_CHANNELS: usize = 12;
+
+/// One tile: frequencies `f0..f0 + Q` of `ws`, channels `c0..c0 + C`, into `re`, `im`
+/// (`ws.len() x nch`, frequency-major). Each sum is the one-frequency recurrence
+/// `acc += rot v; rot *= e^{jw}`, re-anchored every 256 samples against drift. Returns `C`.
+#[inline(always)]
+fn dft_tile<const Q: usize, const C: usize>(
+    seg: &[f64],
+    nch: usize,
+    (f0, c0): (usize, usize),
+    ws: &[f64],
+    (re, im): (&mut [f64], &mut [f64]),
+) -> usize {
+    let w: [f64; Q] = std::array::from_fn(|q| ws[f0 + q]);
+    let step: [Complex64; Q] = std::array::from_fn(|q| Complex64::from_polar(1.0, w[q]));
+    let mut rot = [Complex64::new(1.0, 0.0); Q];
+    let (mut ar, mut ai) = ([[0.0f64; C]; Q], [[0.0f64; C]; Q]);
     for (k, row) in seg.chunks_exact(nch).enumerate() {
-        let sums = re.chunks_exact_mut(nch).zip(im.chunks_exact_mut(nch));
-        for ((r, i), z) in sums.zip(&rot) {
-            for ((rc, ic), &v) in r.iter_mut().zip(i.iter_mut()).zip(row) {
-                *rc += z.re * v;
-                *ic += z.im * v;
+        let v: &[f64; C] = row[c0..c0 + C].try_into().expect("tile inside the row");
+        for q in 0..Q {
+            for c in 0..C {
+                ar[q][c] += rot[q].re * v[c];
+                ai[q][c] += rot[q].im * v[c];
             }
         }
-        for (f, (z, s)) in rot.iter_mut().zip(&step).take(ws.len()).enumerate() {
-            *z *= s;
+        for q in 0..Q {
+            rot[q] *= step[q];
             if k % 256 == 255 {
-                *z = Complex64::from_polar(1.0, ws[f] * (k + 1) as f64); // re-anchor against drift
+                rot[q] = Complex64::from_polar(1.0, w[q] * (k + 1) as f64); // re-anchor against drift
             }
         }
     }
+    for q in 0..Q {
+        let at = (f0 + q) * nch + c0;
+        re[at..at + C].copy_from_slice(&ar[q]);
+        im[at..at + C].copy_from_slice(&ai[q]);
+    }
+    C
 }
 
 /// `G(jw)` (ny x nu) at each frequency (Hz) from a closed-loop record, Welch segments of
@@ -229,6 +272,46 @@ pub fn remove_harmonics(x: &mut [f64], ch: usize, dt: f64, freqs_hz: &[f64]) {
             let b = (cc * xs - cs * xc) / det;
             for (row, &(s, co)) in x.chunks_exact_mut(ch).zip(&table) {
                 row[c] -= a * co + b * s;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{segment_dft_impl, FREQ_BLOCK};
+    use lti::Complex64;
+
+    /// Every tile shape (2 or 1 frequencies by 12, 4 or 1 channels) gives the one-frequency
+    /// recurrence's sums to the last bit: the same operations in the same order per sum.
+    #[test]
+    fn tiles_sum_as_the_one_frequency_recurrence() {
+        let mut rng = lti::rng::Xorshift64::new(3);
+        for nch in [1, 3, 5, 12, 13, 17, 30] {
+            let len = 700;
+            let seg: Vec<f64> = (0..len * nch).map(|_| rng.normal()).collect();
+            for nf in 1..=FREQ_BLOCK {
+                let ws: Vec<f64> = (0..nf).map(|f| -0.01 - 0.3 * f as f64).collect();
+                let (mut re, mut im) = (vec![f64::NAN; nf * nch], vec![f64::NAN; nf * nch]);
+                segment_dft_impl(&seg, nch, &ws, &mut re, &mut im);
+                for (f, &w) in ws.iter().enumerate() {
+                    let step = Complex64::from_polar(1.0, w);
+                    let mut rot = Complex64::new(1.0, 0.0);
+                    let mut want = vec![Complex64::new(0.0, 0.0); nch];
+                    for (k, row) in seg.chunks_exact(nch).enumerate() {
+                        for (a, v) in want.iter_mut().zip(row) {
+                            *a += rot * v;
+                        }
+                        rot *= step;
+                        if k % 256 == 255 {
+                            rot = Complex64::from_polar(1.0, w * (k + 1) as f64);
+                        }
+                    }
+                    for (c, a) in want.iter().enumerate() {
+                        let got = (re[f * nch + c], im[f * nch + c]);
+                        assert_eq!(got, (a.re, a.im), "{nch} channels, {nf} frequencies, f {f}, c {c}");
+                    }
+                }
             }
         }
     }
