@@ -66,7 +66,7 @@ fn factor_error(status: &str) -> UncertaintyError {
 /// polynomials in the normalised frequency `v = w / w0`). Refuses a `N` with a root on the
 /// non-negative real axis (a zero of `|W|` at a real frequency: `W` would not be minimum
 /// phase) and a non-positive leading coefficient.
-pub(crate) fn spectral_factor(num: &[f64], den: &[f64], w0: f64) -> Result<StateSpace> {
+pub(crate) fn spectral_factor(num: &[f64], den: &[f64], w0: f64) -> Result<Factor> {
     let zr = roots(num)?;
     if zr
         .iter()
@@ -89,5 +89,31 @@ pub(crate) fn spectral_factor(num: &[f64], den: &[f64], w0: f64) -> Result<State
     if lti::analysis::poles(&unit)?.iter().any(|p| !(p.re < 0.0)) {
         return Err(factor_error("a pole ended on the wrong side of the axis"));
     }
-    Ok(unit)
+    Ok(Factor { unit, zeros, poles })
+}
+
+/// A spectral factor: the realised unit-gain cascade and the roots it was built from.
+pub(crate) struct Factor {
+    /// `W(s)` up to its gain.
+    pub unit: StateSpace,
+    /// Zeros (rad/s, left half-plane).
+    pub zeros: Vec<Complex64>,
+    /// Poles (rad/s, left half-plane).
+    pub poles: Vec<Complex64>,
+}
+
+impl Factor {
+    /// `prod |jw - z| / prod |jw - p|` at each `w` (rad/s): the factor's magnitude up to a
+    /// constant, from its roots in `O(order)` per point (for ranking candidates; the
+    /// realisation's own response decides what is reported).
+    pub fn magnitude_shape(&self, w: &[f64]) -> Vec<f64> {
+        let dist = |r: &Complex64, w: f64| (r.re * r.re + (w - r.im) * (w - r.im)).sqrt();
+        w.iter()
+            .map(|&w| {
+                let num: f64 = self.zeros.iter().map(|z| dist(z, w)).product();
+                let den: f64 = self.poles.iter().map(|p| dist(p, w)).product();
+                num / den
+            })
+            .collect()
+    }
 }

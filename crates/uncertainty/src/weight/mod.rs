@@ -11,7 +11,9 @@
 //! the orders upwards, each with every split into real and resonant sections and nine
 //! real-pole placements, and returns the first order whose best fit meets the targets (mean
 //! and largest excess in dB); `order` asks for one order instead. The order returned is the
-//! weight's state dimension.
+//! weight's state dimension. Candidates are ranked by the magnitude their roots give on the
+//! check grid (`O(order)` per point); each order's best is then scored by its realisation's
+//! frequency response, which is what is reported and judged against the targets.
 
 mod factor;
 mod lp;
@@ -163,27 +165,57 @@ fn refine(wn: &[f64], bn: &[f64], secs: &[Vec<f64>]) -> Result<lp::Rational> {
     Ok(r)
 }
 
-/// `unit` with the smallest gain that overbounds `check_b` at `check_w`, scored there.
+/// Mean, largest and smallest excess in dB of `mag` scaled by the smallest gain that
+/// overbounds `check_b`, and that gain; `None` for a gain that is not finite and positive.
+fn excess(mag: &[f64], check_b: &[f64]) -> Option<(f64, f64, f64, f64)> {
+    let g = mag.iter().zip(check_b).map(|(m, b)| b / m).fold(0.0f64, f64::max);
+    if !(g.is_finite() && g > 0.0) {
+        return None;
+    }
+    let db: Vec<f64> = mag
+        .iter()
+        .zip(check_b)
+        .map(|(m, b)| 20.0 * (g * m / b).log10())
+        .collect();
+    let mean = db.iter().sum::<f64>() / db.len() as f64;
+    let max = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let min = db.iter().cloned().fold(f64::INFINITY, f64::min);
+    Some((mean, max, min, g))
+}
+
+/// A candidate ranked by its roots' magnitude shape on the check grid
+/// ([`factor::Factor::magnitude_shape`]): the same figures as [`score`] to rounding, at a
+/// fraction of the cost of the realisation's frequency response.
+struct Ranked {
+    factor: factor::Factor,
+    mean_excess_db: f64,
+    meets_target: bool,
+}
+
+fn rank(factor: factor::Factor, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<Ranked> {
+    let (mean, max, _, _) = excess(&factor.magnitude_shape(check_w), check_b).ok_or_else(|| gain_error("shape"))?;
+    Ok(Ranked {
+        factor,
+        mean_excess_db: mean,
+        meets_target: mean <= spec.mean_excess_db && max <= spec.max_excess_db,
+    })
+}
+
+fn gain_error(what: &str) -> UncertaintyError {
+    UncertaintyError::Solver {
+        what: "W_delta gain".into(),
+        status: format!("no finite positive gain overbounds the check grid ({what})"),
+    }
+}
+
+/// `unit` with the smallest gain that overbounds `check_b` at `check_w`, scored there by
+/// its realisation's frequency response (what is reported).
 fn score(unit: StateSpace, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<WeightFit> {
     let mag: Vec<f64> = lti::freq::freqresp(&unit, check_w)?
         .iter()
         .map(|h| h.get(0, 0).norm())
         .collect();
-    let g = mag.iter().zip(check_b).map(|(m, b)| b / m).fold(0.0f64, f64::max);
-    if !(g.is_finite() && g > 0.0) {
-        return Err(UncertaintyError::Solver {
-            what: "W_delta gain".into(),
-            status: format!("gain {g} on the check grid"),
-        });
-    }
-    let excess: Vec<f64> = mag
-        .iter()
-        .zip(check_b)
-        .map(|(m, b)| 20.0 * (g * m / b).log10())
-        .collect();
-    let mean = excess.iter().sum::<f64>() / excess.len() as f64;
-    let max = excess.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let min = excess.iter().cloned().fold(f64::INFINITY, f64::min);
+    let (mean, max, min, g) = excess(&mag, check_b).ok_or_else(|| gain_error("response"))?;
     let (a, b, c, d) = unit.into_parts();
     let weight = StateSpace::continuous(a, b, c * lti::matrix::scale(g), d * lti::matrix::scale(g))?;
     Ok(WeightFit {
@@ -278,16 +310,16 @@ pub fn fit_overbound(
                 places.into_iter().map(move |(a, b)| (k, a, b))
             })
             .collect();
-        let fits: Vec<Result<WeightFit>> = candidates
+        let fits: Vec<Result<Ranked>> = candidates
             .par_iter()
             .map(|&(k, a, b)| {
                 let secs = sections(o - 2 * k, lo * a, hi * b, &resonances[..k]);
                 refine(&wn, &bn, &secs)
                     .and_then(|r| factor::spectral_factor(&r.num, &r.den, w0))
-                    .and_then(|unit| score(unit, &check_w, check_bound, spec))
+                    .and_then(|f| rank(f, &check_w, check_bound, spec))
             })
             .collect();
-        let mut best_here: Option<WeightFit> = None;
+        let mut best_here: Option<Ranked> = None;
         for result in fits {
             match result {
                 Ok(f) => {
@@ -301,6 +333,15 @@ pub fn fit_overbound(
                 Err(e) => last_err = Some(e),
             }
         }
+        // The order's best candidate scored by its realisation: what is reported and judged.
+        let best_here = match best_here.map(|r| score(r.factor.unit, &check_w, check_bound, spec)) {
+            Some(Ok(f)) => Some(f),
+            Some(Err(e)) => {
+                last_err = Some(e);
+                None
+            }
+            None => None,
+        };
         if let Some(f) = best_here {
             if f.meets_target {
                 return Ok(f);
