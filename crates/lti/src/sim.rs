@@ -156,7 +156,11 @@ fn row_blocks<const B: usize, const FUSED: bool>(mat: &[f64], x: &[f64], out: &m
     r0
 }
 
-fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
+/// `out = M x` for column-major `M` (`out.len()` rows), separate multiplies and adds:
+/// the portable stepper kernel, also the interior-point LPs' `G v` (inlined, so it takes
+/// the vector width of the caller's target features).
+#[inline(always)]
+pub(crate) fn matvec(mat: &[f64], x: &[f64], out: &mut [f64]) {
     matvec_impl::<false>(mat, x, out)
 }
 

@@ -192,9 +192,13 @@ impl<'a> Ipm<'a> {
     /// `self.cor` (`corrector`) or `self.aff`.
     #[inline(always)]
     fn direction(&mut self, corrector: bool) {
-        let m = self.h.len();
-        for i in 0..m {
-            self.tm[i] = self.w[i] * self.rp[i] + self.rc[i] / self.s[i];
+        // Row loops over zipped slices (no bounds checks, so they vectorise).
+        for (t, (w, (rp, (rc, s)))) in self
+            .tm
+            .iter_mut()
+            .zip(self.w.iter().zip(self.rp.iter().zip(self.rc.iter().zip(&self.s))))
+        {
+            *t = w * rp + rc / s;
         }
         let d = if corrector { &mut self.cor } else { &mut self.aff };
         mul_t(self.g, &self.tm, &mut d.dx);
@@ -203,9 +207,15 @@ impl<'a> Ipm<'a> {
         }
         self.normal.solve(&mut d.dx);
         mul(&self.g_cols, &d.dx, &mut d.dz);
-        for i in 0..m {
-            d.dz[i] = self.w[i] * (d.dz[i] + self.rp[i]) + self.rc[i] / self.s[i];
-            d.ds[i] = (self.rc[i] - self.s[i] * d.dz[i]) / self.z[i];
+        let rows = self
+            .w
+            .iter()
+            .zip(&self.rp)
+            .zip(self.rc.iter().zip(&self.s))
+            .zip(&self.z);
+        for ((dz, ds), (((w, rp), (rc, s)), z)) in d.dz.iter_mut().zip(d.ds.iter_mut()).zip(rows) {
+            *dz = w * (*dz + rp) + rc / s;
+            *ds = (rc - s * *dz) / z;
         }
     }
 
@@ -251,8 +261,8 @@ impl<'a> Ipm<'a> {
         let (mut best_x, mut best_z) = (vec![0.0; n], vec![0.0; m]);
         for it in 0..MAX_ITER {
             mul(&self.g_cols, &self.x, &mut self.rp);
-            for i in 0..m {
-                self.rp[i] += self.s[i] - self.h[i];
+            for (rp, (s, h)) in self.rp.iter_mut().zip(self.s.iter().zip(self.h)) {
+                *rp += s - h;
             }
             mul_t(self.g, &self.z, &mut self.rd);
             for j in 0..n {
@@ -275,9 +285,14 @@ impl<'a> Ipm<'a> {
             } else if it >= best_it + STALL {
                 break;
             }
-            for i in 0..m {
-                self.w[i] = self.z[i] / self.s[i];
-                self.rc[i] = -self.s[i] * self.z[i];
+            for ((w, rc), (z, s)) in self
+                .w
+                .iter_mut()
+                .zip(self.rc.iter_mut())
+                .zip(self.z.iter().zip(&self.s))
+            {
+                *w = z / s;
+                *rc = -s * z;
             }
             if self.normal.factor(&self.g_cols, &self.w, what).is_err() {
                 break;
@@ -291,8 +306,12 @@ impl<'a> Ipm<'a> {
                 .sum::<f64>()
                 / m as f64;
             let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-            for i in 0..m {
-                self.rc[i] = -self.s[i] * self.z[i] - d.ds[i] * d.dz[i] + sigma * mu;
+            for (rc, ((s, z), (ds, dz))) in self
+                .rc
+                .iter_mut()
+                .zip(self.s.iter().zip(&self.z).zip(d.ds.iter().zip(&d.dz)))
+            {
+                *rc = -s * z - ds * dz + sigma * mu;
             }
             self.direction(true);
             let a = (STEP * self.max_step(&self.cor)).min(1.0);
@@ -300,9 +319,9 @@ impl<'a> Ipm<'a> {
             for j in 0..n {
                 self.x[j] += a * d.dx[j];
             }
-            for i in 0..m {
-                self.s[i] += a * d.ds[i];
-                self.z[i] += a * d.dz[i];
+            for ((s, z), (ds, dz)) in self.s.iter_mut().zip(self.z.iter_mut()).zip(d.ds.iter().zip(&d.dz)) {
+                *s += a * ds;
+                *z += a * dz;
             }
         }
         if best <= REDUCED {

@@ -34,8 +34,8 @@ impl Normal {
     pub(super) fn factor(&mut self, cols: &[f64], w: &[f64], what: &str) -> Result<()> {
         let n = self.product.ncols();
         let rows = w.len();
-        for (i, wi) in w.iter().enumerate() {
-            self.sqrt_w[i] = wi.sqrt();
+        for (sw, wi) in self.sqrt_w.iter_mut().zip(w) {
+            *sw = wi.sqrt();
         }
         for (j, col) in cols.chunks_exact(rows).enumerate().take(n) {
             let dst = self.scaled.col_as_slice_mut(j);
@@ -99,17 +99,13 @@ impl Normal {
     }
 }
 
-/// `R v` from `cols`, `R` stored column-major ([`column_major`]; `out.len()` rows): column
-/// AXPYs, which vectorise over the rows, where row-major dot products are a chain of
-/// dependent adds per row. Each `out[i]` is still summed over the columns in order.
+/// `R v` from `cols`, `R` stored column-major ([`column_major`]; `out.len()` rows): the
+/// stepper's row-blocked kernel, which vectorises over the rows (row-major dot products are
+/// a chain of dependent adds per row). Each `out[i]` is still summed over the columns in
+/// order.
 #[inline(always)]
 pub(super) fn mul(cols: &[f64], v: &[f64], out: &mut [f64]) {
-    out.iter_mut().for_each(|o| *o = 0.0);
-    for (col, vj) in cols.chunks_exact(out.len()).zip(v) {
-        for (o, a) in out.iter_mut().zip(col) {
-            *o += a * vj;
-        }
-    }
+    crate::sim::matvec(cols, v, out)
 }
 
 /// The column-major copy of row-major `r` with `cols` columns (for [`mul`]).
@@ -124,15 +120,46 @@ pub(super) fn column_major(r: &[f64], cols: usize) -> Vec<f64> {
     out
 }
 
-/// `R^T v` for row-major `r` with `out.len()` columns.
+/// `R^T v` for row-major `r` with `out.len()` columns. Each `out[j]` is summed over the
+/// rows in order. A matrix that stays in cache is read once per block of columns, the
+/// block's sums in registers; a larger one (the CIN's dual, 5000 x 48) once in all, a row
+/// AXPY at a time.
 #[inline(always)]
 pub(super) fn mul_t(r: &[f64], v: &[f64], out: &mut [f64]) {
-    out.iter_mut().for_each(|o| *o = 0.0);
-    for (vi, row) in v.iter().zip(r.chunks_exact(out.len())) {
-        for (o, a) in out.iter_mut().zip(row) {
-            *o += a * vi;
+    if r.len() > MUL_T_BLOCKED_MAX {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for (vi, row) in v.iter().zip(r.chunks_exact(out.len())) {
+            for (o, a) in out.iter_mut().zip(row) {
+                *o += a * vi;
+            }
         }
+        return;
     }
+    let mut j0 = mul_t_block::<8>(r, v, out, 0);
+    j0 = mul_t_block::<4>(r, v, out, j0);
+    mul_t_block::<1>(r, v, out, j0);
+}
+
+/// Largest matrix (entries) [`mul_t`] reads once per block of columns: 256 kB.
+const MUL_T_BLOCKED_MAX: usize = 32 * 1024;
+
+/// Columns `j0..` of `R^T v` in blocks of `B` while a whole block fits; returns the first
+/// column left.
+#[inline(always)]
+fn mul_t_block<const B: usize>(r: &[f64], v: &[f64], out: &mut [f64], mut j0: usize) -> usize {
+    let n = out.len();
+    while j0 + B <= n {
+        let mut acc = [0.0f64; B];
+        for (row, vi) in r.chunks_exact(n).zip(v) {
+            let block: &[f64; B] = row[j0..j0 + B].try_into().expect("block inside the row");
+            for (a, x) in acc.iter_mut().zip(block) {
+                *a += x * vi;
+            }
+        }
+        out[j0..j0 + B].copy_from_slice(&acc);
+        j0 += B;
+    }
+    j0
 }
 
 /// Euclidean norm.
