@@ -241,37 +241,87 @@ pub fn closed_loop_frf(rec: &Record<'_>, freqs_hz: &[f64], segment: usize) -> Re
 /// (harmonic removal before spectral estimation: Pintelon & Schoukens 2012, Sec. 2.4).
 /// Each frequency is fitted on its own (2 x 2 normal equations), adequate when the
 /// frequencies are many resolution bins apart; frequencies at or above Nyquist are skipped.
+/// For many records of one length, tabulate once with [`Harmonics`].
 pub fn remove_harmonics(x: &mut [f64], ch: usize, dt: f64, freqs_hz: &[f64]) {
-    let n = x.len() / ch.max(1);
-    // The sinusoid of one frequency, tabulated once and used by every channel.
-    let mut table = vec![(0.0, 0.0); n];
-    for &f in freqs_hz {
-        if !(f > 0.0 && f < 0.5 / dt) {
-            continue;
-        }
-        let w = 2.0 * std::f64::consts::PI * f * dt;
-        let (mut cc, mut cs, mut ss) = (0.0, 0.0, 0.0);
-        for (k, t) in table.iter_mut().enumerate() {
-            let (s, c) = (w * k as f64).sin_cos();
-            *t = (s, c);
-            cc += c * c;
-            cs += c * s;
-            ss += s * s;
-        }
-        let det = cc * ss - cs * cs;
-        if det <= 0.0 {
-            continue;
-        }
-        for c in 0..ch {
-            let (mut xc, mut xs) = (0.0, 0.0);
-            for (row, &(s, co)) in x.chunks_exact(ch).zip(&table) {
-                xc += row[c] * co;
-                xs += row[c] * s;
+    Harmonics::new(x.len() / ch.max(1), dt, freqs_hz).remove(x, ch);
+}
+
+/// The sinusoids of [`remove_harmonics`] tabulated for records of one length, with their
+/// 2 x 2 normal matrices: one table for every record and channel (the runs of one speed).
+#[derive(Debug, Clone)]
+pub struct Harmonics {
+    samples: usize,
+    dt: f64,
+    freqs_hz: Vec<f64>,
+    fits: Vec<Sinusoid>,
+}
+
+/// One frequency's `(sin, cos)` per sample and the normal matrix `[cc cs; cs ss]`.
+#[derive(Debug, Clone)]
+struct Sinusoid {
+    table: Vec<(f64, f64)>,
+    cc: f64,
+    cs: f64,
+    ss: f64,
+}
+
+impl Harmonics {
+    /// The table for records of `samples` samples, sample time `dt`.
+    pub fn new(samples: usize, dt: f64, freqs_hz: &[f64]) -> Self {
+        let mut fits = Vec::with_capacity(freqs_hz.len());
+        for &f in freqs_hz {
+            if !(f > 0.0 && f < 0.5 / dt) {
+                continue;
             }
-            let a = (ss * xc - cs * xs) / det;
-            let b = (cc * xs - cs * xc) / det;
-            for (row, &(s, co)) in x.chunks_exact_mut(ch).zip(&table) {
-                row[c] -= a * co + b * s;
+            let w = 2.0 * std::f64::consts::PI * f * dt;
+            let (mut cc, mut cs, mut ss) = (0.0, 0.0, 0.0);
+            let table: Vec<(f64, f64)> = (0..samples)
+                .map(|k| {
+                    let (s, c) = (w * k as f64).sin_cos();
+                    cc += c * c;
+                    cs += c * s;
+                    ss += s * s;
+                    (s, c)
+                })
+                .collect();
+            if cc * ss - cs * cs > 0.0 {
+                fits.push(Sinusoid { table, cc, cs, ss });
+            }
+        }
+        Harmonics {
+            samples,
+            dt,
+            freqs_hz: freqs_hz.to_vec(),
+            fits,
+        }
+    }
+
+    /// Samples per record this table is for.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Removes the sinusoids from every channel of `x` (sample-major, `ch` channels); a
+    /// record of another length gets a table of its own.
+    pub fn remove(&self, x: &mut [f64], ch: usize) {
+        let n = x.len() / ch.max(1);
+        if n != self.samples {
+            return Harmonics::new(n, self.dt, &self.freqs_hz).remove(x, ch);
+        }
+        for fit in &self.fits {
+            let (cc, cs, ss) = (fit.cc, fit.cs, fit.ss);
+            let det = cc * ss - cs * cs;
+            for c in 0..ch {
+                let (mut xc, mut xs) = (0.0, 0.0);
+                for (row, &(s, co)) in x.chunks_exact(ch).zip(&fit.table) {
+                    xc += row[c] * co;
+                    xs += row[c] * s;
+                }
+                let a = (ss * xc - cs * xs) / det;
+                let b = (cc * xs - cs * xc) / det;
+                for (row, &(s, co)) in x.chunks_exact_mut(ch).zip(&fit.table) {
+                    row[c] -= a * co + b * s;
+                }
             }
         }
     }

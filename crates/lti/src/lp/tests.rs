@@ -180,3 +180,35 @@ fn an_infeasible_bounded_program_and_bad_data_are_errors() {
     assert!(solve_bounded_lp("start", &[1.0], &[1.0], &[0.5], &[1.0], Some(&[1.0])).is_err());
     assert!(solve_bounded_lp("nan", &[f64::NAN], &[1.0], &[0.5], &[1.0], None).is_err());
 }
+
+/// `R v` and `R^T v` by the blocked kernels sum each entry in the order of the plain loops,
+/// so they equal them to the last bit, at column counts that exercise every block width and
+/// on both sides of the size where `R^T v` stops blocking.
+#[test]
+fn blocked_products_sum_as_the_plain_loops_do() {
+    use super::normal::{column_major, mul, mul_t};
+    let mut rng = Xorshift64::new(9);
+    for (rows, cols) in [(7, 1), (40, 3), (395, 13), (101, 17), (3000, 12), (5000, 48)] {
+        let r: Vec<f64> = (0..rows * cols).map(|_| rng.normal()).collect();
+        let (v, x): (Vec<f64>, Vec<f64>) = (
+            (0..rows).map(|_| rng.normal()).collect(),
+            (0..cols).map(|_| rng.normal()).collect(),
+        );
+        let mut want_t = vec![0.0; cols];
+        for (row, vi) in r.chunks_exact(cols).zip(&v) {
+            for (o, a) in want_t.iter_mut().zip(row) {
+                *o += a * vi;
+            }
+        }
+        let mut got_t = vec![f64::NAN; cols];
+        mul_t(&r, &v, &mut got_t);
+        assert_eq!(got_t, want_t, "R^T v, {rows} x {cols}");
+        let want: Vec<f64> = r
+            .chunks_exact(cols)
+            .map(|row| row.iter().zip(&x).fold(0.0, |acc, (a, b)| acc + a * b))
+            .collect();
+        let mut got = vec![f64::NAN; rows];
+        mul(&column_major(&r, cols), &x, &mut got);
+        assert_eq!(got, want, "R v, {rows} x {cols}");
+    }
+}

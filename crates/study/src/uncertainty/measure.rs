@@ -6,12 +6,12 @@ use super::{check_runs, grid, harmonics, WELCH_SEGMENT};
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::error::{Result, StudyError};
-use crate::experiments::{identification_run, REPEATED_RUN_STREAM};
+use crate::experiments::{identification_run, ID_DURATION_S, REPEATED_RUN_STREAM};
 use ident::data::IoData;
 use lti::matrix::CMat;
 use rayon::prelude::*;
 use std::path::PathBuf;
-use uncertainty::frf::{closed_loop_frf, remove_harmonics, Record};
+use uncertainty::frf::{closed_loop_frf, Harmonics, Record};
 
 /// The measured frequency responses of the repeated identification experiment.
 #[derive(Debug, Clone)]
@@ -30,7 +30,7 @@ pub struct Measurements {
 #[allow(clippy::too_many_arguments)]
 pub(super) fn record_frf(
     dt: f64,
-    rpm: f64,
+    harmonics: &Harmonics,
     u: &[f64],
     y: &[f64],
     r: &[f64],
@@ -39,9 +39,8 @@ pub(super) fn record_frf(
     freqs: &[f64],
 ) -> Result<Vec<CMat>> {
     let (mut u, mut y) = (u.to_vec(), y.to_vec());
-    let h = harmonics(rpm);
-    remove_harmonics(&mut u, nu, dt, &h);
-    remove_harmonics(&mut y, ny, dt, &h);
+    harmonics.remove(&mut u, nu);
+    harmonics.remove(&mut y, ny);
     let rec = Record {
         dt,
         u: &u,
@@ -68,13 +67,15 @@ pub fn measure(
     let rpm = cfg.rig.design_speed_rpm;
     let plant = study.plant()?;
     let freqs = grid(rpm);
+    // Tabulated once for all runs (a run of another length makes its own).
+    let table = Harmonics::new((ID_DURATION_S / dt).round() as usize, dt, &harmonics(rpm));
     let frfs = (0..runs)
         .into_par_iter()
         .map(|k| -> Result<Vec<CMat>> {
             let run = identification_run(cfg, plant, controller, REPEATED_RUN_STREAM + k as u64)?;
             let g = record_frf(
                 dt,
-                rpm,
+                &table,
                 &run.u,
                 &run.y,
                 &run.excitation,
@@ -147,7 +148,8 @@ pub fn measure_logs(study: &Study, logs: &[(PathBuf, IoData)], progress: &(dyn F
     let frfs = logs
         .par_iter()
         .map(|(path, d)| -> Result<Vec<CMat>> {
-            let g = record_frf(dt, rpm, &d.u, &d.y, &d.r, nu, ny, &freqs)
+            let table = Harmonics::new(d.len(), dt, &harmonics(rpm));
+            let g = record_frf(dt, &table, &d.u, &d.y, &d.r, nu, ny, &freqs)
                 .map_err(|e| StudyError::file("identification log", path, e))?;
             progress();
             Ok(g)

@@ -270,9 +270,14 @@ fn frf_route(study: &Study, records: &[RunResult], train_runs: usize, opt: &Time
     let cfg = study.config();
     let rpm = cfg.rig.design_speed_rpm;
     let freqs = grid(rpm);
+    let table = uncertainty::frf::Harmonics::new(
+        records.first().map_or(0, RunResult::samples),
+        cfg.rig.sample_time_s,
+        &harmonics(rpm),
+    );
     let frfs = records
         .par_iter()
-        .map(|r| record_frf(r.dt, rpm, &r.u, &r.y, &r.excitation, r.actuators, r.sensors, &freqs))
+        .map(|r| record_frf(r.dt, &table, &r.u, &r.y, &r.excitation, r.actuators, r.sensors, &freqs))
         .collect::<Result<Vec<_>>>()?;
     let m = Measurements {
         freqs,
