@@ -3,7 +3,8 @@
 //! network, split-conformal calibration). scikit-learn's gradient-boosting quantile
 //! regressor needs about 0.4 s for the same data on this machine (benches/peers.py measures
 //! it in the same window when scikit-learn is installed). Measured: 230.8 ms with clarabel's
-//! primal LP, 31.9 ms with the Frisch-Newton dual (`lti::lp::solve_bounded_lp`).
+//! primal LP, 31.9 ms with the Frisch-Newton dual (`lti::lp::solve_bounded_lp`), 29.4 ms with
+//! its products blocked for registers.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use uncertainty::cin::{Cin, CinSpec, Training};
