@@ -147,11 +147,14 @@ fn header_and_lines(text: &str) -> Result<HeaderAndLines> {
         .trim(csv::Trim::All)
         .flexible(true)
         .from_reader(text.as_bytes());
-    // Line numbers from byte offsets (the reader's own line count leaves out comment lines).
+    // Line numbers from byte offsets (the reader's own line count leaves out comment lines):
+    // the number of line breaks before the offset, found by bisection in the breaks' offsets
+    // (counting them from the start for every record made a long log quadratic to read).
+    let breaks: Vec<usize> = line_breaks(text.as_bytes());
     let line_at = |p: Option<&csv::Position>| {
         p.map_or(0, |p| {
             let b = (p.byte() as usize).min(text.len());
-            text.as_bytes()[..b].iter().filter(|c| **c == b'\n').count() + 1
+            breaks.partition_point(|&i| i < b) + 1
         })
     };
     let header = rd.headers().map_err(|e| csv_err(1, e))?.clone();
@@ -190,6 +193,15 @@ fn header_and_lines(text: &str) -> Result<HeaderAndLines> {
         records.push((line_at(r.position()), r));
     }
     Ok((hline, names, records))
+}
+
+/// The byte offsets of every line break (`\n`) in `bytes`, in increasing order.
+fn line_breaks(bytes: &[u8]) -> Vec<usize> {
+    bytes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| (*c == b'\n').then_some(i))
+        .collect()
 }
 
 /// The index of column `name`, or a typed error naming it.
