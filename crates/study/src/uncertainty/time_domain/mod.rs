@@ -368,7 +368,12 @@ pub fn run_time_domain(
                 .into(),
         });
     }
-    let h = harmonics(cfg.rig.design_speed_rpm);
+    // One table of the harmonics' sinusoids for every record (the runs share their length).
+    let h = uncertainty::frf::Harmonics::new(
+        records[0].samples(),
+        cfg.rig.sample_time_s,
+        &harmonics(cfg.rig.design_speed_rpm),
+    );
     let (ny, nu) = (records[0].sensors, records[0].actuators);
     let first = (SETTLE_S / cfg.rig.sample_time_s).round() as usize;
     let sig = records

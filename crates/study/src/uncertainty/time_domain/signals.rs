@@ -4,7 +4,7 @@
 use super::TimeDomainOptions;
 use crate::error::Result;
 use rig::sim::RunResult;
-use uncertainty::frf::remove_harmonics;
+use uncertainty::frf::Harmonics;
 
 /// One run's signals for the time-domain route: harmonics removed, in um and A.
 pub(super) struct Signals {
@@ -54,12 +54,13 @@ pub(super) fn points(s: &Signals, ny: usize, nu: usize, first: usize, opt: &Time
 }
 
 /// The signals of one run: the design model's closed-loop response to the run's excitation
-/// subtracted from the rig's outputs.
-pub(super) fn signals(run: &RunResult, closed_loop: &lti::StateSpace, h: &[f64]) -> Result<Signals> {
+/// subtracted from the rig's outputs, the rotor harmonics `h` removed first (`h` tabulated
+/// for records of this run's length).
+pub(super) fn signals(run: &RunResult, closed_loop: &lti::StateSpace, h: &Harmonics) -> Result<Signals> {
     let (ny, nu) = (run.sensors, run.actuators);
     let (mut y, mut u) = (run.y.clone(), run.u.clone());
-    remove_harmonics(&mut y, ny, run.dt, h);
-    remove_harmonics(&mut u, nu, run.dt, h);
+    h.remove(&mut y, ny);
+    h.remove(&mut u, nu);
     let model = lti::sim::lsim_discrete(closed_loop, &run.excitation, None)?;
     let e = y.iter().zip(&model.y).map(|(a, b)| 1e6 * (a - b)).collect();
     Ok(Signals { u, e })
