@@ -47,18 +47,24 @@ fn location_scale_bound_covers_fresh_runs_tightly_and_its_w_delta_meets_the_exce
         );
         check_weight(b, &r.freqs, form);
     }
-    // W_delta of the additive error at the lowest order meeting 2 / 6 dB (measured order 11,
-    // 1.25 / 4.45 dB); the multiplicative fit misses it narrowly (2.03 / 7.96 dB) and says so.
-    let f = &r.additive.fit;
-    assert!(
-        f.meets_target && f.mean_excess_db <= 2.0 && f.max_excess_db <= 6.0,
-        "additive W_delta order {} excess {:.2} / {:.2} dB",
-        f.weight.order(),
-        f.mean_excess_db,
-        f.max_excess_db
-    );
-    let g = &r.multiplicative.fit;
-    assert_eq!(g.meets_target, g.mean_excess_db <= 2.0 && g.max_excess_db <= 6.0);
+    // W_delta at the lowest order meeting 2 / 6 dB, both forms (the search goes up to order
+    // 16). Measured: additive order 11, 1.25 / 4.45 dB; multiplicative order 14, 1.55 / 5.57
+    // dB (up to order 12 the multiplicative fit missed at 2.03 / 7.96 dB).
+    for (form, f) in [("additive", &r.additive.fit), ("multiplicative", &r.multiplicative.fit)] {
+        eprintln!(
+            "{form}: W_delta order {}, excess {:.2} / {:.2} dB",
+            f.weight.order(),
+            f.mean_excess_db,
+            f.max_excess_db
+        );
+        assert!(
+            f.meets_target && f.mean_excess_db <= 2.0 && f.max_excess_db <= 6.0,
+            "{form} W_delta order {} excess {:.2} / {:.2} dB",
+            f.weight.order(),
+            f.mean_excess_db,
+            f.max_excess_db
+        );
+    }
 }
 
 /// The check: trained on 30 runs (19 fit, 11 calibrate), against the largest of 400

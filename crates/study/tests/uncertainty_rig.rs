@@ -44,13 +44,18 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
             "{form}: bound over runs median {median:.2} dB (max {max:.2})"
         );
         check_weight(b, &r.freqs, form);
-        // W_delta: the target is mean <= 2 dB, max <= 6 dB; measured 3.4 / 11.2 dB
-        // (additive) and 6.5 / 17.1 dB (multiplicative) at order 12: the target is missed
-        // and the fit says so. Asserted: within 8 dB mean of the bound (the 12-neuron CIN
-        // and the old fit gave 12.7 dB), and the miss is reported.
+        // W_delta: the target, mean <= 2 dB and max <= 6 dB at the lowest order that
+        // meets it (the search goes up to order 16). Measured: additive order 12, 1.68 / 5.70
+        // dB; multiplicative order 15, 1.30 / 5.08 dB (up to order 12 the multiplicative fit
+        // missed at 1.74 / 8.13 dB).
+        eprintln!(
+            "{form}: W_delta order {}, excess {:.2} / {:.2} dB",
+            b.fit.weight.order(),
+            b.fit.mean_excess_db,
+            b.fit.max_excess_db
+        );
         assert!(
-            b.fit.mean_excess_db <= 8.0
-                && b.fit.meets_target == (b.fit.mean_excess_db <= 2.0 && b.fit.max_excess_db <= 6.0),
+            b.fit.meets_target && b.fit.mean_excess_db <= 2.0 && b.fit.max_excess_db <= 6.0,
             "{form}: W_delta order {} excess {:.2} / {:.2} dB",
             b.fit.weight.order(),
             b.fit.mean_excess_db,

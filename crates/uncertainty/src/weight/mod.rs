@@ -9,7 +9,8 @@
 //! `|W| >= b` on a *check grid* (ten times finer than the fit grid, from the same bound
 //! function), and the excess reported is measured there. The search ([`fit_overbound`]) runs
 //! the orders upwards, each with every split into real and resonant sections and nine
-//! real-pole placements, and returns the first order whose best fit meets the targets (mean
+//! real-pole placements ([`search`]: one LP each, a majorise-minimise pass for the four best),
+//! and returns the first order whose best fit meets the targets (mean
 //! and largest excess in dB); `order` asks for one order instead. The order returned is the
 //! weight's state dimension. Candidates are ranked by the magnitude their roots give on the
 //! check grid (`O(order)` per point); each order's best is then scored by its realisation's
@@ -17,10 +18,10 @@
 
 mod factor;
 mod lp;
+mod search;
 
 use crate::error::{Result, UncertaintyError};
 use lti::StateSpace;
-use rayon::prelude::*;
 
 /// What the fit must achieve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,11 +42,11 @@ pub struct WeightSpec {
 pub const MAX_ORDER: usize = 16;
 
 impl Default for WeightSpec {
-    /// The lowest order up to 12 with mean excess <= 2 dB and max <= 6 dB.
+    /// The lowest order up to 16 with mean excess <= 2 dB and max <= 6 dB.
     fn default() -> Self {
         WeightSpec {
             order: None,
-            max_order: 12,
+            max_order: MAX_ORDER,
             mean_excess_db: 2.0,
             max_excess_db: 6.0,
         }
@@ -147,87 +148,6 @@ fn sections(real: usize, plo: f64, phi: f64, resonances: &[(f64, f64)]) -> Vec<V
     s
 }
 
-/// Majorise-minimise passes after the first fit (see [`lp::fit_sections`]).
-const MM_PASSES: usize = 1;
-
-/// One candidate's fit: the LP, then [`MM_PASSES`] reweighted LPs towards the smallest
-/// mean excess in dB (the largest ratio keeps a small weight so a pass cannot trade a few
-/// points for a large overshoot); the last fit that solved is kept.
-fn refine(wn: &[f64], bn: &[f64], secs: &[Vec<f64>]) -> Result<lp::Rational> {
-    let mut r = lp::fit_sections(wn, bn, secs, None, 0.1)?;
-    for _ in 0..MM_PASSES {
-        let w: Vec<f64> = r.ratios(wn, bn).iter().map(|v| 1.0 / v.max(1.0)).collect();
-        match lp::fit_sections(wn, bn, secs, Some(&w), 0.1) {
-            Ok(next) => r = next,
-            Err(_) => break,
-        }
-    }
-    Ok(r)
-}
-
-/// Mean, largest and smallest excess in dB of `mag` scaled by the smallest gain that
-/// overbounds `check_b`, and that gain; `None` for a gain that is not finite and positive.
-fn excess(mag: &[f64], check_b: &[f64]) -> Option<(f64, f64, f64, f64)> {
-    let g = mag.iter().zip(check_b).map(|(m, b)| b / m).fold(0.0f64, f64::max);
-    if !(g.is_finite() && g > 0.0) {
-        return None;
-    }
-    let db: Vec<f64> = mag
-        .iter()
-        .zip(check_b)
-        .map(|(m, b)| 20.0 * (g * m / b).log10())
-        .collect();
-    let mean = db.iter().sum::<f64>() / db.len() as f64;
-    let max = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let min = db.iter().cloned().fold(f64::INFINITY, f64::min);
-    Some((mean, max, min, g))
-}
-
-/// A candidate ranked by its roots' magnitude shape on the check grid
-/// ([`factor::Factor::magnitude_shape`]): the same figures as [`score`] to rounding, at a
-/// fraction of the cost of the realisation's frequency response.
-struct Ranked {
-    factor: factor::Factor,
-    mean_excess_db: f64,
-    meets_target: bool,
-}
-
-fn rank(factor: factor::Factor, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<Ranked> {
-    let (mean, max, _, _) = excess(&factor.magnitude_shape(check_w), check_b).ok_or_else(|| gain_error("shape"))?;
-    Ok(Ranked {
-        factor,
-        mean_excess_db: mean,
-        meets_target: mean <= spec.mean_excess_db && max <= spec.max_excess_db,
-    })
-}
-
-fn gain_error(what: &str) -> UncertaintyError {
-    UncertaintyError::Solver {
-        what: "W_delta gain".into(),
-        status: format!("no finite positive gain overbounds the check grid ({what})"),
-    }
-}
-
-/// `unit` with the smallest gain that overbounds `check_b` at `check_w`, scored there by
-/// its realisation's frequency response (what is reported).
-fn score(unit: StateSpace, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<WeightFit> {
-    let mag: Vec<f64> = lti::freq::freqresp(&unit, check_w)?
-        .iter()
-        .map(|h| h.get(0, 0).norm())
-        .collect();
-    let (mean, max, min, g) = excess(&mag, check_b).ok_or_else(|| gain_error("response"))?;
-    let (a, b, c, d) = unit.into_parts();
-    let weight = StateSpace::continuous(a, b, c * lti::matrix::scale(g), d * lti::matrix::scale(g))?;
-    Ok(WeightFit {
-        weight,
-        mean_excess_db: mean,
-        max_excess_db: max,
-        min_excess_db: min,
-        meets_target: mean <= spec.mean_excess_db && max <= spec.max_excess_db,
-        check_points: check_w.len(),
-    })
-}
-
 fn check_grid(freqs: &[f64], bound: &[f64], name: &str, min_len: usize) -> Result<()> {
     if freqs.len() != bound.len() || freqs.len() < min_len {
         return Err(UncertaintyError::NotEnoughData {
@@ -288,53 +208,24 @@ pub fn fit_overbound(
     let wn: Vec<f64> = w.iter().map(|v| v / w0).collect();
     let bn: Vec<f64> = fit_bound.iter().map(|v| v / b0).collect();
     let check_w: Vec<f64> = check_hz.iter().map(|f| two_pi * f).collect();
-    let (lo, hi) = (wn[0], wn[wn.len() - 1]);
     let resonances = peaks(&wn, &bn);
-    let factors = [0.3, 1.0, 3.0];
+    let grid = search::Grid {
+        wn: &wn,
+        bn: &bn,
+        w0,
+        check_w: &check_w,
+        check_b: check_bound,
+        spec,
+    };
     let mut best: Option<WeightFit> = None;
     let mut last_err = None;
     for &o in &orders {
-        // Every split into real and resonant sections, each with its real-pole placements;
-        // the candidates are fitted in parallel and compared in this order, so the choice
-        // does not depend on the thread count.
-        let candidates: Vec<(usize, f64, f64)> = (0..=resonances.len().min(o / 2))
-            .flat_map(|k| {
-                let places: Vec<(f64, f64)> = if o == 2 * k {
-                    vec![(1.0, 1.0)]
-                } else {
-                    factors
-                        .iter()
-                        .flat_map(|&a| factors.iter().map(move |&b| (a, b)))
-                        .collect()
-                };
-                places.into_iter().map(move |(a, b)| (k, a, b))
-            })
-            .collect();
-        let fits: Vec<Result<Ranked>> = candidates
-            .par_iter()
-            .map(|&(k, a, b)| {
-                let secs = sections(o - 2 * k, lo * a, hi * b, &resonances[..k]);
-                refine(&wn, &bn, &secs)
-                    .and_then(|r| factor::spectral_factor(&r.num, &r.den, w0))
-                    .and_then(|f| rank(f, &check_w, check_bound, spec))
-            })
-            .collect();
-        let mut best_here: Option<Ranked> = None;
-        for result in fits {
-            match result {
-                Ok(f) => {
-                    let better = best_here
-                        .as_ref()
-                        .is_none_or(|x| (f.meets_target, -f.mean_excess_db) > (x.meets_target, -x.mean_excess_db));
-                    if better {
-                        best_here = Some(f);
-                    }
-                }
-                Err(e) => last_err = Some(e),
-            }
+        let (best_here, err) = search::best_of_order(o, &grid, &resonances);
+        if let Some(e) = err {
+            last_err = Some(e);
         }
         // The order's best candidate scored by its realisation: what is reported and judged.
-        let best_here = match best_here.map(|r| score(r.factor.unit, &check_w, check_bound, spec)) {
+        let best_here = match best_here.map(|r| search::score(r.factor.unit, &check_w, check_bound, spec)) {
             Some(Ok(f)) => Some(f),
             Some(Err(e)) => {
                 last_err = Some(e);
