@@ -36,6 +36,12 @@ fn one_location_scale_update_identifies_with_the_first_intelligent_controller() 
         rows[1]["identified_with"], "intelligent controller of iteration 0",
         "{v}"
     );
+    // The update runs at 0.15 A (three times the PID experiment's excitation): its redesign
+    // is stable on the rig (with 0.05 A the bound moved 38.7 dB at 127-142 Hz, where the
+    // first intelligent controller's loop left the FRF noise-dominated, and the redesign was
+    // unstable).
+    assert_eq!(v["excitation_a"], 0.15, "{v}");
+    assert_eq!(rows[1]["stable_on_rig"], true, "{v}");
     let change = rows[1]["bound_change_db"].as_f64().unwrap();
     assert!(change.is_finite() && change >= 0.0, "{v}");
     // Stopped by its rule: settled exactly when the bound moved less than 1 dB.
@@ -51,4 +57,16 @@ fn one_location_scale_update_identifies_with_the_first_intelligent_controller() 
         written["a"].is_array() && written["dt"].as_f64().is_some_and(|dt| dt > 0.0),
         "{written}"
     );
+}
+
+#[test]
+fn an_excitation_outside_its_range_is_a_one_line_error() {
+    for bad in ["0", "1.5", "-0.1"] {
+        let (code, _, err) = amb(&["uncertainty", "update", "--no-sweep", "--excitation-a", bad]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(
+            err.contains("--excitation-a") && err.lines().count() == 1,
+            "{bad}: {err}"
+        );
+    }
 }

@@ -17,6 +17,15 @@ use std::path::Path;
 /// rotor by a few um at 6 krpm, well inside the 250 um clearance, while dominating the sensor
 /// noise (0.1 um) across the band the eighth-order model covers.
 pub const ID_EXCITATION_A: f64 = 0.05;
+/// Excitation amplitude (A) of the update loop's identification runs with an intelligent
+/// controller in the loop (seed Sec. 5.4). Three times [`ID_EXCITATION_A`]: the intelligent
+/// controllers' loop gain is high around the first bending modes (110-140 Hz), where 0.05 A
+/// left the closed-loop FRF noise-dominated (run samples from -48 to -83 dB against an exact
+/// error of -84 dB). Measured on the analytic model, location-scale bound: with 0.05 A the
+/// first update moved the bound 38.7 dB and its redesign was unstable on the rig; with 0.15 A
+/// every redesign is stable (worst peaks 18.3, 11.1, 11.6 dB) and the third update moves the
+/// bound 2.2 dB. 0.15 A is a tenth of the 1.61 A bias current.
+pub const UPDATE_EXCITATION_A: f64 = 0.15;
 /// Length of the identification record (s).
 pub const ID_DURATION_S: f64 = 3.0;
 /// Noise stream of the identification data set (the uncertainty study's repeated runs use
@@ -53,12 +62,23 @@ pub fn identification_run(
     controller: &ControllerSpec,
     stream: u64,
 ) -> Result<RunResult> {
+    identification_run_excited(cfg, plant, controller, stream, ID_EXCITATION_A)
+}
+
+/// [`identification_run`] with excitation amplitude `excitation_a` (A).
+pub fn identification_run_excited(
+    cfg: &RigConfig,
+    plant: &RigPlant,
+    controller: &ControllerSpec,
+    stream: u64,
+    excitation_a: f64,
+) -> Result<RunResult> {
     let sim = simulator(cfg, plant)?;
     let spec = RunSpec {
         profile: SpeedProfile::Constant(cfg.rig.design_speed_rpm),
         duration_s: ID_DURATION_S,
         unbalance: rig_unbalance(&cfg.fe, &cfg.virtual_rig, plant.mass_kg, 0.0)?,
-        excitation_a: ID_EXCITATION_A,
+        excitation_a,
         stream,
     };
     let mut k = controller.factory(cfg)?()?;

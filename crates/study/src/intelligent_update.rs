@@ -12,15 +12,49 @@ use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::DesignModel;
 use crate::error::{Result, StudyError};
-use crate::experiments::{run_sweep, seed_sweep};
+use crate::experiments::{run_sweep, seed_sweep, ID_EXCITATION_A, UPDATE_EXCITATION_A};
 use crate::intelligent::{design, DesignWeight, IntelligentDesign, IntelligentSummary};
-use crate::uncertainty::{analyse, measure, report_options, BoundEstimator, ErrorBound, StudyOptions};
+use crate::uncertainty::{analyse, measure_excited, report_options, BoundEstimator, ErrorBound, StudyOptions};
 use serde::Serialize;
 
 /// Largest number of updates (seed: the identification was repeated until the bound settled).
 pub const MAX_UPDATES: usize = 3;
 /// The bound has settled when it moves less than this at every grid frequency (dB).
 pub const BOUND_TOLERANCE_DB: f64 = 1.0;
+
+/// Largest excitation amplitude of the update runs (A): under the rig's 1.61 A bias current,
+/// so the linearisation the error is measured against still holds.
+pub const MAX_UPDATE_EXCITATION_A: f64 = 1.0;
+
+/// What the update loop runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdatePlan {
+    /// Design model.
+    pub model: DesignModel,
+    /// What every iteration's bound is computed from.
+    pub estimator: BoundEstimator,
+    /// Updates after the first design (`0..=MAX_UPDATES`).
+    pub updates: usize,
+    /// Sweep every design stable on the rig 0-10 krpm for its mean SSE.
+    pub sweep: bool,
+    /// Excitation amplitude of the runs with an intelligent controller in the loop (A,
+    /// `(0, MAX_UPDATE_EXCITATION_A]`); the first design's runs with the PID use the
+    /// identification experiment's [`ID_EXCITATION_A`].
+    pub excitation_a: f64,
+}
+
+impl UpdatePlan {
+    /// [`MAX_UPDATES`] updates on `model` with `estimator`, swept, at [`UPDATE_EXCITATION_A`].
+    pub fn new(model: DesignModel, estimator: BoundEstimator) -> Self {
+        UpdatePlan {
+            model,
+            estimator,
+            updates: MAX_UPDATES,
+            sweep: true,
+            excitation_a: UPDATE_EXCITATION_A,
+        }
+    }
+}
 
 /// One row of the update table (iteration 0: the first design, from the PID's data).
 #[derive(Debug, Clone, Serialize)]
@@ -86,21 +120,32 @@ pub fn bound_change_db(b: &[f64], prev: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Runs the first design on the PID's data and up to `updates` (<= [`MAX_UPDATES`]) updates
-/// on `model`, every bound by `estimator` on the report's run count; with `sweep`, every
-/// design stable on the rig everywhere is swept 0-10 krpm for its mean SSE.
-/// `progress(label)` when a step starts, `tick` per run or speed.
+/// Runs the first design on the PID's data and up to `plan.updates` (<= [`MAX_UPDATES`])
+/// updates on `plan.model`, every bound by `plan.estimator` on the report's run count; with
+/// `plan.sweep`, every design stable on the rig everywhere is swept 0-10 krpm for its mean
+/// SSE. `progress(label)` when a step starts, `tick` per run or speed.
 pub fn update(
     study: &Study,
-    model: DesignModel,
-    estimator: BoundEstimator,
-    updates: usize,
-    sweep: bool,
+    plan: &UpdatePlan,
     progress: &dyn Fn(&str, usize),
     tick: &(dyn Fn() + Sync),
 ) -> Result<Update> {
+    let UpdatePlan {
+        model,
+        estimator,
+        updates,
+        sweep,
+        excitation_a,
+    } = *plan;
     if updates > MAX_UPDATES {
         return Err(StudyError::invalid("iterations", updates, format!("0..={MAX_UPDATES}")));
+    }
+    if !(excitation_a > 0.0 && excitation_a <= MAX_UPDATE_EXCITATION_A) {
+        return Err(StudyError::invalid(
+            "excitation-a",
+            excitation_a,
+            format!("(0, {MAX_UPDATE_EXCITATION_A}] A"),
+        ));
     }
     let opt = StudyOptions {
         estimator,
@@ -120,7 +165,8 @@ pub fn update(
             }
         }
         progress(&format!("identification runs, iteration {iteration}"), opt.runs);
-        let m = measure(study, &controller, opt.runs, tick)?;
+        let a = if iteration == 0 { ID_EXCITATION_A } else { excitation_a };
+        let m = measure_excited(study, &controller, opt.runs, a, tick)?;
         let bound = analyse(study, &m, &opt)?.additive;
         let d = design(study, model, &DesignWeight::from_bound(&bound))?;
         let change = previous.as_ref().map(|(b, _)| bound_change_db(&bound.bound, &b.bound));

@@ -3,7 +3,7 @@
 //! W_delta fit and a synthesis per update: minutes in a debug build); run with
 //! `cargo test --release -p study --test intelligent_update_rig -- --ignored`.
 
-use study::intelligent_update::{update, UpdateStop, BOUND_TOLERANCE_DB, MAX_UPDATES};
+use study::intelligent_update::{update, UpdatePlan, UpdateStop, BOUND_TOLERANCE_DB, MAX_UPDATES};
 use study::uncertainty::BoundEstimator;
 use study::{DesignModel, RigConfig, Study};
 
@@ -11,16 +11,11 @@ use study::{DesignModel, RigConfig, Study};
 #[ignore]
 fn the_update_loop_stops_by_its_rule() {
     let study = Study::new(RigConfig::load(None).unwrap());
-    let u = update(
-        &study,
-        DesignModel::SysId,
-        BoundEstimator::Cin,
-        MAX_UPDATES,
-        false,
-        &|_, _| {},
-        &|| {},
-    )
-    .unwrap();
+    let plan = UpdatePlan {
+        sweep: false,
+        ..UpdatePlan::new(DesignModel::SysId, BoundEstimator::Cin)
+    };
+    let u = update(&study, &plan, &|_, _| {}, &|| {}).unwrap();
     for r in &u.rows {
         eprintln!("{r:?}");
     }

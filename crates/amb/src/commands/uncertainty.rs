@@ -8,7 +8,7 @@ use anyhow::Result;
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
-use study::intelligent_update::{update, UpdateRow, UpdateStop};
+use study::intelligent_update::{update, UpdatePlan, UpdateRow, UpdateStop};
 use study::logs::read_log;
 use study::uncertainty::{analyse, measure_logs, run_study, StudyOptions, StudySummary};
 
@@ -134,6 +134,11 @@ pub struct UpdateArgs {
     /// Skip the 0-10 krpm sweep (mean SSE) of each stable design.
     #[arg(long)]
     no_sweep: bool,
+    /// Excitation amplitude (A) of the identification runs with an intelligent controller in
+    /// the loop, in (0, 1]; the first design's runs with the PID use the identification
+    /// experiment's 0.05 A.
+    #[arg(long, default_value_t = study::experiments::UPDATE_EXCITATION_A)]
+    excitation_a: f64,
     /// Write the last rig-ready discrete controller (state-space JSON, u = K y).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -274,6 +279,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
 struct UpdateOutput<'a> {
     model: study::DesignModel,
     estimator: study::uncertainty::BoundEstimator,
+    excitation_a: f64,
     stop: UpdateStop,
     iterations: &'a [UpdateRow],
     out: Option<&'a std::path::Path>,
@@ -286,12 +292,15 @@ fn update_cmd(a: &UpdateArgs) -> Result<()> {
     let model: study::DesignModel = a.model.into();
     let bar = Bar::new();
     let estimator = a.estimator.into();
+    let plan = UpdatePlan {
+        updates: a.iterations,
+        sweep: !a.no_sweep,
+        excitation_a: a.excitation_a,
+        ..UpdatePlan::new(model, estimator)
+    };
     let r = update(
         &study,
-        model,
-        estimator,
-        a.iterations,
-        !a.no_sweep,
+        &plan,
         &|what, n| report::Progress::begin(&bar, what, n),
         &|| report::Progress::tick(&bar),
     );
@@ -304,6 +313,7 @@ fn update_cmd(a: &UpdateArgs) -> Result<()> {
         return print_json(&UpdateOutput {
             model,
             estimator,
+            excitation_a: a.excitation_a,
             stop: r.stop,
             iterations: &r.rows,
             out,

@@ -6,7 +6,7 @@ use super::{check_runs, grid, harmonics, WELCH_SEGMENT};
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::error::{Result, StudyError};
-use crate::experiments::{identification_run, ID_DURATION_S, REPEATED_RUN_STREAM};
+use crate::experiments::{identification_run_excited, ID_DURATION_S, ID_EXCITATION_A, REPEATED_RUN_STREAM};
 use ident::data::IoData;
 use lti::matrix::CMat;
 use rayon::prelude::*;
@@ -61,6 +61,17 @@ pub fn measure(
     runs: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Measurements> {
+    measure_excited(study, controller, runs, ID_EXCITATION_A, progress)
+}
+
+/// [`measure`] with excitation amplitude `excitation_a` (A) in every run.
+pub fn measure_excited(
+    study: &Study,
+    controller: &ControllerSpec,
+    runs: usize,
+    excitation_a: f64,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Measurements> {
     check_runs(runs, "runs")?;
     let cfg = study.config();
     let dt = cfg.rig.sample_time_s;
@@ -72,7 +83,7 @@ pub fn measure(
     let frfs = (0..runs)
         .into_par_iter()
         .map(|k| -> Result<Vec<CMat>> {
-            let run = identification_run(cfg, plant, controller, REPEATED_RUN_STREAM + k as u64)?;
+            let run = identification_run_excited(cfg, plant, controller, REPEATED_RUN_STREAM + k as u64, excitation_a)?;
             let g = record_frf(
                 dt,
                 &table,
