@@ -34,10 +34,13 @@ struct FirstFit {
     ranked: Ranked,
 }
 
-impl FirstFit {
-    fn key(&self) -> (bool, f64) {
-        (self.ranked.meets_target, -self.ranked.mean_excess_db)
-    }
+/// The LP fit of `secs` on the grid (`weights`: the majorise-minimise pass's, `None` for the
+/// first fit), its spectral factor ranked on the check grid.
+fn fit_and_rank(g: &Grid, secs: &[Vec<f64>], weights: Option<&[f64]>) -> Result<(lp::Rational, Ranked)> {
+    let fit = lp::fit_sections(g.wn, g.bn, secs, weights, 0.1)?;
+    let f = factor::spectral_factor(&fit.num, &fit.den, g.w0)?;
+    let ranked = rank(f, g.check_w, g.check_b, g.spec)?;
+    Ok((fit, ranked))
 }
 
 /// The best candidate of order `o` by rank (targets met first, then the smallest mean
@@ -71,26 +74,22 @@ pub(super) fn best_of_order(
         .par_iter()
         .map(|&(k, a, b)| {
             let secs = sections(o - 2 * k, lo * a, hi * b, &resonances[..k]);
-            let fit = lp::fit_sections(g.wn, g.bn, &secs, None, 0.1)?;
-            let f = factor::spectral_factor(&fit.num, &fit.den, g.w0)?;
-            let ranked = rank(f, g.check_w, g.check_b, g.spec)?;
+            let (fit, ranked) = fit_and_rank(g, &secs, None)?;
             Ok(FirstFit { secs, fit, ranked })
         })
         .collect();
     let mut solved: Vec<&FirstFit> = first.iter().flatten().collect();
     // Stable sort, best first: ties keep the candidates' order.
-    solved.sort_by(|x, y| y.key().partial_cmp(&x.key()).unwrap_or(std::cmp::Ordering::Equal));
+    solved.sort_by(|x, y| {
+        (y.ranked.key())
+            .partial_cmp(&x.ranked.key())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     let refined: Vec<Result<Ranked>> = solved[..solved.len().min(REFINED)]
         .par_iter()
         .map(|c| {
             let w: Vec<f64> = c.fit.ratios(g.wn, g.bn).iter().map(|v| 1.0 / v.max(1.0)).collect();
-            let next = lp::fit_sections(g.wn, g.bn, &c.secs, Some(&w), 0.1)?;
-            rank(
-                factor::spectral_factor(&next.num, &next.den, g.w0)?,
-                g.check_w,
-                g.check_b,
-                g.spec,
-            )
+            Ok(fit_and_rank(g, &c.secs, Some(&w))?.1)
         })
         .collect();
     let mut best: Option<Ranked> = None;
@@ -102,10 +101,7 @@ pub(super) fn best_of_order(
     {
         match result {
             Ok(f) => {
-                if best
-                    .as_ref()
-                    .is_none_or(|x| (f.meets_target, -f.mean_excess_db) > (x.meets_target, -x.mean_excess_db))
-                {
+                if best.as_ref().is_none_or(|x| f.key() > x.key()) {
                     best = Some(f);
                 }
             }
@@ -147,6 +143,13 @@ pub(super) struct Ranked {
     pub factor: factor::Factor,
     mean_excess_db: f64,
     meets_target: bool,
+}
+
+impl Ranked {
+    /// The ranking: targets met first, then the smallest mean excess.
+    fn key(&self) -> (bool, f64) {
+        (self.meets_target, -self.mean_excess_db)
+    }
 }
 
 fn rank(factor: factor::Factor, check_w: &[f64], check_b: &[f64], spec: &WeightSpec) -> Result<Ranked> {
