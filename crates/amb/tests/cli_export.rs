@@ -146,10 +146,11 @@ fn an_lpv_controller_file_exports_its_vertex_set() {
         let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
         assert_eq!(v["states"], 2);
     }
+    // Both vertices' fused matrices in one table (2 x 6 x 6 entries), named in the header;
+    // a file without `method` (written before there were grids) reads as polytopic.
     let c = std::fs::read_to_string(out.join("amb_controller.c")).unwrap();
-    assert!(
-        c.contains("fused0") && c.contains("fused1"),
-        "vertex matrices in the C source"
-    );
+    let h = std::fs::read_to_string(out.join("amb_controller.h")).unwrap();
+    assert!(c.contains("fused[72]"), "vertex matrices in the C source:\n{c}");
+    assert!(h.contains("2 vertices"), "{h}");
     assert!(out.join("amb_controller.mat").exists());
 }

@@ -130,3 +130,76 @@ fn an_lpv_controller_file_runs_on_the_rig() {
     );
     assert!(matches!(v["iso_14839_2_zone"].as_str(), Some("A" | "B")), "{v}");
 }
+
+#[test]
+fn a_gain_scheduled_controller_is_designed_checked_run_and_exported() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("k_gs.json");
+    let ks = k.to_str().unwrap();
+    let (code, out, err) = amb(&[
+        "synth",
+        "lpv",
+        "--method",
+        "interpolated",
+        "--points",
+        "3",
+        "--frozen",
+        "4",
+        "--out",
+        ks,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert_eq!(v["method"], "interpolated");
+    assert_eq!(v["points"], 3);
+    assert_eq!(v["grid_rad_s"].as_array().unwrap().len(), 3);
+    assert_eq!(v["certified_norms"].as_array().unwrap().len(), 3);
+    assert!(v["gamma_lower"].is_null(), "{v}");
+    // Measured on the analytic model: stable on the rig at every 500 rpm, zone A-B.
+    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    assert_eq!(v["rig"].as_array().unwrap().len(), 21);
+    let f = json(&std::fs::read_to_string(&k).unwrap());
+    assert_eq!(f["method"], "interpolated");
+    assert_eq!(f["vertices"].as_array().unwrap().len(), 3);
+    // The file runs on the rig on a run-up and exports as C with its three vertices.
+    let (code, out, err) = amb(&[
+        "rig",
+        "run",
+        "--controller",
+        ks,
+        "--speed-rpm",
+        "0",
+        "--ramp-to-rpm",
+        "10000",
+        "--duration",
+        "0.5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let r = json(&out);
+    assert!(
+        r["stopped"].is_null() && r["touchdowns"].as_array().unwrap().is_empty(),
+        "{r}"
+    );
+    let exp = dir.path().join("exp");
+    let (code, _, err) = amb(&[
+        "export",
+        "--controller",
+        ks,
+        "--format",
+        "c",
+        "--out",
+        exp.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let h = std::fs::read_to_string(exp.join("amb_controller.h")).unwrap();
+    assert!(h.contains("3 vertices"), "{h}");
+    // Bad grids are one-line errors naming the flag.
+    for (flag, val) in [("--points", "1"), ("--frozen", "1")] {
+        let (code, _, err) = amb(&["synth", "lpv", "--method", "interpolated", flag, val]);
+        assert_eq!(code, 2, "{flag} {val}: {err}");
+        assert!(err.contains(&format!("{flag} {val}")), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}

@@ -166,6 +166,15 @@ impl StateSpace {
         (self.a, self.b, self.c, self.d)
     }
 
+    /// The system with its output negated, `-G` (`C, D` negated; same states).
+    pub fn negated(&self) -> StateSpace {
+        StateSpace {
+            c: -&self.c,
+            d: -&self.d,
+            ..self.clone()
+        }
+    }
+
     /// Errors unless both systems share a time domain (and sample time).
     pub fn check_same_domain(&self, other: &StateSpace, what: &str) -> Result<()> {
         let same = match (self.domain, other.domain) {

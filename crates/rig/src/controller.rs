@@ -247,10 +247,10 @@ impl<T: runtime::Real + Send> DiscreteController for StateSpaceController<T> {
 }
 
 /// A controller scheduled on the measured rotor speed, stepped by
-/// [`runtime::lpv::LpvController`]: the fused matrices of two discrete vertex controllers
-/// (same state coordinates, rig convention `u = K y`) interpolated at the speed every
-/// sample. A speed outside the range is clamped to it and counted
-/// ([`ScheduledController::clamped_samples`]).
+/// [`runtime::lpv::LpvController`]: the fused matrices of `N >= 2` discrete vertex
+/// controllers at equally spaced speeds of the range (same state coordinates, rig convention
+/// `u = K y`), the two neighbours of the speed interpolated every sample. A speed outside the
+/// range is clamped to it and counted ([`ScheduledController::clamped_samples`]).
 #[derive(Debug, Clone)]
 pub struct ScheduledController {
     runtime: runtime::lpv::LpvController<f64, Vec<f64>, Vec<f64>>,
@@ -260,20 +260,36 @@ pub struct ScheduledController {
 }
 
 impl ScheduledController {
-    /// From two discrete vertex controllers at the rig's `dt` and the speed range (rad/s).
-    pub fn new(vertices: [&StateSpace; 2], range_rad_s: (f64, f64), dt: f64) -> Result<Self> {
-        for v in vertices {
-            StateSpaceController::<f64>::new(v, dt)?;
-        }
-        let [k0, k1] = vertices;
+    /// From discrete vertex controllers at the rig's `dt` (at least two, equally spaced over
+    /// the speed range, rad/s).
+    pub fn new(vertices: &[&StateSpace], range_rad_s: (f64, f64), dt: f64) -> Result<Self> {
+        let Some(k0) = vertices.first() else {
+            return Err(RigError::InvalidParameter {
+                field: "scheduled controller".into(),
+                value: "no vertices".into(),
+                allowed: "at least two vertex controllers".into(),
+            });
+        };
         let (n, m, p) = (k0.order(), k0.inputs(), k0.outputs());
+        let mut fused = Vec::with_capacity(vertices.len() * (n + p) * (n + m));
+        for (i, v) in vertices.iter().enumerate() {
+            StateSpaceController::<f64>::new(v, dt)?;
+            if (v.order(), v.inputs(), v.outputs()) != (n, m, p) {
+                return Err(RigError::InvalidParameter {
+                    field: format!("scheduled controller vertex {}", i + 1),
+                    value: format!("{:?} (states, inputs, outputs)", (v.order(), v.inputs(), v.outputs())),
+                    allowed: format!("{:?} as vertex 1", (n, m, p)),
+                });
+            }
+            fused.extend(lti::sim::fused_matrix(v));
+        }
         let runtime = runtime::lpv::LpvController::new(
             Dims {
                 states: n,
                 inputs: m,
                 outputs: p,
             },
-            [lti::sim::fused_matrix(k0), lti::sim::fused_matrix(k1)],
+            fused,
             range_rad_s,
             vec![0.0; n + m],
             vec![0.0; p + n],
@@ -281,9 +297,9 @@ impl ScheduledController {
         .map_err(|e| RigError::InvalidParameter {
             field: "scheduled controller".into(),
             value: format!(
-                "vertices {:?} and {:?} (states, inputs, outputs)",
-                (n, m, p),
-                (k1.order(), k1.inputs(), k1.outputs())
+                "{} vertices of {:?} (states, inputs, outputs)",
+                vertices.len(),
+                (n, m, p)
             ),
             allowed: e.to_string(),
         })?;

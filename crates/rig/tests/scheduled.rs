@@ -18,7 +18,7 @@ fn k(seed: f64) -> StateSpace {
 #[test]
 fn equal_vertices_give_the_lti_controller_and_out_of_range_is_counted() {
     let k0 = k(1.0);
-    let mut s = ScheduledController::new([&k0, &k0], (0.0, 1047.0), DT).unwrap();
+    let mut s = ScheduledController::new(&[&k0, &k0], (0.0, 1047.0), DT).unwrap();
     let mut l = StateSpaceController::<f64>::new(&k0, DT).unwrap();
     let (mut u1, mut u2) = ([0.0; 4], [0.0; 4]);
     for i in 0..10_000 {
@@ -45,6 +45,6 @@ fn equal_vertices_give_the_lti_controller_and_out_of_range_is_counted() {
         TimeDomain::Discrete(DT),
     )
     .unwrap();
-    assert!(ScheduledController::new([&k0, &small], (0.0, 1.0), DT).is_err());
-    assert!(ScheduledController::new([&k0, &k(2.0)], (1.0, 1.0), DT).is_err());
+    assert!(ScheduledController::new(&[&k0, &small], (0.0, 1.0), DT).is_err());
+    assert!(ScheduledController::new(&[&k0, &k(2.0)], (1.0, 1.0), DT).is_err());
 }

@@ -73,7 +73,7 @@ fn bench(c: &mut Criterion) {
     let n = 44;
     let mut lpv = LpvController::new(
         dims(n),
-        [fused_matrix(&controller(1, n)), fused_matrix(&controller(2, n))],
+        [fused_matrix(&controller(1, n)), fused_matrix(&controller(2, n))].concat(),
         (0.0, 1047.0),
         vec![0.0; n + 4],
         vec![0.0; n + 4],

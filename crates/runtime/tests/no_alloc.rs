@@ -53,7 +53,7 @@ fn steps_allocate_nothing() {
     .unwrap();
     let mut lpv = LpvController::new(
         dims,
-        [fused_matrix(&k0), fused_matrix(&k1)],
+        [fused_matrix(&k0), fused_matrix(&k1)].concat(),
         (0.0, 1047.0),
         vec![0.0; n + m],
         vec![0.0; p + n],

@@ -15,11 +15,11 @@ pub enum ControllerSpec {
     SeedPid,
     /// A discrete state-space controller `u = K y` at the rig's sample time.
     StateSpace(Box<lti::StateSpace>),
-    /// A controller scheduled on the rotor speed: two discrete vertex controllers (rig
-    /// convention) and the speed range (rad/s), from an LPV controller file.
+    /// A controller scheduled on the rotor speed: discrete vertex controllers (rig
+    /// convention) at equally spaced speeds of the range (rad/s), from an LPV controller file.
     Scheduled {
-        /// The vertex controllers at the ends of the range.
-        vertices: Box<[lti::StateSpace; 2]>,
+        /// The vertex controllers (at least two; the first and last at the range's ends).
+        vertices: Vec<lti::StateSpace>,
         /// Speed range (rad/s).
         range_rad_s: (f64, f64),
     },
@@ -40,7 +40,7 @@ impl ControllerSpec {
                     .discrete)
             };
             return Ok(ControllerSpec::Scheduled {
-                vertices: Box::new([d(&k.vertices[0])?, d(&k.vertices[1])?]),
+                vertices: k.vertices.iter().map(d).collect::<Result<_>>()?,
                 range_rad_s: (k.range[0], k.range[1]),
             });
         }
@@ -54,7 +54,8 @@ impl ControllerSpec {
             ControllerSpec::SeedPid => "seed PID".into(),
             ControllerSpec::StateSpace(k) => format!("state space ({} states)", k.order()),
             ControllerSpec::Scheduled { vertices, range_rad_s } => format!(
-                "scheduled on speed ({} states, {:.0}-{:.0} rad/s)",
+                "scheduled on speed ({} vertices of {} states, {:.0}-{:.0} rad/s)",
+                vertices.len(),
                 vertices[0].order(),
                 range_rad_s.0,
                 range_rad_s.1
@@ -108,10 +109,12 @@ impl ControllerSpec {
             }
             ControllerSpec::Scheduled { vertices, range_rad_s } => {
                 StateSpaceController::<f64>::new(&vertices[0], dt)?.check_dims(ns, na)?;
-                ScheduledController::new([&vertices[0], &vertices[1]], *range_rad_s, dt)?;
+                let refs: Vec<&lti::StateSpace> = vertices.iter().collect();
+                ScheduledController::new(&refs, *range_rad_s, dt)?;
                 let (v, r) = (vertices.clone(), *range_rad_s);
                 Ok(Box::new(move || {
-                    Ok(Box::new(ScheduledController::new([&v[0], &v[1]], r, dt)?) as Box<dyn DiscreteController>)
+                    let refs: Vec<&lti::StateSpace> = v.iter().collect();
+                    Ok(Box::new(ScheduledController::new(&refs, r, dt)?) as Box<dyn DiscreteController>)
                 }))
             }
         }

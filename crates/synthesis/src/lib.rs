@@ -23,6 +23,7 @@ pub mod options;
 pub mod plant;
 pub mod realize;
 pub mod riccati;
+pub mod schedule;
 mod sdp;
 pub mod state_feedback;
 

@@ -18,6 +18,7 @@ use crate::options::HinfOptions;
 use crate::plant::{Blocks, GeneralizedPlant};
 use faer::Scale;
 use lti::{Mat, StateSpace, TimeDomain};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The convex combination `(1 - l) a + l b` of two plants with the same dimensions.
@@ -102,8 +103,24 @@ pub fn check_polytope(vertices: &[GeneralizedPlant]) -> Result<()> {
     Ok(())
 }
 
-/// A controller scheduled on one parameter: `K(p) = (1 - l) K_0 + l K_1` between the end
-/// points of `range` (the JSON file of `amb synth lpv`).
+/// How a scheduled controller was designed (what its guarantee is).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScheduleMethod {
+    /// Polytopic self-scheduled synthesis ([`polytopic_hinf`]): one Lyapunov pair for the
+    /// whole range, the bound holds for any rate of change of the parameter.
+    #[default]
+    Polytopic,
+    /// Conventional gain scheduling ([`crate::schedule::interpolated_hinf`]): LTI
+    /// controllers designed at grid points, interpolated; each holds at its own grid point
+    /// only, nothing is guaranteed in between or while the parameter moves.
+    Interpolated,
+}
+
+/// A controller scheduled on one parameter (the JSON file of `amb synth lpv`): `N >= 2`
+/// vertex controllers at equally spaced points `p_i = p_min + i (p_max - p_min) / (N - 1)`
+/// of `range`, and in between the two neighbours interpolated,
+/// `K(p) = (1 - t) K_i + t K_(i+1)`. Two vertices are the polytopic controller.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LpvController {
@@ -111,21 +128,25 @@ pub struct LpvController {
     pub scheduling: String,
     /// `[p_min, p_max]`.
     pub range: [f64; 2],
-    /// The controllers at `p_min` and `p_max` (continuous, `u = K y`), in common state
+    /// The controllers at the grid points (continuous, `u = K y`), in common state
     /// coordinates.
-    pub vertices: [StateSpace; 2],
-    /// The bound the controller is designed for.
+    pub vertices: Vec<StateSpace>,
+    /// How it was designed (files without the field: polytopic).
+    #[serde(default)]
+    pub method: ScheduleMethod,
+    /// The bound the controller is designed for (interpolated: the largest over the grid).
     pub gamma: f64,
-    /// Optimal gamma of the polytopic LMIs.
+    /// Optimal gamma of the polytopic LMIs (interpolated: the largest grid optimum).
     pub gamma_opt: f64,
-    /// Largest rate of the parameter the guarantee holds for (`None`: any rate, a common
-    /// quadratic Lyapunov function).
+    /// Largest rate of the parameter the guarantee holds for (`None`: any rate for a
+    /// polytopic controller, a common quadratic Lyapunov function; none at all for an
+    /// interpolated one).
     pub rate_bound: Option<f64>,
 }
 
 impl LpvController {
-    /// Checks the file's contents: a finite, increasing range, continuous vertex controllers
-    /// of equal dimensions, a finite positive gamma.
+    /// Checks the file's contents: a finite, increasing range, at least two continuous vertex
+    /// controllers of equal dimensions, a finite positive gamma.
     pub fn validate(&self) -> Result<()> {
         let [lo, hi] = self.range;
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
@@ -138,25 +159,44 @@ impl LpvController {
         if !(self.gamma.is_finite() && self.gamma > 0.0) {
             return Err(SynthesisError::invalid("gamma", self.gamma, "finite, > 0"));
         }
-        let [k0, k1] = &self.vertices;
-        if (k0.order(), k0.inputs(), k0.outputs()) != (k1.order(), k1.inputs(), k1.outputs()) {
-            return Err(SynthesisError::DimensionMismatch {
-                what: "vertices[1] (order, inputs, outputs)".into(),
-                expected: format!("{:?}", (k0.order(), k0.inputs(), k0.outputs())),
-                found: format!("{:?}", (k1.order(), k1.inputs(), k1.outputs())),
-            });
-        }
-        if !k0.domain().is_continuous() || !k1.domain().is_continuous() {
+        let Some(k0) = self.vertices.first().filter(|_| self.vertices.len() >= 2) else {
             return Err(SynthesisError::invalid(
                 "vertices",
-                "discrete",
-                "continuous-time controllers",
+                self.vertices.len(),
+                "at least two controllers",
             ));
+        };
+        let dims = (k0.order(), k0.inputs(), k0.outputs());
+        for (i, k) in self.vertices.iter().enumerate() {
+            if (k.order(), k.inputs(), k.outputs()) != dims {
+                return Err(SynthesisError::DimensionMismatch {
+                    what: format!("vertices[{i}] (order, inputs, outputs)"),
+                    expected: format!("{dims:?}"),
+                    found: format!("{:?}", (k.order(), k.inputs(), k.outputs())),
+                });
+            }
+            if !k.domain().is_continuous() {
+                return Err(SynthesisError::invalid(
+                    format!("vertices[{i}]"),
+                    "discrete",
+                    "continuous-time controllers",
+                ));
+            }
         }
         Ok(())
     }
 
-    /// The polytopic coordinate of `p`; outside the range an error, never an extrapolation.
+    /// The grid points of the vertices.
+    pub fn grid(&self) -> Vec<f64> {
+        let [lo, hi] = self.range;
+        let last = (self.vertices.len().max(2) - 1) as f64;
+        (0..self.vertices.len())
+            .map(|i| lo + (hi - lo) * i as f64 / last)
+            .collect()
+    }
+
+    /// The coordinate of `p` in `[0, 1]` over the range; outside the range an error, never
+    /// an extrapolation.
     pub fn coordinate(&self, p: f64) -> Result<f64> {
         let [lo, hi] = self.range;
         if !(p >= lo && p <= hi) {
@@ -169,18 +209,55 @@ impl LpvController {
         Ok((p - lo) / (hi - lo))
     }
 
-    /// The frozen controller at `p`.
+    /// The frozen controller at `p`: the neighbouring vertices interpolated.
     pub fn at(&self, p: f64) -> Result<StateSpace> {
-        let l = self.coordinate(p)?;
-        let [k0, k1] = &self.vertices;
-        let mix = |x: &Mat<f64>, y: &Mat<f64>| x * Scale(1.0 - l) + y * Scale(l);
-        Ok(StateSpace::continuous(
-            mix(k0.a(), k1.a()),
-            mix(k0.b(), k1.b()),
-            mix(k0.c(), k1.c()),
-            mix(k0.d(), k1.d()),
-        )?)
+        interpolate(&self.vertices, self.coordinate(p)?)
     }
+}
+
+/// The frozen controller at range coordinate `l in [0, 1]` of `vertices` (equally spaced,
+/// the same dimensions and time domain): the neighbouring vertices' matrices interpolated,
+/// as the runtime steps them (for discretised vertices, exactly what runs on the rig).
+pub fn interpolate(vertices: &[StateSpace], l: f64) -> Result<StateSpace> {
+    let (i, t) = segment(l, vertices.len())?;
+    let (k0, k1) = (&vertices[i], &vertices[i + 1]);
+    if k0.domain() != k1.domain() {
+        return Err(SynthesisError::invalid(
+            format!("vertex {} time domain", i + 2),
+            format!("{:?}", k1.domain()),
+            format!("{:?} as vertex {}", k0.domain(), i + 1),
+        ));
+    }
+    let mix = |x: &Mat<f64>, y: &Mat<f64>| -> Result<Mat<f64>> {
+        if x.shape() != y.shape() {
+            return Err(SynthesisError::DimensionMismatch {
+                what: format!("vertex {} matrices", i + 2),
+                expected: format!("{:?}", x.shape()),
+                found: format!("{:?}", y.shape()),
+            });
+        }
+        Ok(x * Scale(1.0 - t) + y * Scale(t))
+    };
+    Ok(StateSpace::new(
+        mix(k0.a(), k1.a())?,
+        mix(k0.b(), k1.b())?,
+        mix(k0.c(), k1.c())?,
+        mix(k0.d(), k1.d())?,
+        k0.domain(),
+    )?)
+}
+
+/// The segment `i` and local coordinate `t in [0, 1]` of range coordinate `l in [0, 1]` on
+/// a grid of `count >= 2` equally spaced points (the runtime's rule: the last point belongs
+/// to the last segment).
+pub fn segment(l: f64, count: usize) -> Result<(usize, f64)> {
+    check_coordinate(l)?;
+    if count < 2 {
+        return Err(SynthesisError::invalid("grid points", count, ">= 2"));
+    }
+    let s = l * (count - 1) as f64;
+    let i = s.floor().clamp(0.0, (count - 2) as f64);
+    Ok((i as usize, (s - i).clamp(0.0, 1.0)))
 }
 
 /// The result of [`polytopic_hinf`].
@@ -215,7 +292,8 @@ pub fn polytopic_hinf(
     let controller = LpvController {
         scheduling: scheduling.to_string(),
         range,
-        vertices: [k0, k1],
+        vertices: vec![k0, k1],
+        method: ScheduleMethod::Polytopic,
         gamma,
         gamma_opt,
         rate_bound: None,
@@ -246,7 +324,9 @@ pub fn certify_frozen(vertices: &[GeneralizedPlant; 2], k: &LpvController, point
         return Err(SynthesisError::invalid("frozen points", points, ">= 2"));
     }
     let [lo, hi] = k.range;
+    // Independent checks (one closed-loop H-infinity norm each): in parallel.
     (0..points)
+        .into_par_iter()
         .map(|i| {
             let l = i as f64 / (points - 1) as f64;
             let p = lo + l * (hi - lo);

@@ -84,7 +84,7 @@ pub fn realize(k: &StateSpace, dt: f64, order: Option<usize>, peak_rad_s: Option
     let (kr, loss) = match order {
         Some(r) if r < n => {
             let bt = balanced_truncation_unstable(k, r)?;
-            let err = lti::connect::parallel(k, &negate(&bt.reduced)?)?;
+            let err = lti::connect::parallel(k, &bt.reduced.negated())?;
             let loss = linf_norm(&err)?.norm / linf_norm(k)?.norm.max(f64::MIN_POSITIVE);
             (bt.reduced, loss)
         }
@@ -104,15 +104,10 @@ pub fn realize(k: &StateSpace, dt: f64, order: Option<usize>, peak_rad_s: Option
     let kd = c2d(&kr, dt, Discretization::Tustin { prewarp_rad_s: prewarp })?;
     Ok(Realized {
         orders: (n, kr.order()),
-        discrete: negate(&kd)?,
+        discrete: kd.negated(),
         reduction_loss: loss,
         prewarp_rad_s: prewarp,
     })
-}
-
-fn negate(k: &StateSpace) -> Result<StateSpace> {
-    let (a, b, c, d) = k.clone().into_parts();
-    Ok(StateSpace::new(a, b, -c, -d, k.domain())?)
 }
 
 /// The sampled loop of a discrete plant `g` (`y = g u`) and a rig-convention controller.

@@ -9,7 +9,7 @@ use lti::{Mat, StateSpace};
 use runtime::lpv::LpvController as RuntimeLpv;
 use runtime::state_space::Dims;
 use synthesis::export::{c_source_lpv, write_mat_lpv, ExportedLpv, Precision};
-use synthesis::lpv::LpvController;
+use synthesis::lpv::{LpvController, ScheduleMethod};
 
 const STEPS: usize = 2000;
 
@@ -33,7 +33,9 @@ fn lpv() -> ExportedLpv {
     let k = LpvController {
         scheduling: "rotor speed (rad/s)".into(),
         range: [0.0, 1047.0],
-        vertices: [vertex(1, 8), vertex(2, 8)],
+        // Three vertices: the grid case (two segments) as well as the polytopic one.
+        vertices: vec![vertex(1, 8), vertex(2, 8), vertex(3, 8)],
+        method: ScheduleMethod::Interpolated,
         gamma: 1.0,
         gamma_opt: 1.0,
         rate_bound: None,
@@ -62,7 +64,7 @@ fn c99_lpv_export_equals_the_runtime() {
             inputs: m,
             outputs: p,
         },
-        [fused_matrix(&e.vertices[0]), fused_matrix(&e.vertices[1])],
+        e.vertices.iter().flat_map(fused_matrix).collect::<Vec<f64>>(),
         (e.range[0], e.range[1]),
         vec![0.0; n + m],
         vec![0.0; p + n],
@@ -143,11 +145,14 @@ fn lpv_vertex_set_as_a_mat_file() {
     write_mat_lpv(&e, &path).unwrap();
     let f = matfile::MatFile::parse(std::fs::File::open(&path).unwrap()).unwrap();
     let a = f.find_by_name("A").unwrap();
-    assert_eq!(a.size(), &vec![8, 8, 2]);
+    assert_eq!(a.size(), &vec![8, 8, 3]);
     match a.data() {
         matfile::NumericData::Double { real, .. } => {
-            let mut want = lti::matrix::to_col_major(e.vertices[0].a().as_ref());
-            want.extend(lti::matrix::to_col_major(e.vertices[1].a().as_ref()));
+            let want: Vec<f64> = e
+                .vertices
+                .iter()
+                .flat_map(|v| lti::matrix::to_col_major(v.a().as_ref()))
+                .collect();
             assert_eq!(real, &want);
         }
         other => panic!("A: {other:?}"),

@@ -34,7 +34,8 @@ pub enum PrecisionArg {
 pub struct ExportArgs {
     /// Controller: a discrete state-space JSON (`amb synth nominal --out`, rig convention
     /// u = K y), a continuous controller file with --tustin, or an LPV controller file
-    /// (`amb synth lpv --out`: both vertices discretised by Tustin, interpolated each step).
+    /// (`amb synth lpv --out`: every vertex discretised by Tustin, the two around the speed
+    /// interpolated each step).
     #[arg(long)]
     controller: PathBuf,
     /// Output format.

@@ -1,6 +1,7 @@
 //! `amb synth plant`, `amb synth sf` and `amb synth lpv`: the weighted design plant at a
 //! speed as a file, state-feedback H-infinity on one plant or a polytope of plants, and the
-//! polytopic self-scheduled controller over the rig's speed range (seed Ch. 6).
+//! polytopic self-scheduled or the gain-scheduled (interpolated) controller over the rig's
+//! speed range (seed Ch. 6).
 
 use crate::commands::ModelArg;
 use crate::output::{print_json, say, write_json, Bar, ConfigOpt, JsonOpt};
@@ -8,7 +9,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use study::lpv::{LpvDesign, LpvPlant};
+use study::lpv::LpvPlant;
+use study::lpv_design::{LpvDesign, ScheduleDesign};
 use study::nominal::load_weights;
 use study::DesignModel;
 use synthesis::state_feedback::state_feedback;
@@ -65,6 +67,9 @@ pub struct SfArgs {
 pub enum LpvMethod {
     /// Polytopic self-scheduled (Apkarian, Gahinet & Becker 1995): any rate of speed change.
     Polytopic,
+    /// Conventional gain scheduling: Riccati H-infinity at `--points` equally spaced speeds,
+    /// interpolated; no guarantee between the points or while the speed changes.
+    Interpolated,
 }
 
 /// `amb synth lpv`.
@@ -84,11 +89,15 @@ pub struct LpvArgs {
     /// of more than ten); the rig check still runs on the rig with its electronics.
     #[arg(long)]
     bare_model: bool,
+    /// Grid points of `--method interpolated` (>= 2, equally spaced over 0 to the rig's
+    /// maximum speed; the default 11 is every 1000 rpm).
+    #[arg(long, default_value_t = study::lpv_design::GRID_POINTS)]
+    points: usize,
     /// Design the vertex controllers at gamma_opt (1 + this).
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     suboptimality: f64,
     /// Frozen speeds at which the scheduled loop is certified (>= 2).
-    #[arg(long, default_value_t = study::lpv::FROZEN_POINTS)]
+    #[arg(long, default_value_t = study::lpv_design::FROZEN_POINTS)]
     frozen: usize,
     /// Write the LPV controller file (scheduling variable, range, vertex controllers, gamma).
     #[arg(long)]
@@ -209,27 +218,47 @@ pub fn sf(a: &SfArgs) -> Result<()> {
     ))
 }
 
+/// Most grid points of `--method interpolated` (one Riccati design each).
+const MAX_POINTS: usize = 101;
+
 /// Runs `amb synth lpv`.
 pub fn lpv(a: &LpvArgs) -> Result<()> {
     let study = a.config.study()?;
     let weights = load_weights(a.weights.as_deref())?;
     let model: DesignModel = a.model.into();
     let plant = LpvPlant::over_rig_range(&study, model, &weights, !a.bare_model)?;
+    if a.frozen < 2 {
+        bail!("invalid --frozen {}: allowed >= 2", a.frozen);
+    }
+    let (design, method, what) = match a.method {
+        LpvMethod::Polytopic => (
+            ScheduleDesign::Polytopic,
+            Method::Lmi,
+            "polytopic H-infinity LMIs (clarabel)".to_string(),
+        ),
+        LpvMethod::Interpolated => {
+            if !(2..=MAX_POINTS).contains(&a.points) {
+                bail!("invalid --points {}: allowed 2 to {MAX_POINTS}", a.points);
+            }
+            (
+                ScheduleDesign::Interpolated { points: a.points },
+                Method::Riccati,
+                format!("Riccati H-infinity at {} speeds", a.points),
+            )
+        }
+    };
     let opts = HinfOptions {
-        method: Method::Lmi,
+        method,
         suboptimality: a.suboptimality,
         ..Default::default()
     };
-    let LpvMethod::Polytopic = a.method;
-    let bar = Bar::spinner(&format!(
-        "polytopic H-infinity LMIs on the {} model (clarabel)",
-        model.label()
-    ));
-    let d = LpvDesign::new(&study, plant, &opts, a.frozen);
+    opts.validate().context("--suboptimality")?;
+    let bar = Bar::spinner(&format!("{what} on the {} model", model.label()));
+    let d = LpvDesign::new(&study, plant, design, &opts, a.frozen);
     bar.done();
     let d = d?;
     if let Some(out) = &a.out {
-        write_json(out, &d.synthesis.controller)?;
+        write_json(out, &d.controller)?;
     }
     let s = d.summary(a.out.as_deref());
     if a.json.json {
