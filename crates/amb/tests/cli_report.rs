@@ -109,6 +109,22 @@ fn reproduce_writes_a_complete_report() {
     assert!(ls["worst_sensitivity_db"].as_f64().unwrap() <= 12.0, "{ls}");
     let td = &ch5["touchdowns_with_test_mass"]["intelligent H-inf, location-scale W_delta (analytic)"];
     assert_eq!(td.as_u64(), Some(0), "{ch5}");
+    // Ch. 6, gain scheduling (issue 17 item 6; measured): the FE schedule is stable on the
+    // rig at every 500 rpm where the FE controller of the design speed is not (18 of 21
+    // unstable), and it levitates on the fastest run-ups.
+    let ch6 = &m["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "scheduling")
+        .unwrap()["figures"];
+    let fe = &ch6["models"][1];
+    assert_eq!(fe["model"], "fe", "{ch6}");
+    assert_eq!(fe["scheduled_rig_stable_everywhere"], true, "{ch6}");
+    assert!(fe["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{ch6}");
+    assert!(fe["discretisation_error"].as_f64().unwrap() < 1e-3, "{ch6}");
+    assert_eq!(ch6["ramps"], 24, "{ch6}");
+    assert!(out.join("scheduling/FE/sse.svg").exists() && html.contains("8. Gain scheduling"));
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -33,19 +33,25 @@ impl ControllerSpec {
     pub fn from_file(path: &Path, dt: f64) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| StudyError::file("controller", path, e))?;
         if let Ok(k) = serde_json::from_str::<synthesis::lpv::LpvController>(&text) {
-            k.validate().map_err(|e| StudyError::file("controller", path, e))?;
-            let d = |v: &lti::StateSpace| -> Result<lti::StateSpace> {
-                Ok(synthesis::realize::realize(v, dt, None, None)
-                    .map_err(|e| StudyError::file("controller", path, e))?
-                    .discrete)
-            };
-            return Ok(ControllerSpec::Scheduled {
-                vertices: k.vertices.iter().map(d).collect::<Result<_>>()?,
-                range_rad_s: (k.range[0], k.range[1]),
-            });
+            return Self::scheduled(&k, dt).map_err(|e| StudyError::file("controller", path, e));
         }
         let k: lti::StateSpace = serde_json::from_str(&text).map_err(|e| StudyError::file("controller", path, e))?;
         Ok(ControllerSpec::StateSpace(Box::new(k)))
+    }
+
+    /// The scheduled controller of an LPV controller: its continuous vertices discretised
+    /// by Tustin at `dt` and turned to the rig's convention, as `amb export` does.
+    pub fn scheduled(k: &synthesis::lpv::LpvController, dt: f64) -> Result<Self> {
+        k.validate()?;
+        let vertices = k
+            .vertices
+            .iter()
+            .map(|v| Ok(synthesis::realize::realize(v, dt, None, None)?.discrete))
+            .collect::<Result<_>>()?;
+        Ok(ControllerSpec::Scheduled {
+            vertices,
+            range_rad_s: (k.range[0], k.range[1]),
+        })
     }
 
     /// A short name for tables and logs.

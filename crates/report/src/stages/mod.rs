@@ -6,6 +6,7 @@ pub mod ident;
 pub mod intelligent;
 pub mod nominal;
 pub mod rig;
+pub mod scheduling;
 pub mod uncertainty;
 pub mod uncertainty_speeds;
 
@@ -22,5 +23,6 @@ pub fn all() -> Vec<Box<dyn Stage>> {
         Box::new(uncertainty_speeds::UncertaintySpeeds),
         Box::new(nominal::Nominal),
         Box::new(intelligent::Intelligent),
+        Box::new(scheduling::Scheduling),
     ]
 }

@@ -1,0 +1,261 @@
+//! Stage 8: gain scheduling over speed (seed Ch. 6, first part): the LTI H-infinity
+//! controller of the design speed against LTI controllers designed at 0, 1, ..., 10 krpm and
+//! interpolated, on the rig's sampled loop at every 500 rpm, in sweeps without and with the
+//! 1 g test mass (seed Tables 6.1 / 6.2 layout, Figs. 6.4-6.17 style) and on run-ups 0 -> 10
+//! krpm in 10, 2 and 0.5 s. The polytopic and parameter-dependent LPV designs are not in it
+//! (the section says why).
+
+use crate::error::Result;
+use crate::figures::{slug, sweep_plots};
+use crate::stage::{Stage, StageContext};
+use study::nominal::SpeedCheck;
+use study::scheduling_study::{run, ModelSchedule, ScheduleSweep, SchedulingStudy};
+
+/// The stage.
+pub struct Scheduling;
+
+impl Stage for Scheduling {
+    fn name(&self) -> &'static str {
+        "scheduling"
+    }
+
+    fn title(&self) -> &'static str {
+        "gain scheduling over speed"
+    }
+
+    fn run(&self, cx: &mut StageContext<'_>) -> Result<serde_json::Value> {
+        let speeds = (cx.study.config().rig.max_speed_rpm / study::experiments::SWEEP_STEP_RPM) as usize + 1;
+        let progress = cx.progress;
+        let s = run(cx.study, &|what| progress.begin(what, speeds), &|| progress.tick())?;
+        cx.page
+            .heading("8. Gain scheduling over speed (seed Ch. 6, first part)");
+        cx.page.para(
+            "Seed Ch. 1 and 6: a controller designed at one speed meets the gyroscopic coupling of every other \
+             speed; interpolated gain scheduling follows the speed but keeps no guarantee between its design points \
+             or while the speed changes, which LPV synthesis adds. Here: the nominal weights' H-infinity controller \
+             at the design speed (LTI) against the same Riccati synthesis at 0, 1, ..., 10 krpm interpolated between \
+             neighbouring speeds (amb synth lpv --method interpolated). The grid controllers are observer based and \
+             moved to one state scaling, so their matrices can be mixed; the rig runs the Tustin vertices \
+             interpolated at the measured speed. Not in this section: the polytopic LPV controller (at rig scale its \
+             LMIs fail with a clarabel NumericalError; on the bare model they take about a minute), the \
+             parameter-dependent design with a rate bound, and a W_delta per speed in the LPV plant (the per-speed \
+             fits have their own orders and poles, so they are neither affine in the speed nor interpolable).",
+        );
+        for m in &s.models {
+            model_section(cx, m)?;
+        }
+        ramp_section(cx, &s);
+        Ok(serde_json::json!({
+            "models": s.models.iter().map(|m| {
+                let held = |label: &str, mass: f64| m.sweeps.iter()
+                    .find(|w| w.label == label && w.test_mass_g == mass).map(|w| w.held().0);
+                serde_json::json!({
+                    "model": m.model,
+                    "grid_points": m.schedule.controller.vertices.len(),
+                    "scheduled_rig_stable_everywhere": m.schedule.rig.iter().all(|c| c.check.spectral_radius < 1.0),
+                    "lti_rig_unstable_speeds": m.lti_rig.iter().filter(|c| c.check.spectral_radius >= 1.0).count(),
+                    "scheduled_worst_peak_db": worst_db(&m.schedule.rig),
+                    "discretisation_error": m.schedule.discretisation_error,
+                    "scheduled_sweep_held_0g": held(&study::scheduling_study::scheduled_label(m.model), 0.0),
+                    "scheduled_sweep_held_1g": held(&study::scheduling_study::scheduled_label(m.model), 1.0),
+                })
+            }).collect::<Vec<_>>(),
+            "ramps_held": s.ramps.iter().filter(|r| r.held()).count(),
+            "ramps": s.ramps.len(),
+        }))
+    }
+}
+
+/// The worst sensitivity peak over the stable speeds (dB; `None` if none is stable).
+fn worst_db(checks: &[SpeedCheck]) -> Option<f64> {
+    study::nominal::worst_peak(checks).map(|(_, db)| db)
+}
+
+fn loop_cell(c: &SpeedCheck) -> String {
+    if c.check.spectral_radius < 1.0 {
+        format!("{:.1} dB ({:?})", c.check.sensitivity_peak_db, c.check.zone)
+    } else {
+        format!("UNSTABLE (|z| {:.5})", c.check.spectral_radius)
+    }
+}
+
+fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
+    let d = &m.schedule;
+    let label = m.model.label();
+    let gmin = d.certificates.iter().map(|c| c.gamma).fold(f64::INFINITY, f64::min);
+    cx.page.para(&format!(
+        "{label} model: {} grid designs, gamma {:.4}-{:.4}, order {}; the scheduled loop at {} frozen speeds on the \
+         design plant: worst norm {:.4} against the largest grid gamma {:.4} ({}); what runs against the Tustin \
+         discretisation of the interpolated controller: {:.1e} relative (L-infinity); synthesis {:.1} s.",
+        d.controller.vertices.len(),
+        gmin,
+        d.controller.gamma,
+        d.controller.vertices[0].order(),
+        d.frozen.len(),
+        d.frozen.iter().map(|f| f.certificate.norm).fold(0.0, f64::max),
+        d.controller.gamma,
+        if d.frozen.iter().all(|f| f.holds) {
+            "every frozen loop within it"
+        } else {
+            "NOT every frozen loop within it"
+        },
+        d.discretisation_error,
+        d.synthesis_s
+    ));
+    let rows: Vec<Vec<String>> = m
+        .lti_rig
+        .iter()
+        .zip(&d.rig)
+        .map(|(l, g)| vec![format!("{}", l.rpm), loop_cell(l), loop_cell(g)])
+        .collect();
+    cx.page.table(
+        &format!(
+            "{label} model: the rig's sampled loop (with its computation delay) at every 500 rpm, output-sensitivity \
+             peak and ISO 14839-3 zone"
+        ),
+        &["speed (rpm)", "LTI (design speed)", "gain-scheduled"],
+        &rows,
+    );
+    let cell = |w: Option<&ScheduleSweep>, j: usize| -> String {
+        w.and_then(|w| w.points.get(j)).map_or("n/a".into(), |p| {
+            let sse = p.sse_sum.map_or("n/a".to_string(), |v| format!("{:.0}", v * 1e12));
+            if p.touchdowns > 0 || p.stop.is_some() {
+                format!("{sse} ({} touchdowns)", p.touchdowns)
+            } else {
+                sse
+            }
+        })
+    };
+    let find = |l: &str, mass: f64| m.sweeps.iter().find(|w| w.label == l && w.test_mass_g == mass);
+    let (lt, gs) = (
+        study::scheduling_study::lti_label(m.model),
+        study::scheduling_study::scheduled_label(m.model),
+    );
+    let n = m.sweeps.first().map_or(0, |w| w.points.len());
+    let rows: Vec<Vec<String>> = (0..n)
+        .map(|j| {
+            let rpm = m.sweeps[0].points[j].rpm;
+            vec![
+                format!("{rpm}"),
+                cell(find(&lt, 0.0), j),
+                cell(find(&gs, 0.0), j),
+                cell(find(&lt, 1.0), j),
+                cell(find(&gs, 1.0), j),
+            ]
+        })
+        .collect();
+    cx.page.table(
+        &format!(
+            "Seed Tables 6.1 / 6.2 layout, {label} model: SSE per rotor cycle, both bearings (um^2, seed Eq. 3.3), \
+             constant speeds, without and with the 1 g test mass"
+        ),
+        &[
+            "speed (rpm)",
+            "LTI, 0 g",
+            "scheduled, 0 g",
+            "LTI, 1 g",
+            "scheduled, 1 g",
+        ],
+        &rows,
+    );
+    let tag = slug(label);
+    let folder = cx.dir.folder(&format!("scheduling/{tag}"))?;
+    let sensors: Vec<String> = cx.study.config().fe.sensors.iter().map(|x| x.name.clone()).collect();
+    let names: Vec<String> = m
+        .sweeps
+        .iter()
+        .map(|w| format!("{}, {} g", w.label, w.test_mass_g))
+        .collect();
+    let curves: Vec<(&str, &[rig::sweep::SpeedPoint])> = m
+        .sweeps
+        .iter()
+        .zip(&names)
+        .map(|(w, n)| (n.as_str(), w.points.as_slice()))
+        .collect();
+    for f in sweep_plots(&folder, &sensors, &curves)? {
+        cx.dir.record(&format!("scheduling/{tag}/{f}"));
+        let caption = if f == "sse.svg" {
+            format!(
+                "{label} model (seed Figs. 6.4 / 6.11 style): SSE per cycle versus speed, LTI and gain-scheduled, \
+                 without and with the 1 g test mass."
+            )
+        } else if f.starts_with("orbits_") {
+            format!(
+                "{label} model (seed Figs. 6.5-6.10 / 6.12-6.17 style): orbits at the two sensors at four speeds; the \
+                 controller and test mass are named in the panel titles."
+            )
+        } else {
+            continue;
+        };
+        cx.page.figure(&format!("scheduling/{tag}/{f}"), &caption);
+    }
+    Ok(())
+}
+
+fn ramp_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) {
+    let rows: Vec<Vec<String>> = s
+        .ramps
+        .iter()
+        .map(|r| {
+            vec![
+                r.controller.clone(),
+                format!("{}", r.test_mass_g),
+                format!("{} s ({:.0} rad/s^2)", r.duration_s, r.rate_rad_s2),
+                r.touchdowns.to_string(),
+                format!("{:.1}", r.peak_radius_m * 1e6),
+                format!("{:?}", r.zone),
+                format!("{:.3}", r.rms_current_a),
+                r.stopped.clone().unwrap_or_else(|| "-".into()),
+            ]
+        })
+        .collect();
+    cx.page.table(
+        "Run-ups 0 -> 10 krpm on the rig (seed Ch. 1 / 6 question: does interpolation lose stability when the speed \
+         changes fast?); peak, zone and current over the second half of each run (the upper half of the speed range)",
+        &[
+            "controller",
+            "test mass (g)",
+            "run-up",
+            "touchdowns",
+            "peak (um)",
+            "ISO 14839-2 zone",
+            "RMS current (A)",
+            "stopped",
+        ],
+        &rows,
+    );
+    // The claim, checked: for each scheduled controller, is a faster run-up ever worse?
+    let text: Vec<String> = s
+        .models
+        .iter()
+        .map(|m| {
+            let gs = study::scheduling_study::scheduled_label(m.model);
+            let mine: Vec<_> = s.ramps.iter().filter(|r| r.controller == gs).collect();
+            let lost = mine.iter().filter(|r| !r.held()).count();
+            let fastest_held = mine
+                .iter()
+                .filter(|r| r.duration_s == study::ramps::RAMP_DURATIONS_S[2])
+                .all(|r| r.held());
+            let frozen_stable = m.schedule.rig.iter().all(|c| c.check.spectral_radius < 1.0);
+            let why = if fastest_held && lost > 0 && frozen_stable {
+                " The runs that touched down are the slower ones while every frozen loop is stable: the unbalance \
+                 dwelling on a lightly damped loop resonance (a critical-speed crossing), not a loss of stability \
+                 from the speed's rate of change."
+            } else {
+                ""
+            };
+            format!(
+                "{gs}: {} of {} run-ups levitated throughout; on the fastest ({} s) {}.{why}",
+                mine.len() - lost,
+                mine.len(),
+                study::ramps::RAMP_DURATIONS_S[2],
+                if fastest_held {
+                    "every run levitated, so interpolation did not lose stability on the fast ramp here"
+                } else {
+                    "a run touched down"
+                }
+            )
+        })
+        .collect();
+    cx.page.para(&text.join(" "));
+}

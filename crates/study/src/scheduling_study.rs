@@ -1,0 +1,135 @@
+//! The gain-scheduling study over speed (seed Ch. 6, the part amb can do today): for the
+//! analytic and the FE design model, the LTI H-infinity controller designed at the design
+//! speed (the nominal study's) against conventional gain scheduling (the same synthesis at
+//! 0, 1, ..., 10 krpm, interpolated; `crate::lpv_design`), both on the rig's sampled loop at
+//! every 500 rpm, in constant-speed sweeps without and with the 1 g test mass (the layout of
+//! seed Tables 6.1 / 6.2) and on run-ups at three rates (`crate::ramps`). The polytopic LPV
+//! controller is not in it: at rig scale its LMIs fail (clarabel NumericalError) and on the
+//! bare model they take about a minute (`amb synth lpv --method polytopic --bare-model`).
+
+use crate::context::Study;
+use crate::controller::ControllerSpec;
+use crate::design::DesignModel;
+use crate::error::Result;
+use crate::experiments::{run_sweep, seed_sweep};
+use crate::lpv::LpvPlant;
+use crate::lpv_design::{rig_speeds, LpvDesign, ScheduleDesign, FROZEN_POINTS, GRID_POINTS};
+use crate::nominal::{load_weights, nominal_design, rig_loop_plant, SpeedCheck};
+use crate::ramps::{ramp_runs, RampRun, RAMP_DURATIONS_S, RAMP_TEST_MASSES_G};
+use rig::sweep::SpeedPoint;
+use synthesis::realize::check_loop;
+
+/// Design models of the study (the identified model exists at one speed only).
+pub const MODELS: [DesignModel; 2] = [DesignModel::Analytic, DesignModel::Fe];
+
+/// One controller's constant-speed sweep.
+#[derive(Debug, Clone)]
+pub struct ScheduleSweep {
+    /// Which controller.
+    pub label: String,
+    /// Test mass (g).
+    pub test_mass_g: f64,
+    /// The sweep points, ascending speed.
+    pub points: Vec<SpeedPoint>,
+}
+
+impl ScheduleSweep {
+    /// Speeds levitated without a touchdown, of all.
+    pub fn held(&self) -> (usize, usize) {
+        let ok = self
+            .points
+            .iter()
+            .filter(|p| p.touchdowns == 0 && p.stop.is_none())
+            .count();
+        (ok, self.points.len())
+    }
+}
+
+/// The study on one design model.
+#[derive(Debug, Clone)]
+pub struct ModelSchedule {
+    /// Which model.
+    pub model: DesignModel,
+    /// The gain-scheduled design and its checks.
+    pub schedule: LpvDesign,
+    /// The LTI controller at the design speed on the rig at every [`rig_speeds`] speed.
+    pub lti_rig: Vec<SpeedCheck>,
+    /// Sweeps: LTI and gain-scheduled, each without and with the test mass.
+    pub sweeps: Vec<ScheduleSweep>,
+}
+
+/// The study's results.
+#[derive(Debug, Clone)]
+pub struct SchedulingStudy {
+    /// Per design model.
+    pub models: Vec<ModelSchedule>,
+    /// Every controller on every run-up.
+    pub ramps: Vec<RampRun>,
+}
+
+/// The label of model `m`'s LTI controller.
+pub fn lti_label(m: DesignModel) -> String {
+    format!("LTI ({}, design speed)", m.label())
+}
+
+/// The label of model `m`'s gain-scheduled controller.
+pub fn scheduled_label(m: DesignModel) -> String {
+    format!("gain-scheduled ({}, {GRID_POINTS} speeds)", m.label())
+}
+
+/// Runs the study; `progress(label)` when each sweep starts, `tick` per speed.
+pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> Result<SchedulingStudy> {
+    let cfg = study.config();
+    let weights = load_weights(None)?;
+    let plant = study.plant()?;
+    let dt = cfg.rig.sample_time_s;
+    let mut models = Vec::new();
+    let mut controllers = Vec::new();
+    for m in MODELS {
+        progress(&format!("gain scheduling on the {} model", m.label()));
+        let lpv = LpvPlant::over_rig_range(study, m, &weights, true)?;
+        let schedule = LpvDesign::new(
+            study,
+            lpv,
+            ScheduleDesign::Interpolated { points: GRID_POINTS },
+            &synthesis::HinfOptions::default(),
+            FROZEN_POINTS,
+        )?;
+        let lti = nominal_design(study, m, &weights, None)?.realized.discrete;
+        let lti_rig = rig_speeds(study)
+            .into_iter()
+            .map(|rpm| {
+                Ok(SpeedCheck {
+                    rpm,
+                    check: check_loop(&rig_loop_plant(study, rpm)?, &lti)?,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let specs = [
+            (lti_label(m), ControllerSpec::StateSpace(Box::new(lti))),
+            (scheduled_label(m), ControllerSpec::scheduled(&schedule.controller, dt)?),
+        ];
+        let mut sweeps = Vec::new();
+        for (label, spec) in &specs {
+            for &mass in &RAMP_TEST_MASSES_G {
+                progress(&format!("{label} sweep, {mass} g"));
+                let points = run_sweep(cfg, plant, spec, &seed_sweep(cfg, plant, mass)?, tick)?;
+                sweeps.push(ScheduleSweep {
+                    label: label.clone(),
+                    test_mass_g: mass,
+                    points,
+                });
+            }
+        }
+        controllers.extend(specs);
+        models.push(ModelSchedule {
+            model: m,
+            schedule,
+            lti_rig,
+            sweeps,
+        });
+    }
+    progress("run-ups");
+    let ramps = ramp_runs(study, &controllers, &RAMP_DURATIONS_S, &RAMP_TEST_MASSES_G)?;
+    Ok(SchedulingStudy { models, ramps })
+}
