@@ -270,3 +270,65 @@ fn uncertainty_identify_from_logs_of_rig_runs() {
     assert!(err.contains("plain.csv") && err.contains("excitation"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
 }
+
+#[test]
+fn identification_over_speed_with_a_scheduled_controller_in_the_loop() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("k_gs.json");
+    let ks = k.to_str().unwrap();
+    let (code, _, err) = amb(&[
+        "synth",
+        "lpv",
+        "--method",
+        "interpolated",
+        "--points",
+        "2",
+        "--frozen",
+        "2",
+        "--out",
+        ks,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let base = [
+        "uncertainty",
+        "identify",
+        "--speeds",
+        "2000:8000:6000",
+        "--estimator",
+        "location-scale",
+        "--runs",
+        "24",
+        "--order",
+        "6",
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--controller", ks, "--json"]);
+    let (code, out, err) = amb(&a);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        v["loop_controller"]
+            .as_str()
+            .unwrap()
+            .starts_with("scheduled on speed (2 vertices"),
+        "{v}"
+    );
+    // The update loop's excitation by default with a controller other than the PID.
+    assert_eq!(v["excitation_a"], study::experiments::UPDATE_EXCITATION_A);
+    assert_eq!(v["speeds"].as_array().unwrap().len(), 2);
+    // Bad loops are one-line errors naming the flag.
+    for (extra, want) in [
+        (vec!["--controller", ks, "--excitation-a", "2"], "--excitation-a 2"),
+        (vec!["--controller", "missing.json"], "--controller missing.json"),
+    ] {
+        let mut a = base.to_vec();
+        a.extend(extra);
+        let (code, _, err) = amb(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(want), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    let (code, _, err) = amb(&["uncertainty", "identify", "--controller", ks]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--speeds"), "{err}");
+}

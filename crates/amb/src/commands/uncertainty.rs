@@ -83,6 +83,16 @@ pub struct IdentifyArgs {
     /// compared with the single-speed study on the same runs.
     #[arg(long, value_name = "FROM:TO:STEP", conflicts_with = "log")]
     speeds: Option<String>,
+    /// With --speeds: the controller in the loop of every identification run, `pid` (the
+    /// seed's, default) or a controller file (discrete state space, or an LPV file such as
+    /// `amb synth lpv --method interpolated --out`, scheduled on the speed): the updated
+    /// identification over speed of seed Figs. 6.18-6.21.
+    #[arg(long, requires = "speeds", default_value = "pid")]
+    controller: String,
+    /// With --speeds: excitation amplitude (A) in (0, 1] of the identification runs (default:
+    /// 0.05 A with the PID, 0.15 A with another controller, as `amb uncertainty update`).
+    #[arg(long, requires = "speeds", allow_negative_numbers = true)]
+    excitation_a: Option<f64>,
     /// Quantile of the bound.
     #[arg(long, default_value_t = 0.999)]
     quantile: f64,
@@ -164,6 +174,8 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         runs,
         log,
         speeds,
+        controller,
+        excitation_a,
         quantile,
         order,
         neurons,
@@ -196,9 +208,11 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
     };
     opt.validate()?;
     if let Some(grid) = speeds {
+        let lp = super::uncertainty_speeds::identification_loop(&study, controller, *excitation_a)?;
         return super::uncertainty_speeds::identify_over_speed(
             &study,
             &opt,
+            &lp,
             grid,
             *form,
             out.as_deref(),

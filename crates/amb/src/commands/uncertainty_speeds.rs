@@ -3,9 +3,44 @@
 
 use super::uncertainty::FormArg;
 use crate::output::{print_json, say, write_json, Bar};
-use anyhow::Result;
+use anyhow::{Context, Result};
+use serde::Serialize;
+use study::experiments::{ID_EXCITATION_A, UPDATE_EXCITATION_A};
+use study::intelligent_update::MAX_UPDATE_EXCITATION_A;
 use study::uncertainty::speeds::SpeedWeights;
-use study::uncertainty::StudyOptions;
+use study::uncertainty::{IdentificationLoop, SpeedStudySummary, StudyOptions};
+
+/// The loop of `--controller` and `--excitation-a` (checked against the rig).
+pub fn identification_loop(
+    study: &study::Study,
+    controller: &str,
+    excitation_a: Option<f64>,
+) -> Result<IdentificationLoop> {
+    let spec = super::rig::controller_spec(controller, study.config())
+        .with_context(|| format!("--controller {controller}"))?;
+    let default = if controller == "pid" {
+        ID_EXCITATION_A
+    } else {
+        UPDATE_EXCITATION_A
+    };
+    let a = excitation_a.unwrap_or(default);
+    if !(a > 0.0 && a <= MAX_UPDATE_EXCITATION_A) {
+        anyhow::bail!("invalid --excitation-a {a}: allowed (0, {MAX_UPDATE_EXCITATION_A}] A");
+    }
+    Ok(IdentificationLoop {
+        controller: spec,
+        excitation_a: a,
+    })
+}
+
+/// `--json` of the study over speed: what was in the loop, then the summary.
+#[derive(Serialize)]
+struct LoopSummary<'a> {
+    loop_controller: String,
+    excitation_a: f64,
+    #[serde(flatten)]
+    summary: &'a SpeedStudySummary,
+}
 
 /// `--speeds FROM:TO:STEP` parsed (rpm).
 fn parse_speeds(text: &str) -> Result<Vec<f64>> {
@@ -18,9 +53,11 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>> {
 }
 
 /// `amb uncertainty identify --speeds`.
+#[allow(clippy::too_many_arguments)]
 pub fn identify_over_speed(
     study: &study::Study,
     opt: &StudyOptions,
+    lp: &IdentificationLoop,
     grid: &str,
     form: FormArg,
     out: Option<&std::path::Path>,
@@ -36,7 +73,8 @@ pub fn identify_over_speed(
     }
     let bar = Bar::new();
     report::Progress::begin(&bar, "identification runs over speed", opt.runs * speeds.len());
-    let r = study::uncertainty::speeds::run_speed_study(study, opt, &speeds, &|| report::Progress::tick(&bar));
+    let r =
+        study::uncertainty::speeds::run_speed_study_in_loop(study, opt, &speeds, lp, &|| report::Progress::tick(&bar));
     bar.done();
     let r = r?;
     if let Some(p) = out {
@@ -47,10 +85,19 @@ pub fn identify_over_speed(
         std::fs::create_dir_all(d)?;
         report::speed_figures::speed_plots(d, &r)?;
     }
-    let summary = study::uncertainty::SpeedStudySummary::new(&r, opt);
+    let summary = SpeedStudySummary::new(&r, opt);
     if json {
-        return print_json(&summary);
+        return print_json(&LoopSummary {
+            loop_controller: lp.controller.label(),
+            excitation_a: lp.excitation_a,
+            summary: &summary,
+        });
     }
+    say(&format!(
+        "identification runs with {} in the loop, {} A excitation",
+        lp.controller.label(),
+        lp.excitation_a
+    ))?;
     for s in &summary.speeds {
         let f = match form {
             FormArg::Additive => &s.additive,

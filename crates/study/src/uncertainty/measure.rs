@@ -13,6 +13,34 @@ use rayon::prelude::*;
 use std::path::PathBuf;
 use uncertainty::frf::{closed_loop_frf, Harmonics, Record};
 
+/// What is in the loop during the identification experiment: the controller and the
+/// excitation amplitude of every run. The plant's frequency response is estimated from the
+/// excitation, `u` and `y` ([`uncertainty::frf::closed_loop_frf`]), so any stabilising
+/// controller gives an estimate of the same plant; a better controller changes how well it
+/// is excited and how much noise it sees.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdentificationLoop {
+    /// The controller.
+    pub controller: ControllerSpec,
+    /// Uniform excitation on every control current (A).
+    pub excitation_a: f64,
+}
+
+impl IdentificationLoop {
+    /// The seed's experiment: its PID, [`ID_EXCITATION_A`].
+    pub fn seed() -> Self {
+        IdentificationLoop {
+            controller: ControllerSpec::SeedPid,
+            excitation_a: ID_EXCITATION_A,
+        }
+    }
+
+    /// [`measure_excited`] with this loop.
+    pub fn measure(&self, study: &Study, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<Measurements> {
+        measure_excited(study, &self.controller, runs, self.excitation_a, progress)
+    }
+}
+
 /// The measured frequency responses of the repeated identification experiment.
 #[derive(Debug, Clone)]
 pub struct Measurements {

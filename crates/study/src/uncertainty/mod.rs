@@ -32,7 +32,7 @@ pub use bound::{
     bound_for, check_and_fit, held_out_coverage, log_log_interpolation, median_max, train_bound_cin, training_points,
     BoundModel, ErrorBound, CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
 };
-pub use measure::{measure, measure_excited, measure_logs, Measurements};
+pub use measure::{measure, measure_excited, measure_logs, IdentificationLoop, Measurements};
 pub use summary::{FormSummary, MedianMax, SpeedSliceSummary, SpeedStudySummary, StudySummary};
 
 use crate::context::Study;

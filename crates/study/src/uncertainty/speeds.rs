@@ -1,6 +1,7 @@
 //! Bounds over speed (the Ch. 6 analogue of the seed's Fig. 6.2): the identification
-//! experiment repeated at every speed of a grid (the seed's PID in the loop, the same noise
-//! streams at every speed), the model error at each speed against the design model at that
+//! experiment repeated at every speed of a grid (the seed's PID in the loop, or any
+//! controller, e.g. a speed-scheduled one for the updated identification of seed Figs.
+//! 6.18-6.21, [`run_speed_study_in_loop`]; the same noise streams at every speed), the model error at each speed against the design model at that
 //! speed (the analytic and FE models with their gyroscopic term at that speed, the SysId
 //! model identified from that speed's own identification run), one CIN over
 //! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted
@@ -37,11 +38,10 @@
 
 use super::location_scale::checked_calibration_runs;
 use super::{
-    analyse, bound_for, check_and_fit, error_samples, exact_error, measure, median_max, training_points,
-    BoundEstimator, ErrorBound, ErrorSamples, Measurements, MedianMax, StudyOptions, StudyResult,
+    analyse, bound_for, check_and_fit, error_samples, exact_error, median_max, training_points, BoundEstimator,
+    ErrorBound, ErrorSamples, IdentificationLoop, Measurements, MedianMax, StudyOptions, StudyResult,
 };
 use crate::context::Study;
-use crate::controller::ControllerSpec;
 use crate::design::sampled_model;
 use crate::error::{Result, StudyError};
 use rayon::prelude::*;
@@ -168,9 +168,15 @@ struct AtSpeed {
     truth: ErrorSamples,
 }
 
-fn measure_at(study: &Study, rpm: f64, opt: &StudyOptions, progress: &(dyn Fn() + Sync)) -> Result<AtSpeed> {
+fn measure_at(
+    study: &Study,
+    rpm: f64,
+    opt: &StudyOptions,
+    lp: &IdentificationLoop,
+    progress: &(dyn Fn() + Sync),
+) -> Result<AtSpeed> {
     let at = study.at_speed("speeds", rpm)?;
-    let m = measure(&at, &ControllerSpec::SeedPid, opt.runs, progress)?;
+    let m = lp.measure(&at, opt.runs, progress)?;
     let g0d = sampled_model(&at, &opt.model.electronics_model(&at)?)?;
     let e = error_samples(&m, &g0d)?;
     let truth = exact_error(&at, &m.freqs, &g0d)?;
@@ -181,6 +187,31 @@ fn measure_at(study: &Study, rpm: f64, opt: &StudyOptions, progress: &(dyn Fn() 
         e,
         truth,
     })
+}
+
+impl SpeedStudyResult {
+    /// Per speed, how far this study's bounds are from `earlier`'s on the same grid (`|dB|`
+    /// median and max over the frequencies, additive and multiplicative): the bound change
+    /// of an updated identification (seed Figs. 6.18-6.21). `None` when the speed grids or
+    /// frequency grids differ.
+    pub fn bound_change_db(&self, earlier: &SpeedStudyResult) -> Option<Vec<(f64, MedianMax, MedianMax)>> {
+        if self.slices.len() != earlier.slices.len() {
+            return None;
+        }
+        self.slices
+            .iter()
+            .zip(&earlier.slices)
+            .map(|(a, b)| {
+                (a.rpm == b.rpm && a.freqs == b.freqs).then(|| {
+                    (
+                        a.rpm,
+                        db_gap(&a.additive.bound, &b.additive.bound),
+                        db_gap(&a.multiplicative.bound, &b.multiplicative.bound),
+                    )
+                })
+            })
+            .collect()
+    }
 }
 
 fn db_gap(a: &[f64], b: &[f64]) -> MedianMax {
@@ -322,13 +353,24 @@ fn check_pooled_scores(opt: &StudyOptions, speeds_rpm: &[f64], train_runs: usize
     ))
 }
 
-/// Measures at every speed of `speeds_rpm` (`opt.runs` runs each; `progress` once per run),
-/// trains the surface for both error forms, and compares the design speed's slice with the
-/// single-speed study.
+/// Measures at every speed of `speeds_rpm` with the seed's PID in the loop (`opt.runs` runs
+/// each; `progress` once per run), trains the surface for both error forms, and compares the
+/// design speed's slice with the single-speed study.
 pub fn run_speed_study(
     study: &Study,
     opt: &StudyOptions,
     speeds_rpm: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Result<SpeedStudyResult> {
+    run_speed_study_in_loop(study, opt, speeds_rpm, &IdentificationLoop::seed(), progress)
+}
+
+/// [`run_speed_study`] with `lp` in the loop of every identification run.
+pub fn run_speed_study_in_loop(
+    study: &Study,
+    opt: &StudyOptions,
+    speeds_rpm: &[f64],
+    lp: &IdentificationLoop,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SpeedStudyResult> {
     opt.validate()?;
@@ -352,7 +394,7 @@ pub fn run_speed_study(
     }
     let at = speeds_rpm
         .iter()
-        .map(|&rpm| measure_at(study, rpm, opt, progress))
+        .map(|&rpm| measure_at(study, rpm, opt, lp, progress))
         .collect::<Result<Vec<_>>>()?;
     let (add, mul) = rayon::join(
         || form_surface(&at, train_runs, opt, &|e| &e.additive),
