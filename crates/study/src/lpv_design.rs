@@ -91,8 +91,11 @@ impl LpvDesign {
                 (s.controller, Some(s.gamma_lower), s.certificates.to_vec())
             }
             ScheduleDesign::Interpolated { points } => {
-                let grid = (0..points.max(2))
-                    .map(|i| plant.at(lo + (hi - lo) * i as f64 / (points.max(2) - 1) as f64))
+                if points < 2 {
+                    return Err(crate::error::StudyError::invalid("grid points", points, ">= 2"));
+                }
+                let grid = (0..points)
+                    .map(|i| plant.at(lo + (hi - lo) * i as f64 / (points - 1) as f64))
                     .collect::<Result<Vec<_>>>()?;
                 let s = synthesis::schedule::interpolated_hinf(&grid, scheduling, [lo, hi], opts)
                     .map_err(|e| context(e, &format!("gain-scheduled H-infinity on the {label} model")))?;
