@@ -203,3 +203,65 @@ fn a_gain_scheduled_controller_is_designed_checked_run_and_exported() {
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
+
+#[test]
+fn a_gain_scheduled_design_takes_a_w_delta_and_its_file_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    // A stable, minimum-phase additive weight: 1e-7 m/A at low frequency rising to 1e-5 m/A
+    // (the order of the analytic model's error), as `amb uncertainty identify --out` writes.
+    let w = dir.path().join("wdelta.json");
+    std::fs::write(
+        &w,
+        r#"{"a":[[-6283.0]],"b":[[1.0]],"c":[[-6.22e-2]],"d":[[1e-5]],"dt":null}"#,
+    )
+    .unwrap();
+    let k = dir.path().join("k.json");
+    let (code, out, err) = amb(&[
+        "synth",
+        "lpv",
+        "--method",
+        "interpolated",
+        "--points",
+        "2",
+        "--frozen",
+        "2",
+        "--wdelta",
+        w.to_str().unwrap(),
+        "--out",
+        k.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    // The given W_delta replaced the nominal one: measured gamma 0.861 against the nominal
+    // weights' 0.955 on the same grid (a first-order weight either way: the same order).
+    let g = v["gamma"].as_f64().unwrap();
+    assert!((g - 0.955).abs() > 0.02, "{v}");
+    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    // What amb writes, amb reads (rounding residue below lti's range is written as zero).
+    let (code, _, err) = amb(&[
+        "rig",
+        "run",
+        "--controller",
+        k.to_str().unwrap(),
+        "--speed-rpm",
+        "3000",
+        "--duration",
+        "0.05",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // A W_delta that is not a SISO weight is refused naming the flag, in one line.
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, r#"{"a":[[1.0]],"b":[[1.0]],"c":[[1.0]],"d":[[0.0]],"dt":null}"#).unwrap();
+    let (code, _, err) = amb(&[
+        "synth",
+        "lpv",
+        "--method",
+        "interpolated",
+        "--wdelta",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--wdelta"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

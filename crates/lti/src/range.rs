@@ -53,6 +53,22 @@ pub fn check_slice(what: &str, v: &[f64]) -> Result<()> {
     }
 }
 
+/// `m` with every non-zero entry below [`MIN_MAGNITUDE`] set to zero: for results amb writes
+/// to files, so that they read back through [`check_entries`]. Such an entry is rounding
+/// residue whenever the matrix has an entry above `MIN_MAGNITUDE / eps` (about 4.5e-85), as
+/// every controller and plant amb computes does (measured: `1e-136` in a gain-scheduled
+/// controller whose largest entry is `1e10`).
+pub fn flush_below_range(m: &faer::Mat<f64>) -> faer::Mat<f64> {
+    faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
+        let v = m[(i, j)];
+        if v.abs() < MIN_MAGNITUDE {
+            0.0
+        } else {
+            v
+        }
+    })
+}
+
 fn out_of_range(what: String, value: f64) -> LtiError {
     if value.is_finite() {
         LtiError::OutOfRange { what, value }
@@ -64,6 +80,14 @@ fn out_of_range(what: String, value: f64) -> LtiError {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn entries_below_the_range_are_flushed_to_zero_and_the_rest_kept() {
+        let m = faer::Mat::from_fn(2, 2, |i, j| [[1e10, 2e-136], [-3e-101, -4.5e-84]][i][j]);
+        let f = flush_below_range(&m);
+        assert_eq!((f[(0, 0)], f[(0, 1)], f[(1, 0)], f[(1, 1)]), (1e10, 0.0, 0.0, -4.5e-84));
+        assert!(check_entries("flushed", f.as_ref()).is_ok());
+    }
 
     #[test]
     fn the_range_takes_zero_and_engineering_magnitudes_and_names_the_entry_beyond() {

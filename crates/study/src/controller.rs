@@ -32,7 +32,14 @@ impl ControllerSpec {
     /// rig's convention, as `amb export` does).
     pub fn from_file(path: &Path, dt: f64) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| StudyError::file("controller", path, e))?;
-        if let Ok(k) = serde_json::from_str::<synthesis::lpv::LpvController>(&text) {
+        // A file with `vertices` is an LPV controller file: its own error, not the state
+        // space's.
+        let lpv = serde_json::from_str::<serde_json::Value>(&text)
+            .map(|v| v.get("vertices").is_some())
+            .unwrap_or(false);
+        if lpv {
+            let k: synthesis::lpv::LpvController =
+                serde_json::from_str(&text).map_err(|e| StudyError::file("controller", path, e))?;
             return Self::scheduled(&k, dt).map_err(|e| StudyError::file("controller", path, e));
         }
         let k: lti::StateSpace = serde_json::from_str(&text).map_err(|e| StudyError::file("controller", path, e))?;

@@ -42,9 +42,40 @@ impl LpvPlant {
         study: &Study,
         model: DesignModel,
         weights: &NominalWeights,
-        (lo, hi): (f64, f64),
+        range: (f64, f64),
         electronics: bool,
     ) -> Result<Self> {
+        Self::build(model, range, &|w| {
+            let g = if electronics {
+                model.design_plant_at(study, w)?
+            } else {
+                model.model_at(study, w)?
+            };
+            Ok(weights.generalized_plant(&g)?)
+        })
+    }
+
+    /// The LPV plant of the Ch. 5 (intelligent) interconnection over the rig's speed range:
+    /// the design plant with its electronics at each speed, `weights`' `Wp` and `Win`, and
+    /// `wdelta` in place of the nominal W_delta, in the intelligent designs' form
+    /// ([`crate::intelligent::INTELLIGENT_FORM`], additive). One W_delta for every speed
+    /// (the per-speed fits have their own orders, so the plant would not be affine in the
+    /// speed with them).
+    pub fn intelligent_over_rig_range(
+        study: &Study,
+        model: DesignModel,
+        weights: &NominalWeights,
+        wdelta: &lti::StateSpace,
+    ) -> Result<Self> {
+        let hi = rotor::rpm_to_rad_s(study.config().rig.max_speed_rpm);
+        Self::build(model, (0.0, hi), &|w| {
+            let g = model.design_plant_at(study, w)?;
+            Ok(weights.generalized_plant_with(&g, wdelta, crate::intelligent::INTELLIGENT_FORM)?)
+        })
+    }
+
+    /// The vertices from `at` (the generalized plant at a speed), checked for affinity.
+    fn build(model: DesignModel, (lo, hi): (f64, f64), at: &dyn Fn(f64) -> Result<GeneralizedPlant>) -> Result<Self> {
         if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
             return Err(StudyError::invalid(
                 "speed range",
@@ -52,14 +83,6 @@ impl LpvPlant {
                 "0 <= p_min < p_max, finite",
             ));
         }
-        let at = |w: f64| -> Result<GeneralizedPlant> {
-            let g = if electronics {
-                model.design_plant_at(study, w)?
-            } else {
-                model.model_at(study, w)?
-            };
-            Ok(weights.generalized_plant(&g)?)
-        };
         let plant = LpvPlant {
             model,
             range_rad_s: (lo, hi),

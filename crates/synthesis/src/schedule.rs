@@ -113,10 +113,13 @@ fn to_reference(k: &StateSpace, scale: &[f64], reference: &[f64]) -> Result<Stat
     }
     let s: Vec<f64> = scale.iter().zip(reference).map(|(a, b)| a / b).collect();
     let (a, b, c) = (k.a(), k.b(), k.c());
+    // Rounding residue below the range amb reads (lti::range) is written as zero, so the
+    // controller file reads back.
+    let flush = lti::range::flush_below_range;
     Ok(StateSpace::continuous(
-        Mat::from_fn(n, n, |i, j| s[i] * a[(i, j)] / s[j]),
-        Mat::from_fn(n, b.ncols(), |i, j| s[i] * b[(i, j)]),
-        Mat::from_fn(c.nrows(), n, |i, j| c[(i, j)] / s[j]),
-        k.d().to_owned(),
+        flush(&Mat::from_fn(n, n, |i, j| s[i] * a[(i, j)] / s[j])),
+        flush(&Mat::from_fn(n, b.ncols(), |i, j| s[i] * b[(i, j)])),
+        flush(&Mat::from_fn(c.nrows(), n, |i, j| c[(i, j)] / s[j])),
+        flush(&k.d().to_owned()),
     )?)
 }

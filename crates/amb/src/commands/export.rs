@@ -169,14 +169,21 @@ pub fn export(a: &ExportArgs) -> Result<()> {
     let cfg = a.config.load()?;
     let text = std::fs::read_to_string(&a.controller)
         .with_context(|| format!("cannot read --controller {}", a.controller.display()))?;
-    if let Ok(lpv) = serde_json::from_str::<synthesis::lpv::LpvController>(&text) {
+    // A file with `vertices` is an LPV controller file: its own error, not the state space's.
+    let is_lpv = serde_json::from_str::<serde_json::Value>(&text)
+        .map(|v| v.get("vertices").is_some())
+        .unwrap_or(false);
+    if is_lpv {
+        let lpv: synthesis::lpv::LpvController = serde_json::from_str(&text)
+            .with_context(|| format!("--controller {}: invalid LPV controller file", a.controller.display()))?;
         let files = export_lpv(a, &cfg, &lpv)?;
         if a.json.json {
             return print_json(&serde_json::json!({ "files": files, "states": lpv.vertices[0].order() }));
         }
         return say(&format!(
-            "{}-state LPV controller exported (vertices at {} and {} rad/s, Tustin at {} s): {}",
+            "{}-state LPV controller exported ({} vertices over {} to {} rad/s, Tustin at {} s): {}",
             lpv.vertices[0].order(),
+            lpv.vertices.len(),
             lpv.range[0],
             lpv.range[1],
             cfg.rig.sample_time_s,

@@ -89,6 +89,11 @@ pub struct LpvArgs {
     /// of more than ten); the rig check still runs on the rig with its electronics.
     #[arg(long)]
     bare_model: bool,
+    /// Design with this W_delta (SISO state-space JSON, the additive weight `amb uncertainty
+    /// identify --form additive --out` writes) in place of the nominal one: the Ch. 5
+    /// (intelligent) interconnection at every speed, one W_delta for all (with electronics).
+    #[arg(long, conflicts_with = "bare_model")]
+    wdelta: Option<PathBuf>,
     /// Grid points of `--method interpolated` (>= 2, equally spaced over 0 to the rig's
     /// maximum speed; the default 11 is every 1000 rpm).
     #[arg(long, default_value_t = study::lpv_design::GRID_POINTS)]
@@ -226,7 +231,15 @@ pub fn lpv(a: &LpvArgs) -> Result<()> {
     let study = a.config.study()?;
     let weights = load_weights(a.weights.as_deref())?;
     let model: DesignModel = a.model.into();
-    let plant = LpvPlant::over_rig_range(&study, model, &weights, !a.bare_model)?;
+    let plant = match &a.wdelta {
+        Some(p) => {
+            let w = study::intelligent::DesignWeight::given(crate::output::read_json(p, "W_delta")?)
+                .with_context(|| format!("--wdelta {}", p.display()))?;
+            LpvPlant::intelligent_over_rig_range(&study, model, &weights, &w.wdelta)
+                .with_context(|| format!("--wdelta {}", p.display()))?
+        }
+        None => LpvPlant::over_rig_range(&study, model, &weights, !a.bare_model)?,
+    };
     if a.frozen < 2 {
         bail!("invalid --frozen {}: allowed >= 2", a.frozen);
     }
