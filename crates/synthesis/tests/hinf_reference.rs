@@ -6,23 +6,11 @@
 //!   plant (Eq. 2.1-2.2) with mixed-sensitivity weights (python-control `hinfsyn` / SB10AD:
 //!   gamma 2.399819).
 
-use lti::connect::augw;
-use lti::weights::tf;
-use lti::TimeDomain;
 use synthesis::state_feedback::state_feedback;
 use synthesis::{hinfsyn, GeneralizedPlant, HinfOptions, Method, PlantFile};
 
-fn sp_example_2_11() -> GeneralizedPlant {
-    let c = TimeDomain::Continuous;
-    // G(s) = 200 / ((10 s + 1)(0.05 s + 1)^2)
-    let den = [10.0 * 0.0025, 10.0 * 0.1 + 0.0025, 10.0 + 0.1, 1.0];
-    let g = tf(&[200.0], &den, c).unwrap();
-    // W_P = (s / M + w_B) / (s + w_B A), M = 1.5, w_B = 10, A = 1e-4; W_u = 1.
-    let wp = tf(&[1.0 / 1.5, 10.0], &[1.0, 1e-3], c).unwrap();
-    let wu = tf(&[1.0], &[1.0], c).unwrap();
-    let p = augw(&g, Some(&wp), Some(&wu), None).unwrap();
-    GeneralizedPlant::new(p, 1, 1).unwrap()
-}
+mod common;
+use common::sp_example_2_11;
 
 fn p1() -> GeneralizedPlant {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/p1-amb-mixsyn.json");

@@ -4,24 +4,16 @@
 //! are the same plant is the LTI problem and must give its gamma; a genuine polytope must
 //! cost at least the worse vertex and hold at every frozen point in between.
 
-use lti::connect::augw;
-use lti::weights::tf;
 use lti::{Mat, TimeDomain};
 use synthesis::lpv::{certify_frozen, check_polytope, polytopic_hinf, LpvController};
 use synthesis::plant::Blocks;
 use synthesis::{hinfsyn, GeneralizedPlant, HinfOptions, Method, SynthesisError};
 
+mod common;
+use common::sp_example_2_11;
+
 /// SB10AD's optimum for S&P Ex. 2.11.
 const SP_2_11_GAMMA: f64 = 1.365925;
-
-fn sp_example_2_11() -> GeneralizedPlant {
-    let c = TimeDomain::Continuous;
-    let den = [10.0 * 0.0025, 10.0 * 0.1 + 0.0025, 10.0 + 0.1, 1.0];
-    let g = tf(&[200.0], &den, c).unwrap();
-    let wp = tf(&[1.0 / 1.5, 10.0], &[1.0, 1e-3], c).unwrap();
-    let wu = tf(&[1.0], &[1.0], c).unwrap();
-    GeneralizedPlant::new(augw(&g, Some(&wp), Some(&wu), None).unwrap(), 1, 1).unwrap()
-}
 
 /// The plant with `A` shifted by `shift I` (only `A` varies, as for the rotor's speed; a
 /// shift to the left keeps every vertex stabilisable and detectable).

@@ -5,23 +5,15 @@
 //! scheduled loop is checked at frozen points in between, and what the method cannot take is
 //! a typed error.
 
-use lti::connect::augw;
 use lti::freq::freqresp;
-use lti::weights::tf;
 use lti::{Mat, TimeDomain};
 use synthesis::lpv::{certify_frozen, ScheduleMethod};
 use synthesis::plant::Blocks;
 use synthesis::schedule::interpolated_hinf;
 use synthesis::{hinfsyn, GeneralizedPlant, HinfOptions, Method, SynthesisError};
 
-fn sp_example_2_11() -> GeneralizedPlant {
-    let c = TimeDomain::Continuous;
-    let den = [10.0 * 0.0025, 10.0 * 0.1 + 0.0025, 10.0 + 0.1, 1.0];
-    let g = tf(&[200.0], &den, c).unwrap();
-    let wp = tf(&[1.0 / 1.5, 10.0], &[1.0, 1e-3], c).unwrap();
-    let wu = tf(&[1.0], &[1.0], c).unwrap();
-    GeneralizedPlant::new(augw(&g, Some(&wp), Some(&wu), None).unwrap(), 1, 1).unwrap()
-}
+mod common;
+use common::sp_example_2_11;
 
 /// `A(p) = A0 - 0.3 p I` with the couplings into state 0 scaled by `1 + 63 p`: enough that
 /// the state balancing of `hinfsyn` differs between the ends of the range.
