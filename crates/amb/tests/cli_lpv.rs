@@ -48,6 +48,8 @@ fn p1_rebuilt_at_627_rad_s_and_state_feedback_on_it() {
         assert_eq!(norms.len(), 1);
         assert!(norms[0].as_f64().unwrap() <= v["gamma"].as_f64().unwrap() * (1.0 + 1e-6));
         assert!(v["elapsed_s"].as_f64().unwrap() > 0.0);
+        let route = v["gain_route"].as_str().unwrap();
+        assert!(route == "minimiser" || route == "gain_solve", "{route}");
     }
 }
 

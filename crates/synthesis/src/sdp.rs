@@ -26,6 +26,15 @@ impl Var {
         }
     }
 
+    /// Index of the diagonal entry `(i, i)` of a symmetric variable (`None` for a general
+    /// one or out of range).
+    pub fn diagonal_index(&self, i: usize) -> Option<usize> {
+        match *self {
+            Var::Sym { offset, n } if i < n => Some(offset + i * (i + 1) / 2 + i),
+            _ => None,
+        }
+    }
+
     /// The value of the variable in a solution vector.
     pub fn value(&self, x: &[f64]) -> Mat<f64> {
         match *self {

@@ -2,16 +2,24 @@
 //! with one common Lyapunov matrix (quadratic H-infinity performance, Boyd, El Ghaoui, Feron
 //! & Balakrishnan, *Linear Matrix Inequalities in System and Control Theory*, SIAM 1994,
 //! Sec. 7.5 and 5.1.2): find `Y > 0`, `W` with, at every vertex `i`,
-//! `[[He(A_i Y + B2_i W), B1_i, (C1_i Y + D12_i W)^T], [*, -g I, D11_i^T], [*, *, -g I]] < 0`;
+//! `M_i = [[He(A_i Y + B2_i W), B1_i, (C1_i Y + D12_i W)^T], [*, -g I, D11_i^T], [*, *, -g I]] < 0`;
 //! the one gain `K = W Y^-1` then keeps `||T_zw|| < g` for every plant in the convex hull
 //! (frozen), and for the speed varying arbitrarily fast inside it (one quadratic Lyapunov
 //! function `x^T Y^-1 x`). No assumption on `D12`, `D11` is needed.
 //!
+//! The LMIs solved are the reduced form: the Schur complement of the `-g I` block of `w`
+//! turns `M_i < 0` into `[[He(A Y + B2 W) + B1 B1^T / g, (C1 Y + D12 W)^T + B1 D11^T / g],
+//! [*, D11 D11^T / g - g I]] < 0`; times `g`, with `Ŷ = g Y`, `Ŵ = g W`, it is
+//! `R_i = [[He(A Ŷ + B2 Ŵ) + B1 B1^T, (C1 Ŷ + D12 Ŵ)^T + B1 D11^T], [*, D11 D11^T - g^2 I]] < 0`,
+//! linear in `Ŷ`, `Ŵ` and `g^2`, with the same gain `K = Ŵ Ŷ^-1`. Each LMI is `n + p1` instead
+//! of `n + m1 + p1` rows (32 instead of 36 on p1: the dense KKT blocks of the interior point
+//! method shrink from 666 to 528 rows, and a solve from 0.66 to 0.51 s).
+//!
 //! Conditioning is done by amb, the same transformation for every vertex so the common `Y`
 //! stays common (`crate::lmi::condition`: control scaling, time scaling, state balancing on
-//! the vertices' mean), then the states are rescaled by the LQR solution and by the previous
-//! round's `Y` (`optimal_gamma`). Without conditioning a general front end stops at 2.83
-//! on the seed plant whose optimum is 0.75188 (issue 17).
+//! the vertices' mean), then the states are rescaled by the LQR solution (`optimal_gamma`).
+//! Without conditioning a general front end stops at 2.83 on the seed plant whose optimum is
+//! 0.75188 (issue 17).
 
 use crate::certificate::{certify, Certificate};
 use crate::error::{Result, SynthesisError};
@@ -33,6 +41,18 @@ pub struct StateFeedback {
     /// One closed-loop certificate per vertex (`A + B2 K`, `B1`, `C1 + D12 K`, `D11`),
     /// computed on the original plant.
     pub certificates: Vec<Certificate>,
+    /// How the gain was obtained.
+    pub route: GainRoute,
+}
+
+/// How the state-feedback gain is obtained once the optimal gamma is known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GainRoute {
+    /// The gamma-minimising solve's own `W Y^-1` when it certifies within
+    /// `gamma_opt (1 + suboptimality)` on every vertex, else a gain solve (the default).
+    MinimiserFirst,
+    /// Always a second SDP at a fixed gamma with a well-conditioned `Y`.
+    GainSolve,
 }
 
 impl StateFeedback {
@@ -45,7 +65,7 @@ impl StateFeedback {
 /// Smallest suboptimality used (the gain is computed strictly inside the feasible set).
 pub const MIN_SUBOPTIMALITY: f64 = 1e-6;
 
-/// Bound on the Lyapunov variable of the gain solve (`Y <= Y_MAX I`), in coordinates centred
+/// Bound on the Lyapunov variable of the gain solve (`trace Y <= n Y_MAX`), in coordinates centred
 /// on the optimum's `Y` (there its eigenvalues are at most O(10)).
 const Y_MAX: f64 = 1e3;
 
@@ -73,9 +93,16 @@ fn check_vertices(vertices: &[GeneralizedPlant]) -> Result<()> {
     Ok(())
 }
 
-/// Gap and feasibility tolerance of the SDPs: gamma is wanted to 1e-4 or so, and at 1e-10
-/// clarabel stops at reduced accuracy on the seed plant after 40-140 iterations.
+/// Gap and feasibility tolerance of the gain solve: at 1e-10 clarabel stops at reduced
+/// accuracy on the seed plant after 40-140 iterations.
 const SDP_TOL: f64 = 1e-8;
+
+/// Gap and feasibility tolerance of the gamma-minimising solve. Gamma is wanted to 1e-4 or
+/// so (it is a square root of the objective, so a relative gap of 1e-7 moves it by 5e-8), and
+/// the looser tolerance stops on the central path, further inside the LMIs: on p1 at 1e-8
+/// the minimiser's `W Y^-1` gave an unstable loop (`Y` nearly singular), at 1e-7 it is
+/// certified within gamma and the gain solve is not needed (29 iterations instead of 36 + 16).
+const GAMMA_TOL: f64 = 1e-7;
 
 /// Residual and relative-gap limits for accepting a solve that stopped without progress.
 const STALL_TOL: f64 = 1e-7;
@@ -89,34 +116,36 @@ fn close_enough(s: &lti::conic::ConicSolution, objective_matters: bool) -> bool 
 }
 
 /// Solves the vertex LMIs: minimising gamma (`None`), or at a fixed gamma the best
-/// conditioned bounded `Y` (max `t` with `t I <= Y <= Y_MAX I`), which keeps `Y^-1` and the
+/// conditioned bounded `Y` (max `t` with `t I <= Y`, `trace Y <= n Y_MAX`), which keeps `Y^-1` and the
 /// gain moderate.
 /// Returns the objective gamma (or the fixed one), `K` and `Y` in the vertices' coordinates.
 fn solve_at(vertices: &[Blocks], gamma: Option<f64>) -> Result<(f64, Mat<f64>, Mat<f64>)> {
-    let (n, m1, m2, p1, _) = vertices[0].dims();
+    let (n, _, m2, p1, _) = vertices[0].dims();
     let mut sdp = Sdp::new();
-    sdp.tolerance = SDP_TOL;
+    sdp.tolerance = if gamma.is_some() { SDP_TOL } else { GAMMA_TOL };
     let y = sdp.sym(n);
     let w = sdp.full(m2, n);
+    // g is gamma^2 (the reduced form below is linear in it).
     let g = sdp.scalar();
-    let size = n + m1 + p1;
+    let size = n + p1;
     // Strictness margin of the fixed-gamma solve (conditioned coordinates, entries O(1)).
     let eps = if gamma.is_some() { 1e-8 } else { 0.0 };
     for b in vertices {
-        // -M >= eps I, M the vertex LMI of the module documentation.
+        // -R >= eps I, R the reduced vertex LMI of the module documentation.
         let mut l = Lmi::new(size);
         l.term((0, 0), Some(b.a.as_ref()), y, None, -1.0, true);
         l.term((0, 0), Some(b.b2.as_ref()), w, None, -1.0, true);
-        l.constant(0, n, b.b1.as_ref(), -1.0, true);
-        l.term((n + m1, 0), Some(b.c1.as_ref()), y, None, -1.0, true);
-        l.term((n + m1, 0), Some(b.d12.as_ref()), w, None, -1.0, true);
-        l.constant(n + m1, n, b.d11.as_ref(), -1.0, true);
-        l.scalar_identity(n, m1 + p1, g, 1.0);
+        l.constant(0, 0, (&b.b1 * b.b1.transpose()).as_ref(), -1.0, false);
+        l.term((n, 0), Some(b.c1.as_ref()), y, None, -1.0, true);
+        l.term((n, 0), Some(b.d12.as_ref()), w, None, -1.0, true);
+        l.constant(n, 0, (&b.d11 * b.b1.transpose()).as_ref(), -1.0, true);
+        l.constant(n, n, (&b.d11 * b.d11.transpose()).as_ref(), -1.0, false);
+        l.scalar_identity(n, p1, g, 1.0);
         l.constant(0, 0, eye(size).as_ref(), -eps, false);
         sdp.add(l);
     }
-    // Y >= 1e-9 I when minimising gamma; at a fixed gamma Y >= t I, Y <= Y_MAX I with the
-    // margin t maximised, so that cond(Y) <= Y_MAX / t and K = W Y^-1 is not spoilt by the
+    // Y >= 0 when minimising gamma; at a fixed gamma Y >= t I, trace Y <= n Y_MAX with the
+    // margin t maximised, so that cond(Y) <= n Y_MAX / t and K = W Y^-1 is not spoilt by the
     // solver's residuals in directions where Y is nearly singular.
     let t = sdp.scalar();
     let mut py = Lmi::new(n);
@@ -133,11 +162,13 @@ fn solve_at(vertices: &[Blocks], gamma: Option<f64>) -> Result<(f64, Mat<f64>, M
             sdp.leq(vec![(t, -1.0)], 0.0);
         }
         Some(gm) => {
-            sdp.leq(vec![(g, 1.0)], gm);
-            let mut ub = Lmi::new(n);
-            ub.constant(0, 0, eye(n).as_ref(), Y_MAX, false);
-            ub.term((0, 0), None, y, None, -1.0, false);
-            sdp.add(ub);
+            sdp.leq(vec![(g, 1.0)], gm * gm);
+            // trace(Y) <= n Y_MAX bounds every eigenvalue by n Y_MAX: one linear row where
+            // `Y <= Y_MAX I` was an n x n PSD block (the gain solve took 35 % longer with it).
+            sdp.leq(
+                (0..n).filter_map(|i| Some((y.diagonal_index(i)?, 1.0))).collect(),
+                n as f64 * Y_MAX,
+            );
             sdp.c[t] = -1.0;
         }
     }
@@ -163,56 +194,83 @@ fn solve_at(vertices: &[Blocks], gamma: Option<f64>) -> Result<(f64, Mat<f64>, M
     let wv = w.value(&sol.x);
     // K = W Y^-1  <=>  Y K^T = W^T.
     let kt = solve("Y of the state-feedback LMI", yv.as_ref(), wv.transpose())?;
-    let objective = gamma.unwrap_or(sol.primal_objective);
+    let objective = gamma.unwrap_or_else(|| sol.primal_objective.max(0.0).sqrt());
     Ok((objective, kt.transpose().to_owned(), yv))
 }
 
-/// Largest number of gamma-minimising rounds. Measured on p1 (optimum 0.75188): 0.75225
-/// after the first (LQR-centred) round, 0.751890 after the second, no gain from a third;
-/// on the 0 / 1047 rad/s polytope 0.75230, 0.75204, 0.75195 (each round costs 0.4-0.8 s).
-const MAX_ROUNDS: usize = 2;
+/// Largest number of gamma-minimising rounds. Measured on p1 (optimum 0.75188, Riccati):
+/// 0.75225 after the first (LQR-centred) round in 0.47-0.50 s, 0.751886 after a second one
+/// (in coordinates scaled by the first round's `Y`) for 0.36 s more; on the 0 / 1047 rad/s
+/// polytope a second round gains nothing. One round meets issue 17's 1e-3 with a factor 2 to
+/// spare, at half the time.
+const MAX_ROUNDS: usize = 1;
 /// Rounds stop when gamma improves by less than this (relative).
 const ROUND_TOL: f64 = 1e-5;
 /// Diagonal entries of `Y` below this fraction of the largest are lifted to it.
 const Y_FLOOR: f64 = 1e-12;
 
+/// The result of the gamma-minimising rounds.
+struct Optimum {
+    /// Optimal gamma (the best round's).
+    gamma: f64,
+    /// The best round's gain `W Y^-1`, in the coordinates `x_bal = diag(gain_t) x_r`.
+    gain: Mat<f64>,
+    /// Scaling of the coordinates `gain` is expressed in.
+    gain_t: Vec<f64>,
+    /// The vertices in coordinates recentred on the best round's `Y`, for the gain solve.
+    recentred: Vec<Blocks>,
+    /// Scaling of `recentred` (`x_bal = diag(t) x_r`).
+    t: Vec<f64>,
+}
+
 /// Minimises gamma, re-solving in coordinates where the previous round's `Y` has a unit
-/// diagonal (`x = T x_r`, `T = diag(Y_ii)^(1/2)`). At the optimum `Y` spans many decades on
-/// the seed plant (eigenvalues 1e-6 to 1e5 in the balanced coordinates), and the interior
-/// point method stops short of the optimum there (0.75502 against 0.75188); one round in
-/// coordinates scaled by the last `Y` reaches 0.751884. A full `Y^(1/2)` transformation
-/// was tried first: it fills `A` with entries up to 1e5 and the next solve fails. The same
-/// idea (recentre the Lyapunov variables) is used for output feedback in
-/// `crate::lmi::optimal_gamma`. Returns gamma, the vertices in the final coordinates and the
-/// diagonal of `T` (`x_bal = T x_r`).
-fn optimal_gamma(vertices: &[Blocks]) -> Result<(f64, Vec<Blocks>, Vec<f64>)> {
+/// diagonal (`x = T x_r`, `T = diag(Y_ii)^(1/2)`) while that still pays ([`MAX_ROUNDS`]).
+/// At the optimum `Y` spans many decades on the seed plant (eigenvalues 1e-6 to 1e5 in the
+/// balanced coordinates), and the interior point method stops short of the optimum there
+/// (0.75502 against 0.75188); in coordinates centred on the LQR solution (round 0) or on a
+/// previous round's `Y` it reaches 0.7519. A full `Y^(1/2)` transformation was tried first:
+/// it fills `A` with entries up to 1e5 and the next solve fails. The same idea (recentre the
+/// Lyapunov variables) is used for output feedback in `crate::lmi::optimal_gamma`.
+fn optimal_gamma(vertices: &[Blocks]) -> Result<Optimum> {
     let n = vertices[0].a.nrows();
     // Round 0 in coordinates centred on the LQR solution's inverse (cheap, and close in
-    // scale to the optimum's Y): on p1 the first SDP then takes ~20 interior-point
+    // scale to the optimum's Y): on p1 the first SDP then takes ~20-40 interior-point
     // iterations instead of 142.
     let mut t_total = lqr_scaling(&vertices[0]).unwrap_or_else(|| vec![1.0; n]);
     let mut current: Vec<Blocks> = vertices.iter().map(|b| rescale(b, &t_total)).collect();
-    let mut best = f64::INFINITY;
+    let mut best: Option<(f64, Mat<f64>, Vec<f64>)> = None;
     for _ in 0..MAX_ROUNDS {
-        let (g, _, y) = match solve_at(&current, None) {
+        let (g, k, y) = match solve_at(&current, None) {
             Ok(r) => r,
             // A later round that stalls leaves the best earlier one standing.
-            Err(_) if best.is_finite() => break,
+            Err(_) if best.is_some() => break,
             Err(e) => return Err(e),
         };
-        let improved = g < best * (1.0 - ROUND_TOL);
-        best = best.min(g);
+        let best_gamma = best.as_ref().map_or(f64::INFINITY, |b| b.0);
+        let improved = g < best_gamma * (1.0 - ROUND_TOL);
+        if g < best_gamma {
+            best = Some((g, k, t_total.clone()));
+        }
         if !improved {
             break;
         }
-        let t = diagonal_scaling(&y);
-        let Some(t) = t else { break };
+        let Some(t) = diagonal_scaling(&y) else { break };
         current = current.iter().map(|b| rescale(b, &t)).collect();
         for (ti, tt) in t.iter().zip(t_total.iter_mut()) {
             *tt *= ti;
         }
     }
-    Ok((best, current, t_total))
+    let (gamma, gain, gain_t) = best.ok_or_else(|| SynthesisError::Solver {
+        what: "state-feedback H-infinity LMI".into(),
+        status: "no round solved".into(),
+    })?;
+    Ok(Optimum {
+        gamma,
+        gain,
+        gain_t,
+        recentred: current,
+        t: t_total,
+    })
 }
 
 /// `diag(Y_ii)^(1/2)` with small entries lifted ([`Y_FLOOR`]); `None` for a zero diagonal.
@@ -250,6 +308,18 @@ fn lqr_scaling(b: &Blocks) -> Option<Vec<f64>> {
     diagonal_scaling(&y0)
 }
 
+/// The gain `K_r` found in coordinates `x_c = diag(t) x_r` of the conditioned vertices, as a
+/// static controller on the plants' own measurement. The full state is the measurement
+/// (`C2 = I`), which the conditioning maps to the diagonal `C2' = diag(c)` of the conditioned
+/// states `x_c`; the gain on the conditioned measurement is `K_r T^-1 C2'^-1`, and
+/// `uncondition` undoes the control, measurement and time scalings.
+fn plant_gain(c: &crate::lmi::Conditioned, kr: &Mat<f64>, t: &[f64]) -> Result<StateSpace> {
+    let (m2, n) = (kr.nrows(), kr.ncols());
+    let c2 = &c.blocks[0].c2;
+    let on_measurement = Mat::from_fn(m2, n, |i, j| kr[(i, j)] / (t[j] * c2[(j, j)]));
+    crate::lmi::uncondition(c, &StateSpace::gain(on_measurement, TimeDomain::Continuous)?)
+}
+
 /// The closed loop of a vertex under `u = K x` as a generalized plant with the full state
 /// measured, for the certificate.
 fn full_state_plant(p: &GeneralizedPlant) -> Result<GeneralizedPlant> {
@@ -275,37 +345,58 @@ pub fn state_feedback(
     suboptimality: f64,
     certificate_tol: f64,
 ) -> Result<StateFeedback> {
+    state_feedback_by(vertices, suboptimality, certificate_tol, GainRoute::MinimiserFirst)
+}
+
+/// [`state_feedback`] with the gain obtained by the given route ([`GainRoute`]).
+pub fn state_feedback_by(
+    vertices: &[GeneralizedPlant],
+    suboptimality: f64,
+    certificate_tol: f64,
+    route: GainRoute,
+) -> Result<StateFeedback> {
     if !(0.0..=10.0).contains(&suboptimality) {
         return Err(SynthesisError::invalid("suboptimality", suboptimality, "[0, 10]"));
     }
     check_vertices(vertices)?;
     let full: Vec<GeneralizedPlant> = vertices.iter().map(full_state_plant).collect::<Result<_>>()?;
     let c = crate::lmi::condition(&full)?;
-    let (gamma_opt, recentred, t) = optimal_gamma(&c.blocks)?;
+    let opt = optimal_gamma(&c.blocks)?;
+    let gamma_opt = opt.gamma;
     let s = suboptimality.max(MIN_SUBOPTIMALITY);
     let gamma = gamma_opt * (1.0 + s);
-    // The gain solve sits on the boundary of its LMIs (its objective pushes Y's margin until
-    // they are tight), so it is solved halfway, at gamma_opt (1 + s / 2): the solver's
-    // residuals then cannot lift the certified norm above gamma (on S&P Ex. 2.11 a solve at
-    // gamma itself certified 1.5e-4 above it).
-    let (_, kr, _) = solve_at(&recentred, Some(gamma_opt * (1.0 + 0.5 * s)))?;
-    // Back to the plants' coordinates. The full state is the measurement (C2 = I), which
-    // the conditioning maps to the diagonal C2' = diag(c) of the conditioned states x_c; with
-    // x_c = T x_r the gain on the conditioned measurement is K_r T^-1 C2'^-1, and
-    // `uncondition` undoes the control, measurement and time scalings.
-    let (m2, n) = (kr.nrows(), kr.ncols());
-    let c2 = &c.blocks[0].c2;
-    let on_measurement = Mat::from_fn(m2, n, |i, j| kr[(i, j)] / (t[j] * c2[(j, j)]));
-    let gain = crate::lmi::uncondition(&c, &StateSpace::gain(on_measurement, TimeDomain::Continuous)?)?;
-    let k = gain.d().clone();
-    let certificates = full
-        .iter()
-        .map(|v| certify(v, &gain, gamma, certificate_tol))
-        .collect::<Result<Vec<_>>>()?;
+    // Fast path: the minimising solve's own gain. The interior point method stops on the
+    // central path, strictly inside the LMIs, so `W Y^-1` usually keeps every vertex within
+    // gamma_opt (1 + s) (on p1 and the 0 / 1047 rad/s polytope it does, saving the gain
+    // solve, about 40 % of the time). It is certified on every vertex like any gain.
+    let certified = |kr: &Mat<f64>, t: &[f64]| -> Result<(Mat<f64>, Vec<Certificate>)> {
+        let gain = plant_gain(&c, kr, t)?;
+        let certificates = full
+            .iter()
+            .map(|v| certify(v, &gain, gamma, certificate_tol))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((gain.d().clone(), certificates))
+    };
+    let fast = match route {
+        GainRoute::MinimiserFirst => certified(&opt.gain, &opt.gain_t).ok(),
+        GainRoute::GainSolve => None,
+    };
+    let ((k, certificates), route) = match fast {
+        Some(r) => (r, GainRoute::MinimiserFirst),
+        None => {
+            // The gain solve sits on the boundary of its LMIs (its objective pushes Y's
+            // margin until they are tight), so it is solved halfway, at gamma_opt (1 + s / 2):
+            // the solver's residuals then cannot lift the certified norm above gamma (on S&P
+            // Ex. 2.11 a solve at gamma itself certified 1.5e-4 above it).
+            let (_, kr, _) = solve_at(&opt.recentred, Some(gamma_opt * (1.0 + 0.5 * s)))?;
+            (certified(&kr, &opt.t)?, GainRoute::GainSolve)
+        }
+    };
     Ok(StateFeedback {
         k,
         gamma_opt,
         gamma,
         certificates,
+        route,
     })
 }

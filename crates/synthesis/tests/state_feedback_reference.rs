@@ -6,7 +6,7 @@
 
 use rotor::{AnalyticModel, AnalyticParams};
 use synthesis::mixsyn::NominalWeights;
-use synthesis::state_feedback::state_feedback;
+use synthesis::state_feedback::{state_feedback, state_feedback_by, GainRoute};
 use synthesis::{certify, GeneralizedPlant, PlantFile};
 
 /// Issue 17: the state-feedback optimum on p1 (Riccati bisection).
@@ -35,8 +35,8 @@ fn p1_at(omega: f64) -> GeneralizedPlant {
 #[test]
 fn p1_single_vertex_reaches_the_riccati_optimum() {
     let sf = state_feedback(&[p1()], 1e-3, 1e-6).unwrap();
-    // 1e-3 relative: issue 17's target (the SDP stops at a 1e-10 gap; the quoted optimum
-    // has 5 digits).
+    // 1e-3 relative: issue 17's target (one LQR-centred round stops 5e-4 above the optimum,
+    // measured; the quoted optimum has 5 digits).
     assert!(
         (sf.gamma_opt / P1_SF_OPTIMUM - 1.0).abs() < 1e-3,
         "issue 17, p1 state feedback: gamma_opt {} vs {P1_SF_OPTIMUM}",
@@ -46,6 +46,21 @@ fn p1_single_vertex_reaches_the_riccati_optimum() {
     assert!(
         c.norm <= sf.gamma * (1.0 + 1e-6) && c.spectral_abscissa < 0.0,
         "issue 17, p1 state feedback: certificate {c:?} at gamma {}",
+        sf.gamma
+    );
+}
+
+#[test]
+fn p1_gain_solve_route_certifies_too() {
+    // The fallback when the minimiser's own gain does not certify: a second SDP at
+    // gamma_opt (1 + s / 2) with a well-conditioned Y. Forced here so that it stays tested
+    // whichever route the default takes on a given machine.
+    let sf = state_feedback_by(&[p1()], 1e-3, 1e-6, GainRoute::GainSolve).unwrap();
+    assert_eq!(sf.route, GainRoute::GainSolve);
+    let c = &sf.certificates[0];
+    assert!(
+        c.norm <= sf.gamma * (1.0 + 1e-6) && c.spectral_abscissa < 0.0,
+        "issue 17, p1 state feedback by the gain solve: certificate {c:?} at gamma {}",
         sf.gamma
     );
 }

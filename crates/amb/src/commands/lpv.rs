@@ -57,7 +57,7 @@ pub struct SfArgs {
     /// Write the gain (state-space JSON, static, u = K x).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// JSON output (gamma, gamma_opt, certified_norms, elapsed_s).
+    /// JSON output (gamma, gamma_opt, certified_norms, vertices, gain_route, elapsed_s).
     #[command(flatten)]
     json: JsonOpt,
 }
@@ -175,6 +175,8 @@ struct SfOutput<'a> {
     gamma_opt: f64,
     certified_norms: Vec<f64>,
     vertices: usize,
+    /// `minimiser` (the gamma-minimising solve's own gain certified) or `gain_solve`.
+    gain_route: &'static str,
     elapsed_s: f64,
     out: Option<&'a Path>,
 }
@@ -198,6 +200,10 @@ pub fn sf(a: &SfArgs) -> Result<()> {
         gamma_opt: r.gamma_opt,
         certified_norms: r.certificates.iter().map(|c| c.norm).collect(),
         vertices: plants.len(),
+        gain_route: match r.route {
+            synthesis::state_feedback::GainRoute::MinimiserFirst => "minimiser",
+            synthesis::state_feedback::GainRoute::GainSolve => "gain_solve",
+        },
         elapsed_s,
         out: a.out.as_deref(),
     };

@@ -31,7 +31,7 @@ mod condition;
 mod controller;
 mod gamma;
 
-pub(crate) use condition::{condition, uncondition};
+pub(crate) use condition::{condition, uncondition, Conditioned};
 
 use crate::certificate::{certify, Certificate};
 use crate::error::{Result, SynthesisError};
