@@ -301,11 +301,19 @@ fn identification_over_speed_with_a_scheduled_controller_in_the_loop() {
         "--order",
         "6",
     ];
+    let cover = dir.path().join("w_cover.json");
     let mut a = base.to_vec();
-    a.extend(["--controller", ks, "--json"]);
+    a.extend(["--controller", ks, "--covering-out", cover.to_str().unwrap(), "--json"]);
     let (code, out, err) = amb(&a);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // One W_delta for the range, above both speeds' bounds (the 0.1 dB: the fit's check grid
+    // resolution, tests/uncertainty_speeds_rig.rs), as a file `synth lpv --wdelta` reads.
+    let c = &v["covering"];
+    assert!(c["margin_db"].as_f64().unwrap() >= -0.1, "{c}");
+    assert!(c["order"].as_u64().unwrap() <= 6, "--order 6: {c}");
+    let w: lti::StateSpace = serde_json::from_str(&std::fs::read_to_string(&cover).unwrap()).unwrap();
+    assert_eq!((w.inputs(), w.outputs()), (1, 1));
     assert!(
         v["loop_controller"]
             .as_str()

@@ -104,6 +104,29 @@ fn the_location_scale_surface_is_calibrated_per_speed_tight_and_its_design_slice
             check_weight(b, &sl.freqs, &what);
         }
     }
+    // One W_delta for the whole range (the LPV plant's): above every speed's bound at its
+    // measured frequencies, evaluated here independently of the fit's own check. 0.1 dB: the
+    // fit is checked on a grid 40 times finer than the measured one, read between measured
+    // points log-log, so at a measured point it can sit a hair under (measured: 0.05 dB above
+    // on the FE model's six speeds).
+    let cover = r.covering_weight(true, &opt).unwrap();
+    let w = cover.weight();
+    let poles = lti::analysis::poles(w).unwrap();
+    assert!(poles.iter().all(|z| z.re < 0.0), "covering W_delta unstable: {poles:?}");
+    let mut ev = lti::freq::FrequencyEvaluator::new(w).unwrap();
+    for sl in &r.slices {
+        for (f, b) in sl.freqs.iter().zip(&sl.multiplicative.bound) {
+            let m = ev.sigma_max(2.0 * std::f64::consts::PI * f).unwrap();
+            assert!(
+                20.0 * (m / b).log10() >= -0.1,
+                "covering W_delta {m} under the {} rpm bound {b} at {f} Hz",
+                sl.rpm
+            );
+        }
+    }
+    assert!(cover.margin_db >= -0.1, "covering margin {} dB", cover.margin_db);
+    let share: f64 = cover.envelope_share.iter().map(|s| s.1).sum();
+    assert!((share - 1.0).abs() < 1e-9, "envelope shares sum to {share}");
     // The design speed's slice is the single-speed study on the same runs (the same
     // estimator, the same calibration runs): equal up to rounding.
     let a = r.agreement.expect("6000 rpm is on the grid");

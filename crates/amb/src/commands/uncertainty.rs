@@ -119,6 +119,11 @@ pub struct IdentifyArgs {
     /// Write W_delta (SISO state space JSON).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// With --speeds: write one W_delta (of --form) for the whole speed range, fitted to the
+    /// envelope of every speed's bound (SISO state-space JSON, as `amb synth lpv --wdelta`
+    /// reads it); `--json` then reports its order, excess and margin.
+    #[arg(long, requires = "speeds")]
+    covering_out: Option<PathBuf>,
     /// Folder for the plots (seed Figs. 4.3, 4.5, 5.1).
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -183,6 +188,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         estimator,
         form,
         out,
+        covering_out,
         plot,
         config,
         json,
@@ -215,8 +221,11 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
             &lp,
             grid,
             *form,
-            out.as_deref(),
-            plot.as_deref(),
+            &super::uncertainty_speeds::SpeedOutputs {
+                out: out.as_deref(),
+                covering_out: covering_out.as_deref(),
+                plot: plot.as_deref(),
+            },
             json.json,
         );
     }

@@ -38,8 +38,32 @@ pub fn identification_loop(
 struct LoopSummary<'a> {
     loop_controller: String,
     excitation_a: f64,
+    /// The covering W_delta, when `--covering-out` asked for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    covering: Option<CoveringSummary>,
     #[serde(flatten)]
     summary: &'a SpeedStudySummary,
+}
+
+/// The covering W_delta in `--json`.
+#[derive(Serialize)]
+struct CoveringSummary {
+    form: &'static str,
+    order: usize,
+    mean_excess_db: f64,
+    max_excess_db: f64,
+    margin_db: f64,
+    tightest_rpm: f64,
+}
+
+/// Where the study over speed writes.
+pub struct SpeedOutputs<'a> {
+    /// The W_delta per speed.
+    pub out: Option<&'a std::path::Path>,
+    /// The covering W_delta.
+    pub covering_out: Option<&'a std::path::Path>,
+    /// The plots' folder.
+    pub plot: Option<&'a std::path::Path>,
 }
 
 /// `--speeds FROM:TO:STEP` parsed (rpm).
@@ -53,17 +77,20 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>> {
 }
 
 /// `amb uncertainty identify --speeds`.
-#[allow(clippy::too_many_arguments)]
 pub fn identify_over_speed(
     study: &study::Study,
     opt: &StudyOptions,
     lp: &IdentificationLoop,
     grid: &str,
     form: FormArg,
-    out: Option<&std::path::Path>,
-    plot: Option<&std::path::Path>,
+    to: &SpeedOutputs<'_>,
     json: bool,
 ) -> Result<()> {
+    let SpeedOutputs {
+        out,
+        covering_out,
+        plot,
+    } = *to;
     let speeds = parse_speeds(grid)?;
     if speeds.len() < 2 {
         anyhow::bail!("--speeds {grid}: one speed; at least 2 are needed (leave --speeds out for one speed)");
@@ -85,11 +112,30 @@ pub fn identify_over_speed(
         std::fs::create_dir_all(d)?;
         report::speed_figures::speed_plots(d, &r)?;
     }
+    let multiplicative = matches!(form, FormArg::Multiplicative);
+    let covering = match covering_out {
+        None => None,
+        Some(p) => {
+            let c = r
+                .covering_weight(multiplicative, opt)
+                .context("W_delta over the speed range (--covering-out)")?;
+            write_json(p, c.weight())?;
+            Some(CoveringSummary {
+                form: if multiplicative { "multiplicative" } else { "additive" },
+                order: c.weight().order(),
+                mean_excess_db: c.fit.mean_excess_db,
+                max_excess_db: c.fit.max_excess_db,
+                margin_db: c.margin_db,
+                tightest_rpm: c.tightest_rpm,
+            })
+        }
+    };
     let summary = SpeedStudySummary::new(&r, opt);
     if json {
         return print_json(&LoopSummary {
             loop_controller: lp.controller.label(),
             excitation_a: lp.excitation_a,
+            covering,
             summary: &summary,
         });
     }
@@ -114,6 +160,13 @@ pub fn identify_over_speed(
             f.order,
             f.mean_excess_db,
             f.max_excess_db
+        ))?;
+    }
+    if let Some(c) = &covering {
+        say(&format!(
+            "one {} W_delta for the range (envelope of the speeds' bounds): order {}, {:.2} / {:.2} dB mean / max \
+             above the envelope, smallest margin {:.2} dB (at {:.0} rpm)",
+            c.form, c.order, c.mean_excess_db, c.max_excess_db, c.margin_db, c.tightest_rpm
         ))?;
     }
     if let Some(a) = &r.agreement {

@@ -36,7 +36,10 @@
 //! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
 //! model it overshot by five decades at a mode, where no W_delta LP was feasible.
 
+mod covering;
 mod surface;
+
+pub use covering::CoveringWeight;
 
 pub use surface::calibration_runs;
 
