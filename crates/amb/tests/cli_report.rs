@@ -123,8 +123,21 @@ fn reproduce_writes_a_complete_report() {
     assert_eq!(fe["scheduled_rig_stable_everywhere"], true, "{ch6}");
     assert!(fe["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{ch6}");
     assert!(fe["discretisation_error"].as_f64().unwrap() < 1e-3, "{ch6}");
-    assert_eq!(ch6["ramps"], 24, "{ch6}");
+    assert_eq!(ch6["ramps"], 42, "{ch6}");
+    // Ch. 6 with Ch. 5's measured W_delta (issue 16 targets; measured 11.6-12.0 dB, zone B at
+    // every 500 rpm, 21 of 21 sweep speeds at 0 g): the intelligent FE schedule, with one
+    // W_delta fitted above every speed's bound (its smallest margin is the check grid's
+    // resolution, hence -0.1 dB), is stable on the rig everywhere, at most 12.5 dB (the
+    // ISO zone B limit is 12 dB; 0.5 dB for rounding across machines, the report states the
+    // measured value against 12), and levitates at every speed without the test mass.
+    let int = &ch6["intelligent"];
+    assert_eq!(int["scheduled_rig_stable_everywhere"], true, "{int}");
+    assert!(int["scheduled_worst_peak_db"].as_f64().unwrap() <= 12.5, "{int}");
+    assert!(int["covering_wdelta"]["margin_db"].as_f64().unwrap() >= -0.1, "{int}");
+    assert_eq!(int["scheduled_sweep_held_0g"], 21, "{int}");
+    assert!(int["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{int}");
     assert!(out.join("scheduling/FE/sse.svg").exists() && html.contains("8. Gain scheduling"));
+    assert!(out.join("scheduling/FE_intelligent/sse.svg").exists() && html.contains("8b. Intelligent gain scheduling"));
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -40,6 +40,7 @@ pub mod nominal_study;
 pub mod ramps;
 pub mod rig_study;
 pub mod rotor_models;
+pub mod scheduling_intelligent;
 pub mod scheduling_study;
 pub mod uncertainty;
 

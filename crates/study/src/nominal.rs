@@ -164,9 +164,15 @@ pub fn check_speeds(study: &Study) -> Vec<f64> {
 /// The rig-convention controller `k` closed around the rig's sampled linearisation (with its
 /// computation delay) at every [`check_speeds`] speed.
 pub fn loop_over_speed(study: &Study, k: &lti::StateSpace) -> Result<Vec<SpeedCheck>> {
-    check_speeds(study)
-        .into_iter()
-        .map(|rpm| {
+    loop_at_speeds(study, k, &check_speeds(study))
+}
+
+/// The sampled rig loop with `k` (discrete, at the rig's rate) checked at the given speeds
+/// (rpm).
+pub fn loop_at_speeds(study: &Study, k: &lti::StateSpace, speeds_rpm: &[f64]) -> Result<Vec<SpeedCheck>> {
+    speeds_rpm
+        .iter()
+        .map(|&rpm| {
             Ok(SpeedCheck {
                 rpm,
                 check: check_loop(&rig_loop_plant(study, rpm)?, k)?,

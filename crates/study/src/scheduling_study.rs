@@ -3,7 +3,8 @@
 //! speed (the nominal study's) against conventional gain scheduling (the same synthesis at
 //! 0, 1, ..., 10 krpm, interpolated; `crate::lpv_design`), both on the rig's sampled loop at
 //! every 500 rpm, in constant-speed sweeps without and with the 1 g test mass (the layout of
-//! seed Tables 6.1 / 6.2) and on run-ups at three rates (`crate::ramps`). The polytopic LPV
+//! seed Tables 6.1 / 6.2) and on run-ups at three rates (`crate::ramps`); then the intelligent
+//! schedule on the FE model (`crate::scheduling_intelligent`). The polytopic LPV
 //! controller is not in it: at rig scale its LMIs fail (clarabel NumericalError) and on the
 //! bare model they take about a minute (`amb synth lpv --method polytopic --bare-model`).
 
@@ -14,10 +15,10 @@ use crate::error::Result;
 use crate::experiments::{run_sweep, seed_sweep};
 use crate::lpv::LpvPlant;
 use crate::lpv_design::{rig_speeds, LpvDesign, ScheduleDesign, FROZEN_POINTS, GRID_POINTS};
-use crate::nominal::{load_weights, nominal_design, rig_loop_plant, SpeedCheck};
+use crate::nominal::{load_weights, loop_at_speeds, nominal_design, SpeedCheck};
 use crate::ramps::{ramp_runs, RampRun, RAMP_DURATIONS_S, RAMP_TEST_MASSES_G};
+use crate::scheduling_intelligent::IntelligentSchedule;
 use rig::sweep::SpeedPoint;
-use synthesis::realize::check_loop;
 
 /// Design models of the study (the identified model exists at one speed only).
 pub const MODELS: [DesignModel; 2] = [DesignModel::Analytic, DesignModel::Fe];
@@ -43,6 +44,15 @@ impl ScheduleSweep {
             .count();
         (ok, self.points.len())
     }
+
+    /// Mean SSE per cycle over the sweep's rotating speeds (m^2, both bearings; standstill
+    /// has no cycle), when every speed levitated without a touchdown (`None` otherwise: a
+    /// mean over the speeds that held would flatter a controller that lost some).
+    pub fn mean_sse(&self) -> Option<f64> {
+        let (ok, all) = self.held();
+        let v: Vec<f64> = self.points.iter().filter_map(|p| p.sse_sum).collect();
+        (ok == all && !v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
 }
 
 /// The study on one design model.
@@ -63,6 +73,8 @@ pub struct ModelSchedule {
 pub struct SchedulingStudy {
     /// Per design model.
     pub models: Vec<ModelSchedule>,
+    /// The intelligent schedule on the FE model against the LTI intelligent controller.
+    pub intelligent: IntelligentSchedule,
     /// Every controller on every run-up.
     pub ramps: Vec<RampRun>,
 }
@@ -96,15 +108,7 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
             FROZEN_POINTS,
         )?;
         let lti = nominal_design(study, m, &weights, None)?.realized.discrete;
-        let lti_rig = rig_speeds(study)
-            .into_iter()
-            .map(|rpm| {
-                Ok(SpeedCheck {
-                    rpm,
-                    check: check_loop(&rig_loop_plant(study, rpm)?, &lti)?,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let lti_rig = loop_at_speeds(study, &lti, &rig_speeds(study))?;
         let specs = [
             (lti_label(m), ControllerSpec::StateSpace(Box::new(lti))),
             (scheduled_label(m), ControllerSpec::scheduled(&schedule.controller, dt)?),
@@ -129,7 +133,13 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
             sweeps,
         });
     }
+    let (intelligent, specs) = crate::scheduling_intelligent::run(study, progress, tick)?;
+    controllers.extend(specs);
     progress("run-ups");
     let ramps = ramp_runs(study, &controllers, &RAMP_DURATIONS_S, &RAMP_TEST_MASSES_G)?;
-    Ok(SchedulingStudy { models, ramps })
+    Ok(SchedulingStudy {
+        models,
+        intelligent,
+        ramps,
+    })
 }

@@ -7,6 +7,7 @@ pub mod intelligent;
 pub mod nominal;
 pub mod rig;
 pub mod scheduling;
+mod scheduling_intelligent;
 pub mod uncertainty;
 pub mod uncertainty_speeds;
 

@@ -2,12 +2,14 @@
 //! controller of the design speed against LTI controllers designed at 0, 1, ..., 10 krpm and
 //! interpolated, on the rig's sampled loop at every 500 rpm, in sweeps without and with the
 //! 1 g test mass (seed Tables 6.1 / 6.2 layout, Figs. 6.4-6.17 style) and on run-ups 0 -> 10
-//! krpm in 10, 2 and 0.5 s. The polytopic and parameter-dependent LPV designs are not in it
-//! (the section says why).
+//! krpm in 10, 2 and 0.5 s; then the intelligent schedule on the FE model
+//! (`super::scheduling_intelligent`). The polytopic and parameter-dependent LPV designs are
+//! not in it (the section says why).
 
 use crate::error::Result;
 use crate::figures::{slug, sweep_plots};
 use crate::stage::{Stage, StageContext};
+use study::lpv_design::LpvDesign;
 use study::nominal::SpeedCheck;
 use study::scheduling_study::{run, ModelSchedule, ScheduleSweep, SchedulingStudy};
 
@@ -39,13 +41,16 @@ impl Stage for Scheduling {
              interpolated at the measured speed. Not in this section: the polytopic LPV controller (at rig scale its \
              LMIs fail with a clarabel NumericalError; on the bare model they take about a minute), the \
              parameter-dependent design with a rate bound, and a W_delta per speed in the LPV plant (the per-speed \
-             fits have their own orders and poles, so they are neither affine in the speed nor interpolable).",
+             fits have their own orders and poles, so they are neither affine in the speed nor interpolable; \
+             section 8b uses one W_delta above every speed's bound instead).",
         );
         for m in &s.models {
             model_section(cx, m)?;
         }
+        let intelligent = super::scheduling_intelligent::section(cx, &s.intelligent, &s.ramps)?;
         ramp_section(cx, &s);
         Ok(serde_json::json!({
+            "intelligent": intelligent,
             "models": s.models.iter().map(|m| {
                 let held = |label: &str, mass: f64| m.sweeps.iter()
                     .find(|w| w.label == label && w.test_mass_g == mass).map(|w| w.held().0);
@@ -79,9 +84,43 @@ fn loop_cell(c: &SpeedCheck) -> String {
     }
 }
 
+/// What a section shows: a schedule, the LTI controller it is compared with, their sweeps.
+pub(super) struct View<'a> {
+    /// Names the model (and design) in captions.
+    pub label: String,
+    /// The scheduled design.
+    pub schedule: &'a LpvDesign,
+    /// The LTI controller on the rig at the schedule's rig speeds.
+    pub lti_rig: &'a [SpeedCheck],
+    /// Every sweep of the section.
+    pub sweeps: &'a [ScheduleSweep],
+    /// Sweep label of the LTI controller.
+    pub lti: String,
+    /// Sweep label of the schedule.
+    pub scheduled: String,
+    /// Column heading of the LTI controller.
+    pub lti_heading: &'static str,
+}
+
 fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
-    let d = &m.schedule;
-    let label = m.model.label();
+    view_section(
+        cx,
+        &View {
+            label: m.model.label().to_string(),
+            schedule: &m.schedule,
+            lti_rig: &m.lti_rig,
+            sweeps: &m.sweeps,
+            lti: study::scheduling_study::lti_label(m.model),
+            scheduled: study::scheduling_study::scheduled_label(m.model),
+            lti_heading: "LTI (design speed)",
+        },
+    )
+}
+
+/// The design paragraph, the rig-loop table, the sweep table and the sweep figures of `m`.
+pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()> {
+    let d = m.schedule;
+    let label = m.label.as_str();
     let gmin = d.certificates.iter().map(|c| c.gamma).fold(f64::INFINITY, f64::min);
     cx.page.para(&format!(
         "{label} model: {} grid designs, gamma {:.4}-{:.4}, order {}; the scheduled loop at {} frozen speeds on the \
@@ -113,7 +152,7 @@ fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
             "{label} model: the rig's sampled loop (with its computation delay) at every 500 rpm, output-sensitivity \
              peak and ISO 14839-3 zone"
         ),
-        &["speed (rpm)", "LTI (design speed)", "gain-scheduled"],
+        &["speed (rpm)", m.lti_heading, "gain-scheduled"],
         &rows,
     );
     let cell = |w: Option<&ScheduleSweep>, j: usize| -> String {
@@ -127,20 +166,17 @@ fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
         })
     };
     let find = |l: &str, mass: f64| m.sweeps.iter().find(|w| w.label == l && w.test_mass_g == mass);
-    let (lt, gs) = (
-        study::scheduling_study::lti_label(m.model),
-        study::scheduling_study::scheduled_label(m.model),
-    );
+    let (lt, gs) = (&m.lti, &m.scheduled);
     let n = m.sweeps.first().map_or(0, |w| w.points.len());
     let rows: Vec<Vec<String>> = (0..n)
         .map(|j| {
             let rpm = m.sweeps[0].points[j].rpm;
             vec![
                 format!("{rpm}"),
-                cell(find(&lt, 0.0), j),
-                cell(find(&gs, 0.0), j),
-                cell(find(&lt, 1.0), j),
-                cell(find(&gs, 1.0), j),
+                cell(find(lt, 0.0), j),
+                cell(find(gs, 0.0), j),
+                cell(find(lt, 1.0), j),
+                cell(find(gs, 1.0), j),
             ]
         })
         .collect();
@@ -228,15 +264,19 @@ fn ramp_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) {
     let text: Vec<String> = s
         .models
         .iter()
-        .map(|m| {
-            let gs = study::scheduling_study::scheduled_label(m.model);
+        .map(|m| (study::scheduling_study::scheduled_label(m.model), &m.schedule))
+        .chain(std::iter::once((
+            study::scheduling_intelligent::scheduled_label(),
+            &s.intelligent.schedule,
+        )))
+        .map(|(gs, schedule)| {
             let mine: Vec<_> = s.ramps.iter().filter(|r| r.controller == gs).collect();
             let lost = mine.iter().filter(|r| !r.held()).count();
             let fastest_held = mine
                 .iter()
                 .filter(|r| r.duration_s == study::ramps::RAMP_DURATIONS_S[2])
                 .all(|r| r.held());
-            let frozen_stable = m.schedule.rig.iter().all(|c| c.check.spectral_radius < 1.0);
+            let frozen_stable = schedule.rig.iter().all(|c| c.check.spectral_radius < 1.0);
             let why = if fastest_held && lost > 0 && frozen_stable {
                 " The runs that touched down are the slower ones while every frozen loop is stable: the unbalance \
                  dwelling on a lightly damped loop resonance (a critical-speed crossing), not a loss of stability \

@@ -1,0 +1,146 @@
+//! The intelligent gain-scheduled controller: seed Ch. 5's measured W_delta in Ch. 6's
+//! schedule, on the FE model. The uncertainty identification is repeated over the speed
+//! range (location-scale bounds, the tighter of the two estimators; seed's PID in the loop,
+//! [`crate::uncertainty::speeds`]), one W_delta covering the bound at every speed is taken
+//! ([`CoveringWeight`]), and the Ch. 5 interconnection with it is synthesised at
+//! [`GRID_POINTS`] speeds and interpolated ([`crate::lpv_design`]). It is compared with the
+//! Ch. 5 LTI intelligent controller designed at the design speed with that speed's own
+//! W_delta (the seed's Ch. 5 design on the same runs).
+//!
+//! Why one covering W_delta and not the design speed's: with the 6 krpm W_delta the
+//! schedule's rig sensitivity rises from 8.8 dB at standstill to 13.4 dB at 10 krpm (zone C
+//! above 9.5 krpm), because the rig's error grows with speed (the 10 krpm bound sets the
+//! envelope over 82 % of the band). With the covering W_delta (order 16) it is flat: measured
+//! 11.6 dB at 0-9.5 krpm and 12.0 dB at 10 krpm (zone B), and it levitates at every sweep
+//! speed without the test mass (with it, not at two of 21).
+
+use crate::context::Study;
+use crate::controller::ControllerSpec;
+use crate::design::DesignModel;
+use crate::error::{Result, StudyError};
+use crate::experiments::{run_sweep, seed_sweep};
+use crate::intelligent::{design, DesignWeight, IntelligentDesign};
+use crate::lpv::LpvPlant;
+use crate::lpv_design::{rig_speeds, LpvDesign, ScheduleDesign, FROZEN_POINTS, GRID_POINTS};
+use crate::nominal::{load_weights, loop_at_speeds, SpeedCheck};
+use crate::ramps::RAMP_TEST_MASSES_G;
+use crate::scheduling_study::ScheduleSweep;
+use crate::uncertainty::speeds::{run_speed_study, CoveringWeight};
+use crate::uncertainty::{report_options, BoundEstimator, StudyOptions};
+
+/// The design model of the intelligent schedule (the analytic model's LTI intelligent
+/// design already holds on the rig, seed Ch. 5 stage; the FE model's does not).
+pub const MODEL: DesignModel = DesignModel::Fe;
+
+/// Speeds of the uncertainty identification over the range (0 to the rig's maximum in
+/// equal steps; 6 points put the design speed 6000 rpm of the default rig on the grid).
+pub const IDENT_SPEEDS: usize = 6;
+
+/// The study's results.
+#[derive(Debug, Clone)]
+pub struct IntelligentSchedule {
+    /// Speeds (rpm) of the identification over speed.
+    pub ident_speeds_rpm: Vec<f64>,
+    /// The W_delta covering every speed's bound.
+    pub covering: CoveringWeight,
+    /// The Ch. 5 LTI intelligent design at the design speed (its own speed's W_delta).
+    pub lti: IntelligentDesign,
+    /// Speed (rpm) whose W_delta the LTI design used (the grid speed nearest the design
+    /// speed).
+    pub lti_wdelta_rpm: f64,
+    /// The LTI design on the rig at every [`rig_speeds`] speed.
+    pub lti_rig: Vec<SpeedCheck>,
+    /// The intelligent schedule and its checks.
+    pub schedule: LpvDesign,
+    /// Sweeps: the seed's PID, the LTI intelligent controller and the intelligent schedule,
+    /// each without and with the test mass.
+    pub sweeps: Vec<ScheduleSweep>,
+}
+
+/// The label of the LTI intelligent controller.
+pub fn lti_label() -> String {
+    format!("LTI intelligent ({}, design speed)", MODEL.label())
+}
+
+/// The label of the intelligent schedule.
+pub fn scheduled_label() -> String {
+    format!("intelligent gain-scheduled ({}, {GRID_POINTS} speeds)", MODEL.label())
+}
+
+/// Runs the study; returns it and its three controllers (labelled: the seed's PID, the LTI
+/// intelligent controller, the intelligent schedule) for the run-ups.
+pub fn run(
+    study: &Study,
+    progress: &dyn Fn(&str),
+    tick: &(dyn Fn() + Sync),
+) -> Result<(IntelligentSchedule, Vec<(String, ControllerSpec)>)> {
+    let cfg = study.config();
+    let max = cfg.rig.max_speed_rpm;
+    let ident_speeds_rpm: Vec<f64> = (0..IDENT_SPEEDS)
+        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
+        .collect();
+    progress(&format!(
+        "uncertainty identification over speed ({} model)",
+        MODEL.label()
+    ));
+    let opt = StudyOptions {
+        estimator: BoundEstimator::LocationScale,
+        ..report_options(MODEL)
+    };
+    // No ticks here: `tick` counts sweep speeds, the identification counts runs.
+    let r = run_speed_study(study, &opt, &ident_speeds_rpm, &|| {})?;
+    let covering = r.covering_weight(false, &opt)?;
+    let design_rpm = cfg.rig.design_speed_rpm;
+    let nearest = r
+        .slices
+        .iter()
+        .min_by(|a, b| (a.rpm - design_rpm).abs().total_cmp(&(b.rpm - design_rpm).abs()))
+        .ok_or_else(|| StudyError::invalid("speeds", "none", "at least two speeds"))?;
+    progress("LTI intelligent design");
+    let lti = design(study, MODEL, &DesignWeight::from_bound(&nearest.additive))?;
+    let lti_k = lti.design.realized.discrete.clone();
+    let lti_rig = loop_at_speeds(study, &lti_k, &rig_speeds(study))?;
+    progress("intelligent gain scheduling");
+    let weights = load_weights(None)?;
+    let plant = LpvPlant::intelligent_over_rig_range(study, MODEL, &weights, covering.weight())?;
+    let schedule = LpvDesign::new(
+        study,
+        plant,
+        ScheduleDesign::Interpolated { points: GRID_POINTS },
+        &synthesis::HinfOptions::default(),
+        FROZEN_POINTS,
+    )?;
+    let specs = vec![
+        ("seed PID".to_string(), ControllerSpec::SeedPid),
+        (lti_label(), ControllerSpec::StateSpace(Box::new(lti_k))),
+        (
+            scheduled_label(),
+            ControllerSpec::scheduled(&schedule.controller, cfg.rig.sample_time_s)?,
+        ),
+    ];
+    let rig_plant = study.plant()?;
+    let mut sweeps = Vec::new();
+    for (label, spec) in &specs {
+        for &mass in &RAMP_TEST_MASSES_G {
+            progress(&format!("{label} sweep, {mass} g"));
+            let points = run_sweep(cfg, rig_plant, spec, &seed_sweep(cfg, rig_plant, mass)?, tick)?;
+            sweeps.push(ScheduleSweep {
+                label: label.clone(),
+                test_mass_g: mass,
+                points,
+            });
+        }
+    }
+    Ok((
+        IntelligentSchedule {
+            ident_speeds_rpm,
+            covering,
+            lti,
+            lti_wdelta_rpm: nearest.rpm,
+            lti_rig,
+            schedule,
+            sweeps,
+        },
+        specs,
+    ))
+}
