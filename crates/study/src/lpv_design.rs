@@ -53,7 +53,8 @@ pub struct LpvDesign {
     /// What runs on the rig at each [`rig_speeds`] speed, on the rig's sampled
     /// linearisation.
     pub rig: Vec<SpeedCheck>,
-    /// Largest relative difference, over the [`rig_speeds`] speeds, between the interpolated
+    /// Largest relative difference, over the [`rig_speeds`] speeds between grid speeds (at a
+    /// grid speed the two are the same controller), between the interpolated
     /// discrete vertices (what runs) and the Tustin discretisation of the interpolated
     /// continuous controller: `||K_run - K_tustin||_inf / ||K_tustin||_inf`.
     pub discretisation_error: f64,
@@ -115,11 +116,24 @@ impl LpvDesign {
             .into_par_iter()
             .map(|rpm| {
                 let w = rotor::rpm_to_rad_s(rpm).min(hi);
-                let running = interpolate(&discrete, controller.coordinate(w)?)?;
-                let tustin = synthesis::realize::realize(&controller.at(w)?, dt, None, None)?.discrete;
-                let diff = lti::connect::parallel(&running, &tustin.negated())?;
-                let rel =
-                    lti::norms::linf_norm(&diff)?.norm / lti::norms::linf_norm(&tustin)?.norm.max(f64::MIN_POSITIVE);
+                let l = controller.coordinate(w)?;
+                let running = interpolate(&discrete, l)?;
+                // At a grid speed (the other vertex's weight below 1e-9) what runs is that
+                // vertex's Tustin discretisation, so is the Tustin discretisation of the
+                // frozen controller: nothing to compare, and the L-infinity norm of an
+                // order-2n difference that cancels to rounding is the costliest check here
+                // (0.4-1.2 s on the intelligent FE schedule).
+                let (_, t) = synthesis::lpv::segment(l, discrete.len())?;
+                let rel = if t.min(1.0 - t) < 1e-9 {
+                    None
+                } else {
+                    let tustin = synthesis::realize::realize(&controller.at(w)?, dt, None, None)?.discrete;
+                    let diff = lti::connect::parallel(&running, &tustin.negated())?;
+                    Some(
+                        lti::norms::linf_norm(&diff)?.norm
+                            / lti::norms::linf_norm(&tustin)?.norm.max(f64::MIN_POSITIVE),
+                    )
+                };
                 Ok((
                     rel,
                     SpeedCheck {
@@ -129,7 +143,7 @@ impl LpvDesign {
                 ))
             })
             .collect::<Result<Vec<_>>>()?;
-        let discretisation_error = checked.iter().map(|c| c.0).fold(0.0, f64::max);
+        let discretisation_error = checked.iter().filter_map(|c| c.0).fold(0.0, f64::max);
         let rig = checked.into_iter().map(|c| c.1).collect();
         Ok(LpvDesign {
             plant,
