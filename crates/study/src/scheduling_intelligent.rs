@@ -18,13 +18,11 @@ use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::DesignModel;
 use crate::error::{Result, StudyError};
-use crate::experiments::{run_sweep, seed_sweep};
 use crate::intelligent::{design, DesignWeight, IntelligentDesign};
 use crate::lpv::LpvPlant;
 use crate::lpv_design::{rig_speeds, LpvDesign, ScheduleDesign, FROZEN_POINTS, GRID_POINTS};
 use crate::nominal::{load_weights, loop_at_speeds, SpeedCheck};
-use crate::ramps::RAMP_TEST_MASSES_G;
-use crate::scheduling_study::ScheduleSweep;
+use crate::scheduling_study::{sweeps_of, ScheduleSweep};
 use crate::uncertainty::speeds::{run_speed_study, CoveringWeight};
 use crate::uncertainty::{report_options, BoundEstimator, StudyOptions};
 
@@ -111,26 +109,14 @@ pub fn run(
         FROZEN_POINTS,
     )?;
     let specs = vec![
-        ("seed PID".to_string(), ControllerSpec::SeedPid),
+        (ControllerSpec::SeedPid.label(), ControllerSpec::SeedPid),
         (lti_label(), ControllerSpec::StateSpace(Box::new(lti_k))),
         (
             scheduled_label(),
             ControllerSpec::scheduled(&schedule.controller, cfg.rig.sample_time_s)?,
         ),
     ];
-    let rig_plant = study.plant()?;
-    let mut sweeps = Vec::new();
-    for (label, spec) in &specs {
-        for &mass in &RAMP_TEST_MASSES_G {
-            progress(&format!("{label} sweep, {mass} g"));
-            let points = run_sweep(cfg, rig_plant, spec, &seed_sweep(cfg, rig_plant, mass)?, tick)?;
-            sweeps.push(ScheduleSweep {
-                label: label.clone(),
-                test_mass_g: mass,
-                points,
-            });
-        }
-    }
+    let sweeps = sweeps_of(study, &specs, progress, tick)?;
     Ok((
         IntelligentSchedule {
             ident_speeds_rpm,

@@ -89,11 +89,34 @@ pub fn scheduled_label(m: DesignModel) -> String {
     format!("gain-scheduled ({}, {GRID_POINTS} speeds)", m.label())
 }
 
+/// Every controller of `specs` (labelled) in the seed's sweep without and with the test mass
+/// ([`RAMP_TEST_MASSES_G`]); `progress(label)` when each sweep starts, `tick` per speed.
+pub fn sweeps_of(
+    study: &Study,
+    specs: &[(String, ControllerSpec)],
+    progress: &dyn Fn(&str),
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<ScheduleSweep>> {
+    let (cfg, plant) = (study.config(), study.plant()?);
+    let mut sweeps = Vec::new();
+    for (label, spec) in specs {
+        for &mass in &RAMP_TEST_MASSES_G {
+            progress(&format!("{label} sweep, {mass} g"));
+            let points = run_sweep(cfg, plant, spec, &seed_sweep(cfg, plant, mass)?, tick)?;
+            sweeps.push(ScheduleSweep {
+                label: label.clone(),
+                test_mass_g: mass,
+                points,
+            });
+        }
+    }
+    Ok(sweeps)
+}
+
 /// Runs the study; `progress(label)` when each sweep starts, `tick` per speed.
 pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> Result<SchedulingStudy> {
     let cfg = study.config();
     let weights = load_weights(None)?;
-    let plant = study.plant()?;
     let dt = cfg.rig.sample_time_s;
     let mut models = Vec::new();
     let mut controllers = Vec::new();
@@ -113,18 +136,7 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
             (lti_label(m), ControllerSpec::StateSpace(Box::new(lti))),
             (scheduled_label(m), ControllerSpec::scheduled(&schedule.controller, dt)?),
         ];
-        let mut sweeps = Vec::new();
-        for (label, spec) in &specs {
-            for &mass in &RAMP_TEST_MASSES_G {
-                progress(&format!("{label} sweep, {mass} g"));
-                let points = run_sweep(cfg, plant, spec, &seed_sweep(cfg, plant, mass)?, tick)?;
-                sweeps.push(ScheduleSweep {
-                    label: label.clone(),
-                    test_mass_g: mass,
-                    points,
-                });
-            }
-        }
+        let sweeps = sweeps_of(study, &specs, progress, tick)?;
         controllers.extend(specs);
         models.push(ModelSchedule {
             model: m,

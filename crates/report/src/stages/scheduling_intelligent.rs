@@ -5,8 +5,9 @@
 use super::scheduling::{view_section, View};
 use crate::error::Result;
 use crate::stage::StageContext;
-use study::nominal::{worst_peak, SpeedCheck};
+use study::nominal::{worst_peak, worst_radius};
 use study::ramps::RampRun;
+use study::ramps::RAMP_TEST_MASSES_G;
 use study::scheduling_intelligent::{lti_label, scheduled_label, IntelligentSchedule, MODEL};
 use study::scheduling_study::ScheduleSweep;
 
@@ -34,10 +35,6 @@ fn mean_cell(w: Option<&ScheduleSweep>) -> String {
 /// `ok of all`, or `n/a`.
 fn of(h: Option<(usize, usize)>) -> String {
     h.map_or("n/a".into(), |(ok, all)| format!("{ok} of {all}"))
-}
-
-fn stable_everywhere(c: &[SpeedCheck]) -> bool {
-    c.iter().all(|c| c.check.spectral_radius < 1.0)
 }
 
 /// Writes the section; returns its summary for the stage's JSON.
@@ -93,11 +90,15 @@ pub(super) fn section(
             lti_heading: "LTI intelligent (design speed)",
         },
     )?;
-    let (lt, gs, pid) = (lti_label(), scheduled_label(), "seed PID".to_string());
+    let (lt, gs, pid) = (
+        lti_label(),
+        scheduled_label(),
+        study::controller::ControllerSpec::SeedPid.label(),
+    );
     let worst = worst_peak(&s.schedule.rig);
     let held = |label: &str, mass: f64| sweep(s, label, mass).map(|w| w.held());
     let touch = |label: &str| -> usize {
-        [0.0, 1.0]
+        RAMP_TEST_MASSES_G
             .iter()
             .filter_map(|&m| sweep(s, label, m))
             .flat_map(|w| w.points.iter())
@@ -109,21 +110,14 @@ pub(super) fn section(
         (Some(a), Some(b)) => Some(a < b),
         _ => None,
     };
-    let stable = stable_everywhere(&s.schedule.rig);
+    let (radius, stable) = worst_radius(&s.schedule.rig);
     let peak_ok = stable && worst.is_some_and(|(_, db)| db <= TARGET_PEAK_DB);
     let yes_no = |b: bool| if b { "met" } else { "NOT met" };
     let rows = vec![
         vec![
             "stable on the rig's sampled loop at every 500 rpm".to_string(),
             yes_no(stable).into(),
-            format!(
-                "worst |z| {:.5}",
-                s.schedule
-                    .rig
-                    .iter()
-                    .map(|c| c.check.spectral_radius)
-                    .fold(0.0, f64::max)
-            ),
+            format!("worst |z| {radius:.5}"),
         ],
         vec![
             format!("worst sensitivity peak <= {TARGET_PEAK_DB} dB (ISO 14839-3 zone A or B)"),
@@ -135,7 +129,7 @@ pub(super) fn section(
         vec![
             "no touchdown in the sweeps, 0 g and 1 g".to_string(),
             yes_no(
-                [0.0, 1.0]
+                RAMP_TEST_MASSES_G
                     .iter()
                     .all(|&m| held(&gs, m).is_some_and(|(ok, all)| ok == all)),
             )

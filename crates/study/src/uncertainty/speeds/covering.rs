@@ -56,13 +56,6 @@ impl SpeedStudyResult {
     /// The covering W_delta (module documentation) of the `multiplicative` or additive form,
     /// with `opt`'s order choice.
     pub fn covering_weight(&self, multiplicative: bool, opt: &StudyOptions) -> Result<CoveringWeight> {
-        let form = |s: &super::SpeedSlice| -> Vec<f64> {
-            if multiplicative {
-                s.multiplicative.bound.clone()
-            } else {
-                s.additive.bound.clone()
-            }
-        };
         // Every measured frequency of any speed (the same log grid less each speed's
         // harmonics).
         let mut all: Vec<f64> = self.slices.iter().flat_map(|s| s.freqs.iter().copied()).collect();
@@ -70,7 +63,17 @@ impl SpeedStudyResult {
         all.dedup();
         let fit_hz = finer_measured_grid(&all, FIT_DENSITY);
         let check_hz = finer_measured_grid(&all, FIT_DENSITY * CHECK_DENSITY);
-        let bounds: Vec<Vec<f64>> = self.slices.iter().map(form).collect();
+        let bounds: Vec<&[f64]> = self
+            .slices
+            .iter()
+            .map(|s| {
+                if multiplicative {
+                    &s.multiplicative.bound[..]
+                } else {
+                    &s.additive.bound[..]
+                }
+            })
+            .collect();
         let envelope = |at: &[f64]| -> (Vec<f64>, Vec<usize>) {
             let per: Vec<Vec<f64>> = self
                 .slices
@@ -95,7 +98,7 @@ impl SpeedStudyResult {
         let fit = fit_overbound(&fit_hz, &fit_b, &check_hz, &check_b, &spec)?;
         let (mut margin, mut tightest_rpm) = (f64::INFINITY, f64::NAN);
         for (s, b) in self.slices.iter().zip(&bounds) {
-            for (m, b) in magnitudes(&fit.weight, &s.freqs)?.iter().zip(b) {
+            for (m, b) in magnitudes(&fit.weight, &s.freqs)?.iter().zip(b.iter()) {
                 if m / b < margin {
                     (margin, tightest_rpm) = (m / b, s.rpm);
                 }
