@@ -207,6 +207,78 @@ fn a_gain_scheduled_controller_is_designed_checked_run_and_exported() {
 }
 
 #[test]
+fn rate_bounds_and_grids_are_checked_per_method() {
+    for (args, want) in [
+        (vec!["--method", "pdl", "--rate", "-1"], "--rate -1"),
+        (vec!["--method", "pdl", "--rate", "NaN"], "--rate NaN"),
+        (vec!["--method", "pdl", "--points", "1"], "--points 1"),
+        (vec!["--method", "polytopic", "--rate", "500"], "--rate"),
+        (vec!["--method", "interpolated", "--rate", "500"], "--rate"),
+        (vec!["--method", "polytopic", "--points", "3"], "--points"),
+    ] {
+        let mut a = vec!["synth", "lpv"];
+        a.extend(&args);
+        let (code, _, err) = amb(&a);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
+/// Issue 17 item 4 on the rig's analytic model (without electronics, the nominal weights):
+/// the rate-bounded design at the drive's rate (524 rad/s^2) against the polytopic optimum,
+/// and on the rig's sampled loop with its electronics. One to two minutes (clarabel SDPs of
+/// 6,284 rows, six of 2,749): ignored in the default suite;
+/// `cargo test --release -p amb --test cli_lpv -- --ignored`.
+#[test]
+#[ignore]
+fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("k_pdl.json");
+    let (code, out, err) = amb(&[
+        "synth",
+        "lpv",
+        "--model",
+        "analytic",
+        "--bare-model",
+        "--method",
+        "pdl",
+        "--out",
+        k.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert_eq!(v["method"], "pdl");
+    assert_eq!(v["points"], 6);
+    let rate = v["rate_rad_s2"].as_f64().unwrap();
+    assert!((rate - 523.6).abs() < 0.1, "the drive's rate: {rate}");
+    let (g, poly) = (
+        v["gamma_opt"].as_f64().unwrap(),
+        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
+    );
+    // Measured: 0.7849 against the polytopic 0.7891 (1e-3: the LMI optima's accuracy).
+    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
+    // Measured on the rig: stable at every 500 rpm, 10.4-11.8 dB (zone B).
+    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    for r in v["rig"].as_array().unwrap() {
+        let db = r["sensitivity_peak_db"].as_f64().unwrap();
+        assert!(db <= 12.0, "rig sensitivity peak {db} dB at {} rpm", r["rpm"]);
+    }
+    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 0.0, "{v}");
+    assert_eq!(v["frozen_all_hold"], true, "{v}");
+    assert_eq!(v["frozen_points"], 50);
+    let gamma = v["gamma"].as_f64().unwrap();
+    for n in v["certified_norms"].as_array().unwrap() {
+        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{v}");
+    }
+    let f = json(&std::fs::read_to_string(&k).unwrap());
+    assert_eq!(f["method"], "pdl");
+    assert_eq!(f["vertices"].as_array().unwrap().len(), 6);
+    assert!((f["rate_bound"].as_f64().unwrap() - rate).abs() < 1e-9);
+}
+
+#[test]
 fn a_gain_scheduled_design_takes_a_w_delta_and_its_file_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     // A stable, minimum-phase additive weight: 1e-7 m/A at low frequency rising to 1e-5 m/A

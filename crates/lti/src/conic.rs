@@ -65,7 +65,12 @@ pub struct ConicSettings {
     /// clarabel's Ruiz equilibration; off when the caller has already chosen well-conditioned
     /// coordinates that the equilibration would undo.
     pub equilibrate: bool,
+    /// clarabel's static regularisation constant of the KKT system (its default 1e-8).
+    pub static_regularization: f64,
 }
+
+/// clarabel's default static regularisation constant.
+pub const DEFAULT_STATIC_REGULARIZATION: f64 = 1e-8;
 
 impl Default for ConicSettings {
     fn default() -> Self {
@@ -74,6 +79,7 @@ impl Default for ConicSettings {
             tol_gap: 1e-8,
             tol_feas: 1e-8,
             equilibrate: true,
+            static_regularization: DEFAULT_STATIC_REGULARIZATION,
         }
     }
 }
@@ -314,6 +320,7 @@ impl ConicProgram {
             .tol_gap_rel(settings.tol_gap)
             .tol_feas(settings.tol_feas)
             .equilibrate_enable(settings.equilibrate)
+            .static_regularization_constant(settings.static_regularization)
             .build()
             .map_err(|e| solver_error("settings", format!("{e:?}")))?;
         let mut solver = DefaultSolver::new(&p, &self.objective, &a, &self.b, &cones, s)

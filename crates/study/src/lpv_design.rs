@@ -16,6 +16,29 @@ use serde::Serialize;
 use synthesis::lpv::{certify_frozen, interpolate, FrozenCheck, LpvController};
 use synthesis::Certificate;
 
+/// The fastest run-up of the rig's drive (s): 0 to the maximum speed in 2 s (issue 17), so
+/// `|dOmega/dt| <= max speed / 2 s` (524 rad/s^2 for 10 krpm), the default rate bound of a
+/// rate-bounded design. The 0.5 s ramp of the ramp tests is four times faster: beyond the
+/// bound on purpose.
+pub const DRIVE_RUN_UP_S: f64 = 2.0;
+
+/// The default rate bound (rad/s^2): the maximum speed over [`DRIVE_RUN_UP_S`].
+pub fn drive_rate_rad_s2(study: &Study) -> f64 {
+    rotor::rpm_to_rad_s(study.config().rig.max_speed_rpm) / DRIVE_RUN_UP_S
+}
+
+/// What a rate-bounded design adds to its checks.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct RateBoundedFacts {
+    /// Optimal gamma of the polytopic LMIs on the same plant (constant Lyapunov pair, any
+    /// rate): what the rate bound buys.
+    pub gamma_polytopic: f64,
+    /// Largest eigenvalue of the rate-bounded bounded real lemma at the returned point,
+    /// relative to its norm (negative: it holds at every grid point for both signs of the
+    /// rate).
+    pub lemma_residual: f64,
+}
+
 /// Frozen speeds at which a scheduled loop is certified by default (issue 17: at least 50).
 pub const FROZEN_POINTS: usize = 50;
 
@@ -23,11 +46,19 @@ pub const FROZEN_POINTS: usize = 50;
 pub const GRID_POINTS: usize = 11;
 
 /// How the scheduled controller is designed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "lowercase", tag = "method")]
 pub enum ScheduleDesign {
     /// Polytopic self-scheduled H-infinity on the two end points (LMIs).
     Polytopic,
+    /// Rate-bounded parameter-dependent Lyapunov LMIs at `points` equally spaced speeds
+    /// (`synthesis::pdl`), for `|dOmega/dt| <= rate_rad_s2`.
+    Pdl {
+        /// Grid points (>= 2).
+        points: usize,
+        /// The rate bound (rad/s^2).
+        rate_rad_s2: f64,
+    },
     /// Riccati H-infinity at `points` equally spaced speeds, interpolated.
     Interpolated {
         /// Grid points (>= 2).
@@ -46,6 +77,8 @@ pub struct LpvDesign {
     pub controller: LpvController,
     /// Lower end of the polytopic optimum's bracket (`None` for a grid).
     pub gamma_lower: Option<f64>,
+    /// For a rate-bounded design, its comparison and lemma check.
+    pub rate_bounded: Option<RateBoundedFacts>,
     /// Each vertex controller's certificate on its own plant.
     pub certificates: Vec<Certificate>,
     /// The scheduled loop at frozen speeds on the design plant.
@@ -85,11 +118,21 @@ impl LpvDesign {
         let label = plant.model.label();
         let t0 = std::time::Instant::now();
         let scheduling = "rotor speed (rad/s)";
+        let mut rate_bounded = None;
         let (controller, gamma_lower, certificates) = match design {
             ScheduleDesign::Polytopic => {
                 let s = synthesis::lpv::polytopic_hinf(&plant.vertices, scheduling, [lo, hi], opts)
                     .map_err(|e| context(e, &format!("polytopic H-infinity on the {label} model")))?;
                 (s.controller, Some(s.gamma_lower), s.certificates.to_vec())
+            }
+            ScheduleDesign::Pdl { points, rate_rad_s2 } => {
+                let s = synthesis::pdl::pdl_hinf(&plant.vertices, scheduling, [lo, hi], rate_rad_s2, points, opts)
+                    .map_err(|e| context(e, &format!("rate-bounded LPV H-infinity on the {label} model")))?;
+                rate_bounded = Some(RateBoundedFacts {
+                    gamma_polytopic: s.gamma_polytopic,
+                    lemma_residual: s.lemma_residual,
+                });
+                (s.controller, None, s.certificates)
             }
             ScheduleDesign::Interpolated { points } => {
                 if points < 2 {
@@ -150,6 +193,7 @@ impl LpvDesign {
             design,
             controller,
             gamma_lower,
+            rate_bounded,
             certificates,
             frozen,
             rig,
@@ -171,6 +215,7 @@ impl LpvDesign {
             design: self.design,
             grid_rad_s: k.grid(),
             gamma_lower: self.gamma_lower,
+            rate_bounded: self.rate_bounded,
             controller_order: k.vertices[0].order(),
             certified_norms: self.certificates.iter().map(|c| c.norm).collect(),
             frozen_points: self.frozen.len(),
@@ -204,6 +249,8 @@ pub struct LpvSummary {
     pub gamma_opt: f64,
     /// Lower end of the polytopic optimum's bracket (a grid: none).
     pub gamma_lower: Option<f64>,
+    /// A rate-bounded design's polytopic comparison and lemma check.
+    pub rate_bounded: Option<RateBoundedFacts>,
     /// Order of the scheduled controller.
     pub controller_order: usize,
     /// Each vertex controller's closed-loop norm on its own plant.
@@ -245,6 +292,16 @@ impl LpvSummary {
             .collect();
         let what = match self.design {
             ScheduleDesign::Polytopic => "polytopic LPV H-infinity".to_string(),
+            ScheduleDesign::Pdl { points, rate_rad_s2 } => format!(
+                "rate-bounded LPV H-infinity (parameter-dependent Lyapunov function, {points} grid speeds, \
+                 |dOmega/dt| <= {rate_rad_s2:.0} rad/s^2{})",
+                self.rate_bounded
+                    .map(|r| format!(
+                        "; polytopic optimum {:.4}; lemma at the returned point {:.1e}",
+                        r.gamma_polytopic, r.lemma_residual
+                    ))
+                    .unwrap_or_default()
+            ),
             ScheduleDesign::Interpolated { points } => {
                 format!("gain scheduling ({points} LTI H-infinity designs, interpolated)")
             }

@@ -20,6 +20,7 @@ pub mod lpv;
 pub mod mixsyn;
 mod normalize;
 pub mod options;
+pub mod pdl;
 pub mod plant;
 pub mod realize;
 pub mod riccati;

@@ -111,6 +111,10 @@ pub enum ScheduleMethod {
     /// whole range, the bound holds for any rate of change of the parameter.
     #[default]
     Polytopic,
+    /// Rate-bounded synthesis with a parameter-dependent Lyapunov function on a grid
+    /// ([`crate::pdl::pdl_hinf`]): the bound holds at the grid points for
+    /// `|dp/dt| <= rate_bound`; frozen speeds in between are checked, not proven.
+    Pdl,
     /// Conventional gain scheduling ([`crate::schedule::interpolated_hinf`]): LTI
     /// controllers designed at grid points, interpolated; each holds at its own grid point
     /// only, nothing is guaranteed in between or while the parameter moves.
@@ -281,8 +285,10 @@ pub fn polytopic_hinf(
 ) -> Result<PolytopicSynthesis> {
     opts.validate()?;
     check_polytope(vertices)?;
-    let (ks, gamma_opt, gamma_lower, gamma) = crate::lmi::vertex_controllers(vertices, opts)?;
-    let [k0, k1]: [StateSpace; 2] = ks
+    let r = crate::lmi::rate_bounded_controllers(vertices, &[0.0, 1.0], None, opts)?;
+    let (gamma_opt, gamma_lower, gamma) = (r.gamma_opt, r.polytopic_lower, r.gamma);
+    let [k0, k1]: [StateSpace; 2] = r
+        .controllers
         .try_into()
         .map_err(|_| SynthesisError::invalid("vertex controllers", "not two", "two"))?;
     let certificates = [

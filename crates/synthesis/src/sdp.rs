@@ -116,6 +116,9 @@ impl Lmi {
         k: f64,
         mirror: bool,
     ) {
+        if k == 0.0 {
+            return;
+        }
         let (vr, vc) = match v {
             Var::Sym { n, .. } => (n, n),
             Var::Full { rows, cols, .. } => (rows, cols),
@@ -188,6 +191,8 @@ pub(crate) struct Sdp {
     pub equilibrate: bool,
     /// Gap and feasibility tolerance of the solve (default 1e-10).
     pub tolerance: f64,
+    /// clarabel's static regularisation of the KKT system (default clarabel's 1e-8).
+    pub regularization: f64,
 }
 
 impl Sdp {
@@ -200,6 +205,7 @@ impl Sdp {
             linear: Vec::new(),
             equilibrate: true,
             tolerance: 1e-10,
+            regularization: lti::conic::DEFAULT_STATIC_REGULARIZATION,
         }
     }
 
@@ -233,6 +239,18 @@ impl Sdp {
     /// Adds an LMI `S(x) >= 0`.
     pub fn add(&mut self, lmi: Lmi) {
         self.lmis.push(lmi);
+    }
+
+    /// Adds `|v_i| <= b` for every scalar `v_i` of `var` (`b` the scalar variable at index
+    /// `bound`).
+    pub fn bound_entries(&mut self, var: Var, bound: usize) {
+        let offset = match var {
+            Var::Sym { offset, .. } | Var::Full { offset, .. } => offset,
+        };
+        for i in offset..offset + var.len() {
+            self.leq(vec![(i, 1.0), (bound, -1.0)], 0.0);
+            self.leq(vec![(i, -1.0), (bound, -1.0)], 0.0);
+        }
     }
 
     /// Adds `sum g_i x_i <= h`.
@@ -281,6 +299,7 @@ impl Sdp {
             tol_gap: self.tolerance,
             tol_feas: self.tolerance,
             equilibrate: self.equilibrate,
+            static_regularization: self.regularization,
         };
         Ok(p.solve(what, &settings)?)
     }

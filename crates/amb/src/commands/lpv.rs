@@ -67,6 +67,10 @@ pub struct SfArgs {
 pub enum LpvMethod {
     /// Polytopic self-scheduled (Apkarian, Gahinet & Becker 1995): any rate of speed change.
     Polytopic,
+    /// Rate-bounded (Wu, Yang, Packard & Becker 1996): a parameter-dependent Lyapunov
+    /// function X(Omega) = X0 + l X1, Y constant, LMIs at `--points` equally spaced speeds
+    /// for |dOmega/dt| <= `--rate`.
+    Pdl,
     /// Conventional gain scheduling: Riccati H-infinity at `--points` equally spaced speeds,
     /// interpolated; no guarantee between the points or while the speed changes.
     Interpolated,
@@ -94,10 +98,14 @@ pub struct LpvArgs {
     /// (intelligent) interconnection at every speed, one W_delta for all (with electronics).
     #[arg(long, conflicts_with = "bare_model")]
     wdelta: Option<PathBuf>,
-    /// Grid points of `--method interpolated` (>= 2, equally spaced over 0 to the rig's
-    /// maximum speed; the default 11 is every 1000 rpm).
-    #[arg(long, default_value_t = study::lpv_design::GRID_POINTS)]
-    points: usize,
+    /// Grid points of `--method interpolated` or `pdl` (>= 2, equally spaced over 0 to the
+    /// rig's maximum speed; default 11, every 1000 rpm, for interpolated and 6 for pdl).
+    #[arg(long)]
+    points: Option<usize>,
+    /// Rate bound of `--method pdl` (rad/s^2; default: the rig drive's fastest run-up, 0 to
+    /// the maximum speed in 2 s, 524 rad/s^2 for 10 krpm).
+    #[arg(long, allow_negative_numbers = true)]
+    rate: Option<f64>,
     /// Design the vertex controllers at gamma_opt (1 + this).
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     suboptimality: f64,
@@ -249,20 +257,46 @@ pub fn lpv(a: &LpvArgs) -> Result<()> {
     if a.frozen < 2 {
         bail!("invalid --frozen {}: allowed >= 2", a.frozen);
     }
+    if a.rate.is_some() && !matches!(a.method, LpvMethod::Pdl) {
+        bail!("invalid --rate: only --method pdl has a rate bound");
+    }
+    if a.points.is_some() && matches!(a.method, LpvMethod::Polytopic) {
+        bail!("invalid --points: --method polytopic designs at the two ends of the range");
+    }
+    let points = |default: usize| -> Result<usize> {
+        let p = a.points.unwrap_or(default);
+        if !(2..=MAX_POINTS).contains(&p) {
+            bail!("invalid --points {p}: allowed 2 to {MAX_POINTS}");
+        }
+        Ok(p)
+    };
     let (design, method, what) = match a.method {
         LpvMethod::Polytopic => (
             ScheduleDesign::Polytopic,
             Method::Lmi,
             "polytopic H-infinity LMIs (clarabel)".to_string(),
         ),
-        LpvMethod::Interpolated => {
-            if !(2..=MAX_POINTS).contains(&a.points) {
-                bail!("invalid --points {}: allowed 2 to {MAX_POINTS}", a.points);
+        LpvMethod::Pdl => {
+            let points = points(synthesis::pdl::DEFAULT_POINTS)?;
+            let rate = a.rate.unwrap_or_else(|| study::lpv_design::drive_rate_rad_s2(&study));
+            if !(rate.is_finite() && rate >= 0.0) {
+                bail!("invalid --rate {rate}: allowed finite, >= 0 (rad/s^2)");
             }
             (
-                ScheduleDesign::Interpolated { points: a.points },
+                ScheduleDesign::Pdl {
+                    points,
+                    rate_rad_s2: rate,
+                },
+                Method::Lmi,
+                format!("rate-bounded LPV LMIs at {points} speeds (clarabel)"),
+            )
+        }
+        LpvMethod::Interpolated => {
+            let points = points(study::lpv_design::GRID_POINTS)?;
+            (
+                ScheduleDesign::Interpolated { points },
                 Method::Riccati,
-                format!("Riccati H-infinity at {} speeds", a.points),
+                format!("Riccati H-infinity at {points} speeds"),
             )
         }
     };

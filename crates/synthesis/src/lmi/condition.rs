@@ -18,7 +18,8 @@ pub(crate) struct Conditioned {
     pub blocks: Vec<Blocks>,
     /// `D22` in scaled coordinates (common to the vertices).
     pub d22: Mat<f64>,
-    omega0: f64,
+    /// The time scale: `A' = A / omega0` (conditioned time `t' = omega0 t`).
+    pub omega0: f64,
     u_scale: Vec<f64>,
     y_scale: Vec<f64>,
 }

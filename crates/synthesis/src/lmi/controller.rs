@@ -135,24 +135,38 @@ pub(crate) fn controller_at(vertices: &[Blocks], gamma: f64) -> Result<Option<Ve
         }
     };
     let (x, y) = (v.x.value(&sol.x), v.y.value(&sol.x));
+    let split = svd_split(&x, &y)?;
     let ks = vertices
         .iter()
         .zip(&v.hats)
         .map(|(b, h)| {
             let hat = [h.ah, h.bh, h.ch, h.dh].map(|var| var.value(&sol.x));
-            recover(b, &x, &y, &hat)
+            recover(b, &x, &y, &hat, &split)
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(Some(ks))
 }
 
-/// SGC 1997 Eq. (29): with `N M^T = I - X Y` split by an SVD (`N = U S^1/2`, `M = V S^1/2`),
-/// `Dk = D^`, `Ck = (C^ - Dk C2 Y) M^-T`, `Bk = N^-1 (B^ - X B2 Dk)`,
-/// `Ak = N^-1 (A^ - X A Y - B^ C2 Y - X B2 C^ + X B2 Dk C2 Y) M^-T`.
-/// `hat` is `[A^, B^, C^, D^]`.
-fn recover(b: &Blocks, x: &Mat<f64>, y: &Mat<f64>, hat: &[Mat<f64>; 4]) -> Result<StateSpace> {
-    let [ah, bh, ch, dh] = hat;
-    let n = b.a.nrows();
+/// The controller's state coordinates: `N^-1` and `M^-T` of a factorisation `N M^T = I - X Y`.
+pub(super) struct Split {
+    /// `N^-1`.
+    pub ninv: Mat<f64>,
+    /// `M^-T`.
+    pub mit: Mat<f64>,
+}
+
+/// `I - X Y = U S V^T`.
+struct Defect {
+    nm: Mat<f64>,
+    u: Mat<f64>,
+    s: Vec<f64>,
+    v: Mat<f64>,
+}
+
+/// `I - X Y` and its SVD, or an error when it is singular (no full-order controller can be
+/// recovered).
+fn coupling_defect(x: &Mat<f64>, y: &Mat<f64>) -> Result<Defect> {
+    let n = x.nrows();
     let nm = eye(n) - x * y;
     let svd = nm.as_ref().svd().map_err(|_| lti::LtiError::Decomposition {
         what: "SVD of I - X Y".into(),
@@ -166,13 +180,56 @@ fn recover(b: &Blocks, x: &Mat<f64>, y: &Mat<f64>, hat: &[Mat<f64>; 4]) -> Resul
             ),
         });
     }
+    Ok(Defect {
+        u: svd.U().to_owned(),
+        v: svd.V().to_owned(),
+        nm,
+        s,
+    })
+}
+
+/// The balanced split of SGC 1997: `N = U S^1/2`, `M = V S^1/2` from the SVD
+/// `I - X Y = U S V^T`.
+pub(super) fn svd_split(x: &Mat<f64>, y: &Mat<f64>) -> Result<Split> {
+    let Defect { u, s, v, .. } = coupling_defect(x, y)?;
+    let n = s.len();
     // N^-1 = S^-1/2 U^T, M^-T = V S^-1/2.
-    let ninv = Mat::from_fn(n, n, |i, j| svd.U()[(j, i)] / s[i].sqrt());
-    let mit = Mat::from_fn(n, n, |i, j| svd.V()[(i, j)] / s[j].sqrt());
+    Ok(Split {
+        ninv: Mat::from_fn(n, n, |i, j| u[(j, i)] / s[i].sqrt()),
+        mit: Mat::from_fn(n, n, |i, j| v[(i, j)] / s[j].sqrt()),
+    })
+}
+
+/// The split with a given constant `M` (as `M^-T`): `N = (I - X Y) M^-T`, so
+/// `N^-1 = M^T (I - X Y)^-1`. With `Y` and `M` constant over the parameter, `N' M^T = -X' Y`
+/// and the rate terms cancel from the controller (Apkarian & Adams, "Advanced gain-scheduling
+/// techniques for uncertain systems", IEEE TCST 6, 1998, Sec. III).
+pub(super) fn fixed_split(x: &Mat<f64>, y: &Mat<f64>, mit: &Mat<f64>) -> Result<Split> {
+    let nm = coupling_defect(x, y)?.nm;
+    let mt = lti::matrix::inverse("M^-T of the controller coordinates", mit.as_ref())?;
+    let nm_inv = lti::matrix::inverse("I - X Y", nm.as_ref())?;
+    Ok(Split {
+        ninv: mt * nm_inv,
+        mit: mit.clone(),
+    })
+}
+
+/// SGC 1997 Eq. (29), in the coordinates `split`: `Dk = D^`, `Ck = (C^ - Dk C2 Y) M^-T`,
+/// `Bk = N^-1 (B^ - X B2 Dk)`, `Ak = N^-1 (A^ - X A Y - B^ C2 Y - X B2 C^ + X B2 Dk C2 Y) M^-T`.
+/// `hat` is `[A^, B^, C^, D^]`.
+pub(super) fn recover(
+    b: &Blocks,
+    x: &Mat<f64>,
+    y: &Mat<f64>,
+    hat: &[Mat<f64>; 4],
+    split: &Split,
+) -> Result<StateSpace> {
+    let [ah, bh, ch, dh] = hat;
+    let (ninv, mit) = (&split.ninv, &split.mit);
     let dk = dh.clone();
-    let ck = (ch - &dk * &b.c2 * y) * &mit;
-    let bk = &ninv * (bh - x * &b.b2 * &dk);
+    let ck = (ch - &dk * &b.c2 * y) * mit;
+    let bk = ninv * (bh - x * &b.b2 * &dk);
     let inner = ah - x * &b.a * y - bh * &b.c2 * y - x * &b.b2 * ch + x * &b.b2 * &dk * &b.c2 * y;
-    let ak = &ninv * inner * &mit;
+    let ak = ninv * inner * mit;
     Ok(StateSpace::continuous(ak, bk, ck, dk)?)
 }

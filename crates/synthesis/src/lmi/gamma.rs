@@ -3,7 +3,7 @@
 
 use crate::error::{Result, SynthesisError};
 use crate::plant::Blocks;
-use crate::sdp::{Lmi, Sdp};
+use crate::sdp::{Lmi, Sdp, Var};
 use lti::conic::{ConicOutcome, Inexact};
 use lti::matrix::{eye, stack_cols};
 use lti::Mat;
@@ -41,8 +41,87 @@ pub(crate) struct Round {
     converged: bool,
 }
 
+/// The null spaces of the projected LMIs: of `[B2^T, D12^T]` (the primal inequality's `(x, z)`
+/// rows) and of `[C2, D21]` (the dual's `(x, w)` rows); the same at every vertex of a polytope.
+pub(super) fn null_bases(b: &Blocks) -> Result<(Mat<f64>, Mat<f64>)> {
+    Ok((
+        null_basis(&stack_cols(b.b2.transpose(), b.d12.transpose()))?,
+        null_basis(&stack_cols(b.c2.as_ref(), b.d21.as_ref()))?,
+    ))
+}
+
+/// One projected inequality in the generic form
+/// `N^T [[a V + V a^T, V bin, cout], [bin^T V, -gI, d^T], [cout^T, d, -gI]] N < 0`,
+/// `N = diag(basis, I)`, `basis` split into its `n` state rows and `nin` input rows.
+pub(super) struct ProjectedForm<'a> {
+    basis: &'a Mat<f64>,
+    n: usize,
+    nin: usize,
+    a: Mat<f64>,
+    bin: Mat<f64>,
+    cout: Mat<f64>,
+    d: Mat<f64>,
+}
+
+/// The primal form (`V = R = Y`, on `ker [B2^T, D12^T]`) and the dual form (`V = S = X`, on
+/// `ker [C2, D21]`) of one vertex.
+pub(super) fn projected_forms<'a>(b: &Blocks, nr: &'a Mat<f64>, ns: &'a Mat<f64>) -> [ProjectedForm<'a>; 2] {
+    let (n, m1, _, p1, _) = b.dims();
+    [
+        ProjectedForm {
+            basis: nr,
+            n,
+            nin: p1,
+            a: b.a.clone(),
+            bin: b.c1.transpose().to_owned(),
+            cout: b.b1.clone(),
+            d: b.d11.transpose().to_owned(),
+        },
+        ProjectedForm {
+            basis: ns,
+            n,
+            nin: m1,
+            a: b.a.transpose().to_owned(),
+            bin: b.b1.clone(),
+            cout: b.c1.transpose().to_owned(),
+            d: b.d11.clone(),
+        },
+    ]
+}
+
+impl ProjectedForm<'_> {
+    /// The inequality as `-(...) - t I >= 0` with `V = sum_i c_i V_i` (`v`), `k Q` added to
+    /// the `a V + V a^T` block when `extra = Some((Q, k))`, gamma the scalar variable `g` and
+    /// the margin `t` the scalar variable `margin` (none: 0).
+    pub fn lmi(&self, v: &[(Var, f64)], extra: Option<(Var, f64)>, g: usize, margin: Option<usize>) -> Lmi {
+        let (n, nin) = (self.n, self.nin);
+        let k = self.basis.ncols();
+        let nout = self.cout.ncols();
+        let nx = self.basis.as_ref().subrows(0, n).to_owned();
+        let nz = self.basis.as_ref().subrows(n, nin).to_owned();
+        let mut l = Lmi::new(k + nout);
+        let nxt_a = nx.transpose() * &self.a;
+        let nzt_bint = nz.transpose() * self.bin.transpose();
+        for &(var, c) in v {
+            l.term((0, 0), Some(nxt_a.as_ref()), var, Some(nx.as_ref()), -c, true);
+            l.term((0, 0), Some(nzt_bint.as_ref()), var, Some(nx.as_ref()), -c, true);
+        }
+        if let Some((q, c)) = extra {
+            l.term((0, 0), Some(nx.transpose()), q, Some(nx.as_ref()), -c, false);
+        }
+        l.scalar_matrix(0, 0, g, (nz.transpose() * &nz).as_ref(), 1.0, false);
+        let off = nx.transpose() * &self.cout + nz.transpose() * self.d.transpose();
+        l.constant(0, k, off.as_ref(), -1.0, true);
+        l.scalar_identity(k, nout, g, 1.0);
+        if let Some(t) = margin {
+            l.scalar_identity(0, k + nout, t, -1.0);
+        }
+        l
+    }
+}
+
 fn projected_gamma(vertices: &[Blocks]) -> Result<(Round, Mat<f64>, Mat<f64>)> {
-    let (n, m1, _, p1, _) = vertices[0].dims();
+    let n = vertices[0].a.nrows();
     let mut sdp = Sdp::new();
     // The coordinates are chosen by `optimal_gamma` (contragredient balancing of R and S);
     // clarabel's equilibration rescales R and S unevenly again. Measured on p1: 2.40082 without
@@ -52,48 +131,11 @@ fn projected_gamma(vertices: &[Blocks]) -> Result<(Round, Mat<f64>, Mat<f64>)> {
     let s = sdp.sym(n);
     let g = sdp.scalar();
     sdp.c[g] = 1.0;
-    // Primal inequality on ker [B2^T, D12^T] (the (x, z) rows), then its dual on ker [C2, D21].
-    let b0 = &vertices[0];
-    let nr = null_basis(&stack_cols(b0.b2.transpose(), b0.d12.transpose()))?;
-    let ns = null_basis(&stack_cols(b0.c2.as_ref(), b0.d21.as_ref()))?;
-    for (basis, var, a, bin, cout, d, nin) in vertices.iter().flat_map(|b| {
-        [
-            (
-                &nr,
-                r,
-                b.a.clone(),
-                b.c1.transpose().to_owned(),
-                b.b1.clone(),
-                b.d11.transpose().to_owned(),
-                p1,
-            ),
-            (
-                &ns,
-                s,
-                b.a.transpose().to_owned(),
-                b.b1.clone(),
-                b.c1.transpose().to_owned(),
-                b.d11.clone(),
-                m1,
-            ),
-        ]
-    }) {
-        // Generic form: N^T [[a V + V a^T, V bin, cout], [bin^T V, -gI, d^T], [cout^T, d, -gI]] N
-        // with N = diag(basis, I); basis splits into the state part nx and the nin part nz.
-        let k = basis.ncols();
-        let nout = cout.ncols();
-        let nx = basis.as_ref().subrows(0, n).to_owned();
-        let nz = basis.as_ref().subrows(n, nin).to_owned();
-        let mut l = Lmi::new(k + nout);
-        let nxt_a = nx.transpose() * &a;
-        l.term((0, 0), Some(nxt_a.as_ref()), var, Some(nx.as_ref()), -1.0, true);
-        let nzt_bint = nz.transpose() * bin.transpose();
-        l.term((0, 0), Some(nzt_bint.as_ref()), var, Some(nx.as_ref()), -1.0, true);
-        l.scalar_matrix(0, 0, g, (nz.transpose() * &nz).as_ref(), 1.0, false);
-        let off = nx.transpose() * &cout + nz.transpose() * d.transpose();
-        l.constant(0, k, off.as_ref(), -1.0, true);
-        l.scalar_identity(k, nout, g, 1.0);
-        sdp.add(l);
+    let (nr, ns) = null_bases(&vertices[0])?;
+    for b in vertices {
+        let [primal, dual] = projected_forms(b, &nr, &ns);
+        sdp.add(primal.lmi(&[(r, 1.0)], None, g, None));
+        sdp.add(dual.lmi(&[(s, 1.0)], None, g, None));
     }
     let mut c = Lmi::new(2 * n);
     c.term((0, 0), None, r, None, 1.0, false);
@@ -132,7 +174,7 @@ fn projected_gamma(vertices: &[Blocks]) -> Result<(Round, Mat<f64>, Mat<f64>)> {
 }
 
 /// Symmetric eigendecomposition `M = U diag(l) U^T`.
-fn sym_eig(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+pub(super) fn sym_eig(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
     let e = lti::matrix::symmetrize(m.as_ref())
         .as_ref()
         .self_adjoint_eigen(faer::Side::Lower)
@@ -147,7 +189,7 @@ fn sym_eig(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
 /// `R^1/2 S R^1/2 = W Sigma^2 W^T`: `T = R^1/2 W Sigma^-1/2` (Laub, Heath, Paige & Ward,
 /// IEEE TAC 32, 1987, the balancing of two Gramians). `None` unless both are positive
 /// definite.
-fn contragredient(r: &Mat<f64>, s: &Mat<f64>) -> Result<Option<Mat<f64>>> {
+pub(super) fn contragredient(r: &Mat<f64>, s: &Mat<f64>) -> Result<Option<Mat<f64>>> {
     let n = r.nrows();
     let (lr, ur) = sym_eig(r)?;
     if lr.iter().any(|&v| !(v > 0.0)) {
@@ -171,40 +213,64 @@ fn contragredient(r: &Mat<f64>, s: &Mat<f64>) -> Result<Option<Mat<f64>>> {
 /// point method stalls; after one contragredient balancing both are close to the identity.
 /// Returns `(primal, dual, vertices in the final coordinates)`.
 pub(crate) fn optimal_gamma(vertices: &[Blocks]) -> Result<(f64, f64, Vec<Blocks>)> {
+    optimal_gamma_round(vertices).map(|b| (b.primal, b.dual, b.blocks))
+}
+
+/// The best round of [`optimal_gamma`]: its objectives, coordinates and `R (= Y), S (= X)`.
+pub(crate) struct BestRound {
+    /// Primal objective (gamma).
+    pub primal: f64,
+    /// Dual objective.
+    pub dual: f64,
+    /// The vertices in the round's coordinates.
+    pub blocks: Vec<Blocks>,
+    /// `R`.
+    pub r: Mat<f64>,
+    /// `S`.
+    pub s: Mat<f64>,
+}
+
+/// [`optimal_gamma`] with the best round's `R` and `S`.
+pub(crate) fn optimal_gamma_round(vertices: &[Blocks]) -> Result<BestRound> {
     let mut cur = vertices.to_vec();
-    // (primal, dual, coordinates) of the best converged round.
-    let mut best: Option<(f64, f64, Vec<Blocks>)> = None;
-    let mut first: Option<(f64, f64)> = None;
+    let mut best: Option<BestRound> = None;
+    let mut first: Option<f64> = None;
     for _round in 0..5 {
         let (sol, r, s) = projected_gamma(&cur)?;
         let (p, d) = (sol.primal, sol.dual);
-        first.get_or_insert((p, d));
+        first.get_or_insert(p);
+        let t = contragredient(&r, &s)?;
         if sol.converged {
             match &best {
                 // Worse than the best round: the last balancing overshot; stop there.
-                Some((bp, _, _)) if p >= *bp * (1.0 - 1e-5) => break,
-                _ => best = Some((p, d, cur.clone())),
+                Some(b) if p >= b.primal * (1.0 - 1e-5) => break,
+                _ => {
+                    best = Some(BestRound {
+                        primal: p,
+                        dual: d,
+                        blocks: cur.clone(),
+                        r,
+                        s,
+                    })
+                }
             }
         }
-        match contragredient(&r, &s)? {
+        match t {
             Some(t) => cur = cur.iter().map(|b| transform_blocks(b, &t)).collect::<Result<_>>()?,
             None => break,
         }
     }
-    match best {
-        Some(b) => Ok(b),
-        None => {
-            let (p, _) = first.expect("one round");
-            Err(SynthesisError::Solver {
-                what: "H-infinity LMI (projected), minimal gamma".into(),
-                status: format!("no round converged (last primal objective {p:.6e})"),
-            })
-        }
-    }
+    best.ok_or_else(|| SynthesisError::Solver {
+        what: "H-infinity LMI (projected), minimal gamma".into(),
+        status: format!(
+            "no round converged (last primal objective {:.6e})",
+            first.expect("one round")
+        ),
+    })
 }
 
 /// State transformation `x = T x~` of the blocks.
-fn transform_blocks(b: &Blocks, t: &Mat<f64>) -> Result<Blocks> {
+pub(super) fn transform_blocks(b: &Blocks, t: &Mat<f64>) -> Result<Blocks> {
     let ti = lti::matrix::inverse("state transformation of the LMI conditioning", t.as_ref())?;
     Ok(Blocks {
         a: &ti * &b.a * t,

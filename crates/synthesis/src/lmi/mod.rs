@@ -22,14 +22,21 @@
 
 //!
 //! Polytopes (Apkarian, Gahinet & Becker, "Self-scheduled H-infinity control of linear
-//! parameter-varying systems: a design example", Automatica 31, 1995): the same LMIs at
-//! every vertex with one `X, Y` and the controller variables of each vertex; with `B2, C2,
-//! D12, D21` and `D22 = 0` common to the vertices the vertex controllers, in common state
-//! coordinates, interpolate with the plant's polytopic coordinates ([`crate::lpv`]).
+//! parameter-varying systems: a design example", Automatica 31, 1995) and parameter grids
+//! with a rate bound (Wu, Yang, Packard & Becker 1996) go through [`pdl`]: the projected LMIs
+//! for `X(l), Y` (a constant `X` for a polytope), then at each vertex or grid point the full
+//! LMI with `X, Y` fixed for that point's controller variables, recovered with one `M` for
+//! all points. With `B2, C2, D12, D21` and `D22 = 0` common to the vertices the polytope's
+//! two vertex controllers, in those common state coordinates, interpolate with the plant's
+//! polytopic coordinates ([`crate::lpv`]). The full LMI with every variable free
+//! ([`controller`]) stays the LTI route, where it reaches the Riccati optimum within 1e-4 on
+//! p1; on the rig's 20-state polytope it returned an unstable vertex controller.
 
 mod condition;
 mod controller;
 mod gamma;
+mod lemma;
+mod pdl;
 
 pub(crate) use condition::{condition, uncondition, Conditioned};
 
@@ -39,12 +46,9 @@ use crate::options::{HinfOptions, HinfSynthesis, Method};
 use crate::plant::GeneralizedPlant;
 use lti::StateSpace;
 
-/// Controllers at the vertices (in the original coordinates, before certification) and the
-/// gammas: `(controllers, gamma_opt, gamma_lower, design gamma)`.
-pub(crate) fn vertex_controllers(
-    vertices: &[GeneralizedPlant],
-    opts: &HinfOptions,
-) -> Result<(Vec<StateSpace>, f64, f64, f64)> {
+/// The LTI controller (one vertex; in the original coordinates, before certification) and
+/// the gammas: `(controllers, gamma_opt, gamma_lower, design gamma)`.
+fn vertex_controllers(vertices: &[GeneralizedPlant], opts: &HinfOptions) -> Result<(Vec<StateSpace>, f64, f64, f64)> {
     let mut c = condition(vertices)?;
     let (p, d, balanced) = gamma::optimal_gamma(&c.blocks)?;
     c.blocks = balanced;
@@ -61,6 +65,135 @@ pub(crate) fn vertex_controllers(
     let ks = controller::controller_at(&c.blocks, design)?.ok_or(infeasible)?;
     let ks = ks.iter().map(|k| uncondition(&c, k)).collect::<Result<Vec<_>>>()?;
     Ok((ks, gamma_opt, gamma_lower, design))
+}
+
+/// What [`rate_bounded_controllers`] returns.
+pub(crate) struct RateBounded {
+    /// The controllers at the grid points (original coordinates, one state basis).
+    pub controllers: Vec<StateSpace>,
+    /// Optimal gamma of the parameter-dependent LMIs.
+    pub gamma_opt: f64,
+    /// Optimal gamma of the polytopic LMIs (one constant `X, Y`) on the same plant.
+    pub gamma_polytopic: f64,
+    /// Lower end of the polytopic optimum's bracket (its dual objective).
+    pub polytopic_lower: f64,
+    /// The design gamma.
+    pub gamma: f64,
+    /// Largest eigenvalue of the rate-bounded bounded real lemma at the returned point,
+    /// relative to the inequality's norm (negative when it holds).
+    pub lemma: f64,
+}
+
+/// Rate-bounded parameter-dependent Lyapunov synthesis ([`pdl`]) on the segment between two
+/// vertices at grid coordinates `coords` (in `[0, 1]`, increasing, 0 and 1 included), for
+/// `|dl/dt| <= rate` (1/s); `rate: None` is the polytopic design (constant `X`, any rate;
+/// `coords` then `[0, 1]`, the vertex controllers interpolate).
+pub(crate) fn rate_bounded_controllers(
+    vertices: &[GeneralizedPlant; 2],
+    coords: &[f64],
+    rate: Option<f64>,
+    opts: &HinfOptions,
+) -> Result<RateBounded> {
+    let mut c = condition(vertices)?;
+    // The polytopic optimum, and its coordinates (R and S balanced) for the grid LMIs.
+    let best = gamma::optimal_gamma_round(&c.blocks)?;
+    let (gamma_polytopic, polytopic_lower) = (best.primal, best.dual.min(best.primal));
+    c.blocks = best.blocks;
+    let ends = c
+        .blocks
+        .iter()
+        .map(|b| GeneralizedPlant::from_blocks(b.clone(), lti::TimeDomain::Continuous))
+        .collect::<Result<Vec<_>>>()?;
+    let mut grid = coords
+        .iter()
+        .map(|&l| Ok(crate::lpv::interpolate_plant(&ends[0], &ends[1], l)?.blocks()))
+        .collect::<Result<Vec<_>>>()?;
+    // Time is scaled by omega0 in the conditioned coordinates: dl/dt' = (dl/dt) / omega0.
+    let rho = rate.map(|r| r / c.omega0);
+    let (gamma_opt, minimal) = match rho {
+        // A constant X: the polytopic problem just solved.
+        None => (gamma_polytopic, pdl::Lyapunov::constant(best.s, best.r)),
+        Some(_) => {
+            let what = "H-infinity LMI (parameter-dependent, projected), minimal gamma";
+            let infeasible = || SynthesisError::Solver {
+                what: what.into(),
+                status: "infeasible".into(),
+            };
+            let (mut g, mut minimal) = pdl::projected(
+                &pdl::GridProblem {
+                    grid: &grid,
+                    coords,
+                    rho,
+                },
+                None,
+            )?
+            .ok_or_else(infeasible)?;
+            // The polytopic optimum's coordinates are not this one's (X(l) spans decades
+            // more): one contragredient balancing of Y and X at mid-range, kept when it does
+            // not make gamma worse; a failed balanced solve keeps the first coordinates.
+            if let Some(t) = gamma::contragredient(&minimal.y, &minimal.x_at(0.5))? {
+                let balanced = grid
+                    .iter()
+                    .map(|b| gamma::transform_blocks(b, &t))
+                    .collect::<Result<Vec<_>>>()?;
+                if let Ok(Some((gb, l))) = pdl::projected(
+                    &pdl::GridProblem {
+                        grid: &balanced,
+                        coords,
+                        rho,
+                    },
+                    None,
+                ) {
+                    if gb <= g * (1.0 + 1e-6) {
+                        (g, minimal, grid) = (gb, l, balanced);
+                    }
+                }
+            }
+            (g, minimal)
+        }
+    };
+    let problem = pdl::GridProblem {
+        grid: &grid,
+        coords,
+        rho,
+    };
+    // The fixed-gamma program at gamma_opt (1 + suboptimality); when clarabel finds no
+    // strictly feasible point there (it stops "numerical" close to the optimum on the rig's
+    // models), at twice and four times the suboptimality: the design gamma is reported.
+    let sub = opts.suboptimality.max(1e-6);
+    let targets: Vec<f64> = match opts.target_gamma {
+        Some(g) => vec![g],
+        None => [1.0, 2.0, 4.0].iter().map(|k| gamma_opt * (1.0 + k * sub)).collect(),
+    };
+    let mut found = None;
+    for &g in &targets {
+        if let Some((_, l)) = pdl::projected(&problem, Some((g, &minimal)))? {
+            found = Some((g, l));
+            break;
+        }
+    }
+    let (design, lyap) = found.ok_or_else(|| SynthesisError::Solver {
+        what: "H-infinity LMI (parameter-dependent, projected) at a fixed gamma".into(),
+        status: format!(
+            "no strictly feasible point at gamma {} (optimum {gamma_opt:.6e})",
+            targets
+                .iter()
+                .map(|g| format!("{g:.6e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    })?;
+    let ks = pdl::grid_controllers(&problem, &lyap, design)?;
+    let lemma = lemma::check_lemma(&problem, &lyap, &ks, design)?;
+    let controllers = ks.iter().map(|k| uncondition(&c, k)).collect::<Result<Vec<_>>>()?;
+    Ok(RateBounded {
+        controllers,
+        gamma_opt,
+        gamma_polytopic,
+        polytopic_lower,
+        gamma: design,
+        lemma,
+    })
 }
 
 pub(crate) fn lmi_synthesis(plant: &GeneralizedPlant, opts: &HinfOptions) -> Result<HinfSynthesis> {
