@@ -131,6 +131,47 @@ fn an_lpv_controller_file_runs_on_the_rig() {
         "{v}"
     );
     assert!(matches!(v["iso_14839_2_zone"].as_str(), Some("A" | "B")), "{v}");
+    // No rate bound in the file: nothing exceeded. 3000 rpm in 0.3 s is 1047 rad/s^2.
+    assert_eq!(v["rate_bound_exceeded"], false, "{v}");
+    assert!(
+        (v["profile_max_rate_rad_s2"].as_f64().unwrap() - 1047.2).abs() < 0.1,
+        "{v}"
+    );
+    // The same file with a rate bound of 100 rad/s^2: the run is logged as beyond it.
+    let bounded = dir.path().join("k_rate.json");
+    std::fs::write(
+        &bounded,
+        std::fs::read_to_string(&lpv)
+            .unwrap()
+            .replace("\"rate_bound\":null", "\"rate_bound\":100.0,\"method\":\"pdl\""),
+    )
+    .unwrap();
+    let run = |json: bool| {
+        let mut a = vec![
+            "rig",
+            "run",
+            "--controller",
+            bounded.to_str().unwrap(),
+            "--speed-rpm",
+            "3000",
+            "--ramp-to-rpm",
+            "6000",
+            "--duration",
+            "0.3",
+        ];
+        if json {
+            a.push("--json");
+        }
+        amb(&a)
+    };
+    let (code, out, err) = run(true);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert_eq!(v["rate_bound_exceeded"], true, "{v}");
+    assert_eq!(v["rate_bound_rad_s2"], 100.0, "{v}");
+    let (code, out, err) = run(false);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("RATE BOUND EXCEEDED"), "{out}");
 }
 
 #[test]

@@ -87,6 +87,18 @@ impl SpeedProfile {
         }
     }
 
+    /// Largest rate of change of the speed (rad/s^2; 0 for a constant speed): the steepest
+    /// segment of the table.
+    pub fn max_rate_rad_s2(&self) -> f64 {
+        match self {
+            SpeedProfile::Constant(_) => 0.0,
+            SpeedProfile::Table(pts) => pts
+                .windows(2)
+                .map(|w| rotor::rpm_to_rad_s((w[1].1 - w[0].1).abs()) / (w[1].0 - w[0].0))
+                .fold(0.0, f64::max),
+        }
+    }
+
     /// Lowest and highest speed (rpm).
     pub fn range(&self) -> (f64, f64) {
         match self {

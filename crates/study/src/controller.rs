@@ -22,6 +22,9 @@ pub enum ControllerSpec {
         vertices: Vec<lti::StateSpace>,
         /// Speed range (rad/s).
         range_rad_s: (f64, f64),
+        /// The largest rate of the speed (rad/s^2) the design's guarantee covers (`None`:
+        /// any rate, or no guarantee at all for an interpolated design).
+        rate_bound_rad_s2: Option<f64>,
     },
 }
 
@@ -58,7 +61,16 @@ impl ControllerSpec {
         Ok(ControllerSpec::Scheduled {
             vertices,
             range_rad_s: (k.range[0], k.range[1]),
+            rate_bound_rad_s2: k.rate_bound,
         })
+    }
+
+    /// The rate bound of a rate-bounded scheduled controller (rad/s^2).
+    pub fn rate_bound_rad_s2(&self) -> Option<f64> {
+        match self {
+            ControllerSpec::Scheduled { rate_bound_rad_s2, .. } => *rate_bound_rad_s2,
+            _ => None,
+        }
     }
 
     /// A short name for tables and logs.
@@ -66,7 +78,9 @@ impl ControllerSpec {
         match self {
             ControllerSpec::SeedPid => "seed PID".into(),
             ControllerSpec::StateSpace(k) => format!("state space ({} states)", k.order()),
-            ControllerSpec::Scheduled { vertices, range_rad_s } => format!(
+            ControllerSpec::Scheduled {
+                vertices, range_rad_s, ..
+            } => format!(
                 "scheduled on speed ({} vertices of {} states, {:.0}-{:.0} rad/s)",
                 vertices.len(),
                 vertices[0].order(),
@@ -120,7 +134,9 @@ impl ControllerSpec {
                     Ok(Box::new(StateSpaceController::<f64>::new(&k, dt)?) as Box<dyn DiscreteController>)
                 }))
             }
-            ControllerSpec::Scheduled { vertices, range_rad_s } => {
+            ControllerSpec::Scheduled {
+                vertices, range_rad_s, ..
+            } => {
                 StateSpaceController::<f64>::new(&vertices[0], dt)?.check_dims(ns, na)?;
                 let refs: Vec<&lti::StateSpace> = vertices.iter().collect();
                 ScheduledController::new(&refs, *range_rad_s, dt)?;

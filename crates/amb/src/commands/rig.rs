@@ -5,6 +5,7 @@ use crate::output::{print_json, say, write_file, Bar, ConfigOpt, JsonOpt};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use report::tables::{sweep_table, SWEEP_HEADER};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 use study::experiments::{orbit_plot_samples, read_speed_table, run_once, run_sweep, sweep_rows, RunRequest};
 use study::ControllerSpec;
@@ -177,6 +178,38 @@ pub fn rig(cmd: &RigCommand) -> Result<()> {
     }
 }
 
+/// The speed profile's rate against a rate-bounded controller's design bound (issue 17: a
+/// rate above the bound is logged, never silently run).
+#[derive(Serialize, Clone, Copy)]
+struct RateCheck {
+    /// Largest rate of change of the speed over the run (rad/s^2).
+    profile_max_rate_rad_s2: f64,
+    /// The controller's design bound (rad/s^2), if it has one.
+    rate_bound_rad_s2: Option<f64>,
+    /// Whether the run's speed changes faster than the bound.
+    rate_bound_exceeded: bool,
+}
+
+impl RateCheck {
+    fn new(bound: Option<f64>, max_rate: f64) -> Self {
+        RateCheck {
+            profile_max_rate_rad_s2: max_rate,
+            rate_bound_rad_s2: bound,
+            // 1e-9 relative: a ramp at exactly the bound is inside it.
+            rate_bound_exceeded: bound.is_some_and(|b| max_rate > b * (1.0 + 1e-9)),
+        }
+    }
+}
+
+/// `amb rig run --json`: the run's summary and the rate check.
+#[derive(Serialize)]
+struct RunOut<'a> {
+    #[serde(flatten)]
+    summary: &'a study::experiments::RunSummary,
+    #[serde(flatten)]
+    rate: RateCheck,
+}
+
 fn run(a: &RunArgs) -> Result<()> {
     let study = a.config.study()?;
     let cfg = study.config();
@@ -186,6 +219,7 @@ fn run(a: &RunArgs) -> Result<()> {
         (None, Some(rpm)) => RunRequest::speeds(cfg, rpm, ramp_to, a.duration)?,
         (None, None) => anyhow::bail!("give --speed-rpm, --speed-rad-s or --speed-table"),
     };
+    let max_rate = profile.max_rate_rad_s2();
     let req = RunRequest {
         profile,
         duration_s: a.duration,
@@ -198,6 +232,7 @@ fn run(a: &RunArgs) -> Result<()> {
     let result = run_once(cfg, study.plant()?, &controller, &req);
     bar.done();
     let (log, _spec, summary) = result?;
+    let rate = RateCheck::new(controller.rate_bound_rad_s2(), max_rate);
     if let Some(path) = &a.out {
         let comment = vec![format!(
             "speed {} rpm at t = 0, {} rpm at the end; duration {} s; test mass {} g; excitation {} A; noise stream {}",
@@ -214,7 +249,10 @@ fn run(a: &RunArgs) -> Result<()> {
         // A run that stopped (diverged, non-finite command) has no metrics to report; its log
         // up to the stop is kept.
         if a.json.json {
-            print_json(&summary)?;
+            print_json(&RunOut {
+                summary: &summary,
+                rate,
+            })?;
         }
         anyhow::bail!(
             "the run stopped after {} samples ({:.4} s): {stop}{}",
@@ -226,7 +264,10 @@ fn run(a: &RunArgs) -> Result<()> {
         );
     }
     if a.json.json {
-        return print_json(&summary);
+        return print_json(&RunOut {
+            summary: &summary,
+            rate,
+        });
     }
     let mut t = format!(
         "{} samples ({:.3} s); second half: peak radial displacement {:.3e} m (ISO 14839-2 zone {:?}), RMS control \
@@ -242,6 +283,12 @@ fn run(a: &RunArgs) -> Result<()> {
         t += &format!(
             "\nSSE per cycle (seed Eq. 3.3): [{}] m^2 per bearing, {sum:.3e} m^2 total",
             per.join(", ")
+        );
+    }
+    if let Some(bound) = rate.rate_bound_rad_s2.filter(|_| rate.rate_bound_exceeded) {
+        t += &format!(
+            "\nRATE BOUND EXCEEDED: the speed changes at up to {max_rate:.0} rad/s^2, the controller's \
+             guarantee covers {bound:.0} rad/s^2"
         );
     }
     if let Some(td) = summary.touchdowns.first() {
