@@ -297,8 +297,14 @@ impl LpvSummary {
                  |dOmega/dt| <= {rate_rad_s2:.0} rad/s^2{})",
                 self.rate_bounded
                     .map(|r| format!(
-                        "; polytopic optimum {:.4}; lemma at the returned point {:.1e}",
-                        r.gamma_polytopic, r.lemma_residual
+                        "; polytopic optimum {:.4}; rate-bounded lemma at the returned point {:.1e} ({})",
+                        r.gamma_polytopic,
+                        r.lemma_residual,
+                        if r.lemma_residual < 0.0 {
+                            "holds"
+                        } else {
+                            "does NOT hold"
+                        }
                     ))
                     .unwrap_or_default()
             ),

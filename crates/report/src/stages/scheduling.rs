@@ -3,8 +3,8 @@
 //! interpolated, on the rig's sampled loop at every 500 rpm, in sweeps without and with the
 //! 1 g test mass (seed Tables 6.1 / 6.2 layout, Figs. 6.4-6.17 style) and on run-ups 0 -> 10
 //! krpm in 10, 2 and 0.5 s; then the intelligent schedule on the FE model
-//! (`super::scheduling_intelligent`). The polytopic and parameter-dependent LPV designs are
-//! not in it (the section says why).
+//! (`super::scheduling_intelligent`). The polytopic and rate-bounded LPV designs are not in
+//! it (the section says why).
 
 use crate::error::Result;
 use crate::figures::{slug, sweep_plots};
@@ -38,9 +38,10 @@ impl Stage for Scheduling {
              at the design speed (LTI) against the same Riccati synthesis at 0, 1, ..., 10 krpm interpolated between \
              neighbouring speeds (amb synth lpv --method interpolated). The grid controllers are observer based and \
              moved to one state scaling, so their matrices can be mixed; the rig runs the Tustin vertices \
-             interpolated at the measured speed. Not in this section: the polytopic LPV controller (at rig scale its \
-             LMIs fail with a clarabel NumericalError; on the bare model they take about a minute), the \
-             parameter-dependent design with a rate bound, and a W_delta per speed in the LPV plant (the per-speed \
+             interpolated at the measured speed. Not in this section: the polytopic and the rate-bounded LPV controllers \
+             (with the loop's electronics their LMIs fail in clarabel; on the model without electronics the \
+             rate-bounded one, amb synth lpv --bare-model --method pdl, takes about a minute, beyond this \
+             stage's time budget), and a W_delta per speed in the LPV plant (the per-speed \
              fits have their own orders and poles, so they are neither affine in the speed nor interpolable; \
              section 8b uses one W_delta above every speed's bound instead).",
         );

@@ -120,13 +120,14 @@ impl ProjectedForm<'_> {
     }
 }
 
-fn projected_gamma(vertices: &[Blocks]) -> Result<(Round, Mat<f64>, Mat<f64>)> {
+fn projected_gamma(vertices: &[Blocks], regularization: f64) -> Result<(Round, Mat<f64>, Mat<f64>)> {
     let n = vertices[0].a.nrows();
     let mut sdp = Sdp::new();
     // The coordinates are chosen by `optimal_gamma` (contragredient balancing of R and S);
     // clarabel's equilibration rescales R and S unevenly again. Measured on p1: 2.40082 without
     // it, 2.40223 with it (Riccati 2.39982).
     sdp.equilibrate = false;
+    sdp.regularization = regularization;
     let r = sdp.sym(n);
     let s = sdp.sym(n);
     let g = sdp.scalar();
@@ -235,8 +236,14 @@ pub(crate) fn optimal_gamma_round(vertices: &[Blocks]) -> Result<BestRound> {
     let mut cur = vertices.to_vec();
     let mut best: Option<BestRound> = None;
     let mut first: Option<f64> = None;
-    for _round in 0..5 {
-        let (sol, r, s) = projected_gamma(&cur)?;
+    for round in 0..5 {
+        let (mut sol, mut r, mut s) = projected_gamma(&cur, super::pdl::REGULARIZATIONS[0])?;
+        if round == 0 && !sol.converged {
+            // The first round in the conditioned coordinates: with a stronger KKT
+            // regularisation when the default stops short (measured on the rig's FE model
+            // without electronics: "numerical" at the first iteration).
+            (sol, r, s) = projected_gamma(&cur, super::pdl::REGULARIZATIONS[1])?;
+        }
         let (p, d) = (sol.primal, sol.dual);
         first.get_or_insert(p);
         let t = contragredient(&r, &s)?;

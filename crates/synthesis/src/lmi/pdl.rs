@@ -80,7 +80,7 @@ pub(crate) struct GridProblem<'a> {
 /// 1e-6 solves too but loses accuracy: 0.7917, above the polytopic optimum it must not
 /// exceed); with the p1 weights the polytope's fixed-gamma program finds a strict point at
 /// 1% above the optimum with 1e-8 and only at 4% with 1e-7.
-const REGULARIZATIONS: [f64; 2] = [lti::conic::DEFAULT_STATIC_REGULARIZATION, 1e-7];
+pub(super) const REGULARIZATIONS: [f64; 2] = [lti::conic::DEFAULT_STATIC_REGULARIZATION, 1e-7];
 
 /// At a fixed gamma, `X(l)` and `Y` are bounded by this factor times the largest eigenvalue
 /// of the minimal-gamma solution's: the margin grows with their scale, and without a bound
