@@ -34,7 +34,7 @@ pub struct RateBoundedFacts {
     /// rate): what the rate bound buys.
     pub gamma_polytopic: f64,
     /// Largest eigenvalue of the rate-bounded bounded real lemma at the returned point,
-    /// relative to its norm (negative: it holds at every grid point for both signs of the
+    /// scaled to a unit diagonal by congruence (negative: it holds at every grid point for both signs of the
     /// rate).
     pub lemma_residual: f64,
 }

@@ -38,8 +38,8 @@ pub struct PdlSynthesis {
     /// the same coordinates: the comparison the rate bound buys.
     pub gamma_polytopic: f64,
     /// Largest eigenvalue of the rate-bounded bounded real lemma over the grid points and
-    /// both signs of the rate, at the returned Lyapunov function and controllers, relative
-    /// to the inequality's norm (negative: the lemma holds).
+    /// both signs of the rate, at the returned Lyapunov function and controllers, after a
+    /// diagonal congruence scaling to a unit diagonal (negative: the lemma holds).
     pub lemma_residual: f64,
     /// Each grid controller's certificate on its grid plant.
     pub certificates: Vec<Certificate>,

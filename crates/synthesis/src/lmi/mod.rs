@@ -80,7 +80,7 @@ pub(crate) struct RateBounded {
     /// The design gamma.
     pub gamma: f64,
     /// Largest eigenvalue of the rate-bounded bounded real lemma at the returned point,
-    /// relative to the inequality's norm (negative when it holds).
+    /// scaled to a unit diagonal by congruence (negative when it holds).
     pub lemma: f64,
 }
 
