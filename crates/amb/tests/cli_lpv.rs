@@ -317,6 +317,33 @@ fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
     assert_eq!(f["method"], "pdl");
     assert_eq!(f["vertices"].as_array().unwrap().len(), 6);
     assert!((f["rate_bound"].as_f64().unwrap() - rate).abs() < 1e-9);
+    // Run-ups 0 -> 10 krpm with the 1 g test mass (measured: no touchdown, zone A, 52 um
+    // peak, for 10, 2 and 0.5 s); the 0.5 s one is four times the design rate and says so.
+    for (duration, beyond) in [("2", false), ("0.5", true)] {
+        let (code, out, err) = amb(&[
+            "rig",
+            "run",
+            "--controller",
+            k.to_str().unwrap(),
+            "--speed-rpm",
+            "0",
+            "--ramp-to-rpm",
+            "10000",
+            "--duration",
+            duration,
+            "--imbalance-g",
+            "1",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let r = json(&out);
+        assert!(
+            r["touchdowns"].as_array().unwrap().is_empty(),
+            "{duration} s run-up: {r}"
+        );
+        assert_eq!(r["iso_14839_2_zone"], "A", "{duration} s run-up: {r}");
+        assert_eq!(r["rate_bound_exceeded"], beyond, "{duration} s run-up: {r}");
+    }
 }
 
 #[test]
