@@ -23,13 +23,13 @@
 //!
 //! Polytopes (Apkarian, Gahinet & Becker, "Self-scheduled H-infinity control of linear
 //! parameter-varying systems: a design example", Automatica 31, 1995) and parameter grids
-//! with a rate bound (Wu, Yang, Packard & Becker 1996) go through [`pdl`]: the projected LMIs
+//! with a rate bound (Wu, Yang, Packard & Becker 1996) go through `pdl`: the projected LMIs
 //! for `X(l), Y` (a constant `X` for a polytope), then at each vertex or grid point the full
 //! LMI with `X, Y` fixed for that point's controller variables, recovered with one `M` for
 //! all points. With `B2, C2, D12, D21` and `D22 = 0` common to the vertices the polytope's
 //! two vertex controllers, in those common state coordinates, interpolate with the plant's
 //! polytopic coordinates ([`crate::lpv`]). The full LMI with every variable free
-//! ([`controller`]) stays the LTI route, where it reaches the Riccati optimum within 1e-4 on
+//! (`controller`) stays the LTI route, where it reaches the Riccati optimum within 1e-4 on
 //! p1; on the rig's 20-state polytope it returned an unstable vertex controller.
 
 mod condition;

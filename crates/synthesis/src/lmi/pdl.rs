@@ -14,8 +14,9 @@
 //! whole range), and `[[Y, I], [I, X(l)]] >= 0` at the end points (affine too).
 //!
 //! The controller at each grid point then follows from the full SGC 1997 LMI with `X(l_k)`,
-//! `Y` and `rho Q` fixed (feasible by the projection lemma), its variables chosen for the
-//! largest margin; it is recovered with one `M` for all grid points.
+//! `Y` and `rho Q` fixed (feasible by the projection lemma), its variables the smallest that
+//! keep half the projected margin ([`grid_controllers`]); it is recovered with one `M` for
+//! all grid points.
 
 use super::controller::{fixed_split, recover};
 use super::gamma::{null_bases, projected_forms, sym_eig};
@@ -76,7 +77,7 @@ pub(crate) struct GridProblem<'a> {
 /// clarabel's static KKT regularisation for the grid programs: its default first, then 1e-7
 /// when that stops short. Measured on the rig's analytic model (20 states, 6 grid points):
 /// with the nominal weights the minimal-gamma program stops "numerical" at its first
-/// iteration at 1e-8 and solves at 1e-7 (gamma_opt 0.7857 against the polytopic 0.7861;
+/// iteration at 1e-8 and solves at 1e-7 (gamma_opt 0.7849 against the polytopic 0.7891;
 /// 1e-6 solves too but loses accuracy: 0.7917, above the polytopic optimum it must not
 /// exceed); with the p1 weights the polytope's fixed-gamma program finds a strict point at
 /// 1% above the optimum with 1e-8 and only at 4% with 1e-7.
@@ -116,8 +117,9 @@ fn projected_with(
     sdp.equilibrate = false;
     sdp.regularization = regularization;
     // X(l) = (1 - l) X(0) + l X(1): the end-point basis (X0 + l X1 in `Lyapunov`), whose
-    // coefficients stay in [0, 1]; with X0, X1 as variables clarabel stopped at its first
-    // iteration on the rig's analytic model (interior grid points present).
+    // coefficients stay in [0, 1] and whose variables are each bounded below by a coupling
+    // inequality (the first-iteration stops seen on the rig's models were cured by the
+    // regularisation of REGULARIZATIONS, not by the basis).
     let xa = sdp.sym(n);
     let (xb, y) = match p.rho {
         Some(_) => (sdp.sym(n), sdp.sym(n)),
