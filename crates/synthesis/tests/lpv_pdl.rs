@@ -7,7 +7,7 @@
 
 use lti::{Mat, TimeDomain};
 use synthesis::lpv::{certify_frozen, polytopic_hinf, ScheduleMethod};
-use synthesis::pdl::pdl_hinf;
+use synthesis::pdl::{pdl_hinf, PdlSynthesis};
 use synthesis::{hinfsyn, GeneralizedPlant, HinfOptions, Method, SynthesisError};
 
 mod common;
@@ -18,6 +18,21 @@ const SP_2_11_GAMMA: f64 = 1.365925;
 
 /// The interior-point accuracy of the LMI optima on this plant (as in lpv_polytopic.rs).
 const LMI_TOL: f64 = 1e-3;
+
+/// The rate-bounded lemma holds at the returned point and every grid controller is certified.
+fn assert_holds(r: &PdlSynthesis, row: &str) {
+    assert!(
+        r.lemma_residual < 0.0,
+        "{row}: lemma at the returned point {}",
+        r.lemma_residual
+    );
+    for c in &r.certificates {
+        assert!(
+            c.norm <= r.controller.gamma * (1.0 + 1e-6) && c.spectral_abscissa < 0.0,
+            "{row}: {c:?}"
+        );
+    }
+}
 
 fn lmi() -> HinfOptions {
     HinfOptions {
@@ -38,17 +53,7 @@ fn constant_segment_is_the_lti_problem() {
     assert_eq!(r.controller.method, ScheduleMethod::Pdl);
     assert_eq!(r.controller.rate_bound, Some(10.0));
     assert_eq!(r.controller.vertices.len(), 6);
-    assert!(
-        r.lemma_residual < 0.0,
-        "lemma at the returned point: {}",
-        r.lemma_residual
-    );
-    for c in &r.certificates {
-        assert!(
-            c.norm <= r.controller.gamma * (1.0 + 1e-6) && c.spectral_abscissa < 0.0,
-            "{c:?}"
-        );
-    }
+    assert_holds(&r, "Wu et al. 1996 on S&P Ex. 2.11, constant segment");
 }
 
 /// Magnetic levitation's negative stiffness growing along the segment: `G(s) = 1 / (s^2 - a)`,
@@ -108,17 +113,7 @@ fn segment_costs_between_its_worst_end_and_the_polytope_and_rate_costs() {
             assert!(g <= poly * (1.0 - 5e-3), "{row}: no better than the polytopic {poly}");
         }
         last = g;
-        assert!(
-            r.lemma_residual < 0.0,
-            "{row}: lemma at the returned point {}",
-            r.lemma_residual
-        );
-        for c in &r.certificates {
-            assert!(
-                c.norm <= r.controller.gamma * (1.0 + 1e-6) && c.spectral_abscissa < 0.0,
-                "{row}: {c:?}"
-            );
-        }
+        assert_holds(&r, &row);
         for f in certify_frozen(&v, &r.controller, 50).unwrap() {
             assert!(f.holds, "{row}: frozen point {f:?} above gamma {}", r.controller.gamma);
         }

@@ -14,9 +14,13 @@ use lti::{Mat, StateSpace};
 /// `r = +-rho`, and `P > 0`. Returns the largest eigenvalue of those inequalities (`-P` for
 /// the last) after the diagonal congruence scaling of [`scaled_largest_eigenvalue`] (negative:
 /// they hold).
-pub(crate) fn check_lemma(p: &GridProblem, lyap: &Lyapunov, ks: &[StateSpace], gamma: f64) -> Result<f64> {
-    let mid = super::controller::svd_split(&lyap.x_at(0.5), &lyap.y)?;
-    let mit = &mid.mit;
+pub(crate) fn check_lemma(
+    p: &GridProblem,
+    lyap: &Lyapunov,
+    mit: &Mat<f64>,
+    ks: &[StateSpace],
+    gamma: f64,
+) -> Result<f64> {
     let mut worst = f64::NEG_INFINITY;
     for ((b, &l), k) in p.grid.iter().zip(p.coords).zip(ks) {
         let (n, m1, _, p1, _) = b.dims();

@@ -186,8 +186,9 @@ pub(crate) fn rate_bounded_controllers(
                 .join(", ")
         ),
     })?;
-    let ks = pdl::grid_controllers(&problem, &lyap, design)?;
-    let lemma = lemma::check_lemma(&problem, &lyap, &ks, design)?;
+    let mit = pdl::coordinates(&lyap)?;
+    let ks = pdl::grid_controllers(&problem, &lyap, &mit, design)?;
+    let lemma = lemma::check_lemma(&problem, &lyap, &mit, &ks, design)?;
     let controllers = ks.iter().map(|k| uncondition(&c, k)).collect::<Result<Vec<_>>>()?;
     Ok(RateBounded {
         controllers,

@@ -316,15 +316,24 @@ fn solved(sdp: &Sdp, what: &str, candidate_ok: bool) -> Result<Option<lti::conic
     }
 }
 
-/// The controllers at the grid points (conditioned coordinates, one `M` for all) for the
+/// The controller coordinates shared by every grid point, `M^-T`: the balanced split of
+/// `I - X Y` at mid-range.
+pub(crate) fn coordinates(lyap: &Lyapunov) -> Result<Mat<f64>> {
+    Ok(super::controller::svd_split(&lyap.x_at(0.5), &lyap.y)?.mit)
+}
+
+/// The controllers at the grid points (conditioned coordinates `mit`, [`coordinates`]) for the
 /// Lyapunov variables `lyap` at `gamma`: at each grid point the smallest controller variables
 /// (largest entry) with the margin `s >= t / 2` (`t` the projected inequalities' margin),
 /// `t / 20` and `t / 200` when that is out of reach. Maximising `s` itself is ill-posed: the
 /// largest margin is often approached only as the controller variables grow without bound,
 /// and the interior-point method stalls (measured on a levitated mass: "numerical" stops).
-pub(crate) fn grid_controllers(p: &GridProblem, lyap: &Lyapunov, gamma: f64) -> Result<Vec<StateSpace>> {
-    // One M for every grid point: the balanced split of I - X Y at mid-range.
-    let mid = super::controller::svd_split(&lyap.x_at(0.5), &lyap.y)?;
+pub(crate) fn grid_controllers(
+    p: &GridProblem,
+    lyap: &Lyapunov,
+    mit: &Mat<f64>,
+    gamma: f64,
+) -> Result<Vec<StateSpace>> {
     let rate = &lyap.q * faer::Scale(p.rho.unwrap_or(0.0));
     p.grid
         .par_iter()
@@ -344,7 +353,7 @@ pub(crate) fn grid_controllers(p: &GridProblem, lyap: &Lyapunov, gamma: f64) -> 
                 match solved(&cp.sdp, what, true) {
                     Ok(Some(sol)) => {
                         let hat = cp.hats.map(|v| v.value(&sol.x));
-                        let split = fixed_split(&x, &lyap.y, &mid.mit)?;
+                        let split = fixed_split(&x, &lyap.y, mit)?;
                         return recover(b, &x, &lyap.y, &hat, &split);
                     }
                     Ok(None) => last = "infeasible".into(),
