@@ -1,7 +1,9 @@
 //! Safe wrappers around the LAPACK routines faer does not provide: real Schur form with
 //! reordering (`dgees` + `dtrsen`), generalized Schur (QZ) with reordering (`dgges` +
 //! `dtgsen`), quasi-triangular Sylvester (`dtrsyl`), eigenvalues (`dgeev`, `dggev`),
-//! Hessenberg reduction (`dgehrd` + `dorghr`) and diagonal balancing (`dgebal`).
+//! Hessenberg reduction (`dgehrd` + `dorghr`), diagonal balancing (`dgebal`) and the
+//! Cholesky factorisation with solves (`dpotrf` + `dpotrs`, OpenBLAS's blocked and threaded
+//! one, for the interior-point method's Schur complements).
 //!
 //! Reference: Anderson et al., *LAPACK Users' Guide*, 3rd ed., SIAM 1999.
 
@@ -567,4 +569,45 @@ pub fn eigen_vectors(a: MatRef<'_, f64>) -> Result<(Vec<Complex64>, crate::matri
         }
     }
     Ok((wr.iter().zip(&wi).map(|(&r, &i)| Complex64::new(r, i)).collect(), out))
+}
+
+/// A Cholesky factor `A = L L^T` (`dpotrf`, lower, column-major) for repeated solves.
+pub(crate) struct Cholesky {
+    n: i32,
+    factor: Vec<f64>,
+}
+
+impl Cholesky {
+    /// The factor of a symmetric `a` (its lower triangle is read); `None` when `a` is not
+    /// numerically positive definite.
+    pub(crate) fn new(a: MatRef<'_, f64>) -> Option<Self> {
+        let n = n_i32(a.nrows());
+        let mut factor = to_col_major(a);
+        let mut info = 0;
+        // SAFETY: dpotrf: factor holds the n x n matrix column-major with leading dimension n;
+        // LAPACK writes only inside it, keeps no pointer, and info is checked below.
+        unsafe { lapack::dpotrf(b'L', n, &mut factor, n.max(1), &mut info) };
+        (info == 0).then_some(Cholesky { n, factor })
+    }
+
+    /// Solves `A x = b` in place (`dpotrs`, one right-hand side of length `n`).
+    pub(crate) fn solve_in_place(&self, b: &mut [f64]) {
+        assert_eq!(b.len(), self.n as usize, "Cholesky solve: right-hand side length");
+        let mut info = 0;
+        // SAFETY: dpotrs: the factor from dpotrf (n x n, leading dimension n) and b of n
+        // entries (one column, leading dimension n); info is 0 for valid arguments.
+        unsafe {
+            lapack::dpotrs(
+                b'L',
+                self.n,
+                1,
+                &self.factor,
+                self.n.max(1),
+                b,
+                self.n.max(1),
+                &mut info,
+            )
+        };
+        debug_assert_eq!(info, 0);
+    }
 }

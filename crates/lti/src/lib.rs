@@ -33,6 +33,7 @@ pub mod norms;
 pub mod range;
 pub mod riccati;
 pub mod rng;
+pub mod sdp;
 pub mod sim;
 pub mod ss;
 pub mod weights;

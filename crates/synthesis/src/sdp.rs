@@ -1,12 +1,21 @@
-//! A small builder for semidefinite programs with matrix variables, assembled for clarabel
-//! (Goulart & Chen, "Clarabel: an interior-point solver for conic programs with quadratic
-//! objectives", 2024). Constraints are `S(x) = F0 + sum_v x_v F_v >= 0` for symmetric `S`,
-//! written blockwise as affine expressions `L V R` of matrix variables, and handed to
-//! `lti::conic` as PSD-triangle blocks (the scaled `svec` of `S`).
+//! A small builder for semidefinite programs with matrix variables. Constraints are
+//! `S(x) = F0 + sum_v x_v F_v >= 0` for symmetric `S`, written blockwise as affine expressions
+//! `L V R` of matrix variables and kept in that factored form.
+//!
+//! Solved by `lti::sdp`, the structured interior-point method that assembles its Schur
+//! complement from the factors (on p1's output-feedback LMIs 7-15 ms per iteration against
+//! clarabel's 150-300 ms, and a more accurate optimum: 1e-6 from the Riccati gamma against
+//! 4e-4), and, where it stops short of clarabel's reduced tolerances, by clarabel (Goulart &
+//! Chen, "Clarabel: an interior-point solver for conic programs with quadratic objectives",
+//! 2024) on the expanded program: PSD-triangle blocks (the scaled `svec` of `S`) in
+//! `lti::conic`. clarabel's homogeneous embedding copes with programs whose multipliers have
+//! no interior and certifies infeasibility, which the structured method only suspects.
 
 use crate::error::Result;
 use faer::MatRef;
-use lti::conic::{psd_row, Cone, ConicOutcome, ConicProgram, ConicSettings, PSD_OFF_DIAGONAL_SCALE};
+use lti::conic::{psd_row, Cone, ConicOutcome, ConicProgram, ConicSettings, Inexact, PSD_OFF_DIAGONAL_SCALE};
+use lti::matrix::eye;
+use lti::sdp::{FactoredTerm, IpmSettings, LinearRow, LmiBlock, LmiProgram};
 use lti::Mat;
 
 /// A matrix variable: its offset in the variable vector and its shape.
@@ -47,14 +56,24 @@ impl Var {
     }
 }
 
-/// One linear matrix inequality `S(x) >= 0` of size `size`, stored as the entries of the
-/// constant and of each variable's coefficient (full symmetric pattern; the upper triangle is
-/// taken at assembly).
+/// One linear matrix inequality `S(x) >= 0` of size `size`: a constant and factored terms
+/// `k (P V Q^T + Q V^T P^T)` ([`lti::sdp::FactoredTerm`]), kept factored for the structured
+/// interior-point method and expanded entry by entry for clarabel.
 pub(crate) struct Lmi {
     size: usize,
     constant: Mat<f64>,
-    /// (variable index, row, col, coefficient), both triangles.
-    terms: Vec<(usize, usize, usize, f64)>,
+    terms: Vec<FactoredTerm>,
+}
+
+/// `m` (`rows x cols`) placed at row `r0` of a `size x cols` matrix.
+fn embed(size: usize, r0: usize, m: MatRef<'_, f64>) -> Mat<f64> {
+    let mut e = Mat::zeros(size, m.ncols());
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            e[(r0 + i, j)] = m[(i, j)];
+        }
+    }
+    e
 }
 
 impl Lmi {
@@ -82,31 +101,43 @@ impl Lmi {
         }
     }
 
+    /// A term's coefficient: a mirrored term is `k (P V Q^T + its transpose)`; an unmirrored
+    /// one is symmetric by itself (a diagonal block), `k P V Q^T = (k / 2) (P V Q^T + its
+    /// transpose)`.
+    fn coefficient(k: f64, mirror: bool) -> f64 {
+        if mirror {
+            k
+        } else {
+            0.5 * k
+        }
+    }
+
     /// Adds `k s I` (`s` a scalar variable at index `var`) on the diagonal from `r0`.
     pub fn scalar_identity(&mut self, r0: usize, len: usize, var: usize, k: f64) {
-        for i in 0..len {
-            self.terms.push((var, r0 + i, r0 + i, k));
-        }
+        let e = embed(self.size, r0, eye(len).as_ref());
+        self.terms.push(FactoredTerm {
+            p: e.clone(),
+            q: e,
+            k: 0.5 * k,
+            entries: (0..len).map(|i| (i, i, var)).collect(),
+        });
     }
 
     /// Adds `k s M` (`s` the scalar variable at index `var`) at block position `(r0, c0)`,
-    /// and its transpose at `(c0, r0)` when `mirror`.
+    /// and its transpose at `(c0, r0)` when `mirror` (otherwise `M` is symmetric, `r0 = c0`).
     pub fn scalar_matrix(&mut self, r0: usize, c0: usize, var: usize, m: MatRef<'_, f64>, k: f64, mirror: bool) {
-        for i in 0..m.nrows() {
-            for j in 0..m.ncols() {
-                let v = k * m[(i, j)];
-                if v != 0.0 {
-                    self.terms.push((var, r0 + i, c0 + j, v));
-                    if mirror {
-                        self.terms.push((var, c0 + j, r0 + i, v));
-                    }
-                }
-            }
-        }
+        debug_assert!(mirror || r0 == c0);
+        self.terms.push(FactoredTerm {
+            p: embed(self.size, r0, m),
+            q: embed(self.size, c0, eye(m.ncols()).as_ref()),
+            k: Self::coefficient(k, mirror),
+            entries: (0..m.ncols()).map(|b| (b, b, var)).collect(),
+        });
     }
 
     /// Adds `k L V R` at block position `(r0, c0)` and, when `mirror`, its transpose at
-    /// `(c0, r0)`. `None` for `L` or `R` means the identity.
+    /// `(c0, r0)` (otherwise `L V R` is symmetric, `r0 = c0`). `None` for `L` or `R` means
+    /// the identity.
     pub fn term(
         &mut self,
         (r0, c0): (usize, usize),
@@ -119,61 +150,71 @@ impl Lmi {
         if k == 0.0 {
             return;
         }
+        debug_assert!(mirror || r0 == c0);
         let (vr, vc) = match v {
             Var::Sym { n, .. } => (n, n),
             Var::Full { rows, cols, .. } => (rows, cols),
         };
-        // Column `a` of L and row `b` of R as sparse lists.
-        let lcol = |a: usize| -> Vec<(usize, f64)> {
-            match l {
-                None => vec![(a, 1.0)],
-                Some(l) => (0..l.nrows())
-                    .filter(|&i| l[(i, a)] != 0.0)
-                    .map(|i| (i, l[(i, a)]))
-                    .collect(),
-            }
+        let p = match l {
+            Some(l) => embed(self.size, r0, l),
+            None => embed(self.size, r0, eye(vr).as_ref()),
         };
-        let rrow = |b: usize| -> Vec<(usize, f64)> {
-            match r {
-                None => vec![(b, 1.0)],
-                Some(r) => (0..r.ncols())
-                    .filter(|&j| r[(b, j)] != 0.0)
-                    .map(|j| (j, r[(b, j)]))
-                    .collect(),
-            }
+        let q = match r {
+            Some(r) => embed(self.size, c0, r.transpose()),
+            None => embed(self.size, c0, eye(vc).as_ref()),
         };
-        let lcols: Vec<Vec<(usize, f64)>> = (0..vr).map(lcol).collect();
-        let rrows: Vec<Vec<(usize, f64)>> = (0..vc).map(rrow).collect();
-        let push = |idx: usize, a: usize, b: usize, terms: &mut Vec<(usize, usize, usize, f64)>| {
-            for &(i, li) in &lcols[a] {
-                for &(j, rj) in &rrows[b] {
-                    let c = k * li * rj;
-                    terms.push((idx, r0 + i, c0 + j, c));
-                    if mirror {
-                        terms.push((idx, c0 + j, r0 + i, c));
+        let mut entries = Vec::with_capacity(vr * vc);
+        for b in 0..vc {
+            for a in 0..vr {
+                let idx = match v {
+                    Var::Sym { offset, .. } => {
+                        let (i, j) = if a <= b { (a, b) } else { (b, a) };
+                        offset + j * (j + 1) / 2 + i
+                    }
+                    Var::Full { offset, rows, .. } => offset + b * rows + a,
+                };
+                entries.push((a, b, idx));
+            }
+        }
+        self.terms.push(FactoredTerm {
+            p,
+            q,
+            k: Self::coefficient(k, mirror),
+            entries,
+        });
+    }
+
+    /// The upper-triangle entries `(variable, row, col, coefficient)`, `row <= col`, of the
+    /// variable part (duplicates not summed): clarabel's input.
+    fn upper_entries(&self) -> Vec<(usize, usize, usize, f64)> {
+        let mut out = Vec::new();
+        for t in &self.terms {
+            let nz = |m: &Mat<f64>, c: usize| -> Vec<(usize, f64)> {
+                (0..m.nrows())
+                    .filter(|&i| m[(i, c)] != 0.0)
+                    .map(|i| (i, m[(i, c)]))
+                    .collect()
+            };
+            let pc: Vec<_> = (0..t.p.ncols()).map(|c| nz(&t.p, c)).collect();
+            let qc: Vec<_> = (0..t.q.ncols()).map(|c| nz(&t.q, c)).collect();
+            for &(a, b, v) in &t.entries {
+                // k (p q^T + q p^T) with p = P e_a, q = Q e_b.
+                for &(i, pi) in &pc[a] {
+                    for &(j, qj) in &qc[b] {
+                        let c = t.k * pi * qj;
+                        let (r, s) = if i <= j { (i, j) } else { (j, i) };
+                        out.push((v, r, s, if i == j { 2.0 * c } else { c }));
                     }
                 }
             }
-        };
-        match v {
-            Var::Sym { offset, n } => {
-                for b in 0..n {
-                    for a in 0..=b {
-                        let idx = offset + b * (b + 1) / 2 + a;
-                        push(idx, a, b, &mut self.terms);
-                        if a != b {
-                            push(idx, b, a, &mut self.terms);
-                        }
-                    }
-                }
-            }
-            Var::Full { offset, rows, .. } => {
-                for b in 0..vc {
-                    for a in 0..vr {
-                        push(offset + b * rows + a, a, b, &mut self.terms);
-                    }
-                }
-            }
+        }
+        out
+    }
+
+    fn block(&self) -> LmiBlock {
+        LmiBlock {
+            constant: self.constant.clone(),
+            terms: self.terms.clone(),
         }
     }
 }
@@ -193,6 +234,21 @@ pub(crate) struct Sdp {
     pub tolerance: f64,
     /// clarabel's static regularisation of the KKT system (default clarabel's 1e-8).
     pub regularization: f64,
+    /// Which interior-point method solves it first.
+    pub backend: Backend,
+    /// With [`Backend::Structured`]: whether clarabel re-solves what the structured method
+    /// leaves short (off where the caller has its own fallback).
+    pub fallback: bool,
+}
+
+/// The interior-point method of an [`Sdp`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Backend {
+    /// clarabel on the expanded program (PSD-triangle cones, dense KKT blocks).
+    Clarabel,
+    /// `lti::sdp`: HKM with the Schur complement assembled from the factored terms, clarabel
+    /// where it stops short.
+    Structured,
 }
 
 impl Sdp {
@@ -206,6 +262,8 @@ impl Sdp {
             equilibrate: true,
             tolerance: 1e-10,
             regularization: lti::conic::DEFAULT_STATIC_REGULARIZATION,
+            backend: Backend::Structured,
+            fallback: true,
         }
     }
 
@@ -262,6 +320,21 @@ impl Sdp {
     /// whether the solve reached full accuracy, stopped inexact, or proved infeasibility;
     /// every caller decides what it accepts.
     pub fn solve(&self, what: &str) -> Result<ConicOutcome> {
+        if self.backend == Backend::Structured {
+            // The structured method first; what it does not solve (a stall short of the
+            // reduced tolerances, typically a program whose multipliers have no interior, or
+            // an infeasibility it can only suspect) goes to clarabel, whose homogeneous
+            // embedding handles those cases and certifies infeasibility.
+            match self.solve_structured(what)? {
+                out @ (ConicOutcome::Solved(_)
+                | ConicOutcome::Inexact {
+                    reason: Inexact::ReducedAccuracy,
+                    ..
+                }) => return Ok(out),
+                out if !self.fallback => return Ok(out),
+                _ => {}
+            }
+        }
         let mut p = ConicProgram::new(self.nvars);
         for (v, c) in self.c.iter().enumerate() {
             p.set_objective(v, *c)?;
@@ -287,10 +360,9 @@ impl Sdp {
             }
             // s = svec(F0 + sum x F) = b - A x  =>  A = -svec(F_v).
             let entries: Vec<(usize, usize, f64)> = lmi
-                .terms
-                .iter()
-                .filter(|t| t.1 <= t.2)
-                .map(|&(v, i, j, c)| (psd_row(i, j), v, -scale(i, j) * c))
+                .upper_entries()
+                .into_iter()
+                .map(|(v, i, j, c)| (psd_row(i, j), v, -scale(i, j) * c))
                 .collect();
             p.add_block(Cone::PsdTriangle(nn), &entries, &rhs)?;
         }
@@ -302,5 +374,26 @@ impl Sdp {
             static_regularization: self.regularization,
         };
         Ok(p.solve(what, &settings)?)
+    }
+}
+
+impl Sdp {
+    /// Solves by `lti::sdp`'s structured interior-point method.
+    fn solve_structured(&self, what: &str) -> Result<ConicOutcome> {
+        let program = LmiProgram {
+            objective: self.c.clone(),
+            blocks: self.lmis.iter().map(Lmi::block).collect(),
+            linear: self
+                .linear
+                .iter()
+                .map(|(g, h)| LinearRow { g: g.clone(), h: *h })
+                .collect(),
+        };
+        let settings = IpmSettings {
+            max_iter: 150,
+            tol_gap: self.tolerance,
+            tol_feas: self.tolerance,
+        };
+        Ok(program.solve(what, &settings)?)
     }
 }

@@ -147,21 +147,13 @@ fn solve_at(vertices: &[Blocks], gamma: Option<f64>) -> Result<(f64, Mat<f64>, M
     // Y >= 0 when minimising gamma; at a fixed gamma Y >= t I, trace Y <= n Y_MAX with the
     // margin t maximised, so that cond(Y) <= n Y_MAX / t and K = W Y^-1 is not spoilt by the
     // solver's residuals in directions where Y is nearly singular.
-    let t = sdp.scalar();
     let mut py = Lmi::new(n);
     py.term((0, 0), None, y, None, 1.0, false);
     match gamma {
-        None => {}
-        Some(_) => py.scalar_identity(0, n, t, -1.0),
-    }
-    sdp.add(py);
-    match gamma {
-        None => {
-            sdp.c[g] = 1.0;
-            sdp.leq(vec![(t, 1.0)], 0.0);
-            sdp.leq(vec![(t, -1.0)], 0.0);
-        }
+        None => sdp.c[g] = 1.0,
         Some(gm) => {
+            let t = sdp.scalar();
+            py.scalar_identity(0, n, t, -1.0);
             sdp.leq(vec![(g, 1.0)], gm * gm);
             // trace(Y) <= n Y_MAX bounds every eigenvalue by n Y_MAX: one linear row where
             // `Y <= Y_MAX I` was an n x n PSD block (the gain solve took 35 % longer with it).
@@ -172,6 +164,7 @@ fn solve_at(vertices: &[Blocks], gamma: Option<f64>) -> Result<(f64, Mat<f64>, M
             sdp.c[t] = -1.0;
         }
     }
+    sdp.add(py);
     let what = "state-feedback H-infinity LMI";
     let sol = match sdp.solve(what)? {
         ConicOutcome::Solved(s) => s,

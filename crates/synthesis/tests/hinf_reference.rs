@@ -104,12 +104,11 @@ fn p1_riccati_matches_sb10ad() {
     assert_eq!(r.controller.order(), 20, "p1: full-order controller");
 }
 
-/// The issue's check: both methods' optimal gammas on p1 agree to 1e-3 relative. Measured
-/// (2026-12-16, 2 cores): LMI 2.400821 vs Riccati 2.399819 (4.2e-4) with OpenBLAS on 2
-/// threads, 2.401111 (5.4e-4) with OPENBLAS_NUM_THREADS=1 (clarabel ends "AlmostSolved" and the
-/// last digits follow the BLAS summation order). Before clarabel's equilibration was turned
-/// off for the projected LMIs (`sdp::Sdp::equilibrate`) this was 1.0e-3 / 3.1e-3. About 45 s
-/// in release, 90 s in the test profile: the one slow test of the default run.
+/// Issue 17's check: the LMI optimum on p1 within 1e-4 of the Riccati optimum. Measured
+/// (2026-12-23, 2 cores) with the structured interior-point method (`lti::sdp`): LMI
+/// 2.399821-2.399828 against Riccati 2.399819 (1e-6 to 4e-6; both OpenBLAS thread settings),
+/// 3.2-3.8 s in release for the whole LMI synthesis. With clarabel it was 2.400821 (4.2e-4) in
+/// 31-45 s.
 #[test]
 fn p1_riccati_and_lmi_agree() {
     let p = p1();
@@ -129,8 +128,8 @@ fn p1_riccati_and_lmi_agree() {
         r.gamma_lower
     );
     assert!(
-        (r.gamma_opt / l.gamma_opt - 1.0).abs() < 1e-3,
-        "p1: Riccati {} vs LMI {} (issue 6: 1e-3 relative)",
+        (r.gamma_opt / l.gamma_opt - 1.0).abs() < 1e-4,
+        "p1: Riccati {} vs LMI {} (issue 17: 1e-4 relative)",
         r.gamma_opt,
         l.gamma_opt
     );

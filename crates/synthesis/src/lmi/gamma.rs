@@ -3,7 +3,7 @@
 
 use crate::error::{Result, SynthesisError};
 use crate::plant::Blocks;
-use crate::sdp::{Lmi, Sdp, Var};
+use crate::sdp::{Backend, Lmi, Sdp, Var};
 use lti::conic::{ConicOutcome, Inexact};
 use lti::matrix::{eye, stack_cols};
 use lti::Mat;
@@ -120,9 +120,13 @@ impl ProjectedForm<'_> {
     }
 }
 
-fn projected_gamma(vertices: &[Blocks], regularization: f64) -> Result<(Round, Mat<f64>, Mat<f64>)> {
+fn projected_gamma(vertices: &[Blocks], backend: Backend, regularization: f64) -> Result<(Round, Mat<f64>, Mat<f64>)> {
     let n = vertices[0].a.nrows();
     let mut sdp = Sdp::new();
+    sdp.backend = backend;
+    // A round that stops short is still used for its coordinates: no clarabel re-solve per
+    // round ([`optimal_gamma_round`] repeats the rounds with clarabel when none converged).
+    sdp.fallback = false;
     // The coordinates are chosen by `optimal_gamma` (contragredient balancing of R and S);
     // clarabel's equilibration rescales R and S unevenly again. Measured on p1: 2.40082 without
     // it, 2.40223 with it (Riccati 2.39982).
@@ -231,18 +235,23 @@ pub(crate) struct BestRound {
     pub s: Mat<f64>,
 }
 
-/// [`optimal_gamma`] with the best round's `R` and `S`.
+/// [`optimal_gamma`] with the best round's `R` and `S`: the rounds by the structured
+/// interior-point method, and when none of them converged, again by clarabel.
 pub(crate) fn optimal_gamma_round(vertices: &[Blocks]) -> Result<BestRound> {
+    rounds(vertices, Backend::Structured).or_else(|_| rounds(vertices, Backend::Clarabel))
+}
+
+fn rounds(vertices: &[Blocks], backend: Backend) -> Result<BestRound> {
     let mut cur = vertices.to_vec();
     let mut best: Option<BestRound> = None;
     let mut first: Option<f64> = None;
     for round in 0..5 {
-        let (mut sol, mut r, mut s) = projected_gamma(&cur, super::pdl::REGULARIZATIONS[0])?;
-        if round == 0 && !sol.converged {
+        let (mut sol, mut r, mut s) = projected_gamma(&cur, backend, super::pdl::REGULARIZATIONS[0])?;
+        if round == 0 && !sol.converged && backend == Backend::Clarabel {
             // The first round in the conditioned coordinates: with a stronger KKT
             // regularisation when the default stops short (measured on the rig's FE model
             // without electronics: "numerical" at the first iteration).
-            (sol, r, s) = projected_gamma(&cur, super::pdl::REGULARIZATIONS[1])?;
+            (sol, r, s) = projected_gamma(&cur, backend, super::pdl::REGULARIZATIONS[1])?;
         }
         let (p, d) = (sol.primal, sol.dual);
         first.get_or_insert(p);

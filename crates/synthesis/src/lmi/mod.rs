@@ -1,4 +1,5 @@
-//! H-infinity synthesis by linear matrix inequalities, solved by clarabel.
+//! H-infinity synthesis by linear matrix inequalities, solved by the structured
+//! interior-point method of `lti::sdp` (clarabel where it stops short, see [`crate::sdp`]).
 //!
 //! Output feedback: the bounded real lemma for the closed loop (Gahinet & Apkarian, "A
 //! linear matrix inequality approach to H-infinity control", Int. J. Robust Nonlinear

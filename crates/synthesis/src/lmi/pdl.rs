@@ -112,6 +112,11 @@ fn projected_with(
     let gamma = fixed.map(|f| f.0);
     let n = p.grid[0].a.nrows();
     let mut sdp = Sdp::new();
+    // clarabel, not the structured method, for the projected programs of the grid: on S&P
+    // Ex. 2.11's constant segment the structured method's fixed-gamma point (reduced
+    // accuracy) left the rate-bounded lemma at +8e-10 (it must be negative), clarabel's at a
+    // negative value. The grid-controller programs below use the structured method.
+    sdp.backend = crate::sdp::Backend::Clarabel;
     // Coordinates chosen by the caller (balanced on the polytopic optimum), as for the
     // polytopic LMIs (crate::lmi::gamma).
     sdp.equilibrate = false;
