@@ -18,6 +18,7 @@
 //! predictor-corrector, with the starting point and step rules of SDPT3 (Toh, Todd &
 //! Tütüncü, Optim. Methods Softw. 11, 1999). Outcomes are [`ConicOutcome`]s, as clarabel's.
 
+mod dense;
 mod ipm;
 mod ops;
 
