@@ -170,7 +170,7 @@ fn random_programs_agree_with_clarabel() {
             linear,
         };
         let ours = solved(
-            program.solve("random", &IpmSettings::default()).unwrap(),
+            program.clone().solve("random", &IpmSettings::default()).unwrap(),
             &format!("random program, seed {seed}"),
         );
         // The same program for clarabel: each block's svec, the box as nonnegative rows.

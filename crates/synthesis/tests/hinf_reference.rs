@@ -107,8 +107,10 @@ fn p1_riccati_matches_sb10ad() {
 /// Issue 17's check: the LMI optimum on p1 within 1e-4 of the Riccati optimum. Measured
 /// (2026-12-23, 2 cores) with the structured interior-point method (`lti::sdp`): LMI
 /// 2.399821-2.399828 against Riccati 2.399819 (1e-6 to 4e-6; both OpenBLAS thread settings),
-/// 3.2-3.8 s in release for the whole LMI synthesis. With clarabel it was 2.400821 (4.2e-4) in
-/// 31-45 s.
+/// 3.2-3.8 s in release for the whole LMI synthesis; with the Schur complement's buffers kept
+/// across iterations (session 25) `amb synth hinf --method lmi` on p1 takes 1.95-2.0 s with
+/// `OPENBLAS_NUM_THREADS=1` and 2.3-3.0 s with the default threads (gamma_opt 2.399825). With
+/// clarabel it was 2.400821 (4.2e-4) in 31-45 s.
 #[test]
 fn p1_riccati_and_lmi_agree() {
     let p = p1();

@@ -2,11 +2,11 @@
 //! inverses, steps to the cone boundary, and the factorisation of the Schur complement.
 
 use super::ops::mul3;
-use crate::matrix::eye;
+use crate::lapack::Cholesky;
+use crate::matrix::symmetrize;
 use crate::Mat;
 use faer::linalg::solvers::Solve;
 use faer::{Par, Side};
-use std::cell::Cell;
 
 /// Diagonal shift (relative to the largest diagonal entry) of a Schur complement that
 /// Cholesky refuses; iterative refinement against the unshifted matrix follows.
@@ -23,11 +23,6 @@ pub(super) fn inner(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     t
 }
 
-pub(super) fn sym(m: Mat<f64>) -> Mat<f64> {
-    let n = m.nrows();
-    Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
-}
-
 /// `L^-1` of the Cholesky factor, or `None` when not positive definite.
 pub(super) fn chol_inverse(s: &Mat<f64>) -> Option<Mat<f64>> {
     let llt = s.llt(Side::Lower).ok()?;
@@ -39,7 +34,7 @@ pub(super) fn chol_inverse(s: &Mat<f64>) -> Option<Mat<f64>> {
 
 /// The largest `alpha` (capped at `1e30`) with `X + alpha D >= 0`, from `L^-1` of `X`.
 pub(super) fn max_step(linv: &Mat<f64>, d: &Mat<f64>) -> f64 {
-    let w = sym(mul3(linv.as_ref(), d.as_ref(), linv.transpose()));
+    let w = symmetrize(mul3(linv.as_ref(), d.as_ref(), linv.transpose()).as_ref());
     match w.self_adjoint_eigenvalues(Side::Lower) {
         Ok(e) => {
             let lo = e.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -61,45 +56,55 @@ pub(super) fn max_step_lp(v: &[f64], d: &[f64]) -> f64 {
         .fold(1e30, f64::min)
 }
 
-/// A factorisation of the Schur complement.
-pub(super) enum Factor {
-    /// Cholesky (LAPACK's, blocked), when it succeeds.
-    Cholesky(crate::lapack::Cholesky),
-    /// Bunch-Kaufman `L B L^T` when rounding has made the (positive semidefinite in exact
-    /// arithmetic, ill-conditioned near the optimum) matrix numerically indefinite even with
-    /// the shift, as SDPT3 falls back from Cholesky.
-    Symmetric(faer::linalg::solvers::Lblt<f64>),
+/// The factorisation of the Schur complement, kept across iterations so that its buffer
+/// is reused.
+pub(super) struct SchurFactor {
+    cholesky: Cholesky,
+    /// Bunch-Kaufman `L B L^T`, used when rounding has made the (positive semidefinite in
+    /// exact arithmetic, ill-conditioned near the optimum) matrix numerically indefinite
+    /// even with the shift, as SDPT3 falls back from Cholesky.
+    symmetric: Option<faer::linalg::solvers::Lblt<f64>>,
+    /// Whether a Schur complement has needed the diagonal shift: the later (worse
+    /// conditioned) ones are shifted from the start, which saves a failing factorisation per
+    /// iteration.
+    shifted: bool,
 }
 
-impl Factor {
-    pub(super) fn solve(&self, b: &Mat<f64>) -> Mat<f64> {
-        match self {
-            Factor::Cholesky(l) => {
-                let mut x: Vec<f64> = (0..b.nrows()).map(|i| b[(i, 0)]).collect();
-                l.solve_in_place(&mut x);
-                Mat::from_fn(b.nrows(), 1, |i, _| x[i])
+impl SchurFactor {
+    /// No factorisation yet.
+    pub(super) fn new() -> Self {
+        SchurFactor {
+            cholesky: Cholesky::empty(),
+            symmetric: None,
+            shifted: false,
+        }
+    }
+
+    /// Factors `schur`: Cholesky (LAPACK's, blocked); when it fails, Cholesky of the
+    /// complement shifted by [`SHIFT`] times its largest diagonal entry; then Bunch-Kaufman.
+    pub(super) fn factor(&mut self, schur: &Mat<f64>) {
+        self.symmetric = None;
+        if !self.shifted {
+            if self.cholesky.refactor(schur.as_ref(), 0.0) {
+                return;
             }
-            Factor::Symmetric(l) => l.solve(b),
+            self.shifted = true;
+        }
+        let dmax = (0..schur.nrows()).map(|i| schur[(i, i)].abs()).fold(0.0, f64::max);
+        if !self.cholesky.refactor(schur.as_ref(), SHIFT * dmax) {
+            self.symmetric = Some(schur.lblt(Side::Lower));
         }
     }
-}
 
-/// Cholesky of the Schur complement; when it fails, of the complement shifted by
-/// [`SHIFT`] times its largest diagonal entry; then Bunch-Kaufman.
-///
-/// Once a Schur complement has needed the shift, the later (worse conditioned) ones are
-/// shifted from the start (`shifted`), which saves a failing factorisation per iteration.
-pub(super) fn factor(schur: &Mat<f64>, shifted: &Cell<bool>) -> Factor {
-    if !shifted.get() {
-        if let Some(l) = crate::lapack::Cholesky::new(schur.as_ref()) {
-            return Factor::Cholesky(l);
+    /// Solves with the last factorisation, in place.
+    pub(super) fn solve_in_place(&self, b: &mut [f64]) {
+        match &self.symmetric {
+            None => self.cholesky.solve_in_place(b),
+            Some(l) => {
+                // The rare fallback allocates: Bunch-Kaufman's own factorisation does anyway.
+                let x = l.solve(Mat::from_fn(b.len(), 1, |i, _| b[i]));
+                b.iter_mut().enumerate().for_each(|(i, v)| *v = x[(i, 0)]);
+            }
         }
-        shifted.set(true);
-    }
-    let dmax = (0..schur.nrows()).map(|i| schur[(i, i)].abs()).fold(0.0, f64::max);
-    let shifted = schur + eye(schur.nrows()) * faer::Scale(SHIFT * dmax);
-    match crate::lapack::Cholesky::new(shifted.as_ref()) {
-        Some(l) => Factor::Cholesky(l),
-        None => Factor::Symmetric(schur.lblt(Side::Lower)),
     }
 }

@@ -9,14 +9,14 @@
 //! `W = sigma mu S^-1 - L - sym(L R S^-1)`, `D = diag(l / s)`,
 //! `w = sigma mu / s - l - l r_s / s` (plus the second-order terms in the corrector).
 
-use super::dense::{chol_inverse, factor, inner, max_step, max_step_lp, sym};
+use super::dense::{chol_inverse, inner, max_step, max_step_lp, SchurFactor};
 use super::ops::{self, mul, mul3};
+use super::point::{start, Point};
 use super::{IpmSettings, LmiProgram};
 use crate::conic::{ConicOutcome, ConicSolution, Inexact, Infeasibility};
 use crate::error::Result;
-use crate::matrix::{eye, norm_fro};
+use crate::matrix::{norm_fro, symmetrize};
 use crate::Mat;
-use std::cell::Cell;
 
 /// Reduced tolerances for reporting a stalled solve's best iterate as `ReducedAccuracy`:
 /// clarabel's for its `AlmostSolved` (relative gap 5e-5, feasibility 1e-4), so that callers
@@ -33,16 +33,6 @@ const REFINEMENTS: usize = 6;
 /// Short-step iterations without halving the best merit before the iteration counts as
 /// stalled.
 const STALL: u32 = 8;
-
-/// A primal-dual point or direction.
-#[derive(Clone)]
-struct Point {
-    x: Vec<f64>,
-    s: Vec<Mat<f64>>,
-    l: Vec<Mat<f64>>,
-    sl: Vec<f64>,
-    ll: Vec<f64>,
-}
 
 /// Residuals and measures at a point.
 struct Status {
@@ -67,8 +57,12 @@ struct Solver<'a> {
     barrier: f64,
     norm_c: f64,
     norm_data: f64,
-    /// Whether the Schur complement has needed the diagonal shift ([`factor`]).
-    shifted: Cell<bool>,
+}
+
+/// What every iteration reuses: the Schur complement (m x m) and its factorisation.
+struct Workspace {
+    schur: Mat<f64>,
+    factor: SchurFactor,
 }
 
 impl Solver<'_> {
@@ -140,21 +134,12 @@ impl Solver<'_> {
     }
 }
 
-/// Solves `p` (validated).
-pub(super) fn solve(p: &LmiProgram, settings: &IpmSettings) -> Result<ConicOutcome> {
-    let merged = LmiProgram {
-        objective: p.objective.clone(),
-        blocks: p
-            .blocks
-            .iter()
-            .map(|b| super::LmiBlock {
-                constant: b.constant.clone(),
-                terms: ops::merge_terms(&b.terms),
-            })
-            .collect(),
-        linear: p.linear.clone(),
-    };
-    let p = &merged;
+/// Solves `p` (validated), after merging its terms that share a factor.
+pub(super) fn solve(mut p: LmiProgram, settings: &IpmSettings) -> Result<ConicOutcome> {
+    for b in &mut p.blocks {
+        b.terms = ops::merge_terms(std::mem::take(&mut b.terms));
+    }
+    let p = &p;
     let m = p.objective.len();
     let norm2 = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
     let norm_data = (p
@@ -171,7 +156,10 @@ pub(super) fn solve(p: &LmiProgram, settings: &IpmSettings) -> Result<ConicOutco
         barrier: barrier.max(1.0),
         norm_c: norm2(&p.objective),
         norm_data,
-        shifted: Cell::new(false),
+    };
+    let mut work = Workspace {
+        schur: Mat::zeros(m, m),
+        factor: SchurFactor::new(),
     };
     // AMB_CONIC_TRACE=iterations: one stderr line per iteration (diagnostics only).
     let trace = std::env::var(crate::conic::TRACE_VAR).is_ok_and(|v| v == "iterations");
@@ -225,7 +213,7 @@ pub(super) fn solve(p: &LmiProgram, settings: &IpmSettings) -> Result<ConicOutco
         if (it > 0 && last_step.0.max(last_step.1) < 1e-9) || since_best >= STALL {
             break Inexact::Numerical;
         }
-        match step(&solver, &pt, &st) {
+        match step(&solver, &mut work, &pt, &st) {
             Some((next, steps)) => {
                 pt = next;
                 last_step = steps;
@@ -240,44 +228,6 @@ pub(super) fn solve(p: &LmiProgram, settings: &IpmSettings) -> Result<ConicOutco
         solution,
         reason: if merit <= 1.0 { Inexact::ReducedAccuracy } else { reason },
     })
-}
-
-/// SDPT3's infeasible starting point (Toh, Todd & Tütüncü 1999, Sec. 3.3), per block:
-/// `L = xi I`, `S = eta I` with `xi = max(10, sqrt n, sqrt n max_v (1 + |c_v|) / (1 + ||F_v||))`
-/// and `eta = max(10, sqrt n, ||F0||, max_v ||F_v||)`; the linear rows alike.
-fn start(p: &LmiProgram) -> Point {
-    let m = p.objective.len();
-    let mut s = Vec::new();
-    let mut l = Vec::new();
-    for b in &p.blocks {
-        let n = b.constant.nrows();
-        let rn = (n as f64).sqrt();
-        let mut norms = vec![0.0; m];
-        ops::add_coefficient_norms(b, &mut norms);
-        let (mut xi, mut eta) = (10f64.max(rn), 10f64.max(rn).max(norm_fro(b.constant.as_ref())));
-        for (v, &f) in norms.iter().enumerate() {
-            if f > 0.0 {
-                xi = xi.max(rn * (1.0 + p.objective[v].abs()) / (1.0 + f));
-                eta = eta.max(f);
-            }
-        }
-        s.push(eye(n) * faer::Scale(eta));
-        l.push(eye(n) * faer::Scale(xi));
-    }
-    let (mut sl, mut ll) = (Vec::new(), Vec::new());
-    for r in &p.linear {
-        let gn = r.g.iter().map(|g| g.1 * g.1).sum::<f64>().sqrt();
-        let cmax = r.g.iter().map(|&(v, _)| p.objective[v].abs()).fold(0.0, f64::max);
-        sl.push(10f64.max(r.h.abs()).max(gn));
-        ll.push(10f64.max((1.0 + cmax) / (1.0 + gn)));
-    }
-    Point {
-        x: vec![0.0; m],
-        s,
-        l,
-        sl,
-        ll,
-    }
 }
 
 /// An infeasibility certificate at the current point, if the iterates show one: the
@@ -305,17 +255,18 @@ fn infeasibility(solver: &Solver<'_>, pt: &Point, st: &Status) -> Option<Infeasi
 }
 
 /// One predictor-corrector step; `None` on a failed factorisation.
-fn step(solver: &Solver<'_>, pt: &Point, st: &Status) -> Option<(Point, (f64, f64))> {
+fn step(solver: &Solver<'_>, work: &mut Workspace, pt: &Point, st: &Status) -> Option<(Point, (f64, f64))> {
     let p = solver.p;
     let m = solver.m;
     let s_linv: Vec<Mat<f64>> = pt.s.iter().map(chol_inverse).collect::<Option<_>>()?;
     let l_linv: Vec<Mat<f64>> = pt.l.iter().map(chol_inverse).collect::<Option<_>>()?;
     let s_inv: Vec<Mat<f64>> = s_linv.iter().map(|li| mul(li.transpose(), li.as_ref())).collect();
-    let mut schur = Mat::zeros(m, m);
+    let schur = &mut work.schur;
+    schur.fill(0.0);
     for ((b, l), si) in p.blocks.iter().zip(&pt.l).zip(&s_inv) {
-        ops::add_schur(b, l, si, &mut schur);
+        ops::add_schur(b, l, si, schur);
     }
-    ops::symmetrize_schur(&mut schur);
+    ops::symmetrize_schur(schur);
     let d: Vec<f64> = pt.ll.iter().zip(&pt.sl).map(|(l, s)| l / s).collect();
     for (row, dk) in p.linear.iter().zip(&d) {
         for &(v, gv) in &row.g {
@@ -324,14 +275,17 @@ fn step(solver: &Solver<'_>, pt: &Point, st: &Status) -> Option<(Point, (f64, f6
             }
         }
     }
-    let llt = factor(&schur, &solver.shifted);
+    work.factor.factor(schur);
+    let (schur, llt) = (&work.schur, &work.factor);
     let direction = |sigma_mu: f64, corr: Option<&Point>| -> Point {
         let w: Vec<Mat<f64>> = (0..p.blocks.len())
             .map(|k| {
                 let (l, si) = (&pt.l[k], &s_inv[k]);
-                let mut w = si * faer::Scale(sigma_mu) - l - sym(mul3(l.as_ref(), st.r[k].as_ref(), si.as_ref()));
+                let mut w = si * faer::Scale(sigma_mu)
+                    - l
+                    - symmetrize(mul3(l.as_ref(), st.r[k].as_ref(), si.as_ref()).as_ref());
                 if let Some(c) = corr {
-                    w -= sym(mul3(c.l[k].as_ref(), c.s[k].as_ref(), si.as_ref()));
+                    w -= symmetrize(mul3(c.l[k].as_ref(), c.s[k].as_ref(), si.as_ref()).as_ref());
                 }
                 w
             })
@@ -351,28 +305,36 @@ fn step(solver: &Solver<'_>, pt: &Point, st: &Status) -> Option<(Point, (f64, f6
             ops::add_adjoint(b, wk, &mut rhs);
         }
         solver.add_gt(&wl, -1.0, &mut rhs);
-        let b = Mat::from_fn(m, 1, |i, _| rhs[i]);
-        let mut dx = llt.solve(&b);
+        let mut dx = rhs.clone();
+        llt.solve_in_place(&mut dx);
         // Iterative refinement against the unshifted Schur complement, until the residual
         // is at rounding level or stops falling.
-        let bn = norm_fro(b.as_ref());
+        let bn = rhs.iter().map(|a| a * a).sum::<f64>().sqrt();
         let mut last = f64::INFINITY;
+        let mut r = vec![0.0; m];
         for _ in 0..REFINEMENTS {
-            let r = &b - mul(schur.as_ref(), dx.as_ref());
-            let rn = norm_fro(r.as_ref());
+            r.copy_from_slice(&rhs);
+            for (j, &xj) in dx.iter().enumerate() {
+                let col = schur
+                    .col(j)
+                    .try_as_col_major()
+                    .expect("an owned matrix's columns are contiguous");
+                r.iter_mut().zip(col.as_slice()).for_each(|(ri, a)| *ri -= a * xj);
+            }
+            let rn = r.iter().map(|a| a * a).sum::<f64>().sqrt();
             if rn <= 1e-14 * bn || rn >= 0.5 * last {
                 break;
             }
             last = rn;
-            dx += llt.solve(&r);
+            llt.solve_in_place(&mut r);
+            dx.iter_mut().zip(&r).for_each(|(x, d)| *x += d);
         }
-        let dx: Vec<f64> = (0..m).map(|i| dx[(i, 0)]).collect();
         let mut ds = Vec::new();
         let mut dl = Vec::new();
         for (k, b) in p.blocks.iter().enumerate() {
             let mut fdx = Mat::zeros(b.constant.nrows(), b.constant.nrows());
             ops::add_linear(b, &dx, &mut fdx);
-            dl.push(&w[k] - sym(mul3(pt.l[k].as_ref(), fdx.as_ref(), s_inv[k].as_ref())));
+            dl.push(&w[k] - symmetrize(mul3(pt.l[k].as_ref(), fdx.as_ref(), s_inv[k].as_ref()).as_ref()));
             ds.push(fdx + &st.r[k]);
         }
         let gdx = solver.g_times(&dx);
@@ -426,8 +388,8 @@ fn step(solver: &Solver<'_>, pt: &Point, st: &Status) -> Option<(Point, (f64, f6
     let mut next = pt.clone();
     next.x.iter_mut().zip(&corr.x).for_each(|(x, d)| *x += ad * d);
     for k in 0..p.blocks.len() {
-        next.s[k] = sym(&pt.s[k] + &corr.s[k] * faer::Scale(ad));
-        next.l[k] = sym(&pt.l[k] + &corr.l[k] * faer::Scale(ap));
+        next.s[k] = symmetrize((&pt.s[k] + &corr.s[k] * faer::Scale(ad)).as_ref());
+        next.l[k] = symmetrize((&pt.l[k] + &corr.l[k] * faer::Scale(ap)).as_ref());
     }
     next.sl.iter_mut().zip(&corr.sl).for_each(|(x, d)| *x += ad * d);
     next.ll.iter_mut().zip(&corr.ll).for_each(|(x, d)| *x += ap * d);

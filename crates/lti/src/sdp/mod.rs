@@ -21,6 +21,7 @@
 mod dense;
 mod ipm;
 mod ops;
+mod point;
 
 use crate::conic::ConicOutcome;
 use crate::error::{LtiError, Result};
@@ -146,24 +147,28 @@ impl LmiProgram {
     }
 
     /// Solves by the structured interior-point method; `what` names the program in errors
-    /// and in the `AMB_CONIC_TRACE` line.
-    pub fn solve(&self, what: &str, settings: &IpmSettings) -> Result<ConicOutcome> {
+    /// and in the `AMB_CONIC_TRACE` line. The program is consumed: the method merges its
+    /// terms in place rather than copying them.
+    pub fn solve(self, what: &str, settings: &IpmSettings) -> Result<ConicOutcome> {
         self.validate(what)?;
         let t0 = std::time::Instant::now();
+        let size = (
+            self.objective.len(),
+            self.blocks.len(),
+            self.blocks.iter().map(|b| b.constant.nrows()).sum::<usize>(),
+            self.linear.len(),
+        );
         let out = ipm::solve(self, settings);
         if std::env::var_os(crate::conic::TRACE_VAR).is_some() {
-            let rows: usize = self.blocks.iter().map(|b| b.constant.nrows()).sum();
             let (status, it) = match &out {
                 Ok(ConicOutcome::Solved(s)) => ("Solved".to_string(), s.iterations),
                 Ok(ConicOutcome::Inexact { solution, reason }) => (format!("{reason:?}"), solution.iterations),
                 Ok(ConicOutcome::Infeasible { kind, .. }) => (format!("{kind:?} infeasible"), 0),
                 Err(e) => (e.to_string(), 0),
             };
+            let (vars, blocks, rows, linear) = size;
             eprintln!(
-                "structured ipm trace, {what}: {status}, {it} iterations, {} variables, {} blocks ({rows} rows), {} linear, {:?}",
-                self.objective.len(),
-                self.blocks.len(),
-                self.linear.len(),
+                "structured ipm trace, {what}: {status}, {it} iterations, {vars} variables, {blocks} blocks ({rows} rows), {linear} linear, {:?}",
                 t0.elapsed()
             );
         }

@@ -171,7 +171,8 @@ impl Dense {
 /// Q2^T = P V (k1 Q1 + k2 Q2)^T` (and alike for a shared `Q`). Control LMIs place a variable
 /// in several blocks of one row or column (`X A` and `X B1` in row 1); merged, each variable
 /// is one term and the Schur complement's term pairs fall by the square of that factor.
-pub(super) fn merge_terms(terms: &[FactoredTerm]) -> Vec<FactoredTerm> {
+pub(super) fn merge_terms(terms: Vec<FactoredTerm>) -> Vec<FactoredTerm> {
+    let count = terms.len();
     let mut out: Vec<FactoredTerm> = Vec::new();
     'next: for t in terms {
         for o in out.iter_mut() {
@@ -189,11 +190,11 @@ pub(super) fn merge_terms(terms: &[FactoredTerm]) -> Vec<FactoredTerm> {
                 continue 'next;
             }
         }
-        out.push(t.clone());
+        out.push(t);
     }
     // A merge can make two merged terms share a factor: repeat until nothing changes.
-    if out.len() < terms.len() {
-        merge_terms(&out)
+    if out.len() < count {
+        merge_terms(out)
     } else {
         out
     }
