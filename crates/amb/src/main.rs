@@ -102,6 +102,12 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(code) => return code,
     };
+    // amb parallelises over tasks (sweeps, grid points) on rayon's pool: OpenBLAS threads
+    // inside each task's LAPACK calls only oversubscribe the cores (see
+    // `lti::set_blas_threads`). An explicit OPENBLAS_NUM_THREADS is the user's choice and kept.
+    if std::env::var_os("OPENBLAS_NUM_THREADS").is_none() {
+        ::lti::set_blas_threads(1);
+    }
     let res = match &cli.command {
         Command::Model(c) => model::model(c),
         Command::Lti(c) => lti::lti_cmd(c),

@@ -26,6 +26,7 @@ pub mod hermitian;
 pub mod interconnect;
 pub mod krylov;
 mod lapack;
+pub use lapack::{blas_threads, set_blas_threads};
 pub mod lp;
 pub mod lyap;
 pub mod matrix;

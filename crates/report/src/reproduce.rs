@@ -49,11 +49,13 @@ pub fn reproduce(
             progress,
             shared: &mut shared,
         };
+        let t0 = std::time::Instant::now();
         let figures = stage.run(&mut cx)?;
         stages.push(StageSummary {
             name: stage.name().to_string(),
             files: dir.take_written(),
             figures,
+            elapsed_s: t0.elapsed().as_secs_f64(),
         });
     }
     dir.write("index.html", page.html().as_bytes())?;

@@ -65,4 +65,7 @@ pub struct StageSummary {
     pub files: Vec<String>,
     /// Headline numbers.
     pub figures: serde_json::Value,
+    /// Wall-clock time of the stage (s), for the run's own record: it varies with the
+    /// machine and its load, and nothing is decided by it.
+    pub elapsed_s: f64,
 }

@@ -41,5 +41,15 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
     if a.json.json {
         return print_json(&manifest);
     }
-    say(&format!("report written to {}/index.html", path.display()))
+    let times: Vec<String> = manifest
+        .stages
+        .iter()
+        .map(|s| format!("{} {:.1} s", s.name, s.elapsed_s))
+        .collect();
+    say(&format!(
+        "report written to {}/index.html (stages: {}; total {:.1} s)",
+        path.display(),
+        times.join(", "),
+        manifest.stages.iter().map(|s| s.elapsed_s).sum::<f64>()
+    ))
 }

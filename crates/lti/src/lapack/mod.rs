@@ -15,6 +15,32 @@ use num_complex::Complex64;
 mod schur;
 pub use schur::{ordered_qz, ordered_schur, QzSchur, Schur};
 
+extern "C" {
+    fn openblas_set_num_threads(n: std::ffi::c_int);
+    fn openblas_get_num_threads() -> std::ffi::c_int;
+}
+
+/// Sets how many threads OpenBLAS may use inside one BLAS or LAPACK call (`n >= 1`).
+///
+/// A program that runs its own work in parallel (amb's sweeps and grid points run on rayon's
+/// pool, one LAPACK call per task) oversubscribes the cores when each call also starts
+/// OpenBLAS threads; they wait by spinning. Measured on 2 cores (`amb reproduce`): the LPV
+/// stage 106 s with OpenBLAS's default threads against 70 s with one, system time 69 s
+/// against 3 s.
+pub fn set_blas_threads(n: usize) {
+    let n = std::ffi::c_int::try_from(n.max(1)).unwrap_or(std::ffi::c_int::MAX);
+    // SAFETY: openblas_set_num_threads takes a plain integer and keeps no pointer; OpenBLAS
+    // clamps it to its compiled maximum.
+    unsafe { openblas_set_num_threads(n) }
+}
+
+/// How many threads OpenBLAS uses inside one call.
+pub fn blas_threads() -> usize {
+    // SAFETY: openblas_get_num_threads reads OpenBLAS's thread count; no arguments.
+    let n = unsafe { openblas_get_num_threads() };
+    usize::try_from(n).unwrap_or(1).max(1)
+}
+
 fn check_info(routine: &'static str, info: i32) -> Result<()> {
     if info != 0 {
         return Err(LtiError::Lapack { routine, info });
@@ -375,5 +401,19 @@ impl Cholesky {
             )
         };
         debug_assert_eq!(info, 0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blas_thread_count_is_set() {
+        let before = blas_threads();
+        set_blas_threads(1);
+        assert_eq!(blas_threads(), 1, "OpenBLAS thread count after set_blas_threads(1)");
+        set_blas_threads(before);
+        assert_eq!(blas_threads(), before, "OpenBLAS thread count restored");
     }
 }
