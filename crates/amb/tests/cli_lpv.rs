@@ -268,9 +268,10 @@ fn rate_bounds_and_grids_are_checked_per_method() {
 
 /// Issue 17 item 4 on the rig's analytic model (without electronics, the nominal weights):
 /// the rate-bounded design at the drive's rate (524 rad/s^2) against the polytopic optimum,
-/// and on the rig's sampled loop with its electronics. About a minute (five clarabel SDPs of
-/// 6,284-6,915 rows, 10-12 s each; the six grid-controller programs by the structured method,
-/// 0.4-0.6 s each, were 10 s each with clarabel): ignored in the default suite;
+/// and on the rig's sampled loop with its electronics. About 45 s (measured 42.7 s on 2 cores
+/// with the binary's single-threaded OpenBLAS, 59.8 s with OpenBLAS's threads; four or five
+/// clarabel SDPs of 6,284-6,915 rows, 9-12 s each; the six grid-controller programs by the
+/// structured method, 0.4-0.6 s each, were 10 s each with clarabel): ignored in the default suite;
 /// `cargo test --release -p amb --test cli_lpv -- --ignored`.
 #[test]
 #[ignore]

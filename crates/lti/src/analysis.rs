@@ -23,22 +23,35 @@ pub fn poles(sys: &StateSpace) -> Result<Vec<Complex64>> {
 /// Stability margin: the largest real part (continuous) or modulus (discrete) of the poles;
 /// `None` for a static system.
 pub fn spectral_abscissa(sys: &StateSpace) -> Result<Option<f64>> {
-    let p = poles(sys)?;
+    Ok(abscissa_of(sys, &poles(sys)?))
+}
+
+/// The largest real part or modulus of `poles` (of `sys`'s domain).
+fn abscissa_of(sys: &StateSpace, poles: &[Complex64]) -> Option<f64> {
     let f = |z: &Complex64| if sys.domain().is_continuous() { z.re } else { z.norm() };
-    Ok(p.iter().map(f).reduce(f64::max))
+    poles.iter().map(f).reduce(f64::max)
+}
+
+/// Whether a spectral abscissa (of `sys`'s domain) is stable: below 0 (continuous) or 1
+/// (discrete); a static system (`None`) is.
+fn stable_abscissa(sys: &StateSpace, abscissa: Option<f64>) -> bool {
+    let lim = if sys.domain().is_continuous() { 0.0 } else { 1.0 };
+    abscissa.is_none_or(|m| m < lim)
 }
 
 /// Asymptotic stability: all poles with negative real part (continuous) or inside the unit
 /// circle (discrete).
 pub fn is_stable(sys: &StateSpace) -> Result<bool> {
-    let lim = if sys.domain().is_continuous() { 0.0 } else { 1.0 };
-    Ok(spectral_abscissa(sys)?.is_none_or(|m| m < lim))
+    Ok(stable_abscissa(sys, spectral_abscissa(sys)?))
 }
 
-/// Errors with [`LtiError::NotStable`] unless the system is stable.
-pub fn require_stable(sys: &StateSpace, what: &str) -> Result<()> {
-    if !is_stable(sys)? {
-        let m = spectral_abscissa(sys)?.unwrap_or(0.0);
+/// Errors with [`LtiError::NotStable`] unless the system is stable; returns the poles, so
+/// that a caller which needs them does not compute them again.
+pub fn require_stable(sys: &StateSpace, what: &str) -> Result<Vec<Complex64>> {
+    let p = poles(sys)?;
+    let abscissa = abscissa_of(sys, &p);
+    if !stable_abscissa(sys, abscissa) {
+        let m = abscissa.unwrap_or(0.0);
         let detail = if sys.domain().is_continuous() {
             format!("real part {m:.6e} >= 0")
         } else {
@@ -49,7 +62,7 @@ pub fn require_stable(sys: &StateSpace, what: &str) -> Result<()> {
             detail,
         });
     }
-    Ok(())
+    Ok(p)
 }
 
 /// Result of a staircase reduction: an orthogonal `Z` whose first `dim` columns span the

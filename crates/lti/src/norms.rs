@@ -39,18 +39,22 @@ pub const HINF_TOL: f64 = 1e-9;
 
 /// H-infinity norm of a stable system.
 pub fn hinf_norm(sys: &StateSpace) -> Result<PeakGain> {
-    require_stable(sys, "H-infinity norm")?;
-    linf_norm(sys)
+    let poles = require_stable(sys, "H-infinity norm")?;
+    match sys.domain() {
+        // The stability check's poles are the iteration's (one eigenvalue problem, not two).
+        TimeDomain::Continuous => linf_continuous(sys, Some(poles)),
+        TimeDomain::Discrete(_) => linf_norm(sys),
+    }
 }
 
 /// L-infinity norm (peak gain over the imaginary axis / unit circle) of a system without
 /// poles on the stability boundary.
 pub fn linf_norm(sys: &StateSpace) -> Result<PeakGain> {
     match sys.domain() {
-        TimeDomain::Continuous => linf_continuous(sys),
+        TimeDomain::Continuous => linf_continuous(sys, None),
         TimeDomain::Discrete(t) => {
             let c = d2c_bilinear(sys)?;
-            let pk = linf_continuous(&c)?;
+            let pk = linf_continuous(&c, None)?;
             let wd = if pk.peak_rad_s.is_infinite() {
                 std::f64::consts::PI / t
             } else {
@@ -65,7 +69,8 @@ pub fn linf_norm(sys: &StateSpace) -> Result<PeakGain> {
     }
 }
 
-fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
+/// The continuous-time iteration; `poles` of `A` when the caller has them already.
+fn linf_continuous(sys: &StateSpace, poles_known: Option<Vec<Complex64>>) -> Result<PeakGain> {
     let (n, m, p) = (sys.order(), sys.inputs(), sys.outputs());
     let sd = singular_values(sys.d().as_ref())?.first().copied().unwrap_or(0.0);
     if n == 0 || m == 0 || p == 0 {
@@ -75,7 +80,10 @@ fn linf_continuous(sys: &StateSpace) -> Result<PeakGain> {
             hamiltonian_checks: 0,
         });
     }
-    let pl = poles(sys)?;
+    let pl = match poles_known {
+        Some(p) => p,
+        None => poles(sys)?,
+    };
     // On the axis: a real part at the rounding level of the eigenvalue computation, 1e-12
     // relative to the pole plus 10 eps ||A_bal|| with A_bal the dgebal-balanced A (what the
     // eigenvalue routine sees). A fixed 1e-12 ||A|| flagged a pole at -1.26 of an AMB closed
