@@ -12,7 +12,7 @@
 //! ("Interior-point algorithms for semidefinite programming problems derived from the KYP
 //! lemma", in *Positive Polynomials in Control*, 2005) and Gahinet & Nemirovski's LMI Lab.
 //!
-//! The iteration ([`ipm`]) is the infeasible primal-dual path-following method with the HKM
+//! The iteration (`ipm`) is the infeasible primal-dual path-following method with the HKM
 //! search direction (Helmberg, Rendl, Vanderbei & Wolkowicz, SIAM J. Optim. 6, 1996; Kojima,
 //! Shindoh & Hara, SIAM J. Optim. 7, 1997; Monteiro, SIAM J. Optim. 7, 1997) and Mehrotra's
 //! predictor-corrector, with the starting point and step rules of SDPT3 (Toh, Todd &
