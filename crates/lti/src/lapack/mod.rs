@@ -25,7 +25,7 @@ extern "C" {
 /// A program that runs its own work in parallel (amb's sweeps and grid points run on rayon's
 /// pool, one LAPACK call per task) oversubscribes the cores when each call also starts
 /// OpenBLAS threads; they wait by spinning. Measured on 2 cores (`amb reproduce`): the LPV
-/// stage 106 s with OpenBLAS's default threads against 70 s with one, system time 69 s
+/// stage 106 s with OpenBLAS's default threads against 68-70 s with one, system time 69 s
 /// against 3 s.
 pub fn set_blas_threads(n: usize) {
     let n = std::ffi::c_int::try_from(n.max(1)).unwrap_or(std::ffi::c_int::MAX);
