@@ -3,7 +3,7 @@
 //! Seed Sec. 3.1-3.3 (the dissertation designs its "nominal" H-infinity controllers with the
 //! MATLAB LMI toolbox): generalized plants ([`plant`]), H-infinity output-feedback synthesis
 //! by the Glover-Doyle Riccati formulas for general `D11` ([`riccati`], with the normalisation
-//! of [`normalize`]) and by LMIs ([`lmi`], Gahinet & Apkarian 1994 / Scherer, Gahinet &
+//! of `normalize`) and by LMIs ([`lmi`], Gahinet & Apkarian 1994 / Scherer, Gahinet &
 //! Chilali 1997, solved by clarabel), independent certificates ([`certificate`]), the seed's
 //! Fig. 3.3 interconnection with its nominal weights ([`mixsyn`]), and controllers realised
 //! and checked for the sampled rig ([`realize`]). [`hinf`] dispatches between the methods;

@@ -15,7 +15,7 @@ pub enum Method {
     Lmi,
 }
 
-/// Options of [`hinfsyn`].
+/// Options of [`crate::hinfsyn`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HinfOptions {
     /// Method.

@@ -37,10 +37,10 @@ pub struct IdentifyArgs {
     /// file (.mat) with variables t (N), u (N x inputs), y (N x outputs) [, r].
     #[arg(long)]
     data: PathBuf,
-    /// Input columns, comma separated (default: every u<k>).
+    /// Input columns, comma separated (default: every `u<k>`).
     #[arg(long, value_delimiter = ',')]
     inputs: Vec<String>,
-    /// Output columns, comma separated (default: every y<k>).
+    /// Output columns, comma separated (default: every `y<k>`).
     #[arg(long, value_delimiter = ',')]
     outputs: Vec<String>,
     /// Order of the reduced model: 12 = four rigid-body modes and the first bending mode's

@@ -14,7 +14,7 @@ pub enum ModelCommand {
     Analytic(AnalyticArgs),
     /// The finite-element rotor: free-free modes, supported modes at speed, reduced plant.
     Fe(crate::commands::fe::FeArgs),
-    /// Convert a rotor saved by ROSS (Rotor.save) into amb's rotor-only [fe] TOML.
+    /// Convert a rotor saved by ROSS (Rotor.save) into amb's rotor-only `[fe]` TOML.
     Convert(crate::commands::fe::ConvertArgs),
 }
 

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 pub struct UnbalanceArgs {
     #[command(flatten)]
     rotor: RotorOpt,
-    /// An unbalance as NODE:KG_M[:PHASE_DEG] (e.g. 3:0.001:0), repeated for several.
+    /// An unbalance as `NODE:KG_M[:PHASE_DEG]` (e.g. 3:0.001:0), repeated for several.
     #[arg(long, required = true, value_name = "NODE:KG_M[:DEG]")]
     unbalance: Vec<String>,
     /// Nodes whose response is reported, comma-separated.

@@ -14,7 +14,7 @@
 //! normalised split-conformal prediction to the target when there are enough calibration
 //! samples (`ceil(q / (1 - q))`, 999 for 0.999); otherwise the network is trained at the
 //! target directly and the result says it is uncalibrated. A quarter of the runs is held out
-//! to measure the coverage of the raw and the calibrated bounds on fresh data ([`bound`]).
+//! to measure the coverage of the raw and the calibrated bounds on fresh data (`bound`).
 //!
 //! In simulation the true model error is known: the rig's exact linearisation at the design
 //! speed, sampled with its delay, against the same sampled design model ([`exact_error`]).
@@ -90,7 +90,7 @@ pub struct StudyOptions {
 #[serde(rename_all = "kebab-case")]
 pub enum BoundEstimator {
     /// The seed's CIN: RBF networks over `log10 f` at the 0.95 quantile and the median,
-    /// conformally calibrated ([`bound`]).
+    /// conformally calibrated (`bound`).
     Cin,
     /// Location and scale per grid frequency, conformally calibrated
     /// ([`location_scale`]).

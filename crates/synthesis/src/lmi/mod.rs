@@ -1,5 +1,5 @@
 //! H-infinity synthesis by linear matrix inequalities, solved by the structured
-//! interior-point method of `lti::sdp` (clarabel where it stops short, see [`crate::sdp`]).
+//! interior-point method of `lti::sdp` (clarabel where it stops short, see `crate::sdp`).
 //!
 //! Output feedback: the bounded real lemma for the closed loop (Gahinet & Apkarian, "A
 //! linear matrix inequality approach to H-infinity control", Int. J. Robust Nonlinear
@@ -12,7 +12,7 @@
 //! `D21` is needed. The controller follows from `N M^T = I - X Y` (SGC Eq. (29)).
 //! State feedback (one plant or a polytope) is in [`crate::state_feedback`].
 //!
-//! Conditioning ([`condition`]): controls, measurements, time and states scaled. The
+//! Conditioning (`condition`): controls, measurements, time and states scaled. The
 //! optimal gamma is found
 //! first by the projected LMIs (minimise gamma), re-solved in coordinates that balance the
 //! previous round's `R` and `S` against each other (`optimal_gamma`; clarabel's own

@@ -2,7 +2,7 @@
 //! "State-space formulae for all stabilizing controllers that satisfy an H-infinity norm
 //! bound...", Systems & Control Letters 11, 1988; in the notation of Zhou, Doyle & Glover,
 //! *Robust and Optimal Control*, 1996, Thm 17.1 / Sec. 17.2), on the normalised plant of
-//! [`crate::normalize`] (`D12 = [0; I]`, `D21 = [0, I]`, `D22 = 0`).
+//! `crate::normalize` (`D12 = [0; I]`, `D21 = [0, I]`, `D22 = 0`).
 //!
 //! A controller with `||F_l(P, K)||_inf < gamma` exists iff (ZDG Thm 17.1)
 //! (i) `gamma > max(sigma_max[D1111, D1112], sigma_max[D1111^T, D1121^T])`,

@@ -2,14 +2,14 @@
 //! overbounds a given bound `b(w)` over a band (seed Sec. 3.1:
 //! `|W_delta(jw)| >= |G(jw) - G0(jw)|`), at the lowest order that is tight enough.
 //!
-//! One fit ([`lp`]): denominator sections fixed in advance (real poles log-spaced over the
+//! One fit (`lp`): denominator sections fixed in advance (real poles log-spaced over the
 //! band, resonant pairs at the bound's peaks with the damping of each peak's half-power
 //! width), the numerator of `|W|^2` from a linear program, `W` its spectral factor
-//! ([`factor`]), so stable and minimum phase by construction. The gain is then set so that
+//! (`factor`), so stable and minimum phase by construction. The gain is then set so that
 //! `|W| >= b` on a *check grid* (ten times finer than the fit grid, from the same bound
 //! function), and the excess reported is measured there. The search ([`fit_overbound`]) runs
 //! the orders upwards, each with every split into real and resonant sections and nine
-//! real-pole placements ([`search`]: one LP each, a majorise-minimise pass for the four best),
+//! real-pole placements (`search`: one LP each, a majorise-minimise pass for the four best),
 //! and returns the first order whose best fit meets the targets (mean
 //! and largest excess in dB); `order` asks for one order instead. The order returned is the
 //! weight's state dimension. Candidates are ranked by the magnitude their roots give on the

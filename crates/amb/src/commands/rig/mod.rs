@@ -76,7 +76,7 @@ pub struct RunArgs {
     /// Simulated time (s).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     duration: f64,
-    /// Test mass (g) on the balancing disk at its radius ([virtual_rig]; the seed's
+    /// Test mass (g) on the balancing disk at its radius (`[virtual_rig]`; the seed's
     /// robustness test uses 1 g).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     imbalance_g: f64,
