@@ -6,10 +6,11 @@
 //! (ROSS's `ShaftElement.C`).
 
 use super::assembly::{add4, add4_cross, dof, FeRotor, TX, TY, X, Y};
+use super::config::bad;
 use super::element::{rotary_mass, stiffness, translational_mass, BeamSection, Mat4, ShearCoefficient};
 use super::table::{SpeedBearing, TableRange};
 use super::taper::TaperedSection;
-use crate::error::{Result, RotorError};
+use crate::error::Result;
 use lti::Mat;
 
 /// A shaft element between nodes `node` and `node + 1`: uniform, or conical when `taper`
@@ -48,14 +49,6 @@ pub struct NodeInertia {
     pub id: f64,
     /// Polar moment of inertia (kg m^2).
     pub ip: f64,
-}
-
-fn bad(field: String, value: impl ToString, allowed: &str) -> RotorError {
-    RotorError::InvalidParameter {
-        field,
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
 }
 
 /// One plane's stiffness, translational and rotary mass of an element, and its polar
@@ -102,7 +95,7 @@ impl FeRotor {
             return Err(bad(
                 "nodes".into(),
                 nn,
-                &format!("2..={} nodes", super::assembly::MAX_ELEMENTS + 1),
+                format!("2..={} nodes", super::assembly::MAX_ELEMENTS + 1),
             ));
         }
         let nd = 4 * nn;
@@ -115,7 +108,7 @@ impl FeRotor {
                 return Err(bad(
                     format!("{}.n", el.name),
                     e,
-                    &format!("0..={} (a node pair)", nn - 2),
+                    format!("0..={} (a node pair)", nn - 2),
                 ));
             }
             let span = nodes[e + 1] - nodes[e];
@@ -123,7 +116,7 @@ impl FeRotor {
                 return Err(bad(
                     format!("{}.L", el.name),
                     el.section.length,
-                    &format!("the spacing of nodes {e} and {} ({span} m)", e + 1),
+                    format!("the spacing of nodes {e} and {} ({span} m)", e + 1),
                 ));
             }
             let (ke, mt, mr, el_polar) = element_matrices(el);
@@ -148,7 +141,7 @@ impl FeRotor {
         }
         for d in disks {
             if d.node >= nn {
-                return Err(bad("disk.n".into(), d.node, &format!("0..={}", nn - 1)));
+                return Err(bad("disk.n".into(), d.node, format!("0..={}", nn - 1)));
             }
             let n = d.node;
             for (t, r) in [(X, TX), (Y, TY)] {
@@ -160,7 +153,7 @@ impl FeRotor {
             polar += d.ip;
         }
         if let Some(b) = bearings.iter().find(|b| b.node >= nn) {
-            return Err(bad(format!("{}.n", b.name), b.node, &format!("0..={}", nn - 1)));
+            return Err(bad(format!("{}.n", b.name), b.node, format!("0..={}", nn - 1)));
         }
         Ok(FeRotor {
             nodes,

@@ -14,6 +14,7 @@ pub mod ross_convert;
 pub mod smoothing;
 pub mod table;
 pub mod taper;
+mod validate;
 
 pub use assembly::{FeRotor, RigidBody};
 pub use config::FeRotorConfig;
