@@ -22,6 +22,7 @@ pub mod discretize;
 pub mod eig;
 pub mod error;
 pub mod freq;
+pub mod hamiltonian;
 pub mod hermitian;
 pub mod interconnect;
 pub mod krylov;

@@ -7,16 +7,19 @@
 //! `H(gamma) = [[A + B R^-1 D^T C, gamma B R^-1 B^T], [-gamma C^T S^-1 C, -(A + B R^-1 D^T C)^T]]`,
 //! `R = gamma^2 I - D^T D`, `S = gamma^2 I - D D^T`; the lower bound is raised to the largest
 //! singular value at the midpoints of those intervals until none remain (quadratic
-//! convergence). Discrete systems are mapped by the norm-preserving bilinear transform
-//! (`discretize::d2c_bilinear`) and the peak frequency mapped back.
+//! convergence). The eigenvalues of `H` come from Van Loan's square-reduced method
+//! ([`crate::hamiltonian`]): one Hessenberg QR of order n instead of a general one of order
+//! 2n, with imaginary eigenvalues kept exactly on the axis. Discrete systems are mapped by the
+//! norm-preserving bilinear transform (`discretize::d2c_bilinear`) and the peak frequency
+//! mapped back.
 
 use crate::analysis::{poles, require_stable};
 use crate::discretize::d2c_bilinear;
 use crate::error::{LtiError, Result};
 use crate::freq::FrequencyEvaluator;
-use crate::lapack::eigenvalues;
+use crate::hamiltonian::SquareReduced;
 use crate::lyap::{dlyap, lyap};
-use crate::matrix::{block, eye, norm_fro, singular_values, solve};
+use crate::matrix::{eye, norm_fro, singular_values, solve};
 use crate::ss::{StateSpace, TimeDomain};
 use faer::Scale;
 use num_complex::Complex64;
@@ -89,9 +92,8 @@ fn linf_continuous(sys: &StateSpace, poles_known: Option<Vec<Complex64>>) -> Res
     // eigenvalue routine sees). A fixed 1e-12 ||A|| flagged a pole at -1.26 of an AMB closed
     // loop (||A|| ~ 1e15 unbalanced, anti-alias filters at 3e4 rad/s) as on the axis.
     let dbal = crate::lapack::balance_scaling(sys.a().as_ref())?;
-    let anorm =
-        norm_fro(faer::Mat::from_fn(sys.order(), sys.order(), |i, j| sys.a()[(i, j)] * dbal[j] / dbal[i]).as_ref())
-            .max(1.0);
+    let a = faer::Mat::from_fn(n, n, |i, j| sys.a()[(i, j)] * dbal[j] / dbal[i]);
+    let anorm = norm_fro(a.as_ref()).max(1.0);
     let axis_tol = |z: &Complex64| 1e-12 * z.norm() + 10.0 * f64::EPSILON * anorm;
     if let Some(z) = pl.iter().find(|z| z.re.abs() <= axis_tol(z)) {
         return Err(LtiError::invalid(
@@ -114,27 +116,41 @@ fn linf_continuous(sys: &StateSpace, poles_known: Option<Vec<Complex64>>) -> Res
             hamiltonian_checks: 0,
         });
     }
-    let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
+    // The Hamiltonian of the dgebal-balanced realisation `(D^-1 A D, D^-1 B, C D)`: a
+    // symplectic similarity `diag(D^-1, D)` of the unbalanced one, same eigenvalues, and the
+    // square-reduced method's `eps ||H||^2` error is taken on the balanced norm.
+    let b = faer::Mat::from_fn(n, m, |i, j| sys.b()[(i, j)] / dbal[i]);
+    let c = faer::Mat::from_fn(p, n, |i, j| sys.c()[(i, j)] * dbal[j]);
+    let d = sys.d();
+    let mut square_reduced = SquareReduced::new(n);
     for iter in 0..60 {
         let g = (1.0 + 2.0 * HINF_TOL) * glb;
         let r = eye(m) * Scale(g * g) - d.transpose() * d;
         let s = eye(p) * Scale(g * g) - d * d.transpose();
         let rinv_bt = solve("gamma^2 I - D^T D", r.as_ref(), b.transpose())?;
-        let rinv_dt_c = solve("gamma^2 I - D^T D", r.as_ref(), (d.transpose() * c).as_ref())?;
+        let rinv_dt_c = solve("gamma^2 I - D^T D", r.as_ref(), (d.transpose() * &c).as_ref())?;
         let sinv_c = solve("gamma^2 I - D D^T", s.as_ref(), c.as_ref())?;
-        let ae = a + b * &rinv_dt_c;
-        let h12 = (b * &rinv_bt) * Scale(g);
-        let h21 = (c.transpose() * &sinv_c) * Scale(-g);
-        let h22 = -ae.transpose().to_owned();
-        let h = block(&[
-            vec![Some(ae.as_ref()), Some(h12.as_ref())],
-            vec![Some(h21.as_ref()), Some(h22.as_ref())],
-        ])?;
-        let hn = norm_fro(h.as_ref());
-        let mut ws: Vec<f64> = eigenvalues(h.as_ref())?
+        let ae = &a + &b * &rinv_dt_c;
+        let h12 = symmetrized(&b * &rinv_bt, g);
+        let h21 = symmetrized(c.transpose() * &sinv_c, -g);
+        let hn =
+            (2.0 * norm_fro(ae.as_ref()).powi(2) + norm_fro(h12.as_ref()).powi(2) + norm_fro(h21.as_ref()).powi(2))
+                .sqrt();
+        // Crossings `jw` are `mu = -w^2` of `H^2` (Van Loan 1984). A real negative `mu` is on
+        // the axis exactly (the structure keeps it real); a complex pair counts as a
+        // candidate when its imaginary part is within the axis test of the general solver
+        // this replaced (`|Re lambda| <= 1e-8 |lambda| + 1e-13 ||H||`, squared:
+        // `|Im mu| = 2 |Re lambda| |Im lambda|`) or within the method's own rounding,
+        // `100 eps ||H||^2`; real `mu` up to that rounding above zero count as `w = 0`. A
+        // candidate that is not a crossing costs one frequency evaluation, never the
+        // result: the midpoint test below decides.
+        let mu_tol = 100.0 * f64::EPSILON * hn * hn;
+        let mut ws: Vec<f64> = square_reduced
+            .squared_eigenvalues(ae.as_ref(), h12.as_ref(), h21.as_ref())?
             .into_iter()
-            .filter(|z| z.im > 0.0 && z.re.abs() <= 1e-8 * z.norm() + 1e-13 * hn)
-            .map(|z| z.im)
+            .filter(|z| z.im >= 0.0 && z.re <= mu_tol)
+            .filter(|z| z.im == 0.0 || z.im <= 2e-8 * z.norm() + 2e-13 * hn * z.norm().sqrt() + mu_tol)
+            .map(|z| z.sqrt().im.abs())
             .collect();
         ws.sort_by(f64::total_cmp);
         if ws.is_empty() {
@@ -173,12 +189,21 @@ fn linf_continuous(sys: &StateSpace, poles_known: Option<Vec<Complex64>>) -> Res
     })
 }
 
-/// Starting lower bound of the iteration: `sigma_max(D)`, the DC gain, every pole's natural
-/// frequency (B&S use the most lightly damped pole only), and a log grid over the pole
-/// frequencies whose two best local maxima are refined by parabolic interpolation in log w.
-/// A start this close to the peak usually leaves the Hamiltonian test a single check
-/// (one eigenvalue problem of order 2n instead of three or four); the iteration after it
-/// is unchanged, so a missed peak costs only time, never correctness.
+/// `scale (X + X^T) / 2`: the Hamiltonian's off-diagonal blocks, symmetric to rounding as
+/// formed, made exactly so (the square-reduced method relies on it).
+fn symmetrized(x: faer::Mat<f64>, scale: f64) -> faer::Mat<f64> {
+    faer::Mat::from_fn(x.nrows(), x.ncols(), |i, j| 0.5 * scale * (x[(i, j)] + x[(j, i)]))
+}
+
+/// Starting lower bound of the iteration: `sigma_max(D)`, the DC gain, the natural frequency
+/// of every resonant pole (damping ratio below 1/sqrt(2); B&S use the most lightly damped
+/// pole only), and a 20-point log grid over the pole frequencies whose two best local maxima
+/// are refined by parabolic interpolation in log w. A start this close to the peak usually
+/// leaves the Hamiltonian test a single check; the iteration after it is unchanged, so a
+/// missed peak costs only time, never correctness. The counts are a cost balance measured
+/// on the benchmark's problems (n = 20, 4 x 4): one frequency evaluation is 5 us, one
+/// Hamiltonian check about 120 us; a 40-point grid with every pole's frequency spent 53
+/// evaluations where 33 kept the single check (`cargo bench -p lti -- hinf_norm`).
 fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64], sd: f64) -> Result<(f64, f64)> {
     let (mut glb, mut wpk) = (sd, f64::INFINITY);
     let consider = |w: f64, ev: &mut FrequencyEvaluator, glb: &mut f64, wpk: &mut f64| -> Result<f64> {
@@ -196,18 +221,28 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
         .map(|z| z.norm())
         .filter(|&w| w > 0.0)
         .collect();
-    for &w in &mags {
-        consider(w, ev, &mut glb, &mut wpk)?;
-    }
     let (lo, hi) = mags
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
     if hi > 0.0 {
         let (l0, l1) = ((lo / 10.0).ln(), (hi * 10.0).ln());
-        let npts = 40;
-        let grid: Vec<f64> = (0..npts)
+        let npts = 20;
+        // The log grid and, merged into it, the natural frequencies of the resonant poles
+        // (damping ratio below 1/sqrt(2); a section damped more has no peak of its own and
+        // the grid covers its broad hump). Merged, a resonance's evaluation is bracketed by
+        // its grid neighbours and refined like any local maximum: a narrow peak beside a
+        // pole frequency is found here, not by a second Hamiltonian check.
+        let mut grid: Vec<f64> = (0..npts)
             .map(|k| l0 + (l1 - l0) * k as f64 / (npts - 1) as f64)
+            .chain(
+                pl.iter()
+                    .filter(|z| z.im >= 0.0 && z.norm() > 0.0 && -z.re < std::f64::consts::FRAC_1_SQRT_2 * z.norm())
+                    .map(|z| z.norm().ln()),
+            )
             .collect();
+        grid.sort_by(f64::total_cmp);
+        grid.dedup();
+        let npts = grid.len();
         let mut vals = Vec::with_capacity(npts);
         for &g in &grid {
             vals.push(consider(g.exp(), ev, &mut glb, &mut wpk)?);
@@ -226,7 +261,6 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
             ];
             for _ in 0..30 {
                 let [(a, fa), (b, fb), (c, fc)] = t;
-                let best_before = fb;
                 let den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
                 let num = (b - a).powi(2) * (fb - fc) - (b - c).powi(2) * (fb - fa);
                 if den == 0.0 {
@@ -253,9 +287,13 @@ fn initial_lower_bound(ev: &mut FrequencyEvaluator, pl: &[num_complex::Complex64
                 } else {
                     [(x, fx), (b, fb), (c, fc)]
                 };
-                // Converged when the bracket is tiny or the peak value stopped moving (a
-                // quadratic peak: a 1e-13 relative change means the argument is within ~3e-7).
-                if (t[2].0 - t[0].0) < 1e-9 || (t[1].1 - best_before).abs() <= 1e-13 * best_before {
+                // Converged when the bracket is tiny or a step that became the new middle
+                // moved the peak value by almost nothing (a quadratic peak: a 1e-13 relative
+                // change means the argument is within ~3e-7). A step that only shrank the
+                // bracket (fx < fb) says nothing about convergence: stopping there left the
+                // start on a pole's frequency beside a narrow peak, and a second Hamiltonian
+                // check to find it.
+                if (t[2].0 - t[0].0) < 1e-9 || (fx >= fb && fx - fb <= 1e-13 * fb) {
                     break;
                 }
             }

@@ -1,7 +1,7 @@
 //! Safe wrappers around the LAPACK routines faer does not provide: real Schur form with
 //! reordering (`dgees` + `dtrsen`), generalized Schur (QZ) with reordering (`dgges` +
 //! `dtgsen`), quasi-triangular Sylvester (`dtrsyl`), eigenvalues (`dgeev`, `dggev`),
-//! Hessenberg reduction (`dgehrd` + `dorghr`), diagonal balancing (`dgebal`) and the
+//! Hessenberg reduction (`dgehrd` + `dorghr`) and Hessenberg eigenvalues (`dhseqr`), diagonal balancing (`dgebal`) and the
 //! Cholesky factorisation with solves (`dpotrf` + `dpotrs`, OpenBLAS's blocked and threaded
 //! one, for the interior-point method's Schur complements).
 //!
@@ -13,8 +13,10 @@ use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
 mod cholesky;
+mod hessenberg;
 mod schur;
 pub(crate) use cholesky::Cholesky;
+pub use hessenberg::{hessenberg, hessenberg_eigenvalues};
 pub use schur::{ordered_qz, ordered_schur, QzSchur, Schur};
 
 extern "C" {
@@ -215,41 +217,6 @@ pub fn sylvester_quasi_triangular(
         x *= faer::Scale(1.0 / scale[0]);
     }
     Ok(x)
-}
-
-/// Orthogonal Hessenberg reduction `A = Q H Q^T` (`dgehrd` + `dorghr`).
-pub fn hessenberg(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
-    check_square("Hessenberg matrix", a)?;
-    let n = a.nrows();
-    if n == 0 {
-        return Ok((Mat::zeros(0, 0), Mat::zeros(0, 0)));
-    }
-    let ni = n_i32(n);
-    let mut h = to_col_major(a);
-    let mut tau = vec![0.0; n.saturating_sub(1).max(1)];
-    let mut info = 0;
-    let lwork = 64 * n;
-    let mut work = vec![0.0; lwork];
-    // SAFETY: dgehrd: every array argument is a live, exclusively borrowed buffer of at least the size its
-    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
-    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
-    // checked below.
-    unsafe { lapack::dgehrd(ni, 1, ni, &mut h, ni, &mut tau, &mut work, n_i32(lwork), &mut info) };
-    check_info("dgehrd", info)?;
-    let mut q = h.clone();
-    // SAFETY: dorghr: every array argument is a live, exclusively borrowed buffer of at least the size its
-    // dimension argument states (column-major, leading dimension = the row count, work of lwork entries from the
-    // query), so LAPACK reads and writes only inside them; it keeps no pointer after returning, and info is
-    // checked below.
-    unsafe { lapack::dorghr(ni, 1, ni, &mut q, ni, &tau, &mut work, n_i32(lwork), &mut info) };
-    check_info("dorghr", info)?;
-    let mut hm = from_col_major(n, n, n, &h);
-    for j in 0..n {
-        for i in (j + 2)..n {
-            hm[(i, j)] = 0.0;
-        }
-    }
-    Ok((hm, from_col_major(n, n, n, &q)))
 }
 
 /// Diagonal scaling (no permutation) that balances row and column norms (`dgebal`, job 'S'):
