@@ -14,3 +14,9 @@ pub fn amb(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into(),
     )
 }
+
+/// Parses a `--json` output or a written file; panics with the text when it is not JSON.
+#[allow(dead_code)] // not every test binary reads JSON
+pub fn json(out: &str) -> serde_json::Value {
+    serde_json::from_str(out).unwrap_or_else(|e| panic!("not JSON ({e}): {out}"))
+}

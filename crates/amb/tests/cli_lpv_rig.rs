@@ -1,0 +1,128 @@
+//! `amb synth lpv` at the rig's scale (issue 17, item 5: each LPV problem < 60 s): the
+//! rate-bounded and polytopic designs on the rig's model, run on the rig. Ignored (about a
+//! minute together in release); run with `cargo test --release -p amb --test cli_lpv_rig --
+//! --ignored`.
+
+mod common;
+use common::{amb, json};
+
+/// Issue 17 item 4 on the rig's analytic model (without electronics, the nominal weights):
+/// the rate-bounded design at the drive's rate (524 rad/s^2) against the polytopic optimum,
+/// and on the rig's sampled loop with its electronics. About 45 s (measured 42.7 s on 2 cores
+/// with the binary's single-threaded OpenBLAS, 59.8 s with OpenBLAS's threads; four or five
+/// clarabel SDPs of 6,284-6,915 rows, 9-12 s each; the six grid-controller programs by the
+/// structured method, 0.4-0.6 s each, were 10 s each with clarabel): ignored in the default suite;
+/// `cargo test --release -p amb --test cli_lpv_rig -- --ignored`.
+#[test]
+#[ignore]
+fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("k_pdl.json");
+    let (code, out, err) = amb(&[
+        "synth",
+        "lpv",
+        "--model",
+        "analytic",
+        "--bare-model",
+        "--method",
+        "pdl",
+        "--out",
+        k.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert_eq!(v["method"], "pdl");
+    assert_eq!(v["points"], 6);
+    let rate = v["rate_rad_s2"].as_f64().unwrap();
+    assert!((rate - 523.6).abs() < 0.1, "the drive's rate: {rate}");
+    let (g, poly) = (
+        v["gamma_opt"].as_f64().unwrap(),
+        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
+    );
+    // Measured: 0.7852 against the polytopic 0.7859 (1e-3: the LMI optima's accuracy; with
+    // clarabel for the polytopic optimum too it was 0.7849 against 0.7891).
+    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
+    // Measured on the rig: stable at every 500 rpm, 10.4-11.8 dB (zone B).
+    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    for r in v["rig"].as_array().unwrap() {
+        let db = r["sensitivity_peak_db"].as_f64().unwrap();
+        assert!(db <= 12.0, "rig sensitivity peak {db} dB at {} rpm", r["rpm"]);
+    }
+    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 0.0, "{v}");
+    assert_eq!(v["frozen_all_hold"], true, "{v}");
+    assert_eq!(v["frozen_points"], 50);
+    let gamma = v["gamma"].as_f64().unwrap();
+    for n in v["certified_norms"].as_array().unwrap() {
+        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{v}");
+    }
+    let f = json(&std::fs::read_to_string(&k).unwrap());
+    assert_eq!(f["method"], "pdl");
+    assert_eq!(f["vertices"].as_array().unwrap().len(), 6);
+    assert!((f["rate_bound"].as_f64().unwrap() - rate).abs() < 1e-9);
+    // Run-ups 0 -> 10 krpm with the 1 g test mass (measured: no touchdown, zone A, 52 um
+    // peak, for 10, 2 and 0.5 s); the 0.5 s one is four times the design rate and says so.
+    for (duration, beyond) in [("2", false), ("0.5", true)] {
+        let (code, out, err) = amb(&[
+            "rig",
+            "run",
+            "--controller",
+            k.to_str().unwrap(),
+            "--speed-rpm",
+            "0",
+            "--ramp-to-rpm",
+            "10000",
+            "--duration",
+            duration,
+            "--imbalance-g",
+            "1",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let r = json(&out);
+        assert!(
+            r["touchdowns"].as_array().unwrap().is_empty(),
+            "{duration} s run-up: {r}"
+        );
+        assert_eq!(r["iso_14839_2_zone"], "A", "{duration} s run-up: {r}");
+        assert_eq!(r["rate_bound_exceeded"], beyond, "{duration} s run-up: {r}");
+    }
+}
+
+/// Issue 17 item 3 on the rig's analytic model (without electronics, the nominal weights):
+/// the polytopic design (one constant Lyapunov pair). Measured (2026-12-23, 2 cores, release):
+/// gamma_opt 0.7859, design gamma 0.8173, 50 frozen speeds within it (worst 0.800), the rig
+/// loop stable at every 500 rpm with 10.5-11.9 dB (zone B), 37.5 s. Before the structured
+/// interior-point method (clarabel for the minimal-gamma rounds) no strictly feasible point was
+/// found at 1-16 % above its optimum. Ignored as the test above.
+#[test]
+#[ignore]
+fn polytopic_design_on_the_rigs_model_holds_on_the_rig() {
+    let (code, out, err) = amb(&[
+        "synth",
+        "lpv",
+        "--model",
+        "analytic",
+        "--bare-model",
+        "--method",
+        "polytopic",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert_eq!(v["method"], "polytopic");
+    assert_eq!(v["frozen_all_hold"], true, "{v}");
+    let gamma = v["gamma"].as_f64().unwrap();
+    for n in v["certified_norms"].as_array().unwrap() {
+        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{v}");
+    }
+    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    for r in v["rig"].as_array().unwrap() {
+        let db = r["sensitivity_peak_db"].as_f64().unwrap();
+        assert!(
+            db <= 12.0,
+            "polytopic: rig sensitivity peak {db} dB at {} rpm",
+            r["rpm"]
+        );
+    }
+}
