@@ -5,7 +5,10 @@
 //! ([`CoveringWeight`]), and the Ch. 5 interconnection with it is synthesised at
 //! [`GRID_POINTS`] speeds and interpolated ([`crate::lpv_design`]). It is compared with the
 //! Ch. 5 LTI intelligent controller designed at the design speed with that speed's own
-//! W_delta (the seed's Ch. 5 design on the same runs).
+//! W_delta (the seed's Ch. 5 design on the same runs), and with the Ch. 5 LTI design whose
+//! W_delta covers the error against the design speed's model at every identification speed
+//! ([`crate::uncertainty::speeds::SpeedStudyResult::anchored_covering_weight`]): swept, not
+//! run up.
 //!
 //! Why one covering W_delta and not the design speed's: with the 6 krpm W_delta the
 //! schedule's rig sensitivity rises from 8.8 dB at standstill to 13.4 dB at 10 krpm (zone C
@@ -48,6 +51,13 @@ pub struct IntelligentSchedule {
     pub lti_wdelta_rpm: f64,
     /// The LTI design on the rig at every [`rig_speeds`] speed.
     pub lti_rig: Vec<SpeedCheck>,
+    /// The W_delta covering, at every identification speed, the error against the design
+    /// speed's model ([`crate::uncertainty::speeds::SpeedStudyResult::anchored_covering_weight`]).
+    pub anchored: CoveringWeight,
+    /// The Ch. 5 LTI intelligent design at the design speed with [`Self::anchored`].
+    pub lti_anchored: IntelligentDesign,
+    /// That design on the rig at every [`rig_speeds`] speed.
+    pub lti_anchored_rig: Vec<SpeedCheck>,
     /// The intelligent schedule and its checks.
     pub schedule: LpvDesign,
     /// Sweeps: the seed's PID, the LTI intelligent controller and the intelligent schedule,
@@ -58,6 +68,11 @@ pub struct IntelligentSchedule {
 /// The label of the LTI intelligent controller.
 pub fn lti_label() -> String {
     format!("LTI intelligent ({}, design speed)", MODEL.label())
+}
+
+/// The label of the LTI intelligent controller whose W_delta covers every speed.
+pub fn anchored_label() -> String {
+    format!("LTI intelligent ({}, W_delta over speed)", MODEL.label())
 }
 
 /// The label of the intelligent schedule.
@@ -98,6 +113,11 @@ pub fn run(
     let lti = design(study, MODEL, &DesignWeight::from_bound(&nearest.additive))?;
     let lti_k = lti.design.realized.discrete.clone();
     let lti_rig = loop_at_speeds(study, &lti_k, &rig_speeds(study))?;
+    progress("LTI intelligent design, W_delta over speed");
+    let anchored = r.anchored_covering_weight(study, MODEL, &opt)?;
+    let lti_anchored = design(study, MODEL, &DesignWeight::given(anchored.weight().clone())?)?;
+    let anchored_k = lti_anchored.design.realized.discrete.clone();
+    let lti_anchored_rig = loop_at_speeds(study, &anchored_k, &rig_speeds(study))?;
     progress("intelligent gain scheduling");
     let weights = load_weights(None)?;
     let plant = LpvPlant::intelligent_over_rig_range(study, MODEL, &weights, covering.weight())?;
@@ -116,7 +136,11 @@ pub fn run(
             ControllerSpec::scheduled(&schedule.controller, cfg.rig.sample_time_s)?,
         ),
     ];
-    let sweeps = sweeps_of(study, &specs, progress, tick)?;
+    // The over-speed LTI design is swept but not run up (the run-ups compare the schedule
+    // with the Ch. 5 design; `crate::ramps`).
+    let mut swept = specs.clone();
+    swept.push((anchored_label(), ControllerSpec::StateSpace(Box::new(anchored_k))));
+    let sweeps = sweeps_of(study, &swept, progress, tick)?;
     Ok((
         IntelligentSchedule {
             ident_speeds_rpm,
@@ -124,6 +148,9 @@ pub fn run(
             lti,
             lti_wdelta_rpm: nearest.rpm,
             lti_rig,
+            anchored,
+            lti_anchored,
+            lti_anchored_rig,
             schedule,
             sweeps,
         },

@@ -5,10 +5,11 @@
 use super::scheduling::{view_section, View};
 use crate::error::Result;
 use crate::stage::StageContext;
+use study::nominal::SpeedCheck;
 use study::nominal::{worst_peak, worst_radius};
 use study::ramps::RampRun;
 use study::ramps::RAMP_TEST_MASSES_G;
-use study::scheduling_intelligent::{lti_label, scheduled_label, IntelligentSchedule, MODEL};
+use study::scheduling_intelligent::{anchored_label, lti_label, scheduled_label, IntelligentSchedule, MODEL};
 use study::scheduling_study::ScheduleSweep;
 
 /// The ISO 14839-3 sensitivity limit of zones A and B (dB): issue 16's target.
@@ -35,6 +36,103 @@ fn mean_cell(w: Option<&ScheduleSweep>) -> String {
 /// `ok of all`, or `n/a`.
 fn of(h: Option<(usize, usize)>) -> String {
     h.map_or("n/a".into(), |(ok, all)| format!("{ok} of {all}"))
+}
+
+/// The sweep of `label` with `mass`: speeds levitated of all.
+fn held(s: &IntelligentSchedule, label: &str, mass: f64) -> Option<(usize, usize)> {
+    sweep(s, label, mass).map(|w| w.held())
+}
+
+/// The mean SSE of `label`'s sweep with `mass` (m^2), when it levitated throughout.
+fn mean(s: &IntelligentSchedule, label: &str, mass: f64) -> Option<f64> {
+    sweep(s, label, mass).and_then(|w| w.mean_sse())
+}
+
+/// Issue 16's targets for one controller of the study: the rows of its table and the two
+/// numbers the stage's JSON repeats.
+struct Targets {
+    rows: Vec<Vec<String>>,
+    stable: bool,
+    worst: Option<(f64, f64)>,
+}
+
+impl Targets {
+    /// The targets of the controller `label` whose rig loop checks are `rig`; `short` names
+    /// it in the cells.
+    fn of(s: &IntelligentSchedule, label: &str, rig: &[SpeedCheck], short: &str) -> Targets {
+        let (lt, pid) = (lti_label(), study::controller::ControllerSpec::SeedPid.label());
+        let worst = worst_peak(rig);
+        let touch: usize = RAMP_TEST_MASSES_G
+            .iter()
+            .filter_map(|&m| sweep(s, label, m))
+            .flat_map(|w| w.points.iter())
+            .map(|p| p.touchdowns)
+            .sum();
+        let below = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a < b),
+            _ => None,
+        };
+        let (radius, stable) = worst_radius(rig);
+        let peak_ok = stable && worst.is_some_and(|(_, db)| db <= TARGET_PEAK_DB);
+        let yes_no = |b: bool| if b { "met" } else { "NOT met" };
+        let rows = vec![
+            vec![
+                "stable on the rig's sampled loop at every 500 rpm".to_string(),
+                yes_no(stable).into(),
+                format!("worst |z| {radius:.5}"),
+            ],
+            vec![
+                format!("worst sensitivity peak <= {TARGET_PEAK_DB} dB (ISO 14839-3 zone A or B)"),
+                yes_no(peak_ok).into(),
+                worst.map_or("no stable speed".into(), |(rpm, db)| {
+                    format!("{db:.2} dB at {rpm:.0} rpm")
+                }),
+            ],
+            vec![
+                "no touchdown in the sweeps, 0 g and 1 g".to_string(),
+                yes_no(
+                    RAMP_TEST_MASSES_G
+                        .iter()
+                        .all(|&m| held(s, label, m).is_some_and(|(ok, all)| ok == all)),
+                )
+                .into(),
+                format!(
+                    "levitated at {} (0 g) and {} (1 g) speeds; {touch} touchdowns",
+                    of(held(s, label, 0.0)),
+                    of(held(s, label, 1.0)),
+                ),
+            ],
+            vec![
+                "mean SSE (0 g) below the LTI intelligent controller's and the PID's".to_string(),
+                match (
+                    below(mean(s, label, 0.0), mean(s, &lt, 0.0)),
+                    below(mean(s, label, 0.0), mean(s, &pid, 0.0)),
+                ) {
+                    (Some(true), Some(true)) => "met".into(),
+                    (_, Some(false)) => "NOT met (PID lower)".into(),
+                    (Some(false), _) => "NOT met (LTI intelligent lower)".into(),
+                    _ => "not comparable (a controller did not levitate at every speed)".into(),
+                },
+                format!(
+                    "{short} {}; LTI intelligent {}; PID {}",
+                    mean_cell(sweep(s, label, 0.0)),
+                    mean_cell(sweep(s, &lt, 0.0)),
+                    mean_cell(sweep(s, &pid, 0.0))
+                ),
+            ],
+            vec![
+                "mean SSE (1 g)".to_string(),
+                "-".into(),
+                format!(
+                    "{short} {}; LTI intelligent {}; PID {}",
+                    mean_cell(sweep(s, label, 1.0)),
+                    mean_cell(sweep(s, &lt, 1.0)),
+                    mean_cell(sweep(s, &pid, 1.0))
+                ),
+            ],
+        ];
+        Targets { rows, stable, worst }
+    }
 }
 
 /// Writes the section; returns its summary for the stage's JSON.
@@ -95,87 +193,41 @@ pub(super) fn section(
         scheduled_label(),
         study::controller::ControllerSpec::SeedPid.label(),
     );
-    let worst = worst_peak(&s.schedule.rig);
-    let held = |label: &str, mass: f64| sweep(s, label, mass).map(|w| w.held());
-    let touch = |label: &str| -> usize {
-        RAMP_TEST_MASSES_G
-            .iter()
-            .filter_map(|&m| sweep(s, label, m))
-            .flat_map(|w| w.points.iter())
-            .map(|p| p.touchdowns)
-            .sum()
-    };
-    let mean = |label: &str, mass: f64| sweep(s, label, mass).and_then(|w| w.mean_sse());
-    let below = |a: Option<f64>, b: Option<f64>| match (a, b) {
-        (Some(a), Some(b)) => Some(a < b),
-        _ => None,
-    };
-    let (radius, stable) = worst_radius(&s.schedule.rig);
-    let peak_ok = stable && worst.is_some_and(|(_, db)| db <= TARGET_PEAK_DB);
-    let yes_no = |b: bool| if b { "met" } else { "NOT met" };
-    let rows = vec![
-        vec![
-            "stable on the rig's sampled loop at every 500 rpm".to_string(),
-            yes_no(stable).into(),
-            format!("worst |z| {radius:.5}"),
-        ],
-        vec![
-            format!("worst sensitivity peak <= {TARGET_PEAK_DB} dB (ISO 14839-3 zone A or B)"),
-            yes_no(peak_ok).into(),
-            worst.map_or("no stable speed".into(), |(rpm, db)| {
-                format!("{db:.2} dB at {rpm:.0} rpm")
-            }),
-        ],
-        vec![
-            "no touchdown in the sweeps, 0 g and 1 g".to_string(),
-            yes_no(
-                RAMP_TEST_MASSES_G
-                    .iter()
-                    .all(|&m| held(&gs, m).is_some_and(|(ok, all)| ok == all)),
-            )
-            .into(),
-            format!(
-                "levitated at {} (0 g) and {} (1 g) speeds; {} touchdowns",
-                of(held(&gs, 0.0)),
-                of(held(&gs, 1.0)),
-                touch(&gs)
-            ),
-        ],
-        vec![
-            "mean SSE (0 g) below the LTI intelligent controller's and the PID's".to_string(),
-            match (
-                below(mean(&gs, 0.0), mean(&lt, 0.0)),
-                below(mean(&gs, 0.0), mean(&pid, 0.0)),
-            ) {
-                (Some(true), Some(true)) => "met".into(),
-                (_, Some(false)) => "NOT met (PID lower)".into(),
-                (Some(false), _) => "NOT met (LTI intelligent lower)".into(),
-                _ => "not comparable (a controller did not levitate at every speed)".into(),
-            },
-            format!(
-                "scheduled {}; LTI intelligent {}; PID {}",
-                mean_cell(sweep(s, &gs, 0.0)),
-                mean_cell(sweep(s, &lt, 0.0)),
-                mean_cell(sweep(s, &pid, 0.0))
-            ),
-        ],
-        vec![
-            "mean SSE (1 g)".to_string(),
-            "-".into(),
-            format!(
-                "scheduled {}; LTI intelligent {}; PID {}",
-                mean_cell(sweep(s, &gs, 1.0)),
-                mean_cell(sweep(s, &lt, 1.0)),
-                mean_cell(sweep(s, &pid, 1.0))
-            ),
-        ],
-    ];
+    let scheduled = Targets::of(s, &gs, &s.schedule.rig, "scheduled");
     cx.page.table(
         &format!(
             "The intelligent schedule ({model}) against issue 16's targets for a controller that goes on a machine"
         ),
         &["target", "", "measured"],
-        &rows,
+        &scheduled.rows,
+    );
+    let aw = &s.anchored;
+    let ad = &s.lti_anchored;
+    cx.page.para(&format!(
+        "An LTI controller designed at the design speed meets the rig at every speed, so its W_delta must cover the \
+         error against the design speed's model at each speed, not against each speed's own model (what the slices \
+         above bound, for a schedule): per speed the calibrated bound plus the {model} model's own change from the \
+         design speed, sigma_max(G0(s) - G0(design)) (exact, the triangle inequality; at the bending pair it is up \
+         to five times the bound), and one W_delta fitted to the envelope of these sums over the speeds: order {}, \
+         {:.2} / {:.2} dB mean / max above it, smallest margin {:.2} dB (at {:.0} rpm). The Ch. 5 design with it \
+         (the nominal Wp and Win): gamma {:.4}, ||W_delta K S||_inf {:.3} (small gain {}; floor {:.3}), \
+         controller order {}.",
+        aw.weight().order(),
+        aw.fit.mean_excess_db,
+        aw.fit.max_excess_db,
+        aw.margin_db,
+        aw.tightest_rpm,
+        ad.design.hinf.gamma,
+        ad.robust_stability.norm,
+        if ad.robust_stability.holds { "holds" } else { "fails" },
+        ad.robust_stability.floor,
+        ad.design.hinf.controller.order(),
+    ));
+    let over_speed = Targets::of(s, &anchored_label(), &s.lti_anchored_rig, "LTI, W_delta over speed");
+    cx.page.table(
+        &format!("The LTI intelligent controller with the W_delta over speed ({model}) against issue 16's targets"),
+        &["target", "", "measured"],
+        &over_speed.rows,
     );
     let mine: Vec<&RampRun> = ramps.iter().filter(|r| r.controller == gs).collect();
     let lti_ramps: Vec<&RampRun> = ramps.iter().filter(|r| r.controller == lt).collect();
@@ -194,15 +246,25 @@ pub(super) fn section(
             "order": cw.weight().order(), "mean_excess_db": cw.fit.mean_excess_db,
             "max_excess_db": cw.fit.max_excess_db, "margin_db": cw.margin_db,
         },
-        "scheduled_rig_stable_everywhere": stable,
-        "scheduled_worst_peak_db": worst.map(|w| w.1),
+        "scheduled_rig_stable_everywhere": scheduled.stable,
+        "scheduled_worst_peak_db": scheduled.worst.map(|w| w.1),
         "lti_rig_unstable_speeds": s.lti_rig.iter().filter(|c| c.check.spectral_radius >= 1.0).count(),
-        "scheduled_sweep_held_0g": held(&gs, 0.0).map(|h| h.0),
-        "scheduled_sweep_held_1g": held(&gs, 1.0).map(|h| h.0),
+        "scheduled_sweep_held_0g": held(s, &gs, 0.0).map(|h| h.0),
+        "scheduled_sweep_held_1g": held(s, &gs, 1.0).map(|h| h.0),
         "mean_sse_um2_0g": {
-            "scheduled": mean(&gs, 0.0).map(|v| v * 1e12),
-            "lti": mean(&lt, 0.0).map(|v| v * 1e12),
-            "pid": mean(&pid, 0.0).map(|v| v * 1e12),
+            "scheduled": mean(s, &gs, 0.0).map(|v| v * 1e12),
+            "lti": mean(s, &lt, 0.0).map(|v| v * 1e12),
+            "lti_wdelta_over_speed": mean(s, &anchored_label(), 0.0).map(|v| v * 1e12),
+            "pid": mean(s, &pid, 0.0).map(|v| v * 1e12),
+        },
+        "lti_wdelta_over_speed": {
+            "order": aw.weight().order(), "mean_excess_db": aw.fit.mean_excess_db,
+            "max_excess_db": aw.fit.max_excess_db, "margin_db": aw.margin_db,
+            "small_gain_norm": ad.robust_stability.norm,
+            "rig_stable_everywhere": over_speed.stable,
+            "worst_peak_db": over_speed.worst.map(|w| w.1),
+            "sweep_held_0g": held(s, &anchored_label(), 0.0).map(|h| h.0),
+            "sweep_held_1g": held(s, &anchored_label(), 1.0).map(|h| h.0),
         },
         "ramps_held": count(&mine).0,
         "ramps": count(&mine).1,

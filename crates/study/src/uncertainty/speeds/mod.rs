@@ -36,6 +36,7 @@
 //! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
 //! model it overshot by five decades at a mode, where no W_delta LP was feasible.
 
+mod anchored;
 mod covering;
 mod surface;
 

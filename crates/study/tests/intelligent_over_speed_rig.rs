@@ -1,0 +1,59 @@
+//! Issue 16, items 1 and 5 on the rig: the FE model's Ch. 5 intelligent controller designed
+//! at the design speed with a W_delta that covers, at every identification speed, the error
+//! against the design speed's model (`SpeedStudyResult::anchored_covering_weight`). The same
+//! runs, estimator and speeds as the report's stage 8b.
+
+use study::intelligent::{design, DesignWeight};
+use study::lpv_design::rig_speeds;
+use study::nominal::loop_at_speeds;
+use study::scheduling_intelligent::{IDENT_SPEEDS, MODEL};
+use study::uncertainty::speeds::run_speed_study;
+use study::uncertainty::{report_options, BoundEstimator, StudyOptions};
+use study::{RigConfig, Study};
+
+#[test]
+fn the_w_delta_over_speed_covers_every_speed_and_its_lti_design_is_stable_on_the_rig_at_every_speed() {
+    let study = Study::new(RigConfig::load(None).unwrap());
+    let max = study.config().rig.max_speed_rpm;
+    let speeds: Vec<f64> = (0..IDENT_SPEEDS)
+        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
+        .collect();
+    let opt = StudyOptions {
+        estimator: BoundEstimator::LocationScale,
+        ..report_options(MODEL)
+    };
+    let r = run_speed_study(&study, &opt, &speeds, &|| {}).unwrap();
+    let anchored = r.anchored_covering_weight(&study, MODEL, &opt).unwrap();
+    // Above every speed's sum of bound and model drift at its measured frequencies (the fit
+    // is checked on a grid that holds them).
+    assert!(
+        anchored.margin_db >= 0.0,
+        "anchored W_delta below a speed's sum by {} dB",
+        -anchored.margin_db
+    );
+    // The drift is a norm, so it only adds: the anchored W_delta is above every speed's own
+    // bound too (what a schedule's W_delta must cover).
+    let mut ev = lti::freq::FrequencyEvaluator::new(anchored.weight()).unwrap();
+    for s in &r.slices {
+        for (&f, &b) in s.freqs.iter().zip(&s.additive.bound) {
+            let w = ev.sigma_max(2.0 * std::f64::consts::PI * f).unwrap();
+            assert!(
+                w >= b,
+                "{} rpm, {f:.1} Hz: anchored |W_delta| {w:.3e} below the bound {b:.3e}",
+                s.rpm
+            );
+        }
+    }
+    let d = design(&study, MODEL, &DesignWeight::given(anchored.weight().clone()).unwrap()).unwrap();
+    let rig = loop_at_speeds(&study, &d.design.realized.discrete, &rig_speeds(&study)).unwrap();
+    for c in &rig {
+        // Measured worst |z| 0.99947 (at 10 krpm): stable with a margin far above the
+        // rounding-level differences between machines (1e-5 in |z|).
+        assert!(
+            c.check.spectral_radius < 1.0,
+            "{} rpm: rig loop |z| {} (the report claims stability at every speed)",
+            c.rpm,
+            c.check.spectral_radius
+        );
+    }
+}
