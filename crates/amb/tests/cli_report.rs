@@ -137,7 +137,7 @@ fn reproduce_writes_a_complete_report() {
     assert_eq!(int["scheduled_sweep_held_0g"], 21, "{int}");
     assert!(int["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{int}");
     // The FE LTI intelligent controller with the W_delta over speed (the error against the
-    // design speed's model at every speed; measured worst |z| 0.99947, 12.01 dB, 21 of 21
+    // design speed's model at every speed; measured worst |z| 0.99925, 12.55 dB, 21 of 21
     // sweep speeds at 0 g): stable on the rig everywhere, where the design speed's W_delta
     // leaves it unstable at some speeds; its margin as the covering one's (-0.1 dB: the
     // check grid's resolution).

@@ -207,8 +207,9 @@ pub(super) fn section(
         "An LTI controller designed at the design speed meets the rig at every speed, so its W_delta must cover the \
          error against the design speed's model at each speed, not against each speed's own model (what the slices \
          above bound, for a schedule): per speed the calibrated bound plus the {model} model's own change from the \
-         design speed, sigma_max(G0(s) - G0(design)) (exact, the triangle inequality; at the bending pair it is up \
-         to five times the bound), and one W_delta fitted to the envelope of these sums over the speeds: order {}, \
+         design speed, sigma_max(G0(s) - G0(design)) (exact, the triangle inequality; taken on the fit and check \
+         grids themselves; at the bending pair up to five times the bound at the measured frequencies), and one \
+         W_delta fitted to the envelope of these sums over the speeds: order {}, \
          {:.2} / {:.2} dB mean / max above it, smallest margin {:.2} dB (at {:.0} rpm). The Ch. 5 design with it \
          (the nominal Wp and Win): gamma {:.4}, ||W_delta K S||_inf {:.3} (small gain {}; floor {:.3}), \
          controller order {}.",

@@ -5,21 +5,25 @@
 //! `sigma_max(G_rig(s) - G0(d)) <= sigma_max(G_rig(s) - G0(s)) + sigma_max(G0(s) - G0(d))`,
 //!
 //! the slice's calibrated bound plus the design model's own change with speed (exact: both
-//! models are known; sampled with the rig's delay as the slices' model is). The sum is taken
-//! at each speed's measured frequencies and the covering W_delta ([`super::CoveringWeight`])
-//! fitted to the envelope of the sums, so between measured frequencies it is read as every
-//! bound is (linear in dB over log frequency). The guarantee of each speed's bound carries
-//! over; the model term adds no probability, it is a known deterministic part of the error.
+//! models are known; sampled with the rig's delay as the slices' model is). The covering
+//! W_delta ([`super::CoveringWeight`]) is fitted to the envelope of the sums: the bound read
+//! between its measured frequencies as every bound is (linear in dB over log frequency), the
+//! model term evaluated at every frequency of the fit and check grids (it is exact there, and
+//! a resonance that moves with speed is narrower than the measured grid's spacing). The
+//! guarantee of each speed's bound carries over; the model term adds no probability, it is a
+//! known deterministic part of the error.
 //!
 //! Why: the FE model's Ch. 5 intelligent controller with the design speed's W_delta is
 //! unstable on the rig at 0 and 8-10 krpm (the bending pair's gyroscopic split moves a
 //! resonance the 6 krpm W_delta does not cover); the model term is 0.8-5.1 times the bound
-//! at 0-4 and 8-10 krpm (measured, 6 speeds, location-scale bounds). With this W_delta
-//! (order 16) the same design, nominal Wp and Win, is stable on the rig's sampled loop at every
-//! 500 rpm (worst |z| 0.99947), its worst sensitivity peak 12.01 dB (at standstill; zone B),
-//! and it levitates at 21 of 21 sweep speeds without the test mass, 19 of 21 with it. The
-//! small-gain condition on the design model does not hold (||W_delta K S|| 1.50): the
-//! robust-first design that makes it hold (Wp x 0.39) sits at 14.7 dB (zone D).
+//! at 0-4 and 8-10 krpm (measured at the measured frequencies, 6 speeds, location-scale
+//! bounds). With this W_delta (order 14) the same design, nominal Wp and Win, is stable on the
+//! rig's sampled loop at every 500 rpm (worst |z| 0.99925), its worst sensitivity peak
+//! 12.55 dB (at standstill; zone C), and it levitates at 21 of 21 sweep speeds without the
+//! test mass, 18 of 21 with it. The small-gain condition on the design model does not hold
+//! (||W_delta K S|| 1.59). With the model term taken at the measured frequencies only (and
+//! interpolated like the bounds) the fit was order 16 and the design 12.01 dB, 19 of 21 with
+//! the mass: the dense term is the one that covers the error, and it costs 0.5 dB.
 
 use super::{CoveringWeight, SpeedStudyResult};
 use crate::context::Study;
@@ -40,16 +44,15 @@ impl SpeedStudyResult {
         opt: &StudyOptions,
     ) -> Result<CoveringWeight> {
         let design = sampled_model(study, &model.electronics_model(study)?)?;
-        let mut anchored = self.clone();
-        for s in anchored.slices.iter_mut() {
-            let at = study.at_speed("speeds", s.rpm)?;
-            let here = sampled_model(&at, &model.electronics_model(&at)?)?;
-            let drift = model_drift(&design, &here, &s.freqs)?;
-            for (b, d) in s.additive.bound.iter_mut().zip(drift) {
-                *b += d;
-            }
-        }
-        anchored.covering_weight(false, opt)
+        let here = self
+            .slices
+            .iter()
+            .map(|s| {
+                let at = study.at_speed("speeds", s.rpm)?;
+                sampled_model(&at, &model.electronics_model(&at)?)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        self.covering_weight_plus(false, opt, &|k, freqs| model_drift(&design, &here[k], freqs))
     }
 }
 

@@ -22,6 +22,10 @@ use lti::freq::FrequencyEvaluator;
 use lti::StateSpace;
 use uncertainty::weight::{fit_overbound, WeightFit, WeightSpec};
 
+/// A known part of slice `k`'s error at the given frequencies (Hz):
+/// `extra(k, freqs)` in [`SpeedStudyResult::covering_weight_plus`].
+pub(super) type KnownError<'a> = dyn Fn(usize, &[f64]) -> Result<Vec<f64>> + 'a;
+
 /// The covering W_delta of a study over speed.
 #[derive(Debug, Clone)]
 pub struct CoveringWeight {
@@ -56,6 +60,18 @@ impl SpeedStudyResult {
     /// The covering W_delta (module documentation) of the `multiplicative` or additive form,
     /// with `opt`'s order choice.
     pub fn covering_weight(&self, multiplicative: bool, opt: &StudyOptions) -> Result<CoveringWeight> {
+        self.covering_weight_plus(multiplicative, opt, &|_, at| Ok(vec![0.0; at.len()]))
+    }
+
+    /// [`Self::covering_weight`] of the bounds plus `extra(k, freqs)`, a known part of slice
+    /// `k`'s error evaluated wherever the envelope is (on the fit and check grids themselves
+    /// and at the measured frequencies, not interpolated between them).
+    pub(super) fn covering_weight_plus(
+        &self,
+        multiplicative: bool,
+        opt: &StudyOptions,
+        extra: &KnownError<'_>,
+    ) -> Result<CoveringWeight> {
         // Every measured frequency of any speed (the same log grid less each speed's
         // harmonics).
         let mut all: Vec<f64> = self.slices.iter().flat_map(|s| s.freqs.iter().copied()).collect();
@@ -74,31 +90,41 @@ impl SpeedStudyResult {
                 }
             })
             .collect();
-        let envelope = |at: &[f64]| -> (Vec<f64>, Vec<usize>) {
-            let per: Vec<Vec<f64>> = self
+        let envelope = |at: &[f64]| -> Result<(Vec<f64>, Vec<usize>)> {
+            let per = self
                 .slices
                 .iter()
                 .zip(&bounds)
-                .map(|(s, b)| log_log_interpolation(&s.freqs, b, at))
-                .collect();
-            (0..at.len())
+                .enumerate()
+                .map(|(k, (s, b))| {
+                    let known = extra(k, at)?;
+                    Ok(log_log_interpolation(&s.freqs, b, at)
+                        .into_iter()
+                        .zip(known)
+                        .map(|(b, e)| b + e)
+                        .collect::<Vec<f64>>())
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok((0..at.len())
                 .map(|i| {
                     (0..per.len())
                         .map(|k| (per[k][i], k))
                         .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
                 })
-                .unzip()
+                .unzip())
         };
-        let (fit_b, top) = envelope(&fit_hz);
-        let (check_b, _) = envelope(&check_hz);
+        let (fit_b, top) = envelope(&fit_hz)?;
+        let (check_b, _) = envelope(&check_hz)?;
         let spec = WeightSpec {
             order: opt.order,
             ..WeightSpec::default()
         };
         let fit = fit_overbound(&fit_hz, &fit_b, &check_hz, &check_b, &spec)?;
         let (mut margin, mut tightest_rpm) = (f64::INFINITY, f64::NAN);
-        for (s, b) in self.slices.iter().zip(&bounds) {
-            for (m, b) in magnitudes(&fit.weight, &s.freqs)?.iter().zip(b.iter()) {
+        for (k, (s, b)) in self.slices.iter().zip(&bounds).enumerate() {
+            let known = extra(k, &s.freqs)?;
+            for ((m, b), e) in magnitudes(&fit.weight, &s.freqs)?.iter().zip(b.iter()).zip(known) {
+                let b = b + e;
                 if m / b < margin {
                     (margin, tightest_rpm) = (m / b, s.rpm);
                 }
