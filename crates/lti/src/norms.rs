@@ -19,7 +19,7 @@ use crate::error::{LtiError, Result};
 use crate::freq::FrequencyEvaluator;
 use crate::hamiltonian::SquareReduced;
 use crate::lyap::{dlyap, lyap};
-use crate::matrix::{eye, norm_fro, singular_values, solve};
+use crate::matrix::{eye, norm_fro, singular_values, solve, symmetrize};
 use crate::ss::{StateSpace, TimeDomain};
 use faer::Scale;
 use num_complex::Complex64;
@@ -131,8 +131,10 @@ fn linf_continuous(sys: &StateSpace, poles_known: Option<Vec<Complex64>>) -> Res
         let rinv_dt_c = solve("gamma^2 I - D^T D", r.as_ref(), (d.transpose() * &c).as_ref())?;
         let sinv_c = solve("gamma^2 I - D D^T", s.as_ref(), c.as_ref())?;
         let ae = &a + &b * &rinv_dt_c;
-        let h12 = symmetrized(&b * &rinv_bt, g);
-        let h21 = symmetrized(c.transpose() * &sinv_c, -g);
+        // The off-diagonal blocks are symmetric to rounding as formed; the square-reduced
+        // method relies on exact symmetry.
+        let h12 = symmetrize((&b * &rinv_bt).as_ref()) * Scale(g);
+        let h21 = symmetrize((c.transpose() * &sinv_c).as_ref()) * Scale(-g);
         let hn =
             (2.0 * norm_fro(ae.as_ref()).powi(2) + norm_fro(h12.as_ref()).powi(2) + norm_fro(h21.as_ref()).powi(2))
                 .sqrt();
@@ -187,12 +189,6 @@ fn linf_continuous(sys: &StateSpace, poles_known: Option<Vec<Complex64>>) -> Res
         what: "Bruinsma-Steinbuch H-infinity iteration".into(),
         iterations: 60,
     })
-}
-
-/// `scale (X + X^T) / 2`: the Hamiltonian's off-diagonal blocks, symmetric to rounding as
-/// formed, made exactly so (the square-reduced method relies on it).
-fn symmetrized(x: faer::Mat<f64>, scale: f64) -> faer::Mat<f64> {
-    faer::Mat::from_fn(x.nrows(), x.ncols(), |i, j| 0.5 * scale * (x[(i, j)] + x[(j, i)]))
 }
 
 /// Starting lower bound of the iteration: `sigma_max(D)`, the DC gain, the natural frequency

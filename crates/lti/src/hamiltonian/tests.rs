@@ -3,7 +3,7 @@
 
 use super::SquareReduced;
 use crate::lapack::eigenvalues;
-use crate::matrix::block;
+use crate::matrix::{block, symmetrize};
 use crate::rng::Xorshift64;
 use faer::Mat;
 
@@ -114,9 +114,8 @@ fn imaginary_eigenvalues_stay_on_the_axis() {
     let tinv = crate::matrix::inverse("T", t.as_ref()).unwrap();
     let h = &tinv * &h0 * &t;
     let a = h.as_ref().submatrix(0, 0, n, n).to_owned();
-    let sym = |m: faer::MatRef<'_, f64>| Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
-    let g = sym(h.as_ref().submatrix(0, n, n, n));
-    let q = sym(h.as_ref().submatrix(n, 0, n, n));
+    let g = symmetrize(h.as_ref().submatrix(0, n, n, n));
+    let q = symmetrize(h.as_ref().submatrix(n, 0, n, n));
     let hn2 = full(&a, &g, &q).norm_l2().powi(2);
     let mut mu = SquareReduced::new(n)
         .squared_eigenvalues(a.as_ref(), g.as_ref(), q.as_ref())

@@ -30,8 +30,8 @@ use crate::context::Study;
 use crate::design::{sampled_model, DesignModel};
 use crate::error::Result;
 use crate::uncertainty::StudyOptions;
-use lti::freq::FrequencyEvaluator;
-use lti::matrix::{complex_sigma_max, CMat};
+use lti::freq::freqresp;
+use lti::matrix::complex_sigma_max;
 
 impl SpeedStudyResult {
     /// The additive W_delta covering, at every speed of the study, the error against
@@ -58,19 +58,10 @@ impl SpeedStudyResult {
 
 /// `sigma_max(G_b - G_a)` at each frequency (Hz) of two sampled models of the same shape.
 fn model_drift(a: &lti::StateSpace, b: &lti::StateSpace, freqs_hz: &[f64]) -> Result<Vec<f64>> {
-    let (mut ea, mut eb) = (FrequencyEvaluator::new(a)?, FrequencyEvaluator::new(b)?);
-    let (mut ga, mut gb) = (
-        CMat::zeros(a.outputs(), a.inputs()),
-        CMat::zeros(b.outputs(), b.inputs()),
-    );
-    freqs_hz
-        .iter()
-        .map(|&f| {
-            let w = 2.0 * std::f64::consts::PI * f;
-            ea.eval(w, &mut ga)?;
-            eb.eval(w, &mut gb)?;
-            let d = CMat::from_fn(ga.nrows(), ga.ncols(), |i, j| gb[(i, j)] - ga[(i, j)]);
-            Ok(complex_sigma_max(d.as_ref())?)
-        })
+    let omegas: Vec<f64> = freqs_hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+    let (ha, hb) = (freqresp(a, &omegas)?, freqresp(b, &omegas)?);
+    ha.iter()
+        .zip(&hb)
+        .map(|(x, y)| Ok(complex_sigma_max((y - x).as_ref())?))
         .collect()
 }
