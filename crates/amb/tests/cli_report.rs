@@ -136,15 +136,17 @@ fn reproduce_writes_a_complete_report() {
     assert!(int["covering_wdelta"]["margin_db"].as_f64().unwrap() >= -0.1, "{int}");
     assert_eq!(int["scheduled_sweep_held_0g"], 21, "{int}");
     assert!(int["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{int}");
-    // The FE LTI intelligent controller with the W_delta over speed (the error against the
-    // design speed's model at every speed; measured worst |z| 0.99925, 12.55 dB, 21 of 21
-    // sweep speeds at 0 g): stable on the rig everywhere, where the design speed's W_delta
-    // leaves it unstable at some speeds; its margin as the covering one's (-0.1 dB: the
-    // check grid's resolution).
-    let over = &int["lti_wdelta_over_speed"];
-    assert_eq!(over["rig_stable_everywhere"], true, "{over}");
-    assert!(over["margin_db"].as_f64().unwrap() >= -0.1, "{over}");
-    assert_eq!(over["sweep_held_0g"], 21, "{over}");
+    // The FE and SysId LTI intelligent controllers with the W_delta over speed (the error
+    // against the design speed's model at every speed; measured worst |z| 0.99925 and
+    // 0.99949, 12.55 and 13.97 dB, 21 of 21 sweep speeds at 0 g each): stable on the rig
+    // everywhere, where the design speed's W_delta leaves them unstable at some speeds;
+    // their margins as the covering one's (-0.1 dB: the check grid's resolution).
+    for model in ["FE", "SysId"] {
+        let over = &int["lti_wdelta_over_speed"][model];
+        assert_eq!(over["rig_stable_everywhere"], true, "{model}: {over}");
+        assert!(over["margin_db"].as_f64().unwrap() >= -0.1, "{model}: {over}");
+        assert_eq!(over["sweep_held_0g"], 21, "{model}: {over}");
+    }
     assert!(out.join("scheduling/FE/sse.svg").exists() && html.contains("8. Gain scheduling"));
     assert!(out.join("scheduling/FE_intelligent/sse.svg").exists() && html.contains("8b. Intelligent gain scheduling"));
     // No temporary folders left behind.

@@ -112,6 +112,17 @@ impl DesignModel {
         with_electronics(study, &g0, true)
     }
 
+    /// [`DesignModel::electronics_model`] at the speed of `at` (`study` at another speed,
+    /// [`Study::at_speed`]): the analytic and FE models at that speed, the identified model
+    /// `study`'s own at every speed (it has no speed term, and identifying again at each
+    /// speed would make it another model at each speed).
+    pub fn electronics_model_at(self, study: &Study, at: &Study) -> Result<StateSpace> {
+        match self {
+            DesignModel::SysId => self.electronics_model(study),
+            _ => self.electronics_model(at),
+        }
+    }
+
     /// The design plant without its Pade lag: the model with the current amplifier and the
     /// anti-alias filter (the identified model has them inside), continuous. Sampled with
     /// the rig's delay ([`sampled_model`]) it is what the design plant approximates, so the

@@ -8,7 +8,10 @@
 //! W_delta (the seed's Ch. 5 design on the same runs), and with the Ch. 5 LTI design whose
 //! W_delta covers the error against the design speed's model at every identification speed
 //! ([`crate::uncertainty::speeds::SpeedStudyResult::anchored_covering_weight`]): swept, not
-//! run up.
+//! run up. The same over-speed LTI design is made on the identified model
+//! ([`OVER_SPEED_MODELS`]), from its own identification over speed: the identified model has
+//! no speed term, so its slices already bound the error against the one model at every
+//! speed.
 //!
 //! Why one covering W_delta and not the design speed's: with the 6 krpm W_delta the
 //! schedule's rig sensitivity rises from 8.8 dB at standstill to 13.4 dB at 10 krpm (zone C
@@ -26,12 +29,16 @@ use crate::lpv::LpvPlant;
 use crate::lpv_design::{rig_speeds, LpvDesign, ScheduleDesign, FROZEN_POINTS, GRID_POINTS};
 use crate::nominal::{load_weights, loop_at_speeds, SpeedCheck};
 use crate::scheduling_study::{sweeps_of, ScheduleSweep};
-use crate::uncertainty::speeds::{run_speed_study, CoveringWeight};
-use crate::uncertainty::{report_options, BoundEstimator, StudyOptions};
+use crate::uncertainty::speeds::{run_speed_study_models, CoveringWeight, SpeedStudyResult};
+use crate::uncertainty::{report_options, BoundEstimator, IdentificationLoop, StudyOptions};
 
 /// The design model of the intelligent schedule (the analytic model's LTI intelligent
 /// design already holds on the rig, seed Ch. 5 stage; the FE model's does not).
 pub const MODEL: DesignModel = DesignModel::Fe;
+
+/// The design models of the LTI intelligent designs with a W_delta over speed
+/// ([`OverSpeedDesign`]): the FE model (the schedule's) and the identified model.
+pub const OVER_SPEED_MODELS: [DesignModel; 2] = [DesignModel::Fe, DesignModel::SysId];
 
 /// Speeds of the uncertainty identification over the range (0 to the rig's maximum in
 /// equal steps; 6 points put the design speed 6000 rpm of the default rig on the grid).
@@ -51,13 +58,8 @@ pub struct IntelligentSchedule {
     pub lti_wdelta_rpm: f64,
     /// The LTI design on the rig at every [`rig_speeds`] speed.
     pub lti_rig: Vec<SpeedCheck>,
-    /// The W_delta covering, at every identification speed, the error against the design
-    /// speed's model ([`crate::uncertainty::speeds::SpeedStudyResult::anchored_covering_weight`]).
-    pub anchored: CoveringWeight,
-    /// The Ch. 5 LTI intelligent design at the design speed with [`Self::anchored`].
-    pub lti_anchored: IntelligentDesign,
-    /// That design on the rig at every [`rig_speeds`] speed.
-    pub lti_anchored_rig: Vec<SpeedCheck>,
+    /// The Ch. 5 LTI designs with a W_delta over speed, one per [`OVER_SPEED_MODELS`].
+    pub over_speed: Vec<OverSpeedDesign>,
     /// The intelligent schedule and its checks.
     pub schedule: LpvDesign,
     /// Sweeps: the seed's PID, the LTI intelligent controller and the intelligent schedule,
@@ -65,14 +67,52 @@ pub struct IntelligentSchedule {
     pub sweeps: Vec<ScheduleSweep>,
 }
 
+/// A Ch. 5 LTI intelligent design at the design speed whose W_delta covers, at every
+/// identification speed, the error against its design model at the design speed.
+#[derive(Debug, Clone)]
+pub struct OverSpeedDesign {
+    /// The design model.
+    pub model: DesignModel,
+    /// The W_delta ([`SpeedStudyResult::anchored_covering_weight`]).
+    pub weight: CoveringWeight,
+    /// The design with it.
+    pub design: IntelligentDesign,
+    /// That design on the rig at every [`rig_speeds`] speed.
+    pub rig: Vec<SpeedCheck>,
+}
+
+impl OverSpeedDesign {
+    /// Designs on `model` with the W_delta over speed of `r` (an identification over speed
+    /// against `model`, made with `opt`).
+    pub fn new(study: &Study, model: DesignModel, r: &SpeedStudyResult, opt: &StudyOptions) -> Result<Self> {
+        let weight = r.anchored_covering_weight(study, model, opt)?;
+        let design = design(study, model, &DesignWeight::given(weight.weight().clone())?)?;
+        let rig = loop_at_speeds(study, &design.design.realized.discrete, &rig_speeds(study))?;
+        Ok(OverSpeedDesign {
+            model,
+            weight,
+            design,
+            rig,
+        })
+    }
+
+    /// The sweeps' label and controller.
+    pub fn spec(&self) -> (String, ControllerSpec) {
+        (
+            anchored_label(self.model),
+            ControllerSpec::StateSpace(Box::new(self.design.design.realized.discrete.clone())),
+        )
+    }
+}
+
 /// The label of the LTI intelligent controller.
 pub fn lti_label() -> String {
     format!("LTI intelligent ({}, design speed)", MODEL.label())
 }
 
-/// The label of the LTI intelligent controller whose W_delta covers every speed.
-pub fn anchored_label() -> String {
-    format!("LTI intelligent ({}, W_delta over speed)", MODEL.label())
+/// The label of the LTI intelligent controller on `model` whose W_delta covers every speed.
+pub fn anchored_label(model: DesignModel) -> String {
+    format!("LTI intelligent ({}, W_delta over speed)", model.label())
 }
 
 /// The label of the intelligent schedule.
@@ -96,13 +136,19 @@ pub fn run(
         "uncertainty identification over speed ({} model)",
         MODEL.label()
     ));
-    let opt = StudyOptions {
-        estimator: BoundEstimator::LocationScale,
-        ..report_options(MODEL)
-    };
+    // One option set per over-speed model, the schedule's model first; the runs are made
+    // once for all of them.
+    let opts: Vec<StudyOptions> = OVER_SPEED_MODELS
+        .iter()
+        .map(|&m| StudyOptions {
+            estimator: BoundEstimator::LocationScale,
+            ..report_options(m)
+        })
+        .collect();
     // No ticks here: `tick` counts sweep speeds, the identification counts runs.
-    let r = run_speed_study(study, &opt, &ident_speeds_rpm, &|| {})?;
-    let covering = r.covering_weight(false, &opt)?;
+    let studies = run_speed_study_models(study, &opts, &ident_speeds_rpm, &IdentificationLoop::seed(), &|| {})?;
+    let (r, opt) = (&studies[0], &opts[0]);
+    let covering = r.covering_weight(false, opt)?;
     let design_rpm = cfg.rig.design_speed_rpm;
     let nearest = r
         .slices
@@ -113,11 +159,14 @@ pub fn run(
     let lti = design(study, MODEL, &DesignWeight::from_bound(&nearest.additive))?;
     let lti_k = lti.design.realized.discrete.clone();
     let lti_rig = loop_at_speeds(study, &lti_k, &rig_speeds(study))?;
-    progress("LTI intelligent design, W_delta over speed");
-    let anchored = r.anchored_covering_weight(study, MODEL, &opt)?;
-    let lti_anchored = design(study, MODEL, &DesignWeight::given(anchored.weight().clone())?)?;
-    let anchored_k = lti_anchored.design.realized.discrete.clone();
-    let lti_anchored_rig = loop_at_speeds(study, &anchored_k, &rig_speeds(study))?;
+    let mut over_speed = Vec::new();
+    for ((m, rm), o) in OVER_SPEED_MODELS.into_iter().zip(&studies).zip(&opts) {
+        progress(&format!(
+            "LTI intelligent design, W_delta over speed ({} model)",
+            m.label()
+        ));
+        over_speed.push(OverSpeedDesign::new(study, m, rm, o)?);
+    }
     progress("intelligent gain scheduling");
     let weights = load_weights(None)?;
     let plant = LpvPlant::intelligent_over_rig_range(study, MODEL, &weights, covering.weight())?;
@@ -139,7 +188,7 @@ pub fn run(
     // The over-speed LTI design is swept but not run up (the run-ups compare the schedule
     // with the Ch. 5 design; `crate::ramps`).
     let mut swept = specs.clone();
-    swept.push((anchored_label(), ControllerSpec::StateSpace(Box::new(anchored_k))));
+    swept.extend(over_speed.iter().map(OverSpeedDesign::spec));
     let sweeps = sweeps_of(study, &swept, progress, tick)?;
     Ok((
         IntelligentSchedule {
@@ -148,9 +197,7 @@ pub fn run(
             lti,
             lti_wdelta_rpm: nearest.rpm,
             lti_rig,
-            anchored,
-            lti_anchored,
-            lti_anchored_rig,
+            over_speed,
             schedule,
             sweeps,
         },

@@ -1,15 +1,16 @@
 //! Issue 16, items 1 and 5 on the rig: the FE model's Ch. 5 intelligent controller designed
 //! at the design speed with a W_delta that covers, at every identification speed, the error
 //! against the design speed's model (`SpeedStudyResult::anchored_covering_weight`). The same
-//! runs, estimator and speeds as the report's stage 8b.
+//! runs, estimator and speeds as the report's stage 8b; and the same design on the identified
+//! model, whose one model meets every speed.
 
 use study::intelligent::{design, DesignWeight};
 use study::lpv_design::rig_speeds;
 use study::nominal::loop_at_speeds;
-use study::scheduling_intelligent::{IDENT_SPEEDS, MODEL};
+use study::scheduling_intelligent::{OverSpeedDesign, IDENT_SPEEDS, MODEL};
 use study::uncertainty::speeds::run_speed_study;
 use study::uncertainty::{report_options, BoundEstimator, StudyOptions};
-use study::{RigConfig, Study};
+use study::{DesignModel, RigConfig, Study};
 
 #[test]
 fn the_w_delta_over_speed_covers_every_speed_and_its_lti_design_is_stable_on_the_rig_at_every_speed() {
@@ -53,6 +54,46 @@ fn the_w_delta_over_speed_covers_every_speed_and_its_lti_design_is_stable_on_the
         assert!(
             c.check.spectral_radius < 1.0,
             "{} rpm: rig loop |z| {} (the report claims stability at every speed)",
+            c.rpm,
+            c.check.spectral_radius
+        );
+    }
+}
+
+#[test]
+fn the_identified_models_w_delta_over_speed_gives_an_lti_design_stable_on_the_rig_at_every_speed() {
+    let study = Study::new(RigConfig::load(None).unwrap());
+    let model = DesignModel::SysId;
+    // One model at every speed: the identification at another speed is not redone.
+    let at = study.at_speed("speeds", 0.0).unwrap();
+    let (here, design) = (
+        model.electronics_model_at(&study, &at).unwrap(),
+        model.electronics_model(&study).unwrap(),
+    );
+    assert_eq!(here.a(), design.a(), "the identified model changed with the speed");
+    let max = study.config().rig.max_speed_rpm;
+    let speeds: Vec<f64> = (0..IDENT_SPEEDS)
+        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
+        .collect();
+    let opt = StudyOptions {
+        estimator: BoundEstimator::LocationScale,
+        ..report_options(model)
+    };
+    let r = run_speed_study(&study, &opt, &speeds, &|| {}).unwrap();
+    let o = OverSpeedDesign::new(&study, model, &r, &opt).unwrap();
+    // Above every speed's bound to the check grid's resolution (0.1 dB, as above).
+    assert!(
+        o.weight.margin_db >= -0.1,
+        "below a speed's bound by {} dB",
+        -o.weight.margin_db
+    );
+    // With the design speed's W_delta the SysId design is unstable on the rig at 10 krpm
+    // (report section 7); with this one it is stable at every 500 rpm (measured worst |z|
+    // 0.99949, 13.97 dB at standstill), a margin far above rounding (1e-5 in |z|).
+    for c in &o.rig {
+        assert!(
+            c.check.spectral_radius < 1.0,
+            "SysId, {} rpm: rig loop |z| {} (the report claims stability at every speed)",
             c.rpm,
             c.check.spectral_radius
         );

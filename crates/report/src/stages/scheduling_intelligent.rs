@@ -5,11 +5,14 @@
 use super::scheduling::{view_section, View};
 use crate::error::Result;
 use crate::stage::StageContext;
+use study::design::DesignModel;
 use study::nominal::SpeedCheck;
 use study::nominal::{worst_peak, worst_radius};
 use study::ramps::RampRun;
 use study::ramps::RAMP_TEST_MASSES_G;
-use study::scheduling_intelligent::{anchored_label, lti_label, scheduled_label, IntelligentSchedule, MODEL};
+use study::scheduling_intelligent::{
+    anchored_label, lti_label, scheduled_label, IntelligentSchedule, OverSpeedDesign, MODEL,
+};
 use study::scheduling_study::ScheduleSweep;
 
 /// The ISO 14839-3 sensitivity limit of zones A and B (dB): issue 16's target.
@@ -103,18 +106,18 @@ impl Targets {
                 ),
             ],
             vec![
-                "mean SSE (0 g) below the LTI intelligent controller's and the PID's".to_string(),
+                format!("mean SSE (0 g) below the {lt} controller's and the PID's"),
                 match (
                     below(mean(s, label, 0.0), mean(s, &lt, 0.0)),
                     below(mean(s, label, 0.0), mean(s, &pid, 0.0)),
                 ) {
                     (Some(true), Some(true)) => "met".into(),
                     (_, Some(false)) => "NOT met (PID lower)".into(),
-                    (Some(false), _) => "NOT met (LTI intelligent lower)".into(),
+                    (Some(false), _) => format!("NOT met ({lt} lower)"),
                     _ => "not comparable (a controller did not levitate at every speed)".into(),
                 },
                 format!(
-                    "{short} {}; LTI intelligent {}; PID {}",
+                    "{short} {}; {lt} {}; PID {}",
                     mean_cell(sweep(s, label, 0.0)),
                     mean_cell(sweep(s, &lt, 0.0)),
                     mean_cell(sweep(s, &pid, 0.0))
@@ -124,7 +127,7 @@ impl Targets {
                 "mean SSE (1 g)".to_string(),
                 "-".into(),
                 format!(
-                    "{short} {}; LTI intelligent {}; PID {}",
+                    "{short} {}; {lt} {}; PID {}",
                     mean_cell(sweep(s, label, 1.0)),
                     mean_cell(sweep(s, &lt, 1.0)),
                     mean_cell(sweep(s, &pid, 1.0))
@@ -201,35 +204,11 @@ pub(super) fn section(
         &["target", "", "measured"],
         &scheduled.rows,
     );
-    let aw = &s.anchored;
-    let ad = &s.lti_anchored;
-    cx.page.para(&format!(
-        "An LTI controller designed at the design speed meets the rig at every speed, so its W_delta must cover the \
-         error against the design speed's model at each speed, not against each speed's own model (what the slices \
-         above bound, for a schedule): per speed the calibrated bound plus the {model} model's own change from the \
-         design speed, sigma_max(G0(s) - G0(design)) (exact, the triangle inequality; taken on the fit and check \
-         grids themselves; at the bending pair up to five times the bound at the measured frequencies), and one \
-         W_delta fitted to the envelope of these sums over the speeds: order {}, \
-         {:.2} / {:.2} dB mean / max above it, smallest margin {:.2} dB (at {:.0} rpm). The Ch. 5 design with it \
-         (the nominal Wp and Win): gamma {:.4}, ||W_delta K S||_inf {:.3} (small gain {}; floor {:.3}), \
-         controller order {}.",
-        aw.weight().order(),
-        aw.fit.mean_excess_db,
-        aw.fit.max_excess_db,
-        aw.margin_db,
-        aw.tightest_rpm,
-        ad.design.hinf.gamma,
-        ad.robust_stability.norm,
-        if ad.robust_stability.holds { "holds" } else { "fails" },
-        ad.robust_stability.floor,
-        ad.design.hinf.controller.order(),
-    ));
-    let over_speed = Targets::of(s, &anchored_label(), &s.lti_anchored_rig, "LTI, W_delta over speed");
-    cx.page.table(
-        &format!("The LTI intelligent controller with the W_delta over speed ({model}) against issue 16's targets"),
-        &["target", "", "measured"],
-        &over_speed.rows,
-    );
+    let over_speed: Vec<(String, serde_json::Value)> = s
+        .over_speed
+        .iter()
+        .map(|o| (o.model.label().to_string(), over_speed_section(cx, s, o)))
+        .collect();
     let mine: Vec<&RampRun> = ramps.iter().filter(|r| r.controller == gs).collect();
     let lti_ramps: Vec<&RampRun> = ramps.iter().filter(|r| r.controller == lt).collect();
     let count = |v: &[&RampRun]| (v.iter().filter(|r| r.held()).count(), v.len());
@@ -255,19 +234,65 @@ pub(super) fn section(
         "mean_sse_um2_0g": {
             "scheduled": mean(s, &gs, 0.0).map(|v| v * 1e12),
             "lti": mean(s, &lt, 0.0).map(|v| v * 1e12),
-            "lti_wdelta_over_speed": mean(s, &anchored_label(), 0.0).map(|v| v * 1e12),
+            "lti_wdelta_over_speed": s.over_speed.iter()
+                .map(|o| (o.model.label().to_string(), mean(s, &anchored_label(o.model), 0.0).map(|v| v * 1e12).into()))
+                .collect::<serde_json::Map<_, _>>(),
             "pid": mean(s, &pid, 0.0).map(|v| v * 1e12),
         },
-        "lti_wdelta_over_speed": {
-            "order": aw.weight().order(), "mean_excess_db": aw.fit.mean_excess_db,
-            "max_excess_db": aw.fit.max_excess_db, "margin_db": aw.margin_db,
-            "small_gain_norm": ad.robust_stability.norm,
-            "rig_stable_everywhere": over_speed.stable,
-            "worst_peak_db": over_speed.worst.map(|w| w.1),
-            "sweep_held_0g": held(s, &anchored_label(), 0.0).map(|h| h.0),
-            "sweep_held_1g": held(s, &anchored_label(), 1.0).map(|h| h.0),
-        },
+        "lti_wdelta_over_speed": over_speed.into_iter().collect::<serde_json::Map<_, _>>(),
         "ramps_held": count(&mine).0,
         "ramps": count(&mine).1,
     }))
+}
+
+/// The paragraph and targets table of one LTI design with a W_delta over speed; returns its
+/// summary for the stage's JSON.
+fn over_speed_section(cx: &mut StageContext<'_>, s: &IntelligentSchedule, o: &OverSpeedDesign) -> serde_json::Value {
+    let (aw, ad, model) = (&o.weight, &o.design, o.model.label());
+    let why = if o.model == DesignModel::SysId {
+        "The identified model has no speed term, so its own identification over speed (the same speeds and \
+         estimator) bounds the error against the one model at every speed; one W_delta is fitted to the envelope \
+         of these bounds"
+            .to_string()
+    } else {
+        format!(
+            "An LTI controller designed at the design speed meets the rig at every speed, so its W_delta must cover \
+             the error against the design speed's model at each speed, not against each speed's own model (what \
+             the slices above bound, for a schedule): per speed the calibrated bound plus the {model} model's own \
+             change from the design speed, sigma_max(G0(s) - G0(design)) (exact, the triangle inequality; taken on \
+             the fit and check grids themselves; at the bending pair up to five times the bound at the measured \
+             frequencies), and one W_delta fitted to the envelope of these sums over the speeds"
+        )
+    };
+    cx.page.para(&format!(
+        "{why}: order {}, {:.2} / {:.2} dB mean / max above it, smallest margin {:.2} dB (at {:.0} rpm). The Ch. 5 \
+         design on the {model} model with it (the nominal Wp and Win): gamma {:.4}, ||W_delta K S||_inf {:.3} (small \
+         gain {}; floor {:.3}), controller order {}.",
+        aw.weight().order(),
+        aw.fit.mean_excess_db,
+        aw.fit.max_excess_db,
+        aw.margin_db,
+        aw.tightest_rpm,
+        ad.design.hinf.gamma,
+        ad.robust_stability.norm,
+        if ad.robust_stability.holds { "holds" } else { "fails" },
+        ad.robust_stability.floor,
+        ad.design.hinf.controller.order(),
+    ));
+    let label = anchored_label(o.model);
+    let t = Targets::of(s, &label, &o.rig, "LTI, W_delta over speed");
+    cx.page.table(
+        &format!("The LTI intelligent controller with the W_delta over speed ({model}) against issue 16's targets"),
+        &["target", "", "measured"],
+        &t.rows,
+    );
+    serde_json::json!({
+        "order": aw.weight().order(), "mean_excess_db": aw.fit.mean_excess_db,
+        "max_excess_db": aw.fit.max_excess_db, "margin_db": aw.margin_db,
+        "small_gain_norm": ad.robust_stability.norm,
+        "rig_stable_everywhere": t.stable,
+        "worst_peak_db": t.worst.map(|w| w.1),
+        "sweep_held_0g": held(s, &label, 0.0).map(|h| h.0),
+        "sweep_held_1g": held(s, &label, 1.0).map(|h| h.0),
+    })
 }

@@ -35,8 +35,9 @@ use lti::matrix::complex_sigma_max;
 
 impl SpeedStudyResult {
     /// The additive W_delta covering, at every speed of the study, the error against
-    /// `model` at `study`'s design speed (module documentation). `model` must have a model
-    /// at every speed (analytic or FE; the identified model exists at one speed only).
+    /// `model` at `study`'s design speed (module documentation). The identified model is the
+    /// same at every speed ([`DesignModel::electronics_model_at`]), so its drift term is zero
+    /// and the W_delta covers the slices' bounds themselves.
     pub fn anchored_covering_weight(
         &self,
         study: &Study,
@@ -49,7 +50,7 @@ impl SpeedStudyResult {
             .iter()
             .map(|s| {
                 let at = study.at_speed("speeds", s.rpm)?;
-                sampled_model(&at, &model.electronics_model(&at)?)
+                sampled_model(&at, &model.electronics_model_at(study, &at)?)
             })
             .collect::<Result<Vec<_>>>()?;
         self.covering_weight_plus(false, opt, &|k, freqs| model_drift(&design, &here[k], freqs))

@@ -2,8 +2,9 @@
 //! experiment repeated at every speed of a grid (the seed's PID in the loop, or any
 //! controller, e.g. a speed-scheduled one for the updated identification of seed Figs.
 //! 6.18-6.21, [`run_speed_study_in_loop`]; the same noise streams at every speed), the model error at each speed against the design model at that
-//! speed (the analytic and FE models with their gyroscopic term at that speed, the SysId
-//! model identified from that speed's own identification run), one CIN over
+//! speed (the analytic and FE models with their gyroscopic term at that speed; the SysId
+//! model, which has no speed term, is the one identified at the design speed, so its
+//! slices bound the error against one model at every speed), one CIN over
 //! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted
 //! to the surface's slice at that speed (for the LPV design).
 //!
@@ -173,16 +174,9 @@ struct AtSpeed {
     truth: ErrorSamples,
 }
 
-fn measure_at(
-    study: &Study,
-    rpm: f64,
-    opt: &StudyOptions,
-    lp: &IdentificationLoop,
-    progress: &(dyn Fn() + Sync),
-) -> Result<AtSpeed> {
-    let at = study.at_speed("speeds", rpm)?;
-    let m = lp.measure(&at, opt.runs, progress)?;
-    let g0d = sampled_model(&at, &opt.model.electronics_model(&at)?)?;
+/// The errors of one speed's measurements against `opt.model` (`at`: `study` at that speed).
+fn errors_at(study: &Study, at: Study, rpm: f64, m: Measurements, opt: &StudyOptions) -> Result<AtSpeed> {
+    let g0d = sampled_model(&at, &opt.model.electronics_model_at(study, &at)?)?;
     let e = error_samples(&m, &g0d)?;
     let truth = exact_error(&at, &m.freqs, &g0d)?;
     Ok(AtSpeed {
@@ -245,6 +239,60 @@ pub fn run_speed_study_in_loop(
     lp: &IdentificationLoop,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SpeedStudyResult> {
+    let mut r = run_speed_study_models(study, std::slice::from_ref(opt), speeds_rpm, lp, progress)?;
+    r.pop()
+        .ok_or_else(|| StudyError::invalid("options", "none", "one set of study options"))
+}
+
+/// [`run_speed_study_in_loop`] for several option sets (e.g. one per design model) on one
+/// set of identification runs: the runs are made once (they depend on the loop and the run
+/// count only, which every option set must share) and each set's errors and bounds are
+/// formed from them. One result per option set, in order.
+pub fn run_speed_study_models(
+    study: &Study,
+    opts: &[StudyOptions],
+    speeds_rpm: &[f64],
+    lp: &IdentificationLoop,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<SpeedStudyResult>> {
+    let Some(first) = opts.first() else {
+        return Err(StudyError::invalid(
+            "options",
+            "none",
+            "at least one set of study options",
+        ));
+    };
+    for opt in opts {
+        check_options(opt, speeds_rpm)?;
+        if opt.runs != first.runs {
+            return Err(StudyError::invalid(
+                "runs",
+                opt.runs,
+                format!("the runs of the first option set ({}): the runs are shared", first.runs),
+            ));
+        }
+    }
+    let measured = speeds_rpm
+        .iter()
+        .map(|&rpm| {
+            let at = study.at_speed("speeds", rpm)?;
+            let m = lp.measure(&at, first.runs, progress)?;
+            Ok((rpm, m))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    opts.iter()
+        .map(|opt| {
+            let at = measured
+                .iter()
+                .map(|(rpm, m)| errors_at(study, study.at_speed("speeds", *rpm)?, *rpm, m.clone(), opt))
+                .collect::<Result<Vec<_>>>()?;
+            surface_study(study, opt, at)
+        })
+        .collect()
+}
+
+/// Validates `opt` for a study at `speeds_rpm` before any run is made.
+fn check_options(opt: &StudyOptions, speeds_rpm: &[f64]) -> Result<()> {
     opt.validate()?;
     if speeds_rpm.len() < 2 || speeds_rpm.len() > MAX_SPEEDS || speeds_rpm.windows(2).any(|w| w[1] <= w[0]) {
         return Err(StudyError::invalid(
@@ -255,7 +303,6 @@ pub fn run_speed_study_in_loop(
     }
     // The surface is always calibrated: checked before any run is made.
     let train_runs = opt.runs - opt.runs / 4;
-    let design = study.config().rig.design_speed_rpm;
     match opt.estimator {
         BoundEstimator::LocationScale => {
             for &rpm in speeds_rpm {
@@ -264,10 +311,14 @@ pub fn run_speed_study_in_loop(
         }
         BoundEstimator::Cin => check_pooled_scores(opt, speeds_rpm, train_runs)?,
     }
-    let at = speeds_rpm
-        .iter()
-        .map(|&rpm| measure_at(study, rpm, opt, lp, progress))
-        .collect::<Result<Vec<_>>>()?;
+    Ok(())
+}
+
+/// The surface of one option set from its errors at every speed, and the design speed's
+/// slice against the single-speed study.
+fn surface_study(study: &Study, opt: &StudyOptions, at: Vec<AtSpeed>) -> Result<SpeedStudyResult> {
+    let train_runs = opt.runs - opt.runs / 4;
+    let design = study.config().rig.design_speed_rpm;
     let (add, mul) = rayon::join(
         || form_surface(&at, train_runs, opt, &|e| &e.additive),
         || form_surface(&at, train_runs, opt, &|e| &e.multiplicative),
@@ -300,7 +351,28 @@ pub fn run_speed_study_in_loop(
 
 #[cfg(test)]
 mod tests {
-    use super::{speed_grid, MAX_SPEEDS};
+    use super::{run_speed_study_models, speed_grid, MAX_SPEEDS};
+    use crate::uncertainty::{report_options, IdentificationLoop, StudyOptions};
+    use crate::{DesignModel, RigConfig, Study};
+
+    #[test]
+    fn option_sets_that_cannot_share_the_runs_are_refused_before_any_run() {
+        let study = Study::new(RigConfig::load(None).unwrap());
+        let fe = report_options(DesignModel::Fe);
+        let other = StudyOptions {
+            runs: fe.runs + 4,
+            ..report_options(DesignModel::SysId)
+        };
+        let lp = IdentificationLoop::seed();
+        let e = run_speed_study_models(&study, &[fe, other], &[0.0, 6000.0], &lp, &|| panic!("a run was made"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("runs"), "{e}");
+        let e = run_speed_study_models(&study, &[], &[0.0, 6000.0], &lp, &|| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("options"), "{e}");
+    }
 
     #[test]
     fn the_grid_holds_both_ends_and_refuses_what_is_not_a_grid() {
