@@ -18,6 +18,20 @@
 //!   Nyquist: is it inside `|W_delta|` at every frequency, and by how much where it is not;
 //! - closed around the rig's sampled linearisation with its computation delay at 0, 1, ...,
 //!   10 krpm (`crate::nominal::loop_over_speed`).
+//!
+//! The nominal `Wp` and `Win` are kept (issue 16: change them only with numbers that show
+//! why). Measured on the FE and SysId designs with the W_delta over speed
+//! (`crate::scheduling_intelligent::OverSpeedDesign`, 2026-12-24; worst rig sensitivity peak
+//! over 0-10 krpm, mean SSE at 0 g, sweep speeds levitated with the 1 g mass), nominal
+//! weights first: FE 12.55 dB, 20,956 um^2, 18 of 21; SysId 13.97 dB, 28,762 um^2, 19 of 21.
+//! `Wp`'s corner 2, 4 and 8 times higher (6, 12, 24 Hz): FE 12.00 / 12.49 / 14.84 dB,
+//! 20,813 / 21,366 / 23,544 um^2, 18 of 21 each; SysId 14.91 / 16.50 / 18.65 dB, 29,559 /
+//! 31,519 / 35,928 um^2, 17 of 21 each. Its high-frequency gain doubled: FE 12.01 dB,
+//! 18,129 um^2, 19 of 21. An input-disturbance channel (`Wp S G0 Wd`, `Wd` 10 to 1000):
+//! within 0.4 dB and 6 % of the nominal. None meets the targets (12 dB, no touchdown, SSE
+//! below the seed PID's 8,367 um^2): the SSE is set by the bending critical speed (FE 133,333
+//! and SysId 307,160 um^2 at 6.5 krpm against the PID's 11,146), where W_delta keeps
+//! `|K S|` small at the bending pair, so no weight on `S` alone can add damping there.
 
 use crate::context::Study;
 use crate::design::{sampled_model, DesignModel};

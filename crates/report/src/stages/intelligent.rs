@@ -175,7 +175,9 @@ fn reading(s: &IntelligentStudy) -> String {
          whatever the performance weight, so the weights were kept (the issue's rule: change them only with numbers \
          that show why); where it is below, the robust-first row scales Wp down by bisection until gamma_opt <= \
          {ROBUST_FIRST_GAMMA} (every channel, the small-gain one included, below 1): {}. Stable on the rig's sampled \
-         linearisation at every test speed: intelligent {}; nominal {}.",
+         linearisation at every test speed: intelligent {}; nominal {}. These designs use the design speed's W_delta; \
+         section 8b repeats the FE and SysId designs with a W_delta that covers the error against the design \
+         model at every speed, and checks issue 16's targets on them.",
         list(&|d| d.robust_stability.holds),
         norms.join("; "),
         if s.robust.is_empty() {
