@@ -340,3 +340,44 @@ fn identification_over_speed_with_a_scheduled_controller_in_the_loop() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--speeds"), "{err}");
 }
+
+#[test]
+fn the_w_delta_over_speed_of_an_lti_design_is_written_for_synth_intelligent() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = dir.path().join("w_over_speed.json");
+    let ws = w.to_str().unwrap();
+    let base = [
+        "uncertainty",
+        "identify",
+        "--model",
+        "fe",
+        "--speeds",
+        "0:10000:5000",
+        "--estimator",
+        "location-scale",
+        "--runs",
+        "24",
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--over-speed-out", ws, "--json"]);
+    let (code, out, err) = amb(&a);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Above every speed's bound plus the model's drift, to the check grid's resolution (0.1
+    // dB, as the covering W_delta's above).
+    let o = &v["over_speed"];
+    assert_eq!(o["form"], "additive", "{o}");
+    assert!(o["margin_db"].as_f64().unwrap() >= -0.1, "{o}");
+    // The file is what `amb synth intelligent --wdelta` reads.
+    let (code, out, err) = amb(&["synth", "intelligent", "--model", "fe", "--wdelta", ws, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let k: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(k["gamma"].as_f64().unwrap().is_finite(), "{k}");
+    // Only the additive form exists for it: a one-line error naming the flag, before any run.
+    let mut a = base.to_vec();
+    a.extend(["--form", "multiplicative", "--over-speed-out", ws]);
+    let (code, _, err) = amb(&a);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--over-speed-out"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

@@ -124,6 +124,11 @@ pub struct IdentifyArgs {
     /// reads it); `--json` then reports its order, excess and margin.
     #[arg(long, requires = "speeds")]
     covering_out: Option<PathBuf>,
+    /// With --speeds: write the additive W_delta an LTI controller designed at the design
+    /// speed needs (each speed's bound plus the model's own change from the design speed,
+    /// enveloped; as `amb synth intelligent --wdelta` reads it; report section 8b).
+    #[arg(long, requires = "speeds")]
+    over_speed_out: Option<PathBuf>,
     /// Folder for the plots (seed Figs. 4.3, 4.5, 5.1).
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -189,6 +194,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         form,
         out,
         covering_out,
+        over_speed_out,
         plot,
         config,
         json,
@@ -224,6 +230,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
             &super::uncertainty_speeds::SpeedOutputs {
                 out: out.as_deref(),
                 covering_out: covering_out.as_deref(),
+                over_speed_out: over_speed_out.as_deref(),
                 plot: plot.as_deref(),
             },
             json.json,

@@ -41,6 +41,9 @@ struct LoopSummary<'a> {
     /// The covering W_delta, when `--covering-out` asked for it.
     #[serde(skip_serializing_if = "Option::is_none")]
     covering: Option<CoveringSummary>,
+    /// The W_delta over speed of an LTI design, when `--over-speed-out` asked for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    over_speed: Option<CoveringSummary>,
     #[serde(flatten)]
     summary: &'a SpeedStudySummary,
 }
@@ -56,12 +59,27 @@ struct CoveringSummary {
     tightest_rpm: f64,
 }
 
+impl CoveringSummary {
+    fn of(c: &study::uncertainty::speeds::CoveringWeight, form: &'static str) -> Self {
+        CoveringSummary {
+            form,
+            order: c.weight().order(),
+            mean_excess_db: c.fit.mean_excess_db,
+            max_excess_db: c.fit.max_excess_db,
+            margin_db: c.margin_db,
+            tightest_rpm: c.tightest_rpm,
+        }
+    }
+}
+
 /// Where the study over speed writes.
 pub struct SpeedOutputs<'a> {
     /// The W_delta per speed.
     pub out: Option<&'a std::path::Path>,
     /// The covering W_delta.
     pub covering_out: Option<&'a std::path::Path>,
+    /// The W_delta over speed of an LTI design at the design speed.
+    pub over_speed_out: Option<&'a std::path::Path>,
     /// The plots' folder.
     pub plot: Option<&'a std::path::Path>,
 }
@@ -89,8 +107,14 @@ pub fn identify_over_speed(
     let SpeedOutputs {
         out,
         covering_out,
+        over_speed_out,
         plot,
     } = *to;
+    if over_speed_out.is_some() && matches!(form, FormArg::Multiplicative) {
+        anyhow::bail!(
+            "--over-speed-out writes an additive W_delta (the Ch. 5 designs' form): leave out --form multiplicative"
+        );
+    }
     let speeds = parse_speeds(grid)?;
     if speeds.len() < 2 {
         anyhow::bail!("--speeds {grid}: one speed; at least 2 are needed (leave --speeds out for one speed)");
@@ -120,14 +144,20 @@ pub fn identify_over_speed(
                 .covering_weight(multiplicative, opt)
                 .context("W_delta over the speed range (--covering-out)")?;
             write_json(p, c.weight())?;
-            Some(CoveringSummary {
-                form: if multiplicative { "multiplicative" } else { "additive" },
-                order: c.weight().order(),
-                mean_excess_db: c.fit.mean_excess_db,
-                max_excess_db: c.fit.max_excess_db,
-                margin_db: c.margin_db,
-                tightest_rpm: c.tightest_rpm,
-            })
+            Some(CoveringSummary::of(
+                &c,
+                if multiplicative { "multiplicative" } else { "additive" },
+            ))
+        }
+    };
+    let over_speed = match over_speed_out {
+        None => None,
+        Some(p) => {
+            let c = r
+                .anchored_covering_weight(study, opt.model, opt)
+                .context("W_delta over speed for an LTI design at the design speed (--over-speed-out)")?;
+            write_json(p, c.weight())?;
+            Some(CoveringSummary::of(&c, "additive"))
         }
     };
     let summary = SpeedStudySummary::new(&r, opt);
@@ -136,6 +166,7 @@ pub fn identify_over_speed(
             loop_controller: lp.controller.label(),
             excitation_a: lp.excitation_a,
             covering,
+            over_speed,
             summary: &summary,
         });
     }
@@ -167,6 +198,14 @@ pub fn identify_over_speed(
             "one {} W_delta for the range (envelope of the speeds' bounds): order {}, {:.2} / {:.2} dB mean / max \
              above the envelope, smallest margin {:.2} dB (at {:.0} rpm)",
             c.form, c.order, c.mean_excess_db, c.max_excess_db, c.margin_db, c.tightest_rpm
+        ))?;
+    }
+    if let Some(c) = &over_speed {
+        say(&format!(
+            "W_delta over speed for an LTI design at the design speed (each speed's bound plus the model's change \
+             from the design speed): order {}, {:.2} / {:.2} dB mean / max above it, smallest margin {:.2} dB (at \
+             {:.0} rpm)",
+            c.order, c.mean_excess_db, c.max_excess_db, c.margin_db, c.tightest_rpm
         ))?;
     }
     if let Some(a) = &r.agreement {
