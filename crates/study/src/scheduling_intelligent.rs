@@ -105,6 +105,24 @@ impl OverSpeedDesign {
     }
 }
 
+/// The speeds of the identification over speed (rpm): [`IDENT_SPEEDS`] from 0 to the rig's
+/// maximum in equal steps.
+pub fn ident_speeds(study: &Study) -> Vec<f64> {
+    let max = study.config().rig.max_speed_rpm;
+    (0..IDENT_SPEEDS)
+        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
+        .collect()
+}
+
+/// The options of the identification over speed against `model`: the report's, with the
+/// location-scale bound.
+pub fn ident_options(model: DesignModel) -> StudyOptions {
+    StudyOptions {
+        estimator: BoundEstimator::LocationScale,
+        ..report_options(model)
+    }
+}
+
 /// The label of the LTI intelligent controller.
 pub fn lti_label() -> String {
     format!("LTI intelligent ({}, design speed)", MODEL.label())
@@ -128,23 +146,14 @@ pub fn run(
     tick: &(dyn Fn() + Sync),
 ) -> Result<(IntelligentSchedule, Vec<(String, ControllerSpec)>)> {
     let cfg = study.config();
-    let max = cfg.rig.max_speed_rpm;
-    let ident_speeds_rpm: Vec<f64> = (0..IDENT_SPEEDS)
-        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
-        .collect();
+    let ident_speeds_rpm = ident_speeds(study);
     progress(&format!(
         "uncertainty identification over speed ({} model)",
         MODEL.label()
     ));
     // One option set per over-speed model, the schedule's model first; the runs are made
     // once for all of them.
-    let opts: Vec<StudyOptions> = OVER_SPEED_MODELS
-        .iter()
-        .map(|&m| StudyOptions {
-            estimator: BoundEstimator::LocationScale,
-            ..report_options(m)
-        })
-        .collect();
+    let opts: Vec<StudyOptions> = OVER_SPEED_MODELS.iter().map(|&m| ident_options(m)).collect();
     // No ticks here: `tick` counts sweep speeds, the identification counts runs.
     let studies = run_speed_study_models(study, &opts, &ident_speeds_rpm, &IdentificationLoop::seed(), &|| {})?;
     let (r, opt) = (&studies[0], &opts[0]);

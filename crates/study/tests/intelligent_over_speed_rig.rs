@@ -7,22 +7,14 @@
 use study::intelligent::{design, DesignWeight};
 use study::lpv_design::rig_speeds;
 use study::nominal::loop_at_speeds;
-use study::scheduling_intelligent::{OverSpeedDesign, IDENT_SPEEDS, MODEL};
+use study::scheduling_intelligent::{ident_options, ident_speeds, OverSpeedDesign, MODEL};
 use study::uncertainty::speeds::run_speed_study;
-use study::uncertainty::{report_options, BoundEstimator, StudyOptions};
 use study::{DesignModel, RigConfig, Study};
 
 #[test]
 fn the_w_delta_over_speed_covers_every_speed_and_its_lti_design_is_stable_on_the_rig_at_every_speed() {
     let study = Study::new(RigConfig::load(None).unwrap());
-    let max = study.config().rig.max_speed_rpm;
-    let speeds: Vec<f64> = (0..IDENT_SPEEDS)
-        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
-        .collect();
-    let opt = StudyOptions {
-        estimator: BoundEstimator::LocationScale,
-        ..report_options(MODEL)
-    };
+    let (speeds, opt) = (ident_speeds(&study), ident_options(MODEL));
     let r = run_speed_study(&study, &opt, &speeds, &|| {}).unwrap();
     let anchored = r.anchored_covering_weight(&study, MODEL, &opt).unwrap();
     // Above every speed's sum of bound and model drift at its measured frequencies, to the
@@ -71,14 +63,7 @@ fn the_identified_models_w_delta_over_speed_gives_an_lti_design_stable_on_the_ri
         model.electronics_model(&study).unwrap(),
     );
     assert_eq!(here.a(), design.a(), "the identified model changed with the speed");
-    let max = study.config().rig.max_speed_rpm;
-    let speeds: Vec<f64> = (0..IDENT_SPEEDS)
-        .map(|k| max * k as f64 / (IDENT_SPEEDS - 1) as f64)
-        .collect();
-    let opt = StudyOptions {
-        estimator: BoundEstimator::LocationScale,
-        ..report_options(model)
-    };
+    let (speeds, opt) = (ident_speeds(&study), ident_options(model));
     let r = run_speed_study(&study, &opt, &speeds, &|| {}).unwrap();
     let o = OverSpeedDesign::new(&study, model, &r, &opt).unwrap();
     // Above every speed's bound to the check grid's resolution (0.1 dB, as above).
