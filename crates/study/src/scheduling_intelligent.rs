@@ -148,8 +148,8 @@ pub fn run(
     let cfg = study.config();
     let ident_speeds_rpm = ident_speeds(study);
     progress(&format!(
-        "uncertainty identification over speed ({} model)",
-        MODEL.label()
+        "uncertainty identification over speed ({} models)",
+        OVER_SPEED_MODELS.map(DesignModel::label).join(" and ")
     ));
     // One option set per over-speed model, the schedule's model first; the runs are made
     // once for all of them.

@@ -20,7 +20,8 @@
 //! the grid interpolates); off the grid nothing was measured. Each slice is checked per speed
 //! on its held-out runs and against the exact model error at that speed; at the rig's design
 //! speed it is compared with the single-speed study ([`super::analyse`]) on the same runs
-//! ([`SliceAgreement`]).
+//! ([`SliceAgreement`]). Several design models' studies can share one set of runs
+//! ([`run_speed_study_models`]).
 //!
 //! With `--estimator location-scale` ([`super::location_scale`]) each speed has the
 //! single-speed location-scale bound of its own runs, calibrated on its own calibration runs
@@ -168,24 +169,17 @@ impl<'a> SpeedWeights<'a> {
 /// One speed's measurements and errors.
 struct AtSpeed {
     rpm: f64,
-    study: Study,
     m: Measurements,
     e: ErrorSamples,
     truth: ErrorSamples,
 }
 
 /// The errors of one speed's measurements against `opt.model` (`at`: `study` at that speed).
-fn errors_at(study: &Study, at: Study, rpm: f64, m: Measurements, opt: &StudyOptions) -> Result<AtSpeed> {
-    let g0d = sampled_model(&at, &opt.model.electronics_model_at(study, &at)?)?;
+fn errors_at(study: &Study, at: &Study, rpm: f64, m: Measurements, opt: &StudyOptions) -> Result<AtSpeed> {
+    let g0d = sampled_model(at, &opt.model.electronics_model_at(study, at)?)?;
     let e = error_samples(&m, &g0d)?;
-    let truth = exact_error(&at, &m.freqs, &g0d)?;
-    Ok(AtSpeed {
-        rpm,
-        study: at,
-        m,
-        e,
-        truth,
-    })
+    let truth = exact_error(at, &m.freqs, &g0d)?;
+    Ok(AtSpeed { rpm, m, e, truth })
 }
 
 impl SpeedStudyResult {
@@ -284,7 +278,7 @@ pub fn run_speed_study_models(
         .map(|opt| {
             let at = measured
                 .iter()
-                .map(|(rpm, m)| errors_at(study, study.at_speed("speeds", *rpm)?, *rpm, m.clone(), opt))
+                .map(|(rpm, m)| errors_at(study, &study.at_speed("speeds", *rpm)?, *rpm, m.clone(), opt))
                 .collect::<Result<Vec<_>>>()?;
             surface_study(study, opt, at)
         })
@@ -325,7 +319,9 @@ fn surface_study(study: &Study, opt: &StudyOptions, at: Vec<AtSpeed>) -> Result<
     );
     let (add, mul) = (add?, mul?);
     let k = at.iter().position(|a| (a.rpm - design).abs() < 1e-6);
-    let single = k.map(|k| analyse(&at[k].study, &at[k].m, opt)).transpose()?;
+    // `study` is at the design speed: the slice's study is the same configuration, and
+    // `study` has the identified model already.
+    let single = k.map(|k| analyse(study, &at[k].m, opt)).transpose()?;
     let agreement = k.zip(single.as_ref()).map(|(k, s)| SliceAgreement {
         rpm: design,
         additive_db: db_gap(&add[k].bound, &s.additive.bound),
