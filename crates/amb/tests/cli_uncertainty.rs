@@ -352,7 +352,7 @@ fn the_w_delta_over_speed_of_an_lti_design_is_written_for_synth_intelligent() {
         "--model",
         "fe",
         "--speeds",
-        "0:10000:5000",
+        "0:10000:10000",
         "--estimator",
         "location-scale",
         "--runs",

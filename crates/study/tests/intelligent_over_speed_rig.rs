@@ -2,7 +2,11 @@
 //! design speed with a W_delta that covers, at every identification speed, the error against
 //! the design speed's model (`SpeedStudyResult::anchored_covering_weight`), on the FE model
 //! and on the identified model (whose one model meets every speed). The same runs, estimator
-//! and speeds as the report's stage 8b, made once for both models.
+//! and speeds as the report's stage 8b, made once for both models. The report's test
+//! (`amb/tests/cli_report.rs`) asserts the report's claims on these designs (stable on the rig
+//! everywhere, the W_delta's margin, the sweeps); this file adds the checks the report does
+//! not print, and is ignored in the default suite (about 60 s in a debug build):
+//! `cargo test --release -p study --test intelligent_over_speed_rig -- --ignored`.
 
 use study::scheduling_intelligent::{ident_options, ident_speeds, OverSpeedDesign, OVER_SPEED_MODELS};
 use study::uncertainty::speeds::run_speed_study_models;
@@ -10,10 +14,9 @@ use study::uncertainty::IdentificationLoop;
 use study::{DesignModel, RigConfig, Study};
 
 #[test]
-fn the_w_delta_over_speed_covers_every_speed_and_its_lti_designs_are_stable_on_the_rig_at_every_speed() {
+fn the_identified_model_is_one_model_at_every_speed() {
     let study = Study::new(RigConfig::load(None).unwrap());
-    // One model at every speed for the identified model: the identification at another
-    // speed is not redone.
+    // The identification at another speed is not redone.
     let at = study.at_speed("speeds", 0.0).unwrap();
     let sysid = DesignModel::SysId;
     let (here, design) = (
@@ -21,6 +24,12 @@ fn the_w_delta_over_speed_covers_every_speed_and_its_lti_designs_are_stable_on_t
         sysid.electronics_model(&study).unwrap(),
     );
     assert_eq!(here.a(), design.a(), "the identified model changed with the speed");
+}
+
+#[test]
+#[ignore = "an identification over speed and two designs; about 60 s in a debug build"]
+fn the_w_delta_over_speed_covers_every_speed_and_its_lti_designs_are_stable_on_the_rig_at_every_speed() {
+    let study = Study::new(RigConfig::load(None).unwrap());
     let opts: Vec<_> = OVER_SPEED_MODELS.iter().map(|&m| ident_options(m)).collect();
     let rs = run_speed_study_models(
         &study,
