@@ -145,7 +145,7 @@ impl DesignWeight {
             wdelta: bound.fit.weight.clone(),
             fit: Some(FormSummary::from(bound)),
             estimator: Some(match bound.model {
-                BoundModel::Cin(_) => BoundEstimator::Cin,
+                BoundModel::Cin(_) | BoundModel::ResidualCin(_) => BoundEstimator::Cin,
                 BoundModel::LocationScale(_) => BoundEstimator::LocationScale,
             }),
         }

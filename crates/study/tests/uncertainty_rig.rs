@@ -34,10 +34,10 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
             b.truth_margin_db()
         );
         // Tightness: the target is a median excess over the largest held-out run of
-        // <= 2 dB (measured 1.1-1.6 dB with 10 held-out runs). Its max <= 4 dB target is not
-        // met (measured 20-35 dB, at the low-frequency points where the FRF estimate is
-        // heavy-tailed and at 430-560 Hz where 30 neurons misfit the second bending peak);
-        // not asserted, reported.
+        // <= 2 dB (measured 0.6-1.0 dB with 10 held-out runs). Its max <= 4 dB is the 400-run
+        // test's (below): the largest of 10 runs is about their 0.9 quantile, so a 0.999 bound
+        // sits several dB above it somewhere (measured 8.5-11.5 dB; the point-split CIN
+        // this replaced, 14.8-15.1 dB).
         let (median, max) = median_max(&b.bound_over_runs_db());
         assert!(
             median <= 2.0,
@@ -71,8 +71,11 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
     assert!(bias < 0.05 && spread < 0.2, "FRF bias {bias}, spread {spread}");
 }
 
-/// The 400-run check (release: about a minute on 2 cores). Bands: 300 training runs
-/// give 5 Mondrian bands at 0.999.
+/// The 400-run check (release: about 20 s on 2 cores). 300 training runs: 210 fit
+/// the location and train the CIN, 90 calibrate (7 Mondrian bands at 0.999). Measured:
+/// coverage 0.99894 / 0.99904, bound over the largest of 100 held-out runs median 0.29 /
+/// 0.25 dB, max 3.56 / 2.34 dB (additive / multiplicative; the FE model 3.59 / 4.08 dB and
+/// the SysId model 4.23 / 4.15 dB, not asserted here).
 #[test]
 #[ignore = "400 identification runs; run with --release -- --ignored"]
 fn four_hundred_fresh_runs() {

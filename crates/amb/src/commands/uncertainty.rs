@@ -100,7 +100,8 @@ pub struct IdentifyArgs {
     /// <= 2 dB and max <= 6 dB over the bound, up to 16; the order returned is reported).
     #[arg(long)]
     order: Option<usize>,
-    /// CIN neurons (default: one per two grid frequencies).
+    /// CIN neurons (default: one per three grid frequencies on the residual about the
+    /// per-frequency mean; one per two when the runs are too few to calibrate on whole runs).
     #[arg(long)]
     neurons: Option<usize>,
     /// Largest number of Mondrian calibration bands over frequency (each needs

@@ -87,6 +87,9 @@ impl Stage for Uncertainty {
             "uncertainty/wdelta_multiplicative.json",
             serde_json::to_string_pretty(&r.multiplicative.fit.weight)?.as_bytes(),
         )?;
+        // The report's 40 runs always allow whole-run calibration (the point-split CIN is the
+        // fallback for fewer runs, which the report never uses).
+        let fit_runs = r.additive.model.whole_run_split().map_or(r.train_runs, |(fit, _)| fit);
         let page = &mut *cx.page;
         page.heading("5. Intelligent uncertainty identification (seed Ch. 4, Figs. 4.3-4.5, 5.1, Table 4.1)");
         page.para(&format!(
@@ -99,11 +102,12 @@ impl Stage for Uncertainty {
              offsets would otherwise leak into the lowest bins through the window's side lobes), and compared with \
              the analytic design model with its nominal electronics (amplifier, anti-alias filter: the plant the \
              controllers are designed on) sampled at the rig's rate with its computation delay: additive error \
-             sigma_max(G - G0) and multiplicative sigma_max((G - G0) G0^-1). A CIN (one Gaussian RBF neuron per two grid frequencies on \
-             log10 f, target log10 e) was trained on {} runs at the 0.95 quantile with the bilinear cost (LP) and \
-             calibrated by normalised split-conformal prediction to 0.999, with Mondrian bands over frequency when \
-             the calibration samples allow more than one (each band needs 999); the other {} runs check the \
-             coverage. In simulation the exact model error is known (the rig's sampled linearisation against the same \
+             sigma_max(G - G0) and multiplicative sigma_max((G - G0) G0^-1). Of {} training runs, the first {} give the error's location \
+             (the mean of log10 e per grid frequency, which carries the narrow bending-mode peaks) and train a CIN \
+             on the residual about it (one Gaussian RBF neuron per three grid frequencies on log10 f, the 0.95 \
+             quantile and the median with the bilinear cost, LP); the other {} calibrate it, whole runs, by \
+             normalised split-conformal prediction to 0.999, with Mondrian bands over frequency when the \
+             calibration samples allow more than one (each band needs 999); the other {} runs check the coverage. In simulation the exact model error is known (the rig's sampled linearisation against the same \
              sampled model): the bound is checked against it at every grid frequency. W_delta is fitted at the \
              lowest order (up to 16) whose excess over the bound is at most 2 dB mean and 6 dB max on a grid ten \
              times finer than the fit grid (the bound interpolated linearly in dB over log f between measured \
@@ -112,6 +116,8 @@ impl Stage for Uncertainty {
             r.freqs.len(),
             study::uncertainty::HARMONIC_GUARD_HZ,
             r.train_runs,
+            fit_runs,
+            r.train_runs - fit_runs,
             REPORT_RUNS - r.train_runs
         ));
         let training = r.train_runs * r.freqs.len();
@@ -141,8 +147,8 @@ impl Stage for Uncertainty {
             page.table(
                 "The same data, analytic model, with the location-scale bound (amb uncertainty identify --estimator \
                  location-scale: mean and scale per grid frequency, the scale the largest deviation of the frequency \
-                 and its neighbours, calibrated on whole runs, raw bound m + 1.645 s; it follows the narrow peaks the \
-                 networks smooth over)",
+                 and its neighbours, calibrated on whole runs, raw bound m + 1.645 s: the CIN's location with a \
+                 per-frequency scale in place of the network's spread)",
                 &TABLE_4_1_HEADER,
                 &[
                     row("analytic, additive, location-scale", training, &ls.additive),

@@ -1,7 +1,11 @@
 //! One error form's bound: the CIN over `log10 f`, its calibration, the W_delta fitted to it,
 //! and the checks of both against fresh runs and against the exact model error.
 //!
-//! The CIN has (by default) one Gaussian neuron per two grid frequencies (30 on the rig's
+//! With runs enough to calibrate on whole runs the CIN bound is [`super::residual_cin`]'s:
+//! a CIN on the residual about the per-frequency mean. With fewer, the CIN is trained on
+//! `log10 e` itself with a point split, as follows (its bound over the largest of 10 held-out
+//! runs of 40 reached 15 dB, which is why the residual form replaced it where the runs allow).
+//! This CIN has (by default) one Gaussian neuron per two grid frequencies (47 on the rig's
 //! grid: 12 smoothed the bending peaks away; one per frequency fits 14 training samples per
 //! frequency and its spread estimate is noisy enough to make the bound jagged by 5-15 dB
 //! between neighbours, which no low-order W_delta follows). The result is sensitive to this
@@ -15,6 +19,7 @@
 //! (Vovk et al. 2005, Mondrian conformal prediction), under exchangeable runs.
 
 use super::location_scale::{fit_location_scale, LocationScale};
+use super::residual_cin::{fit_residual_cin, whole_run_calibration_possible, ResidualCin, RESIDUAL_POINTS_PER_NEURON};
 use super::{finer_measured_grid, BoundEstimator, StudyOptions};
 use crate::error::Result;
 use uncertainty::cin::{Cin, CinSpec, Training};
@@ -53,6 +58,9 @@ pub struct ErrorBound {
 pub enum BoundModel {
     /// A CIN over `log10 f` (its input at `f` is given by the caller).
     Cin(Box<Cin>),
+    /// A CIN over `log10 f` on the residual about a per-frequency location, calibrated on
+    /// whole runs ([`super::residual_cin`]).
+    ResidualCin(Box<ResidualCin>),
     /// A location-scale fit per grid frequency ([`super::location_scale`]).
     LocationScale(LocationScale),
 }
@@ -66,7 +74,17 @@ impl BoundModel {
                 let x = input(f);
                 (c.raw_bounds(&x).1, c.bounds(&x).1)
             }
+            BoundModel::ResidualCin(r) => r.upper(i, f),
             BoundModel::LocationScale(l) => l.upper(i, f),
+        }
+    }
+
+    /// `(fitting, calibration)` runs of a bound calibrated on whole runs.
+    pub fn whole_run_split(&self) -> Option<(usize, usize)> {
+        match self {
+            BoundModel::Cin(_) => None,
+            BoundModel::ResidualCin(r) => Some(r.runs),
+            BoundModel::LocationScale(l) => Some(l.runs),
         }
     }
 
@@ -74,6 +92,7 @@ impl BoundModel {
     pub fn calibration(&self) -> Option<&uncertainty::cin::Calibration> {
         match self {
             BoundModel::Cin(c) => c.calibration.as_ref(),
+            BoundModel::ResidualCin(r) => r.cin.calibration.as_ref(),
             BoundModel::LocationScale(l) => Some(&l.calibration),
         }
     }
@@ -183,11 +202,7 @@ pub fn train_bound_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOpt
     let needed = (opt.quantile / (1.0 - opt.quantile)).ceil();
     let fraction = (needed + 1.0) / x.len() as f64;
     let calibrated = fraction <= CALIBRATION_FRACTION_MAX;
-    let placement = Placement {
-        neurons: neurons.min(x.len() / 4).max(1),
-        overlap: 1.0,
-        seed: 1,
-    };
+    let placement = bound_placement(neurons, x.len());
     let spec = if calibrated {
         CinSpec {
             lower_q: None,
@@ -214,6 +229,33 @@ pub fn train_bound_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOpt
         }
     };
     Ok((Cin::train(x, y, &spec)?, calibrated))
+}
+
+/// The bound's basis functions: `neurons`, at most a quarter of the `points`.
+fn bound_placement(neurons: usize, points: usize) -> Placement {
+    Placement {
+        neurons: neurons.min(points / 4).max(1),
+        overlap: 1.0,
+        seed: 1,
+    }
+}
+
+/// Trains the 0.95 and median networks of a spread CIN on `(x, y)` with `neurons` basis
+/// functions, uncalibrated: the caller calibrates it on scores of its choice
+/// ([`Cin::score`], e.g. of whole runs).
+pub(crate) fn train_spread_cin(x: &[Vec<f64>], y: &[f64], neurons: usize, opt: &StudyOptions) -> Result<Cin> {
+    let spec = CinSpec {
+        lower_q: None,
+        upper_q: Some(0.95_f64.min(opt.quantile)),
+        placement: bound_placement(neurons, x.len()),
+        training: Training::Batch,
+        calibrate: 0.0,
+        normalised: true,
+        target: None,
+        bands: 1,
+        seed: 2,
+    };
+    Ok(Cin::train(x, y, &spec)?)
 }
 
 /// Coverage `(raw, calibrated)` of the upper bound of `model` over the held-out runs of
@@ -298,10 +340,16 @@ pub fn bound_for(
 ) -> Result<(ErrorBound, bool)> {
     let (model, calibrated) = match opt.estimator {
         BoundEstimator::Cin => {
-            let (x, y) = training_points(samples, freqs, 0..train_runs, &[]);
-            let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2));
-            let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
-            (BoundModel::Cin(Box::new(cin)), calibrated)
+            if whole_run_calibration_possible(opt, freqs.len(), train_runs) {
+                let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(RESIDUAL_POINTS_PER_NEURON));
+                let r = fit_residual_cin(samples, freqs, train_runs, neurons, opt)?;
+                (BoundModel::ResidualCin(Box::new(r)), true)
+            } else {
+                let neurons = opt.neurons.unwrap_or(freqs.len().div_ceil(2));
+                let (x, y) = training_points(samples, freqs, 0..train_runs, &[]);
+                let (cin, calibrated) = train_bound_cin(&x, &y, neurons, opt)?;
+                (BoundModel::Cin(Box::new(cin)), calibrated)
+            }
         }
         BoundEstimator::LocationScale => (
             BoundModel::LocationScale(fit_location_scale(samples, freqs, train_runs, opt)?),

@@ -15,7 +15,8 @@
 //! the largest of 400 fresh runs: bound excess median 0.18 / max 3.38 dB (additive), 0.13 /
 //! 3.91 dB (multiplicative), held-out coverage 0.9988 / 0.9986; without the neighbour
 //! maximum: max 4.75 / 8.72 dB. Against the 10 held-out runs of a 40-run study: max 6.0 /
-//! 7.2 dB, the CIN on the same runs 14.8 / 15.1 dB.
+//! 7.2 dB, the point-split CIN on the same runs 14.8 / 15.1 dB and the residual CIN
+//! ([`super::residual_cin`]) 11.5 / 8.5 dB.
 
 use super::{median_max, StudyOptions};
 use crate::error::{Result, StudyError};
@@ -67,7 +68,7 @@ pub(crate) fn checked_calibration_runs(opt: &StudyOptions, nf: usize, train_runs
             "runs",
             opt.runs,
             format!(
-                "at least {total} for the location-scale bound at {} ({cal} calibration runs of {nf} frequencies \
+                "at least {total} for a bound calibrated on whole runs at {} ({cal} calibration runs of {nf} frequencies \
                  and {MIN_FIT_RUNS} fitting runs, a quarter held out)",
                 opt.quantile
             ),
@@ -83,7 +84,7 @@ fn lg(v: f64) -> f64 {
 
 /// `(m, s)` per grid frequency from runs `0..fit` of `samples`: the mean and the
 /// neighbour-maximum standard deviation of `log10 e`, floored at a quarter of the median.
-fn location_and_scale(samples: &[Vec<f64>], nf: usize, fit: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn location_and_scale(samples: &[Vec<f64>], nf: usize, fit: usize) -> (Vec<f64>, Vec<f64>) {
     let (mut location, mut sd) = (vec![0.0; nf], vec![0.0; nf]);
     for i in 0..nf {
         let m = (0..fit).map(|r| lg(samples[r][i])).sum::<f64>() / fit as f64;

@@ -24,6 +24,7 @@
 mod bound;
 pub mod location_scale;
 mod measure;
+pub mod residual_cin;
 pub mod speeds;
 mod summary;
 pub mod time_domain;
@@ -77,7 +78,8 @@ pub struct StudyOptions {
     pub quantile: f64,
     /// W_delta order (`None`: the lowest that meets mean <= 2 dB, max <= 6 dB).
     pub order: Option<usize>,
-    /// CIN neurons (`None`: one per two grid frequencies).
+    /// CIN neurons (`None`: one per [`residual_cin::RESIDUAL_POINTS_PER_NEURON`] grid
+    /// frequencies, or one per two for the point-split CIN when the runs are too few).
     pub neurons: Option<usize>,
     /// Largest number of Mondrian calibration bands over frequency.
     pub bands: usize,
@@ -89,8 +91,9 @@ pub struct StudyOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundEstimator {
-    /// The seed's CIN: RBF networks over `log10 f` at the 0.95 quantile and the median,
-    /// conformally calibrated (`bound`).
+    /// The seed's CIN: RBF networks over `log10 f` at the 0.95 quantile and the median, on
+    /// the residual about the per-frequency mean and calibrated on whole runs
+    /// ([`residual_cin`]; with too few runs for that, on `log10 e` with a point split).
     Cin,
     /// Location and scale per grid frequency, conformally calibrated
     /// ([`location_scale`]).
@@ -342,7 +345,7 @@ pub fn run_study(study: &Study, opt: &StudyOptions, progress: &(dyn Fn() + Sync)
 pub const REPORT_RUNS: usize = 40;
 
 /// The report's options: 99.9 % bound, W_delta at the lowest order that meets the targets,
-/// one neuron per two grid frequencies, up to 8 calibration bands, against `model`.
+/// the CIN's default neurons, up to 8 calibration bands, against `model`.
 pub fn report_options(model: DesignModel) -> StudyOptions {
     StudyOptions {
         model,
