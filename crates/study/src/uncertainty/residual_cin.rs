@@ -94,3 +94,80 @@ pub fn fit_residual_cin(
         runs: (fit, cal),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::DesignModel;
+
+    /// Synthetic runs on 60 log-spaced frequencies: `log10 e ~ N(m(f), s(f))` with a narrow
+    /// 30 dB peak in `m` at one frequency and a spread that varies smoothly 4x over the grid
+    /// (what the network is for); returns the grid, the samples and the true `(m, s)`.
+    fn runs(n: usize, seed: u64) -> (Vec<f64>, Vec<Vec<f64>>, Vec<(f64, f64)>) {
+        let freqs: Vec<f64> = (0..60).map(|i| 5.0 * 200f64.powf(i as f64 / 59.0)).collect();
+        let truth: Vec<(f64, f64)> = (0..60)
+            .map(|i| {
+                let t = i as f64 / 59.0;
+                let peak = if i == 30 { 1.5 } else { 0.0 };
+                (
+                    -3.0 + 0.01 * i as f64 + peak,
+                    0.01 + 0.03 * (std::f64::consts::PI * t).sin(),
+                )
+            })
+            .collect();
+        let mut rng = lti::rng::Xorshift64::new(seed);
+        let samples = (0..n)
+            .map(|_| truth.iter().map(|(m, s)| 10f64.powf(m + s * rng.normal())).collect())
+            .collect();
+        (freqs, samples, truth)
+    }
+
+    #[test]
+    fn residual_cin_covers_fresh_runs_at_the_promised_rate_and_keeps_a_narrow_peak() {
+        let (freqs, mut samples, truth) = runs(40, 3);
+        samples.extend(runs(400, 4).1);
+        let opt = StudyOptions {
+            runs: samples.len(),
+            ..crate::uncertainty::report_options(DesignModel::Analytic)
+        };
+        // 40 training runs: 23 fit, 17 calibrate (999 scores need 17 runs of 60 points).
+        let b = fit_residual_cin(&samples, &freqs, 40, 20, &opt).unwrap();
+        assert_eq!(b.runs, (23, 17));
+        let (mut n, mut inside) = (0usize, 0usize);
+        for s in &samples[40..] {
+            for (i, e) in s.iter().enumerate() {
+                n += 1;
+                inside += usize::from(e.log10() <= b.upper(i, freqs[i]).1);
+            }
+        }
+        // Conformal: coverage >= 0.999 in expectation over calibration draws; one calibration
+        // set's realised coverage has a standard deviation of about sqrt(q (1 - q) / 999) =
+        // 0.001, so the limit is two of those below.
+        let cov = inside as f64 / n as f64;
+        assert!(cov >= 0.997, "coverage {cov}");
+        // At the peak and away from it the bound is near the true 0.999 quantile (m + 3.09 s):
+        // the location carries the peak, which a network on log10 e smooths over.
+        // Measured 0.012-0.034 decades; the limit, 0.05 decades, is 1 dB.
+        for i in [10, 30, 50] {
+            let (m, s) = truth[i];
+            let excess = b.upper(i, freqs[i]).1 - (m + 3.09 * s);
+            eprintln!("point {i}: bound - true quantile = {excess:.4} decades");
+            assert!(
+                excess.abs() < 0.05,
+                "point {i}: bound - true quantile = {excess} decades"
+            );
+        }
+    }
+
+    #[test]
+    fn too_few_runs_for_whole_calibration_runs_are_refused_naming_runs() {
+        let (freqs, samples, _) = runs(12, 1);
+        let opt = StudyOptions {
+            runs: 12,
+            ..crate::uncertainty::report_options(DesignModel::Analytic)
+        };
+        assert!(!whole_run_calibration_possible(&opt, freqs.len(), 9));
+        let e = fit_residual_cin(&samples, &freqs, 9, 20, &opt).unwrap_err().to_string();
+        assert!(e.contains("runs") && e.contains("at least"), "{e}");
+    }
+}
