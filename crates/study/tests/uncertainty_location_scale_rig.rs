@@ -4,10 +4,11 @@
 
 use study::design::sampled_model;
 use study::uncertainty::{
-    analyse, bound_for, error_samples, exact_error, measure, median_max, report_options, BoundEstimator, StudyOptions,
-    REPORT_RUNS,
+    analyse, bound_for, error_samples, exact_error, measure, median_max, report_options, weight_max_order,
+    BoundEstimator, StudyOptions, REPORT_RUNS,
 };
 use study::{ControllerSpec, DesignModel, RigConfig, Study};
+use synthesis::mixsyn::UncertaintyForm;
 
 mod common;
 use common::{check_weight, two_sd};
@@ -80,11 +81,16 @@ fn location_scale_bound_against_four_hundred_fresh_runs() {
     let e = error_samples(&m, &g0d).unwrap();
     let t = exact_error(&s, &m.freqs, &g0d).unwrap();
     let mut misses = Vec::new();
-    for (form, samples, truth) in [
-        ("additive", &e.additive, &t.additive[0]),
-        ("multiplicative", &e.multiplicative, &t.multiplicative[0]),
+    for (form, samples, truth, uform) in [
+        ("additive", &e.additive, &t.additive[0], UncertaintyForm::Additive),
+        (
+            "multiplicative",
+            &e.multiplicative,
+            &t.multiplicative[0],
+            UncertaintyForm::Multiplicative,
+        ),
     ] {
-        let (b, _) = bound_for(samples, Some(truth), &m.freqs, 30, &opt).unwrap();
+        let (b, _) = bound_for(samples, Some(truth), &m.freqs, 30, &opt, weight_max_order(uform)).unwrap();
         let (median, max) = median_max(&b.bound_over_runs_db());
         eprintln!(
             "{form}: coverage {:.5}, bound over the largest of 400 fresh runs median {median:.2} dB max {max:.2} dB, \

@@ -45,9 +45,8 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
         );
         check_weight(b, &r.freqs, form);
         // W_delta: the target, mean <= 2 dB and max <= 6 dB at the lowest order that
-        // meets it (the search goes up to order 16). Measured: additive order 12, 1.68 / 5.70
-        // dB; multiplicative order 15, 1.30 / 5.08 dB (up to order 12 the multiplicative fit
-        // missed at 1.74 / 8.13 dB).
+        // meets it (the search goes up to order 16 additive, 24 multiplicative). Measured:
+        // additive order 12, 1.58 / 5.30 dB; multiplicative order 16, 1.10 / 5.63 dB.
         eprintln!(
             "{form}: W_delta order {}, excess {:.2} / {:.2} dB",
             b.fit.weight.order(),
@@ -61,6 +60,22 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
             b.fit.mean_excess_db,
             b.fit.max_excess_db
         );
+    }
+    // The FE and SysId models' W_delta on the same runs (Table 4.1's other rows), both forms.
+    // Measured: FE additive order 11, 1.70 / 5.67 dB, multiplicative order 18, 1.47 / 5.48 dB;
+    // SysId additive order 14, 1.90 / 5.95 dB, multiplicative order 24, 1.97 / 5.80 dB (up to
+    // order 16 both multiplicative fits missed: 2.06 / 8.63 and 2.64 / 7.58 dB).
+    for model in [DesignModel::Fe, DesignModel::SysId] {
+        let r = analyse(&s, &m, &report_options(model)).unwrap();
+        for (form, b) in [("additive", &r.additive), ("multiplicative", &r.multiplicative)] {
+            assert!(
+                b.fit.meets_target && b.fit.mean_excess_db <= 2.0 && b.fit.max_excess_db <= 6.0,
+                "{model:?} {form}: W_delta order {} excess {:.2} / {:.2} dB",
+                b.fit.weight.order(),
+                b.fit.mean_excess_db,
+                b.fit.max_excess_db
+            );
+        }
     }
     // The FRF estimate the bound is trained on: small bias against the exact response where
     // the loop is not at the harmonics (measured median bias below 2 % of |G|).

@@ -97,7 +97,8 @@ pub struct IdentifyArgs {
     #[arg(long, default_value_t = 0.999)]
     quantile: f64,
     /// Largest order of the fitted W_delta (default: the lowest order with mean excess
-    /// <= 2 dB and max <= 6 dB over the bound, up to 16; the order returned is reported).
+    /// <= 2 dB and max <= 6 dB over the bound, up to 16 additive and 24 multiplicative; the
+    /// order returned is reported).
     #[arg(long)]
     order: Option<usize>,
     /// CIN neurons (default: one per three grid frequencies on the residual about the

@@ -109,9 +109,9 @@ impl Stage for Uncertainty {
              normalised split-conformal prediction to 0.999, with Mondrian bands over frequency when the \
              calibration samples allow more than one (each band needs 999); the other {} runs check the coverage. In simulation the exact model error is known (the rig's sampled linearisation against the same \
              sampled model): the bound is checked against it at every grid frequency. W_delta is fitted at the \
-             lowest order (up to 16) whose excess over the bound is at most 2 dB mean and 6 dB max on a grid ten \
+             lowest order (up to 16 additive, 24 multiplicative) whose excess over the bound is at most 2 dB mean and 6 dB max on a grid ten \
              times finer than the fit grid (the bound interpolated linearly in dB over log f between measured \
-             frequencies); where no order meets that, the tightest order-12 fit is kept and the table says so.",
+             frequencies); where no order meets that, the tightest fit found is kept and the table says so.",
             cfg.rig.design_speed_rpm,
             r.freqs.len(),
             study::uncertainty::HARMONIC_GUARD_HZ,

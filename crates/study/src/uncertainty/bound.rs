@@ -22,6 +22,7 @@ use super::location_scale::{fit_location_scale, LocationScale};
 use super::residual_cin::{fit_residual_cin, whole_run_calibration_possible, ResidualCin, RESIDUAL_POINTS_PER_NEURON};
 use super::{finer_measured_grid, BoundEstimator, StudyOptions};
 use crate::error::Result;
+use synthesis::mixsyn::UncertaintyForm;
 use uncertainty::cin::{Cin, CinSpec, Training};
 use uncertainty::rbf::Placement;
 use uncertainty::weight::{fit_overbound, WeightFit, WeightSpec};
@@ -287,9 +288,31 @@ pub fn held_out_coverage(
     )
 }
 
+/// Highest W_delta order the single-speed study's search tries for `form` (unless `--order`
+/// asks for one). The additive W_delta is the Ch. 5 and Ch. 6 designs' weight and the
+/// controller's order grows with it: up to 16. The multiplicative one is reported, not
+/// designed with: up to the fit's limit, 24. Measured (40 runs): the FE and SysId models'
+/// multiplicative bounds meet the excess targets at orders 18 and 24 (up to 16: 2.06 / 8.63
+/// and 2.64 / 7.58 dB mean / max).
+///
+/// The surfaces over speed search up to 16 for both forms: each speed's fit that misses
+/// searches every order to the top, and with 24 for the multiplicative form the report's
+/// scheduling stage (two over-speed studies of 11 speeds, whose multiplicative weights no
+/// design uses) took 12 s longer in one pair of runs, with `amb reproduce` at 2m56 against its 3-minute limit.
+/// With 24 the location-scale surface's multiplicative slices met at 7-10 krpm (orders
+/// 18-21; up to 16 they miss at 6.4-7.4 dB max). With 24 for both forms, the additive slices
+/// at 7 and 10 krpm met at orders 22 and 23, and the scheduling stage took 37 s longer.
+pub fn weight_max_order(form: UncertaintyForm) -> usize {
+    match form {
+        UncertaintyForm::Additive => uncertainty::weight::DEFAULT_MAX_ORDER,
+        UncertaintyForm::Multiplicative => uncertainty::weight::MAX_ORDER,
+    }
+}
+
 /// The bound of a fitted `model` on `freqs` (a CIN's input at `f` is `input(f)`), checked on
 /// the held-out runs of `samples` (from `train_runs` on) and against `truth` when it is
-/// known, and W_delta fitted to it on a finer grid.
+/// known, and W_delta fitted to it on a finer grid, its search up to order `max_order`.
+#[allow(clippy::too_many_arguments)]
 pub fn check_and_fit(
     samples: &[Vec<f64>],
     truth: Option<&[f64]>,
@@ -298,6 +321,7 @@ pub fn check_and_fit(
     model: BoundModel,
     input: &dyn Fn(f64) -> Vec<f64>,
     opt: &StudyOptions,
+    max_order: usize,
 ) -> Result<ErrorBound> {
     let bound: Vec<f64> = freqs
         .iter()
@@ -311,6 +335,7 @@ pub fn check_and_fit(
     let check_b = log_log_interpolation(freqs, &bound, &check_hz);
     let wspec = WeightSpec {
         order: opt.order,
+        max_order,
         ..WeightSpec::default()
     };
     let fit = fit_overbound(&fit_hz, &fit_b, &check_hz, &check_b, &wspec)?;
@@ -337,6 +362,7 @@ pub fn bound_for(
     freqs: &[f64],
     train_runs: usize,
     opt: &StudyOptions,
+    max_order: usize,
 ) -> Result<(ErrorBound, bool)> {
     let (model, calibrated) = match opt.estimator {
         BoundEstimator::Cin => {
@@ -356,6 +382,15 @@ pub fn bound_for(
             true,
         ),
     };
-    let b = check_and_fit(samples, truth, freqs, train_runs, model, &|f| vec![f.log10()], opt)?;
+    let b = check_and_fit(
+        samples,
+        truth,
+        freqs,
+        train_runs,
+        model,
+        &|f| vec![f.log10()],
+        opt,
+        max_order,
+    )?;
     Ok((b, calibrated))
 }

@@ -31,7 +31,7 @@ pub mod time_domain;
 
 pub use bound::{
     bound_for, check_and_fit, held_out_coverage, log_log_interpolation, median_max, train_bound_cin, training_points,
-    BoundModel, ErrorBound, CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
+    weight_max_order, BoundModel, ErrorBound, CALIBRATION_FRACTION_MAX, CHECK_DENSITY, FIT_DENSITY,
 };
 pub use measure::{measure, measure_excited, measure_logs, IdentificationLoop, Measurements};
 pub use summary::{FormSummary, MedianMax, SpeedSliceSummary, SpeedStudySummary, StudySummary};
@@ -45,6 +45,7 @@ use lti::StateSpace;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
+use synthesis::mixsyn::UncertaintyForm::{Additive, Multiplicative};
 use uncertainty::weight::MAX_ORDER;
 
 /// Default largest number of Mondrian calibration bands over frequency.
@@ -323,8 +324,9 @@ pub fn analyse(study: &Study, m: &Measurements, opt: &StudyOptions) -> Result<St
         Some(t) => (Some(t.additive[0].as_slice()), Some(t.multiplicative[0].as_slice())),
         None => (None, None),
     };
-    let (additive, calibrated) = bound_for(&e.additive, add_truth, &m.freqs, train_runs, opt)?;
-    let (multiplicative, _) = bound_for(&e.multiplicative, mul_truth, &m.freqs, train_runs, opt)?;
+    let (add_top, mul_top) = (weight_max_order(Additive), weight_max_order(Multiplicative));
+    let (additive, calibrated) = bound_for(&e.additive, add_truth, &m.freqs, train_runs, opt, add_top)?;
+    let (multiplicative, _) = bound_for(&e.multiplicative, mul_truth, &m.freqs, train_runs, opt, mul_top)?;
     Ok(StudyResult {
         freqs: m.freqs.clone(),
         train_runs,

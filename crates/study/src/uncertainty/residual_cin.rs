@@ -100,10 +100,13 @@ mod tests {
     use super::*;
     use crate::design::DesignModel;
 
+    /// Grid, samples per run, and the true `(m, s)` per frequency.
+    type Synthetic = (Vec<f64>, Vec<Vec<f64>>, Vec<(f64, f64)>);
+
     /// Synthetic runs on 60 log-spaced frequencies: `log10 e ~ N(m(f), s(f))` with a narrow
     /// 30 dB peak in `m` at one frequency and a spread that varies smoothly 4x over the grid
     /// (what the network is for); returns the grid, the samples and the true `(m, s)`.
-    fn runs(n: usize, seed: u64) -> (Vec<f64>, Vec<Vec<f64>>, Vec<(f64, f64)>) {
+    fn runs(n: usize, seed: u64) -> Synthetic {
         let freqs: Vec<f64> = (0..60).map(|i| 5.0 * 200f64.powf(i as f64 / 59.0)).collect();
         let truth: Vec<(f64, f64)> = (0..60)
             .map(|i| {

@@ -39,14 +39,17 @@ pub struct WeightSpec {
 }
 
 /// Highest order a fit may have.
-pub const MAX_ORDER: usize = 16;
+pub const MAX_ORDER: usize = 24;
+
+/// Highest order the default search tries (a design weight's order adds to the controller's).
+pub const DEFAULT_MAX_ORDER: usize = 16;
 
 impl Default for WeightSpec {
-    /// The lowest order up to 16 with mean excess <= 2 dB and max <= 6 dB.
+    /// The lowest order up to [`DEFAULT_MAX_ORDER`] with mean excess <= 2 dB and max <= 6 dB.
     fn default() -> Self {
         WeightSpec {
             order: None,
-            max_order: MAX_ORDER,
+            max_order: DEFAULT_MAX_ORDER,
             mean_excess_db: 2.0,
             max_excess_db: 6.0,
         }

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use uncertainty::cin::{Cin, CinSpec, Training};
 use uncertainty::conformal::Calibration;
 use uncertainty::rbf::Placement;
+use uncertainty::weight::DEFAULT_MAX_ORDER;
 
 /// Runs of each speed's training runs that calibrate the surface (the last ones; the others
 /// train that speed's networks): three tenths, at least one.
@@ -19,7 +20,8 @@ pub fn calibration_runs(train_runs: usize) -> usize {
 }
 
 /// The surface for one form and its slices by `opt.estimator` (`pick` chooses the form's
-/// samples).
+/// samples); W_delta searched up to the default order for both forms
+/// ([`crate::uncertainty::weight_max_order`] says why).
 pub(super) fn form_surface(
     at: &[AtSpeed],
     train_runs: usize,
@@ -45,7 +47,7 @@ fn location_scale_surface(
     at.par_iter()
         .map(|a| {
             let truth = Some(pick(&a.truth)[0].as_slice());
-            Ok(bound_for(pick(&a.e), truth, &a.m.freqs, train_runs, opt)?.0)
+            Ok(bound_for(pick(&a.e), truth, &a.m.freqs, train_runs, opt, DEFAULT_MAX_ORDER)?.0)
         })
         .collect()
 }
@@ -114,6 +116,7 @@ fn cin_surface(
                 crate::uncertainty::BoundModel::Cin(Box::new(cin)),
                 &|f| vec![f.log10()],
                 opt,
+                DEFAULT_MAX_ORDER,
             )
         })
         .collect()
