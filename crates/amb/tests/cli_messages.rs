@@ -271,7 +271,7 @@ fn a_speed_grid_that_is_not_one_or_leaves_the_rig_is_refused_naming_speeds() {
     // Too few runs to calibrate the surface: refused before any run, with the runs it needs.
     let (code, _, err) = amb(&["uncertainty", "identify", "--speeds", "0:10000:5000", "--runs", "8"]);
     assert_ne!(code, 0, "{err}");
-    assert!(err.contains("--runs") && err.contains("at least 18 per speed"), "{err}");
+    assert!(err.contains("--runs") && err.contains("at least 22"), "{err}");
     // Logs are measured at the config's design speed: not with a speed grid.
     let (code, _, err) = amb(&["uncertainty", "identify", "--speeds", "0:10000:1000", "--log", "x.csv"]);
     assert_eq!(code, 2, "{err}");

@@ -6,11 +6,11 @@ use study::uncertainty::speeds::{run_speed_study, SpeedStudyResult};
 use study::{DesignModel, RigConfig, Study};
 
 mod common;
-use common::{check_weight, two_sd};
+use common::check_weight;
 
-/// Runs per speed: 14 train (4 of them calibrate: 1056 scores over three speeds, enough for
-/// 0.999), 4 are held out.
-const RUNS: usize = 18;
+/// Runs per speed: 18 train (11 calibrate: 999 scores of one speed's 94-96 frequencies; 7
+/// fit the location and train the networks), 6 are held out.
+const RUNS: usize = 24;
 
 fn speed_study() -> SpeedStudyResult {
     let s = Study::new(RigConfig::load(None).unwrap());
@@ -32,14 +32,15 @@ fn the_surface_covers_fresh_runs_and_the_exact_error_at_every_speed_and_its_w_de
         ),
         ("multiplicative", |s| &s.multiplicative),
     ] {
-        // The calibration guarantee is per frequency band pooled over the speeds: the pooled
-        // held-out coverage at least 0.999 less two standard deviations of sampling error.
-        let (mut n, mut covered) = (0.0, 0.0);
         for s in &r.slices {
             let b = pick(s);
-            let held = ((RUNS - r.train_runs) * s.freqs.len()) as f64;
-            n += held;
-            covered += b.coverage * held;
+            // Each speed its own calibration: as the location-scale surface's limit below.
+            assert!(
+                b.coverage >= 0.995,
+                "{form} at {} rpm: held-out coverage {}",
+                s.rpm,
+                b.coverage
+            );
             // The exact error at this speed (the rig's linearisation there against the design
             // model there) is inside the bound.
             let c = b.truth_coverage().unwrap();
@@ -51,16 +52,11 @@ fn the_surface_covers_fresh_runs_and_the_exact_error_at_every_speed_and_its_w_de
             // W_delta: stable, minimum phase, above the slice on the check grid.
             check_weight(b, &s.freqs, &format!("{form} {} rpm", s.rpm));
         }
-        assert!(
-            covered / n >= 0.999 - two_sd(0.999, n as usize),
-            "{form}: pooled held-out coverage {}",
-            covered / n
-        );
     }
     // The design speed's slice against the single-speed study on the same runs: the median
-    // over the grid within 2 dB (measured 1.2 dB here; 0.26-0.61 dB with 40 runs per speed
-    // over 11 speeds; the largest gap, 6-17 dB, is where one of the two networks misfits a
-    // narrow peak: reported, not asserted).
+    // over the grid within 2 dB (measured 0.47 / 0.17 dB, additive / multiplicative, with 40
+    // runs per speed over 11 speeds, the largest gap 6.2 / 2.8 dB, where the 2-D network's
+    // spread differs from the single-speed one's: reported, not asserted).
     let a = r.agreement.expect("6000 rpm is on the grid");
     assert!(r.single.is_some());
     for (form, g) in [("additive", a.additive_db), ("multiplicative", a.multiplicative_db)] {

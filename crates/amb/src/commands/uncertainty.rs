@@ -77,8 +77,9 @@ pub struct IdentifyArgs {
     log: Vec<PathBuf>,
     /// Repeat the study at the speeds FROM:TO:STEP (rpm, e.g. 0:10000:1000): `--runs` runs
     /// at each speed against the design model at that speed, a CIN over (frequency, speed)
-    /// (networks per speed, one calibration pooled over the speeds; with --estimator
-    /// location-scale, each speed calibrated on its own runs) and a W_delta per speed
+    /// (on the residual about each speed's mean; with --estimator location-scale, each
+    /// speed's own location-scale bound; either way each speed calibrated on its own runs)
+    /// and a W_delta per speed
     /// (--out writes them all, --plot the bound surface); the design speed's slice is
     /// compared with the single-speed study on the same runs.
     #[arg(long, value_name = "FROM:TO:STEP", conflicts_with = "log")]
@@ -110,9 +111,8 @@ pub struct IdentifyArgs {
     #[arg(long, default_value_t = study::uncertainty::DEFAULT_BANDS)]
     bands: usize,
     /// What the bound is computed from: the seed's CIN (RBF networks over log f, default),
-    /// or location and scale per grid frequency (follows narrow peaks; needs enough runs
-    /// for whole calibration runs; with --speeds, per speed, one calibration pooled over the
-    /// speeds).
+    /// or location and scale per grid frequency (both need enough runs for whole
+    /// calibration runs; with --speeds, per speed).
     #[arg(long, value_enum)]
     estimator: Option<EstimatorArg>,
     /// Error form written to --out.

@@ -41,15 +41,46 @@ pub struct ResidualCin {
     pub cin: Cin,
     /// Runs that fitted `m` and trained the CIN, and runs that calibrated.
     pub runs: (usize, usize),
+    /// The CIN's inputs after `log10 f` (over speed: the speed coordinate; else none).
+    pub extra: Vec<f64>,
 }
 
 impl ResidualCin {
     /// `(raw, calibrated)` upper bounds of `log10 e` at grid point `i` (frequency `f`).
     pub fn upper(&self, i: usize, f: f64) -> (f64, f64) {
-        let x = [f.log10()];
+        let mut x = Vec::with_capacity(1 + self.extra.len());
+        x.push(f.log10());
+        x.extend_from_slice(&self.extra);
         let m = self.location[i];
         (m + self.cin.raw_bounds(&x).1, m + self.cin.bounds(&x).1)
     }
+}
+
+/// The residual CIN's points of `runs` of `samples` about `location`: input `log10 f`
+/// followed by `extra`, target `log10 e - m(f)`; appended to `(x, y)`.
+pub(crate) fn residual_points(
+    (samples, freqs, location): (&[Vec<f64>], &[f64], &[f64]),
+    runs: std::ops::Range<usize>,
+    extra: &[f64],
+    (x, y): (&mut Vec<Vec<f64>>, &mut Vec<f64>),
+) {
+    for r in runs {
+        for (i, f) in freqs.iter().enumerate() {
+            let mut row = vec![f.log10()];
+            row.extend_from_slice(extra);
+            x.push(row);
+            y.push(samples[r][i].max(1e-300).log10() - location[i]);
+        }
+    }
+}
+
+/// The normalised scores of `(x, y)` under `cin`, calibrated to `opt.quantile` in Mondrian
+/// bands over `log10 f` (the first input).
+pub(crate) fn calibrate_on(cin: &mut Cin, x: &[Vec<f64>], y: &[f64], opt: &StudyOptions) -> Result<()> {
+    let keys: Vec<f64> = x.iter().map(|r| r[0]).collect();
+    let scores: Vec<f64> = x.iter().zip(y).map(|(r, t)| cin.score(r, *t)).collect();
+    cin.calibration = Some(Calibration::fit(&keys, &scores, opt.quantile, true, opt.bands)?);
+    Ok(())
 }
 
 /// Whether `train_runs` runs of `nf` grid frequencies allow whole-run calibration at
@@ -72,26 +103,18 @@ pub fn fit_residual_cin(
     let cal = checked_calibration_runs(opt, nf, train_runs)?;
     let fit = train_runs - cal;
     let (location, _) = location_and_scale(samples, nf, fit);
-    let residuals = |runs: std::ops::Range<usize>| {
-        let (mut x, mut y) = (Vec::new(), Vec::new());
-        for r in runs {
-            for (i, f) in freqs.iter().enumerate() {
-                x.push(vec![f.log10()]);
-                y.push(samples[r][i].max(1e-300).log10() - location[i]);
-            }
-        }
-        (x, y)
-    };
-    let (x, y) = residuals(0..fit);
+    let data = (samples, freqs, location.as_slice());
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    residual_points(data, 0..fit, &[], (&mut x, &mut y));
     let mut cin = train_spread_cin(&x, &y, neurons, opt)?;
-    let (xc, yc) = residuals(fit..train_runs);
-    let keys: Vec<f64> = xc.iter().map(|r| r[0]).collect();
-    let scores: Vec<f64> = xc.iter().zip(&yc).map(|(r, t)| cin.score(r, *t)).collect();
-    cin.calibration = Some(Calibration::fit(&keys, &scores, opt.quantile, true, opt.bands)?);
+    let (mut xc, mut yc) = (Vec::new(), Vec::new());
+    residual_points(data, fit..train_runs, &[], (&mut xc, &mut yc));
+    calibrate_on(&mut cin, &xc, &yc, opt)?;
     Ok(ResidualCin {
         location,
         cin,
         runs: (fit, cal),
+        extra: Vec::new(),
     })
 }
 

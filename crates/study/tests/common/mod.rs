@@ -3,6 +3,7 @@
 use study::uncertainty::{finer_measured_grid, log_log_interpolation, ErrorBound, CHECK_DENSITY, FIT_DENSITY};
 
 /// Two standard deviations of a coverage estimate from `n` points at level `q`.
+#[allow(dead_code)] // each test file compiles this module; not every one uses it
 pub fn two_sd(q: f64, n: usize) -> f64 {
     2.0 * (q * (1.0 - q) / n as f64).sqrt()
 }

@@ -8,15 +8,16 @@
 //! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted
 //! to the surface's slice at that speed (for the LPV design).
 //!
-//! The CIN over (frequency, speed) is indexed by the speed grid: at each speed its own 0.95
-//! and median networks over `log10 f` (as the single-speed study's, from that speed's runs),
-//! and one normalised conformal calibration for all of them, Mondrian over frequency bands,
-//! from the scores of every speed's calibration runs pooled (the last [`calibration_runs`] of
-//! each speed's training runs; the others train the networks). The guarantee is per
-//! frequency band pooled over the grid speeds (a fresh run at a grid speed drawn uniformly, at
-//! a frequency of the band), under runs exchangeable within each speed (Vovk et al. 2005).
-//! Pooling gives the calibration eleven times the scores of one speed, so more and narrower
-//! bands. Between grid speeds the surface is to be read linearly in dB (what an LPV design on
+//! The CIN over (frequency, speed) is one residual CIN ([`super::residual_cin`]) with the
+//! speed as its second input: at each grid speed the location `m(f)` of that speed's fitting
+//! runs (it carries the bending-mode peaks, which move with speed); one pair of networks (0.95
+//! and median) over `(log10 f, speed / top speed)` on the residuals of every speed's fitting
+//! runs, pooled (the spread varies slowly over both); and each speed calibrated on its own
+//! calibration runs, whole runs, Mondrian over frequency bands. The guarantee is per speed and
+//! band, under runs exchangeable within the speed: the same as the location-scale surface's.
+//! The surface used to pool the calibration scores over the speeds; run `k` has the same noise
+//! streams at every speed, so pooled scores are not independent (see below).
+//! Between grid speeds the surface is to be read linearly in dB (what an LPV design on
 //! the grid interpolates); off the grid nothing was measured. Each slice is checked per speed
 //! on its held-out runs and against the exact model error at that speed; at the rig's design
 //! speed it is compared with the single-speed study ([`super::analyse`]) on the same runs
@@ -29,12 +30,13 @@
 //! was tried and undercovered at every speed, because run `k` has the same noise streams at
 //! every speed and the pooled scores are not independent.
 //!
-//! The CIN surface's pooled calibration shares that dependence; its held-out coverage
-//! (0.9936-1.0 per speed, 40 runs) is held up by the networks' conservatism, not by the
-//! independence the pooled guarantee assumes.
+//! The CIN surface's earlier pooled calibration (networks per speed on `log10 e`) shared that
+//! dependence; its held-out coverage (0.9936-1.0 per speed, 40 runs) was held up by the
+//! networks' conservatism, not by the independence the pooled guarantee assumes.
 //!
-//! One Gaussian network over `(log10 f, speed)` was tried first: 150 k-means-placed neurons
-//! cannot follow bending-mode peaks that move with speed; its slices sat 14-34 dB above the
+//! One Gaussian network over `(log10 f, speed)` on `log10 e` itself (not the residual) was
+//! tried first: 150 k-means-placed neurons cannot follow bending-mode peaks that move with
+//! speed; its slices sat 14-34 dB above the
 //! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
 //! model it overshot by five decades at a mode, where no W_delta LP was feasible.
 
@@ -44,7 +46,7 @@ mod surface;
 
 pub use covering::CoveringWeight;
 
-pub use surface::calibration_runs;
+pub use surface::SPEED_LEVELS;
 
 use super::location_scale::checked_calibration_runs;
 use super::{
@@ -54,7 +56,7 @@ use super::{
 use crate::context::Study;
 use crate::design::sampled_model;
 use crate::error::{Result, StudyError};
-use surface::{check_pooled_scores, form_surface};
+use surface::form_surface;
 
 /// Largest number of speeds in a grid.
 pub const MAX_SPEEDS: usize = 41;
@@ -297,13 +299,9 @@ fn check_options(opt: &StudyOptions, speeds_rpm: &[f64]) -> Result<()> {
     }
     // The surface is always calibrated: checked before any run is made.
     let train_runs = opt.runs - opt.runs / 4;
-    match opt.estimator {
-        BoundEstimator::LocationScale => {
-            for &rpm in speeds_rpm {
-                checked_calibration_runs(opt, super::grid(rpm).len(), train_runs)?;
-            }
-        }
-        BoundEstimator::Cin => check_pooled_scores(opt, speeds_rpm, train_runs)?,
+    // Both estimators calibrate each speed on its own whole runs.
+    for &rpm in speeds_rpm {
+        checked_calibration_runs(opt, super::grid(rpm).len(), train_runs)?;
     }
     Ok(())
 }

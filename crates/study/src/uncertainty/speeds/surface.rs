@@ -1,23 +1,17 @@
 //! The bound surface over speed for one error form: per speed the location-scale bound of
-//! that speed's runs, or the CIN networks per speed with one pooled Mondrian calibration (the
-//! parent module's documentation says why each is built as it is).
+//! that speed's runs, or one residual CIN over (frequency, speed) with each speed calibrated
+//! on its own runs (the parent module's documentation says why each is built as it is).
 
 use super::AtSpeed;
-use crate::error::{Result, StudyError};
+use crate::error::Result;
+use crate::uncertainty::bound::train_spread_cin;
+use crate::uncertainty::location_scale::{checked_calibration_runs, location_and_scale};
+use crate::uncertainty::residual_cin::{calibrate_on, residual_points, ResidualCin, RESIDUAL_POINTS_PER_NEURON};
 use crate::uncertainty::{
-    bound_for, check_and_fit, training_points, BoundEstimator, ErrorBound, ErrorSamples, StudyOptions,
+    bound_for, check_and_fit, BoundEstimator, BoundModel, ErrorBound, ErrorSamples, StudyOptions,
 };
 use rayon::prelude::*;
-use uncertainty::cin::{Cin, CinSpec, Training};
-use uncertainty::conformal::Calibration;
-use uncertainty::rbf::Placement;
 use uncertainty::weight::DEFAULT_MAX_ORDER;
-
-/// Runs of each speed's training runs that calibrate the surface (the last ones; the others
-/// train that speed's networks): three tenths, at least one.
-pub fn calibration_runs(train_runs: usize) -> usize {
-    ((3 * train_runs) / 10).max(1)
-}
 
 /// The surface for one form and its slices by `opt.estimator` (`pick` chooses the form's
 /// samples); W_delta searched up to the default order for both forms
@@ -52,98 +46,75 @@ fn location_scale_surface(
         .collect()
 }
 
-/// The CIN surface for one form and its slices (`pick` chooses the form's samples): per speed,
-/// the 0.95 and median networks over `log10 f` from that speed's network runs; one Mondrian
-/// calibration over frequency bands from the normalised scores of every speed's calibration
-/// runs, pooled; each speed's slice checked on its held-out runs and W_delta fitted to it.
+/// Neurons of the CIN over `(log10 f, speed)` by default: the single-speed residual CIN's
+/// per grid frequency, times this many speed levels (fewer speeds, fewer levels): 96 on the
+/// rig's grid. Measured on the rig (analytic model, 0-10 krpm in 11 speeds, 40 runs per
+/// speed): held-out coverage 0.9968-1.0 per speed, bound over the largest of 10 held-out runs
+/// 0.65-1.33 dB median, W_delta meeting the excess targets at 20 of the 22 (speed, form)
+/// pairs, the design slice 0.47 / 0.17 dB (median, additive / multiplicative) from the
+/// single-speed bound; 35.7 s for the study on 2 cores. With 64 neurons: coverage down to
+/// 0.9958, 21 of 22, slice gap up to 9.3 dB; with 160: 0.9989, 17 of 22, 11.0 dB.
+pub const SPEED_LEVELS: usize = 3;
+
+/// The CIN surface for one form and its slices (`pick` chooses the form's samples): at each
+/// speed the location `m(f)` of that speed's fitting runs; one residual CIN over
+/// `(log10 f, speed / top speed)` trained on every speed's fitting-run residuals, pooled;
+/// each speed's slice calibrated on its own calibration runs (whole runs, Mondrian bands over
+/// frequency), checked on its held-out runs and W_delta fitted to it.
 fn cin_surface(
     at: &[AtSpeed],
     train_runs: usize,
     opt: &StudyOptions,
     pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
 ) -> Result<Vec<ErrorBound>> {
-    let net_runs = train_runs - calibration_runs(train_runs);
-    let spec = CinSpec {
-        lower_q: None,
-        upper_q: Some(0.95_f64.min(opt.quantile)),
-        placement: Placement {
-            neurons: 1,
-            overlap: 1.0,
-            seed: 1,
-        },
-        training: Training::Batch,
-        calibrate: 0.0,
-        normalised: opt.quantile > 0.95,
-        target: None,
-        bands: 1,
-        seed: 2,
-    };
-    let mut cins = at
-        .par_iter()
-        .map(|a| {
-            let (x, y) = training_points(pick(&a.e), &a.m.freqs, 0..net_runs, &[]);
-            let neurons = opt
-                .neurons
-                .unwrap_or(a.m.freqs.len().div_ceil(2))
-                .min(x.len() / 4)
-                .max(1);
-            let mut sp = spec;
-            sp.placement.neurons = neurons;
-            Ok(Cin::train(&x, &y, &sp)?)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let (mut keys, mut scores) = (Vec::new(), Vec::new());
-    for (a, cin) in at.iter().zip(&cins) {
-        let (x, y) = training_points(pick(&a.e), &a.m.freqs, net_runs..train_runs, &[]);
-        for (xi, yi) in x.iter().zip(&y) {
-            keys.push(xi[0]);
-            scores.push(cin.score(xi, *yi));
-        }
+    let top = at.iter().map(|a| a.rpm).fold(0.0, f64::max).max(1.0);
+    let mut parts = Vec::with_capacity(at.len());
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for a in at {
+        let samples = pick(&a.e);
+        let cal = checked_calibration_runs(opt, a.m.freqs.len(), train_runs)?;
+        let fit = train_runs - cal;
+        let (location, _) = location_and_scale(samples, a.m.freqs.len(), fit);
+        let c = [a.rpm / top];
+        residual_points((samples, &a.m.freqs, &location), 0..fit, &c, (&mut x, &mut y));
+        parts.push((location, fit, cal));
     }
-    let cal = Calibration::fit(&keys, &scores, opt.quantile, spec.normalised, opt.bands)?;
-    for c in &mut cins {
-        c.calibration = Some(cal.clone());
-    }
+    let per_speed = at.iter().map(|a| a.m.freqs.len()).max().unwrap_or(1);
+    let neurons = opt
+        .neurons
+        .unwrap_or(per_speed.div_ceil(RESIDUAL_POINTS_PER_NEURON) * SPEED_LEVELS.min(at.len()));
+    let cin = train_spread_cin(&x, &y, neurons, opt)?;
     at.par_iter()
-        .zip(cins)
-        .map(|(a, cin)| {
+        .zip(parts)
+        .map(|(a, (location, fit, cal))| {
+            let samples = pick(&a.e);
+            let c = [a.rpm / top];
+            let (mut xc, mut yc) = (Vec::new(), Vec::new());
+            residual_points(
+                (samples, &a.m.freqs, &location),
+                fit..train_runs,
+                &c,
+                (&mut xc, &mut yc),
+            );
+            let mut slice_cin = cin.clone();
+            calibrate_on(&mut slice_cin, &xc, &yc, opt)?;
+            let slice = ResidualCin {
+                location,
+                cin: slice_cin,
+                runs: (fit, cal),
+                extra: c.to_vec(),
+            };
             let truth = Some(pick(&a.truth)[0].as_slice());
             check_and_fit(
-                pick(&a.e),
+                samples,
                 truth,
                 &a.m.freqs,
                 train_runs,
-                crate::uncertainty::BoundModel::Cin(Box::new(cin)),
-                &|f| vec![f.log10()],
+                BoundModel::ResidualCin(Box::new(slice)),
+                &|f| vec![f.log10(), c[0]],
                 opt,
                 DEFAULT_MAX_ORDER,
             )
         })
         .collect()
-}
-
-/// The CIN surface's pooled calibration runs must hold the scores the target coverage needs
-/// (`ceil(q / (1 - q))`); refused naming `runs` otherwise.
-pub(super) fn check_pooled_scores(opt: &StudyOptions, speeds_rpm: &[f64], train_runs: usize) -> Result<()> {
-    let points: usize = speeds_rpm.iter().map(|&rpm| crate::uncertainty::grid(rpm).len()).sum();
-    let needed = uncertainty::conformal::needed_scores(opt.quantile);
-    if calibration_runs(train_runs) * points >= needed {
-        return Ok(());
-    }
-    let mut runs = opt.runs;
-    while calibration_runs(runs - runs / 4) * points < needed {
-        runs += 1;
-    }
-    Err(StudyError::invalid(
-        "runs",
-        opt.runs,
-        format!(
-            "at least {runs} per speed: calibrating the {} bound over {} speeds needs {needed} calibration \
-             scores ({} with {})",
-            opt.quantile,
-            speeds_rpm.len(),
-            calibration_runs(train_runs) * points,
-            opt.runs
-        ),
-    ))
 }

@@ -29,7 +29,7 @@
 //! (coverage on held-out runs, how much of the error the network predicts, cost).
 
 use super::{error_samples, grid, train_bound_cin, training_points, Measurements, StudyOptions};
-use super::{harmonics, held_out_coverage, measure::record_frf, speeds::calibration_runs, BoundModel};
+use super::{harmonics, held_out_coverage, measure::record_frf, BoundModel};
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::sampled_model;
@@ -48,6 +48,12 @@ use std::time::Instant;
 use uncertainty::cin::{Calibration, Cin, CinSpec, Training};
 use uncertainty::conformal::needed_scores;
 use uncertainty::rbf::Placement;
+
+/// Runs of the training runs that calibrate the time-domain CIN (the last ones; the others
+/// train it): three tenths, at least one.
+fn calibration_runs(train_runs: usize) -> usize {
+    ((3 * train_runs) / 10).max(1)
+}
 
 /// Samples dropped at the start of each run (the rig's and the model's start transients).
 pub const SETTLE_S: f64 = 0.1;
