@@ -11,6 +11,17 @@ fn study() -> Study {
     Study::new(RigConfig::load(None).unwrap())
 }
 
+/// The W_delta targets: mean <= 2 dB and max <= 6 dB over the bound; `what` names it.
+fn assert_weight_meets_targets(b: &study::uncertainty::ErrorBound, what: &str) {
+    assert!(
+        b.fit.meets_target && b.fit.mean_excess_db <= 2.0 && b.fit.max_excess_db <= 6.0,
+        "{what}: W_delta order {} excess {:.2} / {:.2} dB",
+        b.fit.weight.order(),
+        b.fit.mean_excess_db,
+        b.fit.max_excess_db
+    );
+}
+
 #[test]
 fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbounds_it() {
     let s = study();
@@ -53,13 +64,7 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
             b.fit.mean_excess_db,
             b.fit.max_excess_db
         );
-        assert!(
-            b.fit.meets_target && b.fit.mean_excess_db <= 2.0 && b.fit.max_excess_db <= 6.0,
-            "{form}: W_delta order {} excess {:.2} / {:.2} dB",
-            b.fit.weight.order(),
-            b.fit.mean_excess_db,
-            b.fit.max_excess_db
-        );
+        assert_weight_meets_targets(b, form);
     }
     // The FE and SysId models' W_delta on the same runs (Table 4.1's other rows), both forms.
     // Measured: FE additive order 11, 1.70 / 5.67 dB, multiplicative order 18, 1.47 / 5.48 dB;
@@ -68,13 +73,7 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
     for model in [DesignModel::Fe, DesignModel::SysId] {
         let r = analyse(&s, &m, &report_options(model)).unwrap();
         for (form, b) in [("additive", &r.additive), ("multiplicative", &r.multiplicative)] {
-            assert!(
-                b.fit.meets_target && b.fit.mean_excess_db <= 2.0 && b.fit.max_excess_db <= 6.0,
-                "{model:?} {form}: W_delta order {} excess {:.2} / {:.2} dB",
-                b.fit.weight.order(),
-                b.fit.mean_excess_db,
-                b.fit.max_excess_db
-            );
+            assert_weight_meets_targets(b, &format!("{model:?} {form}"));
         }
     }
     // The FRF estimate the bound is trained on: small bias against the exact response where

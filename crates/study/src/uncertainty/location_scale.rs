@@ -84,7 +84,7 @@ fn lg(v: f64) -> f64 {
 
 /// `(m, s)` per grid frequency from runs `0..fit` of `samples`: the mean and the
 /// neighbour-maximum standard deviation of `log10 e`, floored at a quarter of the median.
-pub(crate) fn location_and_scale(samples: &[Vec<f64>], nf: usize, fit: usize) -> (Vec<f64>, Vec<f64>) {
+fn location_and_scale(samples: &[Vec<f64>], nf: usize, fit: usize) -> (Vec<f64>, Vec<f64>) {
     let (mut location, mut sd) = (vec![0.0; nf], vec![0.0; nf]);
     for i in 0..nf {
         let m = (0..fit).map(|r| lg(samples[r][i])).sum::<f64>() / fit as f64;
@@ -100,6 +100,38 @@ pub(crate) fn location_and_scale(samples: &[Vec<f64>], nf: usize, fit: usize) ->
         })
         .collect();
     (location, scale)
+}
+
+/// The run split of a bound calibrated on whole runs and the location and scale of its
+/// fitting runs ([`split_and_locate`]).
+pub(crate) struct RunSplit {
+    /// Runs that fit (the first ones).
+    pub fit: usize,
+    /// Runs that calibrate (the next ones).
+    pub cal: usize,
+    /// `m(f)` of the fitting runs ([`location_and_scale`]).
+    pub location: Vec<f64>,
+    /// `s(f)` of the fitting runs.
+    pub scale: Vec<f64>,
+}
+
+/// Splits the first `train_runs` runs of `samples` (on `nf` grid frequencies) into fitting
+/// and calibration runs ([`checked_calibration_runs`]) and fits the location and scale.
+pub(crate) fn split_and_locate(
+    samples: &[Vec<f64>],
+    nf: usize,
+    train_runs: usize,
+    opt: &StudyOptions,
+) -> Result<RunSplit> {
+    let cal = checked_calibration_runs(opt, nf, train_runs)?;
+    let fit = train_runs - cal;
+    let (location, scale) = location_and_scale(samples, nf, fit);
+    Ok(RunSplit {
+        fit,
+        cal,
+        location,
+        scale,
+    })
 }
 
 /// Appends the normalised scores `(log10 e - m) / s` of `runs` of `samples` to `scores`,
@@ -127,10 +159,12 @@ pub fn fit_location_scale(
     train_runs: usize,
     opt: &StudyOptions,
 ) -> Result<LocationScale> {
-    let nf = freqs.len();
-    let cal = checked_calibration_runs(opt, nf, train_runs)?;
-    let fit = train_runs - cal;
-    let (location, scale) = location_and_scale(samples, nf, fit);
+    let RunSplit {
+        fit,
+        cal,
+        location,
+        scale,
+    } = split_and_locate(samples, freqs.len(), train_runs, opt)?;
     let (mut keys, mut scores) = (Vec::new(), Vec::new());
     push_scores(
         samples,
@@ -154,24 +188,12 @@ mod tests {
     use super::*;
     use crate::design::DesignModel;
 
-    /// Grid, samples per run, and the true `(m, s)` per frequency.
-    type Synthetic = (Vec<f64>, Vec<Vec<f64>>, Vec<(f64, f64)>);
+    use crate::uncertainty::synthetic::{coverage, runs as synthetic_runs, Synthetic};
 
-    /// Synthetic runs: at each of 60 log-spaced frequencies `log10 e ~ N(m(f), s(f))` with a
-    /// narrow 30 dB peak at one frequency and a spread that varies 5x over the grid.
+    /// The synthetic runs with a spread that varies 5x over the grid, jumping between
+    /// neighbours.
     fn runs(n: usize, seed: u64) -> Synthetic {
-        let freqs: Vec<f64> = (0..60).map(|i| 5.0 * 200f64.powf(i as f64 / 59.0)).collect();
-        let truth: Vec<(f64, f64)> = (0..60)
-            .map(|i| {
-                let peak = if i == 30 { 1.5 } else { 0.0 };
-                (-3.0 + 0.01 * i as f64 + peak, 0.01 + 0.04 * (i % 5) as f64 / 4.0)
-            })
-            .collect();
-        let mut rng = lti::rng::Xorshift64::new(seed);
-        let samples = (0..n)
-            .map(|_| truth.iter().map(|(m, s)| 10f64.powf(m + s * rng.normal())).collect())
-            .collect();
-        (freqs, samples, truth)
+        synthetic_runs(n, seed, |i| 0.01 + 0.04 * (i % 5) as f64 / 4.0)
     }
 
     #[test]
@@ -186,17 +208,10 @@ mod tests {
         // 40 training runs: 23 fit, 17 calibrate (999 scores need 17 runs of 60 points).
         let ls = fit_location_scale(&samples, &freqs, 40, &opt).unwrap();
         assert_eq!(ls.runs, (23, 17));
-        let (mut n, mut inside) = (0usize, 0usize);
-        for s in &samples[40..] {
-            for (i, e) in s.iter().enumerate() {
-                n += 1;
-                inside += usize::from(e.log10() <= ls.upper(i, freqs[i]).1);
-            }
-        }
         // Conformal: coverage >= 0.999 in expectation over calibration draws; the realised
         // coverage of one calibration set has a standard deviation of about
         // sqrt(q (1 - q) / 999) = 0.001, so the limit is two of those below.
-        let cov = inside as f64 / n as f64;
+        let cov = coverage(&samples[40..], &freqs, |i, f| ls.upper(i, f).1);
         assert!(cov >= 0.997, "coverage {cov}");
         // The bound at the peak is within a few of its spreads of the true 0.999 quantile
         // (3.09 s): the networks' smoothing is what this estimator avoids.
@@ -213,6 +228,11 @@ mod tests {
             ..crate::uncertainty::report_options(DesignModel::Analytic)
         };
         let e = fit_location_scale(&samples, &freqs, 9, &opt).unwrap_err().to_string();
+        assert!(e.contains("runs") && e.contains("at least"), "{e}");
+        // The residual CIN has the same run split, so the same refusal.
+        use crate::uncertainty::residual_cin::{fit_residual_cin, whole_run_calibration_possible};
+        assert!(!whole_run_calibration_possible(&opt, freqs.len(), 9));
+        let e = fit_residual_cin(&samples, &freqs, 9, 20, &opt).unwrap_err().to_string();
         assert!(e.contains("runs") && e.contains("at least"), "{e}");
     }
 }

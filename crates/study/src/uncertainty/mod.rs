@@ -27,6 +27,8 @@ mod measure;
 pub mod residual_cin;
 pub mod speeds;
 mod summary;
+#[cfg(test)]
+mod synthetic;
 pub mod time_domain;
 
 pub use bound::{

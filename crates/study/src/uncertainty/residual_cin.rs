@@ -18,7 +18,7 @@
 //! Guarantee: as the location-scale bound's, per band, under exchangeable runs.
 
 use super::bound::train_spread_cin;
-use super::location_scale::{checked_calibration_runs, location_and_scale};
+use super::location_scale::{checked_calibration_runs, split_and_locate, RunSplit};
 use super::StudyOptions;
 use crate::error::Result;
 use serde::Serialize;
@@ -99,10 +99,7 @@ pub fn fit_residual_cin(
     neurons: usize,
     opt: &StudyOptions,
 ) -> Result<ResidualCin> {
-    let nf = freqs.len();
-    let cal = checked_calibration_runs(opt, nf, train_runs)?;
-    let fit = train_runs - cal;
-    let (location, _) = location_and_scale(samples, nf, fit);
+    let RunSplit { fit, cal, location, .. } = split_and_locate(samples, freqs.len(), train_runs, opt)?;
     let data = (samples, freqs, location.as_slice());
     let (mut x, mut y) = (Vec::new(), Vec::new());
     residual_points(data, 0..fit, &[], (&mut x, &mut y));
@@ -123,29 +120,14 @@ mod tests {
     use super::*;
     use crate::design::DesignModel;
 
-    /// Grid, samples per run, and the true `(m, s)` per frequency.
-    type Synthetic = (Vec<f64>, Vec<Vec<f64>>, Vec<(f64, f64)>);
+    use crate::uncertainty::synthetic::{coverage, runs as synthetic_runs, Synthetic};
 
-    /// Synthetic runs on 60 log-spaced frequencies: `log10 e ~ N(m(f), s(f))` with a narrow
-    /// 30 dB peak in `m` at one frequency and a spread that varies smoothly 4x over the grid
-    /// (what the network is for); returns the grid, the samples and the true `(m, s)`.
+    /// The synthetic runs with a spread that varies smoothly 4x over the grid (what the
+    /// network is for).
     fn runs(n: usize, seed: u64) -> Synthetic {
-        let freqs: Vec<f64> = (0..60).map(|i| 5.0 * 200f64.powf(i as f64 / 59.0)).collect();
-        let truth: Vec<(f64, f64)> = (0..60)
-            .map(|i| {
-                let t = i as f64 / 59.0;
-                let peak = if i == 30 { 1.5 } else { 0.0 };
-                (
-                    -3.0 + 0.01 * i as f64 + peak,
-                    0.01 + 0.03 * (std::f64::consts::PI * t).sin(),
-                )
-            })
-            .collect();
-        let mut rng = lti::rng::Xorshift64::new(seed);
-        let samples = (0..n)
-            .map(|_| truth.iter().map(|(m, s)| 10f64.powf(m + s * rng.normal())).collect())
-            .collect();
-        (freqs, samples, truth)
+        synthetic_runs(n, seed, |i| {
+            0.01 + 0.03 * (std::f64::consts::PI * i as f64 / 59.0).sin()
+        })
     }
 
     #[test]
@@ -159,17 +141,10 @@ mod tests {
         // 40 training runs: 23 fit, 17 calibrate (999 scores need 17 runs of 60 points).
         let b = fit_residual_cin(&samples, &freqs, 40, 20, &opt).unwrap();
         assert_eq!(b.runs, (23, 17));
-        let (mut n, mut inside) = (0usize, 0usize);
-        for s in &samples[40..] {
-            for (i, e) in s.iter().enumerate() {
-                n += 1;
-                inside += usize::from(e.log10() <= b.upper(i, freqs[i]).1);
-            }
-        }
         // Conformal: coverage >= 0.999 in expectation over calibration draws; one calibration
         // set's realised coverage has a standard deviation of about sqrt(q (1 - q) / 999) =
         // 0.001, so the limit is two of those below.
-        let cov = inside as f64 / n as f64;
+        let cov = coverage(&samples[40..], &freqs, |i, f| b.upper(i, f).1);
         assert!(cov >= 0.997, "coverage {cov}");
         // At the peak and away from it the bound is near the true 0.999 quantile (m + 3.09 s):
         // the location carries the peak, which a network on log10 e smooths over.
@@ -183,17 +158,5 @@ mod tests {
                 "point {i}: bound - true quantile = {excess} decades"
             );
         }
-    }
-
-    #[test]
-    fn too_few_runs_for_whole_calibration_runs_are_refused_naming_runs() {
-        let (freqs, samples, _) = runs(12, 1);
-        let opt = StudyOptions {
-            runs: 12,
-            ..crate::uncertainty::report_options(DesignModel::Analytic)
-        };
-        assert!(!whole_run_calibration_possible(&opt, freqs.len(), 9));
-        let e = fit_residual_cin(&samples, &freqs, 9, 20, &opt).unwrap_err().to_string();
-        assert!(e.contains("runs") && e.contains("at least"), "{e}");
     }
 }

@@ -5,7 +5,7 @@
 use super::AtSpeed;
 use crate::error::Result;
 use crate::uncertainty::bound::train_spread_cin;
-use crate::uncertainty::location_scale::{checked_calibration_runs, location_and_scale};
+use crate::uncertainty::location_scale::{split_and_locate, RunSplit};
 use crate::uncertainty::residual_cin::{calibrate_on, residual_points, ResidualCin, RESIDUAL_POINTS_PER_NEURON};
 use crate::uncertainty::{
     bound_for, check_and_fit, BoundEstimator, BoundModel, ErrorBound, ErrorSamples, StudyOptions,
@@ -72,9 +72,7 @@ fn cin_surface(
     let (mut x, mut y) = (Vec::new(), Vec::new());
     for a in at {
         let samples = pick(&a.e);
-        let cal = checked_calibration_runs(opt, a.m.freqs.len(), train_runs)?;
-        let fit = train_runs - cal;
-        let (location, _) = location_and_scale(samples, a.m.freqs.len(), fit);
+        let RunSplit { fit, cal, location, .. } = split_and_locate(samples, a.m.freqs.len(), train_runs, opt)?;
         let c = [a.rpm / top];
         residual_points((samples, &a.m.freqs, &location), 0..fit, &c, (&mut x, &mut y));
         parts.push((location, fit, cal));
