@@ -107,7 +107,7 @@ impl Stage for Uncertainty {
              on the residual about it (one Gaussian RBF neuron per three grid frequencies on log10 f, the 0.95 \
              quantile and the median with the bilinear cost, LP); the other {} calibrate it, whole runs, by \
              normalised split-conformal prediction to 0.999, with Mondrian bands over frequency when the \
-             calibration samples allow more than one (each band needs 999); the other {} runs check the coverage. In simulation the exact model error is known (the rig's sampled linearisation against the same \
+             calibration samples allow more than one (each band needs 999); the remaining {} runs check the coverage. In simulation the exact model error is known (the rig's sampled linearisation against the same \
              sampled model): the bound is checked against it at every grid frequency. W_delta is fitted at the \
              lowest order (up to 16 additive, 24 multiplicative) whose excess over the bound is at most 2 dB mean and 6 dB max on a grid ten \
              times finer than the fit grid (the bound interpolated linearly in dB over log f between measured \

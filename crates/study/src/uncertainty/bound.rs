@@ -298,10 +298,11 @@ pub fn held_out_coverage(
 /// The surfaces over speed search up to 16 for both forms: each speed's fit that misses
 /// searches every order to the top, and with 24 for the multiplicative form the report's
 /// scheduling stage (two over-speed studies of 11 speeds, whose multiplicative weights no
-/// design uses) took 12 s longer in one pair of runs, with `amb reproduce` at 2m56 against its 3-minute limit.
-/// With 24 the location-scale surface's multiplicative slices met at 7-10 krpm (orders
-/// 18-21; up to 16 they miss at 6.4-7.4 dB max). With 24 for both forms, the additive slices
-/// at 7 and 10 krpm met at orders 22 and 23, and the scheduling stage took 37 s longer.
+/// design uses) took 12 s longer in one pair of runs, with `amb reproduce` at 2m56 against
+/// its 3-minute limit. With 24 the location-scale surface's multiplicative slices met at
+/// 7-10 krpm (orders 18-21; up to 16 they miss at 6.4-7.4 dB max). With 24 for both forms,
+/// the additive slices at 7 and 10 krpm met at orders 22 and 23, and the scheduling stage
+/// took 37 s longer.
 pub fn weight_max_order(form: UncertaintyForm) -> usize {
     match form {
         UncertaintyForm::Additive => uncertainty::weight::DEFAULT_MAX_ORDER,
