@@ -6,7 +6,7 @@
 //! `log10 e` itself with a point split, as follows (its bound over the largest of 10 held-out
 //! runs of 40 reached 15 dB, which is why the residual form replaced it where the runs allow).
 //! This CIN has (by default) one Gaussian neuron per two grid frequencies (47 on the rig's
-//! grid: 12 smoothed the bending peaks away; one per frequency fits 14 training samples per
+//! 94-point grid; measured when the grid had 60 points, with 30 neurons: 12 smoothed the bending peaks away; one per frequency fits 14 training samples per
 //! frequency and its spread estimate is noisy enough to make the bound jagged by 5-15 dB
 //! between neighbours, which no low-order W_delta follows). The result is sensitive to this
 //! choice: on the rig, 24-36 neurons give W_delta mean excesses of 2.7-10 dB, because a few

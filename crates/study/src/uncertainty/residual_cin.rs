@@ -24,12 +24,12 @@ use crate::error::Result;
 use serde::Serialize;
 use uncertainty::cin::{Calibration, Cin};
 
-/// Grid frequencies per neuron of the residual CIN by default (20 on the rig's 60-point
-/// grid). Measured on the rig against the largest of 100 fresh runs (300 training runs),
-/// bound excess max additive / multiplicative, analytic and FE model: one neuron per two
-/// points 4.49 / 2.61 and 4.23 / 5.06 dB; per three 3.87 / 3.06 and 3.60 / 4.34 dB; 12
-/// neurons 3.63 / 3.47 and 4.61 / 4.53 dB. The spread varies slowly with frequency; more
-/// neurons fit its noise.
+/// Grid frequencies per neuron of the residual CIN by default (32 neurons on the rig's
+/// 94-point grid). Measured on the rig against the largest of 100 fresh runs (300 training
+/// runs), bound excess max additive / multiplicative, analytic and FE model: 47 neurons (one
+/// per two points) 4.49 / 2.61 and 4.23 / 5.06 dB; 32 (one per three) 3.56 / 2.34 and 3.59 /
+/// 4.08 dB; 20 neurons 3.87 / 3.06 and 3.60 / 4.34 dB; 12 neurons 3.63 / 3.47 and 4.61 /
+/// 4.53 dB. The spread varies slowly with frequency; more neurons fit its noise.
 pub const RESIDUAL_POINTS_PER_NEURON: usize = 3;
 
 /// The fitted bound (`log10` units).
