@@ -16,9 +16,9 @@
 //! calibration runs, whole runs, Mondrian over frequency bands. The guarantee is per speed and
 //! band, under runs exchangeable within the speed: the same as the location-scale surface's.
 //! The surface used to pool the calibration scores over the speeds; run `k` has the same noise
-//! streams at every speed, so pooled scores are not independent (see below).
-//! Between grid speeds the surface is to be read linearly in dB (what an LPV design on
-//! the grid interpolates); off the grid nothing was measured. Each slice is checked per speed
+//! streams at every speed, so pooled scores are not independent (see below). Between grid
+//! speeds the surface is to be read linearly in dB (what an LPV design on the grid
+//! interpolates); off the grid nothing was measured. Each slice is checked per speed
 //! on its held-out runs and against the exact model error at that speed; at the rig's design
 //! speed it is compared with the single-speed study ([`super::analyse`]) on the same runs
 //! ([`SliceAgreement`]). Several design models' studies can share one set of runs
@@ -36,9 +36,9 @@
 //!
 //! One Gaussian network over `(log10 f, speed)` on `log10 e` itself (not the residual) was
 //! tried first: 150 k-means-placed neurons cannot follow bending-mode peaks that move with
-//! speed; its slices sat 14-34 dB above the
-//! largest held-out run (40 runs per speed, 11 speeds), and with 8-12 runs per speed on the FE
-//! model it overshot by five decades at a mode, where no W_delta LP was feasible.
+//! speed; its slices sat 14-34 dB above the largest held-out run (40 runs per speed, 11
+//! speeds), and with 8-12 runs per speed on the FE model it overshot by five decades at a
+//! mode, where no W_delta LP was feasible.
 
 mod anchored;
 mod covering;
