@@ -90,11 +90,11 @@ fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
 }
 
 /// Issue 17 item 3 on the rig's analytic model (without electronics, the nominal weights):
-/// the polytopic design (one constant Lyapunov pair). Measured (2026-12-23, 2 cores, release):
-/// gamma_opt 0.7859, design gamma 0.8173, 50 frozen speeds within it (worst 0.800), the rig
-/// loop stable at every 500 rpm with 10.5-11.9 dB (zone B), 37.5 s. Before the structured
-/// interior-point method (clarabel for the minimal-gamma rounds) no strictly feasible point was
-/// found at 1-16 % above its optimum. Ignored as the test above.
+/// the polytopic design (one constant Lyapunov pair). Measured (2026-12-24, 2 cores, release):
+/// gamma_opt 0.7859, design gamma 0.7938 (1 % above; 0.8173, 4 % above, before the
+/// fixed-gamma program went to the structured method), 50 frozen speeds within it (worst
+/// 0.7882), the rig loop stable at every 500 rpm with at most 11.5 dB (zone B), 10 s. The
+/// design with the electronics is checked in `cli_report`. Ignored as the test above.
 #[test]
 #[ignore]
 fn polytopic_design_on_the_rigs_model_holds_on_the_rig() {

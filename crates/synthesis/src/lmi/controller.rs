@@ -8,6 +8,13 @@ use lti::conic::{ConicOutcome, Inexact};
 use lti::matrix::eye;
 use lti::{Mat, StateSpace};
 
+/// The largest `X, Y` of a fixed-gamma program, `X, Y <= LYAPUNOV_CAP I`, in the conditioned
+/// coordinates (entries of order one; the tight directions of `[[Y, I], [I, X]] >= 0` near 1):
+/// far above what a well-posed design needs, and low enough that `I - X Y`, whose condition
+/// number grows as `LYAPUNOV_CAP^2` over its smallest singular value, stays invertible in
+/// double precision for the controller's recovery (SGC 1997 Eq. (29)).
+pub(super) const LYAPUNOV_CAP: f64 = 1e6;
+
 /// The controller variables of one vertex.
 #[derive(Clone, Copy)]
 struct Hats {
@@ -108,12 +115,10 @@ pub(crate) fn controller_at(vertices: &[Blocks], gamma: f64) -> Result<Option<Ve
     let t = t.expect("conditioning variable");
     sdp.c[t] = -1.0;
     sdp.leq(vec![(v.gamma, 1.0)], gamma);
-    // X, Y <= kappa I keeps the margin t bounded; kappa = 1e6 in the conditioned
-    // coordinates (entries of order one) is far above what a well-posed design needs.
-    let kappa = 1e6;
+    // X, Y <= kappa I keeps the margin t bounded.
     for var in [v.x, v.y] {
         let mut l = Lmi::new(n);
-        l.constant(0, 0, eye(n).as_ref(), kappa, false);
+        l.constant(0, 0, eye(n).as_ref(), LYAPUNOV_CAP, false);
         l.term((0, 0), None, var, None, -1.0, false);
         sdp.add(l);
     }

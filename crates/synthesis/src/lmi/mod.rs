@@ -45,6 +45,7 @@ use crate::certificate::{certify, Certificate};
 use crate::error::{Result, SynthesisError};
 use crate::options::{HinfOptions, HinfSynthesis, Method};
 use crate::plant::GeneralizedPlant;
+use crate::sdp::Backend;
 use lti::StateSpace;
 
 /// The LTI controller (one vertex; in the original coordinates, before certification) and
@@ -120,6 +121,7 @@ pub(crate) fn rate_bounded_controllers(
                 what: what.into(),
                 status: "infeasible".into(),
             };
+            // clarabel for the rate-bounded programs (`fixed_gamma_design`).
             let (mut g, mut minimal) = pdl::projected(
                 &pdl::GridProblem {
                     grid: &grid,
@@ -127,6 +129,7 @@ pub(crate) fn rate_bounded_controllers(
                     rho,
                 },
                 None,
+                Backend::Clarabel,
             )?
             .ok_or_else(infeasible)?;
             // The polytopic optimum's coordinates are not this one's (X(l) spans decades
@@ -147,6 +150,7 @@ pub(crate) fn rate_bounded_controllers(
                         rho,
                     },
                     None,
+                    Backend::Clarabel,
                 ) {
                     if gb <= g * (1.0 + 1e-6) {
                         (g, minimal, grid) = (gb, l, balanced);
@@ -161,35 +165,12 @@ pub(crate) fn rate_bounded_controllers(
         coords,
         rho,
     };
-    // The fixed-gamma program at gamma_opt (1 + suboptimality); when clarabel finds no
-    // strictly feasible point there (it stops "numerical" close to the optimum on the rig's
-    // models), at twice and four times the suboptimality: the design gamma is reported.
     let sub = opts.suboptimality.max(1e-6);
     let targets: Vec<f64> = match opts.target_gamma {
         Some(g) => vec![g],
         None => [1.0, 2.0, 4.0].iter().map(|k| gamma_opt * (1.0 + k * sub)).collect(),
     };
-    let mut found = None;
-    for &g in &targets {
-        if let Some((_, l)) = pdl::projected(&problem, Some((g, &minimal)))? {
-            found = Some((g, l));
-            break;
-        }
-    }
-    let (design, lyap) = found.ok_or_else(|| SynthesisError::Solver {
-        what: "H-infinity LMI (parameter-dependent, projected) at a fixed gamma".into(),
-        status: format!(
-            "no strictly feasible point at gamma {} (optimum {gamma_opt:.6e})",
-            targets
-                .iter()
-                .map(|g| format!("{g:.6e}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    })?;
-    let mit = pdl::coordinates(&lyap)?;
-    let ks = pdl::grid_controllers(&problem, &lyap, &mit, design)?;
-    let lemma = lemma::check_lemma(&problem, &lyap, &mit, &ks, design)?;
+    let (design, ks, lemma) = fixed_gamma_design(&problem, &minimal, &targets)?;
     let controllers = ks.iter().map(|k| uncondition(&c, k)).collect::<Result<Vec<_>>>()?;
     Ok(RateBounded {
         controllers,
@@ -198,6 +179,66 @@ pub(crate) fn rate_bounded_controllers(
         polytopic_lower,
         gamma: design,
         lemma,
+    })
+}
+
+/// The fixed-gamma design: at each of `targets` (ascending) the fixed-gamma projected program,
+/// its grid controllers and the rate-bounded lemma at the returned point; the first whose
+/// lemma holds, else the first whose controllers were recovered (its lemma is reported). A
+/// target above the optimum is needed when no strictly feasible point is found close to it
+/// (clarabel stops "numerical" near the optimum on the rig's models). Returns `(gamma,
+/// controllers in conditioned coordinates, lemma)`.
+fn fixed_gamma_design(
+    problem: &pdl::GridProblem,
+    minimal: &pdl::Lyapunov,
+    targets: &[f64],
+) -> Result<(f64, Vec<StateSpace>, f64)> {
+    // The polytope's program (constant X) by the structured method first: on the rig's
+    // analytic model with its electronics (36 states) clarabel takes 60 s per solve and finds
+    // no strict point, the structured method one in 6 s. The rate-bounded programs by
+    // clarabel: on S&P Ex. 2.11's constant segment the structured method's point (reduced
+    // accuracy) left the rate-bounded lemma at +8e-10 (it must be negative), clarabel's at a
+    // negative value.
+    let backends: &[Backend] = match problem.rho {
+        None => &[Backend::Structured, Backend::Clarabel],
+        Some(_) => &[Backend::Clarabel],
+    };
+    let mut recovered: Option<(f64, Vec<StateSpace>, f64)> = None;
+    let mut last = String::from("no strictly feasible point");
+    for &g in targets {
+        for &backend in backends {
+            let lyap = match pdl::projected(problem, Some((g, minimal)), backend) {
+                Ok(Some((_, l))) => l,
+                Ok(None) => continue,
+                Err(e) => {
+                    last = e.to_string();
+                    continue;
+                }
+            };
+            let attempt = pdl::coordinates(&lyap).and_then(|mit| {
+                let ks = pdl::grid_controllers(problem, &lyap, &mit, g)?;
+                let lemma = lemma::check_lemma(problem, &lyap, &mit, &ks, g)?;
+                Ok((ks, lemma))
+            });
+            match attempt {
+                Ok((ks, lemma)) if lemma < 0.0 => return Ok((g, ks, lemma)),
+                Ok((ks, lemma)) => {
+                    recovered.get_or_insert((g, ks, lemma));
+                }
+                Err(e) => last = e.to_string(),
+            }
+        }
+    }
+    recovered.ok_or_else(|| SynthesisError::Solver {
+        what: "H-infinity LMI (parameter-dependent, projected) at a fixed gamma".into(),
+        status: format!(
+            "{last} at gamma {}",
+            targets
+                .iter()
+                .map(|g| format!("{g:.6e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     })
 }
 

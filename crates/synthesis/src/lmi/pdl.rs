@@ -22,7 +22,7 @@ use super::controller::{fixed_split, recover};
 use super::gamma::{null_bases, projected_forms, sym_eig};
 use crate::error::{Result, SynthesisError};
 use crate::plant::Blocks;
-use crate::sdp::{Lmi, Sdp, Var};
+use crate::sdp::{Backend, Lmi, Sdp, Var};
 use lti::conic::{ConicOutcome, Inexact};
 use lti::matrix::eye;
 use lti::{Mat, StateSpace};
@@ -86,17 +86,31 @@ pub(super) const REGULARIZATIONS: [f64; 2] = [lti::conic::DEFAULT_STATIC_REGULAR
 /// At a fixed gamma, `X(l)` and `Y` are bounded by this factor times the largest eigenvalue
 /// of the minimal-gamma solution's: the margin grows with their scale, and without a bound
 /// the maximiser drives them to the bound's scale (measured: margins of -1e8 in the
-/// controller LMI with a fixed bound of 1e6).
+/// controller LMI with a fixed bound of 1e6). The bound is capped at
+/// [`LYAPUNOV_CAP`](super::controller::LYAPUNOV_CAP): on the rig's analytic model with its
+/// electronics (36 states) the minimal-gamma solution's `X` reaches 7.7e8 in directions the
+/// inequalities hardly constrain, and ten times that let `I - X Y` reach a condition number
+/// of 4.6e16 (no controller can be recovered); capped, 6e11 at gamma_opt (1.01), and the
+/// polytopic design certifies.
 const SCALE_ROOM: f64 = 10.0;
 
 /// The projected inequalities, gamma minimised (`fixed: None`) or fixed at `(gamma, the
 /// minimal-gamma solution)`: then the margin `t` on every inequality is maximised with
 /// `X(l), Y <= kappa I`, `kappa` [`SCALE_ROOM`] times the largest eigenvalue of the
-/// minimal-gamma solution's. Returns `(gamma, Lyapunov)`; `None` when infeasible.
-pub(crate) fn projected(p: &GridProblem, fixed: Option<(f64, &Lyapunov)>) -> Result<Option<(f64, Lyapunov)>> {
+/// minimal-gamma solution's. Solved by `backend` alone (the structured method without
+/// clarabel's re-solve: the caller chooses the order; clarabel with the regularisations of
+/// [`REGULARIZATIONS`]). Returns `(gamma, Lyapunov)`; `None` when infeasible.
+pub(crate) fn projected(
+    p: &GridProblem,
+    fixed: Option<(f64, &Lyapunov)>,
+    backend: Backend,
+) -> Result<Option<(f64, Lyapunov)>> {
+    if backend == Backend::Structured {
+        return projected_with(p, fixed, backend, REGULARIZATIONS[0]);
+    }
     let mut outcome = Ok(None);
     for reg in REGULARIZATIONS {
-        outcome = projected_with(p, fixed, reg);
+        outcome = projected_with(p, fixed, backend, reg);
         if matches!(outcome, Ok(Some(_))) {
             break;
         }
@@ -107,16 +121,14 @@ pub(crate) fn projected(p: &GridProblem, fixed: Option<(f64, &Lyapunov)>) -> Res
 fn projected_with(
     p: &GridProblem,
     fixed: Option<(f64, &Lyapunov)>,
+    backend: Backend,
     regularization: f64,
 ) -> Result<Option<(f64, Lyapunov)>> {
     let gamma = fixed.map(|f| f.0);
     let n = p.grid[0].a.nrows();
     let mut sdp = Sdp::new();
-    // clarabel, not the structured method, for the projected programs of the grid: on S&P
-    // Ex. 2.11's constant segment the structured method's fixed-gamma point (reduced
-    // accuracy) left the rate-bounded lemma at +8e-10 (it must be negative), clarabel's at a
-    // negative value. The grid-controller programs below use the structured method.
-    sdp.backend = crate::sdp::Backend::Clarabel;
+    sdp.backend = backend;
+    sdp.fallback = false;
     // Coordinates chosen by the caller (balanced on the polytopic optimum), as for the
     // polytopic LMIs (crate::lmi::gamma).
     sdp.equilibrate = false;
@@ -179,10 +191,11 @@ fn projected_with(
     }
     if let Some((_, reference)) = fixed {
         let largest = |m: &Mat<f64>| -> Result<f64> { Ok(sym_eig(m)?.0.into_iter().fold(0.0, f64::max)) };
-        let kappa = SCALE_ROOM
+        let kappa = (SCALE_ROOM
             * largest(&reference.y)?
                 .max(largest(&reference.x_at(0.0))?)
-                .max(largest(&reference.x_at(1.0))?);
+                .max(largest(&reference.x_at(1.0))?))
+        .min(super::controller::LYAPUNOV_CAP);
         // Y, X(0) and X(1) (X(l) is affine: below kappa I on the whole range).
         for vs in [vec![(y, 1.0)], vec![(xa, 1.0)], vec![(xb, 1.0)]] {
             let mut l = Lmi::new(n);
