@@ -123,7 +123,21 @@ fn reproduce_writes_a_complete_report() {
     assert_eq!(fe["scheduled_rig_stable_everywhere"], true, "{ch6}");
     assert!(fe["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{ch6}");
     assert!(fe["discretisation_error"].as_f64().unwrap() < 1e-3, "{ch6}");
-    assert_eq!(ch6["ramps"], 42, "{ch6}");
+    assert_eq!(ch6["ramps"], 48, "{ch6}");
+    // The polytopic LPV controller on the analytic model with the electronics (issue 17
+    // items 3 and 6; measured: vertex norms 0.9525 at design gamma 0.9600, 7.8-8.7 dB, zone A,
+    // at every 500 rpm, 21 of 21 sweep speeds with and without the test mass): certified at
+    // its vertices and 50 frozen speeds, stable on the rig everywhere, within zone B.
+    let lpv = &ch6["polytopic"];
+    let gamma = lpv["gamma"].as_f64().unwrap();
+    for n in lpv["certified_norms"].as_array().unwrap() {
+        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{lpv}");
+    }
+    assert_eq!(lpv["frozen_all_hold"], true, "{lpv}");
+    assert_eq!(lpv["rig_stable_everywhere"], true, "{lpv}");
+    assert!(lpv["worst_peak_db"].as_f64().unwrap() <= 12.0, "{lpv}");
+    assert_eq!(lpv["sweep_held_0g"], 21, "{lpv}");
+    assert_eq!(lpv["sweep_held_1g"], 21, "{lpv}");
     // Ch. 6 with Ch. 5's measured W_delta (issue 16 targets; measured 11.6-12.0 dB, zone B at
     // every 500 rpm, 21 of 21 sweep speeds at 0 g): the intelligent FE schedule, with one
     // W_delta fitted above every speed's bound (its smallest margin is the check grid's
@@ -148,6 +162,7 @@ fn reproduce_writes_a_complete_report() {
         assert_eq!(over["sweep_held_0g"], 21, "{model}: {over}");
     }
     assert!(out.join("scheduling/FE/sse.svg").exists() && html.contains("8. Gain scheduling"));
+    assert!(out.join("scheduling/analytic_polytopic/sse.svg").exists());
     assert!(out.join("scheduling/FE_intelligent/sse.svg").exists() && html.contains("8b. Intelligent gain scheduling"));
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())

@@ -4,9 +4,10 @@
 //! 0, 1, ..., 10 krpm, interpolated; `crate::lpv_design`), both on the rig's sampled loop at
 //! every 500 rpm, in constant-speed sweeps without and with the 1 g test mass (the layout of
 //! seed Tables 6.1 / 6.2) and on run-ups at three rates (`crate::ramps`); then the intelligent
-//! schedule on the FE model (`crate::scheduling_intelligent`). The polytopic LPV
-//! controller is not in it: at rig scale its LMIs fail (clarabel NumericalError) and on the
-//! bare model they take about a minute (`amb synth lpv --method polytopic --bare-model`).
+//! schedule on the FE model (`crate::scheduling_intelligent`). The polytopic LPV controller
+//! (Apkarian, Gahinet & Becker 1995) on the analytic model with the loop's electronics is in
+//! it too ([`PolytopicSchedule`]); the rate-bounded one is not (with the electronics its
+//! clarabel programs take minutes).
 
 use crate::context::Study;
 use crate::controller::ControllerSpec;
@@ -68,11 +69,33 @@ pub struct ModelSchedule {
     pub sweeps: Vec<ScheduleSweep>,
 }
 
+/// The polytopic LPV controller (Apkarian, Gahinet & Becker 1995) on the analytic model with
+/// the loop's electronics, and its sweeps with the analytic LTI controller's.
+#[derive(Debug, Clone)]
+pub struct PolytopicSchedule {
+    /// The design and its checks.
+    pub design: LpvDesign,
+    /// Sweeps: the analytic model's LTI controller and the polytopic one, each without and
+    /// with the test mass.
+    pub sweeps: Vec<ScheduleSweep>,
+}
+
+/// The model of the polytopic design: the analytic one (36 states with the electronics and
+/// the nominal weights; the LMIs take about 30 s, the FE model's 40 states several minutes).
+pub const POLYTOPIC_MODEL: DesignModel = DesignModel::Analytic;
+
+/// The label of the polytopic LPV controller.
+pub fn polytopic_label() -> String {
+    format!("polytopic LPV ({})", POLYTOPIC_MODEL.label())
+}
+
 /// The study's results.
 #[derive(Debug, Clone)]
 pub struct SchedulingStudy {
     /// Per design model.
     pub models: Vec<ModelSchedule>,
+    /// The polytopic LPV controller.
+    pub polytopic: PolytopicSchedule,
     /// The intelligent schedule on the FE model against the LTI intelligent controller.
     pub intelligent: IntelligentSchedule,
     /// Every controller on every run-up.
@@ -145,12 +168,36 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
             sweeps,
         });
     }
+    progress(&format!(
+        "polytopic LPV design on the {} model",
+        POLYTOPIC_MODEL.label()
+    ));
+    let design = LpvDesign::new(
+        study,
+        LpvPlant::over_rig_range(study, POLYTOPIC_MODEL, &weights, true)?,
+        ScheduleDesign::Polytopic,
+        &synthesis::HinfOptions::default(),
+        FROZEN_POINTS,
+    )?;
+    let spec = (polytopic_label(), ControllerSpec::scheduled(&design.controller, dt)?);
+    let mut sweeps = sweeps_of(study, std::slice::from_ref(&spec), progress, tick)?;
+    let lti = lti_label(POLYTOPIC_MODEL);
+    sweeps.extend(
+        models
+            .iter()
+            .flat_map(|m| &m.sweeps)
+            .filter(|w| w.label == lti)
+            .cloned(),
+    );
+    controllers.push(spec);
+    let polytopic = PolytopicSchedule { design, sweeps };
     let (intelligent, specs) = crate::scheduling_intelligent::run(study, progress, tick)?;
     controllers.extend(specs);
     progress("run-ups");
     let ramps = ramp_runs(study, &controllers, &RAMP_DURATIONS_S, &RAMP_TEST_MASSES_G)?;
     Ok(SchedulingStudy {
         models,
+        polytopic,
         intelligent,
         ramps,
     })

@@ -2,9 +2,9 @@
 //! controller of the design speed against LTI controllers designed at 0, 1, ..., 10 krpm and
 //! interpolated, on the rig's sampled loop at every 500 rpm, in sweeps without and with the
 //! 1 g test mass (seed Tables 6.1 / 6.2 layout, Figs. 6.4-6.17 style) and on run-ups 0 -> 10
-//! krpm in 10, 2 and 0.5 s; then the intelligent schedule on the FE model
-//! (`super::scheduling_intelligent`). The polytopic and rate-bounded LPV designs are not in
-//! it (the section says why).
+//! krpm in 10, 2 and 0.5 s; the polytopic LPV controller on the analytic model; then the
+//! intelligent schedule on the FE model (`super::scheduling_intelligent`). The rate-bounded
+//! LPV design is not in it (the section says why).
 
 use crate::error::Result;
 use crate::figures::{slug, sweep_plots};
@@ -38,16 +38,18 @@ impl Stage for Scheduling {
              at the design speed (LTI) against the same Riccati synthesis at 0, 1, ..., 10 krpm interpolated between \
              neighbouring speeds (amb synth lpv --method interpolated). The grid controllers are observer based and \
              moved to one state scaling, so their matrices can be mixed; the rig runs the Tustin vertices \
-             interpolated at the measured speed. Not in this section: the polytopic and the rate-bounded LPV controllers \
-             (with the loop's electronics their LMIs fail in clarabel; on the model without electronics the \
-             rate-bounded one, amb synth lpv --bare-model --method pdl, takes about a minute, beyond this \
-             stage's time budget), and a W_delta per speed in the LPV plant (the per-speed \
+             interpolated at the measured speed. Then the polytopic LPV controller on the analytic model, which \
+             keeps its guarantee at any rate of speed change. Not in this section: the rate-bounded LPV controller \
+             (with the loop's electronics its LMIs take minutes in clarabel; on the model without electronics, \
+             amb synth lpv --bare-model --method pdl, about a minute, beyond this stage's time budget), and a \
+             W_delta per speed in the LPV plant (the per-speed \
              fits have their own orders and poles, so they are neither affine in the speed nor interpolable; \
              section 8b uses one W_delta above every speed's bound instead).",
         );
         for m in &s.models {
             model_section(cx, m)?;
         }
+        polytopic_section(cx, &s)?;
         let intelligent = super::scheduling_intelligent::section(cx, &s.intelligent, &s.ramps)?;
         ramp_section(cx, &s);
         Ok(serde_json::json!({
@@ -66,10 +68,36 @@ impl Stage for Scheduling {
                     "scheduled_sweep_held_1g": held(&study::scheduling_study::scheduled_label(m.model), 1.0),
                 })
             }).collect::<Vec<_>>(),
+            "polytopic": polytopic_json(&s),
             "ramps_held": s.ramps.iter().filter(|r| r.held()).count(),
             "ramps": s.ramps.len(),
         }))
     }
+}
+
+/// The polytopic design's summary in the stage's JSON.
+fn polytopic_json(s: &SchedulingStudy) -> serde_json::Value {
+    let d = &s.polytopic.design;
+    let label = study::scheduling_study::polytopic_label();
+    let held = |mass: f64| {
+        s.polytopic
+            .sweeps
+            .iter()
+            .find(|w| w.label == label && w.test_mass_g == mass)
+            .map(|w| w.held().0)
+    };
+    serde_json::json!({
+        "model": study::scheduling_study::POLYTOPIC_MODEL,
+        "gamma_opt": d.controller.gamma_opt,
+        "gamma": d.controller.gamma,
+        "certified_norms": d.certificates.iter().map(|c| c.norm).collect::<Vec<_>>(),
+        "frozen_all_hold": d.frozen.iter().all(|f| f.holds),
+        "rig_stable_everywhere": d.rig.iter().all(|c| c.check.spectral_radius < 1.0),
+        "worst_peak_db": worst_db(&d.rig),
+        "synthesis_s": d.synthesis_s,
+        "sweep_held_0g": held(0.0),
+        "sweep_held_1g": held(1.0),
+    })
 }
 
 /// The worst sensitivity peak over the stable speeds (dB; `None` if none is stable).
@@ -101,6 +129,10 @@ pub(super) struct View<'a> {
     pub scheduled: String,
     /// Column heading of the LTI controller.
     pub lti_heading: &'static str,
+    /// Column heading of the schedule.
+    pub scheduled_heading: &'static str,
+    /// What the schedule's designs are ("grid designs", "vertex controllers").
+    pub designs: &'static str,
 }
 
 fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
@@ -114,8 +146,74 @@ fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
             lti: study::scheduling_study::lti_label(m.model),
             scheduled: study::scheduling_study::scheduled_label(m.model),
             lti_heading: "LTI (design speed)",
+            scheduled_heading: "gain-scheduled",
+            designs: "grid designs",
         },
     )
+}
+
+/// The polytopic LPV controller against the analytic model's LTI controller (the LTI one's
+/// rig loop from the analytic model's section).
+fn polytopic_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) -> Result<()> {
+    let model = study::scheduling_study::POLYTOPIC_MODEL;
+    let Some(m) = s.models.iter().find(|m| m.model == model) else {
+        return Ok(());
+    };
+    let p = &s.polytopic;
+    cx.page.para(&format!(
+        "Polytopic self-scheduled LPV H-infinity (Apkarian, Gahinet & Becker 1995; amb synth lpv --method          polytopic) on the {} model with the loop's electronics and the nominal weights: one common Lyapunov pair          for the two vertices 0 and {:.0} rad/s, so the guarantee holds for any rate of speed change; gamma_opt          {:.4}, design gamma {:.4}, vertex norms {}. The rig runs the Tustin vertices interpolated at the measured          speed.",
+        model.label(),
+        p.design.controller.range[1],
+        p.design.controller.gamma_opt,
+        p.design.controller.gamma,
+        p.design
+            .certificates
+            .iter()
+            .map(|c| format!("{:.4}", c.norm))
+            .collect::<Vec<_>>()
+            .join(", "),
+    ));
+    view_section(
+        cx,
+        &View {
+            label: format!("{} polytopic", model.label()),
+            schedule: &p.design,
+            lti_rig: &m.lti_rig,
+            sweeps: &p.sweeps,
+            lti: study::scheduling_study::lti_label(model),
+            scheduled: study::scheduling_study::polytopic_label(),
+            lti_heading: "LTI (design speed)",
+            scheduled_heading: "polytopic LPV",
+            designs: "vertex controllers",
+        },
+    )?;
+    let mean = |label: &str, mass: f64| {
+        p.sweeps
+            .iter()
+            .find(|w| w.label == label && w.test_mass_g == mass)
+            .and_then(ScheduleSweep::mean_sse)
+    };
+    let (lpv, lti) = (
+        study::scheduling_study::polytopic_label(),
+        study::scheduling_study::lti_label(model),
+    );
+    let text: Vec<String> = [0.0, 1.0]
+        .iter()
+        .map(|&mass| match (mean(&lpv, mass), mean(&lti, mass)) {
+            (Some(a), Some(b)) => format!(
+                "{mass} g: {:.0} against the LTI controller's {:.0} um^2 ({:+.1} %)",
+                a * 1e12,
+                b * 1e12,
+                100.0 * (a / b - 1.0)
+            ),
+            _ => format!("{mass} g: n/a (a sweep touched down)"),
+        })
+        .collect();
+    cx.page.para(&format!(
+        "Mean SSE per cycle over the rotating speeds, polytopic LPV: {}.",
+        text.join("; ")
+    ));
+    Ok(())
 }
 
 /// The design paragraph, the rig-loop table, the sweep table and the sweep figures of `m`.
@@ -124,10 +222,11 @@ pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()
     let label = m.label.as_str();
     let gmin = d.certificates.iter().map(|c| c.gamma).fold(f64::INFINITY, f64::min);
     cx.page.para(&format!(
-        "{label} model: {} grid designs, gamma {:.4}-{:.4}, order {}; the scheduled loop at {} frozen speeds on the \
+        "{label} model: {} {}, gamma {:.4}-{:.4}, order {}; the scheduled loop at {} frozen speeds on the \
          design plant: worst norm {:.4} against the largest grid gamma {:.4} ({}); what runs against the Tustin \
          discretisation of the interpolated controller: {:.1e} relative (L-infinity); synthesis {:.1} s.",
         d.controller.vertices.len(),
+        m.designs,
         gmin,
         d.controller.gamma,
         d.controller.vertices[0].order(),
@@ -153,7 +252,7 @@ pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()
             "{label} model: the rig's sampled loop (with its computation delay) at every 500 rpm, output-sensitivity \
              peak and ISO 14839-3 zone"
         ),
-        &["speed (rpm)", m.lti_heading, "gain-scheduled"],
+        &["speed (rpm)", m.lti_heading, m.scheduled_heading],
         &rows,
     );
     let cell = |w: Option<&ScheduleSweep>, j: usize| -> String {
@@ -189,9 +288,9 @@ pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()
         &[
             "speed (rpm)",
             "LTI, 0 g",
-            "scheduled, 0 g",
+            &format!("{}, 0 g", m.scheduled_heading),
             "LTI, 1 g",
-            "scheduled, 1 g",
+            &format!("{}, 1 g", m.scheduled_heading),
         ],
         &rows,
     );
@@ -266,10 +365,13 @@ fn ramp_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) {
         .models
         .iter()
         .map(|m| (study::scheduling_study::scheduled_label(m.model), &m.schedule))
-        .chain(std::iter::once((
-            study::scheduling_intelligent::scheduled_label(),
-            &s.intelligent.schedule,
-        )))
+        .chain([
+            (study::scheduling_study::polytopic_label(), &s.polytopic.design),
+            (
+                study::scheduling_intelligent::scheduled_label(),
+                &s.intelligent.schedule,
+            ),
+        ])
         .map(|(gs, schedule)| {
             let mine: Vec<_> = s.ramps.iter().filter(|r| r.controller == gs).collect();
             let lost = mine.iter().filter(|r| !r.held()).count();
@@ -291,7 +393,7 @@ fn ramp_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) {
                 mine.len(),
                 study::ramps::RAMP_DURATIONS_S[2],
                 if fastest_held {
-                    "every run levitated, so interpolation did not lose stability on the fast ramp here"
+                    "every run levitated, so the scheduled controller did not lose stability on the fast ramp here"
                 } else {
                     "a run touched down"
                 }

@@ -189,6 +189,8 @@ pub(super) fn section(
             lti: lti_label(),
             scheduled: scheduled_label(),
             lti_heading: "LTI intelligent (design speed)",
+            scheduled_heading: "gain-scheduled",
+            designs: "grid designs",
         },
     )?;
     let (lt, gs, pid) = (
