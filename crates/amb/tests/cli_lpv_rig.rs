@@ -93,22 +93,32 @@ fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
 /// the polytopic design (one constant Lyapunov pair). Measured (2026-12-24, 2 cores, release):
 /// gamma_opt 0.7859, design gamma 0.7938 (1 % above; 0.8173, 4 % above, before the
 /// fixed-gamma program went to the structured method), 50 frozen speeds within it (worst
-/// 0.7882), the rig loop stable at every 500 rpm with at most 11.5 dB (zone B), 10 s. The
+/// 0.7879), the rig loop stable at every 500 rpm with at most 11.5 dB (zone B), 3-4 s. The
 /// design with the electronics is checked in `cli_report`. Ignored as the test above.
 #[test]
 #[ignore]
 fn polytopic_design_on_the_rigs_model_holds_on_the_rig() {
-    let (code, out, err) = amb(&[
-        "synth",
-        "lpv",
-        "--model",
-        "analytic",
-        "--bare-model",
-        "--method",
-        "polytopic",
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
+    polytopic_holds(&["--model", "analytic", "--bare-model"]);
+}
+
+/// Issue 17 items 3 and 5 on the rig's FE model with its electronics (40 states, the nominal
+/// weights): the polytopic design. Measured (2026-12-24, 2 cores, release): gamma_opt 0.8490,
+/// design gamma 0.8574, vertex norms 0.8525, the rig loop stable at every 500 rpm with
+/// 9.3-10.9 dB (zone B), 45 s (before the fixed-gamma caps of `synthesis::lmi::pdl`, 373 s,
+/// of which clarabel 316 s). Ignored as the tests above.
+#[test]
+#[ignore]
+fn polytopic_design_on_the_fe_model_with_electronics_holds_on_the_rig() {
+    polytopic_holds(&["--model", "fe"]);
+}
+
+/// `amb synth lpv --method polytopic` with `model_args`: certified at the vertices and at the
+/// frozen speeds, stable on the rig at every 500 rpm, within zone B (12 dB).
+fn polytopic_holds(model_args: &[&str]) {
+    let mut args = vec!["synth", "lpv", "--method", "polytopic", "--json"];
+    args.extend_from_slice(model_args);
+    let (code, out, err) = amb(&args);
+    assert_eq!(code, 0, "{model_args:?}: {err}");
     let v = json(&out);
     assert_eq!(v["method"], "polytopic");
     assert_eq!(v["frozen_all_hold"], true, "{v}");
@@ -121,7 +131,7 @@ fn polytopic_design_on_the_rigs_model_holds_on_the_rig() {
         let db = r["sensitivity_peak_db"].as_f64().unwrap();
         assert!(
             db <= 12.0,
-            "polytopic: rig sensitivity peak {db} dB at {} rpm",
+            "polytopic {model_args:?}: rig sensitivity peak {db} dB at {} rpm",
             r["rpm"]
         );
     }

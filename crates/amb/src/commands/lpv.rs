@@ -89,8 +89,8 @@ pub struct LpvArgs {
     #[arg(long)]
     weights: Option<PathBuf>,
     /// Design on the model alone, without the loop's electronics (20 instead of 36 states
-    /// for the analytic model with the nominal weights: the polytopic LMIs take about 10 s
-    /// instead of 26 s, the rate-bounded ones 41 s instead of more than ten minutes); the rig
+    /// for the analytic model with the nominal weights: the polytopic LMIs take about 4 s
+    /// instead of 27 s, the rate-bounded ones 44 s instead of more than ten minutes); the rig
     /// check still runs on the rig with its electronics.
     #[arg(long)]
     bare_model: bool,

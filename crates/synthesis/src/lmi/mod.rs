@@ -182,8 +182,8 @@ pub(crate) fn rate_bounded_controllers(
     })
 }
 
-/// The fixed-gamma design: at each of `targets` (ascending) the fixed-gamma projected program,
-/// its grid controllers and the rate-bounded lemma at the returned point; the first whose
+/// The fixed-gamma design: at each of `targets` (ascending) and each cap of [`pdl::CAPS`] the
+/// fixed-gamma projected program, its grid controllers and the rate-bounded lemma at the returned point; the first whose
 /// lemma holds, else the first whose controllers were recovered (its lemma is reported). A
 /// target above the optimum is needed when no strictly feasible point is found close to it
 /// (clarabel stops "numerical" near the optimum on the rig's models). Returns `(gamma,
@@ -205,28 +205,36 @@ fn fixed_gamma_design(
     };
     let mut recovered: Option<(f64, Vec<StateSpace>, f64)> = None;
     let mut last = String::from("no strictly feasible point");
-    for &g in targets {
-        for &backend in backends {
-            let lyap = match pdl::projected(problem, Some((g, minimal)), backend) {
-                Ok(Some((_, l))) => l,
-                Ok(None) => continue,
-                Err(e) => {
-                    last = e.to_string();
-                    continue;
-                }
-            };
-            let attempt = pdl::coordinates(&lyap).and_then(|mit| {
-                let ks = pdl::grid_controllers(problem, &lyap, &mit, g)?;
-                let lemma = lemma::check_lemma(problem, &lyap, &mit, &ks, g)?;
-                Ok((ks, lemma))
-            });
-            match attempt {
-                Ok((ks, lemma)) if lemma < 0.0 => return Ok((g, ks, lemma)),
-                Ok((ks, lemma)) => {
-                    recovered.get_or_insert((g, ks, lemma));
-                }
-                Err(e) => last = e.to_string(),
+    let attempts = targets.iter().flat_map(|&g| {
+        backends
+            .iter()
+            .flat_map(move |&backend| pdl::CAPS.iter().map(move |&cap| (g, cap, backend)))
+    });
+    for (g, cap, backend) in attempts {
+        let fixed = pdl::FixedGamma {
+            gamma: g,
+            reference: minimal,
+            cap,
+        };
+        let lyap = match pdl::projected(problem, Some(&fixed), backend) {
+            Ok(Some((_, l))) => l,
+            Ok(None) => continue,
+            Err(e) => {
+                last = e.to_string();
+                continue;
             }
+        };
+        let attempt = pdl::coordinates(&lyap).and_then(|mit| {
+            let ks = pdl::grid_controllers(problem, &lyap, &mit, g)?;
+            let lemma = lemma::check_lemma(problem, &lyap, &mit, &ks, g)?;
+            Ok((ks, lemma))
+        });
+        match attempt {
+            Ok((ks, lemma)) if lemma < 0.0 => return Ok((g, ks, lemma)),
+            Ok((ks, lemma)) => {
+                recovered.get_or_insert((g, ks, lemma));
+            }
+            Err(e) => last = e.to_string(),
         }
     }
     recovered.ok_or_else(|| SynthesisError::Solver {

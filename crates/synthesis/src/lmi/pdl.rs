@@ -86,23 +86,43 @@ pub(super) const REGULARIZATIONS: [f64; 2] = [lti::conic::DEFAULT_STATIC_REGULAR
 /// At a fixed gamma, `X(l)` and `Y` are bounded by this factor times the largest eigenvalue
 /// of the minimal-gamma solution's: the margin grows with their scale, and without a bound
 /// the maximiser drives them to the bound's scale (measured: margins of -1e8 in the
-/// controller LMI with a fixed bound of 1e6). The bound is capped at
-/// [`LYAPUNOV_CAP`](super::controller::LYAPUNOV_CAP): on the rig's analytic model with its
-/// electronics (36 states) the minimal-gamma solution's `X` reaches 7.7e8 in directions the
-/// inequalities hardly constrain, and ten times that let `I - X Y` reach a condition number
-/// of 4.6e16 (no controller can be recovered); capped, 6e11 at gamma_opt (1.01), and the
-/// polytopic design certifies.
+/// controller LMI with a fixed bound of 1e6). The bound is capped ([`CAPS`]).
 const SCALE_ROOM: f64 = 10.0;
 
-/// The projected inequalities, gamma minimised (`fixed: None`) or fixed at `(gamma, the
-/// minimal-gamma solution)`: then the margin `t` on every inequality is maximised with
-/// `X(l), Y <= kappa I`, `kappa` [`SCALE_ROOM`] times the largest eigenvalue of the
-/// minimal-gamma solution's. Solved by `backend` alone (the structured method without
+/// The caps on that bound, tried in turn (with each solver) until a strict point is found:
+/// the first is [`LYAPUNOV_CAP`](super::controller::LYAPUNOV_CAP), the limit for recovering
+/// a controller, which leaves the largest margin; the second keeps `I - X Y` and the
+/// interior-point method's Newton systems better conditioned. Measured (conditioned
+/// coordinates, 2 cores, release):
+/// - the rig's analytic model with its electronics (36 states): the minimal-gamma `X` reaches
+///   7.7e8 in directions the inequalities hardly constrain; ten times that (no cap) let `I -
+///   X Y` reach a condition number of 4.6e16, no controller recoverable; both caps certify
+///   (design 26 s with 1e6, 34 s with 1e4);
+/// - the rig's FE model with its electronics (40 states): at 1e6 the structured method stops
+///   "numerical" (10 s) and clarabel takes 316 s; at 1e4 the structured method solves in
+///   10 s; 1e3 leaves no controller recoverable at the controller step;
+/// - S&P Ex. 2.11 (rate-bounded, clarabel): no strict point below 1e5.
+pub(super) const CAPS: [f64; 2] = [super::controller::LYAPUNOV_CAP, 1e4];
+
+/// A fixed-gamma program: the gamma, the minimal-gamma solution it starts from and the cap on
+/// `X(l), Y` ([`CAPS`]).
+pub(crate) struct FixedGamma<'a> {
+    /// The gamma.
+    pub gamma: f64,
+    /// The minimal-gamma solution.
+    pub reference: &'a Lyapunov,
+    /// The cap on the bound of `X(l), Y`.
+    pub cap: f64,
+}
+
+/// The projected inequalities, gamma minimised (`fixed: None`) or fixed: then the margin
+/// `t` on every inequality is maximised with `X(l), Y <= kappa I`, `kappa` [`SCALE_ROOM`]
+/// times the largest eigenvalue of the minimal-gamma solution's, at most the cap. Solved by `backend` alone (the structured method without
 /// clarabel's re-solve: the caller chooses the order; clarabel with the regularisations of
 /// [`REGULARIZATIONS`]). Returns `(gamma, Lyapunov)`; `None` when infeasible.
 pub(crate) fn projected(
     p: &GridProblem,
-    fixed: Option<(f64, &Lyapunov)>,
+    fixed: Option<&FixedGamma>,
     backend: Backend,
 ) -> Result<Option<(f64, Lyapunov)>> {
     if backend == Backend::Structured {
@@ -120,11 +140,11 @@ pub(crate) fn projected(
 
 fn projected_with(
     p: &GridProblem,
-    fixed: Option<(f64, &Lyapunov)>,
+    fixed: Option<&FixedGamma>,
     backend: Backend,
     regularization: f64,
 ) -> Result<Option<(f64, Lyapunov)>> {
-    let gamma = fixed.map(|f| f.0);
+    let gamma = fixed.map(|f| f.gamma);
     let n = p.grid[0].a.nrows();
     let mut sdp = Sdp::new();
     sdp.backend = backend;
@@ -189,13 +209,13 @@ fn projected_with(
         c.term((0, 0), None, xa, None, -sign, false);
         sdp.add(c);
     }
-    if let Some((_, reference)) = fixed {
+    if let Some(&FixedGamma { reference, cap, .. }) = fixed {
         let largest = |m: &Mat<f64>| -> Result<f64> { Ok(sym_eig(m)?.0.into_iter().fold(0.0, f64::max)) };
         let kappa = (SCALE_ROOM
             * largest(&reference.y)?
                 .max(largest(&reference.x_at(0.0))?)
                 .max(largest(&reference.x_at(1.0))?))
-        .min(super::controller::LYAPUNOV_CAP);
+        .min(cap);
         // Y, X(0) and X(1) (X(l) is affine: below kappa I on the whole range).
         for vs in [vec![(y, 1.0)], vec![(xa, 1.0)], vec![(xb, 1.0)]] {
             let mut l = Lmi::new(n);
