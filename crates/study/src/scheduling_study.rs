@@ -81,7 +81,8 @@ pub struct PolytopicSchedule {
 }
 
 /// The model of the polytopic design: the analytic one (36 states with the electronics and
-/// the nominal weights; the LMIs take about 30 s, the FE model's 40 states several minutes).
+/// the nominal weights, the LMIs 27 s on 2 cores; the FE model's 40 states take 45 s, beyond
+/// what the stage's time budget has room for: `amb synth lpv --model fe` designs it).
 pub const POLYTOPIC_MODEL: DesignModel = DesignModel::Analytic;
 
 /// The label of the polytopic LPV controller.

@@ -182,12 +182,12 @@ pub(crate) fn rate_bounded_controllers(
     })
 }
 
-/// The fixed-gamma design: at each of `targets` (ascending) and each cap of [`pdl::CAPS`] the
-/// fixed-gamma projected program, its grid controllers and the rate-bounded lemma at the returned point; the first whose
-/// lemma holds, else the first whose controllers were recovered (its lemma is reported). A
-/// target above the optimum is needed when no strictly feasible point is found close to it
-/// (clarabel stops "numerical" near the optimum on the rig's models). Returns `(gamma,
-/// controllers in conditioned coordinates, lemma)`.
+/// The fixed-gamma design: at each of `targets` (ascending), with each solver and each cap of
+/// [`pdl::CAPS`], the fixed-gamma projected program, its grid controllers and the rate-bounded
+/// lemma at the returned point; the first whose lemma holds, else the first whose controllers
+/// were recovered (its lemma is reported). A target above the optimum is needed when no
+/// strictly feasible point is found close to it (clarabel stops "numerical" near the optimum
+/// on the rig's models). Returns `(gamma, controllers in conditioned coordinates, lemma)`.
 fn fixed_gamma_design(
     problem: &pdl::GridProblem,
     minimal: &pdl::Lyapunov,
@@ -198,7 +198,8 @@ fn fixed_gamma_design(
     // no strict point, the structured method one in 6 s. The rate-bounded programs by
     // clarabel: on S&P Ex. 2.11's constant segment the structured method's point (reduced
     // accuracy) left the rate-bounded lemma at +8e-10 (it must be negative), clarabel's at a
-    // negative value.
+    // negative value. Both are near rounding level there (measured with the caps: structured
+    // +3.5e-11, clarabel -1.9e-11), so that lemma's sign on this plant is fragile.
     let backends: &[Backend] = match problem.rho {
         None => &[Backend::Structured, Backend::Clarabel],
         Some(_) => &[Backend::Clarabel],

@@ -117,9 +117,10 @@ pub(crate) struct FixedGamma<'a> {
 
 /// The projected inequalities, gamma minimised (`fixed: None`) or fixed: then the margin
 /// `t` on every inequality is maximised with `X(l), Y <= kappa I`, `kappa` [`SCALE_ROOM`]
-/// times the largest eigenvalue of the minimal-gamma solution's, at most the cap. Solved by `backend` alone (the structured method without
-/// clarabel's re-solve: the caller chooses the order; clarabel with the regularisations of
-/// [`REGULARIZATIONS`]). Returns `(gamma, Lyapunov)`; `None` when infeasible.
+/// times the largest eigenvalue of the minimal-gamma solution's, at most the cap. Solved by
+/// `backend` alone (the structured method without clarabel's re-solve: the caller chooses the
+/// order; clarabel with the regularisations of [`REGULARIZATIONS`]). Returns `(gamma,
+/// Lyapunov)`; `None` when infeasible.
 pub(crate) fn projected(
     p: &GridProblem,
     fixed: Option<&FixedGamma>,
