@@ -221,14 +221,18 @@ pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()
     let d = m.schedule;
     let label = m.label.as_str();
     let gmin = d.certificates.iter().map(|c| c.gamma).fold(f64::INFINITY, f64::min);
+    // One gamma for a polytope's vertices; a range for grid designs.
+    let gammas = if gmin < d.controller.gamma {
+        format!("gamma {gmin:.4}-{:.4}", d.controller.gamma)
+    } else {
+        format!("gamma {:.4}", d.controller.gamma)
+    };
     cx.page.para(&format!(
-        "{label} model: {} {}, gamma {:.4}-{:.4}, order {}; the scheduled loop at {} frozen speeds on the \
-         design plant: worst norm {:.4} against the largest grid gamma {:.4} ({}); what runs against the Tustin \
+        "{label} model: {} {}, {gammas}, order {}; the scheduled loop at {} frozen speeds on the design plant: \
+         worst norm {:.4} against the largest design gamma {:.4} ({}); what runs against the Tustin \
          discretisation of the interpolated controller: {:.1e} relative (L-infinity); synthesis {:.1} s.",
         d.controller.vertices.len(),
         m.designs,
-        gmin,
-        d.controller.gamma,
         d.controller.vertices[0].order(),
         d.frozen.len(),
         d.frozen.iter().map(|f| f.certificate.norm).fold(0.0, f64::max),
@@ -312,8 +316,9 @@ pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()
         cx.dir.record(&format!("scheduling/{tag}/{f}"));
         let caption = if f == "sse.svg" {
             format!(
-                "{label} model (seed Figs. 6.4 / 6.11 style): SSE per cycle versus speed, LTI and gain-scheduled, \
-                 without and with the 1 g test mass."
+                "{label} model (seed Figs. 6.4 / 6.11 style): SSE per cycle versus speed, LTI and {}, without and \
+                 with the 1 g test mass.",
+                m.scheduled_heading
             )
         } else if f.starts_with("orbits_") {
             format!(
