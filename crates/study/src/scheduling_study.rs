@@ -56,6 +56,11 @@ impl ScheduleSweep {
     }
 }
 
+/// The sweep of controller `label` with test mass `mass` (g) among `sweeps`.
+pub fn find_sweep<'a>(sweeps: &'a [ScheduleSweep], label: &str, mass: f64) -> Option<&'a ScheduleSweep> {
+    sweeps.iter().find(|w| w.label == label && w.test_mass_g == mass)
+}
+
 /// The study on one design model.
 #[derive(Debug, Clone)]
 pub struct ModelSchedule {

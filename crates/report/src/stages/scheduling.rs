@@ -11,7 +11,7 @@ use crate::figures::{slug, sweep_plots};
 use crate::stage::{Stage, StageContext};
 use study::lpv_design::LpvDesign;
 use study::nominal::SpeedCheck;
-use study::scheduling_study::{run, ModelSchedule, ScheduleSweep, SchedulingStudy};
+use study::scheduling_study::{find_sweep, run, ModelSchedule, ScheduleSweep, SchedulingStudy};
 
 /// The stage.
 pub struct Scheduling;
@@ -55,8 +55,7 @@ impl Stage for Scheduling {
         Ok(serde_json::json!({
             "intelligent": intelligent,
             "models": s.models.iter().map(|m| {
-                let held = |label: &str, mass: f64| m.sweeps.iter()
-                    .find(|w| w.label == label && w.test_mass_g == mass).map(|w| w.held().0);
+                let held = |label: &str, mass: f64| find_sweep(&m.sweeps, label, mass).map(|w| w.held().0);
                 serde_json::json!({
                     "model": m.model,
                     "grid_points": m.schedule.controller.vertices.len(),
@@ -79,13 +78,7 @@ impl Stage for Scheduling {
 fn polytopic_json(s: &SchedulingStudy) -> serde_json::Value {
     let d = &s.polytopic.design;
     let label = study::scheduling_study::polytopic_label();
-    let held = |mass: f64| {
-        s.polytopic
-            .sweeps
-            .iter()
-            .find(|w| w.label == label && w.test_mass_g == mass)
-            .map(|w| w.held().0)
-    };
+    let held = |mass: f64| find_sweep(&s.polytopic.sweeps, &label, mass).map(|w| w.held().0);
     serde_json::json!({
         "model": study::scheduling_study::POLYTOPIC_MODEL,
         "gamma_opt": d.controller.gamma_opt,
@@ -160,8 +153,16 @@ fn polytopic_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) -> Result<(
         return Ok(());
     };
     let p = &s.polytopic;
+    let (lpv, lti) = (
+        study::scheduling_study::polytopic_label(),
+        study::scheduling_study::lti_label(model),
+    );
     cx.page.para(&format!(
-        "Polytopic self-scheduled LPV H-infinity (Apkarian, Gahinet & Becker 1995; amb synth lpv --method          polytopic) on the {} model with the loop's electronics and the nominal weights: one common Lyapunov pair          for the two vertices 0 and {:.0} rad/s, so the guarantee holds for any rate of speed change; gamma_opt          {:.4}, design gamma {:.4}, vertex norms {}. The rig runs the Tustin vertices interpolated at the measured          speed.",
+        "Polytopic self-scheduled LPV H-infinity (Apkarian, Gahinet & Becker 1995; amb synth lpv --method \
+         polytopic) on the {} model with the loop's electronics and the nominal weights: one common Lyapunov pair \
+         for the two vertices 0 and {:.0} rad/s, so the guarantee holds for any rate of speed change; gamma_opt \
+         {:.4}, design gamma {:.4}, vertex norms {}. The rig runs the Tustin vertices interpolated at the measured \
+         speed.",
         model.label(),
         p.design.controller.range[1],
         p.design.controller.gamma_opt,
@@ -180,23 +181,14 @@ fn polytopic_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) -> Result<(
             schedule: &p.design,
             lti_rig: &m.lti_rig,
             sweeps: &p.sweeps,
-            lti: study::scheduling_study::lti_label(model),
-            scheduled: study::scheduling_study::polytopic_label(),
+            lti: lti.clone(),
+            scheduled: lpv.clone(),
             lti_heading: "LTI (design speed)",
             scheduled_heading: "polytopic LPV",
             designs: "vertex controllers",
         },
     )?;
-    let mean = |label: &str, mass: f64| {
-        p.sweeps
-            .iter()
-            .find(|w| w.label == label && w.test_mass_g == mass)
-            .and_then(ScheduleSweep::mean_sse)
-    };
-    let (lpv, lti) = (
-        study::scheduling_study::polytopic_label(),
-        study::scheduling_study::lti_label(model),
-    );
+    let mean = |label: &str, mass: f64| find_sweep(&p.sweeps, label, mass).and_then(ScheduleSweep::mean_sse);
     let text: Vec<String> = [0.0, 1.0]
         .iter()
         .map(|&mass| match (mean(&lpv, mass), mean(&lti, mass)) {
@@ -269,7 +261,7 @@ pub(super) fn view_section(cx: &mut StageContext<'_>, m: &View<'_>) -> Result<()
             }
         })
     };
-    let find = |l: &str, mass: f64| m.sweeps.iter().find(|w| w.label == l && w.test_mass_g == mass);
+    let find = |l: &str, mass: f64| find_sweep(m.sweeps, l, mass);
     let (lt, gs) = (&m.lti, &m.scheduled);
     let n = m.sweeps.first().map_or(0, |w| w.points.len());
     let rows: Vec<Vec<String>> = (0..n)

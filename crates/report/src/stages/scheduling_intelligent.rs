@@ -19,7 +19,7 @@ use study::scheduling_study::ScheduleSweep;
 const TARGET_PEAK_DB: f64 = 12.0;
 
 fn sweep<'a>(s: &'a IntelligentSchedule, label: &str, mass: f64) -> Option<&'a ScheduleSweep> {
-    s.sweeps.iter().find(|w| w.label == label && w.test_mass_g == mass)
+    study::scheduling_study::find_sweep(&s.sweeps, label, mass)
 }
 
 /// The sweep's mean SSE in um^2, or why there is none.

@@ -1,22 +1,22 @@
 //! One error form's bound: the CIN over `log10 f`, its calibration, the W_delta fitted to it,
 //! and the checks of both against fresh runs and against the exact model error.
 //!
-//! With runs enough to calibrate on whole runs the CIN bound is [`super::residual_cin`]'s:
-//! a CIN on the residual about the per-frequency mean. With fewer, the CIN is trained on
-//! `log10 e` itself with a point split, as follows (its bound over the largest of 10 held-out
-//! runs of 40 reached 15 dB, which is why the residual form replaced it where the runs allow).
-//! This CIN has (by default) one Gaussian neuron per two grid frequencies (47 on the rig's
-//! 94-point grid; measured when the grid had 60 points, with 30 neurons: 12 smoothed the bending peaks away; one per frequency fits 14 training samples per
-//! frequency and its spread estimate is noisy enough to make the bound jagged by 5-15 dB
-//! between neighbours, which no low-order W_delta follows). The result is sensitive to this
-//! choice: on the rig, 24-36 neurons give W_delta mean excesses of 2.7-10 dB, because a few
-//! frequencies where the two networks misfit differently inflate the spread and the bound. The normalised conformal scores
-//! (score / local spread, the spread `hi - median` from the networks) make the correction
-//! frequency-local: the bound is `median(f) + c(f) (hi(f) - median(f))`. `c` is one Mondrian correction per
-//! frequency band, with as many bands as the calibration data allow at the target coverage
-//! (each needs `q / (1 - q)` scores, 999 at 0.999); the guarantee is
-//! `P(fresh run covered at a frequency drawn from the band's grid points) >= q` per band
-//! (Vovk et al. 2005, Mondrian conformal prediction), under exchangeable runs.
+//! With runs enough to calibrate on whole runs the CIN bound is [`super::residual_cin`]'s: a CIN on
+//! the residual about the per-frequency mean. With fewer, the CIN is trained on `log10 e` itself
+//! with a point split, as follows (its bound over the largest of 10 held-out runs of 40 reached 15
+//! dB, which is why the residual form replaced it where the runs allow). This CIN has (by default)
+//! one Gaussian neuron per two grid frequencies (47 on the rig's 94-point grid; measured when the
+//! grid had 60 points, with 30 neurons: 12 smoothed the bending peaks away; one per frequency fits
+//! 14 training samples per frequency and its spread estimate is noisy enough to make the bound
+//! jagged by 5-15 dB between neighbours, which no low-order W_delta follows). The result is
+//! sensitive to this choice: on the rig, 24-36 neurons give W_delta mean excesses of 2.7-10 dB,
+//! because a few frequencies where the two networks misfit differently inflate the spread and the
+//! bound. The normalised conformal scores (score / local spread, the spread `hi - median` from the
+//! networks) make the correction frequency-local: the bound is `median(f) + c(f) (hi(f) -
+//! median(f))`. `c` is one Mondrian correction per frequency band, with as many bands as the
+//! calibration data allow at the target coverage (each needs `q / (1 - q)` scores, 999 at 0.999);
+//! the guarantee is `P(fresh run covered at a frequency drawn from the band's grid points) >= q`
+//! per band (Vovk et al. 2005, Mondrian conformal prediction), under exchangeable runs.
 
 use super::location_scale::{fit_location_scale, LocationScale};
 use super::residual_cin::{fit_residual_cin, whole_run_calibration_possible, ResidualCin, RESIDUAL_POINTS_PER_NEURON};

@@ -1,12 +1,12 @@
-//! Bounds over speed (the Ch. 6 analogue of the seed's Fig. 6.2): the identification
-//! experiment repeated at every speed of a grid (the seed's PID in the loop, or any
-//! controller, e.g. a speed-scheduled one for the updated identification of seed Figs.
-//! 6.18-6.21, [`run_speed_study_in_loop`]; the same noise streams at every speed), the model error at each speed against the design model at that
-//! speed (the analytic and FE models with their gyroscopic term at that speed; the SysId
-//! model, which has no speed term, is the one identified at the design speed, so its
-//! slices bound the error against one model at every speed), one CIN over
-//! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted
-//! to the surface's slice at that speed (for the LPV design).
+//! Bounds over speed (the Ch. 6 analogue of the seed's Fig. 6.2): the identification experiment
+//! repeated at every speed of a grid (the seed's PID in the loop, or any controller, e.g. a
+//! speed-scheduled one for the updated identification of seed Figs. 6.18-6.21,
+//! [`run_speed_study_in_loop`]; the same noise streams at every speed), the model error at each
+//! speed against the design model at that speed (the analytic and FE models with their gyroscopic
+//! term at that speed; the SysId model, which has no speed term, is the one identified at the
+//! design speed, so its slices bound the error against one model at every speed), one CIN over
+//! `(log10 f, speed)` for the whole grid, its bound surface, and a W_delta per speed fitted to the
+//! surface's slice at that speed (for the LPV design).
 //!
 //! The CIN over (frequency, speed) is one residual CIN ([`super::residual_cin`]) with the
 //! speed as its second input: at each grid speed the location `m(f)` of that speed's fitting

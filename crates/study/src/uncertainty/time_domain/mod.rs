@@ -20,13 +20,13 @@
 //! correlated, so it holds over runs, not sample by sample).
 //!
 //! What each route bounds: the FRF route bounds the operator, `sigma_max(G - G0)(jw)` per
-//! frequency, whatever the input, which is what the small-gain condition and W_delta need.
-//! The time-domain route bounds the error *signal* under this experiment's excitation and
-//! controller, one step ahead given the measured past; its networks are static maps of past signals with no
-//! frequency response, and turning them into a bound on `|Delta(jw)|` would need a gain
-//! bound of the network over all inputs. So the FRF route feeds W_delta; the time-domain
-//! route is the seed's identification of the error signal, reported for comparison
-//! (coverage on held-out runs, how much of the error the network predicts, cost).
+//! frequency, whatever the input, which is what the small-gain condition and W_delta need. The
+//! time-domain route bounds the error *signal* under this experiment's excitation and controller,
+//! one step ahead given the measured past; its networks are static maps of past signals with no
+//! frequency response, and turning them into a bound on `|Delta(jw)|` would need a gain bound of
+//! the network over all inputs. So the FRF route feeds W_delta; the time-domain route is the seed's
+//! identification of the error signal, reported for comparison (coverage on held-out runs, how much
+//! of the error the network predicts, cost).
 
 use super::{error_samples, grid, train_bound_cin, training_points, Measurements, StudyOptions};
 use super::{harmonics, held_out_coverage, measure::record_frf, BoundModel};
