@@ -82,7 +82,17 @@ fn sibling(path: &Path, tag: &str) -> PathBuf {
 /// partial folder is removed, and an earlier report moved aside by [`ReportDir::finish`] is
 /// put back if the new one is not yet in place.
 pub fn abandon(path: &Path) {
-    let _ = std::fs::remove_dir_all(sibling(path, "partial"));
+    // The run's other threads keep writing while the handler runs, and a stage may create a
+    // subfolder (and so the partial folder) again: remove it until it stays gone for 10 ms,
+    // for at most half a second.
+    let partial = sibling(path, "partial");
+    for _ in 0..50 {
+        let _ = std::fs::remove_dir_all(&partial);
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        if !partial.exists() {
+            break;
+        }
+    }
     let old = sibling(path, "old");
     if old.exists() && !path.exists() {
         let _ = std::fs::rename(&old, path);
