@@ -121,17 +121,21 @@ pub(crate) fn rate_bounded_controllers(
                 what: what.into(),
                 status: "infeasible".into(),
             };
-            // clarabel for the rate-bounded programs (`fixed_gamma_design`).
-            let (mut g, mut minimal) = pdl::projected(
-                &pdl::GridProblem {
-                    grid: &grid,
-                    coords,
-                    rho,
-                },
-                None,
-                Backend::Clarabel,
-            )?
-            .ok_or_else(infeasible)?;
+            let gp = pdl::GridProblem {
+                grid: &grid,
+                coords,
+                rho,
+            };
+            // The structured method first, clarabel when it fails: on the rig's analytic
+            // model with its electronics (36 states, 6 points) clarabel's solves take minutes
+            // each, the structured method's 35 s (reduced accuracy).
+            let (backend, (mut g, mut minimal)) = match pdl::projected(&gp, None, Backend::Structured) {
+                Ok(Some(v)) => (Backend::Structured, v),
+                _ => (
+                    Backend::Clarabel,
+                    pdl::projected(&gp, None, Backend::Clarabel)?.ok_or_else(infeasible)?,
+                ),
+            };
             // The polytopic optimum's coordinates are not this one's (X(l) spans decades
             // more): one contragredient balancing of Y and X at mid-range, kept when it does
             // not make gamma worse; a failed balanced solve keeps the first coordinates.
@@ -143,15 +147,12 @@ pub(crate) fn rate_bounded_controllers(
                     .iter()
                     .map(|b| gamma::transform_blocks(b, &t))
                     .collect::<Result<Vec<_>>>()?;
-                if let Ok(Some((gb, l))) = pdl::projected(
-                    &pdl::GridProblem {
-                        grid: &balanced,
-                        coords,
-                        rho,
-                    },
-                    None,
-                    Backend::Clarabel,
-                ) {
+                let bp = pdl::GridProblem {
+                    grid: &balanced,
+                    coords,
+                    rho,
+                };
+                if let Ok(Some((gb, l))) = pdl::projected(&bp, None, backend) {
                     if gb <= g * (1.0 + 1e-6) {
                         (g, minimal, grid) = (gb, l, balanced);
                     }
@@ -183,9 +184,9 @@ pub(crate) fn rate_bounded_controllers(
 }
 
 /// The fixed-gamma design: at each of `targets` (ascending), with each solver and each cap of
-/// [`pdl::CAPS`], the fixed-gamma projected program, its grid controllers and the rate-bounded
-/// lemma at the returned point; the first whose lemma holds, else the first whose controllers
-/// were recovered (its lemma is reported). A target above the optimum is needed when no
+/// [`pdl::CAPS`] (the polytope) or [`pdl::RATE_CAPS`] (rate-bounded), the fixed-gamma projected program, its grid controllers and the rate-bounded
+/// lemma at the returned point; the first whose lemma holds, else of those whose controllers
+/// were recovered the one with the smallest lemma residual (reported). A target above the optimum is needed when no
 /// strictly feasible point is found close to it (clarabel stops "numerical" near the optimum
 /// on the rig's models). Returns `(gamma, controllers in conditioned coordinates, lemma)`.
 fn fixed_gamma_design(
@@ -193,23 +194,25 @@ fn fixed_gamma_design(
     minimal: &pdl::Lyapunov,
     targets: &[f64],
 ) -> Result<(f64, Vec<StateSpace>, f64)> {
-    // The polytope's program (constant X) by the structured method first: on the rig's
-    // analytic model with its electronics (36 states) clarabel takes 60 s per solve and finds
-    // no strict point, the structured method one in 6 s. The rate-bounded programs by
-    // clarabel: on S&P Ex. 2.11's constant segment the structured method's point (reduced
-    // accuracy) left the rate-bounded lemma at +8e-10 (it must be negative), clarabel's at a
-    // negative value. Both are near rounding level there (measured with the caps: structured
-    // +3.5e-11, clarabel -1.9e-11), so that lemma's sign on this plant is fragile.
-    let backends: &[Backend] = match problem.rho {
-        None => &[Backend::Structured, Backend::Clarabel],
-        Some(_) => &[Backend::Clarabel],
+    // The structured method first, clarabel after it. The polytope's program (constant X):
+    // on the rig's analytic model with its electronics (36 states) clarabel takes 60 s per
+    // solve and finds no strict point, the structured method one in 6 s. The rate-bounded
+    // programs: the same model's take minutes per clarabel solve, 32 s by the structured
+    // method. On S&P Ex. 2.11's constant segment the structured method's point (reduced
+    // accuracy) leaves the rate-bounded lemma at +3.5e-11 (it must be negative), clarabel's at
+    // -1.9e-11: both near rounding level, so that lemma's sign on this plant is fragile; a
+    // lemma that does not hold moves on to the next attempt, here clarabel's.
+    let backends = [Backend::Structured, Backend::Clarabel];
+    let caps: &[f64] = match problem.rho {
+        None => &pdl::CAPS,
+        Some(_) => &pdl::RATE_CAPS,
     };
     let mut recovered: Option<(f64, Vec<StateSpace>, f64)> = None;
     let mut last = String::from("no strictly feasible point");
     let attempts = targets.iter().flat_map(|&g| {
         backends
             .iter()
-            .flat_map(move |&backend| pdl::CAPS.iter().map(move |&cap| (g, cap, backend)))
+            .flat_map(move |&backend| caps.iter().map(move |&cap| (g, cap, backend)))
     });
     for (g, cap, backend) in attempts {
         let fixed = pdl::FixedGamma {
@@ -233,7 +236,9 @@ fn fixed_gamma_design(
         match attempt {
             Ok((ks, lemma)) if lemma < 0.0 => return Ok((g, ks, lemma)),
             Ok((ks, lemma)) => {
-                recovered.get_or_insert((g, ks, lemma));
+                if recovered.as_ref().is_none_or(|r| lemma < r.2) {
+                    recovered = Some((g, ks, lemma));
+                }
             }
             Err(e) => last = e.to_string(),
         }
