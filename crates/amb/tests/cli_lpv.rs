@@ -323,3 +323,59 @@ fn a_gain_scheduled_design_takes_a_w_delta_and_its_file_reads_back() {
     assert!(err.contains("--wdelta"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+#[test]
+fn a_speed_affine_w_delta_designs_a_schedule_and_bad_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // The first-order weight of the test above at standstill (1e-7 m/A at low frequency),
+    // four times that at 10 krpm: the same A, B and D, C affine in the speed.
+    let file = |range: &str, form: &str, d_hi: &str| {
+        format!(
+            r#"{{"form":"{form}","range_rpm":{range},"weight":{{
+                "at_lo":{{"a":[[-6283.0]],"b":[[1.0]],"c":[[-6.22e-2]],"d":[[1e-5]],"dt":null}},
+                "at_hi":{{"a":[[-6283.0]],"b":[[1.0]],"c":[[-6.03e-2]],"d":[[{d_hi}]],"dt":null}}}}}}"#
+        )
+    };
+    let w = dir.path().join("affine.json");
+    std::fs::write(&w, file("[0.0, 10000.0]", "additive", "1e-5")).unwrap();
+    let (code, out, err) = amb(&[
+        "synth",
+        "lpv",
+        "--method",
+        "interpolated",
+        "--points",
+        "2",
+        "--frozen",
+        "2",
+        "--wdelta-affine",
+        w.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert_eq!(v["frozen_all_hold"], true, "{v}");
+    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    // Refused naming the flag, in one line: a range that is not the rig's, a multiplicative
+    // weight, and ends whose D differ (the plant's D12 would vary with the speed).
+    for (range, form, d_hi, want) in [
+        ("[0.0, 5000.0]", "additive", "1e-5", "range"),
+        ("[0.0, 10000.0]", "multiplicative", "1e-5", "additive"),
+        ("[0.0, 10000.0]", "additive", "2e-5", "the same A, B and D"),
+    ] {
+        std::fs::write(&w, file(range, form, d_hi)).unwrap();
+        let (code, _, err) = amb(&[
+            "synth",
+            "lpv",
+            "--method",
+            "interpolated",
+            "--wdelta-affine",
+            w.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{range} {form} {d_hi}: {err}");
+        assert!(
+            err.contains("--wdelta-affine") && err.contains(want),
+            "{range} {form} {d_hi}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}

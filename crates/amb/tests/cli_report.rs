@@ -150,6 +150,18 @@ fn reproduce_writes_a_complete_report() {
     assert!(int["covering_wdelta"]["margin_db"].as_f64().unwrap() >= -0.1, "{int}");
     assert_eq!(int["scheduled_sweep_held_0g"], 21, "{int}");
     assert!(int["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{int}");
+    // The same schedule with the W_delta affine in the speed: certified at the frozen speeds
+    // and stable on the rig everywhere, and its W_delta tighter at standstill than the
+    // covering one (measured mean excess 3.49 against 4.68 dB; 0.5 dB of margin); its peak
+    // (measured 10.6 dB at standstill to 12.2 dB at 10 krpm) is reported, not asserted.
+    let aff = &int["affine_wdelta"];
+    assert_eq!(aff["schedule_frozen_all_hold"], true, "{aff}");
+    assert_eq!(aff["schedule_rig_stable_everywhere"], true, "{aff}");
+    let standstill = &aff["speeds"][0];
+    assert!(
+        standstill["affine_mean_db"].as_f64().unwrap() < standstill["covering_mean_db"].as_f64().unwrap() - 0.5,
+        "{aff}"
+    );
     // The FE and SysId LTI intelligent controllers with the W_delta over speed (the error
     // against the design speed's model at every speed; measured worst |z| 0.99925 and
     // 0.99949, 12.55 and 13.97 dB, 21 of 21 sweep speeds at 0 g each): stable on the rig

@@ -342,7 +342,7 @@ fn identification_over_speed_with_a_scheduled_controller_in_the_loop() {
 }
 
 #[test]
-fn the_w_delta_over_speed_of_an_lti_design_is_written_for_synth_intelligent() {
+fn the_w_deltas_over_speed_are_written_for_synth_intelligent_and_synth_lpv() {
     let dir = tempfile::tempdir().unwrap();
     let w = dir.path().join("w_over_speed.json");
     let ws = w.to_str().unwrap();
@@ -358,11 +358,28 @@ fn the_w_delta_over_speed_of_an_lti_design_is_written_for_synth_intelligent() {
         "--runs",
         "24",
     ];
+    let aff = dir.path().join("w_affine.json");
     let mut a = base.to_vec();
-    a.extend(["--over-speed-out", ws, "--json"]);
+    a.extend(["--over-speed-out", ws, "--affine-out", aff.to_str().unwrap(), "--json"]);
     let (code, out, err) = amb(&a);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The W_delta affine in the speed from the same runs: on the one segment it lies above
+    // the larger of the two bounds at every speed, so above each speed's own (excess >= 0);
+    // its file is what `amb synth lpv --wdelta-affine` reads.
+    let speeds = v["affine"]["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), 2, "{v}");
+    for t in speeds {
+        assert!(t["affine_mean_db"].as_f64().unwrap() >= 0.0, "{t}");
+    }
+    let mut a: Vec<&str> = "synth lpv --model fe --method interpolated --points 2 --frozen 2 --json"
+        .split(' ')
+        .collect();
+    a.extend(["--wdelta-affine", aff.to_str().unwrap()]);
+    let (code, out, err) = amb(&a);
+    assert_eq!(code, 0, "{err}");
+    let k: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(k["frozen_all_hold"], true, "{k}");
     // Above every speed's bound plus the model's drift, to the check grid's resolution (0.1
     // dB, as the covering W_delta's above).
     let o = &v["over_speed"];

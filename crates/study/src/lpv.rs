@@ -8,13 +8,16 @@
 //!
 //! The weights are one set for the whole range (the nominal weights, or a `--weights` file).
 //! The uncertainty identification over speed (`crate::uncertainty::speeds`, `amb uncertainty
-//! identify --speeds`) now gives a W_delta per speed, but each is fitted on its own (own poles,
-//! own order), so their realisations are not affine in the speed and would break the exact
-//! two-vertex polytope; the LPV plant does not take them yet.
+//! identify --speeds`) gives a W_delta per speed, each fitted on its own (own poles, own
+//! order), so their realisations are not affine in the speed and would break the exact
+//! two-vertex polytope. What the plant takes instead is one W_delta covering every speed, or
+//! one affine in the speed, fitted to every speed's bound on common poles
+//! ([`LpvPlant::intelligent_affine_over_rig_range`]).
 
 use crate::context::Study;
 use crate::design::DesignModel;
 use crate::error::{Result, StudyError};
+use crate::uncertainty::speeds::AffineWeightFile;
 use synthesis::mixsyn::NominalWeights;
 use synthesis::GeneralizedPlant;
 
@@ -74,6 +77,42 @@ impl LpvPlant {
         })
     }
 
+    /// [`Self::intelligent_over_rig_range`] with a W_delta affine in the speed (`wdelta`,
+    /// [`crate::uncertainty::speeds::SpeedAffineWeight`]) in place of one for every speed:
+    /// the plant stays affine in the speed (the weight's `A`, `B` and `D` are the same at
+    /// every speed, its `C` affine), and `D12` constant. The weight's range must be the
+    /// rig's, 0 to `rig.max_speed_rpm`.
+    pub fn intelligent_affine_over_rig_range(
+        study: &Study,
+        model: DesignModel,
+        weights: &NominalWeights,
+        wdelta: &AffineWeightFile,
+    ) -> Result<Self> {
+        let max_rpm = study.config().rig.max_speed_rpm;
+        let (lo, hi) = wdelta.range_rpm;
+        let refuse = |reason: String| StudyError::Experiment {
+            what: "W_delta affine in the speed".into(),
+            reason,
+        };
+        if !(lo == 0.0 && (hi - max_rpm).abs() <= 1e-9 * max_rpm) {
+            return Err(refuse(format!(
+                "range_rpm [{lo}, {hi}]: must be [0, {max_rpm}] rpm (the rig's speed range, the LPV plant's)"
+            )));
+        }
+        if wdelta.form != crate::intelligent::INTELLIGENT_FORM {
+            return Err(refuse(format!(
+                "form {:?}: must be additive (the Ch. 5 designs' form)",
+                wdelta.form
+            )));
+        }
+        let top = rotor::rpm_to_rad_s(max_rpm);
+        Self::build(model, (0.0, top), &|w| {
+            let g = model.design_plant_at(study, w)?;
+            let wd = wdelta.weight.at((w / top).clamp(0.0, 1.0))?;
+            Ok(weights.generalized_plant_with(&g, &wd, crate::intelligent::INTELLIGENT_FORM)?)
+        })
+    }
+
     /// The vertices from `at` (the generalized plant at a speed), checked for affinity.
     fn build(model: DesignModel, (lo, hi): (f64, f64), at: &dyn Fn(f64) -> Result<GeneralizedPlant>) -> Result<Self> {
         if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
@@ -88,14 +127,18 @@ impl LpvPlant {
             range_rad_s: (lo, hi),
             vertices: [at(lo)?, at(hi)?],
         };
-        let mid = at(0.5 * (lo + hi))?.system().a().clone();
-        let interp = plant.at(0.5 * (lo + hi))?.system().a().clone();
-        let scale = mid.norm_max().max(f64::MIN_POSITIVE);
-        let residual = (&mid - &interp).norm_max() / scale;
+        let (mid, interp) = (at(0.5 * (lo + hi))?, plant.at(0.5 * (lo + hi))?);
+        let (m, i) = (mid.system(), interp.system());
+        let residual = [(m.a(), i.a()), (m.b(), i.b()), (m.c(), i.c()), (m.d(), i.d())]
+            .iter()
+            .map(|(x, y)| (*x - *y).norm_max() / x.norm_max().max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
         if !(residual <= AFFINE_TOL) {
             return Err(StudyError::Experiment {
                 what: format!("LPV plant of the {} model", model.label()),
-                reason: format!("not affine in the speed: midpoint residual {residual:.2e} of max |A|"),
+                reason: format!(
+                    "not affine in the speed: midpoint residual {residual:.2e} of the largest entry of A, B, C or D"
+                ),
             });
         }
         Ok(plant)

@@ -19,17 +19,24 @@
 //! envelope over 82 % of the band). With the covering W_delta (order 16) it is flat: measured
 //! 11.6 dB at 0-9.5 krpm and 12.0 dB at 10 krpm (zone B), and it levitates at every sweep
 //! speed without the test mass (with it, not at two of 21).
+//!
+//! The same schedule is also designed with the W_delta affine in the speed
+//! ([`SpeedAffineWeight`], on the covering one's poles, each speed's own bound): tighter at
+//! low speed (mean excess 3.5 against 4.7 dB at standstill), looser at 8-10 krpm (3.4
+//! against 2.9 dB at 10 krpm), and so is the rig's sensitivity: measured 10.6 dB at
+//! standstill rising to 12.2 dB at 10 krpm (zone C above 9.5 krpm). It is designed and
+//! checked on the rig's loop, not swept.
 
 use crate::context::Study;
 use crate::controller::ControllerSpec;
 use crate::design::DesignModel;
 use crate::error::{Result, StudyError};
-use crate::intelligent::{design, DesignWeight, IntelligentDesign};
+use crate::intelligent::{design, DesignWeight, IntelligentDesign, INTELLIGENT_FORM};
 use crate::lpv::LpvPlant;
 use crate::lpv_design::{rig_speeds, LpvDesign, ScheduleDesign, FROZEN_POINTS, GRID_POINTS};
 use crate::nominal::{load_weights, loop_at_speeds, SpeedCheck};
 use crate::scheduling_study::{sweeps_of, ScheduleSweep};
-use crate::uncertainty::speeds::{run_speed_study_models, CoveringWeight, SpeedStudyResult};
+use crate::uncertainty::speeds::{run_speed_study_models, CoveringWeight, SpeedAffineWeight, SpeedStudyResult};
 use crate::uncertainty::{report_options, BoundEstimator, IdentificationLoop, StudyOptions};
 
 /// The design model of the intelligent schedule (the analytic model's LTI intelligent
@@ -62,6 +69,11 @@ pub struct IntelligentSchedule {
     pub over_speed: Vec<OverSpeedDesign>,
     /// The intelligent schedule and its checks.
     pub schedule: LpvDesign,
+    /// The W_delta affine in the speed, from the same bounds on the covering W_delta's poles.
+    pub affine: SpeedAffineWeight,
+    /// The intelligent schedule with it in place of the covering W_delta (designed and
+    /// checked on the rig's loop, not swept).
+    pub affine_schedule: LpvDesign,
     /// Sweeps: the seed's PID, the LTI intelligent controller and the intelligent schedule,
     /// each without and with the test mass.
     pub sweeps: Vec<ScheduleSweep>,
@@ -158,6 +170,7 @@ pub fn run(
     let studies = run_speed_study_models(study, &opts, &ident_speeds_rpm, &IdentificationLoop::seed(), &|| {})?;
     let (r, opt) = (&studies[0], &opts[0]);
     let covering = r.covering_weight(false, opt)?;
+    let affine = r.affine_weight_on(covering.clone(), false)?;
     let design_rpm = cfg.rig.design_speed_rpm;
     let nearest = r
         .slices
@@ -186,6 +199,14 @@ pub fn run(
         &synthesis::HinfOptions::default(),
         FROZEN_POINTS,
     )?;
+    progress("intelligent gain scheduling, W_delta affine in the speed");
+    let affine_schedule = LpvDesign::new(
+        study,
+        LpvPlant::intelligent_affine_over_rig_range(study, MODEL, &weights, &affine.file(INTELLIGENT_FORM))?,
+        ScheduleDesign::Interpolated { points: GRID_POINTS },
+        &synthesis::HinfOptions::default(),
+        FROZEN_POINTS,
+    )?;
     let specs = vec![
         (ControllerSpec::SeedPid.label(), ControllerSpec::SeedPid),
         (lti_label(), ControllerSpec::StateSpace(Box::new(lti_k))),
@@ -208,6 +229,8 @@ pub fn run(
             lti_rig,
             over_speed,
             schedule,
+            affine,
+            affine_schedule,
             sweeps,
         },
         specs,

@@ -90,7 +90,7 @@ pub struct LpvArgs {
     weights: Option<PathBuf>,
     /// Design on the model alone, without the loop's electronics (20 instead of 36 states
     /// for the analytic model with the nominal weights: the polytopic LMIs take about 4 s
-    /// instead of 27 s, the rate-bounded ones 44 s instead of more than ten minutes); the rig
+    /// instead of 27 s, the rate-bounded ones about 10 s instead of about 110 s); the rig
     /// check still runs on the rig with its electronics.
     #[arg(long)]
     bare_model: bool,
@@ -99,6 +99,12 @@ pub struct LpvArgs {
     /// (intelligent) interconnection at every speed, one W_delta for all (with electronics).
     #[arg(long, conflicts_with = "bare_model")]
     wdelta: Option<PathBuf>,
+    /// Design with this W_delta affine in the speed (the file `amb uncertainty identify
+    /// --speeds 0:MAX:STEP --form additive --affine-out` writes) in place of the nominal one:
+    /// the Ch. 5 interconnection with each speed's own W_delta, the plant still affine in the
+    /// speed (with electronics).
+    #[arg(long, conflicts_with_all = ["bare_model", "wdelta"])]
+    wdelta_affine: Option<PathBuf>,
     /// Grid points of `--method interpolated` or `pdl` (>= 2, equally spaced over 0 to the
     /// rig's maximum speed; default 11, every 1000 rpm, for interpolated and 6 for pdl).
     #[arg(long)]
@@ -246,14 +252,22 @@ pub fn lpv(a: &LpvArgs) -> Result<()> {
     let study = a.config.study()?;
     let weights = load_weights(a.weights.as_deref())?;
     let model: DesignModel = a.model.into();
-    let plant = match &a.wdelta {
-        Some(p) => {
+    let plant = match (&a.wdelta, &a.wdelta_affine) {
+        (Some(p), _) => {
             let w = study::intelligent::DesignWeight::given(crate::output::read_json(p, "W_delta")?)
                 .with_context(|| format!("--wdelta {}", p.display()))?;
             LpvPlant::intelligent_over_rig_range(&study, model, &weights, &w.wdelta)
                 .with_context(|| format!("--wdelta {}", p.display()))?
         }
-        None => LpvPlant::over_rig_range(&study, model, &weights, !a.bare_model)?,
+        (None, Some(p)) => {
+            let file: study::uncertainty::speeds::AffineWeightFile = crate::output::read_json(p, "affine W_delta")?;
+            let w = file
+                .checked()
+                .with_context(|| format!("--wdelta-affine {}", p.display()))?;
+            LpvPlant::intelligent_affine_over_rig_range(&study, model, &weights, &w)
+                .with_context(|| format!("--wdelta-affine {}", p.display()))?
+        }
+        (None, None) => LpvPlant::over_rig_range(&study, model, &weights, !a.bare_model)?,
     };
     if a.frozen < 2 {
         bail!("invalid --frozen {}: allowed >= 2", a.frozen);

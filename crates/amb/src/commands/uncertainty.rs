@@ -131,6 +131,11 @@ pub struct IdentifyArgs {
     /// enveloped; as `amb synth intelligent --wdelta` reads it; report section 8b).
     #[arg(long, requires = "speeds")]
     over_speed_out: Option<PathBuf>,
+    /// With --speeds: write the W_delta affine in the speed (on the covering W_delta's poles,
+    /// over each speed's bound and its neighbours'; as `amb synth lpv --wdelta-affine` reads
+    /// it); `--json` then reports each speed's excess with it and with the covering W_delta.
+    #[arg(long, requires = "speeds")]
+    affine_out: Option<PathBuf>,
     /// Folder for the plots (seed Figs. 4.3, 4.5, 5.1).
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -197,6 +202,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
         out,
         covering_out,
         over_speed_out,
+        affine_out,
         plot,
         config,
         json,
@@ -233,6 +239,7 @@ fn identify(a: &IdentifyArgs) -> Result<()> {
                 out: out.as_deref(),
                 covering_out: covering_out.as_deref(),
                 over_speed_out: over_speed_out.as_deref(),
+                affine_out: affine_out.as_deref(),
                 plot: plot.as_deref(),
             },
             json.json,

@@ -44,6 +44,9 @@ struct LoopSummary<'a> {
     /// The W_delta over speed of an LTI design, when `--over-speed-out` asked for it.
     #[serde(skip_serializing_if = "Option::is_none")]
     over_speed: Option<CoveringSummary>,
+    /// The speed-affine W_delta, when `--affine-out` asked for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    affine: Option<AffineSummary>,
     #[serde(flatten)]
     summary: &'a SpeedStudySummary,
 }
@@ -72,6 +75,17 @@ impl CoveringSummary {
     }
 }
 
+/// The speed-affine W_delta in `--json`.
+#[derive(Serialize)]
+struct AffineSummary {
+    form: &'static str,
+    order: usize,
+    range_rpm: (f64, f64),
+    /// Per speed: mean and largest excess over that speed's own bound, with the affine and
+    /// with the covering W_delta (dB).
+    speeds: Vec<study::uncertainty::speeds::SpeedTightness>,
+}
+
 /// Where the study over speed writes.
 pub struct SpeedOutputs<'a> {
     /// The W_delta per speed.
@@ -80,6 +94,8 @@ pub struct SpeedOutputs<'a> {
     pub covering_out: Option<&'a std::path::Path>,
     /// The W_delta over speed of an LTI design at the design speed.
     pub over_speed_out: Option<&'a std::path::Path>,
+    /// The speed-affine W_delta.
+    pub affine_out: Option<&'a std::path::Path>,
     /// The plots' folder.
     pub plot: Option<&'a std::path::Path>,
 }
@@ -108,6 +124,7 @@ pub fn identify_over_speed(
         out,
         covering_out,
         over_speed_out,
+        affine_out,
         plot,
     } = *to;
     if over_speed_out.is_some() && matches!(form, FormArg::Multiplicative) {
@@ -137,6 +154,7 @@ pub fn identify_over_speed(
         report::speed_figures::speed_plots(d, &r)?;
     }
     let multiplicative = matches!(form, FormArg::Multiplicative);
+    let form_name = if multiplicative { "multiplicative" } else { "additive" };
     let covering = match covering_out {
         None => None,
         Some(p) => {
@@ -144,10 +162,7 @@ pub fn identify_over_speed(
                 .covering_weight(multiplicative, opt)
                 .context("W_delta over the speed range (--covering-out)")?;
             write_json(p, c.weight())?;
-            Some(CoveringSummary::of(
-                &c,
-                if multiplicative { "multiplicative" } else { "additive" },
-            ))
+            Some(CoveringSummary::of(&c, form_name))
         }
     };
     let over_speed = match over_speed_out {
@@ -160,6 +175,26 @@ pub fn identify_over_speed(
             Some(CoveringSummary::of(&c, "additive"))
         }
     };
+    let affine = match affine_out {
+        None => None,
+        Some(p) => {
+            let w = r
+                .affine_weight(multiplicative, opt)
+                .context("W_delta affine in the speed (--affine-out)")?;
+            let form = if multiplicative {
+                synthesis::mixsyn::UncertaintyForm::Multiplicative
+            } else {
+                synthesis::mixsyn::UncertaintyForm::Additive
+            };
+            write_json(p, &w.file(form))?;
+            Some(AffineSummary {
+                form: form_name,
+                order: w.fit.weight.at_lo.order(),
+                range_rpm: w.range_rpm,
+                speeds: w.tightness.clone(),
+            })
+        }
+    };
     let summary = SpeedStudySummary::new(&r, opt);
     if json {
         return print_json(&LoopSummary {
@@ -167,6 +202,7 @@ pub fn identify_over_speed(
             excitation_a: lp.excitation_a,
             covering,
             over_speed,
+            affine,
             summary: &summary,
         });
     }
@@ -207,6 +243,19 @@ pub fn identify_over_speed(
              {:.0} rpm)",
             c.order, c.mean_excess_db, c.max_excess_db, c.margin_db, c.tightest_rpm
         ))?;
+    }
+    if let Some(a) = &affine {
+        say(&format!(
+            "{} W_delta affine in the speed over {:.0}-{:.0} rpm (order {}), mean / max excess over each speed's \
+             own bound, affine against covering:",
+            a.form, a.range_rpm.0, a.range_rpm.1, a.order
+        ))?;
+        for t in &a.speeds {
+            say(&format!(
+                "{:>6.0} rpm: {:.2} / {:.2} dB against {:.2} / {:.2} dB",
+                t.rpm, t.affine_mean_db, t.affine_max_db, t.covering_mean_db, t.covering_max_db
+            ))?;
+        }
     }
     if let Some(a) = &r.agreement {
         let g = match form {

@@ -40,11 +40,10 @@ impl Stage for Scheduling {
              moved to one state scaling, so their matrices can be mixed; the rig runs the Tustin vertices \
              interpolated at the measured speed. Then the polytopic LPV controller on the analytic model, which \
              keeps its guarantee at any rate of speed change. Not in this section: the rate-bounded LPV controller \
-             (with the loop's electronics its LMIs take minutes in clarabel; on the model without electronics, \
-             amb synth lpv --bare-model --method pdl, about a minute, beyond this stage's time budget), and a \
-             W_delta per speed in the LPV plant (the per-speed \
-             fits have their own orders and poles, so they are neither affine in the speed nor interpolable; \
-             section 8b uses one W_delta above every speed's bound instead).",
+             (amb synth lpv --method pdl: with the loop's electronics about 110 s of LMIs, without them, \
+             --bare-model, about 10 s; with its sweeps and run-ups beyond this stage's time budget). The per-speed \
+             W_delta fits have their own orders and poles, so they are neither affine in the speed nor \
+             interpolable; section 8b uses one W_delta above every speed's bound, and one affine in the speed.",
         );
         for m in &s.models {
             model_section(cx, m)?;

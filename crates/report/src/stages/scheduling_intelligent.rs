@@ -206,6 +206,7 @@ pub(super) fn section(
         &["target", "", "measured"],
         &scheduled.rows,
     );
+    let affine = affine_section(cx, s);
     let over_speed: Vec<(String, serde_json::Value)> = s
         .over_speed
         .iter()
@@ -241,6 +242,7 @@ pub(super) fn section(
                 .collect::<serde_json::Map<_, _>>(),
             "pid": mean(s, &pid, 0.0).map(|v| v * 1e12),
         },
+        "affine_wdelta": affine,
         "lti_wdelta_over_speed": over_speed.into_iter().collect::<serde_json::Map<_, _>>(),
         "ramps_held": count(&mine).0,
         "ramps": count(&mine).1,
@@ -296,5 +298,84 @@ fn over_speed_section(cx: &mut StageContext<'_>, s: &IntelligentSchedule, o: &Ov
         "worst_peak_db": t.worst.map(|w| w.1),
         "sweep_held_0g": held(s, &label, 0.0).map(|h| h.0),
         "sweep_held_1g": held(s, &label, 1.0).map(|h| h.0),
+    })
+}
+
+/// The rig's sensitivity peak (dB) at the lowest and the highest checked speed (as text,
+/// `n/a` without checks), and the worst: `(at 0, at max, worst)`.
+fn peak_profile(rig: &[SpeedCheck]) -> (String, String, Option<(f64, f64)>) {
+    let db = |c: Option<&SpeedCheck>| c.map_or("n/a".into(), |c| format!("{:.2}", c.check.sensitivity_peak_db));
+    (db(rig.first()), db(rig.last()), worst_peak(rig))
+}
+
+/// The paragraph and table of the W_delta affine in the speed and the schedule designed with
+/// it; returns its summary for the stage's JSON.
+fn affine_section(cx: &mut StageContext<'_>, s: &IntelligentSchedule) -> serde_json::Value {
+    let (a, d) = (&s.affine, &s.affine_schedule);
+    let (c0, c1, cw) = peak_profile(&s.schedule.rig);
+    let (a0, a1, aw) = peak_profile(&d.rig);
+    let (_, stable) = worst_radius(&d.rig);
+    let frozen = d.frozen.iter().all(|f| f.holds);
+    let worst = |w: Option<(f64, f64)>| {
+        w.map_or("no stable speed".into(), |(rpm, db)| {
+            format!("{db:.2} dB at {rpm:.0} rpm")
+        })
+    };
+    cx.page.para(&format!(
+        "A W_delta affine in the speed keeps the design plant affine in it: W(s, l) = (c0 + l c1)(sI - A)^-1 B + d, \
+         l the speed over {:.0} rpm, on the covering W_delta's poles with its d common to every speed (so D12 stays \
+         constant), fitted by a phase-anchored linear program to every speed's bound; between two identification \
+         speeds it lies above the larger of their bounds at every speed (exact on the check grid; the covering \
+         W_delta assumes the largest bound of all speeds there). Order {}; its excess over each speed's own bound is \
+         in the table. The schedule designed with it ({} speeds, interpolated, as above): gamma {:.4} (covering: \
+         {:.4}); frozen certificates at {} speeds {}; rig loop {} at every 500 rpm, sensitivity peak {} dB at \
+         standstill and {} dB at {:.0} rpm, worst {} ({} issue 16's {TARGET_PEAK_DB} dB; covering: {} / {} dB, \
+         worst {}). It is designed and checked, not swept.",
+        a.range_rpm.1,
+        a.fit.weight.at_lo.order(),
+        d.controller.vertices.len(),
+        d.controller.gamma,
+        s.schedule.controller.gamma,
+        d.frozen.len(),
+        if frozen { "hold" } else { "do NOT all hold" },
+        if stable { "stable" } else { "NOT stable" },
+        a0,
+        a1,
+        a.range_rpm.1,
+        worst(aw),
+        if stable && aw.is_some_and(|w| w.1 <= TARGET_PEAK_DB) {
+            "within"
+        } else {
+            "NOT within"
+        },
+        c0,
+        c1,
+        worst(cw),
+    ));
+    let rows: Vec<Vec<String>> = a
+        .tightness
+        .iter()
+        .map(|t| {
+            vec![
+                format!("{:.0}", t.rpm),
+                format!("{:.2} / {:.2}", t.affine_mean_db, t.affine_max_db),
+                format!("{:.2} / {:.2}", t.covering_mean_db, t.covering_max_db),
+            ]
+        })
+        .collect();
+    cx.page.table(
+        "W_delta over each speed's own bound (check grid): affine in the speed against covering, mean / max (dB)",
+        &["rpm", "affine", "covering"],
+        &rows,
+    );
+    serde_json::json!({
+        "order": a.fit.weight.at_lo.order(),
+        "speeds": a.tightness,
+        "schedule_gamma": d.controller.gamma,
+        "schedule_frozen_all_hold": frozen,
+        "schedule_rig_stable_everywhere": stable,
+        "schedule_peak_db_at_0": d.rig.first().map(|c| c.check.sensitivity_peak_db),
+        "schedule_peak_db_at_max": d.rig.last().map(|c| c.check.sensitivity_peak_db),
+        "schedule_worst_peak_db": aw.map(|w| w.1),
     })
 }

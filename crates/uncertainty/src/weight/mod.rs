@@ -16,9 +16,12 @@
 //! check grid (`O(order)` per point); each order's best is then scored by its realisation's
 //! frequency response, which is what is reported and judged against the targets.
 
+mod affine;
 mod factor;
 mod lp;
 mod search;
+
+pub use affine::{excess_db, fit_affine, AffineFit, AffineWeight, SliceExcess, SlicedBound};
 
 use crate::error::{Result, UncertaintyError};
 use lti::StateSpace;

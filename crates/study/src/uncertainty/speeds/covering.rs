@@ -48,7 +48,7 @@ impl CoveringWeight {
 }
 
 /// `|w(j 2 pi f)|` over `freqs_hz`.
-fn magnitudes(w: &StateSpace, freqs_hz: &[f64]) -> Result<Vec<f64>> {
+pub(super) fn magnitudes(w: &StateSpace, freqs_hz: &[f64]) -> Result<Vec<f64>> {
     let mut ev = FrequencyEvaluator::new(w)?;
     freqs_hz
         .iter()

@@ -40,10 +40,12 @@
 //! speeds), and with 8-12 runs per speed on the FE model it overshot by five decades at a
 //! mode, where no W_delta LP was feasible.
 
+mod affine;
 mod anchored;
 mod covering;
 mod surface;
 
+pub use affine::{AffineWeightFile, SpeedAffineWeight, SpeedTightness};
 pub use covering::CoveringWeight;
 
 pub use surface::SPEED_LEVELS;
