@@ -1,6 +1,6 @@
 //! `amb synth lpv` at the rig's scale (issue 17, item 5: each LPV problem < 60 s): the
-//! rate-bounded and polytopic designs on the rig's model, run on the rig. Ignored (about a
-//! minute together in release); run with `cargo test --release -p amb --test cli_lpv_rig --
+//! rate-bounded and polytopic designs on the rig's model, run on the rig. Ignored (about three
+//! minutes together in release); run with `cargo test --release -p amb --test cli_lpv_rig --
 //! --ignored`.
 
 mod common;
@@ -8,11 +8,9 @@ use common::{amb, json};
 
 /// Issue 17 item 4 on the rig's analytic model (without electronics, the nominal weights):
 /// the rate-bounded design at the drive's rate (524 rad/s^2) against the polytopic optimum,
-/// and on the rig's sampled loop with its electronics. About 45 s (measured 42.7 s on 2 cores
-/// with the binary's single-threaded OpenBLAS, 59.8 s with OpenBLAS's threads; four or five
-/// clarabel SDPs of 6,284-6,915 rows, 9-12 s each; the six grid-controller programs by the
-/// structured method, 0.4-0.6 s each, were 10 s each with clarabel): ignored in the default suite;
-/// `cargo test --release -p amb --test cli_lpv_rig -- --ignored`.
+/// and on the rig's sampled loop with its electronics. About 11 s (measured 10.5 s on 2 cores,
+/// every program by the structured method; 42.7 s when its SDPs went to clarabel): ignored in
+/// the default suite; `cargo test --release -p amb --test cli_lpv_rig -- --ignored`.
 #[test]
 #[ignore]
 fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
@@ -40,22 +38,15 @@ fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
         v["gamma_opt"].as_f64().unwrap(),
         v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
     );
-    // Measured: 0.7852 against the polytopic 0.7859 (1e-3: the LMI optima's accuracy; with
+    // Measured: 0.7844 against the polytopic 0.7859 (1e-3: the LMI optima's accuracy; with
     // clarabel for the polytopic optimum too it was 0.7849 against 0.7891).
     assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
-    // Measured on the rig: stable at every 500 rpm, 10.4-11.8 dB (zone B).
-    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
-    for r in v["rig"].as_array().unwrap() {
-        let db = r["sensitivity_peak_db"].as_f64().unwrap();
-        assert!(db <= 12.0, "rig sensitivity peak {db} dB at {} rpm", r["rpm"]);
-    }
-    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 0.0, "{v}");
-    assert_eq!(v["frozen_all_hold"], true, "{v}");
+    // Measured on the rig: stable at every 500 rpm, at most 11.5 dB (zone B). The lemma
+    // residual measured -8.9e-14 (the structured method) and -1.0e-10 (clarabel): rounding
+    // level on the scale of -1, asserted to 1e-9 as in `synthesis/tests/lpv_pdl.rs`.
+    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
     assert_eq!(v["frozen_points"], 50);
-    let gamma = v["gamma"].as_f64().unwrap();
-    for n in v["certified_norms"].as_array().unwrap() {
-        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{v}");
-    }
+    holds(&v, "rate-bounded, bare model");
     let f = json(&std::fs::read_to_string(&k).unwrap());
     assert_eq!(f["method"], "pdl");
     assert_eq!(f["vertices"].as_array().unwrap().len(), 6);
@@ -121,18 +112,42 @@ fn polytopic_holds(model_args: &[&str]) {
     assert_eq!(code, 0, "{model_args:?}: {err}");
     let v = json(&out);
     assert_eq!(v["method"], "polytopic");
-    assert_eq!(v["frozen_all_hold"], true, "{v}");
+    holds(&v, &format!("polytopic {model_args:?}"));
+}
+
+/// The design `v` (`amb synth lpv --json`) certified at its vertices or grid points and at
+/// the frozen speeds, stable on the rig at every 500 rpm, within zone B (12 dB).
+fn holds(v: &serde_json::Value, what: &str) {
+    assert_eq!(v["frozen_all_hold"], true, "{what}: {v}");
     let gamma = v["gamma"].as_f64().unwrap();
     for n in v["certified_norms"].as_array().unwrap() {
-        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{v}");
+        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{what}: {v}");
     }
-    assert_eq!(v["rig_stable_everywhere"], true, "{v}");
+    assert_eq!(v["rig_stable_everywhere"], true, "{what}: {v}");
     for r in v["rig"].as_array().unwrap() {
         let db = r["sensitivity_peak_db"].as_f64().unwrap();
-        assert!(
-            db <= 12.0,
-            "polytopic {model_args:?}: rig sensitivity peak {db} dB at {} rpm",
-            r["rpm"]
-        );
+        assert!(db <= 12.0, "{what}: rig sensitivity peak {db} dB at {} rpm", r["rpm"]);
     }
+}
+
+/// Issue 17 items 4 and 5 on the rig's analytic model with its electronics (36 states, the
+/// nominal weights): the rate-bounded design at the drive's rate. Measured (2026-12-24, 2
+/// cores, release): gamma_opt 0.94843 below the polytopic 0.95045, design gamma 0.95792,
+/// 50 frozen speeds within it (worst 0.95458), the rig loop stable at every 500 rpm with
+/// 8.4-9.4 dB (zone A); 109 s, over issue 17's 60 s (more than ten minutes with clarabel
+/// alone). Its lemma residual measured -1.7e-13, rounding level on the scale of -1 (as on
+/// S&P Ex. 2.11, `synthesis/tests/lpv_pdl.rs`): asserted to 1e-9. Ignored as the tests above.
+#[test]
+#[ignore]
+fn rate_bounded_design_with_electronics_holds_on_the_rig() {
+    let (code, out, err) = amb(&["synth", "lpv", "--model", "analytic", "--method", "pdl", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    let (g, poly) = (
+        v["gamma_opt"].as_f64().unwrap(),
+        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
+    );
+    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
+    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
+    holds(&v, "rate-bounded, electronics");
 }

@@ -13,6 +13,7 @@ pub mod data;
 pub mod error;
 pub mod mat;
 pub mod realize;
+pub mod rls;
 pub mod validate;
 
 pub use error::IdentError;

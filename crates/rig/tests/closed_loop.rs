@@ -208,20 +208,13 @@ fn bad_input_gives_typed_errors() {
             ..
         })
     ));
-    assert!(
-        matches!(
-            sim.run(&mut pid(), &RunSpec::constant(12000.0, 0.1)),
-            Err(RigError::InvalidParameter { .. })
-        ),
-        "speed above the range"
-    );
-    assert!(
-        matches!(
-            sim.run(&mut pid(), &RunSpec::constant(1000.0, -1.0)),
-            Err(RigError::InvalidParameter { .. })
-        ),
-        "negative duration"
-    );
+    for (spec, what) in [
+        (RunSpec::constant(12000.0, 0.1), "speed above the range"),
+        (RunSpec::constant(1000.0, -1.0), "negative duration"),
+    ] {
+        let r = sim.run(&mut pid(), &spec);
+        assert!(matches!(r, Err(RigError::InvalidParameter { .. })), "{what}");
+    }
     let bad_disk = RunSpec {
         unbalance: vec![Unbalance::test_mass(5, 1.0, 0.02, 0.0)],
         ..RunSpec::constant(1000.0, 0.1)

@@ -246,12 +246,12 @@ fn rounds(vertices: &[Blocks], backend: Backend) -> Result<BestRound> {
     let mut best: Option<BestRound> = None;
     let mut first: Option<f64> = None;
     for round in 0..5 {
-        let (mut sol, mut r, mut s) = projected_gamma(&cur, backend, super::pdl::REGULARIZATIONS[0])?;
+        let (mut sol, mut r, mut s) = projected_gamma(&cur, backend, super::settings::REGULARIZATIONS[0])?;
         if round == 0 && !sol.converged && backend == Backend::Clarabel {
             // The first round in the conditioned coordinates: with a stronger KKT
             // regularisation when the default stops short (measured on the rig's FE model
             // without electronics: "numerical" at the first iteration).
-            (sol, r, s) = projected_gamma(&cur, backend, super::pdl::REGULARIZATIONS[1])?;
+            (sol, r, s) = projected_gamma(&cur, backend, super::settings::REGULARIZATIONS[1])?;
         }
         let (p, d) = (sol.primal, sol.dual);
         first.get_or_insert(p);

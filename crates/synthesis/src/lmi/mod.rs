@@ -38,6 +38,7 @@ mod controller;
 mod gamma;
 mod lemma;
 mod pdl;
+mod settings;
 
 pub(crate) use condition::{condition, uncondition, Conditioned};
 
@@ -184,7 +185,7 @@ pub(crate) fn rate_bounded_controllers(
 }
 
 /// The fixed-gamma design: at each of `targets` (ascending), with each solver and each cap of
-/// [`pdl::CAPS`] (the polytope) or [`pdl::RATE_CAPS`] (rate-bounded), the fixed-gamma projected program, its grid controllers and the rate-bounded
+/// [`settings::CAPS`] (the polytope) or [`settings::RATE_CAPS`] (rate-bounded), the fixed-gamma projected program, its grid controllers and the rate-bounded
 /// lemma at the returned point; the first whose lemma holds, else of those whose controllers
 /// were recovered the one with the smallest lemma residual (reported). A target above the optimum is needed when no
 /// strictly feasible point is found close to it (clarabel stops "numerical" near the optimum
@@ -204,8 +205,8 @@ fn fixed_gamma_design(
     // lemma that does not hold moves on to the next attempt, here clarabel's.
     let backends = [Backend::Structured, Backend::Clarabel];
     let caps: &[f64] = match problem.rho {
-        None => &pdl::CAPS,
-        Some(_) => &pdl::RATE_CAPS,
+        None => &settings::CAPS,
+        Some(_) => &settings::RATE_CAPS,
     };
     let mut recovered: Option<(f64, Vec<StateSpace>, f64)> = None;
     let mut last = String::from("no strictly feasible point");
