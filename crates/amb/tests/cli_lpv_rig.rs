@@ -1,5 +1,5 @@
 //! `amb synth lpv` at the rig's scale (issue 17, item 5: each LPV problem < 60 s): the
-//! rate-bounded and polytopic designs on the rig's model, run on the rig. Ignored (about three
+//! rate-bounded and polytopic designs on the rig's model, run on the rig. Ignored (about two
 //! minutes together in release); run with `cargo test --release -p amb --test cli_lpv_rig --
 //! --ignored`.
 
@@ -8,7 +8,7 @@ use common::{amb, json};
 
 /// Issue 17 item 4 on the rig's analytic model (without electronics, the nominal weights):
 /// the rate-bounded design at the drive's rate (524 rad/s^2) against the polytopic optimum,
-/// and on the rig's sampled loop with its electronics. About 11 s (measured 10.5 s on 2 cores,
+/// and on the rig's sampled loop with its electronics. About 7 s (measured 6.5 s on 2 cores,
 /// every program by the structured method; 42.7 s when its SDPs went to clarabel): ignored in
 /// the default suite; `cargo test --release -p amb --test cli_lpv_rig -- --ignored`.
 #[test]
@@ -42,8 +42,8 @@ fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
     // clarabel for the polytopic optimum too it was 0.7849 against 0.7891).
     assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
     // Measured on the rig: stable at every 500 rpm, at most 11.5 dB (zone B). The lemma
-    // residual measured -8.9e-14 (the structured method) and -1.0e-10 (clarabel): rounding
-    // level on the scale of -1, asserted to 1e-9 as in `synthesis/tests/lpv_pdl.rs`.
+    // residual measured -8.9e-14 to -3.1e-13 (the structured method), -1.0e-10 (clarabel):
+    // rounding level on the scale of -1, asserted to 1e-9 as in `synthesis/tests/lpv_pdl.rs`.
     assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
     assert_eq!(v["frozen_points"], 50);
     holds(&v, "rate-bounded, bare model");
@@ -134,7 +134,7 @@ fn holds(v: &serde_json::Value, what: &str) {
 /// nominal weights): the rate-bounded design at the drive's rate. Measured (2026-12-24, 2
 /// cores, release): gamma_opt 0.94843 below the polytopic 0.95045, design gamma 0.95792,
 /// 50 frozen speeds within it (worst 0.95458), the rig loop stable at every 500 rpm with
-/// 8.4-9.4 dB (zone A); 109 s, over issue 17's 60 s (more than ten minutes with clarabel
+/// 8.4-9.4 dB (zone A); 72 s, over issue 17's 60 s (more than ten minutes with clarabel
 /// alone). Its lemma residual measured -1.7e-13, rounding level on the scale of -1 (as on
 /// S&P Ex. 2.11, `synthesis/tests/lpv_pdl.rs`): asserted to 1e-9. Ignored as the tests above.
 #[test]

@@ -7,7 +7,7 @@
 //! schedule on the FE model (`crate::scheduling_intelligent`). The polytopic LPV controller
 //! (Apkarian, Gahinet & Becker 1995) on the analytic model with the loop's electronics is in
 //! it too ([`PolytopicSchedule`]); the rate-bounded one is not (with the electronics its
-//! LMIs take about 110 s, without them about 10 s, and its sweeps and run-ups would
+//! LMIs take about 72 s, without them about 7 s, and its sweeps and run-ups would
 //! come on top).
 
 use crate::context::Study;

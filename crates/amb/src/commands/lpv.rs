@@ -90,7 +90,7 @@ pub struct LpvArgs {
     weights: Option<PathBuf>,
     /// Design on the model alone, without the loop's electronics (20 instead of 36 states
     /// for the analytic model with the nominal weights: the polytopic LMIs take about 4 s
-    /// instead of 27 s, the rate-bounded ones about 10 s instead of about 110 s); the rig
+    /// instead of 27 s, the rate-bounded ones about 7 s instead of about 72 s); the rig
     /// check still runs on the rig with its electronics.
     #[arg(long)]
     bare_model: bool,

@@ -40,8 +40,8 @@ impl Stage for Scheduling {
              moved to one state scaling, so their matrices can be mixed; the rig runs the Tustin vertices \
              interpolated at the measured speed. Then the polytopic LPV controller on the analytic model, which \
              keeps its guarantee at any rate of speed change. Not in this section: the rate-bounded LPV controller \
-             (amb synth lpv --method pdl: with the loop's electronics about 110 s of LMIs, without them, \
-             --bare-model, about 10 s; with its sweeps and run-ups beyond this stage's time budget). The per-speed \
+             (amb synth lpv --method pdl: with the loop's electronics about 72 s of LMIs, without them, \
+             --bare-model, about 7 s; with its sweeps and run-ups beyond this stage's time budget). The per-speed \
              W_delta fits have their own orders and poles, so they are neither affine in the speed nor \
              interpolable; section 8b uses one W_delta above every speed's bound, and one affine in the speed.",
         );

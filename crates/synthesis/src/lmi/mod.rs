@@ -140,10 +140,16 @@ pub(crate) fn rate_bounded_controllers(
             // The polytopic optimum's coordinates are not this one's (X(l) spans decades
             // more): one contragredient balancing of Y and X at mid-range, kept when it does
             // not make gamma worse; a failed balanced solve keeps the first coordinates.
-            // Measured on the rig's analytic model (nominal weights): without it gamma_opt
-            // 0.8016 (above the polytopic 0.7891) and no strict point at a fixed gamma; with
-            // it 0.7849.
-            if let Some(t) = gamma::contragredient(&minimal.y, &minimal.x_at(0.5))? {
+            // Measured on the rig's analytic model (nominal weights), clarabel: without it
+            // gamma_opt 0.8016 (above the polytopic 0.7891) and no strict point at a fixed
+            // gamma; with it 0.7849. Not after the structured method: there it moved gamma_opt
+            // by 5e-6 relative (bare model, 3 s) and with the electronics stopped "numerical"
+            // (29 s).
+            let balancing = match backend {
+                Backend::Clarabel => gamma::contragredient(&minimal.y, &minimal.x_at(0.5))?,
+                Backend::Structured => None,
+            };
+            if let Some(t) = balancing {
                 let balanced = grid
                     .iter()
                     .map(|b| gamma::transform_blocks(b, &t))
