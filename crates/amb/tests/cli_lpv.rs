@@ -338,19 +338,11 @@ fn a_speed_affine_w_delta_designs_a_schedule_and_bad_files_are_refused() {
     };
     let w = dir.path().join("affine.json");
     std::fs::write(&w, file("[0.0, 10000.0]", "additive", "1e-5")).unwrap();
-    let (code, out, err) = amb(&[
-        "synth",
-        "lpv",
-        "--method",
-        "interpolated",
-        "--points",
-        "2",
-        "--frozen",
-        "2",
-        "--wdelta-affine",
-        w.to_str().unwrap(),
-        "--json",
-    ]);
+    let mut a: Vec<&str> = "synth lpv --method interpolated --points 2 --frozen 2 --json"
+        .split(' ')
+        .collect();
+    a.extend(["--wdelta-affine", w.to_str().unwrap()]);
+    let (code, out, err) = amb(&a);
     assert_eq!(code, 0, "{err}");
     let v = json(&out);
     assert_eq!(v["frozen_all_hold"], true, "{v}");

@@ -119,7 +119,7 @@ pub struct AffineFit {
     /// Its excess over each coordinate's own bound (check grid; the smallest over the
     /// segments' targets is 0 dB by the gain).
     pub excess: Vec<SliceExcess>,
-    /// Linear programs solved.
+    /// Linear programs attempted (phase rounds).
     pub rounds: usize,
 }
 
