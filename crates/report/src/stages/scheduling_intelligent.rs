@@ -323,7 +323,7 @@ fn affine_section(cx: &mut StageContext<'_>, s: &IntelligentSchedule) -> serde_j
     };
     cx.page.para(&format!(
         "A W_delta affine in the speed keeps the design plant affine in it: W(s, l) = (c0 + l c1)(sI - A)^-1 B + d, \
-         l the speed over {:.0} rpm, on the covering W_delta's poles with its d common to every speed (so D12 stays \
+         l = speed / {:.0} rpm, on the covering W_delta's poles with its d common to every speed (so D12 stays \
          constant), fitted by a phase-anchored linear program to every speed's bound; between two identification \
          speeds it lies above the larger of their bounds at every speed (exact on the check grid; the covering \
          W_delta assumes the largest bound of all speeds there). Order {}; its excess over each speed's own bound is \

@@ -13,8 +13,8 @@
 use super::covering::magnitudes;
 use super::{CoveringWeight, SpeedStudyResult};
 use crate::error::{Result, StudyError};
-use crate::uncertainty::bound::{log_log_interpolation, CHECK_DENSITY, FIT_DENSITY};
-use crate::uncertainty::{finer_measured_grid, StudyOptions};
+use crate::uncertainty::bound::log_log_interpolation;
+use crate::uncertainty::StudyOptions;
 use serde::{Deserialize, Serialize};
 use synthesis::mixsyn::UncertaintyForm;
 use uncertainty::weight::{excess_db, fit_affine, AffineFit, AffineWeight, SlicedBound};
@@ -102,22 +102,11 @@ impl SpeedStudyResult {
         if n < 2 {
             return Err(StudyError::invalid("speeds of the affine W_delta", n, ">= 2"));
         }
-        let mut all: Vec<f64> = self.slices.iter().flat_map(|s| s.freqs.iter().copied()).collect();
-        all.sort_by(f64::total_cmp);
-        all.dedup();
-        let fit_hz = finer_measured_grid(&all, FIT_DENSITY);
-        let check_hz = finer_measured_grid(&all, FIT_DENSITY * CHECK_DENSITY);
+        let (fit_hz, check_hz) = self.weight_grids();
         let own = |at: &[f64]| -> Vec<Vec<f64>> {
             self.slices
                 .iter()
-                .map(|s| {
-                    let b = if multiplicative {
-                        &s.multiplicative.bound
-                    } else {
-                        &s.additive.bound
-                    };
-                    log_log_interpolation(&s.freqs, b, at)
-                })
+                .map(|s| log_log_interpolation(&s.freqs, &s.form(multiplicative).bound, at))
                 .collect()
         };
         let (own_fit, own_check) = (own(&fit_hz), own(&check_hz));

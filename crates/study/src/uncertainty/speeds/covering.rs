@@ -57,6 +57,19 @@ pub(super) fn magnitudes(w: &StateSpace, freqs_hz: &[f64]) -> Result<Vec<f64>> {
 }
 
 impl SpeedStudyResult {
+    /// The fit and check grids (Hz) of a W_delta over the study's speeds: every measured
+    /// frequency of any speed (the same log grid less each speed's harmonics), made
+    /// [`FIT_DENSITY`] and [`FIT_DENSITY`] x [`CHECK_DENSITY`] times finer.
+    pub(super) fn weight_grids(&self) -> (Vec<f64>, Vec<f64>) {
+        let mut all: Vec<f64> = self.slices.iter().flat_map(|s| s.freqs.iter().copied()).collect();
+        all.sort_by(f64::total_cmp);
+        all.dedup();
+        (
+            finer_measured_grid(&all, FIT_DENSITY),
+            finer_measured_grid(&all, FIT_DENSITY * CHECK_DENSITY),
+        )
+    }
+
     /// The covering W_delta (module documentation) of the `multiplicative` or additive form,
     /// with `opt`'s order choice.
     pub fn covering_weight(&self, multiplicative: bool, opt: &StudyOptions) -> Result<CoveringWeight> {
@@ -72,24 +85,8 @@ impl SpeedStudyResult {
         opt: &StudyOptions,
         extra: &KnownError<'_>,
     ) -> Result<CoveringWeight> {
-        // Every measured frequency of any speed (the same log grid less each speed's
-        // harmonics).
-        let mut all: Vec<f64> = self.slices.iter().flat_map(|s| s.freqs.iter().copied()).collect();
-        all.sort_by(f64::total_cmp);
-        all.dedup();
-        let fit_hz = finer_measured_grid(&all, FIT_DENSITY);
-        let check_hz = finer_measured_grid(&all, FIT_DENSITY * CHECK_DENSITY);
-        let bounds: Vec<&[f64]> = self
-            .slices
-            .iter()
-            .map(|s| {
-                if multiplicative {
-                    &s.multiplicative.bound[..]
-                } else {
-                    &s.additive.bound[..]
-                }
-            })
-            .collect();
+        let (fit_hz, check_hz) = self.weight_grids();
+        let bounds: Vec<&[f64]> = self.slices.iter().map(|s| &s.form(multiplicative).bound[..]).collect();
         let envelope = |at: &[f64]| -> Result<(Vec<f64>, Vec<usize>)> {
             let per = self
                 .slices

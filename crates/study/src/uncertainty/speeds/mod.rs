@@ -96,6 +96,17 @@ pub struct SpeedSlice {
     pub multiplicative: ErrorBound,
 }
 
+impl SpeedSlice {
+    /// The `multiplicative` or the additive error and bound.
+    pub fn form(&self, multiplicative: bool) -> &ErrorBound {
+        if multiplicative {
+            &self.multiplicative
+        } else {
+            &self.additive
+        }
+    }
+}
+
 /// The surface's slice at the design speed against the single-speed study on the same runs:
 /// `|20 log10(slice / single)|` over the grid.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -159,11 +170,7 @@ impl<'a> SpeedWeights<'a> {
                 .iter()
                 .map(|s| SpeedWeight {
                     rpm: s.rpm,
-                    weight: if multiplicative {
-                        &s.multiplicative.fit.weight
-                    } else {
-                        &s.additive.fit.weight
-                    },
+                    weight: &s.form(multiplicative).fit.weight,
                 })
                 .collect(),
         }
