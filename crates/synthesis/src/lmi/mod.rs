@@ -191,11 +191,13 @@ pub(crate) fn rate_bounded_controllers(
 }
 
 /// The fixed-gamma design: at each of `targets` (ascending), with each solver and each cap of
-/// [`settings::CAPS`] (the polytope) or [`settings::RATE_CAPS`] (rate-bounded), the fixed-gamma projected program, its grid controllers and the rate-bounded
-/// lemma at the returned point; the first whose lemma holds, else of those whose controllers
-/// were recovered the one with the smallest lemma residual (reported). A target above the optimum is needed when no
-/// strictly feasible point is found close to it (clarabel stops "numerical" near the optimum
-/// on the rig's models). Returns `(gamma, controllers in conditioned coordinates, lemma)`.
+/// [`settings::CAPS`] (the polytope) or [`settings::RATE_CAPS`] (rate-bounded), the
+/// fixed-gamma projected program, its grid controllers and the rate-bounded lemma at the
+/// returned point; the first whose lemma holds, else of those whose controllers were
+/// recovered the one with the smallest lemma residual (reported). A target above the optimum
+/// is needed when no strictly feasible point is found close to it (clarabel stops
+/// "numerical" near the optimum on the rig's models). Returns `(gamma, controllers in
+/// conditioned coordinates, lemma)`.
 fn fixed_gamma_design(
     problem: &pdl::GridProblem,
     minimal: &pdl::Lyapunov,
@@ -205,10 +207,10 @@ fn fixed_gamma_design(
     // on the rig's analytic model with its electronics (36 states) clarabel takes 60 s per
     // solve and finds no strict point, the structured method one in 6 s. The rate-bounded
     // programs: the same model's take minutes per clarabel solve, 32 s by the structured
-    // method. On S&P Ex. 2.11's constant segment the structured method's point (reduced
-    // accuracy) leaves the rate-bounded lemma at +3.5e-11 (it must be negative), clarabel's at
-    // -1.9e-11: both near rounding level, so that lemma's sign on this plant is fragile; a
-    // lemma that does not hold moves on to the next attempt, here clarabel's.
+    // method. On S&P Ex. 2.11's constant segment the lemma sits at rounding level with either
+    // solver (measured +8.4e-11 at best from the structured minimal-gamma point; -1.9e-11
+    // when everything went to clarabel), so its sign there is rounding's; a lemma that does
+    // not hold moves on to the next attempt, and the smallest is kept.
     let backends = [Backend::Structured, Backend::Clarabel];
     let caps: &[f64] = match problem.rho {
         None => &settings::CAPS,
