@@ -82,7 +82,7 @@ pub(super) fn segment_margin(x: &[f64], g: &[Vec<Complex64>], b: &SlicedBound<'_
     for k in 0..b.coords.len() - 1 {
         let (lo, hi) = (b.coords[k], b.coords[k + 1]);
         for (i, gi) in g.iter().enumerate() {
-            // W(l) = p + (l - lo) q on the segment; the nearest point to 0.
+            // W = p + t q, t = (l - lo) / (hi - lo) in [0, 1]; t of the nearest point to 0.
             let (p, q) = (response(x, gi, lo), response(x, gi, hi) - response(x, gi, lo));
             let t = if q.norm_sqr() > 0.0 {
                 (-(p.conj() * q).re / q.norm_sqr()).clamp(0.0, 1.0)
