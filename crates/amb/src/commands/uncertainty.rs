@@ -21,6 +21,30 @@ pub enum FormArg {
     Multiplicative,
 }
 
+impl FormArg {
+    /// Whether the form is multiplicative.
+    pub fn multiplicative(self) -> bool {
+        self == FormArg::Multiplicative
+    }
+
+    /// The form's name in `--json` and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            FormArg::Additive => "additive",
+            FormArg::Multiplicative => "multiplicative",
+        }
+    }
+}
+
+impl From<FormArg> for synthesis::mixsyn::UncertaintyForm {
+    fn from(f: FormArg) -> Self {
+        match f {
+            FormArg::Additive => synthesis::mixsyn::UncertaintyForm::Additive,
+            FormArg::Multiplicative => synthesis::mixsyn::UncertaintyForm::Multiplicative,
+        }
+    }
+}
+
 /// `--estimator`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum EstimatorArg {

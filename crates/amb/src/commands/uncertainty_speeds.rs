@@ -127,7 +127,8 @@ pub fn identify_over_speed(
         affine_out,
         plot,
     } = *to;
-    if over_speed_out.is_some() && matches!(form, FormArg::Multiplicative) {
+    let multiplicative = form.multiplicative();
+    if over_speed_out.is_some() && multiplicative {
         anyhow::bail!(
             "--over-speed-out writes an additive W_delta (the Ch. 5 designs' form): leave out --form multiplicative"
         );
@@ -146,24 +147,33 @@ pub fn identify_over_speed(
     bar.done();
     let r = r?;
     if let Some(p) = out {
-        let file = SpeedWeights::new(&r, opt, matches!(form, FormArg::Multiplicative));
+        let file = SpeedWeights::new(&r, opt, multiplicative);
         write_json(p, &file)?;
     }
     if let Some(d) = plot {
         std::fs::create_dir_all(d)?;
         report::speed_figures::speed_plots(d, &r)?;
     }
-    let multiplicative = matches!(form, FormArg::Multiplicative);
-    let form_name = if multiplicative { "multiplicative" } else { "additive" };
-    let covering = match covering_out {
-        None => None,
-        Some(p) => {
-            let c = r
-                .covering_weight(multiplicative, opt)
-                .context("W_delta over the speed range (--covering-out)")?;
+    // One covering W_delta for --covering-out and for --affine-out (which is built on it).
+    let fitted = if covering_out.is_some() || affine_out.is_some() {
+        let flag = if covering_out.is_some() {
+            "--covering-out"
+        } else {
+            "--affine-out"
+        };
+        Some(
+            r.covering_weight(multiplicative, opt)
+                .with_context(|| format!("W_delta over the speed range ({flag})"))?,
+        )
+    } else {
+        None
+    };
+    let covering = match (covering_out, &fitted) {
+        (Some(p), Some(c)) => {
             write_json(p, c.weight())?;
-            Some(CoveringSummary::of(&c, form_name))
+            Some(CoveringSummary::of(c, form.name()))
         }
+        _ => None,
     };
     let over_speed = match over_speed_out {
         None => None,
@@ -175,25 +185,20 @@ pub fn identify_over_speed(
             Some(CoveringSummary::of(&c, "additive"))
         }
     };
-    let affine = match affine_out {
-        None => None,
-        Some(p) => {
+    let affine = match (affine_out, fitted) {
+        (Some(p), Some(c)) => {
             let w = r
-                .affine_weight(multiplicative, opt)
+                .affine_weight_on(c, multiplicative)
                 .context("W_delta affine in the speed (--affine-out)")?;
-            let form = if multiplicative {
-                synthesis::mixsyn::UncertaintyForm::Multiplicative
-            } else {
-                synthesis::mixsyn::UncertaintyForm::Additive
-            };
-            write_json(p, &w.file(form))?;
+            write_json(p, &w.file(form.into()))?;
             Some(AffineSummary {
-                form: form_name,
+                form: form.name(),
                 order: w.fit.weight.at_lo.order(),
                 range_rpm: w.range_rpm,
                 speeds: w.tightness.clone(),
             })
         }
+        _ => None,
     };
     let summary = SpeedStudySummary::new(&r, opt);
     if json {
