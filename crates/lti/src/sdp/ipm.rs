@@ -12,6 +12,7 @@
 use super::dense::{chol_inverse, inner, max_step, max_step_lp, SchurFactor};
 use super::ops::{self, mul, mul3};
 use super::point::{start, Point};
+use super::schur::SchurAssembly;
 use super::{IpmSettings, LmiProgram};
 use crate::conic::{ConicOutcome, ConicSolution, Inexact, Infeasibility};
 use crate::error::Result;
@@ -59,9 +60,11 @@ struct Solver<'a> {
     norm_data: f64,
 }
 
-/// What every iteration reuses: the Schur complement (m x m) and its factorisation.
+/// What every iteration reuses: the Schur complement (m x m), its assembly's partial sums
+/// and its factorisation.
 struct Workspace {
     schur: Mat<f64>,
+    assembly: SchurAssembly,
     factor: SchurFactor,
 }
 
@@ -159,6 +162,7 @@ pub(super) fn solve(mut p: LmiProgram, settings: &IpmSettings) -> Result<ConicOu
     };
     let mut work = Workspace {
         schur: Mat::zeros(m, m),
+        assembly: SchurAssembly::new(&p.blocks, m),
         factor: SchurFactor::new(),
     };
     // AMB_CONIC_TRACE=iterations: one stderr line per iteration (diagnostics only).
@@ -262,11 +266,7 @@ fn step(solver: &Solver<'_>, work: &mut Workspace, pt: &Point, st: &Status) -> O
     let l_linv: Vec<Mat<f64>> = pt.l.iter().map(chol_inverse).collect::<Option<_>>()?;
     let s_inv: Vec<Mat<f64>> = s_linv.iter().map(|li| mul(li.transpose(), li.as_ref())).collect();
     let schur = &mut work.schur;
-    schur.fill(0.0);
-    for ((b, l), si) in p.blocks.iter().zip(&pt.l).zip(&s_inv) {
-        ops::add_schur(b, l, si, schur);
-    }
-    ops::symmetrize_schur(schur);
+    work.assembly.assemble(&p.blocks, &pt.l, &s_inv, schur);
     let d: Vec<f64> = pt.ll.iter().zip(&pt.sl).map(|(l, s)| l / s).collect();
     for (row, dk) in p.linear.iter().zip(&d) {
         for &(v, gv) in &row.g {

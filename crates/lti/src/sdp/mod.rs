@@ -22,6 +22,7 @@ mod dense;
 mod ipm;
 mod ops;
 mod point;
+mod schur;
 
 use crate::conic::ConicOutcome;
 use crate::error::{LtiError, Result};
