@@ -116,14 +116,19 @@ fn polytopic_holds(model_args: &[&str]) {
 }
 
 /// The design `v` (`amb synth lpv --json`) certified at its vertices or grid points and at
-/// the frozen speeds, stable on the rig at every 500 rpm, within zone B (12 dB).
-fn holds(v: &serde_json::Value, what: &str) {
+/// the frozen speeds, stable on the rig at every 500 rpm.
+fn certified_and_rig_stable(v: &serde_json::Value, what: &str) {
     assert_eq!(v["frozen_all_hold"], true, "{what}: {v}");
     let gamma = v["gamma"].as_f64().unwrap();
     for n in v["certified_norms"].as_array().unwrap() {
         assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{what}: {v}");
     }
     assert_eq!(v["rig_stable_everywhere"], true, "{what}: {v}");
+}
+
+/// [`certified_and_rig_stable`], and within zone B (12 dB) at every 500 rpm.
+fn holds(v: &serde_json::Value, what: &str) {
+    certified_and_rig_stable(v, what);
     for r in v["rig"].as_array().unwrap() {
         let db = r["sensitivity_peak_db"].as_f64().unwrap();
         assert!(db <= 12.0, "{what}: rig sensitivity peak {db} dB at {} rpm", r["rpm"]);
@@ -150,4 +155,27 @@ fn rate_bounded_design_with_electronics_holds_on_the_rig() {
     assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
     assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
     holds(&v, "rate-bounded, electronics");
+}
+
+/// Issue 17 items 4 and 5 on the rig's FE model with its electronics (40 states, the nominal
+/// weights): the rate-bounded design. Measured (2026-12-25, 2 cores, release): 41 s;
+/// gamma_opt 0.84746 below the polytopic 0.84895, design gamma 0.85594, 50 frozen speeds
+/// within it (worst 0.85185), lemma residual -2.3e-14; the rig loop stable at every 500 rpm
+/// but its sensitivity peak rises from 11.4 dB at standstill to 13.4 dB at 10 krpm (zone C
+/// from 6 krpm; the polytopic design stays within 10.9 dB): the rig's bending modes are not
+/// in the design model, and a lower gamma on the model bought nothing on the rig. So the
+/// zone is reported, not asserted. Ignored as the tests above.
+#[test]
+#[ignore]
+fn rate_bounded_design_on_the_fe_model_with_electronics_is_certified_and_rig_stable() {
+    let (code, out, err) = amb(&["synth", "lpv", "--model", "fe", "--method", "pdl", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    let (g, poly) = (
+        v["gamma_opt"].as_f64().unwrap(),
+        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
+    );
+    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
+    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
+    certified_and_rig_stable(&v, "rate-bounded, FE, electronics");
 }

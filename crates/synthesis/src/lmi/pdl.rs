@@ -203,7 +203,11 @@ fn projected_with(
     // here, and the lemma and the certificates after the controllers are recovered; a
     // minimal gamma from it is only the target of the fixed-gamma program (infeasible
     // there if it was too optimistic).
-    let Some(sol) = solved(&sdp, what, true)? else {
+    let candidates = match fixed {
+        None => Candidates::MinimalGamma,
+        Some(_) => Candidates::Strict,
+    };
+    let Some(sol) = solved(&sdp, what, candidates)? else {
         return Ok(None);
     };
     let (x0, x1) = (xa.value(&sol.x), xb.value(&sol.x));
@@ -301,23 +305,44 @@ fn controller_program(b: &Blocks, x: &Mat<f64>, y: &Mat<f64>, rate: &Mat<f64>, g
 /// near the optimum of the fixed-gamma programs).
 const CANDIDATE_RESIDUAL: f64 = 1e-7;
 
-/// The solution of `sdp`: solved or reduced accuracy; with `candidate_ok` also an inexact
-/// stop with residuals below [`CANDIDATE_RESIDUAL`] (its point is checked by the caller);
-/// `None` when infeasible.
-fn solved(sdp: &Sdp, what: &str, candidate_ok: bool) -> Result<Option<lti::conic::ConicSolution>> {
+/// Largest dual residual and relative objective gap of an inexact minimal-gamma stop whose
+/// primal point (residual below [`CANDIDATE_RESIDUAL`]) is used: its gamma is an upper
+/// estimate of the optimum, only the target of the fixed-gamma program, which checks it.
+/// clarabel's reduced feasibility tolerance and ten times its reduced gap. Measured on the
+/// rig's FE model with its electronics (40 states, 6 points): the structured method's best
+/// iterate has primal residual 3e-9, dual 6e-6, gap 1.6e-4 (0.84746 against 0.84732), then
+/// stalls; without this, clarabel took minutes on the same program.
+const MINIMAL_DUAL: f64 = 1e-4;
+/// See [`MINIMAL_DUAL`].
+const MINIMAL_GAP: f64 = 5e-4;
+
+/// Which inexact stops [`solved`] uses (their points are checked by the caller).
+#[derive(Debug, Clone, Copy)]
+enum Candidates {
+    /// Primal and dual residuals below [`CANDIDATE_RESIDUAL`].
+    Strict,
+    /// Also a minimal-gamma point within [`MINIMAL_DUAL`] and [`MINIMAL_GAP`].
+    MinimalGamma,
+}
+
+/// The solution of `sdp`: solved, reduced accuracy or an inexact stop accepted by
+/// `candidates`; `None` when infeasible.
+fn solved(sdp: &Sdp, what: &str, candidates: Candidates) -> Result<Option<lti::conic::ConicSolution>> {
+    let near = |s: &lti::conic::ConicSolution| {
+        let gap = (s.primal_objective - s.dual_objective).abs() / s.primal_objective.abs().max(1.0);
+        s.primal_residual <= CANDIDATE_RESIDUAL
+            && match candidates {
+                Candidates::Strict => s.dual_residual <= CANDIDATE_RESIDUAL,
+                Candidates::MinimalGamma => s.dual_residual <= MINIMAL_DUAL && gap <= MINIMAL_GAP,
+            }
+    };
     match sdp.solve(what)? {
         ConicOutcome::Solved(sol) => Ok(Some(sol)),
         ConicOutcome::Inexact {
             solution,
             reason: Inexact::ReducedAccuracy,
         } => Ok(Some(solution)),
-        ConicOutcome::Inexact { solution, .. }
-            if candidate_ok
-                && solution.primal_residual <= CANDIDATE_RESIDUAL
-                && solution.dual_residual <= CANDIDATE_RESIDUAL =>
-        {
-            Ok(Some(solution))
-        }
+        ConicOutcome::Inexact { solution, .. } if near(&solution) => Ok(Some(solution)),
         ConicOutcome::Infeasible { .. } => Ok(None),
         other => Err(SynthesisError::Solver {
             what: what.into(),
@@ -360,7 +385,7 @@ pub(crate) fn grid_controllers(
                 cp.sdp.regularization = reg;
                 cp.sdp.c[cp.bound] = 1.0;
                 cp.sdp.leq(vec![(cp.margin, -1.0)], -fraction * lyap.margin);
-                match solved(&cp.sdp, what, true) {
+                match solved(&cp.sdp, what, Candidates::Strict) {
                     Ok(Some(sol)) => {
                         let hat = cp.hats.map(|v| v.value(&sol.x));
                         let split = fixed_split(&x, &lyap.y, mit)?;
