@@ -105,8 +105,29 @@ impl SquareReduced {
     /// Paige-Van Loan reduction of the skew-Hamiltonian `W` in place: for each column `k`, a
     /// reflector on the second block's rows `k+1..n`, a symplectic rotation in the plane
     /// `(k+1, n+k+1)`, a reflector on the first block's rows `k+1..n` (Van Loan 1984, Alg. 3.1).
-    /// `W21` becomes zero and `W11` upper Hessenberg.
+    /// `W21` becomes zero and `W11` upper Hessenberg. 4-wide where the CPU has AVX2 (the
+    /// same operations: no fused multiply-add).
     fn reduce(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU reports AVX2, the one requirement of `reduce_avx2`, whose body is
+            // the safe generic reduction.
+            unsafe { self.reduce_avx2() };
+            return;
+        }
+        self.reduce_generic();
+    }
+
+    /// [`Self::reduce_generic`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn reduce_avx2(&mut self) {
+        self.reduce_generic();
+    }
+
+    /// See [`Self::reduce`].
+    #[inline(always)]
+    fn reduce_generic(&mut self) {
         let n = self.n;
         for k in 0..n.saturating_sub(1) {
             let o = k + 1;
@@ -118,6 +139,7 @@ impl SquareReduced {
 
     /// Reflector that zeroes `W[r0+1 .. r0+L, k]` (`L = n - k - 1`, `r0` in either block),
     /// applied as `diag(P, P)` on both sides.
+    #[inline(always)]
     fn reflect(&mut self, k: usize, r0: usize) {
         let n = self.n;
         let nn = 2 * n;
@@ -136,7 +158,7 @@ impl SquareReduced {
             let col = &mut self.w[j * nn..(j + 1) * nn];
             for b in [0, n] {
                 let seg = &mut col[b + o..b + o + len];
-                let s = tau * seg.iter().zip(v).map(|(x, vi)| x * vi).sum::<f64>();
+                let s = tau * crate::matrix::dot_interleaved(seg, v);
                 for (x, vi) in seg.iter_mut().zip(v) {
                     *x -= s * vi;
                 }
@@ -162,6 +184,7 @@ impl SquareReduced {
     }
 
     /// Symplectic rotation in the plane `(k+1, n+k+1)` that zeroes `W[n+k+1, k]`.
+    #[inline(always)]
     fn rotate(&mut self, k: usize) {
         let n = self.n;
         let nn = 2 * n;

@@ -179,6 +179,24 @@ pub fn add_block(m: &mut Mat<f64>, r: usize, c: usize, x: MatRef<'_, f64>) {
     s += x;
 }
 
+/// Inner product summed in four interleaved partial sums (entries `i mod 4`), added at the
+/// end: the order a 4-wide vector unit can follow, so the loop vectorises (a single running
+/// sum is a dependency chain the compiler must keep in order). Deterministic for given
+/// slices; rounds differently from a left-to-right sum.
+#[inline(always)]
+pub(crate) fn dot_interleaved(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// Frobenius norm.
 pub fn norm_fro(m: MatRef<'_, f64>) -> f64 {
     m.norm_l2()
