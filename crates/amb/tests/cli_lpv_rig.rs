@@ -1,5 +1,5 @@
 //! `amb synth lpv` at the rig's scale (issue 17, item 5: each LPV problem < 60 s): the
-//! rate-bounded and polytopic designs on the rig's model, run on the rig. Ignored (about two
+//! rate-bounded and polytopic designs on the rig's models, run on the rig. Ignored (about two
 //! minutes together in release); run with `cargo test --release -p amb --test cli_lpv_rig --
 //! --ignored`.
 
@@ -8,8 +8,9 @@ use common::{amb, json};
 
 /// Issue 17 item 4 on the rig's analytic model (without electronics, the nominal weights):
 /// the rate-bounded design at the drive's rate (524 rad/s^2) against the polytopic optimum,
-/// and on the rig's sampled loop with its electronics. About 7 s (measured 6.5 s on 2 cores,
-/// every program by the structured method; 42.7 s when its SDPs went to clarabel): ignored in
+/// and on the rig's sampled loop with its electronics. About 3 s (measured 3.0 s on 2 cores,
+/// 2026-12-25, every program by the structured method; 42.7 s when its SDPs went to
+/// clarabel): ignored in
 /// the default suite; `cargo test --release -p amb --test cli_lpv_rig -- --ignored`.
 #[test]
 #[ignore]
@@ -95,8 +96,9 @@ fn polytopic_design_on_the_rigs_model_holds_on_the_rig() {
 /// Issue 17 items 3 and 5 on the rig's FE model with its electronics (40 states, the nominal
 /// weights): the polytopic design. Measured (2026-12-24, 2 cores, release): gamma_opt 0.8490,
 /// design gamma 0.8574, vertex norms 0.8525, the rig loop stable at every 500 rpm with
-/// 9.3-10.9 dB (zone B), 45 s (before the fixed-gamma caps of `synthesis::lmi::pdl`, 373 s,
-/// of which clarabel 316 s). Ignored as the tests above.
+/// 9.3-10.9 dB (zone B); 16 s on 2026-12-25 (45 s the day before, with the Schur complement
+/// on one thread; 373 s before the fixed-gamma caps of `synthesis::lmi::pdl`, of which
+/// clarabel 316 s). Ignored as the tests above.
 #[test]
 #[ignore]
 fn polytopic_design_on_the_fe_model_with_electronics_holds_on_the_rig() {
@@ -136,12 +138,13 @@ fn holds(v: &serde_json::Value, what: &str) {
 }
 
 /// Issue 17 items 4 and 5 on the rig's analytic model with its electronics (36 states, the
-/// nominal weights): the rate-bounded design at the drive's rate. Measured (2026-12-24, 2
-/// cores, release): gamma_opt 0.94843 below the polytopic 0.95045, design gamma 0.95792,
-/// 50 frozen speeds within it (worst 0.95458), the rig loop stable at every 500 rpm with
-/// 8.4-9.4 dB (zone A); 72 s, over issue 17's 60 s (more than ten minutes with clarabel
-/// alone). Its lemma residual measured -1.7e-13, rounding level on the scale of -1 (as on
-/// S&P Ex. 2.11, `synthesis/tests/lpv_pdl.rs`): asserted to 1e-9. Ignored as the tests above.
+/// nominal weights): the rate-bounded design at the drive's rate. Measured (2026-12-25, 2
+/// cores, release): gamma_opt 0.94844 below the polytopic 0.95045, design gamma 0.95792,
+/// 50 frozen speeds within it (worst 0.95278), the rig loop stable at every 500 rpm with
+/// 7.8-8.7 dB (zone A); 30 s, under issue 17's 60 s (72 s the day before, with the Schur
+/// complement on one thread; more than ten minutes with clarabel alone). Its lemma residual
+/// measured -1.7e-13 and -3.6e-14, rounding level on the scale of -1 (as on S&P Ex. 2.11,
+/// `synthesis/tests/lpv_pdl.rs`): asserted to 1e-9. Ignored as the tests above.
 #[test]
 #[ignore]
 fn rate_bounded_design_with_electronics_holds_on_the_rig() {

@@ -123,7 +123,9 @@ fn reproduce_writes_a_complete_report() {
     assert_eq!(fe["scheduled_rig_stable_everywhere"], true, "{ch6}");
     assert!(fe["lti_rig_unstable_speeds"].as_u64().unwrap() > 0, "{ch6}");
     assert!(fe["discretisation_error"].as_f64().unwrap() < 1e-3, "{ch6}");
-    assert_eq!(ch6["ramps"], 48, "{ch6}");
+    // 9 controllers (LTI and gain-scheduled on two models, polytopic, rate-bounded, the
+    // intelligent schedule and its LTI and over-speed rivals) x 3 run-ups x 2 test masses.
+    assert_eq!(ch6["ramps"], 54, "{ch6}");
     // The polytopic LPV controller on the analytic model with the electronics (issue 17
     // items 3 and 6; measured: vertex norms 0.9525 at design gamma 0.9600, 7.8-8.7 dB, zone A,
     // at every 500 rpm, 21 of 21 sweep speeds with and without the test mass): certified at
@@ -138,6 +140,28 @@ fn reproduce_writes_a_complete_report() {
     assert!(lpv["worst_peak_db"].as_f64().unwrap() <= 12.0, "{lpv}");
     assert_eq!(lpv["sweep_held_0g"], 21, "{lpv}");
     assert_eq!(lpv["sweep_held_1g"], 21, "{lpv}");
+    // The rate-bounded LPV controller on the bare analytic model at the drive's rate (issue
+    // 17 item 4; measured: gamma_opt 0.78442 against the polytopic 0.78589 on the same plant,
+    // lemma -2.4e-13, grid norms 0.7869-0.7871 at design gamma 0.7923, at most 11.5 dB on the
+    // rig, 21 of 21 sweep speeds with and without the test mass): no worse than the polytopic
+    // optimum (1e-3: the LMI optima's accuracy), the lemma at rounding level or below (as in
+    // `synthesis/tests/lpv_pdl.rs`), certified, stable on the rig everywhere, within zone B.
+    let pdl = &ch6["rate_bounded"];
+    let (g, poly) = (
+        pdl["gamma_opt"].as_f64().unwrap(),
+        pdl["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
+    );
+    assert!(g <= poly * (1.0 + 1e-3), "{pdl}");
+    assert!(pdl["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{pdl}");
+    let gamma = pdl["gamma"].as_f64().unwrap();
+    for n in pdl["certified_norms"].as_array().unwrap() {
+        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{pdl}");
+    }
+    assert_eq!(pdl["frozen_all_hold"], true, "{pdl}");
+    assert_eq!(pdl["rig_stable_everywhere"], true, "{pdl}");
+    assert!(pdl["worst_peak_db"].as_f64().unwrap() <= 12.0, "{pdl}");
+    assert_eq!(pdl["sweep_held_0g"], 21, "{pdl}");
+    assert_eq!(pdl["sweep_held_1g"], 21, "{pdl}");
     // Ch. 6 with Ch. 5's measured W_delta (issue 16 targets; measured 11.6-12.0 dB, zone B at
     // every 500 rpm, 21 of 21 sweep speeds at 0 g): the intelligent FE schedule, with one
     // W_delta fitted above every speed's bound (its smallest margin is the check grid's
@@ -175,6 +199,7 @@ fn reproduce_writes_a_complete_report() {
     }
     assert!(out.join("scheduling/FE/sse.svg").exists() && html.contains("8. Gain scheduling"));
     assert!(out.join("scheduling/analytic_polytopic/sse.svg").exists());
+    assert!(out.join("scheduling/analytic_rate_bounded/sse.svg").exists());
     assert!(out.join("scheduling/FE_intelligent/sse.svg").exists() && html.contains("8b. Intelligent gain scheduling"));
     // No temporary folders left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())

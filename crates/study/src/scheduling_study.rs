@@ -4,11 +4,12 @@
 //! 0, 1, ..., 10 krpm, interpolated; `crate::lpv_design`), both on the rig's sampled loop at
 //! every 500 rpm, in constant-speed sweeps without and with the 1 g test mass (the layout of
 //! seed Tables 6.1 / 6.2) and on run-ups at three rates (`crate::ramps`); then the intelligent
-//! schedule on the FE model (`crate::scheduling_intelligent`). The polytopic LPV controller
-//! (Apkarian, Gahinet & Becker 1995) on the analytic model with the loop's electronics is in
-//! it too ([`PolytopicSchedule`]); the rate-bounded one is not (with the electronics its
-//! LMIs take about 72 s, without them about 7 s, and its sweeps and run-ups would
-//! come on top).
+//! schedule on the FE model (`crate::scheduling_intelligent`). The LMI designs are in it too
+//! ([`LmiSchedule`]): the polytopic LPV controller (Apkarian, Gahinet & Becker 1995) on the
+//! analytic model with the loop's electronics, and the rate-bounded one (Wu et al. 1996) on
+//! the analytic model without them (its LMIs take about 3 s there, about 30 s with the
+//! electronics, 2026-12-25, 2 cores: beyond the stage's time budget with its sweeps and
+//! run-ups).
 
 use crate::context::Study;
 use crate::controller::ControllerSpec;
@@ -75,25 +76,30 @@ pub struct ModelSchedule {
     pub sweeps: Vec<ScheduleSweep>,
 }
 
-/// The polytopic LPV controller (Apkarian, Gahinet & Becker 1995) on the analytic model with
-/// the loop's electronics, and its sweeps with the analytic LTI controller's.
+/// An LMI-designed LPV controller (polytopic or rate-bounded) on [`LMI_MODEL`], and its
+/// sweeps with that model's LTI controller's.
 #[derive(Debug, Clone)]
-pub struct PolytopicSchedule {
+pub struct LmiSchedule {
     /// The design and its checks.
     pub design: LpvDesign,
-    /// Sweeps: the analytic model's LTI controller and the polytopic one, each without and
-    /// with the test mass.
+    /// Sweeps: the model's LTI controller and the LPV one, each without and with the test
+    /// mass.
     pub sweeps: Vec<ScheduleSweep>,
 }
 
-/// The model of the polytopic design: the analytic one (36 states with the electronics and
-/// the nominal weights, the LMIs 27 s on 2 cores; the FE model's 40 states take 45 s, beyond
-/// what the stage's time budget has room for: `amb synth lpv --model fe` designs it).
-pub const POLYTOPIC_MODEL: DesignModel = DesignModel::Analytic;
+/// The model of the LMI designs: the analytic one (36 states with the electronics and the
+/// nominal weights, the polytopic LMIs 11 s on 2 cores; the FE model's 40 states take 16 s,
+/// and its rate-bounded design 41-49 s, 2026-12-25: `amb synth lpv --model fe` designs them).
+pub const LMI_MODEL: DesignModel = DesignModel::Analytic;
 
 /// The label of the polytopic LPV controller.
 pub fn polytopic_label() -> String {
-    format!("polytopic LPV ({})", POLYTOPIC_MODEL.label())
+    format!("polytopic LPV ({})", LMI_MODEL.label())
+}
+
+/// The label of the rate-bounded LPV controller (designed on the bare model).
+pub fn rate_bounded_label() -> String {
+    format!("rate-bounded LPV ({}, bare model)", LMI_MODEL.label())
 }
 
 /// The study's results.
@@ -101,8 +107,10 @@ pub fn polytopic_label() -> String {
 pub struct SchedulingStudy {
     /// Per design model.
     pub models: Vec<ModelSchedule>,
-    /// The polytopic LPV controller.
-    pub polytopic: PolytopicSchedule,
+    /// The polytopic LPV controller (with the loop's electronics).
+    pub polytopic: LmiSchedule,
+    /// The rate-bounded LPV controller at the drive's rate (on the bare model).
+    pub rate_bounded: LmiSchedule,
     /// The intelligent schedule on the FE model against the LTI intelligent controller.
     pub intelligent: IntelligentSchedule,
     /// Every controller on every run-up.
@@ -175,29 +183,33 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
             sweeps,
         });
     }
-    progress(&format!(
-        "polytopic LPV design on the {} model",
-        POLYTOPIC_MODEL.label()
-    ));
-    let design = LpvDesign::new(
-        study,
-        LpvPlant::over_rig_range(study, POLYTOPIC_MODEL, &weights, true)?,
-        ScheduleDesign::Polytopic,
-        &synthesis::HinfOptions::default(),
-        FROZEN_POINTS,
-    )?;
-    let spec = (polytopic_label(), ControllerSpec::scheduled(&design.controller, dt)?);
-    let mut sweeps = sweeps_of(study, std::slice::from_ref(&spec), progress, tick)?;
-    let lti = lti_label(POLYTOPIC_MODEL);
-    sweeps.extend(
-        models
-            .iter()
-            .flat_map(|m| &m.sweeps)
-            .filter(|w| w.label == lti)
-            .cloned(),
-    );
-    controllers.push(spec);
-    let polytopic = PolytopicSchedule { design, sweeps };
+    let lti_sweeps: Vec<ScheduleSweep> = models
+        .iter()
+        .flat_map(|m| &m.sweeps)
+        .filter(|w| w.label == lti_label(LMI_MODEL))
+        .cloned()
+        .collect();
+    let mut lmi = |label: String, design: ScheduleDesign, electronics: bool| -> Result<LmiSchedule> {
+        progress(&format!("{label} design"));
+        let design = LpvDesign::new(
+            study,
+            LpvPlant::over_rig_range(study, LMI_MODEL, &weights, electronics)?,
+            design,
+            &synthesis::HinfOptions::default(),
+            FROZEN_POINTS,
+        )?;
+        let spec = (label, ControllerSpec::scheduled(&design.controller, dt)?);
+        let mut sweeps = sweeps_of(study, std::slice::from_ref(&spec), progress, tick)?;
+        sweeps.extend(lti_sweeps.iter().cloned());
+        controllers.push(spec);
+        Ok(LmiSchedule { design, sweeps })
+    };
+    let polytopic = lmi(polytopic_label(), ScheduleDesign::Polytopic, true)?;
+    let rate = ScheduleDesign::Pdl {
+        points: synthesis::pdl::DEFAULT_POINTS,
+        rate_rad_s2: crate::lpv_design::drive_rate_rad_s2(study),
+    };
+    let rate_bounded = lmi(rate_bounded_label(), rate, false)?;
     let (intelligent, specs) = crate::scheduling_intelligent::run(study, progress, tick)?;
     controllers.extend(specs);
     progress("run-ups");
@@ -205,6 +217,7 @@ pub fn run(study: &Study, progress: &dyn Fn(&str), tick: &(dyn Fn() + Sync)) -> 
     Ok(SchedulingStudy {
         models,
         polytopic,
+        rate_bounded,
         intelligent,
         ramps,
     })

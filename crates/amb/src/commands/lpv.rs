@@ -89,8 +89,8 @@ pub struct LpvArgs {
     #[arg(long)]
     weights: Option<PathBuf>,
     /// Design on the model alone, without the loop's electronics (20 instead of 36 states
-    /// for the analytic model with the nominal weights: the polytopic LMIs take about 4 s
-    /// instead of 27 s, the rate-bounded ones about 7 s instead of about 72 s); the rig
+    /// for the analytic model with the nominal weights: the polytopic LMIs take about 1.5 s
+    /// instead of 11 s, the rate-bounded ones about 3 s instead of about 30 s); the rig
     /// check still runs on the rig with its electronics.
     #[arg(long)]
     bare_model: bool,
@@ -289,7 +289,7 @@ pub fn lpv(a: &LpvArgs) -> Result<()> {
         LpvMethod::Polytopic => (
             ScheduleDesign::Polytopic,
             Method::Lmi,
-            "polytopic H-infinity LMIs (clarabel)".to_string(),
+            "polytopic H-infinity LMIs (structured interior point, clarabel as fallback)".to_string(),
         ),
         LpvMethod::Pdl => {
             let points = points(synthesis::pdl::DEFAULT_POINTS)?;
@@ -303,7 +303,7 @@ pub fn lpv(a: &LpvArgs) -> Result<()> {
                     rate_rad_s2: rate,
                 },
                 Method::Lmi,
-                format!("rate-bounded LPV LMIs at {points} speeds (clarabel)"),
+                format!("rate-bounded LPV LMIs at {points} speeds (structured interior point, clarabel as fallback)"),
             )
         }
         LpvMethod::Interpolated => {

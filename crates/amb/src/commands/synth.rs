@@ -182,7 +182,7 @@ fn hinf(a: &HinfArgs) -> Result<()> {
     }
     let t0 = std::time::Instant::now();
     // The LMI method takes seconds (interior-point SDPs): show that it works.
-    let bar = matches!(a.method, MethodArg::Lmi).then(|| Bar::spinner("solving the H-infinity SDPs (clarabel)"));
+    let bar = matches!(a.method, MethodArg::Lmi).then(|| Bar::spinner("solving the H-infinity LMIs"));
     let r = hinfsyn(&plant, &opts).with_context(|| format!("H-infinity synthesis on {}", a.plant.display()));
     if let Some(b) = bar {
         b.done();

@@ -10,6 +10,7 @@ mod nominal_sweep;
 pub mod rig;
 pub mod scheduling;
 mod scheduling_intelligent;
+mod scheduling_lmi;
 pub mod uncertainty;
 pub mod uncertainty_speeds;
 

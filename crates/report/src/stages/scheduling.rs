@@ -2,9 +2,9 @@
 //! controller of the design speed against LTI controllers designed at 0, 1, ..., 10 krpm and
 //! interpolated, on the rig's sampled loop at every 500 rpm, in sweeps without and with the
 //! 1 g test mass (seed Tables 6.1 / 6.2 layout, Figs. 6.4-6.17 style) and on run-ups 0 -> 10
-//! krpm in 10, 2 and 0.5 s; the polytopic LPV controller on the analytic model; then the
-//! intelligent schedule on the FE model (`super::scheduling_intelligent`). The rate-bounded
-//! LPV design is not in it (the section says why).
+//! krpm in 10, 2 and 0.5 s; the polytopic and rate-bounded LPV controllers on the analytic
+//! model (`super::scheduling_lmi`); then the intelligent schedule on the FE model
+//! (`super::scheduling_intelligent`).
 
 use crate::error::Result;
 use crate::figures::{slug, sweep_plots};
@@ -39,16 +39,15 @@ impl Stage for Scheduling {
              neighbouring speeds (amb synth lpv --method interpolated). The grid controllers are observer based and \
              moved to one state scaling, so their matrices can be mixed; the rig runs the Tustin vertices \
              interpolated at the measured speed. Then the polytopic LPV controller on the analytic model, which \
-             keeps its guarantee at any rate of speed change. Not in this section: the rate-bounded LPV controller \
-             (amb synth lpv --method pdl: with the loop's electronics about 72 s of LMIs, without them, \
-             --bare-model, about 7 s; with its sweeps and run-ups beyond this stage's time budget). The per-speed \
+             keeps its guarantee at any rate of speed change, and the rate-bounded one, which keeps it for speed \
+             changes up to the drive's rate. The per-speed \
              W_delta fits have their own orders and poles, so they are neither affine in the speed nor \
              interpolable; section 8b uses one W_delta above every speed's bound, and one affine in the speed.",
         );
         for m in &s.models {
             model_section(cx, m)?;
         }
-        polytopic_section(cx, &s)?;
+        super::scheduling_lmi::section(cx, &s)?;
         let intelligent = super::scheduling_intelligent::section(cx, &s.intelligent, &s.ramps)?;
         ramp_section(cx, &s);
         Ok(serde_json::json!({
@@ -66,34 +65,16 @@ impl Stage for Scheduling {
                     "scheduled_sweep_held_1g": held(&study::scheduling_study::scheduled_label(m.model), 1.0),
                 })
             }).collect::<Vec<_>>(),
-            "polytopic": polytopic_json(&s),
+            "polytopic": super::scheduling_lmi::json(&s.polytopic, &study::scheduling_study::polytopic_label()),
+            "rate_bounded": super::scheduling_lmi::json(&s.rate_bounded, &study::scheduling_study::rate_bounded_label()),
             "ramps_held": s.ramps.iter().filter(|r| r.held()).count(),
             "ramps": s.ramps.len(),
         }))
     }
 }
 
-/// The polytopic design's summary in the stage's JSON.
-fn polytopic_json(s: &SchedulingStudy) -> serde_json::Value {
-    let d = &s.polytopic.design;
-    let label = study::scheduling_study::polytopic_label();
-    let held = |mass: f64| find_sweep(&s.polytopic.sweeps, &label, mass).map(|w| w.held().0);
-    serde_json::json!({
-        "model": study::scheduling_study::POLYTOPIC_MODEL,
-        "gamma_opt": d.controller.gamma_opt,
-        "gamma": d.controller.gamma,
-        "certified_norms": d.certificates.iter().map(|c| c.norm).collect::<Vec<_>>(),
-        "frozen_all_hold": d.frozen.iter().all(|f| f.holds),
-        "rig_stable_everywhere": d.rig.iter().all(|c| c.check.spectral_radius < 1.0),
-        "worst_peak_db": worst_db(&d.rig),
-        "synthesis_s": d.synthesis_s,
-        "sweep_held_0g": held(0.0),
-        "sweep_held_1g": held(1.0),
-    })
-}
-
 /// The worst sensitivity peak over the stable speeds (dB; `None` if none is stable).
-fn worst_db(checks: &[SpeedCheck]) -> Option<f64> {
+pub(super) fn worst_db(checks: &[SpeedCheck]) -> Option<f64> {
     study::nominal::worst_peak(checks).map(|(_, db)| db)
 }
 
@@ -142,69 +123,6 @@ fn model_section(cx: &mut StageContext<'_>, m: &ModelSchedule) -> Result<()> {
             designs: "grid designs",
         },
     )
-}
-
-/// The polytopic LPV controller against the analytic model's LTI controller (the LTI one's
-/// rig loop from the analytic model's section).
-fn polytopic_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) -> Result<()> {
-    let model = study::scheduling_study::POLYTOPIC_MODEL;
-    let Some(m) = s.models.iter().find(|m| m.model == model) else {
-        return Ok(());
-    };
-    let p = &s.polytopic;
-    let (lpv, lti) = (
-        study::scheduling_study::polytopic_label(),
-        study::scheduling_study::lti_label(model),
-    );
-    cx.page.para(&format!(
-        "Polytopic self-scheduled LPV H-infinity (Apkarian, Gahinet & Becker 1995; amb synth lpv --method \
-         polytopic) on the {} model with the loop's electronics and the nominal weights: one common Lyapunov pair \
-         for the two vertices 0 and {:.0} rad/s, so the guarantee holds for any rate of speed change; gamma_opt \
-         {:.4}, design gamma {:.4}, vertex norms {}. The rig runs the Tustin vertices interpolated at the measured \
-         speed.",
-        model.label(),
-        p.design.controller.range[1],
-        p.design.controller.gamma_opt,
-        p.design.controller.gamma,
-        p.design
-            .certificates
-            .iter()
-            .map(|c| format!("{:.4}", c.norm))
-            .collect::<Vec<_>>()
-            .join(", "),
-    ));
-    view_section(
-        cx,
-        &View {
-            label: format!("{} polytopic", model.label()),
-            schedule: &p.design,
-            lti_rig: &m.lti_rig,
-            sweeps: &p.sweeps,
-            lti: lti.clone(),
-            scheduled: lpv.clone(),
-            lti_heading: "LTI (design speed)",
-            scheduled_heading: "polytopic LPV",
-            designs: "vertex controllers",
-        },
-    )?;
-    let mean = |label: &str, mass: f64| find_sweep(&p.sweeps, label, mass).and_then(ScheduleSweep::mean_sse);
-    let text: Vec<String> = [0.0, 1.0]
-        .iter()
-        .map(|&mass| match (mean(&lpv, mass), mean(&lti, mass)) {
-            (Some(a), Some(b)) => format!(
-                "{mass} g: {:.0} against the LTI controller's {:.0} um^2 ({:+.1} %)",
-                a * 1e12,
-                b * 1e12,
-                100.0 * (a / b - 1.0)
-            ),
-            _ => format!("{mass} g: n/a (a sweep touched down)"),
-        })
-        .collect();
-    cx.page.para(&format!(
-        "Mean SSE per cycle over the rotating speeds, polytopic LPV: {}.",
-        text.join("; ")
-    ));
-    Ok(())
 }
 
 /// The design paragraph, the rig-loop table, the sweep table and the sweep figures of `m`.
@@ -363,6 +281,7 @@ fn ramp_section(cx: &mut StageContext<'_>, s: &SchedulingStudy) {
         .map(|m| (study::scheduling_study::scheduled_label(m.model), &m.schedule))
         .chain([
             (study::scheduling_study::polytopic_label(), &s.polytopic.design),
+            (study::scheduling_study::rate_bounded_label(), &s.rate_bounded.design),
             (
                 study::scheduling_intelligent::scheduled_label(),
                 &s.intelligent.schedule,

@@ -129,7 +129,8 @@ pub(crate) fn rate_bounded_controllers(
             };
             // The structured method first, clarabel when it fails: on the rig's analytic
             // model with its electronics (36 states, 6 points) clarabel's solves take minutes
-            // each, the structured method's 35 s (reduced accuracy).
+            // each, the structured method's 9 s (reduced accuracy; 2,665 variables), on the
+            // FE model's (40 states) 13 s (a stall accepted as a candidate, `pdl::solved`).
             let (backend, (mut g, mut minimal)) = match pdl::projected(&gp, None, Backend::Structured) {
                 Ok(Some(v)) => (Backend::Structured, v),
                 _ => (
@@ -206,8 +207,8 @@ fn fixed_gamma_design(
     // The structured method first, clarabel after it. The polytope's program (constant X):
     // on the rig's analytic model with its electronics (36 states) clarabel takes 60 s per
     // solve and finds no strict point, the structured method one in 6 s. The rate-bounded
-    // programs: the same model's take minutes per clarabel solve, 32 s by the structured
-    // method. On S&P Ex. 2.11's constant segment the lemma sits at rounding level with either
+    // programs: the same model's take minutes per clarabel solve, 10 s by the structured
+    // method (2026-12-25, 2 cores). On S&P Ex. 2.11's constant segment the lemma sits at rounding level with either
     // solver (measured +8.4e-11 at best from the structured minimal-gamma point; -1.9e-11
     // when everything went to clarabel), so its sign there is rounding's; a lemma that does
     // not hold moves on to the next attempt, and the smallest is kept.

@@ -34,6 +34,6 @@ pub(super) const CAPS: [f64; 2] = [super::controller::LYAPUNOV_CAP, 1e4];
 
 /// The caps of the rate-bounded programs, the smaller first: on the rig's analytic model (6
 /// points, the structured method) the fixed-gamma program at 1e6 stops "numerical" and at 1e4
-/// solves, with the electronics (31 s then 32 s) and without (2.4 s then 2.8 s); S&P Ex. 2.11
-/// needs at least 1e5 (the larger cap then).
+/// solves, with the electronics (31 s then 32 s on one thread, 2026-12-24) and without (2.4 s
+/// then 2.8 s); S&P Ex. 2.11 needs at least 1e5 (the larger cap then).
 pub(super) const RATE_CAPS: [f64; 2] = [1e4, super::controller::LYAPUNOV_CAP];
