@@ -129,7 +129,7 @@ pub(crate) fn rate_bounded_controllers(
             };
             // The structured method first, clarabel when it fails: on the rig's analytic
             // model with its electronics (36 states, 6 points) clarabel's solves take minutes
-            // each, the structured method's 9 s (reduced accuracy; 2,665 variables), on the
+            // each, the structured method's 11 s (reduced accuracy; 2,665 variables), on the
             // FE model's (40 states) 13 s (a stall accepted as a candidate, `pdl::solved`).
             let (backend, (mut g, mut minimal)) = match pdl::projected(&gp, None, Backend::Structured) {
                 Ok(Some(v)) => (Backend::Structured, v),
