@@ -310,7 +310,7 @@ const CANDIDATE_RESIDUAL: f64 = 1e-7;
 /// estimate of the optimum, only the target of the fixed-gamma program, which checks it.
 /// clarabel's reduced feasibility tolerance and ten times its reduced gap. Measured on the
 /// rig's FE model with its electronics (40 states, 6 points): the structured method's best
-/// iterate has primal residual 3e-9, dual 6e-6, gap 1.6e-4 (0.84746 against 0.84732), then
+/// iterate has primal residual 3e-9, dual 6e-6, gap 1.4e-4 (0.84746 against 0.84732), then
 /// stalls; without this, clarabel took minutes on the same program.
 const MINIMAL_DUAL: f64 = 1e-4;
 /// See [`MINIMAL_DUAL`].
