@@ -1,6 +1,6 @@
 //! `amb synth lpv` at the rig's scale (issue 17, item 5: each LPV problem < 60 s): the
-//! rate-bounded and polytopic designs on the rig's models, run on the rig. Ignored (about two
-//! minutes together in release); run with `cargo test --release -p amb --test cli_lpv_rig --
+//! rate-bounded and polytopic designs on the rig's models, run on the rig. Ignored (73 s
+//! together in release on 2 cores, 2026-12-25); run with `cargo test --release -p amb --test cli_lpv_rig --
 //! --ignored`.
 
 mod common;
@@ -35,17 +35,11 @@ fn rate_bounded_design_on_the_rigs_model_beats_the_polytopic_bound() {
     assert_eq!(v["points"], 6);
     let rate = v["rate_rad_s2"].as_f64().unwrap();
     assert!((rate - 523.6).abs() < 0.1, "the drive's rate: {rate}");
-    let (g, poly) = (
-        v["gamma_opt"].as_f64().unwrap(),
-        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
-    );
-    // Measured: 0.7844 against the polytopic 0.7859 (1e-3: the LMI optima's accuracy; with
-    // clarabel for the polytopic optimum too it was 0.7849 against 0.7891).
-    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
-    // Measured on the rig: stable at every 500 rpm, at most 11.5 dB (zone B). The lemma
-    // residual measured -8.9e-14 to -3.1e-13 (the structured method), -1.0e-10 (clarabel):
-    // rounding level on the scale of -1, asserted to 1e-9 as in `synthesis/tests/lpv_pdl.rs`.
-    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
+    // Measured: gamma_opt 0.7844 against the polytopic 0.7859 (with clarabel for the
+    // polytopic optimum too it was 0.7849 against 0.7891); on the rig: stable at every 500
+    // rpm, at most 11.5 dB (zone B). The lemma residual measured -8.9e-14 to -3.1e-13 (the
+    // structured method), -1.0e-10 (clarabel).
+    rate_bound_pays(&v);
     assert_eq!(v["frozen_points"], 50);
     holds(&v, "rate-bounded, bare model");
     let f = json(&std::fs::read_to_string(&k).unwrap());
@@ -117,6 +111,19 @@ fn polytopic_holds(model_args: &[&str]) {
     holds(&v, &format!("polytopic {model_args:?}"));
 }
 
+/// The rate-bounded design `v` (`amb synth lpv --json`): gamma_opt no worse than the
+/// polytopic optimum on the same plant (1e-3: the LMI optima's accuracy), and its lemma
+/// residual at rounding level on the scale of -1 or below, asserted to 1e-9 as in
+/// `synthesis/tests/lpv_pdl.rs`.
+fn rate_bound_pays(v: &serde_json::Value) {
+    let (g, poly) = (
+        v["gamma_opt"].as_f64().unwrap(),
+        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
+    );
+    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
+    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
+}
+
 /// The design `v` (`amb synth lpv --json`) certified at its vertices or grid points and at
 /// the frozen speeds, stable on the rig at every 500 rpm.
 fn certified_and_rig_stable(v: &serde_json::Value, what: &str) {
@@ -151,12 +158,7 @@ fn rate_bounded_design_with_electronics_holds_on_the_rig() {
     let (code, out, err) = amb(&["synth", "lpv", "--model", "analytic", "--method", "pdl", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v = json(&out);
-    let (g, poly) = (
-        v["gamma_opt"].as_f64().unwrap(),
-        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
-    );
-    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
-    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
+    rate_bound_pays(&v);
     holds(&v, "rate-bounded, electronics");
 }
 
@@ -174,11 +176,6 @@ fn rate_bounded_design_on_the_fe_model_with_electronics_is_certified_and_rig_sta
     let (code, out, err) = amb(&["synth", "lpv", "--model", "fe", "--method", "pdl", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v = json(&out);
-    let (g, poly) = (
-        v["gamma_opt"].as_f64().unwrap(),
-        v["rate_bounded"]["gamma_polytopic"].as_f64().unwrap(),
-    );
-    assert!(g <= poly * (1.0 + 1e-3), "rate-bounded {g} above the polytopic {poly}");
-    assert!(v["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{v}");
+    rate_bound_pays(&v);
     certified_and_rig_stable(&v, "rate-bounded, FE, electronics");
 }

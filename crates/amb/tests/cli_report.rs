@@ -130,16 +130,18 @@ fn reproduce_writes_a_complete_report() {
     // items 3 and 6; measured: vertex norms 0.9525 at design gamma 0.9600, 7.8-8.7 dB, zone A,
     // at every 500 rpm, 21 of 21 sweep speeds with and without the test mass): certified at
     // its vertices and 50 frozen speeds, stable on the rig everywhere, within zone B.
-    let lpv = &ch6["polytopic"];
-    let gamma = lpv["gamma"].as_f64().unwrap();
-    for n in lpv["certified_norms"].as_array().unwrap() {
-        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{lpv}");
-    }
-    assert_eq!(lpv["frozen_all_hold"], true, "{lpv}");
-    assert_eq!(lpv["rig_stable_everywhere"], true, "{lpv}");
-    assert!(lpv["worst_peak_db"].as_f64().unwrap() <= 12.0, "{lpv}");
-    assert_eq!(lpv["sweep_held_0g"], 21, "{lpv}");
-    assert_eq!(lpv["sweep_held_1g"], 21, "{lpv}");
+    let lmi_holds = |lpv: &serde_json::Value| {
+        let gamma = lpv["gamma"].as_f64().unwrap();
+        for n in lpv["certified_norms"].as_array().unwrap() {
+            assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{lpv}");
+        }
+        assert_eq!(lpv["frozen_all_hold"], true, "{lpv}");
+        assert_eq!(lpv["rig_stable_everywhere"], true, "{lpv}");
+        assert!(lpv["worst_peak_db"].as_f64().unwrap() <= 12.0, "{lpv}");
+        assert_eq!(lpv["sweep_held_0g"], 21, "{lpv}");
+        assert_eq!(lpv["sweep_held_1g"], 21, "{lpv}");
+    };
+    lmi_holds(&ch6["polytopic"]);
     // The rate-bounded LPV controller on the bare analytic model at the drive's rate (issue
     // 17 item 4; measured: gamma_opt 0.78442 against the polytopic 0.78589 on the same plant,
     // lemma -2.4e-13, grid norms 0.7869-0.7871 at design gamma 0.7923, at most 11.5 dB on the
@@ -153,15 +155,7 @@ fn reproduce_writes_a_complete_report() {
     );
     assert!(g <= poly * (1.0 + 1e-3), "{pdl}");
     assert!(pdl["rate_bounded"]["lemma_residual"].as_f64().unwrap() < 1e-9, "{pdl}");
-    let gamma = pdl["gamma"].as_f64().unwrap();
-    for n in pdl["certified_norms"].as_array().unwrap() {
-        assert!(n.as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{pdl}");
-    }
-    assert_eq!(pdl["frozen_all_hold"], true, "{pdl}");
-    assert_eq!(pdl["rig_stable_everywhere"], true, "{pdl}");
-    assert!(pdl["worst_peak_db"].as_f64().unwrap() <= 12.0, "{pdl}");
-    assert_eq!(pdl["sweep_held_0g"], 21, "{pdl}");
-    assert_eq!(pdl["sweep_held_1g"], 21, "{pdl}");
+    lmi_holds(pdl);
     // Ch. 6 with Ch. 5's measured W_delta (issue 16 targets; measured 11.6-12.0 dB, zone B at
     // every 500 rpm, 21 of 21 sweep speeds at 0 g): the intelligent FE schedule, with one
     // W_delta fitted above every speed's bound (its smallest margin is the check grid's
