@@ -1,8 +1,13 @@
 //! Issue 15 on the rig: the calibrated CIN bound of the model error against fresh runs and
 //! against the exact model error (known in simulation), and the W_delta fitted to it.
 
-use study::uncertainty::{analyse, frf_quality, measure, median_max, report_options, REPORT_RUNS};
+use study::design::sampled_model;
+use study::uncertainty::{
+    analyse, bound_for, error_samples, exact_error, frf_quality, measure, median_max, report_options, weight_max_order,
+    StudyOptions, REPORT_RUNS,
+};
 use study::{ControllerSpec, DesignModel, RigConfig, Study};
+use synthesis::mixsyn::UncertaintyForm;
 
 mod common;
 use common::{check_weight, two_sd};
@@ -85,39 +90,60 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
     assert!(bias < 0.05 && spread < 0.2, "FRF bias {bias}, spread {spread}");
 }
 
-/// The issue's 400-run check (release: about 20 s on 2 cores). 300 training runs: 210 fit
-/// the location and train the CIN, 90 calibrate (7 Mondrian bands at 0.999). Measured:
-/// coverage 0.99894 / 0.99904, bound over the largest of 100 held-out runs median 0.29 /
-/// 0.25 dB, max 3.56 / 2.34 dB (additive / multiplicative; the FE model 3.59 / 4.08 dB and
-/// the SysId model 4.23 / 4.15 dB, not asserted here).
+/// The issue's 400-run check (release: about 40 s on 2 cores), every design model. 300
+/// training runs (210 fit the location and train the CIN, 90 calibrate: 7 Mondrian bands at
+/// 0.999), then the largest of 400 fresh runs per frequency. Measured: coverage 0.99904-0.99949;
+/// bound over the largest fresh run median 0.08-0.60 dB, max analytic 1.88 / 1.77 dB, FE 2.12 /
+/// 2.34 dB, SysId 3.57 / 2.60 dB (additive / multiplicative). Against only 100 fresh runs (the
+/// last 100 of 400) the max was 3.21 / 2.34, 3.08 / 4.08 and 3.69 / 3.61 dB: the largest of 100
+/// runs is about their 0.99 quantile, so a 0.999 bound sits further above it. With 100 training
+/// runs (2 bands) and 400 fresh, FE multiplicative reached 4.84 dB and SysId 4.02 / 4.00 dB.
 #[test]
-#[ignore = "400 identification runs; run with --release -- --ignored"]
+#[ignore = "700 identification runs; run with --release -- --ignored"]
 fn four_hundred_fresh_runs() {
+    const TRAIN: usize = 300;
+    const FRESH: usize = 400;
     let s = study();
-    let m = measure(&s, &ControllerSpec::SeedPid, 400, &|| {}).unwrap();
-    let mut opt = report_options(DesignModel::Analytic);
-    opt.runs = 400;
-    let r = analyse(&s, &m, &opt).unwrap();
-    let held = (400 - r.train_runs) * r.freqs.len();
+    let m = measure(&s, &ControllerSpec::SeedPid, TRAIN + FRESH, &|| {}).unwrap();
     let mut misses = Vec::new();
-    for (form, b) in [("additive", &r.additive), ("multiplicative", &r.multiplicative)] {
-        let (median, max) = median_max(&b.bound_over_runs_db());
-        let bands = b.model.calibration().map_or(0, |c| c.bands.len());
-        eprintln!(
-            "{form}: coverage {:.5}, bound over the largest of {} held-out runs median {median:.2} dB max {max:.2} \
-             dB, {bands} bands, truth coverage {:?}, W_delta order {} excess {:.2} / {:.2} dB",
-            b.coverage,
-            400 - r.train_runs,
-            b.truth_coverage(),
-            b.fit.weight.order(),
-            b.fit.mean_excess_db,
-            b.fit.max_excess_db
-        );
-        if b.coverage < 0.999 - two_sd(0.999, held) {
-            misses.push(format!("{form}: coverage {}", b.coverage));
-        }
-        if !(median <= 2.0 && max <= 4.0) {
-            misses.push(format!("{form}: bound over runs {median:.2} / {max:.2} dB"));
+    for model in [DesignModel::Analytic, DesignModel::Fe, DesignModel::SysId] {
+        let opt = StudyOptions {
+            runs: TRAIN + FRESH,
+            ..report_options(model)
+        };
+        let g0d = sampled_model(&s, &model.electronics_model(&s).unwrap()).unwrap();
+        let e = error_samples(&m, &g0d).unwrap();
+        let t = exact_error(&s, &m.freqs, &g0d).unwrap();
+        for (form, samples, truth, uform) in [
+            ("additive", &e.additive, &t.additive[0], UncertaintyForm::Additive),
+            (
+                "multiplicative",
+                &e.multiplicative,
+                &t.multiplicative[0],
+                UncertaintyForm::Multiplicative,
+            ),
+        ] {
+            let (b, _) = bound_for(samples, Some(truth), &m.freqs, TRAIN, &opt, weight_max_order(uform)).unwrap();
+            let (median, max) = median_max(&b.bound_over_runs_db());
+            let bands = b.model.calibration().map_or(0, |c| c.bands.len());
+            eprintln!(
+                "{model:?} {form}: coverage {:.5}, bound over the largest of {FRESH} fresh runs median {median:.2} dB \
+                 max {max:.2} dB, {bands} bands, truth coverage {:?}, W_delta order {} excess {:.2} / {:.2} dB",
+                b.coverage,
+                b.truth_coverage(),
+                b.fit.weight.order(),
+                b.fit.mean_excess_db,
+                b.fit.max_excess_db
+            );
+            if b.coverage < 0.999 - two_sd(0.999, FRESH * m.freqs.len()) {
+                misses.push(format!("{model:?} {form}: coverage {}", b.coverage));
+            }
+            if !(median <= 2.0 && max <= 4.0) {
+                misses.push(format!("{model:?} {form}: bound over runs {median:.2} / {max:.2} dB"));
+            }
+            if b.truth_coverage() != Some(1.0) {
+                misses.push(format!("{model:?} {form}: truth coverage {:?}", b.truth_coverage()));
+            }
         }
     }
     assert!(misses.is_empty(), "issue 15 targets missed: {}", misses.join("; "));

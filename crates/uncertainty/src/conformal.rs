@@ -65,51 +65,35 @@ pub struct Calibration {
 
 impl Calibration {
     /// Calibrates `scores` at inputs `key` (the first input of each calibration point) to
-    /// `coverage` in at most `max_bands` bands of (nearly) equal counts; fewer when a band
-    /// would hold fewer than [`needed_scores`]. Ties in `key` never straddle a band edge.
+    /// `coverage` in at most `max_bands` bands of nearly equal counts: the most bands (up to
+    /// `max_bands`) for which every band holds at least [`needed_scores`]. Ties in `key` never
+    /// straddle a band edge.
     pub fn fit(key: &[f64], scores: &[f64], coverage: f64, normalised: bool, max_bands: usize) -> Result<Self> {
         let mut pooled = scores.to_vec();
         let correction = conformal_quantile(&mut pooled, coverage)?;
         let need = needed_scores(coverage);
-        let nb = max_bands.min(scores.len() / need.max(1)).max(1);
-        let mut bands = Vec::new();
-        if nb > 1 {
-            let mut order: Vec<usize> = (0..key.len()).collect();
-            order.sort_by(|&a, &b| key[a].total_cmp(&key[b]));
-            let mut start = 0;
-            for b in 0..nb {
-                let remaining = nb - b;
-                let mut end = if remaining == 1 {
-                    order.len()
-                } else {
-                    start + (order.len() - start) / remaining
-                };
-                // Move the edge past ties (the same input belongs to one band).
-                while end < order.len() && end > 0 && key[order[end]] == key[order[end - 1]] {
-                    end += 1;
-                }
-                if end - start < need || (remaining > 1 && order.len() - end < need) {
-                    end = order.len();
-                }
-                let mut s: Vec<f64> = order[start..end].iter().map(|&i| scores[i]).collect();
-                let below = if end == order.len() {
-                    f64::INFINITY
-                } else {
-                    0.5 * (key[order[end - 1]] + key[order[end]])
-                };
-                bands.push(BandCorrection {
-                    below,
-                    samples: s.len(),
-                    correction: conformal_quantile(&mut s, coverage)?,
-                });
-                start = end;
-                if end == order.len() {
-                    break;
-                }
-            }
-            if bands.len() == 1 {
-                bands.clear();
-            }
+        let mut order: Vec<usize> = (0..key.len()).collect();
+        order.sort_by(|&a, &b| key[a].total_cmp(&key[b]));
+        let most = max_bands.min(scores.len() / need.max(1));
+        let edges = (2..=most)
+            .rev()
+            .map(|nb| band_edges(key, &order, nb))
+            .find(|e| e.len() > 2 && e.windows(2).all(|w| w[1] - w[0] >= need))
+            .unwrap_or_default();
+        let mut bands = Vec::with_capacity(edges.len().saturating_sub(1));
+        for w in edges.windows(2) {
+            let (start, end) = (w[0], w[1]);
+            let mut s: Vec<f64> = order[start..end].iter().map(|&i| scores[i]).collect();
+            let below = if end == order.len() {
+                f64::INFINITY
+            } else {
+                0.5 * (key[order[end - 1]] + key[order[end]])
+            };
+            bands.push(BandCorrection {
+                below,
+                samples: s.len(),
+                correction: conformal_quantile(&mut s, coverage)?,
+            });
         }
         Ok(Calibration {
             samples: scores.len(),
@@ -152,6 +136,32 @@ impl Calibration {
     }
 }
 
+/// Edges (positions in `order`, from 0 to its length) of `nb` bands of the sorted keys: each
+/// inner edge at the tie boundary nearest to an equal-count split, so a band holds whole
+/// groups of equal keys and the counts differ by at most about one group.
+fn band_edges(key: &[f64], order: &[usize], nb: usize) -> Vec<usize> {
+    let n = order.len();
+    // Tie boundaries: positions where the key changes (and the ends).
+    let mut bounds = vec![0];
+    bounds.extend((1..n).filter(|&i| key[order[i]] != key[order[i - 1]]));
+    bounds.push(n);
+    let mut edges = vec![0];
+    for b in 1..nb {
+        let ideal = b as f64 * n as f64 / nb as f64;
+        let j = bounds.partition_point(|&p| (p as f64) < ideal);
+        let nearest = [j.saturating_sub(1), j.min(bounds.len() - 1)]
+            .into_iter()
+            .map(|k| bounds[k])
+            .min_by(|&p, &q| (p as f64 - ideal).abs().total_cmp(&(q as f64 - ideal).abs()))
+            .unwrap_or(n);
+        if nearest > edges[edges.len() - 1] && nearest < n {
+            edges.push(nearest);
+        }
+    }
+    edges.push(n);
+    edges
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,6 +181,18 @@ mod tests {
         // Each band's correction is its own top score region, rising with the input.
         assert!(c.bands.windows(2).all(|w| w[1].correction > w[0].correction));
         assert!((c.correction_at(9.0) - c.bands.last().unwrap().correction).abs() == 0.0);
+        // The rig's case: 94 grid frequencies x 90 calibration runs at 0.999 (999 needed).
+        // Eight bands would hold 11-12 frequencies (990 scores for 11): seven, of 13-14 each,
+        // not six of 12 and a last one of 22 (which equal-count cuts pushed past ties give).
+        let key: Vec<f64> = (0..94 * 90).map(|i| (i % 94) as f64).collect();
+        let scores: Vec<f64> = key.iter().map(|k| k.sin()).collect();
+        let c = Calibration::fit(&key, &scores, 0.999, true, 8).unwrap();
+        assert_eq!(c.bands.len(), 7, "{:?}", c.bands);
+        assert!(
+            c.bands.iter().all(|b| b.samples == 13 * 90 || b.samples == 14 * 90),
+            "{:?}",
+            c.bands
+        );
         // Too few for two bands at 0.999: pooled.
         let p = Calibration::fit(&key[..1500], &scores[..1500], 0.999, false, 4).unwrap();
         assert!(p.bands.is_empty());
