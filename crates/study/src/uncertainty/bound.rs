@@ -295,14 +295,13 @@ pub fn held_out_coverage(
 /// multiplicative bounds meet the excess targets at orders 18 and 24 (up to 16: 2.06 / 8.63
 /// and 2.64 / 7.58 dB mean / max).
 ///
-/// The surfaces over speed search up to 16 for both forms: each speed's fit that misses
-/// searches every order to the top, and with 24 for the multiplicative form the report's
-/// scheduling stage (two over-speed studies of 11 speeds, whose multiplicative weights no
-/// design uses) took 12 s longer in one pair of runs, with `amb reproduce` at 2m56 against
-/// its 3-minute limit. With 24 the location-scale surface's multiplicative slices met at
-/// 7-10 krpm (orders 18-21; up to 16 they miss at 6.4-7.4 dB max). With 24 for both forms,
-/// the additive slices at 7 and 10 krpm met at orders 22 and 23, and the scheduling stage
-/// took 37 s longer.
+/// The surfaces over speed search each form to the same limit. Measured on the report's
+/// location-scale surface (11 speeds, 24 runs each): the multiplicative slices at 7-10 krpm
+/// meet the targets at orders 18-21 (up to 16 they missed at 6.4-7.4 dB max), 4 krpm misses
+/// at order 23 (6.14 dB); `amb reproduce` took 151.8 s against 130-140 s with 16 for both
+/// (the scheduling stage's two over-speed studies fit their multiplicative slices too). With
+/// 24 for the additive form as well, its slices at 7 and 10 krpm met at orders 22 and 23 and
+/// the scheduling stage took 37 s longer (measured 2026-12-23): not done.
 pub fn weight_max_order(form: UncertaintyForm) -> usize {
     match form {
         UncertaintyForm::Additive => uncertainty::weight::DEFAULT_MAX_ORDER,

@@ -51,6 +51,7 @@ pub use covering::CoveringWeight;
 pub use surface::SPEED_LEVELS;
 
 use super::location_scale::checked_calibration_runs;
+use super::weight_max_order;
 use super::{
     analyse, error_samples, exact_error, median_max, BoundEstimator, ErrorBound, ErrorSamples, IdentificationLoop,
     Measurements, MedianMax, StudyOptions, StudyResult,
@@ -59,6 +60,7 @@ use crate::context::Study;
 use crate::design::sampled_model;
 use crate::error::{Result, StudyError};
 use surface::form_surface;
+use synthesis::mixsyn::UncertaintyForm::{Additive, Multiplicative};
 
 /// Largest number of speeds in a grid.
 pub const MAX_SPEEDS: usize = 41;
@@ -321,8 +323,16 @@ fn surface_study(study: &Study, opt: &StudyOptions, at: Vec<AtSpeed>) -> Result<
     let train_runs = opt.runs - opt.runs / 4;
     let design = study.config().rig.design_speed_rpm;
     let (add, mul) = rayon::join(
-        || form_surface(&at, train_runs, opt, &|e| &e.additive),
-        || form_surface(&at, train_runs, opt, &|e| &e.multiplicative),
+        || form_surface(&at, train_runs, opt, &|e| &e.additive, weight_max_order(Additive)),
+        || {
+            form_surface(
+                &at,
+                train_runs,
+                opt,
+                &|e| &e.multiplicative,
+                weight_max_order(Multiplicative),
+            )
+        },
     );
     let (add, mul) = (add?, mul?);
     let k = at.iter().position(|a| (a.rpm - design).abs() < 1e-6);

@@ -11,20 +11,20 @@ use crate::uncertainty::{
     bound_for, check_and_fit, BoundEstimator, BoundModel, ErrorBound, ErrorSamples, StudyOptions,
 };
 use rayon::prelude::*;
-use uncertainty::weight::DEFAULT_MAX_ORDER;
 
 /// The surface for one form and its slices by `opt.estimator` (`pick` chooses the form's
-/// samples); W_delta searched up to the default order for both forms
-/// ([`crate::uncertainty::weight_max_order`] says why).
+/// samples); each slice's W_delta searched up to order `max_order`
+/// ([`crate::uncertainty::weight_max_order`] says which).
 pub(super) fn form_surface(
     at: &[AtSpeed],
     train_runs: usize,
     opt: &StudyOptions,
     pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
+    max_order: usize,
 ) -> Result<Vec<ErrorBound>> {
     match opt.estimator {
-        BoundEstimator::Cin => cin_surface(at, train_runs, opt, pick),
-        BoundEstimator::LocationScale => location_scale_surface(at, train_runs, opt, pick),
+        BoundEstimator::Cin => cin_surface(at, train_runs, opt, pick, max_order),
+        BoundEstimator::LocationScale => location_scale_surface(at, train_runs, opt, pick, max_order),
     }
 }
 
@@ -37,11 +37,12 @@ fn location_scale_surface(
     train_runs: usize,
     opt: &StudyOptions,
     pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
+    max_order: usize,
 ) -> Result<Vec<ErrorBound>> {
     at.par_iter()
         .map(|a| {
             let truth = Some(pick(&a.truth)[0].as_slice());
-            Ok(bound_for(pick(&a.e), truth, &a.m.freqs, train_runs, opt, DEFAULT_MAX_ORDER)?.0)
+            Ok(bound_for(pick(&a.e), truth, &a.m.freqs, train_runs, opt, max_order)?.0)
         })
         .collect()
 }
@@ -66,6 +67,7 @@ fn cin_surface(
     train_runs: usize,
     opt: &StudyOptions,
     pick: &(dyn Fn(&ErrorSamples) -> &Vec<Vec<f64>> + Sync),
+    max_order: usize,
 ) -> Result<Vec<ErrorBound>> {
     let top = at.iter().map(|a| a.rpm).fold(0.0, f64::max).max(1.0);
     let mut parts = Vec::with_capacity(at.len());
@@ -111,7 +113,7 @@ fn cin_surface(
                 BoundModel::ResidualCin(Box::new(slice)),
                 &|f| vec![f.log10(), c[0]],
                 opt,
-                DEFAULT_MAX_ORDER,
+                max_order,
             )
         })
         .collect()
