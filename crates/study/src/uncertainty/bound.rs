@@ -297,11 +297,12 @@ pub fn held_out_coverage(
 ///
 /// The surfaces over speed search each form to the same limit. Measured on the report's
 /// location-scale surface (11 speeds, 24 runs each): the multiplicative slices at 7-10 krpm
-/// meet the targets at orders 18-21 (up to 16 they missed at 6.4-7.4 dB max), 4 krpm misses
-/// at order 23 (6.14 dB); `amb reproduce` took 151.8 s against 130-140 s with 16 for both
-/// (the scheduling stage's two over-speed studies fit their multiplicative slices too). With
-/// 24 for the additive form as well, its slices at 7 and 10 krpm met at orders 22 and 23 and
-/// the scheduling stage took 37 s longer (measured 2026-12-23): not done.
+/// meet the targets at orders 18-21 (up to 16 they missed at 6.4-7.4 dB max); `amb
+/// reproduce` took 151.8 s against 130-140 s with 16 for both (the scheduling stage's two
+/// over-speed studies fit their multiplicative slices too). The additive slices at 7-10 krpm
+/// missed at order 16 (6.8-8.0 dB max) until the fit's later width passes
+/// (`uncertainty::weight`); 7 and 8 krpm still miss (6.08 and 6.82 dB). With 24 for the
+/// additive form the scheduling stage took 37 s longer (measured 2026-12-23): not done.
 pub fn weight_max_order(form: UncertaintyForm) -> usize {
     match form {
         UncertaintyForm::Additive => uncertainty::weight::DEFAULT_MAX_ORDER,

@@ -92,7 +92,7 @@ fn invalid(field: &str, value: impl ToString, allowed: &str) -> UncertaintyError
 /// unmeasured) may hide the dip between two modes, as the rig's first bending pair either side
 /// of 1x: each side of a gap is then a peak of its own when it is the local maximum on its
 /// side, with the half-power width measured on that side only.
-fn peaks(wn: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+fn peaks(wn: &[f64], b: &[f64], width: Width) -> Vec<(f64, f64)> {
     let n = wn.len();
     let mut steps: Vec<f64> = wn.windows(2).map(|p| p[1] / p[0]).collect();
     steps.sort_by(f64::total_cmp);
@@ -117,19 +117,48 @@ fn peaks(wn: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
             continue;
         }
         let half = b[i] / 2f64.sqrt();
-        let l = (0..i).rev().find(|&j| b[j] < half).map(|j| wn[j]);
-        let r = (i + 1..n).find(|&j| b[j] < half).map(|j| wn[j]);
+        // The half-power crossing between the last grid point above half power (`a`) and the
+        // first below (`o`): that first point itself, or linear in log |b| over log w.
+        let cross = |a: usize, o: usize| match width {
+            Width::GridPoints => wn[o],
+            Width::Interpolated(_) => wn[a] * (wn[o] / wn[a]).powf((b[a] / half).ln() / (b[a] / b[o]).ln()),
+        };
+        let l = (0..i).rev().find(|&j| b[j] < half).map(|j| cross(j + 1, j));
+        let r = (i + 1..n).find(|&j| b[j] < half).map(|j| cross(j - 1, j));
         let zeta = match (l, r) {
             (_, Some(r)) if gap_before(i) => (r - wn[i]) / wn[i],
             (Some(l), _) if gap_after(i) => (wn[i] - l) / wn[i],
             (Some(l), Some(r)) => (r - l) / (2.0 * wn[i]),
             _ => 0.2,
         };
-        out.push((wn[i], zeta.clamp(0.01, 0.5), prominence));
+        let scale = match width {
+            Width::GridPoints => 1.0,
+            Width::Interpolated(f) => f,
+        };
+        out.push((wn[i], (zeta * scale).clamp(0.01, 0.5), prominence));
     }
     out.sort_by(|a, b| b.2.total_cmp(&a.2));
     out.into_iter().map(|(w, z, _)| (w, z)).collect()
 }
+
+/// How [`peaks`] measures a peak's half-power width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Width {
+    /// From the first grid point below half power on each side (the first search pass).
+    GridPoints,
+    /// From the half-power crossings interpolated between grid points (linear in log |b|
+    /// over log w), the damping then scaled by the factor: on a grid of 5 % steps the
+    /// first point below half power puts a lightly damped peak's width at a step or more,
+    /// and a peak of the error bound is a bending mode's (damping well below 1 %).
+    Interpolated(f64),
+}
+
+/// The search passes of [`fit_overbound`]: a pass runs only when no order of the previous
+/// one met the targets, so a fit that meets them is the first pass's. Measured on the
+/// report's location-scale surface over 0-10 krpm (24 runs per speed): the additive slices
+/// at 7-10 krpm missed at order 16 with grid-point widths alone (6.8-8.0 dB max) where the
+/// first bending mode splits into its whirls 10 % apart.
+const PASSES: [Width; 3] = [Width::GridPoints, Width::Interpolated(1.0), Width::Interpolated(0.5)];
 
 /// A grid step larger than this many median steps is a gap (see [`peaks`]).
 const GAP_STEPS: f64 = 2.5;
@@ -177,8 +206,10 @@ fn check_grid(freqs: &[f64], bound: &[f64], name: &str, min_len: usize) -> Resul
 
 /// Fits an overbound of `bound` at `fit_hz` checked against `check_bound` at `check_hz`
 /// (the same bound on a finer grid, e.g. ten times; it must cover the fit grid's band), as
-/// `spec` asks. Errors name the argument; a search that meets no target returns its tightest
-/// fit (largest excess smallest) with `meets_target = false`.
+/// `spec` asks: the lowest order whose best candidate meets the targets, the orders searched
+/// once per [`PASSES`] width estimate of the peaks until one pass meets them. Errors name the
+/// argument; a search that meets no target returns its tightest fit (largest excess smallest)
+/// with `meets_target = false`.
 pub fn fit_overbound(
     fit_hz: &[f64],
     fit_bound: &[f64],
@@ -214,7 +245,6 @@ pub fn fit_overbound(
     let wn: Vec<f64> = w.iter().map(|v| v / w0).collect();
     let bn: Vec<f64> = fit_bound.iter().map(|v| v / b0).collect();
     let check_w: Vec<f64> = check_hz.iter().map(|f| two_pi * f).collect();
-    let resonances = peaks(&wn, &bn);
     let grid = search::Grid {
         wn: &wn,
         bn: &bn,
@@ -225,26 +255,29 @@ pub fn fit_overbound(
     };
     let mut best: Option<WeightFit> = None;
     let mut last_err = None;
-    for &o in &orders {
-        let (best_here, err) = search::best_of_order(o, &grid, &resonances);
-        if let Some(e) = err {
-            last_err = Some(e);
-        }
-        // The order's best candidate scored by its realisation: what is reported and judged.
-        let best_here = match best_here.map(|r| search::score(r.factor.unit, &check_w, check_bound, spec)) {
-            Some(Ok(f)) => Some(f),
-            Some(Err(e)) => {
+    for width in PASSES {
+        let resonances = peaks(&wn, &bn, width);
+        for &o in &orders {
+            let (best_here, err) = search::best_of_order(o, &grid, &resonances);
+            if let Some(e) = err {
                 last_err = Some(e);
-                None
             }
-            None => None,
-        };
-        if let Some(f) = best_here {
-            if f.meets_target {
-                return Ok(f);
-            }
-            if best.as_ref().is_none_or(|x| f.max_excess_db < x.max_excess_db) {
-                best = Some(f);
+            // The order's best candidate scored by its realisation: what is reported and judged.
+            let best_here = match best_here.map(|r| search::score(r.factor.unit, &check_w, check_bound, spec)) {
+                Some(Ok(f)) => Some(f),
+                Some(Err(e)) => {
+                    last_err = Some(e);
+                    None
+                }
+                None => None,
+            };
+            if let Some(f) = best_here {
+                if f.meets_target {
+                    return Ok(f);
+                }
+                if best.as_ref().is_none_or(|x| f.max_excess_db < x.max_excess_db) {
+                    best = Some(f);
+                }
             }
         }
     }
@@ -276,7 +309,31 @@ pub fn finer_grid(freqs_hz: &[f64], factor: usize) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::peaks;
+    use super::{peaks, Width};
+
+    #[test]
+    fn interpolated_half_power_crossings_measure_a_peak_narrower_than_the_grid_step() {
+        // One mode, zeta 0.02 (half-power width 4 %), on 94 log points over 0.1..10 (5 %
+        // steps), centred between grid points.
+        let wn: Vec<f64> = (0..94).map(|k| 10f64.powf(-1.0 + 2.0 * k as f64 / 93.0)).collect();
+        let wr = 1.01;
+        let b: Vec<f64> = wn
+            .iter()
+            .map(|&w| {
+                let x = w / wr;
+                1.0 / ((1.0 - x * x).powi(2) + (0.04 * x).powi(2)).sqrt()
+            })
+            .collect();
+        let zeta = |width| peaks(&wn, &b, width)[0].1;
+        let (grid, interpolated) = (zeta(Width::GridPoints), zeta(Width::Interpolated(1.0)));
+        // Measured: 0.050 from the grid points, 0.028 interpolated (the log-linear crossing
+        // lies outside the true one on a resonance's convex flank).
+        assert!(
+            (interpolated - 0.02).abs() < 0.5 * (grid - 0.02).abs(),
+            "zeta 0.02: grid points {grid}, interpolated {interpolated}"
+        );
+        assert!((zeta(Width::Interpolated(0.5)) - 0.5 * interpolated).abs() < 1e-12);
+    }
 
     /// `|sum of two lightly damped resonances|` at `w`.
     fn two_modes(w: f64) -> f64 {
@@ -298,7 +355,7 @@ mod tests {
             .collect();
         let b: Vec<f64> = wn.iter().map(|&w| two_modes(w)).collect();
         let before = wn.iter().rposition(|&w| w < 0.9).unwrap();
-        let found = peaks(&wn, &b);
+        let found = peaks(&wn, &b, Width::GridPoints);
         // Both edges of the gap are the maxima of their sides (the curve rises towards the gap
         // from both sides): two peaks, one each side, with widths measured on their own side.
         for edge in [wn[before], wn[before + 1]] {
