@@ -94,10 +94,11 @@ fn the_calibrated_bound_covers_fresh_runs_and_the_exact_error_and_w_delta_overbo
 /// training runs (210 fit the location and train the CIN, 90 calibrate: 7 Mondrian bands at
 /// 0.999), then the largest of 400 fresh runs per frequency. Measured: coverage 0.99904-0.99949;
 /// bound over the largest fresh run median 0.08-0.60 dB, max analytic 1.88 / 1.77 dB, FE 2.12 /
-/// 2.34 dB, SysId 3.57 / 2.60 dB (additive / multiplicative). Against only 100 fresh runs (the
-/// last 100 of 400) the max was 3.21 / 2.34, 3.08 / 4.08 and 3.69 / 3.61 dB: the largest of 100
-/// runs is about their 0.99 quantile, so a 0.999 bound sits further above it. With 100 training
-/// runs (2 bands) and 400 fresh, FE multiplicative reached 4.84 dB and SysId 4.02 / 4.00 dB.
+/// 2.34 dB, SysId 3.57 / 2.60 dB (additive / multiplicative). With 400 runs in all (the
+/// same 300 training, 100 fresh) the max was 3.21 / 2.34, 3.08 / 4.08 and 3.69 / 3.61 dB: the
+/// largest of 100 runs is about their 0.99 quantile, so a 0.999 bound sits further above it.
+/// With 100 training runs (2 bands) and 400 fresh, FE multiplicative reached 4.84 dB and
+/// SysId 4.02 / 4.00 dB.
 #[test]
 #[ignore = "700 identification runs; run with --release -- --ignored"]
 fn four_hundred_fresh_runs() {

@@ -184,14 +184,14 @@ mod tests {
         // The rig's case: 94 grid frequencies x 90 calibration runs at 0.999 (999 needed).
         // Eight bands would hold 11-12 frequencies (990 scores for 11): seven, of 13-14 each,
         // not six of 12 and a last one of 22 (which equal-count cuts pushed past ties give).
-        let key: Vec<f64> = (0..94 * 90).map(|i| (i % 94) as f64).collect();
-        let scores: Vec<f64> = key.iter().map(|k| k.sin()).collect();
-        let c = Calibration::fit(&key, &scores, 0.999, true, 8).unwrap();
-        assert_eq!(c.bands.len(), 7, "{:?}", c.bands);
+        let rig_key: Vec<f64> = (0..94 * 90).map(|i| (i % 94) as f64).collect();
+        let rig_scores: Vec<f64> = rig_key.iter().map(|k| k.sin()).collect();
+        let rig = Calibration::fit(&rig_key, &rig_scores, 0.999, true, 8).unwrap();
+        assert_eq!(rig.bands.len(), 7, "{:?}", rig.bands);
         assert!(
-            c.bands.iter().all(|b| b.samples == 13 * 90 || b.samples == 14 * 90),
+            rig.bands.iter().all(|b| b.samples == 13 * 90 || b.samples == 14 * 90),
             "{:?}",
-            c.bands
+            rig.bands
         );
         // Too few for two bands at 0.999: pooled.
         let p = Calibration::fit(&key[..1500], &scores[..1500], 0.999, false, 4).unwrap();

@@ -148,8 +148,8 @@ enum Width {
     GridPoints,
     /// From the half-power crossings interpolated between grid points (linear in log |b|
     /// over log w), the damping then scaled by the factor: on a grid of 5 % steps the
-    /// first point below half power puts a lightly damped peak's width at a step or more,
-    /// and a peak of the error bound is a bending mode's (damping well below 1 %).
+    /// first point below half power puts a lightly damped peak's width at a step or more
+    /// (the error bound's peaks are the rotor's lightly damped bending modes).
     Interpolated(f64),
 }
 
@@ -314,7 +314,7 @@ mod tests {
     #[test]
     fn interpolated_half_power_crossings_measure_a_peak_narrower_than_the_grid_step() {
         // One mode, zeta 0.02 (half-power width 4 %), on 94 log points over 0.1..10 (5 %
-        // steps), centred between grid points.
+        // steps), between two grid points.
         let wn: Vec<f64> = (0..94).map(|k| 10f64.powf(-1.0 + 2.0 * k as f64 / 93.0)).collect();
         let wr = 1.01;
         let b: Vec<f64> = wn

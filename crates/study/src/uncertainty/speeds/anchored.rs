@@ -23,9 +23,10 @@
 //! at every 500 rpm (worst |z| 0.99955), its worst sensitivity peak 12.17 dB (at standstill;
 //! zone C; 12.55 dB with the order-14 fit), and it levitates at 21 of 21 sweep speeds without
 //! the test mass, 17 of 21 with it (18 of 21). The small-gain condition on the design model
-//! does not hold (||W_delta K S|| 1.53). With the model term taken at the measured frequencies only (and
-//! interpolated like the bounds) the fit was order 16 and the design 12.01 dB, 19 of 21 with
-//! the mass: the dense term is the one that covers the error, and it costs 0.5 dB.
+//! does not hold (||W_delta K S|| 1.53). With the model term taken at the measured
+//! frequencies only (and interpolated like the bounds) the fit was order 16 and the design
+//! 12.01 dB, 19 of 21 with the mass: the dense term is the one that covers the error, and it
+//! costs 0.5 dB (measured before the later width passes).
 
 use super::{CoveringWeight, SpeedStudyResult};
 use crate::context::Study;

@@ -322,17 +322,10 @@ fn check_options(opt: &StudyOptions, speeds_rpm: &[f64]) -> Result<()> {
 fn surface_study(study: &Study, opt: &StudyOptions, at: Vec<AtSpeed>) -> Result<SpeedStudyResult> {
     let train_runs = opt.runs - opt.runs / 4;
     let design = study.config().rig.design_speed_rpm;
+    let (add_top, mul_top) = (weight_max_order(Additive), weight_max_order(Multiplicative));
     let (add, mul) = rayon::join(
-        || form_surface(&at, train_runs, opt, &|e| &e.additive, weight_max_order(Additive)),
-        || {
-            form_surface(
-                &at,
-                train_runs,
-                opt,
-                &|e| &e.multiplicative,
-                weight_max_order(Multiplicative),
-            )
-        },
+        || form_surface(&at, train_runs, opt, &|e| &e.additive, add_top),
+        || form_surface(&at, train_runs, opt, &|e| &e.multiplicative, mul_top),
     );
     let (add, mul) = (add?, mul?);
     let k = at.iter().position(|a| (a.rpm - design).abs() < 1e-6);
