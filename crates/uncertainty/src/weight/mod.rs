@@ -160,6 +160,13 @@ enum Width {
 /// first bending mode splits into its whirls 10 % apart.
 const PASSES: [Width; 3] = [Width::GridPoints, Width::Interpolated(1.0), Width::Interpolated(0.5)];
 
+/// The later [`PASSES`] search only this many of the highest orders: the orders a split
+/// resonance needs (measured on the same surface, the slices the later passes rescued met at
+/// orders 15, 16 and 24 of searches to 16 and 24), for a third of the work of whole passes on
+/// the fits that meet at no order (the over-speed W_delta, whose excess is set by the
+/// envelope, not the order).
+const LATER_PASS_ORDERS: usize = 4;
+
 /// A grid step larger than this many median steps is a gap (see [`peaks`]).
 const GAP_STEPS: f64 = 2.5;
 
@@ -207,7 +214,8 @@ fn check_grid(freqs: &[f64], bound: &[f64], name: &str, min_len: usize) -> Resul
 /// Fits an overbound of `bound` at `fit_hz` checked against `check_bound` at `check_hz`
 /// (the same bound on a finer grid, e.g. ten times; it must cover the fit grid's band), as
 /// `spec` asks: the lowest order whose best candidate meets the targets, the orders searched
-/// once per [`PASSES`] width estimate of the peaks until one pass meets them. Errors name the
+/// once per [`PASSES`] width estimate of the peaks until one pass meets them (the later passes
+/// the highest [`LATER_PASS_ORDERS`] orders only). Errors name the
 /// argument; a search that meets no target returns its tightest fit (largest excess smallest)
 /// with `meets_target = false`.
 pub fn fit_overbound(
@@ -255,9 +263,14 @@ pub fn fit_overbound(
     };
     let mut best: Option<WeightFit> = None;
     let mut last_err = None;
-    for width in PASSES {
+    for (pass, width) in PASSES.into_iter().enumerate() {
         let resonances = peaks(&wn, &bn, width);
-        for &o in &orders {
+        let searched = if pass == 0 {
+            &orders[..]
+        } else {
+            &orders[orders.len().saturating_sub(LATER_PASS_ORDERS)..]
+        };
+        for &o in searched {
             let (best_here, err) = search::best_of_order(o, &grid, &resonances);
             if let Some(e) = err {
                 last_err = Some(e);
