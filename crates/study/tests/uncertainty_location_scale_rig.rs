@@ -2,16 +2,11 @@
 //! location-scale`): coverage of fresh runs, tightness against the largest of them, the exact
 //! error inside, and W_delta within the 2 / 6 dB excess target.
 
-use study::design::sampled_model;
-use study::uncertainty::{
-    analyse, bound_for, error_samples, exact_error, measure, median_max, report_options, weight_max_order,
-    BoundEstimator, StudyOptions, REPORT_RUNS,
-};
+use study::uncertainty::{analyse, measure, median_max, report_options, BoundEstimator, StudyOptions, REPORT_RUNS};
 use study::{ControllerSpec, DesignModel, RigConfig, Study};
-use synthesis::mixsyn::UncertaintyForm;
 
 mod common;
-use common::{check_weight, two_sd};
+use common::{bounds_after, check_weight, two_sd};
 
 fn options(runs: usize) -> StudyOptions {
     StudyOptions {
@@ -77,20 +72,8 @@ fn location_scale_bound_against_four_hundred_fresh_runs() {
     let s = Study::new(RigConfig::load(None).unwrap());
     let m = measure(&s, &ControllerSpec::SeedPid, 430, &|| {}).unwrap();
     let opt = options(430);
-    let g0d = sampled_model(&s, &opt.model.electronics_model(&s).unwrap()).unwrap();
-    let e = error_samples(&m, &g0d).unwrap();
-    let t = exact_error(&s, &m.freqs, &g0d).unwrap();
     let mut misses = Vec::new();
-    for (form, samples, truth, uform) in [
-        ("additive", &e.additive, &t.additive[0], UncertaintyForm::Additive),
-        (
-            "multiplicative",
-            &e.multiplicative,
-            &t.multiplicative[0],
-            UncertaintyForm::Multiplicative,
-        ),
-    ] {
-        let (b, _) = bound_for(samples, Some(truth), &m.freqs, 30, &opt, weight_max_order(uform)).unwrap();
+    for (form, b) in bounds_after(&s, &m, &opt, 30) {
         let (median, max) = median_max(&b.bound_over_runs_db());
         eprintln!(
             "{form}: coverage {:.5}, bound over the largest of 400 fresh runs median {median:.2} dB max {max:.2} dB, \

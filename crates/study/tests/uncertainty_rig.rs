@@ -1,16 +1,11 @@
 //! Issue 15 on the rig: the calibrated CIN bound of the model error against fresh runs and
 //! against the exact model error (known in simulation), and the W_delta fitted to it.
 
-use study::design::sampled_model;
-use study::uncertainty::{
-    analyse, bound_for, error_samples, exact_error, frf_quality, measure, median_max, report_options, weight_max_order,
-    StudyOptions, REPORT_RUNS,
-};
+use study::uncertainty::{analyse, frf_quality, measure, median_max, report_options, StudyOptions, REPORT_RUNS};
 use study::{ControllerSpec, DesignModel, RigConfig, Study};
-use synthesis::mixsyn::UncertaintyForm;
 
 mod common;
-use common::{check_weight, two_sd};
+use common::{bounds_after, check_weight, two_sd};
 
 fn study() -> Study {
     Study::new(RigConfig::load(None).unwrap())
@@ -112,19 +107,7 @@ fn four_hundred_fresh_runs() {
             runs: TRAIN + FRESH,
             ..report_options(model)
         };
-        let g0d = sampled_model(&s, &model.electronics_model(&s).unwrap()).unwrap();
-        let e = error_samples(&m, &g0d).unwrap();
-        let t = exact_error(&s, &m.freqs, &g0d).unwrap();
-        for (form, samples, truth, uform) in [
-            ("additive", &e.additive, &t.additive[0], UncertaintyForm::Additive),
-            (
-                "multiplicative",
-                &e.multiplicative,
-                &t.multiplicative[0],
-                UncertaintyForm::Multiplicative,
-            ),
-        ] {
-            let (b, _) = bound_for(samples, Some(truth), &m.freqs, TRAIN, &opt, weight_max_order(uform)).unwrap();
+        for (form, b) in bounds_after(&s, &m, &opt, TRAIN) {
             let (median, max) = median_max(&b.bound_over_runs_db());
             let bands = b.model.calibration().map_or(0, |c| c.bands.len());
             eprintln!(
