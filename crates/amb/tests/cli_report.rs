@@ -181,8 +181,8 @@ fn reproduce_writes_a_complete_report() {
         "{aff}"
     );
     // The FE and SysId LTI intelligent controllers with the W_delta over speed (the error
-    // against the design speed's model at every speed; measured worst |z| 0.99955 and
-    // 0.99949, 12.17 and 13.97 dB, 21 of 21 sweep speeds at 0 g each): stable on the rig
+    // against the design speed's model at every speed; measured worst |z| 0.99948 and
+    // 0.99949, 12.00 and 13.97 dB, 21 of 21 sweep speeds at 0 g each): stable on the rig
     // everywhere, where the design speed's W_delta leaves them unstable at some speeds;
     // their margins as the covering one's (-0.1 dB: the check grid's resolution).
     for model in ["FE", "SysId"] {

@@ -24,8 +24,8 @@
 //! (`crate::scheduling_intelligent::OverSpeedDesign`, 2026-12-24; worst rig sensitivity peak
 //! over 0-10 krpm, mean SSE at 0 g, sweep speeds levitated with the 1 g mass), nominal
 //! weights first: FE 12.55 dB, 20,956 um^2, 18 of 21; SysId 13.97 dB, 28,762 um^2, 19 of 21
-//! (on 2026-12-25, after the W_delta fit's later width passes gave the FE over-speed W_delta
-//! order 16: FE 12.17 dB, 19,886 um^2, 17 of 21).
+//! (on 2026-12-25, after the W_delta fit's later passes gave the FE over-speed W_delta order
+//! 16: FE 12.00 dB, 19,442 um^2, 17 of 21).
 //! `Wp`'s corner 2, 4 and 8 times higher (6, 12, 24 Hz): FE 12.00 / 12.49 / 14.84 dB,
 //! 20,813 / 21,366 / 23,544 um^2, 18 of 21 each; SysId 14.91 / 16.50 / 18.65 dB, 29,559 /
 //! 31,519 / 35,928 um^2, 17 of 21 each. Its high-frequency gain doubled: FE 12.01 dB,

@@ -301,7 +301,7 @@ pub fn held_out_coverage(
 /// reproduce` took 151.8 s against 130-140 s with 16 for both (the scheduling stage's two
 /// over-speed studies fit their multiplicative slices too). The additive slices at 7-10 krpm
 /// missed at order 16 (6.8-8.0 dB max) until the fit's later width passes
-/// (`uncertainty::weight`); 7 and 8 krpm still miss (6.08 and 6.82 dB). With 24 for the
+/// (`uncertainty::weight`); 8 krpm still misses (6.34 dB). With 24 for the
 /// additive form the scheduling stage took 37 s longer (measured 2026-12-23): not done.
 pub fn weight_max_order(form: UncertaintyForm) -> usize {
     match form {

@@ -85,14 +85,15 @@ fn invalid(field: &str, value: impl ToString, allowed: &str) -> UncertaintyError
 }
 
 /// Peaks of `b` on the normalised grid `wn`: `(w_r, zeta)` standing 3 dB above the minima
-/// within 0.3 decade on both sides, the most prominent first; `zeta` from the half-power
-/// width (`(w_right - w_left) / (2 w_r)`, clamped to 0.01..=0.5).
+/// within 0.3 decade on both sides, the most prominent first, located and sized as `shape`
+/// says; `zeta` from the half-power width (`(w_right - w_left) / (2 w_r)`, clamped to
+/// 0.01..=0.5).
 ///
 /// A gap in the grid (a step more than [`GAP_STEPS`] median steps: a rotor harmonic left
 /// unmeasured) may hide the dip between two modes, as the rig's first bending pair either side
 /// of 1x: each side of a gap is then a peak of its own when it is the local maximum on its
 /// side, with the half-power width measured on that side only.
-fn peaks(wn: &[f64], b: &[f64], width: Width) -> Vec<(f64, f64)> {
+fn peaks(wn: &[f64], b: &[f64], shape: PeakShape) -> Vec<(f64, f64)> {
     let n = wn.len();
     let mut steps: Vec<f64> = wn.windows(2).map(|p| p[1] / p[0]).collect();
     steps.sort_by(f64::total_cmp);
@@ -119,9 +120,9 @@ fn peaks(wn: &[f64], b: &[f64], width: Width) -> Vec<(f64, f64)> {
         let half = b[i] / 2f64.sqrt();
         // The half-power crossing between the last grid point above half power (`a`) and the
         // first below (`o`): that first point itself, or linear in log |b| over log w.
-        let cross = |a: usize, o: usize| match width {
-            Width::GridPoints => wn[o],
-            Width::Interpolated(_) => wn[a] * (wn[o] / wn[a]).powf((b[a] / half).ln() / (b[a] / b[o]).ln()),
+        let cross = |a: usize, o: usize| match shape {
+            PeakShape::GridPoints => wn[o],
+            PeakShape::Interpolated(_) => wn[a] * (wn[o] / wn[a]).powf((b[a] / half).ln() / (b[a] / b[o]).ln()),
         };
         let l = (0..i).rev().find(|&j| b[j] < half).map(|j| cross(j + 1, j));
         let r = (i + 1..n).find(|&j| b[j] < half).map(|j| cross(j - 1, j));
@@ -131,23 +132,41 @@ fn peaks(wn: &[f64], b: &[f64], width: Width) -> Vec<(f64, f64)> {
             (Some(l), Some(r)) => (r - l) / (2.0 * wn[i]),
             _ => 0.2,
         };
-        let scale = match width {
-            Width::GridPoints => 1.0,
-            Width::Interpolated(f) => f,
+        let scale = match shape {
+            PeakShape::GridPoints => 1.0,
+            PeakShape::Interpolated(f) => f,
         };
-        out.push((wn[i], (zeta * scale).clamp(0.01, 0.5), prominence));
+        // The peak itself: the vertex of the parabola through the three points in log-log
+        // (the later passes), the grid point where a gap is next to it.
+        let centre = match shape {
+            PeakShape::Interpolated(_) if !gap_before(i) && !gap_after(i) => {
+                let (x0, x1, x2) = (wn[i - 1].ln(), wn[i].ln(), wn[i + 1].ln());
+                let (y0, y1, y2) = (b[i - 1].ln(), b[i].ln(), b[i + 1].ln());
+                let (d0, d1) = ((y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1));
+                let curv = (d1 - d0) / (x2 - x0);
+                if curv < 0.0 {
+                    (0.5 * (x0 + x1) - d0 / (2.0 * curv)).clamp(x0, x2).exp()
+                } else {
+                    wn[i]
+                }
+            }
+            _ => wn[i],
+        };
+        out.push((centre, (zeta * scale).clamp(0.01, 0.5), prominence));
     }
     out.sort_by(|a, b| b.2.total_cmp(&a.2));
     out.into_iter().map(|(w, z, _)| (w, z)).collect()
 }
 
-/// How [`peaks`] measures a peak's half-power width.
+/// How [`peaks`] measures a peak's frequency and half-power width.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Width {
-    /// From the first grid point below half power on each side (the first search pass).
+enum PeakShape {
+    /// The peak at its grid point, the width from the first grid point below half power on
+    /// each side (the first search pass).
     GridPoints,
-    /// From the half-power crossings interpolated between grid points (linear in log |b|
-    /// over log w), the damping then scaled by the factor: on a grid of 5 % steps the
+    /// The peak at the vertex of the parabola through its three points in log |b| over log w,
+    /// the width from the half-power crossings interpolated between grid points (linear in
+    /// log |b| over log w), the damping then scaled by the factor: on a grid of 5 % steps the
     /// first point below half power puts a lightly damped peak's width at a step or more
     /// (the error bound's peaks are the rotor's lightly damped bending modes).
     Interpolated(f64),
@@ -156,9 +175,14 @@ enum Width {
 /// The search passes of [`fit_overbound`]: a pass runs only when no order of the previous
 /// one met the targets, so a fit that meets them is the first pass's. Measured on the
 /// report's location-scale surface over 0-10 krpm (24 runs per speed): the additive slices
-/// at 7-10 krpm missed at order 16 with grid-point widths alone (6.8-8.0 dB max) where the
-/// first bending mode splits into its whirls 10 % apart.
-const PASSES: [Width; 3] = [Width::GridPoints, Width::Interpolated(1.0), Width::Interpolated(0.5)];
+/// at 7-10 krpm missed at order 16 with grid-point peaks alone (6.8-8.0 dB max) where the
+/// first bending mode splits into its whirls 10 % apart; with the later passes only 8 krpm
+/// misses (6.34 dB), the interpolated widths alone leaving 7 and 8 krpm (6.08, 6.82 dB).
+const PASSES: [PeakShape; 3] = [
+    PeakShape::GridPoints,
+    PeakShape::Interpolated(1.0),
+    PeakShape::Interpolated(0.5),
+];
 
 /// The later [`PASSES`] search only this many of the highest orders: the orders a split
 /// resonance needs (measured on the same surface, the slices the later passes rescued met at
@@ -214,10 +238,10 @@ fn check_grid(freqs: &[f64], bound: &[f64], name: &str, min_len: usize) -> Resul
 /// Fits an overbound of `bound` at `fit_hz` checked against `check_bound` at `check_hz`
 /// (the same bound on a finer grid, e.g. ten times; it must cover the fit grid's band), as
 /// `spec` asks: the lowest order whose best candidate meets the targets, the orders searched
-/// once per [`PASSES`] width estimate of the peaks until one pass meets them (the later passes
-/// the highest [`LATER_PASS_ORDERS`] orders only). Errors name the
-/// argument; a search that meets no target returns its tightest fit (largest excess smallest)
-/// with `meets_target = false`.
+/// once per [`PASSES`] estimate of the peaks (frequency and width) until one pass meets them
+/// (the later passes the highest [`LATER_PASS_ORDERS`] orders only). Errors name the
+/// argument; a search that meets no target returns its tightest fit (largest excess
+/// smallest) with `meets_target = false`.
 pub fn fit_overbound(
     fit_hz: &[f64],
     fit_bound: &[f64],
@@ -263,8 +287,8 @@ pub fn fit_overbound(
     };
     let mut best: Option<WeightFit> = None;
     let mut last_err = None;
-    for (pass, width) in PASSES.into_iter().enumerate() {
-        let resonances = peaks(&wn, &bn, width);
+    for (pass, shape) in PASSES.into_iter().enumerate() {
+        let resonances = peaks(&wn, &bn, shape);
         let searched = if pass == 0 {
             &orders[..]
         } else {
@@ -322,10 +346,10 @@ pub fn finer_grid(freqs_hz: &[f64], factor: usize) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::{peaks, Width};
+    use super::{peaks, PeakShape};
 
     #[test]
-    fn interpolated_half_power_crossings_measure_a_peak_narrower_than_the_grid_step() {
+    fn interpolated_half_power_crossings_and_vertex_measure_a_peak_narrower_than_the_grid_step() {
         // One mode, zeta 0.02 (half-power width 4 %), on 94 log points over 0.1..10 (5 %
         // steps), between two grid points.
         let wn: Vec<f64> = (0..94).map(|k| 10f64.powf(-1.0 + 2.0 * k as f64 / 93.0)).collect();
@@ -337,15 +361,22 @@ mod tests {
                 1.0 / ((1.0 - x * x).powi(2) + (0.04 * x).powi(2)).sqrt()
             })
             .collect();
-        let zeta = |width| peaks(&wn, &b, width)[0].1;
-        let (grid, interpolated) = (zeta(Width::GridPoints), zeta(Width::Interpolated(1.0)));
+        let zeta = |shape| peaks(&wn, &b, shape)[0].1;
+        let (grid, interpolated) = (zeta(PeakShape::GridPoints), zeta(PeakShape::Interpolated(1.0)));
         // Measured: 0.050 from the grid points, 0.028 interpolated (the log-linear crossing
         // lies outside the true one on a resonance's convex flank).
         assert!(
             (interpolated - 0.02).abs() < 0.5 * (grid - 0.02).abs(),
             "zeta 0.02: grid points {grid}, interpolated {interpolated}"
         );
-        assert!((zeta(Width::Interpolated(0.5)) - 0.5 * interpolated).abs() < 1e-12);
+        assert!((zeta(PeakShape::Interpolated(0.5)) - 0.5 * interpolated).abs() < 1e-12);
+        // The peak's frequency: the grid point nearest, or the log-log parabola's vertex.
+        let centre = |shape| peaks(&wn, &b, shape)[0].0;
+        let (at_grid, at_vertex) = (centre(PeakShape::GridPoints), centre(PeakShape::Interpolated(1.0)));
+        assert!(
+            (at_vertex / wr).ln().abs() < 0.5 * (at_grid / wr).ln().abs(),
+            "peak at {wr}: grid point {at_grid}, vertex {at_vertex}"
+        );
     }
 
     /// `|sum of two lightly damped resonances|` at `w`.
@@ -368,7 +399,7 @@ mod tests {
             .collect();
         let b: Vec<f64> = wn.iter().map(|&w| two_modes(w)).collect();
         let before = wn.iter().rposition(|&w| w < 0.9).unwrap();
-        let found = peaks(&wn, &b, Width::GridPoints);
+        let found = peaks(&wn, &b, PeakShape::GridPoints);
         // Both edges of the gap are the maxima of their sides (the curve rises towards the gap
         // from both sides): two peaks, one each side, with widths measured on their own side.
         for edge in [wn[before], wn[before + 1]] {

@@ -17,13 +17,13 @@
 //! unstable on the rig at 0 and 8-10 krpm (the bending pair's gyroscopic split moves a
 //! resonance the 6 krpm W_delta does not cover); the model term is 0.8-5.1 times the bound
 //! at 0-4 and 8-10 krpm (measured at the measured frequencies, 6 speeds, location-scale
-//! bounds). With this W_delta (order 16, 2.98 / 10.64 dB over the envelope: it misses the
-//! excess targets, so the fit's later width passes ran; order 14, 3.13 / 11.10 dB, with the
-//! first pass alone) the same design, nominal Wp and Win, is stable on the rig's sampled loop
-//! at every 500 rpm (worst |z| 0.99955), its worst sensitivity peak 12.17 dB (at standstill;
-//! zone C; 12.55 dB with the order-14 fit), and it levitates at 21 of 21 sweep speeds without
-//! the test mass, 17 of 21 with it (18 of 21). The small-gain condition on the design model
-//! does not hold (||W_delta K S|| 1.53). With the model term taken at the measured
+//! bounds). With this W_delta (order 16, 3.09 / 10.87 dB over the envelope: it misses the
+//! excess targets, so the fit's later passes ran; order 14, 3.13 / 11.10 dB, with the first
+//! pass alone) the same design, nominal Wp and Win, is stable on the rig's sampled loop at
+//! every 500 rpm (worst |z| 0.99948), its worst sensitivity peak 12.00 dB (at standstill, at
+//! the zone B / C edge; 12.55 dB with the order-14 fit), and it levitates at 21 of 21 sweep
+//! speeds without the test mass, 17 of 21 with it (18 of 21). The small-gain condition on the
+//! design model does not hold (||W_delta K S|| 1.52). With the model term taken at the measured
 //! frequencies only (and interpolated like the bounds) the fit was order 16 and the design
 //! 12.01 dB, 19 of 21 with the mass: the dense term is the one that covers the error, and it
 //! costs 0.5 dB (measured before the later width passes).
