@@ -12,7 +12,7 @@
 //! real-pole placements (`search`: one LP each, a majorise-minimise pass for the four best),
 //! and returns the first order whose best fit meets the targets (mean
 //! and largest excess in dB; when none does, the highest orders again with the peaks
-//! interpolated between grid points, [`PASSES`]); `order` asks for one order instead. The order returned is the
+//! interpolated between grid points, `PASSES`); `order` asks for one order instead. The order returned is the
 //! weight's state dimension. Candidates are ranked by the magnitude their roots give on the
 //! check grid (`O(order)` per point); each order's best is then scored by its realisation's
 //! frequency response, which is what is reported and judged against the targets.
@@ -150,8 +150,8 @@ fn check_grid(freqs: &[f64], bound: &[f64], name: &str, min_len: usize) -> Resul
 /// Fits an overbound of `bound` at `fit_hz` checked against `check_bound` at `check_hz`
 /// (the same bound on a finer grid, e.g. ten times; it must cover the fit grid's band), as
 /// `spec` asks: the lowest order whose best candidate meets the targets, the orders searched
-/// once per [`PASSES`] estimate of the peaks (frequency and width) until one pass meets them
-/// (the later passes the highest [`LATER_PASS_ORDERS`] orders only). Errors name the
+/// once per `PASSES` estimate of the peaks (frequency and width) until one pass meets them
+/// (the later passes the highest `LATER_PASS_ORDERS` orders only). Errors name the
 /// argument; a search that meets no target returns its tightest fit (largest excess
 /// smallest) with `meets_target = false`.
 pub fn fit_overbound(
