@@ -75,9 +75,14 @@ impl Calibration {
         let mut order: Vec<usize> = (0..key.len()).collect();
         order.sort_by(|&a, &b| key[a].total_cmp(&key[b]));
         let most = max_bands.min(scores.len() / need.max(1));
+        // Tie boundaries: positions in `order` where the key changes (and the ends).
+        let n = order.len();
+        let mut ties = vec![0];
+        ties.extend((1..n).filter(|&i| key[order[i]] != key[order[i - 1]]));
+        ties.push(n);
         let edges = (2..=most)
             .rev()
-            .map(|nb| band_edges(key, &order, nb))
+            .map(|nb| band_edges(&ties, nb))
             .find(|e| e.len() > 2 && e.windows(2).all(|w| w[1] - w[0] >= need))
             .unwrap_or_default();
         let mut bands = Vec::with_capacity(edges.len().saturating_sub(1));
@@ -136,22 +141,19 @@ impl Calibration {
     }
 }
 
-/// Edges (positions in `order`, from 0 to its length) of `nb` bands of the sorted keys: each
-/// inner edge at the tie boundary nearest to an equal-count split, so a band holds whole
-/// groups of equal keys and the counts differ by at most about one group.
-fn band_edges(key: &[f64], order: &[usize], nb: usize) -> Vec<usize> {
-    let n = order.len();
-    // Tie boundaries: positions where the key changes (and the ends).
-    let mut bounds = vec![0];
-    bounds.extend((1..n).filter(|&i| key[order[i]] != key[order[i - 1]]));
-    bounds.push(n);
+/// Edges (positions in the sorted order, from 0 to its length `ties[last]`) of `nb` bands:
+/// each inner edge at the tie boundary (`ties`, ascending, the ends included) nearest to an
+/// equal-count split, so a band holds whole groups of equal keys and the counts differ by at
+/// most about one group.
+fn band_edges(ties: &[usize], nb: usize) -> Vec<usize> {
+    let n = ties[ties.len() - 1];
     let mut edges = vec![0];
     for b in 1..nb {
         let ideal = b as f64 * n as f64 / nb as f64;
-        let j = bounds.partition_point(|&p| (p as f64) < ideal);
-        let nearest = [j.saturating_sub(1), j.min(bounds.len() - 1)]
+        let j = ties.partition_point(|&p| (p as f64) < ideal);
+        let nearest = [j.saturating_sub(1), j.min(ties.len() - 1)]
             .into_iter()
-            .map(|k| bounds[k])
+            .map(|k| ties[k])
             .min_by(|&p, &q| (p as f64 - ideal).abs().total_cmp(&(q as f64 - ideal).abs()))
             .unwrap_or(n);
         if nearest > edges[edges.len() - 1] && nearest < n {
